@@ -1,0 +1,294 @@
+//! 3C serial chains: forward kinematics (Eq. 17) and the closed-form inverse on the
+//! hyper-state (Algorithm 1, Eq. 23-37).
+
+use crate::{DualTensor, Hmd, HyperState, Line, Real, Status};
+use core::fmt;
+
+/// Axis condition of the Main Theorem: `|Re(u2 x u1)|` and `|Re(u2 x u3)|` must exceed this.
+pub const AXIS_PARALLEL_TOL: f64 = 1e-9;
+/// REACHABLE is set when `c^2 <= (a^2 + b^2) (1 + REACHABLE_TOL)` on real parts (Eq. 21).
+pub const REACHABLE_TOL: f64 = 1e-12;
+/// REGULAR is set when `d^2 > REGULAR_TOL (a^2 + b^2)` on real parts (Eq. 29).
+pub const REGULAR_TOL: f64 = 1e-12;
+/// NONDEGENERATE is set when `|u1 x R u3|^2 > NONDEGENERATE_TOL` on real parts (Eq. 22).
+pub const NONDEGENERATE_TOL: f64 = 1e-12;
+
+/// A spatial chain of three cylindrical (screw) joints given by constant lines in the
+/// base frame at the zero configuration; the kinematic map is the product of screw
+/// exponentials `exp(alpha1 u1 x) exp(alpha2 u2 x) exp(alpha3 u3 x)` (Eq. 17).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Chain3C<T> {
+    lines: [Line<T>; 3],
+}
+
+/// Why three lines do not make a chain the closed-form IK applies to.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ChainError {
+    /// Two consecutive axes are parallel: `|Re(u_a x u_b)|` is below the tolerance.
+    ParallelAxes {
+        /// First joint, 1-based.
+        first: usize,
+        /// Second joint, 1-based.
+        second: usize,
+        /// `|Re(u_first x u_second)|`, the sine of the angle between the directions.
+        sine: f64,
+    },
+    /// A line is not a unit dual vector (possible only for lines built unchecked).
+    NotUnitLine {
+        /// Joint, 1-based.
+        joint: usize,
+        /// `| |u| - 1 |` or `|u . m|`, whichever is larger.
+        error: f64,
+    },
+}
+
+impl fmt::Display for ChainError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            ChainError::ParallelAxes {
+                first,
+                second,
+                sine,
+            } => write!(
+                f,
+                "joint {second} is parallel to joint {first}: |u{second} x u{first}| = {sine:e} \
+                 (the Main Theorem needs Re(u2 x u1) != 0 and Re(u2 x u3) != 0, \
+                 tolerance {AXIS_PARALLEL_TOL:e})"
+            ),
+            ChainError::NotUnitLine { joint, error } => {
+                write!(f, "joint {joint} is not a unit line (error {error:e})")
+            }
+        }
+    }
+}
+
+impl std::error::Error for ChainError {}
+
+/// The raw output of the inverse kernel: both branches and their status as scalars.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RawSolution<T, const K: usize> {
+    /// `joints[branch][joint]`, branch 0 the paper's primary solution.
+    pub joints: [[Hmd<T, K>; 3]; 2],
+    /// Status bits of each branch as a scalar `sum bit_i 2^i` (DESIGN.md table).
+    pub status: [T; 2],
+}
+
+impl<const K: usize> RawSolution<f64, K> {
+    /// The status words as `u32` bits.
+    pub fn status_bits(&self) -> [u32; 2] {
+        self.status.map(|s| s as u32)
+    }
+}
+
+/// One branch of the inverse: joint hyper-states, status and forward-kinematics residual.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Branch<const K: usize> {
+    /// Joint values base to tip: `re` the angle alpha(t), `du` the translation d(t).
+    pub joints: [Hmd<f64, K>; 3],
+    /// Which conditions hold (DESIGN.md status bits).
+    pub status: Status,
+    /// Largest absolute difference, over all coefficients, between the forward kinematics
+    /// of `joints` and the target (infinite if either is not finite).
+    pub fk_residual: f64,
+}
+
+/// Both branches of the closed-form inverse, in DESIGN.md's order.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Solution<const K: usize> {
+    /// `branches[0]`: `alpha2 = atan2(b c + a d, a c - b d)`, the paper's primary solution.
+    pub branches: [Branch<K>; 2],
+}
+
+impl<const K: usize> Solution<K> {
+    /// The branches with every status bit set.
+    pub fn valid(&self) -> impl Iterator<Item = &Branch<K>> {
+        self.branches.iter().filter(|b| b.status.is_valid())
+    }
+}
+
+fn lift<T: Real, const K: usize>(x: Hmd<T, 1>) -> Hmd<T, K> {
+    Hmd::from_dual(x.re.c[0], x.du.c[0])
+}
+
+impl<T: Real> Chain3C<T> {
+    /// A chain from three lines without checking the axis conditions (symbolic tracing,
+    /// or lines already validated).
+    pub fn new_unchecked(lines: [Line<T>; 3]) -> Self {
+        Chain3C { lines }
+    }
+
+    /// The joint lines, base to tip.
+    pub fn lines(&self) -> &[Line<T>; 3] {
+        &self.lines
+    }
+
+    /// Forward kinematics on the hyper-state (Eq. 17, 19): the HMD tensor of the tip for
+    /// joint hyper-states `joints` (base to tip).
+    pub fn forward_tensor<const K: usize>(&self, joints: &[Hmd<T, K>; 3]) -> DualTensor<T, K> {
+        let e1 = self.lines[0].screw(&joints[0]);
+        let e2 = self.lines[1].screw(&joints[1]);
+        let e3 = self.lines[2].screw(&joints[2]);
+        e1.mul_tensor(&e2).mul_tensor(&e3)
+    }
+
+    /// The closed-form inverse (Algorithm 1), branch-free: both branches are always
+    /// computed and the status bits are arithmetic results.
+    pub fn inverse_raw<const K: usize>(&self, target: &DualTensor<T, K>) -> RawSolution<T, K> {
+        let [l1, l2, l3] = self.lines;
+        // Constants of the chain, in order-0 HMD arithmetic.
+        let (u1, u2, u3) = (
+            l1.to_vector::<1>(),
+            l2.to_vector::<1>(),
+            l3.to_vector::<1>(),
+        );
+        let a0 = u2.cross(&u1).dot(&u2.cross(&u3)); // (25)
+        let b0 = u1.triple(&u2, &u3); // (26)
+        let k0 = u1.dot(&u2).mul_hmd(&u2.dot(&u3)); // u1 (u2 (x) u2) u3
+        let r0 = a0.mul_hmd(&a0) + b0.mul_hmd(&b0); // a^2 + b^2
+        let r2 = lift::<T, K>(r0);
+
+        let w1 = l3.image(target); // (33) w1 = R u3
+        let w3 = l1.image(&target.transpose()); // (36) w3 = R^T u1
+        let c = l1.dot(&w1) - lift::<T, K>(k0); // (27)
+        let mut dd = r2 - c.mul_hmd(&c); // (29) d^2 = a^2 + b^2 - c^2
+        let d_sq = dd.re.c[0];
+        dd.re.c[0] = d_sq.max(T::zero());
+        let d = dd.sqrt();
+
+        // Status bits shared by both branches, on real parts.
+        let (cr, rr) = (c.real(), r0.re.c[0]);
+        let reachable = (cr * cr).le_flag(rr + rr * T::from_f64(REACHABLE_TOL));
+        let regular = (rr * T::from_f64(REGULAR_TOL)).lt_flag(d_sq);
+        let wr = w1.real();
+        let ur = l1.direction();
+        let x = [
+            ur[1] * wr[2] - ur[2] * wr[1],
+            ur[2] * wr[0] - ur[0] * wr[2],
+            ur[0] * wr[1] - ur[1] * wr[0],
+        ];
+        let nondegenerate =
+            T::from_f64(NONDEGENERATE_TOL).lt_flag(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]);
+        let shared = reachable
+            + regular * T::from_f64(Status::REGULAR.0 as f64)
+            + nondegenerate * T::from_f64(Status::NONDEGENERATE.0 as f64);
+
+        let u1xw1 = l1.cross(&w1);
+        let u3xw3 = l3.cross(&w3);
+        let cb = c.mul_dual(b0.re.c[0], b0.du.c[0]);
+        let ca = c.mul_dual(a0.re.c[0], a0.du.c[0]);
+        let da = d.mul_dual(a0.re.c[0], a0.du.c[0]);
+        let db = d.mul_dual(b0.re.c[0], b0.du.c[0]);
+        let branch = |y: Hmd<T, K>, x: Hmd<T, K>| {
+            let alpha2 = y.atan2(&x); // (28)
+            let r2 = l2.screw(&alpha2); // (31)
+            let v1 = l3.image(&r2); // (32) v1 = R2 u3
+            let alpha1 = l1.dot(&v1.cross(&w1)).atan2(&l1.cross(&v1).dot(&u1xw1)); // (34)
+            let v3 = l1.image(&r2.transpose()); // (35) v3 = R2^T u1
+            let alpha3 = l3.dot(&w3.cross(&v3)).atan2(&l3.cross(&v3).dot(&u3xw3)); // (37)
+            let joints = [alpha1, alpha2, alpha3];
+            let mut sum = T::zero();
+            for j in &joints {
+                for k in 0..K {
+                    sum += j.re.c[k] + j.du.c[k];
+                }
+            }
+            let status = shared + sum.finite_flag() * T::from_f64(Status::FINITE.0 as f64);
+            (joints, status)
+        };
+        let (j0, s0) = branch(cb + da, ca - db);
+        let (j1, s1) = branch(cb - da, ca + db);
+        RawSolution {
+            joints: [j0, j1],
+            status: [s0, s1],
+        }
+    }
+}
+
+impl Chain3C<f64> {
+    /// A chain from three lines, checking the Main Theorem's axis conditions
+    /// `Re(u2 x u1) != 0` and `Re(u2 x u3) != 0`.
+    pub fn new(lines: [Line<f64>; 3]) -> Result<Self, ChainError> {
+        for (i, l) in lines.iter().enumerate() {
+            let (u, m) = (l.direction(), l.moment());
+            let n = (u[0] * u[0] + u[1] * u[1] + u[2] * u[2]).sqrt();
+            let dot = u[0] * m[0] + u[1] * m[1] + u[2] * m[2];
+            let error = (n - 1.0).abs().max(dot.abs());
+            if !(error <= 1e-9) {
+                return Err(ChainError::NotUnitLine {
+                    joint: i + 1,
+                    error,
+                });
+            }
+        }
+        let sine = |a: [f64; 3], b: [f64; 3]| {
+            let x = [
+                a[1] * b[2] - a[2] * b[1],
+                a[2] * b[0] - a[0] * b[2],
+                a[0] * b[1] - a[1] * b[0],
+            ];
+            (x[0] * x[0] + x[1] * x[1] + x[2] * x[2]).sqrt()
+        };
+        let d = lines.map(|l| l.direction());
+        for (first, second) in [(1usize, 2usize), (3, 2)] {
+            let s = sine(d[second - 1], d[first - 1]);
+            if !(s > AXIS_PARALLEL_TOL) {
+                let (first, second) = (first.min(second), first.max(second));
+                return Err(ChainError::ParallelAxes {
+                    first,
+                    second,
+                    sine: s,
+                });
+            }
+        }
+        Ok(Chain3C { lines })
+    }
+
+    /// Forward kinematics on the hyper-state (Eq. 17).
+    pub fn forward<const K: usize>(&self, joints: &[Hmd<f64, K>; 3]) -> HyperState<K> {
+        HyperState::from_tensor_unchecked(self.forward_tensor(joints))
+    }
+
+    /// The raw inverse kernel over `f64`: both branches and the status words.
+    pub fn inverse_kernel<const K: usize>(
+        &self,
+        target: &DualTensor<f64, K>,
+    ) -> ([[Hmd<f64, K>; 3]; 2], [u32; 2]) {
+        let raw = self.inverse_raw(target);
+        (raw.joints, raw.status_bits())
+    }
+
+    /// The closed-form inverse on a validated hyper-state: both branches with status and
+    /// forward-kinematics residual.
+    pub fn inverse<const K: usize>(&self, target: &HyperState<K>) -> Solution<K> {
+        let raw = self.inverse_raw(target.tensor());
+        let status = raw.status_bits();
+        let branch = |i: usize| {
+            let joints = raw.joints[i];
+            Branch {
+                joints,
+                status: Status(status[i]),
+                fk_residual: residual(&self.forward_tensor(&joints), target.tensor()),
+            }
+        };
+        Solution {
+            branches: [branch(0), branch(1)],
+        }
+    }
+}
+
+/// Largest absolute coefficient difference between two tensors (infinite if not finite).
+pub fn residual<const K: usize>(a: &DualTensor<f64, K>, b: &DualTensor<f64, K>) -> f64 {
+    let mut worst = 0.0f64;
+    for (x, y) in a.0.iter().flatten().zip(b.0.iter().flatten()) {
+        for k in 0..K {
+            for e in [x.re.c[k] - y.re.c[k], x.du.c[k] - y.du.c[k]] {
+                if !e.is_finite() {
+                    return f64::INFINITY;
+                }
+                worst = worst.max(e.abs());
+            }
+        }
+    }
+    worst
+}

@@ -1,0 +1,333 @@
+//! The hyper-state of rigid-body motion (Section 2-3): the HMD tensor of a pose and its
+//! time derivatives, its invariants `a_k`, `Phi_k` and the higher-order accelerations.
+
+use crate::{DualTensor, Hmd, Multidual, Real};
+use core::fmt;
+use nalgebra::{Isometry3, Matrix3, Matrix4, Rotation3, Translation3, UnitQuaternion, Vector3};
+
+/// Default tolerance of the orthogonality test `R R^T = I`, relative to the square of
+/// the target's largest coefficient (at least 1).
+pub const ORTHOGONALITY_TOL: f64 = 1e-9;
+
+/// What is wrong with a target hyper-state.
+#[derive(Clone, Debug, PartialEq)]
+pub enum TargetError {
+    /// An entry of the tensor has a NaN or infinite coefficient.
+    NotFinite {
+        /// Row, 0-based.
+        row: usize,
+        /// Column, 0-based.
+        col: usize,
+    },
+    /// `R R^T - I` is not zero within the tolerance.
+    NotOrthogonal {
+        /// Row of the worst entry of `R R^T - I`, 0-based.
+        row: usize,
+        /// Column, 0-based.
+        col: usize,
+        /// `"re"` or `"du"`.
+        part: &'static str,
+        /// Coefficient index k (of eps^k).
+        coefficient: usize,
+        /// The value found.
+        value: f64,
+        /// The tolerance it exceeded.
+        tolerance: f64,
+    },
+    /// The rotation is a reflection: `det Re(R) < 0`.
+    Improper {
+        /// The determinant found.
+        det: f64,
+    },
+    /// The number of pose derivatives is not the order plus one.
+    WrongCount {
+        /// Expected (K = order + 1).
+        expected: usize,
+        /// Found.
+        found: usize,
+    },
+    /// A pose derivative's last row is not `[0 0 0 1]` (pose) or `[0 0 0 0]` (derivatives).
+    NotHomogeneous {
+        /// Which derivative, 0 for the pose itself.
+        derivative: usize,
+    },
+}
+
+impl fmt::Display for TargetError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            TargetError::NotFinite { row, col } => {
+                write!(f, "target entry [{row}][{col}] has a coefficient that is not finite")
+            }
+            TargetError::NotOrthogonal { row, col, part, coefficient, value, tolerance } => write!(
+                f,
+                "target is not orthogonal: (R R^T - I)[{row}][{col}] has {part}[{coefficient}] = {value:e} \
+                 (tolerance {tolerance:e})"
+            ),
+            TargetError::Improper { det } => {
+                write!(f, "target rotation is improper: det = {det} (a reflection)")
+            }
+            TargetError::WrongCount { expected, found } => write!(
+                f,
+                "expected {expected} pose matrices (g, g', ..., one per order plus the pose), got {found}"
+            ),
+            TargetError::NotHomogeneous { derivative } => write!(
+                f,
+                "pose derivative {derivative}: the last row must be [0 0 0 {}]",
+                if *derivative == 0 { 1 } else { 0 }
+            ),
+        }
+    }
+}
+
+impl std::error::Error for TargetError {}
+
+impl<T: Real, const K: usize> DualTensor<T, K> {
+    /// The orthogonal HMD tensor `(I + eps0 rho x) R` (Eq. 5, 13) from multidual rotation
+    /// and translation (each a truncated Taylor series in time).
+    pub fn from_rotation_translation(
+        rotation: &[[Multidual<T, K>; 3]; 3],
+        translation: &[Multidual<T, K>; 3],
+    ) -> Self {
+        let [x, y, z] = *translation;
+        let o = Multidual::zero();
+        let s = [[o, -z, y], [z, o, -x], [-y, x, o]];
+        DualTensor([0, 1, 2].map(|i| {
+            [0, 1, 2].map(|j| {
+                let mut du = Multidual::zero();
+                for (k, sk) in s[i].iter().enumerate() {
+                    du += sk.mul_md(&rotation[k][j]);
+                }
+                Hmd::new(rotation[i][j], du)
+            })
+        }))
+    }
+
+    /// The multidual rotation `R` and translation `rho` of the tensor: `(rho x) = D R^T`.
+    pub fn rotation_translation(&self) -> ([[Multidual<T, K>; 3]; 3], [Multidual<T, K>; 3]) {
+        let r = self.0.map(|row| row.map(|x| x.re));
+        let mut s = [[Multidual::zero(); 3]; 3];
+        for (i, si) in s.iter_mut().enumerate() {
+            for (j, sij) in si.iter_mut().enumerate() {
+                for k in 0..3 {
+                    *sij += self.0[i][k].du.mul_md(&r[j][k]);
+                }
+            }
+        }
+        let half = T::from_f64(0.5);
+        let rho = [
+            (s[2][1] - s[1][2]).scale(half),
+            (s[0][2] - s[2][0]).scale(half),
+            (s[1][0] - s[0][1]).scale(half),
+        ];
+        (r, rho)
+    }
+}
+
+/// A validated target: an orthogonal HMD tensor (Eq. 13, 14), the hyper-state of a
+/// rigid-body motion up to order `K - 1` at one instant.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct HyperState<const K: usize> {
+    tensor: DualTensor<f64, K>,
+}
+
+/// The invariants of a hyper-state as time derivatives (Eq. 2, 15, 16): index k holds
+/// `a_k` and `Phi_k = R^(k) R^T`; index 0 holds `a_0 = 0` and `Phi_0 = I`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Invariants<const K: usize> {
+    /// `a_k = rho^(k) - Phi_k rho`.
+    pub a: [[f64; 3]; K],
+    /// `Phi_k = R^(k) R^T`, row major.
+    pub phi: [[[f64; 3]; 3]; K],
+}
+
+impl<const K: usize> Invariants<K> {
+    /// The k-th order acceleration of the body point now at `r` (Eq. 1):
+    /// `a_r^[k] = a_k + Phi_k r` (k = 1 is the velocity, 2 the acceleration, ...).
+    pub fn acceleration(&self, k: usize, r: [f64; 3]) -> Option<[f64; 3]> {
+        let (a, p) = (self.a.get(k)?, self.phi.get(k)?);
+        Some([0, 1, 2].map(|i| a[i] + p[i][0] * r[0] + p[i][1] * r[1] + p[i][2] * r[2]))
+    }
+}
+
+fn factorials<const K: usize>() -> [f64; K] {
+    let mut f = [1.0; K];
+    for k in 1..K {
+        f[k] = f[k - 1] * k as f64;
+    }
+    f
+}
+
+impl<const K: usize> HyperState<K> {
+    /// The order n = K - 1.
+    pub const ORDER: usize = K - 1;
+
+    /// Validates an HMD tensor: finite, orthogonal (`R R^T = I` to every coefficient,
+    /// within [`ORTHOGONALITY_TOL`]) and proper.
+    pub fn from_tensor(tensor: DualTensor<f64, K>) -> Result<Self, TargetError> {
+        Self::from_tensor_with_tolerance(tensor, ORTHOGONALITY_TOL)
+    }
+
+    /// As [`HyperState::from_tensor`] with a chosen orthogonality tolerance.
+    pub fn from_tensor_with_tolerance(
+        tensor: DualTensor<f64, K>,
+        tolerance: f64,
+    ) -> Result<Self, TargetError> {
+        let mut scale = 1.0f64;
+        for (e, x) in tensor.0.iter().flatten().enumerate() {
+            for v in x.re.c.iter().chain(x.du.c.iter()) {
+                if !v.is_finite() {
+                    return Err(TargetError::NotFinite {
+                        row: e / 3,
+                        col: e % 3,
+                    });
+                }
+                scale = scale.max(v.abs());
+            }
+        }
+        let tol = tolerance * scale * scale;
+        let err = tensor
+            .mul_tensor(&tensor.transpose())
+            .sub(&DualTensor::identity());
+        let mut worst: Option<TargetError> = None;
+        let mut worst_value = tol;
+        for (e, x) in err.0.iter().flatten().enumerate() {
+            for (part, m) in [("re", &x.re), ("du", &x.du)] {
+                for (k, v) in m.c.iter().enumerate() {
+                    if v.abs() > worst_value {
+                        worst_value = v.abs();
+                        worst = Some(TargetError::NotOrthogonal {
+                            row: e / 3,
+                            col: e % 3,
+                            part,
+                            coefficient: k,
+                            value: *v,
+                            tolerance: tol,
+                        });
+                    }
+                }
+            }
+        }
+        if let Some(e) = worst {
+            return Err(e);
+        }
+        let r = tensor.real();
+        let det = Matrix3::from_fn(|i, j| r[i][j]).determinant();
+        if det < 0.0 {
+            return Err(TargetError::Improper { det });
+        }
+        Ok(HyperState { tensor })
+    }
+
+    /// Wraps a tensor known to be orthogonal (the output of forward kinematics).
+    pub(crate) fn from_tensor_unchecked(tensor: DualTensor<f64, K>) -> Self {
+        HyperState { tensor }
+    }
+
+    /// A pose at rest (every derivative zero).
+    pub fn from_pose(pose: &Isometry3<f64>) -> Self {
+        let m = pose.to_homogeneous();
+        let rot = [0, 1, 2].map(|i| [0, 1, 2].map(|j| Multidual::constant(m[(i, j)])));
+        let pos = [0, 1, 2].map(|i| Multidual::constant(m[(i, 3)]));
+        HyperState {
+            tensor: DualTensor::from_rotation_translation(&rot, &pos),
+        }
+    }
+
+    /// The hyper-state of a pose and its time derivatives `g, g', ..., g^(n)`, 4 x 4
+    /// homogeneous matrices (Eq. 3-6). There must be exactly K of them.
+    pub fn from_pose_derivatives(g: &[Matrix4<f64>]) -> Result<Self, TargetError> {
+        if g.len() != K {
+            return Err(TargetError::WrongCount {
+                expected: K,
+                found: g.len(),
+            });
+        }
+        for (k, gk) in g.iter().enumerate() {
+            let last = if k == 0 { 1.0 } else { 0.0 };
+            let ok = (0..3).all(|j| gk[(3, j)] == 0.0) && gk[(3, 3)] == last;
+            if !ok {
+                return Err(TargetError::NotHomogeneous { derivative: k });
+            }
+        }
+        let f = factorials::<K>();
+        let rot = [0, 1, 2].map(|i| {
+            [0, 1, 2].map(|j| {
+                Multidual::from_coefficients(core::array::from_fn(|k| g[k][(i, j)] / f[k]))
+            })
+        });
+        let pos = [0, 1, 2]
+            .map(|i| Multidual::from_coefficients(core::array::from_fn(|k| g[k][(i, 3)] / f[k])));
+        Self::from_tensor(DualTensor::from_rotation_translation(&rot, &pos))
+    }
+
+    /// The hyper-state by automatic differentiation: evaluates a pose-valued function of
+    /// time, written in HMD arithmetic, at `t0 + eps` (the differential transform, Eq. 13).
+    pub fn from_time_function<F>(t0: f64, pose: F) -> Result<Self, TargetError>
+    where
+        F: FnOnce(Hmd<f64, K>) -> DualTensor<f64, K>,
+    {
+        Self::from_tensor(pose(Hmd::variable(t0)))
+    }
+
+    /// The HMD tensor.
+    pub fn tensor(&self) -> &DualTensor<f64, K> {
+        &self.tensor
+    }
+
+    /// The pose and its time derivatives `g, g', ..., g^(n)`.
+    pub fn pose_derivatives(&self) -> [Matrix4<f64>; K] {
+        let (r, p) = self.tensor.rotation_translation();
+        let f = factorials::<K>();
+        core::array::from_fn(|k| {
+            let mut m = Matrix4::zeros();
+            for i in 0..3 {
+                for j in 0..3 {
+                    m[(i, j)] = r[i][j].c[k] * f[k];
+                }
+                m[(i, 3)] = p[i].c[k] * f[k];
+            }
+            if k == 0 {
+                m[(3, 3)] = 1.0;
+            }
+            m
+        })
+    }
+
+    /// The pose at the instant, as an isometry.
+    pub fn pose(&self) -> Isometry3<f64> {
+        let g = self.pose_derivatives()[0];
+        let r = Matrix3::from_fn(|i, j| g[(i, j)]);
+        let rot = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(r));
+        Isometry3::from_parts(Translation3::new(g[(0, 3)], g[(1, 3)], g[(2, 3)]), rot)
+    }
+
+    /// The invariants `a_k`, `Phi_k` (Eq. 2, 14-16), as time derivatives.
+    pub fn invariants(&self) -> Invariants<K> {
+        let (r, p) = self.tensor.rotation_translation();
+        let f = factorials::<K>();
+        let r0 = Matrix3::from_fn(|i, j| r[i][j].c[0]);
+        let p0 = Vector3::new(p[0].c[0], p[1].c[0], p[2].c[0]);
+        let mut inv = Invariants {
+            a: [[0.0; 3]; K],
+            phi: [[[0.0; 3]; 3]; K],
+        };
+        for k in 0..K {
+            let rk = Matrix3::from_fn(|i, j| r[i][j].c[k] * f[k]);
+            let pk = Vector3::new(p[0].c[k], p[1].c[k], p[2].c[k]) * f[k];
+            let phi = rk * r0.transpose();
+            let a = if k == 0 {
+                Vector3::zeros()
+            } else {
+                pk - phi * p0
+            };
+            for i in 0..3 {
+                inv.a[k][i] = a[i];
+                for j in 0..3 {
+                    inv.phi[k][i][j] = phi[(i, j)];
+                }
+            }
+        }
+        inv
+    }
+}

@@ -1,0 +1,74 @@
+//! Hyper-multidual (HMD) numbers and the closed-form inverse kinematics of 3C serial
+//! chains on the hyper-state: pose, velocity, acceleration, jerk, ... solved at once.
+//!
+//! The paper's example (Fig. 1, with the corrected moment of u2, see ERRATA.md):
+//!
+//! ```
+//! use hmd_runtime::{Chain3C, DualTensor, Hmd, HyperState, Line};
+//!
+//! let s = core::f64::consts::FRAC_1_SQRT_2;
+//! let chain = Chain3C::new([
+//!     Line::new([1.0, 0.0, 0.0], [0.0, 0.0, 1.0])?,
+//!     Line::new([s, 0.0, s], [0.5 * s, 0.0, -0.5 * s])?,
+//!     Line::new([-s, -s, 0.0], [1.0, -1.0, 0.0])?,
+//! ])?;
+//! // The target of Fig. 1 as Taylor coefficients (re: eps^0..eps^3, du: eps0 eps^0..eps^3).
+//! let h = |re: [f64; 4], du: [f64; 4]| Hmd::<f64, 4>::from_coefficients(re, du);
+//! let target = HyperState::from_tensor(DualTensor([
+//!     [h([1., 0., 0., 0.], [0., 0., 0., -6.]), h([0., 0., 0., 3.], [0., 0., 18., 0.]), h([0., 0., 1., 0.], [0., 6., 0., -35.])],
+//!     [h([0., 0., 0., 3.], [0., 0., 19., 0.]), h([1., 0., -18., 0.], [0., -6., 0., 30.]), h([0., -6., 0., 36.], [-1., 0., 17., -1.])],
+//!     [h([0., 0., -1., 0.], [0., -6., 0., 38.]), h([0., 6., 0., -36.], [1., 0., -17., 1.]), h([1., 0., -18., 0.], [0., -6., 0., 24.])],
+//! ]))?;
+//! let solution = chain.inverse(&target);
+//! let primary = &solution.branches[0];
+//! assert!(primary.status.is_valid());
+//! assert!(primary.fk_residual < 1e-12);
+//! // alpha2 of the primary solution (Fig. 2): -1.910633236 + 4.242640687 eps^3 + eps0 (...)
+//! assert!((primary.joints[1].re.c[0] + 1.910633236).abs() < 1e-9);
+//! assert!((primary.joints[1].re.c[3] - 4.242640687).abs() < 1e-9);
+//! // Table 1 reads time derivatives: alpha1' = 6 rad/s, d1' = -12 mm/s.
+//! let (alpha1, d1) = primary.joints[0].derivatives();
+//! assert!((alpha1[1] - 6.0).abs() < 1e-9 && (d1[1] + 12.0).abs() < 1e-9);
+//! println!("alpha1 = {}", primary.joints[0]);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+//!
+//! Every algorithm is generic over [`Real`], so the same code runs over `f64`, `f32` and
+//! the symbolic scalar of the `codegen` crate, which traces it into straight-line kernels.
+//! Nothing here allocates: numbers, vectors and tensors are fixed-size arrays.
+
+#![warn(missing_docs)]
+#![forbid(unsafe_code)]
+
+mod chain;
+mod hmd;
+mod hyper_state;
+mod line;
+mod multidual;
+mod real;
+mod status;
+mod tensor;
+
+pub use chain::{
+    residual, Branch, Chain3C, ChainError, RawSolution, Solution, AXIS_PARALLEL_TOL,
+    NONDEGENERATE_TOL, REACHABLE_TOL, REGULAR_TOL,
+};
+pub use hmd::Hmd;
+pub use hyper_state::{HyperState, Invariants, TargetError, ORTHOGONALITY_TOL};
+pub use line::{Line, LineError, LINE_ORTHOGONALITY_TOL};
+pub use multidual::Multidual;
+pub use nalgebra;
+pub use real::Real;
+pub use status::{IkError, LengthError, Status};
+pub use tensor::{DualTensor, DualVector};
+
+/// The largest supported number of coefficients in the generators (order 10).
+pub const MAX_ORDER: usize = 10;
+
+/// Reads one HMD number from its flat layout `[re[0..K], du[0..K]]`.
+pub(crate) fn hmd_from_flat<T: Real, const K: usize>(flat: &[T]) -> Hmd<T, K> {
+    let mut h = Hmd::zero();
+    h.re.c.copy_from_slice(&flat[..K]);
+    h.du.c.copy_from_slice(&flat[K..2 * K]);
+    h
+}

@@ -1,0 +1,133 @@
+//! Status bits of an IK branch (DESIGN.md) and the typed errors of the safe API.
+
+use core::fmt;
+
+/// Status of a branch: bit flags computed without branching (DESIGN.md table).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Status(pub u32);
+
+impl Status {
+    /// Bit 0: the Main Theorem's (21) holds, `c^2 <= a^2 + b^2` on real parts.
+    pub const REACHABLE: Status = Status(1);
+    /// Bit 1: `d` (Eq. 29) is not ~0, the branches are distinct and the higher-order
+    /// coefficients finite.
+    pub const REGULAR: Status = Status(2);
+    /// Bit 2: (22) holds, `R u3 != +-u1`, so alpha1 and alpha3 are unique.
+    pub const NONDEGENERATE: Status = Status(4);
+    /// Bit 3: every output coefficient is finite.
+    pub const FINITE: Status = Status(8);
+    /// All four bits: the branch is valid.
+    pub const VALID: Status = Status(15);
+
+    /// Whether every bit of `flag` is set.
+    pub fn contains(self, flag: Status) -> bool {
+        self.0 & flag.0 == flag.0
+    }
+
+    /// Whether all four bits are set.
+    pub fn is_valid(self) -> bool {
+        self.contains(Status::VALID)
+    }
+
+    /// `Ok` for a valid branch, else the first condition that fails.
+    pub fn check(self) -> Result<(), IkError> {
+        for (flag, err) in [
+            (Status::REACHABLE, IkError::Unreachable),
+            (Status::NONDEGENERATE, IkError::Degenerate),
+            (Status::REGULAR, IkError::Singular),
+            (Status::FINITE, IkError::NotFinite),
+        ] {
+            if !self.contains(flag) {
+                return Err(err);
+            }
+        }
+        Ok(())
+    }
+}
+
+impl fmt::Display for Status {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let names = [
+            (Status::REACHABLE, "REACHABLE"),
+            (Status::REGULAR, "REGULAR"),
+            (Status::NONDEGENERATE, "NONDEGENERATE"),
+            (Status::FINITE, "FINITE"),
+        ];
+        let set: Vec<&str> = names
+            .iter()
+            .filter(|(b, _)| self.contains(*b))
+            .map(|(_, n)| *n)
+            .collect();
+        if set.is_empty() {
+            write!(f, "{:#06b} (none)", self.0)
+        } else {
+            write!(f, "{:#06b} ({})", self.0, set.join(" | "))
+        }
+    }
+}
+
+/// Why a branch of the inverse is not a valid solution.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum IkError {
+    /// The target violates the Main Theorem's (21): no real alpha2 exists.
+    Unreachable,
+    /// `d = 0` (Eq. 29): the two branches coincide and the higher-order coefficients of
+    /// alpha2 are not defined.
+    Singular,
+    /// `R u3 = +-u1` (22): alpha1 and alpha3 are not unique.
+    Degenerate,
+    /// Some coefficient is not finite.
+    NotFinite,
+}
+
+impl fmt::Display for IkError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            IkError::Unreachable => {
+                "target unreachable: |u1 (R - u2 (x) u2) u3| exceeds |u2 x u1| |u2 x u3| (Main Theorem, 21)"
+            }
+            IkError::Singular => "singular target: d = 0 (Eq. 29), the branches coincide",
+            IkError::Degenerate => "degenerate target: R u3 = +-u1 (Main Theorem, 22)",
+            IkError::NotFinite => "a joint coefficient is not finite",
+        })
+    }
+}
+
+impl std::error::Error for IkError {}
+
+/// A flat buffer of the wrong length.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct LengthError {
+    /// What the buffer holds.
+    pub what: &'static str,
+    /// Length expected.
+    pub expected: usize,
+    /// Length found.
+    pub found: usize,
+}
+
+impl LengthError {
+    pub(crate) fn check(what: &'static str, expected: usize, found: usize) -> Result<(), Self> {
+        if expected == found {
+            Ok(())
+        } else {
+            Err(LengthError {
+                what,
+                expected,
+                found,
+            })
+        }
+    }
+}
+
+impl fmt::Display for LengthError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "{} needs {} values, got {}",
+            self.what, self.expected, self.found
+        )
+    }
+}
+
+impl std::error::Error for LengthError {}
