@@ -1,2 +1,122 @@
-//! Placeholder, replaced below.
-fn main() {}
+//! One complete inverse (both branches, status words, all coefficients) and one forward
+//! kinematics, for two chains at orders 0, 1, 2, 3, 4, 6, 8, by every implementation:
+//!
+//! - `generic`: the runtime's `Chain3C::<f64>::inverse_kernel::<K>`;
+//! - `num_dual`: Algorithm 1 written with num-dual types (benches/common/num_dual_ik.rs);
+//! - `fd_generic`: finite differences, `2m + 1` order-0 inverses (generic kernel) and
+//!   central differences (orders 1 and 2: m = 1; order 3: m = 2).
+//!
+//! Benchmark ids: `ik_<chain>/<implementation>/<order>`, `fk_<chain>/<implementation>/<order>`.
+//! Run `scripts/bench_report` afterwards for the markdown table.
+
+use criterion::{black_box, criterion_group, criterion_main, BenchmarkId, Criterion};
+use hmd_runtime::DualTensor;
+use std::time::Duration;
+
+mod common;
+use common::fd;
+use common::fixtures::{self, ChainId};
+use common::num_dual_ik as nd;
+
+/// Generic kernel and forward kinematics of one order.
+macro_rules! generic_orders {
+    ($c:ident, $id:expr; $($k:literal),*) => {{
+        let id: ChainId = $id;
+        let chain = fixtures::chain(id);
+        let mut g = $c.benchmark_group(format!("ik_{}", id.name()));
+        $(
+            let t = fixtures::target::<$k>(id);
+            g.bench_with_input(BenchmarkId::new("generic", $k - 1), &t, |b, t| {
+                b.iter(|| black_box(&chain).inverse_kernel::<$k>(black_box(t)))
+            });
+        )*
+        g.finish();
+        let mut g = $c.benchmark_group(format!("fk_{}", id.name()));
+        $(
+            let j = fixtures::joints::<$k>(id);
+            g.bench_with_input(BenchmarkId::new("generic", $k - 1), &j, |b, j| {
+                b.iter(|| black_box(&chain).forward_tensor::<$k>(black_box(j)))
+            });
+        )*
+        g.finish();
+    }};
+}
+
+/// num-dual's version of one order with the number type `$t`.
+macro_rules! num_dual_orders {
+    ($c:ident, $id:expr; $($t:ty => $k:literal),*) => {{
+        let id: ChainId = $id;
+        let mut g = $c.benchmark_group(format!("ik_{}", id.name()));
+        $(
+            let lines = fixtures::axes(id).map(|(u, m)| nd::line::<$t>(u, m));
+            let t = nd::target::<$t, $k>(&fixtures::target::<$k>(id));
+            g.bench_with_input(BenchmarkId::new("num_dual", $k - 1), &(lines, t), |b, (l, t)| {
+                b.iter(|| nd::inverse::<$t>(black_box(l), black_box(t)))
+            });
+        )*
+        g.finish();
+    }};
+}
+
+fn generic(c: &mut Criterion) {
+    for id in ChainId::ALL {
+        generic_orders!(c, id; 1, 2, 3, 4, 5, 7, 9);
+    }
+}
+
+fn num_dual(c: &mut Criterion) {
+    use num_dual::{Dual2, Dual2_64, Dual3, Dual3_64, Dual64};
+    for id in ChainId::ALL {
+        num_dual_orders!(c, id;
+            f64 => 1, Dual64 => 2, Dual2_64 => 3, Dual3_64 => 4,
+            Dual2<Dual2_64> => 5, Dual3<Dual3_64> => 7, Dual3<Dual3<Dual2_64>> => 9);
+    }
+}
+
+/// The step of the timed finite differences (the error study sweeps it).
+const FD_STEP: f64 = 1e-2;
+
+fn finite_differences(c: &mut Criterion) {
+    for id in ChainId::ALL {
+        let chain = fixtures::chain(id);
+        let mut g = c.benchmark_group(format!("ik_{}", id.name()));
+        let s3: [DualTensor<f64, 1>; 3] = fd::samples(id, 0.0, FD_STEP, 1).try_into().unwrap();
+        let s5: [DualTensor<f64, 1>; 5] = fd::samples(id, 0.0, FD_STEP, 2).try_into().unwrap();
+        // Orders 1 and 2 share the 3-point stencil (velocity and acceleration together).
+        for order in [1usize, 2] {
+            g.bench_with_input(BenchmarkId::new("fd_generic", order), &s3, |b, s| {
+                b.iter(|| {
+                    let ch = black_box(&chain);
+                    let x: [fd::Sample; 3] = core::array::from_fn(|i| {
+                        fd::sample_of(&ch.inverse_kernel::<1>(black_box(&s[i])).0)
+                    });
+                    fd::central3(&x, black_box(FD_STEP))
+                })
+            });
+        }
+        g.bench_with_input(BenchmarkId::new("fd_generic", 3), &s5, |b, s| {
+            b.iter(|| {
+                let ch = black_box(&chain);
+                let x: [fd::Sample; 5] = core::array::from_fn(|i| {
+                    fd::sample_of(&ch.inverse_kernel::<1>(black_box(&s[i])).0)
+                });
+                fd::central5(&x, black_box(FD_STEP))
+            })
+        });
+        g.finish();
+    }
+}
+
+fn config() -> Criterion {
+    Criterion::default()
+        .sample_size(20)
+        .warm_up_time(Duration::from_millis(300))
+        .measurement_time(Duration::from_millis(800))
+}
+
+criterion_group! {
+    name = benches;
+    config = config();
+    targets = generic, num_dual, finite_differences
+}
+criterion_main!(benches);
