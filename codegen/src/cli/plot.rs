@@ -1,0 +1,123 @@
+//! SVG line plots with `plotters` (SVG backend only, no system fonts needed).
+
+use plotters::prelude::*;
+use std::path::Path;
+
+/// A line of a panel: `(t, y)` points; non-finite values break the line.
+pub struct Series {
+    /// Legend text.
+    pub name: String,
+    /// Palette index (the joint).
+    pub color: usize,
+    /// Drawn lighter and thinner (the second branch).
+    pub light: bool,
+    /// The points.
+    pub points: Vec<(f64, f64)>,
+}
+
+/// One panel: a y axis and its series.
+pub struct Panel {
+    /// The y axis description.
+    pub y_label: String,
+    /// The lines.
+    pub series: Vec<Series>,
+}
+
+fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for v in values.filter(|v| v.is_finite()) {
+        lo = lo.min(v);
+        hi = hi.max(v);
+    }
+    if !lo.is_finite() {
+        return (-1.0, 1.0);
+    }
+    let span = hi - lo;
+    let pad = if span > 1e-12 * hi.abs().max(lo.abs()).max(1e-300) {
+        0.05 * span
+    } else {
+        0.5 * hi.abs().max(1e-3)
+    };
+    (lo - pad, hi + pad)
+}
+
+const PALETTE: [RGBColor; 3] = [
+    RGBColor(200, 30, 30),
+    RGBColor(30, 90, 200),
+    RGBColor(20, 150, 60),
+];
+
+/// Draws `panels` stacked vertically into an SVG file.
+pub fn plot(path: &Path, title: &str, panels: &[Panel]) -> Result<(), String> {
+    let e = |e: &dyn std::fmt::Display| format!("cannot draw {}: {e}", path.display());
+    let root = SVGBackend::new(path, (1000, 420 * panels.len().max(1) as u32)).into_drawing_area();
+    root.fill(&WHITE).map_err(|x| e(&x))?;
+    let root = root.titled(title, ("sans-serif", 22)).map_err(|x| e(&x))?;
+    let areas = root.split_evenly((panels.len().max(1), 1));
+    for (area, panel) in areas.iter().zip(panels) {
+        let (x0, x1) = range(
+            panel
+                .series
+                .iter()
+                .flat_map(|s| s.points.iter().map(|p| p.0)),
+        );
+        let (y0, y1) = range(
+            panel
+                .series
+                .iter()
+                .flat_map(|s| s.points.iter().map(|p| p.1)),
+        );
+        let mut chart = ChartBuilder::on(area)
+            .margin(12)
+            .x_label_area_size(36)
+            .y_label_area_size(70)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(|x| e(&x))?;
+        chart
+            .configure_mesh()
+            .x_desc("t [s]")
+            .y_desc(panel.y_label.as_str())
+            .draw()
+            .map_err(|x| e(&x))?;
+        for s in &panel.series {
+            let base = PALETTE[s.color % PALETTE.len()];
+            let style = if s.light {
+                ShapeStyle::from(base.mix(0.45)).stroke_width(1)
+            } else {
+                ShapeStyle::from(base).stroke_width(2)
+            };
+            // Split at non-finite values so an invalid sample leaves a gap.
+            let mut segments: Vec<Vec<(f64, f64)>> = vec![Vec::new()];
+            for &(x, y) in &s.points {
+                if x.is_finite() && y.is_finite() {
+                    if let Some(last) = segments.last_mut() {
+                        last.push((x, y));
+                    }
+                } else if segments.last().is_some_and(|l| !l.is_empty()) {
+                    segments.push(Vec::new());
+                }
+            }
+            let mut labelled = false;
+            for seg in segments.into_iter().filter(|s| !s.is_empty()) {
+                let drawn = chart
+                    .draw_series(LineSeries::new(seg, style))
+                    .map_err(|x| e(&x))?;
+                if !labelled {
+                    drawn
+                        .label(s.name.as_str())
+                        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
+                    labelled = true;
+                }
+            }
+        }
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .position(SeriesLabelPosition::UpperRight)
+            .draw()
+            .map_err(|x| e(&x))?;
+    }
+    root.present().map_err(|x| e(&x))?;
+    Ok(())
+}
