@@ -184,6 +184,15 @@ pub fn emit_rust_body(kernel: &Kernel) -> Result<TokenStream, CodegenError> {
 /// A complete `fn name(params) { .. }` (no visibility; prepend `pub` tokens as needed) with
 /// the operation counts as doc lines and lints of straight-line code allowed.
 pub fn emit_rust_fn(kernel: &Kernel, name: &str) -> Result<TokenStream, CodegenError> {
+    fn_tokens(kernel, name, TokenStream::new(), TokenStream::new())
+}
+
+fn fn_tokens(
+    kernel: &Kernel,
+    name: &str,
+    vis: TokenStream,
+    doc: TokenStream,
+) -> Result<TokenStream, CodegenError> {
     check_ident(name, "a function name")?;
     let body = emit_rust_body(kernel)?;
     let params: Vec<TokenStream> = kernel
@@ -211,24 +220,20 @@ pub fn emit_rust_fn(kernel: &Kernel, name: &str) -> Result<TokenStream, CodegenE
     let (a, b) = (format!(" {a}"), format!(" {b}"));
     let f = ident(name);
     Ok(quote! {
+        #doc
         #[doc = #a]
         #[doc = #b]
         #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables, non_snake_case)]
         #[inline]
-        fn #f(#(#params),*) {
+        #vis fn #f(#(#params),*) {
             #body
         }
     })
 }
 
 fn kernel_tokens(kernel: &Kernel, name: &str, doc: &str) -> Result<TokenStream, CodegenError> {
-    let f = emit_rust_fn(kernel, name)?;
     let doc = format!(" {doc}");
-    Ok(quote! {
-        #[doc = #doc]
-        #[doc = ""]
-        pub #f
-    })
+    fn_tokens(kernel, name, quote!(pub), quote!(#[doc = #doc] #[doc = ""]))
 }
 
 pub(crate) fn kernels(spec: &KernelSpec) -> Result<TokenStream, CodegenError> {
@@ -250,8 +255,7 @@ pub(crate) fn kernels(spec: &KernelSpec) -> Result<TokenStream, CodegenError> {
 
 pub(crate) fn source(spec: &KernelSpec) -> Result<String, CodegenError> {
     let tokens = kernels(spec)?;
-    let file: syn::File =
-        syn::parse2(tokens).map_err(|e| CodegenError::Rust(e.to_string()))?;
+    let file: syn::File = syn::parse2(tokens).map_err(|e| CodegenError::Rust(e.to_string()))?;
     let mut s = String::new();
     for l in banner(spec) {
         s.push_str(&format!("// {l}\n"));

@@ -208,6 +208,88 @@ impl Kernel {
         self.graph.counts(&self.outputs())
     }
 
+    /// Interprets the live graph over `f64` (for tests and tools): `inputs` holds one slice
+    /// per input parameter in signature order (a scalar input is a slice of length 1);
+    /// returns one vector per output parameter (U32 outputs as their `f64` value before
+    /// conversion). Fails if the number or length of the inputs does not match.
+    pub fn eval(&self, inputs: &[&[f64]]) -> Result<Vec<Vec<f64>>, String> {
+        let decl: Vec<(&str, usize)> = self
+            .params
+            .iter()
+            .filter_map(|p| match p {
+                Param::InputArray { name, len } => Some((name.as_str(), *len)),
+                Param::InputScalar { name } => Some((name.as_str(), 1)),
+                Param::Output { .. } => None,
+            })
+            .collect();
+        if decl.len() != inputs.len() {
+            return Err(format!(
+                "kernel takes {} inputs, got {}",
+                decl.len(),
+                inputs.len()
+            ));
+        }
+        for ((name, len), x) in decl.iter().zip(inputs) {
+            if *len != x.len() {
+                return Err(format!(
+                    "input `{name}` needs {len} values, got {}",
+                    x.len()
+                ));
+            }
+        }
+        let g = &self.graph;
+        let mut v = vec![0.0f64; g.len()];
+        for id in self.schedule() {
+            use Node::*;
+            let a = |i: Id| v[i.index()];
+            let flag = |b: bool| if b { 1.0 } else { 0.0 };
+            let x = match g.node(id) {
+                Const(b) => f64::from_bits(b),
+                Input(n) => {
+                    let inp = &g.inputs()[n as usize];
+                    let p = decl
+                        .iter()
+                        .position(|(name, _)| *name == inp.array)
+                        .unwrap();
+                    inputs[p][inp.index.unwrap_or(0)]
+                }
+                Add(x, y) => a(x) + a(y),
+                Sub(x, y) => a(x) - a(y),
+                Mul(x, y) => a(x) * a(y),
+                Div(x, y) => a(x) / a(y),
+                Neg(x) => -a(x),
+                Sqrt(x) => a(x).sqrt(),
+                Sin(x) => a(x).sin(),
+                Cos(x) => a(x).cos(),
+                Atan2(x, y) => a(x).atan2(a(y)),
+                Exp(x) => a(x).exp(),
+                Ln(x) => a(x).ln(),
+                Abs(x) => a(x).abs(),
+                Max(x, y) => a(x).max(a(y)),
+                Min(x, y) => a(x).min(a(y)),
+                Lt(x, y) => flag(a(x) < a(y)),
+                Le(x, y) => flag(a(x) <= a(y)),
+                Finite(x) => flag(a(x).is_finite()),
+                Select(c, x, y) => {
+                    if a(c) != 0.0 {
+                        a(x)
+                    } else {
+                        a(y)
+                    }
+                }
+            };
+            v[id.index()] = x;
+        }
+        Ok(self
+            .params
+            .iter()
+            .filter_map(|p| match p {
+                Param::Output { values, .. } => Some(values.iter().map(|i| v[i.index()]).collect()),
+                _ => None,
+            })
+            .collect())
+    }
+
     /// Operation counts of the traced code before optimization (every operation the
     /// generic code executed on the symbolic scalar).
     pub fn counts_before(&self) -> crate::ir::Counts {

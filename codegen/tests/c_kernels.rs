@@ -1,0 +1,224 @@
+//! The emitted C headers compile cleanly (gcc C99 pedantic, g++ C++17) and compute the
+//! same numbers as the runtime's generic kernels, orders 0 to 6, constant and runtime axes.
+
+mod common;
+use codegen::{c_header, Axes};
+use common::*;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+
+fn tmp_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("hmd-codegen-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn run(cmd: &mut Command) -> String {
+    let out = cmd
+        .output()
+        .unwrap_or_else(|e| panic!("cannot run {cmd:?}: {e}"));
+    assert!(
+        out.status.success(),
+        "{cmd:?} failed:\n{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+const DRIVER: &str = r#"
+#include <stdio.h>
+#include "kernel.h"
+
+static double read1(void) {
+    double x = 0.0;
+    if (scanf("%lf", &x) != 1) { fprintf(stderr, "bad input\n"); }
+    return x;
+}
+
+int main(void) {
+    int n = 0, i, c;
+    static double axes[18], fk_joints[K_FK_JOINTS_LEN], fk_target[K_TARGET_LEN];
+    static double target[K_TARGET_LEN], joints[K_JOINTS_LEN];
+    uint32_t status[K_STATUS_LEN];
+    if (scanf("%d", &n) != 1) return 1;
+    for (c = 0; c < n; c++) {
+        for (i = 0; i < 18; i++) axes[i] = read1();
+        for (i = 0; i < K_FK_JOINTS_LEN; i++) fk_joints[i] = read1();
+        for (i = 0; i < K_TARGET_LEN; i++) target[i] = read1();
+        CALL_FK;
+        CALL_IK;
+        for (i = 0; i < K_TARGET_LEN; i++) printf("%.17g\n", fk_target[i]);
+        for (i = 0; i < K_JOINTS_LEN; i++) printf("%.17g\n", joints[i]);
+        printf("%u\n%u\n", (unsigned)status[0], (unsigned)status[1]);
+    }
+    return 0;
+}
+"#;
+
+fn parse(s: &str) -> f64 {
+    match s.trim() {
+        "nan" | "-nan" => f64::NAN,
+        t => t.parse().unwrap_or_else(|_| panic!("bad number {t:?}")),
+    }
+}
+
+struct Case {
+    lines: [hmd_runtime::Line<f64>; 3],
+    fk_joints: Vec<f64>,
+    target: Vec<f64>,
+}
+
+/// Compiles the driver for one header and checks it against the runtime on `cases`.
+fn check(dir: &Path, order: usize, runtime: bool, cases: &[Case]) {
+    let k = order + 1;
+    let lines = cases[0].lines;
+    let axes = if runtime {
+        Axes::Runtime
+    } else {
+        Axes::Constant(lines)
+    };
+    let header = c_header(&spec(order, axes), "k").unwrap();
+    let sub = dir.join(format!("o{order}{}", if runtime { "r" } else { "c" }));
+    std::fs::create_dir_all(&sub).unwrap();
+    std::fs::write(sub.join("kernel.h"), &header).unwrap();
+    std::fs::write(sub.join("main.c"), DRIVER).unwrap();
+    let (fk, ik) = if runtime {
+        (
+            "k_fk(axes, fk_joints, fk_target)",
+            "k_ik(axes, target, joints, status)",
+        )
+    } else {
+        (
+            "(void)axes; k_fk(fk_joints, fk_target)",
+            "k_ik(target, joints, status)",
+        )
+    };
+    let exe = sub.join("driver");
+    run(Command::new("gcc")
+        .args([
+            "-std=c99",
+            "-O2",
+            "-Wall",
+            "-Wextra",
+            "-Wpedantic",
+            "-Werror",
+        ])
+        .arg(format!("-DCALL_FK={fk}"))
+        .arg(format!("-DCALL_IK={ik}"))
+        .arg("-I")
+        .arg(&sub)
+        .arg(sub.join("main.c"))
+        .arg("-o")
+        .arg(&exe)
+        .arg("-lm"));
+    // The header alone as C++17.
+    std::fs::write(
+        sub.join("use.cpp"),
+        "#include \"kernel.h\"\nint main() { return 0; }\n",
+    )
+    .unwrap();
+    run(Command::new("g++")
+        .args(["-std=c++17", "-Wall", "-Werror", "-fsyntax-only", "-I"])
+        .arg(&sub)
+        .arg(sub.join("use.cpp")));
+
+    let mut input = format!("{}\n", cases.len());
+    for c in cases {
+        for x in axes_flat(&c.lines)
+            .iter()
+            .chain(&c.fk_joints)
+            .chain(&c.target)
+        {
+            input.push_str(&format!("{x:?}\n"));
+        }
+    }
+    let mut child = Command::new(&exe)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .spawn()
+        .unwrap();
+    child
+        .stdin
+        .take()
+        .unwrap()
+        .write_all(input.as_bytes())
+        .unwrap();
+    let out = child.wait_with_output().unwrap();
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    let mut vals = text.lines().map(parse);
+    for (n, c) in cases.iter().enumerate() {
+        let what = format!("C order {order} runtime_axes {runtime} case {n}");
+        let fk_got: Vec<f64> = vals.by_ref().take(18 * k).collect();
+        assert_close(
+            &format!("{what} fk"),
+            &fk_got,
+            &runtime_fk(&c.lines, order, &c.fk_joints),
+            1e-13,
+            usize::MAX,
+        );
+        let ik_got: Vec<f64> = vals.by_ref().take(12 * k).collect();
+        let status: Vec<u32> = vals.by_ref().take(2).map(|x| x as u32).collect();
+        let (want, want_status) = runtime_ik(&c.lines, order, &c.target);
+        assert_close(&format!("{what} ik"), &ik_got, &want, 1e-13, k);
+        assert_eq!(status, want_status.to_vec(), "{what}: status");
+    }
+}
+
+fn cases(order: usize, lines: [hmd_runtime::Line<f64>; 3], rng: &mut Rng) -> Vec<Case> {
+    let k = order + 1;
+    let mut cases = Vec::new();
+    if order <= 3 {
+        // The paper's target truncated to order `order` is a valid hyper-state of order `order`.
+        let full = paper_target_flat();
+        let target: Vec<f64> = full.chunks(4).flat_map(|part| part[..k].to_vec()).collect();
+        cases.push(Case {
+            lines,
+            fk_joints: random_joints(rng, k),
+            target,
+        });
+    }
+    for _ in 0..4 {
+        let joints = random_joints(rng, k);
+        let target = runtime_fk(&lines, order, &joints);
+        cases.push(Case {
+            lines,
+            fk_joints: random_joints(rng, k),
+            target,
+        });
+    }
+    cases
+}
+
+#[test]
+fn c_headers_compile_and_match_runtime_orders_0_to_6() {
+    let dir = tmp_dir("equiv");
+    let paper = paper_lines();
+    let mut jobs = Vec::new();
+    let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
+    for order in 0..=6 {
+        jobs.push((order, false, cases(order, paper, &mut rng)));
+        // Runtime axes: the paper's lines and a random chain through the same kernel.
+        let mut c = cases(order, paper, &mut rng);
+        let other = random_lines(&mut rng);
+        c.extend(cases(order, other, &mut rng).into_iter().filter(|_| true));
+        jobs.push((order, true, c));
+    }
+    // Two worker threads (CI has two cores); the largest jobs first.
+    jobs.reverse();
+    let jobs = std::sync::Mutex::new(jobs);
+    std::thread::scope(|s| {
+        for _ in 0..2 {
+            s.spawn(|| loop {
+                let job = jobs.lock().unwrap().pop();
+                match job {
+                    Some((order, runtime, cases)) => check(&dir, order, runtime, &cases),
+                    None => break,
+                }
+            });
+        }
+    });
+    std::fs::remove_dir_all(&dir).ok();
+}

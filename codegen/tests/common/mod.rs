@@ -1,0 +1,164 @@
+//! Shared by the codegen tests: the paper's arm, valid targets, the runtime reference.
+#![allow(dead_code)]
+
+use codegen::{Axes, KernelSpec};
+use hmd_runtime::{Chain3C, DualTensor, Hmd, Line};
+use serde_json::Value;
+
+pub const PAPER_JSON: &str = include_str!("../../../examples/paper_example.json");
+
+fn vec3(v: &Value) -> [f64; 3] {
+    core::array::from_fn(|i| v[i].as_f64().expect("number"))
+}
+
+/// The joint lines of the paper's example (Fig. 1, corrected u2).
+pub fn paper_lines() -> [Line<f64>; 3] {
+    let v: Value = serde_json::from_str(PAPER_JSON).expect("paper_example.json parses");
+    core::array::from_fn(|i| {
+        let a = &v["axes"][i];
+        Line::new(vec3(&a["direction"]), vec3(&a["moment"])).expect("unit line")
+    })
+}
+
+/// The paper's order-3 target, flat (9 x 8 doubles).
+pub fn paper_target_flat() -> Vec<f64> {
+    let v: Value = serde_json::from_str(PAPER_JSON).unwrap();
+    let t = &v["target_row_major"];
+    let mut out = Vec::new();
+    for i in 0..3 {
+        for j in 0..3 {
+            for key in ["re", "du"] {
+                for c in t[i][j][key].as_array().unwrap() {
+                    out.push(c.as_f64().unwrap());
+                }
+            }
+        }
+    }
+    out
+}
+
+/// A deterministic pseudo-random generator (xorshift64*), uniform in [lo, hi).
+pub struct Rng(pub u64);
+
+impl Rng {
+    pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        let x = self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11;
+        lo + (hi - lo) * (x as f64 / (1u64 << 53) as f64)
+    }
+}
+
+/// Random joint hyper-states, flat (3 x 2K).
+pub fn random_joints(rng: &mut Rng, k: usize) -> Vec<f64> {
+    (0..6 * k).map(|_| rng.uniform(-1.5, 1.5)).collect()
+}
+
+/// A random chain with general lines (not parallel where the theorem forbids).
+pub fn random_lines(rng: &mut Rng) -> [Line<f64>; 3] {
+    loop {
+        let lines: [Line<f64>; 3] = core::array::from_fn(|_| {
+            let d = [0; 3].map(|_| rng.uniform(-1.0, 1.0));
+            let p = [0; 3].map(|_| rng.uniform(-1.0, 1.0));
+            Line::through_point(d, p)
+                .unwrap_or_else(|_| Line::new([1.0, 0.0, 0.0], [0.0; 3]).unwrap())
+        });
+        if Chain3C::new(lines).is_ok() {
+            return lines;
+        }
+    }
+}
+
+pub fn axes_flat(lines: &[Line<f64>; 3]) -> Vec<f64> {
+    lines
+        .iter()
+        .flat_map(|l| l.direction().into_iter().chain(l.moment()))
+        .collect()
+}
+
+fn hmd<const K: usize>(flat: &[f64]) -> Hmd<f64, K> {
+    let mut re = [0.0; K];
+    let mut du = [0.0; K];
+    re.copy_from_slice(&flat[..K]);
+    du.copy_from_slice(&flat[K..2 * K]);
+    Hmd::from_coefficients(re, du)
+}
+
+fn flat<const K: usize>(h: &Hmd<f64, K>, out: &mut Vec<f64>) {
+    out.extend_from_slice(&h.re.c);
+    out.extend_from_slice(&h.du.c);
+}
+
+/// Runtime reference: forward kinematics, flat joints (3 x 2K) -> flat target (9 x 2K).
+pub fn runtime_fk(lines: &[Line<f64>; 3], order: usize, joints: &[f64]) -> Vec<f64> {
+    macro_rules! go {
+        ($($n:literal => $k:literal),*) => {
+            match order {
+                $($n => {
+                    let chain = Chain3C::new(*lines).unwrap();
+                    let j = [0, 1, 2].map(|i| hmd::<$k>(&joints[i * 2 * $k..]));
+                    let t = chain.forward_tensor(&j);
+                    let mut out = Vec::new();
+                    for h in t.0.iter().flatten() {
+                        flat(h, &mut out);
+                    }
+                    out
+                })*
+                _ => panic!("order {order}"),
+            }
+        };
+    }
+    go!(0 => 1, 1 => 2, 2 => 3, 3 => 4, 4 => 5, 5 => 6, 6 => 7, 7 => 8, 8 => 9)
+}
+
+/// Runtime reference: `Chain3C::<f64>::inverse_kernel`, flat target -> (joints 2 x 3 x 2K, status).
+pub fn runtime_ik(lines: &[Line<f64>; 3], order: usize, target: &[f64]) -> (Vec<f64>, [u32; 2]) {
+    macro_rules! go {
+        ($($n:literal => $k:literal),*) => {
+            match order {
+                $($n => {
+                    let chain = Chain3C::new(*lines).unwrap();
+                    let t = DualTensor::<f64, $k>::from_flat(target).unwrap();
+                    let (j, s) = chain.inverse_kernel(&t);
+                    let mut out = Vec::new();
+                    for b in &j {
+                        for h in b {
+                            flat(h, &mut out);
+                        }
+                    }
+                    (out, s)
+                })*
+                _ => panic!("order {order}"),
+            }
+        };
+    }
+    go!(0 => 1, 1 => 2, 2 => 3, 3 => 4, 4 => 5, 5 => 6, 6 => 7, 7 => 8, 8 => 9)
+}
+
+/// `|a - b| <= tol max(1, |a|, |b|)` element-wise; angles' real parts are compared modulo
+/// 2 pi (a signed zero folded to +0 may turn atan2's -pi into pi). Panics with the index.
+pub fn assert_close(what: &str, got: &[f64], want: &[f64], tol: f64, k: usize) {
+    assert_eq!(got.len(), want.len(), "{what}: length");
+    for (i, (&g, &w)) in got.iter().zip(want).enumerate() {
+        let scale = 1.0f64.max(g.abs()).max(w.abs());
+        let mut diff = (g - w).abs();
+        if k != usize::MAX && i % (2 * k) == 0 {
+            let tau = 2.0 * std::f64::consts::PI;
+            diff = diff.min(((g - w).abs() - tau).abs());
+        }
+        let ok = diff <= tol * scale || (g.is_nan() && w.is_nan()) || g == w;
+        assert!(
+            ok,
+            "{what}: element {i}: got {g:e}, want {w:e} (diff {diff:e})"
+        );
+    }
+}
+
+pub fn spec(order: usize, axes: Axes) -> KernelSpec {
+    KernelSpec {
+        name: "paper_arm".into(),
+        order,
+        axes,
+    }
+}

@@ -1,0 +1,59 @@
+//! The traced and optimized IR, interpreted over f64, equals the runtime's generic kernels.
+
+mod common;
+use codegen::{fk_kernel, ik_kernel, Axes};
+use common::*;
+
+#[test]
+fn ir_matches_runtime_orders_0_to_6() {
+    let paper = paper_lines();
+    let mut rng = Rng(0x1234_5678_9abc_def1);
+    for order in 0..=6 {
+        let k = order + 1;
+        for (label, lines) in [("paper", paper), ("random", random_lines(&mut rng))] {
+            for runtime_axes in [false, true] {
+                let axes = if runtime_axes {
+                    Axes::Runtime
+                } else {
+                    Axes::Constant(lines)
+                };
+                let ik = ik_kernel(&spec(order, axes)).unwrap();
+                let fk = fk_kernel(&spec(order, axes)).unwrap();
+                let a = axes_flat(&lines);
+                for case in 0..3 {
+                    let joints = random_joints(&mut rng, k);
+                    let target = runtime_fk(&lines, order, &joints);
+                    let mut inputs: Vec<&[f64]> = if runtime_axes { vec![&a] } else { vec![] };
+                    inputs.push(&joints);
+                    let got = fk.eval(&inputs).unwrap();
+                    let what =
+                        format!("{label} fk order {order} runtime_axes {runtime_axes} case {case}");
+                    assert_close(&what, &got[0], &target, 1e-13, usize::MAX);
+                    let mut inputs: Vec<&[f64]> = if runtime_axes { vec![&a] } else { vec![] };
+                    inputs.push(&target);
+                    let got = ik.eval(&inputs).unwrap();
+                    let (want, status) = runtime_ik(&lines, order, &target);
+                    let what =
+                        format!("{label} ik order {order} runtime_axes {runtime_axes} case {case}");
+                    assert_close(&what, &got[0], &want, 1e-13, k);
+                    assert_eq!(got[1], status.map(f64::from).to_vec(), "{what}: status");
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn paper_example_through_ir() {
+    let lines = paper_lines();
+    let target = paper_target_flat();
+    let ik = ik_kernel(&spec(3, Axes::Constant(lines))).unwrap();
+    let got = ik.eval(&[&target]).unwrap();
+    let (want, status) = runtime_ik(&lines, 3, &target);
+    assert_close("paper ik", &got[0], &want, 1e-13, 4);
+    assert_eq!(status, [15, 15]);
+    assert_eq!(got[1], vec![15.0, 15.0]);
+    // Fig. 2: alpha2 of the primary branch, -1.910633236 + 4.242640687 eps^3.
+    assert!((got[0][8] + 1.910633236).abs() < 1e-9);
+    assert!((got[0][11] - 4.242640687).abs() < 1e-9);
+}
