@@ -1,0 +1,186 @@
+//! The generated C header (codegen's `c_header`), compiled at `-O2` with the C compiler
+//! the `cc` crate finds, as a shared library, and called through FFI.
+//!
+//! The root package has no build script (it would run on every `cargo test`); the benches
+//! and the allocation test generate and compile the C they need when they start, into
+//! `CARGO_TARGET_TMPDIR`, reusing a library whose source has not changed.
+
+use super::fixtures::{self, ChainId};
+use codegen::{Axes, KernelSpec};
+use std::ffi::{c_char, c_int, c_void, CStr, CString};
+use std::path::{Path, PathBuf};
+
+/// `void P_ik(const double *target, double *joints, uint32_t *status)`.
+pub type IkFn = unsafe extern "C" fn(*const f64, *mut f64, *mut u32);
+/// `void P_fk(const double *joints, double *target)`.
+pub type FkFn = unsafe extern "C" fn(*const f64, *mut f64);
+
+#[link(name = "dl")]
+extern "C" {
+    fn dlopen(filename: *const c_char, flag: c_int) -> *mut c_void;
+    fn dlsym(handle: *mut c_void, symbol: *const c_char) -> *mut c_void;
+    fn dlerror() -> *mut c_char;
+}
+const RTLD_NOW: c_int = 2;
+
+/// One compiled chain/order: the `ik` and `fk` kernels.
+#[derive(Clone, Copy)]
+pub struct CKernel {
+    /// Chain.
+    pub chain: ChainId,
+    /// Order n.
+    pub order: usize,
+    /// The inverse.
+    pub ik: IkFn,
+    /// The forward kinematics.
+    pub fk: FkFn,
+}
+
+impl CKernel {
+    /// Safe call of the inverse on flat buffers of the right length.
+    pub fn ik(&self, target: &[f64], joints: &mut [f64], status: &mut [u32; 2]) {
+        let k = self.order + 1;
+        assert_eq!(target.len(), 18 * k, "target length");
+        assert_eq!(joints.len(), 12 * k, "joints length");
+        // SAFETY: the generated function reads 18K doubles and writes 12K doubles and 2
+        // words; the lengths are checked above and the buffers do not alias.
+        unsafe { (self.ik)(target.as_ptr(), joints.as_mut_ptr(), status.as_mut_ptr()) }
+    }
+
+    /// Safe call of the forward kinematics.
+    pub fn fk(&self, joints: &[f64], target: &mut [f64]) {
+        let k = self.order + 1;
+        assert_eq!(joints.len(), 6 * k, "joints length");
+        assert_eq!(target.len(), 18 * k, "target length");
+        // SAFETY: reads 6K doubles, writes 18K doubles; lengths checked, no aliasing.
+        unsafe { (self.fk)(joints.as_ptr(), target.as_mut_ptr()) }
+    }
+}
+
+/// The code generator's spec of a chain at an order (constant axes).
+pub fn spec(chain: ChainId, order: usize) -> KernelSpec {
+    let lines = fixtures::chain(chain).lines().to_owned();
+    KernelSpec {
+        name: chain.name().to_string(),
+        order,
+        axes: Axes::Constant(lines),
+    }
+}
+
+fn target_triple() -> &'static str {
+    if cfg!(all(target_arch = "x86_64", target_os = "linux")) {
+        "x86_64-unknown-linux-gnu"
+    } else if cfg!(all(target_arch = "aarch64", target_os = "linux")) {
+        "aarch64-unknown-linux-gnu"
+    } else if cfg!(all(target_arch = "aarch64", target_os = "macos")) {
+        "aarch64-apple-darwin"
+    } else {
+        "x86_64-apple-darwin"
+    }
+}
+
+/// The compiler command: the `cc` crate's choice for this target at `-O2`, position
+/// independent. Returned as text too, for the report.
+pub fn compiler() -> std::process::Command {
+    let triple = target_triple();
+    cc::Build::new()
+        .opt_level(2)
+        .debug(false)
+        .target(triple)
+        .host(triple)
+        .pic(true)
+        .cargo_metadata(false)
+        .warnings(false)
+        .get_compiler()
+        .to_command()
+}
+
+fn hash(s: &str) -> u64 {
+    use std::hash::{Hash, Hasher};
+    let mut h = std::collections::hash_map::DefaultHasher::new();
+    s.hash(&mut h);
+    h.finish()
+}
+
+/// The C source of one kernel pair: the header plus exported, non-inline wrappers.
+fn source(chain: ChainId, order: usize) -> String {
+    let prefix = format!("{}_o{order}", chain.name());
+    let header = codegen::c_header(&spec(chain, order), &prefix).expect("C header generates");
+    format!(
+        "{header}\n\
+         void hmd_bench_ik(const double *t, double *j, uint32_t *s) {{ {prefix}_ik(t, j, s); }}\n\
+         void hmd_bench_fk(const double *j, double *t) {{ {prefix}_fk(j, t); }}\n"
+    )
+}
+
+fn compile(c_file: &Path, so: &Path) {
+    let mut cmd = compiler();
+    cmd.arg("-shared").arg("-o").arg(so).arg(c_file);
+    let out = cmd.output().expect("C compiler runs");
+    assert!(
+        out.status.success(),
+        "C compilation failed: {cmd:?}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+fn load(so: &Path, chain: ChainId, order: usize) -> CKernel {
+    let path = CString::new(so.to_str().expect("utf-8 path")).unwrap();
+    // SAFETY: dlopen/dlsym with valid C strings; the library stays loaded for the process
+    // (never dlclose'd), so the function pointers stay valid; their signatures are those
+    // of the wrappers in `source`.
+    unsafe {
+        let h = dlopen(path.as_ptr(), RTLD_NOW);
+        if h.is_null() {
+            panic!("dlopen {}: {:?}", so.display(), CStr::from_ptr(dlerror()));
+        }
+        let sym = |name: &CStr| {
+            let p = dlsym(h, name.as_ptr());
+            assert!(!p.is_null(), "dlsym {name:?} in {}", so.display());
+            p
+        };
+        let ik = sym(c"hmd_bench_ik");
+        let fk = sym(c"hmd_bench_fk");
+        CKernel {
+            chain,
+            order,
+            ik: std::mem::transmute::<*mut c_void, IkFn>(ik),
+            fk: std::mem::transmute::<*mut c_void, FkFn>(fk),
+        }
+    }
+}
+
+/// Generates, compiles (two at a time; unchanged sources are reused) and loads the C
+/// kernels of `which` under `dir`.
+pub fn build(dir: &Path, which: &[(ChainId, usize)]) -> Vec<CKernel> {
+    std::fs::create_dir_all(dir).expect("create C build dir");
+    let jobs: Vec<(ChainId, usize, PathBuf, PathBuf)> = which
+        .iter()
+        .map(|&(chain, order)| {
+            let src = source(chain, order);
+            let stem = format!("{}_o{order}_{:016x}", chain.name(), hash(&src));
+            let c_file = dir.join(format!("{stem}.c"));
+            let so = dir.join(format!("lib{stem}.so"));
+            if !so.exists() {
+                std::fs::write(&c_file, &src).expect("write C source");
+            }
+            (chain, order, c_file, so)
+        })
+        .collect();
+    let pending: Vec<_> = jobs.iter().filter(|j| !j.3.exists()).collect();
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    std::thread::scope(|s| {
+        for _ in 0..2 {
+            s.spawn(|| loop {
+                let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                let Some((_, _, c_file, so)) = pending.get(i) else {
+                    break;
+                };
+                let tmp = so.with_extension("so.tmp");
+                compile(c_file, &tmp);
+                std::fs::rename(&tmp, so).expect("rename library");
+            });
+        }
+    });
+    jobs.iter().map(|(c, o, _, so)| load(so, *c, *o)).collect()
+}

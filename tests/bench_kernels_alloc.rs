@@ -1,0 +1,162 @@
+//! Zero heap allocations per call for every kernel the benchmarks time: the generic
+//! runtime kernel, the unrolled macro kernels, the C kernels through FFI and the num-dual
+//! version of Algorithm 1. A counting global allocator counts, per thread, the
+//! allocations made while a kernel runs.
+
+#[path = "../benches/common/mod.rs"]
+mod common;
+
+use common::fixtures::{self, ChainId};
+use common::num_dual_ik as nd;
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
+struct Counting;
+
+thread_local! {
+    static ARMED: Cell<bool> = const { Cell::new(false) };
+    static COUNT: Cell<usize> = const { Cell::new(0) };
+}
+
+// SAFETY: forwards to the system allocator; only counts.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
+        if ARMED.with(|a| a.get()) {
+            COUNT.with(|c| c.set(c.get() + 1));
+        }
+        System.alloc(l)
+    }
+    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
+        System.dealloc(p, l)
+    }
+    unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
+        if ARMED.with(|a| a.get()) {
+            COUNT.with(|c| c.set(c.get() + 1));
+        }
+        System.realloc(p, l, n)
+    }
+}
+
+#[global_allocator]
+static ALLOC: Counting = Counting;
+
+/// Allocations made by `calls` calls of `f` (after one warm-up call).
+fn allocations(calls: usize, mut f: impl FnMut()) -> usize {
+    f();
+    COUNT.with(|c| c.set(0));
+    ARMED.with(|a| a.set(true));
+    for _ in 0..calls {
+        f();
+    }
+    ARMED.with(|a| a.set(false));
+    COUNT.with(|c| c.get())
+}
+
+#[test]
+fn the_counter_counts() {
+    // The check can fail: an allocating closure is seen.
+    let n = allocations(3, || {
+        std::hint::black_box(vec![1u8; 16]);
+    });
+    assert_eq!(n, 3);
+}
+
+macro_rules! generic_and_num_dual {
+    ($($t:ty => $k:literal),*) => {
+        $(
+            for id in ChainId::ALL {
+                let chain = fixtures::chain(id);
+                let t = fixtures::target::<$k>(id);
+                let n = allocations(10, || {
+                    std::hint::black_box(chain.inverse_kernel::<$k>(std::hint::black_box(&t)));
+                });
+                assert_eq!(n, 0, "generic inverse, {id:?} order {}", $k - 1);
+                let j = fixtures::joints::<$k>(id);
+                let n = allocations(10, || {
+                    std::hint::black_box(chain.forward_tensor::<$k>(std::hint::black_box(&j)));
+                });
+                assert_eq!(n, 0, "generic forward, {id:?} order {}", $k - 1);
+
+                let lines = fixtures::axes(id).map(|(u, m)| nd::line::<$t>(u, m));
+                let ndt = nd::target::<$t, $k>(&t);
+                let n = allocations(10, || {
+                    std::hint::black_box(nd::inverse::<$t>(&lines, std::hint::black_box(&ndt)));
+                });
+                assert_eq!(n, 0, "num-dual inverse, {id:?} order {}", $k - 1);
+            }
+        )*
+    };
+}
+
+#[test]
+fn generic_and_num_dual_kernels_do_not_allocate() {
+    use num_dual::{Dual2, Dual2_64, Dual3, Dual3_64, Dual64};
+    generic_and_num_dual!(f64 => 1, Dual64 => 2, Dual2_64 => 3, Dual3_64 => 4,
+        Dual2<Dual2_64> => 5, Dual3<Dual3_64> => 7, Dual3<Dual3<Dual2_64>> => 9);
+}
+
+#[test]
+fn finite_differences_do_not_allocate() {
+    use common::fd;
+    for id in ChainId::ALL {
+        let chain = fixtures::chain(id);
+        let s: [hmd_runtime::DualTensor<f64, 1>; 5] =
+            fd::samples(id, 0.0, 1e-2, 2).try_into().unwrap();
+        let n = allocations(10, || {
+            let x: [fd::Sample; 5] = core::array::from_fn(|i| {
+                fd::sample_of(&chain.inverse_kernel::<1>(std::hint::black_box(&s[i])).0)
+            });
+            std::hint::black_box(fd::central5(&x, 1e-2));
+        });
+        assert_eq!(n, 0, "finite differences, {id:?}");
+    }
+}
+
+#[test]
+fn c_kernels_do_not_allocate_and_agree() {
+    // Orders 0 and 3 of both chains keep the C compile short in a debug test run.
+    let which: Vec<(ChainId, usize)> = ChainId::ALL
+        .iter()
+        .flat_map(|&id| [(id, 0usize), (id, 3)])
+        .collect();
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("hmd_c_kernels");
+    let kernels = common::c_ffi::build(&dir, &which);
+    for k in &kernels {
+        macro_rules! check {
+            ($k:literal) => {{
+                let chain = fixtures::chain(k.chain);
+                let t = fixtures::target::<$k>(k.chain);
+                let flat = fixtures::flat(&t);
+                let mut joints = vec![0.0; 12 * $k];
+                let mut status = [0u32; 2];
+                let n = allocations(10, || k.ik(&flat, &mut joints, &mut status));
+                assert_eq!(n, 0, "C inverse, {:?} order {}", k.chain, k.order);
+                let (gj, gs) = chain.inverse_kernel::<$k>(&t);
+                assert_eq!(status, gs, "C status, {:?} order {}", k.chain, k.order);
+                let err = fixtures::max_rel_diff(&joints, &fixtures::flat_joints(&gj));
+                assert!(
+                    err < 1e-10,
+                    "C vs generic {err:e}, {:?} order {}",
+                    k.chain,
+                    k.order
+                );
+
+                let j = fixtures::joints::<$k>(k.chain);
+                let jf: Vec<f64> = j
+                    .iter()
+                    .flat_map(|h| h.re.c.into_iter().chain(h.du.c))
+                    .collect();
+                let mut out = vec![0.0; 18 * $k];
+                let n = allocations(10, || k.fk(&jf, &mut out));
+                assert_eq!(n, 0, "C forward, {:?} order {}", k.chain, k.order);
+                let err = fixtures::max_rel_diff(&out, &fixtures::flat(&chain.forward_tensor(&j)));
+                assert!(err < 1e-12, "C fk vs generic {err:e}");
+            }};
+        }
+        match k.order {
+            0 => check!(1),
+            3 => check!(4),
+            o => unreachable!("order {o} not built"),
+        }
+    }
+}
