@@ -76,6 +76,8 @@ pub fn plot(path: &Path, title: &str, panels: &[Panel]) -> Result<(), String> {
         chart
             .configure_mesh()
             .x_desc("t [s]")
+            .label_style(("sans-serif", 14))
+            .axis_desc_style(("sans-serif", 16))
             .y_desc(panel.y_label.as_str())
             .draw()
             .map_err(|x| e(&x))?;
@@ -114,6 +116,7 @@ pub fn plot(path: &Path, title: &str, panels: &[Panel]) -> Result<(), String> {
             .configure_series_labels()
             .background_style(WHITE.mix(0.85))
             .border_style(BLACK)
+            .label_font(("sans-serif", 13))
             .position(SeriesLabelPosition::UpperRight)
             .draw()
             .map_err(|x| e(&x))?;

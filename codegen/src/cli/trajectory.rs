@@ -39,6 +39,15 @@ fn cost(prev: &Tracked, cand: &[Hmd<f64, K>; 3], dt: f64) -> f64 {
     }
 }
 
+/// A CSV number: shortest round-trip form, in exponent form when very small or large.
+fn number(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() || (1e-4..1e15).contains(&x.abs()) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
+}
+
 /// Runs the command.
 pub fn run(robot_path: &Path, path_path: &Path, samples: usize, out: &Path) -> CliResult {
     let robot = Robot::from_file(robot_path)?;
@@ -117,13 +126,21 @@ pub fn run(robot_path: &Path, path_path: &Path, samples: usize, out: &Path) -> C
     }
     csv.push('\n');
     for (t, tr) in &rows {
-        write!(csv, "{t}").ok();
+        csv.push_str(&number(*t));
         for b in tr {
-            write!(csv, ",{},{},{}", b.source, b.status.0, b.fk_residual).ok();
+            write!(
+                csv,
+                ",{},{},{}",
+                b.source,
+                b.status.0,
+                number(b.fk_residual)
+            )
+            .ok();
             for q in &b.joints {
                 let (a, d) = q.derivatives();
                 for v in a.iter().chain(d.iter()) {
-                    write!(csv, ",{v}").ok();
+                    csv.push(',');
+                    csv.push_str(&number(*v));
                 }
             }
         }
