@@ -174,15 +174,20 @@ impl<const K: usize> HyperState<K> {
         tolerance: f64,
     ) -> Result<Self, TargetError> {
         let mut scale = 1.0f64;
-        for (e, x) in tensor.0.iter().flatten().enumerate() {
-            for v in x.re.c.iter().chain(x.du.c.iter()) {
-                if !v.is_finite() {
-                    return Err(TargetError::NotFinite {
-                        row: e / 3,
-                        col: e % 3,
-                    });
+        // The rotation parts first: a bad rotation entry is named where it is, even when
+        // the product (rho x) R has spread it into the dual parts of other entries.
+        for part in [0, 1] {
+            for (e, x) in tensor.0.iter().flatten().enumerate() {
+                let m = if part == 0 { &x.re } else { &x.du };
+                for v in m.c.iter() {
+                    if !v.is_finite() {
+                        return Err(TargetError::NotFinite {
+                            row: e / 3,
+                            col: e % 3,
+                        });
+                    }
+                    scale = scale.max(v.abs());
                 }
-                scale = scale.max(v.abs());
             }
         }
         let tol = tolerance * scale * scale;
@@ -236,6 +241,10 @@ impl<const K: usize> HyperState<K> {
 
     /// The hyper-state of a pose and its time derivatives `g, g', ..., g^(n)`, 4 x 4
     /// homogeneous matrices (Eq. 3-6). There must be exactly K of them.
+    ///
+    /// A NaN or infinite rotation entry (i, j) of any `g^(k)` is reported as
+    /// [`TargetError::NotFinite`] at entry (i, j); a bad translation, which enters the dual
+    /// parts through `(rho x) R`, at the first tensor entry it reaches.
     pub fn from_pose_derivatives(g: &[Matrix4<f64>]) -> Result<Self, TargetError> {
         if g.len() != K {
             return Err(TargetError::WrongCount {
