@@ -415,6 +415,10 @@ impl HmdJson {
     }
 }
 
+/// The largest coefficient magnitude a target may have (beyond it the orthogonality test
+/// of `HyperState::from_tensor` cannot be evaluated in `f64`).
+pub const MAX_TARGET_COEFFICIENT: f64 = 1e100;
+
 /// The two forms of a target file.
 #[derive(Clone, Debug, PartialEq)]
 pub enum TargetData {
@@ -586,6 +590,29 @@ impl TargetFile {
             TargetData::Tensor(_) => "target",
             TargetData::PoseDerivatives(_) => "pose_derivatives",
         };
+        // HyperState's orthogonality tolerance scales with the largest coefficient squared,
+        // which overflows beyond ~1e154: refuse such targets here instead.
+        let largest = match &self.data {
+            TargetData::Tensor(t) => t
+                .iter()
+                .flatten()
+                .flat_map(|h| h.re.iter().chain(&h.du))
+                .fold(0.0f64, |m, x| m.max(x.abs())),
+            TargetData::PoseDerivatives(g) => g
+                .iter()
+                .flat_map(|m| m.iter())
+                .fold(0.0f64, |m, x| m.max(x.abs())),
+        };
+        if largest > MAX_TARGET_COEFFICIENT {
+            return Err(FileError::quantity(
+                &self.file,
+                q,
+                format!(
+                    "a coefficient of magnitude {largest:e} exceeds {MAX_TARGET_COEFFICIENT:e}: \
+                     not a pose of a rigid body"
+                ),
+            ));
+        }
         let result = match &self.data {
             TargetData::Tensor(t) => {
                 let mut tensor = DualTensor::<f64, K>::zero();
@@ -940,6 +967,16 @@ moment = [1.0, -1.0, 0.0]
         let e2 = t.hyper_state::<2>().unwrap_err().to_string();
         assert!(
             e2.contains("t.json: target: target is not orthogonal"),
+            "{e2}"
+        );
+        let huge = TargetFile::from_json_str(
+            &TARGET.replacen("[1, 0], \"du\"", "[1e300, 0], \"du\"", 1),
+            "t.json",
+        )
+        .unwrap();
+        let e2 = huge.hyper_state::<2>().unwrap_err().to_string();
+        assert!(
+            e2.contains("t.json: target: a coefficient of magnitude 1e300"),
             "{e2}"
         );
         let e = terr(&TARGET.replacen("\"re\": [1, 0]", "\"re\": [1, 0], \"rx\": 1", 1));

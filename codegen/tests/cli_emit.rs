@@ -1,0 +1,104 @@
+//! `hmd emit-c`, `hmd emit-rust` and `hmd stats` on the example robots.
+
+mod cli_common;
+use cli_common::{hmd, scratch};
+
+#[test]
+fn emit_c_writes_a_header_for_the_robot() {
+    let dir = scratch("emit_c");
+    let out = dir.join("arm_ik.h");
+    let o = out.to_str().unwrap();
+    let (code, _, err) = hmd(&[
+        "emit-c",
+        "--robot",
+        "examples/paper_arm.toml",
+        "--order",
+        "2",
+        "--prefix",
+        "arm",
+        "--out",
+        o,
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let h = std::fs::read_to_string(&out).unwrap();
+    assert!(h.contains("do not edit"));
+    assert!(h.contains("paper_arm"));
+    assert!(h.contains("arm_ik(") && h.contains("arm_fk("));
+    assert!(
+        h.contains("#define ARM_ORDER 2"),
+        "{}",
+        &h[..h.len().min(2000)]
+    );
+    // The same to stdout.
+    let (code, stdout, _) = hmd(&[
+        "emit-c",
+        "--robot",
+        "examples/paper_arm.toml",
+        "--order",
+        "2",
+        "--prefix",
+        "arm",
+    ]);
+    assert_eq!(code, 0);
+    assert_eq!(stdout, h);
+}
+
+#[test]
+fn emit_rust_and_stats() {
+    let (code, src, err) = hmd(&[
+        "emit-rust",
+        "--robot",
+        "examples/skew_arm.toml",
+        "--order",
+        "1",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(src.contains("fn ik_flat") && src.contains("fn fk_flat"));
+    assert!(src.contains("skew_arm"));
+    let (code, out, err) = hmd(&[
+        "stats",
+        "--robot",
+        "examples/paper_arm.toml",
+        "--order",
+        "1",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("order 1") && out.contains("ik"), "{out}");
+}
+
+#[test]
+fn emit_errors() {
+    let (code, _, err) = hmd(&[
+        "emit-c",
+        "--robot",
+        "examples/paper_arm.toml",
+        "--order",
+        "11",
+        "--prefix",
+        "arm",
+    ]);
+    assert_eq!(code, 1);
+    assert!(err.contains("order 11"), "{err}");
+    let (code, _, err) = hmd(&[
+        "emit-c",
+        "--robot",
+        "examples/paper_arm.toml",
+        "--order",
+        "1",
+        "--prefix",
+        "3bad name",
+    ]);
+    assert_eq!(code, 1);
+    assert!(err.contains("3bad name"), "{err}");
+    let (code, _, err) = hmd(&[
+        "emit-rust",
+        "--robot",
+        "examples/paper_arm.toml",
+        "--order",
+        "1",
+        "--out",
+        "/nonexistent/dir/k.rs",
+    ]);
+    assert_eq!(code, 1);
+    assert!(err.contains("/nonexistent/dir/k.rs"), "{err}");
+}
