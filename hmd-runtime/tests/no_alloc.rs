@@ -1,0 +1,125 @@
+//! No heap allocation in forward or inverse kinematics: a counting global allocator that
+//! counts only allocations made on the current thread between start and stop markers.
+
+use hmd_runtime::{Chain3C, Hmd, HyperState, Line};
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+use std::hint::black_box;
+
+struct Counting;
+
+thread_local! {
+    static ARMED: Cell<bool> = const { Cell::new(false) };
+    static COUNT: Cell<usize> = const { Cell::new(0) };
+}
+
+fn note() {
+    // try_with: the allocator may run while thread-locals are being torn down.
+    let _ = ARMED.try_with(|armed| {
+        if armed.get() {
+            COUNT.with(|c| c.set(c.get() + 1));
+        }
+    });
+}
+
+// SAFETY: forwards every call unchanged to the system allocator; only counts.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        note();
+        System.alloc(layout)
+    }
+    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
+        note();
+        System.alloc_zeroed(layout)
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        note();
+        System.realloc(ptr, layout, new_size)
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        System.dealloc(ptr, layout)
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+/// Runs `f` and returns how many allocations it made on this thread.
+fn allocations<R>(f: impl FnOnce() -> R) -> usize {
+    COUNT.with(|c| c.set(0));
+    ARMED.with(|a| a.set(true));
+    black_box(f());
+    ARMED.with(|a| a.set(false));
+    COUNT.with(|c| c.get())
+}
+
+fn chain() -> Chain3C<f64> {
+    let s = core::f64::consts::FRAC_1_SQRT_2;
+    Chain3C::new([
+        Line::new([1.0, 0.0, 0.0], [0.0, 0.0, 1.0]).unwrap(),
+        Line::new([s, 0.0, s], [0.5 * s, 0.0, -0.5 * s]).unwrap(),
+        Line::new([-s, -s, 0.0], [1.0, -1.0, 0.0]).unwrap(),
+    ])
+    .unwrap()
+}
+
+fn check<const K: usize>() {
+    let chain = chain();
+    let joints: [Hmd<f64, K>; 3] = [0.4, -1.1, 2.0].map(|a| {
+        let mut j = Hmd::<f64, K>::from_dual(a, 0.3 * a);
+        for k in 1..K {
+            j.re.c[k] = 0.1 * k as f64;
+            j.du.c[k] = -0.05 * k as f64;
+        }
+        j
+    });
+    let tensor = chain.forward_tensor(&joints);
+    let target = HyperState::from_tensor(tensor).unwrap();
+    let n = [
+        (
+            "forward_tensor",
+            allocations(|| chain.forward_tensor(black_box(&joints))),
+        ),
+        ("forward", allocations(|| chain.forward(black_box(&joints)))),
+        (
+            "inverse_raw",
+            allocations(|| chain.inverse_raw(black_box(&tensor))),
+        ),
+        (
+            "inverse_kernel",
+            allocations(|| chain.inverse_kernel(black_box(&tensor))),
+        ),
+        ("inverse", allocations(|| chain.inverse(black_box(&target)))),
+        (
+            "from_tensor",
+            allocations(|| HyperState::from_tensor(black_box(tensor))),
+        ),
+        (
+            "invariants",
+            allocations(|| black_box(&target).invariants()),
+        ),
+        (
+            "status check",
+            allocations(|| chain.inverse(&target).branches[0].status.check()),
+        ),
+    ];
+    for (what, count) in n {
+        assert_eq!(count, 0, "K = {K}: {what} allocated {count} times");
+    }
+    // The solution is a real one (the calls did work).
+    assert!(chain.inverse(&target).valid().count() == 2);
+}
+
+#[test]
+fn the_counter_counts() {
+    assert!(allocations(|| vec![1u8; 64]) >= 1);
+    assert_eq!(allocations(|| [1u8; 64]), 0);
+}
+
+#[test]
+fn no_allocation_in_kinematics() {
+    check::<1>();
+    check::<2>();
+    check::<4>();
+    check::<9>();
+}
