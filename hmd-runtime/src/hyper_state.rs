@@ -272,6 +272,25 @@ impl<const K: usize> HyperState<K> {
 
     /// The hyper-state by automatic differentiation: evaluates a pose-valued function of
     /// time, written in HMD arithmetic, at `t0 + eps` (the differential transform, Eq. 13).
+    ///
+    /// A rotation about z by `2 t` and a translation `t^2` along x, up to jerk (order 3):
+    ///
+    /// ```
+    /// use hmd_runtime::{Hmd, HyperState, Line, Multidual};
+    ///
+    /// let x = Line::new([1.0, 0.0, 0.0], [0.0; 3])?;
+    /// let z = Line::new([0.0, 0.0, 1.0], [0.0; 3])?;
+    /// let motion = HyperState::<4>::from_time_function(0.5, |t: Hmd<f64, 4>| {
+    ///     // A translation s along a line is the screw of the dual angle eps0 s.
+    ///     let shift = Hmd::new(Multidual::zero(), (t * t).re);
+    ///     x.screw(&shift).mul_tensor(&z.screw(&t.scale(2.0)))
+    /// })?;
+    /// let g = motion.pose_derivatives();
+    /// assert!((g[1][(0, 3)] - 1.0).abs() < 1e-12); // d/dt t^2 = 2 t = 1 at t = 0.5
+    /// assert!((g[2][(0, 3)] - 2.0).abs() < 1e-12);
+    /// assert!((g[1][(1, 0)] - 2.0 * 1f64.cos()).abs() < 1e-12); // d/dt sin(2 t)
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn from_time_function<F>(t0: f64, pose: F) -> Result<Self, TargetError>
     where
         F: FnOnce(Hmd<f64, K>) -> DualTensor<f64, K>,
