@@ -1,1 +1,190 @@
-//! placeholder
+//! Proc macros that expand hmd kernels into flattened, branch-free, allocation-free
+//! straight-line scalar code at compile time.
+//!
+//! - [`macro@chain3c`]: the inverse and forward kinematics of a 3C chain for a fixed order,
+//!   with the joint axes fixed at compile time (checked against the Main Theorem, errors
+//!   on your tokens) or passed at run time.
+//! - [`macro@kernel`]: any function of HMD numbers, dual vectors and dual tensors written
+//!   in a small expression language.
+//!
+//! Both are adapters over the `codegen` crate: the runtime's generic code
+//! (`hmd_runtime`, over `T: Real`) is traced with a symbolic scalar, optimized (constant
+//! folding, CSE, dead-code elimination) and emitted as Rust tokens. The generated code
+//! refers to `::hmd_runtime::...`, so a crate using these macros depends on `hmd-runtime`
+//! and `hmd-macros`.
+//!
+//! Every mistake is a compile error on the offending token; several mistakes are
+//! reported together.
+
+#![warn(missing_docs)]
+
+mod check;
+mod errors;
+mod expand;
+mod interp;
+mod parse;
+
+use proc_macro::TokenStream;
+
+/// The IK and FK kernels of a 3C serial chain, unrolled for one order.
+///
+/// ```
+/// use hmd_runtime::{Hmd, Status};
+///
+/// /// The arm of the paper's example (Fig. 1, moment of u2 corrected, see ERRATA.md).
+/// #[hmd_macros::chain3c(
+///     order = 3,
+///     joint(direction = [1.0, 0.0, 0.0], moment = [0.0, 0.0, 1.0]),
+///     joint(direction = [0.7071067811865476, 0.0, 0.7071067811865476],
+///           moment = [0.35355339059327373, 0.0, -0.35355339059327373]),
+///     joint(direction = [-0.7071067811865476, -0.7071067811865476, 0.0],
+///           point = [0.0, 0.0, 1.4142135623730951]),
+/// )]
+/// pub struct PaperArm;
+///
+/// assert_eq!(PaperArm::ORDER, 3);
+/// // Joint hyper-states (angle + eps0 translation, Taylor coefficients up to jerk).
+/// let joints = [
+///     Hmd::<f64, 4>::from_coefficients([0.3, 1.0, 0.1, 0.0], [0.2, -0.5, 0.0, 0.1]),
+///     Hmd::from_coefficients([-1.2, 0.5, 0.0, 0.2], [0.1, 0.0, 0.3, 0.0]),
+///     Hmd::from_coefficients([0.7, -0.2, 0.4, 0.0], [-0.3, 0.2, 0.0, 0.0]),
+/// ];
+/// let target = PaperArm::fk(&joints);
+/// let solution = PaperArm::ik(&target);
+/// // One of the two branches reproduces the joints; both reach the target.
+/// for branch in &solution.branches {
+///     assert!(branch.status.contains(Status::VALID));
+///     assert!(branch.fk_residual < 1e-10);
+/// }
+///
+/// // The flat, allocation-free kernel (DESIGN.md layout, literal lengths).
+/// let mut flat_target = [0.0; 72];
+/// let mut flat_joints = [0.0; 24];
+/// for (j, h) in joints.iter().enumerate() {
+///     flat_joints[8 * j..8 * j + 4].copy_from_slice(&h.re.c);
+///     flat_joints[8 * j + 4..8 * j + 8].copy_from_slice(&h.du.c);
+/// }
+/// PaperArm::fk_flat(&flat_joints, &mut flat_target);
+/// let mut out = [0.0; 48];
+/// let mut status = [0u32; 2];
+/// PaperArm::ik_flat(&flat_target, &mut out, &mut status);
+/// assert_eq!(status, [15, 15]);
+/// ```
+///
+/// # Attribute
+///
+/// - `order = N`, N in 0..=10 (required): the highest time derivative carried;
+///   K = N + 1 Taylor coefficients.
+/// - `joint(direction = [x, y, z], moment = [x, y, z])` or
+///   `joint(direction = [x, y, z], point = [x, y, z])`, exactly three, base to tip:
+///   the joint lines at the zero configuration (a direction need not be unit; it is
+///   normalized and the moment scaled with it). Checked at compile time with
+///   `hmd_runtime::Line::new` and `Chain3C::new`: non-zero direction, moment orthogonal
+///   to it, and the Main Theorem's `u2 x u1 != 0`, `u2 x u3 != 0`.
+/// - `axes = runtime` (instead of the joints): the lines are an argument of every
+///   kernel, for a calibrated robot. `axes = constant` is the default.
+///
+/// # Generated items (K = order + 1)
+///
+/// On `impl Struct`: `ORDER`, `K`, `TARGET_LEN` (18K), `JOINTS_LEN` (12K),
+/// `FK_JOINTS_LEN` (6K) and
+///
+/// - `ik_flat(target: &[f64; 18K], joints: &mut [f64; 12K], status: &mut [u32; 2])`:
+///   DESIGN.md's flat layout (target row major, each entry `[re[0..K], du[0..K]]`;
+///   joints 2 branches x 3 joints x 2K, branch 0 the primary solution; status bits
+///   1 REACHABLE, 2 REGULAR, 4 NONDEGENERATE, 8 FINITE);
+/// - `fk_flat(joints: &[f64; 6K], target: &mut [f64; 18K])`;
+/// - `ik_raw(&DualTensor<f64, K>) -> ([[Hmd<f64, K>; 3]; 2], [Status; 2])`,
+///   `ik(&DualTensor<f64, K>) -> Solution<K>` (with FK residuals, like
+///   `Chain3C::inverse`), `fk(&[Hmd<f64, K>; 3]) -> DualTensor<f64, K>`;
+/// - constant axes: `AXES: [[f64; 6]; 3]`, `lines()`, `chain()`;
+/// - runtime axes: every function takes the lines first, `&[f64; 18]` in the flat ones
+///   (3 x `[direction, moment]`, see `axes_flat`) and `&[Line<f64>; 3]` in the typed
+///   ones. The kernels do not check the axes: build them with `Chain3C::new`.
+///
+/// ```
+/// use hmd_runtime::{Chain3C, Hmd, Line, Status};
+///
+/// #[hmd_macros::chain3c(order = 2, axes = runtime)]
+/// pub struct Calibrated;
+///
+/// let chain = Chain3C::new([
+///     Line::new([1.0, 0.0, 0.0], [0.0, 0.0, 1.0])?,
+///     Line::through_point([0.0, 1.0, 0.0], [0.5, 0.0, 0.0])?,
+///     Line::new([0.0, 0.0, 1.0], [0.0, 0.0, 0.0])?,
+/// ])?;
+/// let joints = [
+///     Hmd::<f64, 3>::from_coefficients([0.4, 0.1, 0.0], [0.1, 0.0, 0.0]),
+///     Hmd::from_coefficients([0.9, -0.3, 0.1], [0.0, 0.2, 0.0]),
+///     Hmd::from_coefficients([-0.5, 0.0, 0.2], [0.3, 0.0, 0.1]),
+/// ];
+/// let target = Calibrated::fk(chain.lines(), &joints);
+/// let (branches, status) = Calibrated::ik_raw(chain.lines(), &target);
+/// assert!(status[0].is_valid() && status[1].is_valid());
+/// let _ = branches;
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+#[proc_macro_attribute]
+pub fn chain3c(attr: TokenStream, item: TokenStream) -> TokenStream {
+    expand::chain3c(attr.into(), item.into()).into()
+}
+
+/// A function of HMD numbers expanded into straight-line scalar code.
+///
+/// ```
+/// use hmd_runtime::{DualVector, Hmd};
+///
+/// /// Speed and unit direction of a velocity-carrying dual vector.
+/// #[hmd_macros::kernel(order = 2)]
+/// pub fn speed_and_heading(v: &DualVector, gain: f64) -> (Hmd, DualVector) {
+///     let speed = norm(v);
+///     let heading = v / speed;
+///     (speed * gain, heading)
+/// }
+///
+/// let h = |x: f64| Hmd::<f64, 3>::from_coefficients([x, 0.5, 0.1], [0.0, 0.2, 0.0]);
+/// let v = DualVector([h(3.0), h(4.0), h(0.0)]);
+/// let (s, u) = speed_and_heading(&v, 2.0);
+/// // The same expression on the runtime's types.
+/// let n = v.dot(&v).sqrt();
+/// assert!((s.re.c[0] - 10.0).abs() < 1e-12);
+/// assert!((s.re.c[1] - n.re.c[1] * 2.0).abs() < 1e-12);
+/// assert!((u.0[0].re.c[0] - 0.6).abs() < 1e-12);
+/// ```
+///
+/// # Signature
+///
+/// Parameters and result are written with the bare type names `Hmd`, `DualVector`,
+/// `DualTensor`, `Line` (parameters only) and `f64`, by value or by reference (`&T`);
+/// results may be tuples. The macro rewrites them to `::hmd_runtime::Hmd<f64, K>`,
+/// `DualVector<f64, K>`, `DualTensor<f64, K>`, `Line<f64>` with K = order + 1
+/// (`Hmd<f64, 3>` spelled out is accepted when it agrees with `order`).
+///
+/// # Body: the kernel language
+///
+/// - `let x = ...;`, `let (s, c) = ...;` (immutable bindings, shadowing allowed);
+/// - `+ - * /` and unary `-`: between values of one type (`f64` mixes with `Hmd`),
+///   a `DualVector` or `DualTensor` scaled by an `Hmd` or `f64`, `DualTensor * DualTensor`,
+///   `DualTensor * DualVector`;
+/// - functions, callable as `f(x, y)` or `x.f(y)` (`&` on arguments is allowed):
+///   `sin cos tan sin_cos sqrt exp ln atan atan2 recip powi(x, n literal)`,
+///   `abs min max` (f64), `real(x)` (value re\[0\]), `hmd(re, du)` (dual constant),
+///   `dot cross triple outer skew norm transpose vector(x, y, z)
+///   tensor(row0, row1, row2) identity()`, `screw(line, angle)` (Eq. 17),
+///   `image(line, t)`, `to_vector(line)`, and the runtime's method names `scale mul_hmd
+///   div_hmd mul_tensor mul_vector`;
+/// - number literals, `PI`, `TAU`, `E` (and `std::f64::consts::*`), `v[i]`, `t[i]`
+///   (row), `t[i][j]` with literal indices, tuples and `.0` fields;
+/// - the final expression (no `;`) is the result.
+///
+/// Anything else (`if`, `match`, loops, closures, macros, assignment, unknown functions,
+/// wrong arity, type mismatches such as `DualVector + Hmd`) is a compile error on the
+/// offending token saying what is allowed instead.
+///
+/// The body is interpreted at expansion time over symbolic values with the runtime's
+/// own generic methods, so the generated code is exactly what the runtime computes,
+/// flattened into straight-line `f64` arithmetic.
+#[proc_macro_attribute]
+pub fn kernel(attr: TokenStream, item: TokenStream) -> TokenStream {
+    expand::kernel(attr.into(), item.into()).into()
+}

@@ -1,0 +1,498 @@
+//! Expansion of `#[chain3c]` and `#[kernel]` on `proc_macro2` tokens (testable outside
+//! the compiler): parse, check, trace with `codegen`, emit with `quote`.
+
+use crate::errors::Errors;
+use crate::interp::{scalar_count, Interp, Value};
+use crate::parse::{self, AxesKind, KernelSig, Ty};
+use codegen::{Axes, KernelSpec, ScalarType, Sym, Tracer, WithOrder};
+use proc_macro2::{Literal, Span, TokenStream};
+use quote::{format_ident, quote};
+
+fn lit(n: usize) -> Literal {
+    Literal::usize_unsuffixed(n)
+}
+
+fn f64_lit(x: f64) -> TokenStream {
+    let s = format!("{:?}", x.abs());
+    let l: Literal = s.parse().expect("a float literal");
+    if x.is_sign_negative() {
+        quote!((-#l))
+    } else {
+        quote!(#l)
+    }
+}
+
+/// `#[chain3c(...)]` on a struct: the struct plus an `impl` with the IK and FK kernels.
+pub fn chain3c(attr: TokenStream, item: TokenStream) -> TokenStream {
+    let mut errors = Errors::default();
+    let item: syn::ItemStruct = match syn::parse2(item.clone()) {
+        Ok(s) => s,
+        Err(_) => {
+            let e = syn::Error::new_spanned(
+                &item,
+                "`#[chain3c]` goes on a struct that names the robot, e.g. `pub struct PaperArm;`",
+            );
+            return e.to_compile_error();
+        }
+    };
+    if !item.generics.params.is_empty() {
+        errors.spanned(
+            &item.generics,
+            "the robot struct of `#[chain3c]` cannot be generic: the kernels are `f64` code \
+             for one order",
+        );
+    }
+    let attr = parse::chain_attr(attr, &mut errors);
+    let lines = match &attr {
+        Some(a) if a.axes == AxesKind::Constant => {
+            crate::check::chain(&a.joints, &mut errors).map(|c| *c.lines())
+        }
+        _ => None,
+    };
+    let (Some(attr), true) = (attr, errors.is_empty()) else {
+        let e = errors.to_compile_errors();
+        return quote!(#item #e);
+    };
+    let axes = match lines {
+        Some(lines) => Axes::Constant(lines),
+        None => Axes::Runtime,
+    };
+    let spec = KernelSpec {
+        name: item.ident.to_string(),
+        order: attr.order.value,
+        axes,
+    };
+    let kernels = match codegen::rust_kernels(&spec) {
+        Ok(k) => k,
+        Err(e) => {
+            let e = syn::Error::new(Span::call_site(), format!("hmd codegen failed: {e}"))
+                .to_compile_error();
+            return quote!(#item #e);
+        }
+    };
+    let body = chain_impl(&item.ident, &spec, &kernels);
+    quote!(#item #body)
+}
+
+/// The `impl` block and hidden kernel module of a chain.
+fn chain_impl(name: &syn::Ident, spec: &KernelSpec, kernels: &TokenStream) -> TokenStream {
+    let k = spec.k();
+    let (kk, order) = (lit(k), lit(spec.order));
+    let (two_k, target_len, joints_len, fk_len) =
+        (lit(2 * k), lit(18 * k), lit(12 * k), lit(6 * k));
+    let module = format_ident!("__hmd_chain3c_{}", name);
+    let rt = quote!(::hmd_runtime);
+    let hmd = quote!(#rt::Hmd<f64, #kk>);
+    let tensor = quote!(#rt::DualTensor<f64, #kk>);
+    let runtime = matches!(spec.axes, Axes::Runtime);
+    // The extra leading argument of runtime-axes kernels, typed and flat.
+    let (axes_param, axes_flat_param, axes_arg, axes_flat_arg, lines_expr) = if runtime {
+        (
+            quote!(lines: &[#rt::Line<f64>; 3],),
+            quote!(axes: &[f64; 18],),
+            quote!(lines,),
+            quote!(&Self::axes_flat(lines),),
+            quote!(*lines),
+        )
+    } else {
+        (
+            quote!(),
+            quote!(),
+            quote!(),
+            quote!(),
+            quote!(Self::lines()),
+        )
+    };
+    let axes_flat_call = if runtime { quote!(axes,) } else { quote!() };
+    let constants = match &spec.axes {
+        Axes::Constant(lines) => {
+            let rows = lines.iter().map(|l| {
+                let v: Vec<TokenStream> = l
+                    .direction()
+                    .iter()
+                    .chain(&l.moment())
+                    .map(|&x| f64_lit(x))
+                    .collect();
+                quote!([#(#v),*])
+            });
+            quote! {
+                /// The joint lines validated at compile time, base to tip:
+                /// `[direction[3], moment[3]]` with unit direction (Eq. 16).
+                pub const AXES: [[f64; 6]; 3] = [#(#rows),*];
+
+                /// The joint lines as runtime lines (validated at compile time).
+                pub fn lines() -> [#rt::Line<f64>; 3] {
+                    let a = Self::AXES;
+                    [0, 1, 2].map(|i| {
+                        #rt::Line::new_unchecked([a[i][0], a[i][1], a[i][2]], [a[i][3], a[i][4], a[i][5]])
+                    })
+                }
+            }
+        }
+        Axes::Runtime => quote! {
+            /// The flat form `[direction[3], moment[3]]` x 3 of runtime lines (validate
+            /// them first, e.g. with `hmd_runtime::Chain3C::new`: the kernels do not
+            /// check the Main Theorem's axis conditions).
+            pub fn axes_flat(lines: &[#rt::Line<f64>; 3]) -> [f64; 18] {
+                let mut a = [0.0f64; 18];
+                for (i, l) in lines.iter().enumerate() {
+                    let (d, m) = (l.direction(), l.moment());
+                    a[6 * i..6 * i + 3].copy_from_slice(&d);
+                    a[6 * i + 3..6 * i + 6].copy_from_slice(&m);
+                }
+                a
+            }
+        },
+    };
+    let ik_doc = if runtime {
+        "Inverse kinematics for run-time `axes` (3 lines `[direction, moment]`), flat layout \
+         (DESIGN.md): target 9 x 2K row major, joints 2 branches x 3 joints x 2K, one status \
+         word per branch. Straight-line, branch-free, allocation-free."
+    } else {
+        "Inverse kinematics, flat layout (DESIGN.md): target 9 x 2K row major, joints 2 \
+         branches x 3 joints x 2K (branch 0 the primary solution), one status word per \
+         branch. Straight-line, branch-free, allocation-free."
+    };
+    let fk_doc = if runtime {
+        "Forward kinematics for run-time `axes`, flat layout: joints 3 x 2K, target 9 x 2K."
+    } else {
+        "Forward kinematics, flat layout: joints 3 x 2K, target 9 x 2K row major."
+    };
+    quote! {
+        #[doc(hidden)]
+        #[allow(non_snake_case, clippy::all)]
+        mod #module {
+            #kernels
+        }
+
+        impl #name {
+            /// The order n: the highest time derivative carried.
+            pub const ORDER: usize = #order;
+            /// The number of Taylor coefficients K = n + 1.
+            pub const K: usize = #kk;
+            /// Length of a flat target (9 x 2K).
+            pub const TARGET_LEN: usize = #target_len;
+            /// Length of the flat IK output (2 branches x 3 joints x 2K).
+            pub const JOINTS_LEN: usize = #joints_len;
+            /// Length of flat FK input joints (3 x 2K).
+            pub const FK_JOINTS_LEN: usize = #fk_len;
+
+            #constants
+
+            #[doc = #ik_doc]
+            #[inline]
+            pub fn ik_flat(#axes_flat_param target: &[f64; #target_len], joints: &mut [f64; #joints_len], status: &mut [u32; 2]) {
+                #module::ik_flat(#axes_flat_call target, joints, status)
+            }
+
+            #[doc = #fk_doc]
+            #[inline]
+            pub fn fk_flat(#axes_flat_param joints: &[f64; #fk_len], target: &mut [f64; #target_len]) {
+                #module::fk_flat(#axes_flat_call joints, target)
+            }
+
+            /// Inverse kinematics on the runtime's types: both branches (branch 0 the
+            /// primary solution) with their status words.
+            pub fn ik_raw(#axes_param target: &#tensor) -> ([[#hmd; 3]; 2], [#rt::Status; 2]) {
+                let mut flat = [0.0f64; #target_len];
+                for (e, x) in target.0.iter().flatten().enumerate() {
+                    flat[e * #two_k..e * #two_k + #kk].copy_from_slice(&x.re.c);
+                    flat[e * #two_k + #kk..(e + 1) * #two_k].copy_from_slice(&x.du.c);
+                }
+                let mut joints = [0.0f64; #joints_len];
+                let mut status = [0u32; 2];
+                Self::ik_flat(#axes_flat_arg &flat, &mut joints, &mut status);
+                let h = |o: usize| -> #hmd {
+                    #rt::Hmd::from_coefficients(
+                        ::core::array::from_fn(|k| joints[o + k]),
+                        ::core::array::from_fn(|k| joints[o + #kk + k]),
+                    )
+                };
+                (
+                    [0, 1].map(|b| [0, 1, 2].map(|j| h((3 * b + j) * #two_k))),
+                    status.map(#rt::Status),
+                )
+            }
+
+            /// Inverse kinematics on the runtime's types, like `Chain3C::inverse`: both
+            /// branches with status and forward-kinematics residual (by the generated FK).
+            pub fn ik(#axes_param target: &#tensor) -> #rt::Solution<#kk> {
+                let (joints, status) = Self::ik_raw(#axes_arg target);
+                let branch = |b: usize| #rt::Branch {
+                    joints: joints[b],
+                    status: status[b],
+                    fk_residual: #rt::residual(&Self::fk(#axes_arg &joints[b]), target),
+                };
+                #rt::Solution { branches: [branch(0), branch(1)] }
+            }
+
+            /// Forward kinematics on the runtime's types: the tip's HMD tensor (Eq. 17).
+            pub fn fk(#axes_param joints: &[#hmd; 3]) -> #tensor {
+                let mut flat = [0.0f64; #fk_len];
+                for (j, x) in joints.iter().enumerate() {
+                    flat[j * #two_k..j * #two_k + #kk].copy_from_slice(&x.re.c);
+                    flat[j * #two_k + #kk..(j + 1) * #two_k].copy_from_slice(&x.du.c);
+                }
+                let mut target = [0.0f64; #target_len];
+                Self::fk_flat(#axes_flat_arg &flat, &mut target);
+                let h = |o: usize| -> #hmd {
+                    #rt::Hmd::from_coefficients(
+                        ::core::array::from_fn(|k| target[o + k]),
+                        ::core::array::from_fn(|k| target[o + #kk + k]),
+                    )
+                };
+                #rt::DualTensor([0, 1, 2].map(|i| [0, 1, 2].map(|j| h((3 * i + j) * #two_k))))
+            }
+
+            /// The chain as a runtime `Chain3C` (for comparison with the generic kernel).
+            pub fn chain(#axes_param) -> #rt::Chain3C<f64> {
+                #rt::Chain3C::new_unchecked(#lines_expr)
+            }
+        }
+    }
+}
+
+/// The Rust type of a kernel-language type at `K` coefficients.
+fn rust_type(ty: &Ty, k: usize) -> TokenStream {
+    let kk = lit(k);
+    match ty {
+        Ty::Real => quote!(f64),
+        Ty::Hmd => quote!(::hmd_runtime::Hmd<f64, #kk>),
+        Ty::Vector => quote!(::hmd_runtime::DualVector<f64, #kk>),
+        Ty::Tensor => quote!(::hmd_runtime::DualTensor<f64, #kk>),
+        Ty::Line => quote!(::hmd_runtime::Line<f64>),
+        Ty::Tuple(items) => {
+            let items = items.iter().map(|t| rust_type(t, k));
+            quote!((#(#items,)*))
+        }
+    }
+}
+
+/// Expressions reading the scalars of parameter `x` in the flat layout.
+fn reads(x: TokenStream, ty: &Ty, k: usize, out: &mut Vec<TokenStream>) {
+    let hmd = |h: TokenStream, out: &mut Vec<TokenStream>| {
+        for part in [quote!(re), quote!(du)] {
+            for c in 0..k {
+                let c = lit(c);
+                out.push(quote!(#h.#part.c[#c]));
+            }
+        }
+    };
+    match ty {
+        Ty::Real => out.push(x),
+        Ty::Hmd => hmd(x, out),
+        Ty::Vector => {
+            for i in 0..3 {
+                let i = lit(i);
+                hmd(quote!(#x.0[#i]), out);
+            }
+        }
+        Ty::Tensor => {
+            for i in 0..3 {
+                for j in 0..3 {
+                    let (i, j) = (lit(i), lit(j));
+                    hmd(quote!(#x.0[#i][#j]), out);
+                }
+            }
+        }
+        Ty::Line => {
+            for part in [quote!(direction), quote!(moment)] {
+                for i in 0..3 {
+                    let i = lit(i);
+                    out.push(quote!(#x.#part()[#i]));
+                }
+            }
+        }
+        Ty::Tuple(_) => unreachable!("parameters are not tuples"),
+    }
+}
+
+/// The expression building a value of type `ty` from `out[*offset..]`.
+fn build(out: &syn::Ident, ty: &Ty, k: usize, offset: &mut usize) -> TokenStream {
+    let kk = lit(k);
+    let mut take = |n: usize| -> Vec<TokenStream> {
+        let v = (*offset..*offset + n)
+            .map(|i| {
+                let i = lit(i);
+                quote!(#out[#i])
+            })
+            .collect();
+        *offset += n;
+        v
+    };
+    let hmd = |take: &mut dyn FnMut(usize) -> Vec<TokenStream>| {
+        let re = take(k);
+        let du = take(k);
+        quote!(::hmd_runtime::Hmd::<f64, #kk> {
+            re: ::hmd_runtime::Multidual { c: [#(#re),*] },
+            du: ::hmd_runtime::Multidual { c: [#(#du),*] },
+        })
+    };
+    match ty {
+        Ty::Real => {
+            let x = take(1);
+            quote!(#(#x)*)
+        }
+        Ty::Hmd => hmd(&mut take),
+        Ty::Vector => {
+            let c: Vec<TokenStream> = (0..3).map(|_| hmd(&mut take)).collect();
+            quote!(::hmd_runtime::DualVector::<f64, #kk> { 0: [#(#c),*] })
+        }
+        Ty::Tensor => {
+            let rows: Vec<TokenStream> = (0..3)
+                .map(|_| {
+                    let c: Vec<TokenStream> = (0..3).map(|_| hmd(&mut take)).collect();
+                    quote!([#(#c),*])
+                })
+                .collect();
+            quote!(::hmd_runtime::DualTensor::<f64, #kk> { 0: [#(#rows),*] })
+        }
+        Ty::Line => unreachable!("kernels do not return lines"),
+        Ty::Tuple(items) => {
+            drop(take);
+            let parts: Vec<TokenStream> = items.iter().map(|t| build(out, t, k, offset)).collect();
+            quote!((#(#parts,)*))
+        }
+    }
+}
+
+/// Traces a kernel body at `K` coefficients into a codegen kernel.
+struct TraceKernel<'a> {
+    sig: &'a KernelSig,
+    block: &'a syn::Block,
+    errors: &'a mut Errors,
+}
+
+impl WithOrder for TraceKernel<'_> {
+    type Output = Result<Option<codegen::Kernel>, codegen::CodegenError>;
+
+    fn call<const K: usize>(self) -> Self::Output {
+        let mut tracer = Tracer::new()?;
+        let n_in: usize = self.sig.params.iter().map(|p| scalar_count(&p.ty, K)).sum();
+        let inputs = tracer.input_array("__hmd_in", n_in);
+        let mut next = inputs.into_iter();
+        let mut interp = Interp::<Sym, K>::new(self.errors);
+        for p in &self.sig.params {
+            let v = Value::from_inputs(&p.ty, &mut || next.next().expect("inputs counted"));
+            interp.bind(p.ident.to_string(), v);
+        }
+        let result = interp.block(self.block);
+        check_result(&result.ty(), self.sig, self.block, self.errors);
+        if !self.errors.is_empty() {
+            return Ok(None);
+        }
+        let mut out = Vec::new();
+        result.flatten(&mut out);
+        tracer.output("__hmd_out", ScalarType::F64, &out);
+        Ok(Some(tracer.finish()))
+    }
+}
+
+/// Reports a result whose type differs from the signature's, on the final expression.
+fn check_result(found: &Option<Ty>, sig: &KernelSig, block: &syn::Block, errors: &mut Errors) {
+    let Some(found) = found else { return };
+    if *found == sig.result {
+        return;
+    }
+    let msg = format!(
+        "type mismatch: the body's result is `{found}`, but the signature returns `{}`",
+        sig.result
+    );
+    match block.stmts.last() {
+        Some(syn::Stmt::Expr(e, None)) => errors.spanned(e, msg),
+        _ => errors.at(sig.result_span, msg),
+    }
+}
+
+/// `#[kernel(order = N)]` on a function: the function over the runtime's types with a
+/// straight-line body traced from the kernel language.
+pub fn kernel(attr: TokenStream, item: TokenStream) -> TokenStream {
+    let mut errors = Errors::default();
+    let func: syn::ItemFn = match syn::parse2(item.clone()) {
+        Ok(f) => f,
+        Err(_) => {
+            return syn::Error::new_spanned(
+                &item,
+                "`#[kernel]` goes on a free function, e.g. \
+                 `fn speed(v: DualVector) -> Hmd { norm(v) }`",
+            )
+            .to_compile_error()
+        }
+    };
+    let attr = parse::kernel_attr(attr, &mut errors);
+    // Without a valid order, check the signature and body at order 0 to report their
+    // mistakes too.
+    let k = attr.as_ref().map(|a| a.order.value + 1).unwrap_or(1);
+    let sig = parse::kernel_sig(&func.sig, k, &mut errors);
+    let kernel = match &sig {
+        Some(sig) => {
+            let trace = TraceKernel {
+                sig,
+                block: &func.block,
+                errors: &mut errors,
+            };
+            match codegen::with_order(k - 1, trace) {
+                Ok(Ok(kernel)) => kernel,
+                Ok(Err(e)) | Err(e) => {
+                    errors.at(Span::call_site(), format!("hmd codegen failed: {e}"));
+                    None
+                }
+            }
+        }
+        None => None,
+    };
+    let (Some(sig), Some(kernel), true) = (sig, kernel, attr.is_some() && errors.is_empty()) else {
+        return fallback(&func, errors);
+    };
+    let inner = match codegen::emit_rust_fn(&kernel, "__hmd_kernel") {
+        Ok(t) => t,
+        Err(e) => {
+            errors.at(Span::call_site(), format!("hmd codegen failed: {e}"));
+            return fallback(&func, errors);
+        }
+    };
+    let mut inputs = Vec::new();
+    let params: Vec<TokenStream> = sig
+        .params
+        .iter()
+        .map(|p| {
+            let ident = &p.ident;
+            let t = rust_type(&p.ty, k);
+            let read = if p.by_ref && p.ty == Ty::Real {
+                quote!((*#ident))
+            } else {
+                quote!(#ident)
+            };
+            reads(read, &p.ty, k, &mut inputs);
+            if p.by_ref {
+                quote!(#ident: &#t)
+            } else {
+                quote!(#ident: #t)
+            }
+        })
+        .collect();
+    let n_in = lit(inputs.len());
+    let n_out = lit(scalar_count(&sig.result, k));
+    let out = format_ident!("__hmd_out");
+    let result = build(&out, &sig.result, k, &mut 0);
+    let ret = rust_type(&sig.result, k);
+    let attrs = &func.attrs;
+    let vis = &func.vis;
+    let name = &func.sig.ident;
+    let fn_token = &func.sig.fn_token;
+    quote! {
+        #(#attrs)*
+        #vis #fn_token #name(#(#params),*) -> #ret {
+            #inner
+            let __hmd_in: [f64; #n_in] = [#(#inputs),*];
+            let mut #out = [0.0f64; #n_out];
+            __hmd_kernel(&__hmd_in, &mut #out);
+            #result
+        }
+    }
+}
+
+/// On errors: only the errors (the function is not defined).
+fn fallback(_func: &syn::ItemFn, errors: Errors) -> TokenStream {
+    errors.to_compile_errors()
+}

@@ -1,0 +1,696 @@
+//! Parsing of the macro attributes: `#[chain3c(...)]` and `#[kernel(...)]`.
+//!
+//! Parsing never stops at the first mistake: every key is examined and every error is
+//! collected (spanned on the user's token) so that one compilation shows all of them.
+
+use crate::errors::Errors;
+use proc_macro2::{Span, TokenStream};
+use syn::parse::Parser;
+use syn::punctuated::Punctuated;
+use syn::spanned::Spanned;
+use syn::{Expr, Lit, Meta, Token, UnOp};
+
+/// The largest order the macros accept (`hmd_runtime::MAX_ORDER`).
+pub const MAX_ORDER: usize = hmd_runtime::MAX_ORDER;
+
+/// A number given in the attribute, with the tokens it came from.
+#[derive(Clone)]
+pub struct Given<V> {
+    /// The value.
+    pub value: V,
+    /// The span of the user's tokens.
+    pub span: Span,
+}
+
+/// Three numbers `[x, y, z]` given in the attribute.
+pub type Vec3 = Given<[f64; 3]>;
+
+/// How a joint's line is located: by its moment or by a point on it.
+#[derive(Clone)]
+pub enum Locator {
+    /// `moment = [..]`, the moment `p x direction` about the origin.
+    Moment(Vec3),
+    /// `point = [..]`, a point of the line.
+    Point(Vec3),
+}
+
+/// One `joint(direction = [..], moment = [..] | point = [..])`.
+#[derive(Clone)]
+pub struct JointAttr {
+    /// The span of the whole `joint(...)`.
+    pub span: Span,
+    /// The joint's direction.
+    pub direction: Vec3,
+    /// Its moment or point.
+    pub locator: Locator,
+}
+
+/// Where the joint axes of a chain come from.
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub enum AxesKind {
+    /// Given in the attribute, validated at compile time and folded into the code.
+    Constant,
+    /// Passed to the kernel at run time (a calibrated robot).
+    Runtime,
+}
+
+/// The parsed `#[chain3c(...)]` attribute.
+pub struct ChainAttr {
+    /// The order n (K = n + 1 coefficients).
+    pub order: Given<usize>,
+    /// The joints as given (three when the axes are constant, none when at run time).
+    pub joints: Vec<JointAttr>,
+    /// Constant or run-time axes.
+    pub axes: AxesKind,
+}
+
+/// The parsed `#[kernel(...)]` attribute.
+pub struct KernelAttr {
+    /// The order n (K = n + 1 coefficients).
+    pub order: Given<usize>,
+}
+
+/// Splits attribute tokens into `key = value` / `key(...)` entries.
+fn entries(tokens: TokenStream) -> syn::Result<Punctuated<Meta, Token![,]>> {
+    Punctuated::<Meta, Token![,]>::parse_terminated.parse2(tokens)
+}
+
+/// The key of an entry as a string, or an error for a path like `a::b`.
+fn key(meta: &Meta, errors: &mut Errors) -> Option<String> {
+    match meta.path().get_ident() {
+        Some(ident) => Some(ident.to_string()),
+        None => {
+            errors.spanned(meta.path(), "expected a key such as `order`, not a path");
+            None
+        }
+    }
+}
+
+/// `key = value`, or an error on an entry written as `key` or `key(...)`.
+fn value<'a>(meta: &'a Meta, errors: &mut Errors, example: &str) -> Option<&'a Expr> {
+    match meta {
+        Meta::NameValue(nv) => Some(&nv.value),
+        _ => {
+            let k = meta
+                .path()
+                .get_ident()
+                .map(|i| i.to_string())
+                .unwrap_or_default();
+            errors.spanned(meta, format!("expected `{k} = ...`, e.g. `{example}`"));
+            None
+        }
+    }
+}
+
+/// The expression inside invisible groups (from `macro_rules!` fragments).
+fn ungroup(expr: &Expr) -> &Expr {
+    match expr {
+        Expr::Group(g) => ungroup(&g.expr),
+        e => e,
+    }
+}
+
+/// An order: an integer literal in `0..=MAX_ORDER`.
+fn order(expr: &Expr, errors: &mut Errors) -> Option<Given<usize>> {
+    let expr = ungroup(expr);
+    let msg = format!(
+        "the order must be an integer literal from 0 to {MAX_ORDER} \
+         (0: pose only, 1: + velocity, 2: + acceleration, 3: + jerk, ...)"
+    );
+    match expr {
+        Expr::Lit(l) => match &l.lit {
+            Lit::Int(i) => match i.base10_parse::<usize>() {
+                Ok(n) if n <= MAX_ORDER => Some(Given {
+                    value: n,
+                    span: i.span(),
+                }),
+                _ => {
+                    errors.spanned(
+                        i,
+                        format!(
+                            "order {} is outside the supported range 0..={MAX_ORDER}",
+                            i.base10_digits()
+                        ),
+                    );
+                    None
+                }
+            },
+            _ => {
+                errors.spanned(expr, msg);
+                None
+            }
+        },
+        _ => {
+            errors.spanned(expr, msg);
+            None
+        }
+    }
+}
+
+/// A number literal, possibly negated: `1`, `0.5`, `-0.7071067811865476`, `1e-3`.
+fn number(expr: &Expr) -> Option<f64> {
+    match expr {
+        Expr::Lit(l) => match &l.lit {
+            Lit::Float(f) => f.base10_parse::<f64>().ok(),
+            Lit::Int(i) => i.base10_parse::<f64>().ok(),
+            _ => None,
+        },
+        Expr::Unary(u) if matches!(u.op, UnOp::Neg(_)) => number(&u.expr).map(|x| -x),
+        Expr::Paren(p) => number(&p.expr),
+        Expr::Group(g) => number(&g.expr),
+        _ => None,
+    }
+}
+
+/// Three number literals `[x, y, z]`.
+fn vec3(expr: &Expr, what: &str, errors: &mut Errors) -> Option<Vec3> {
+    let expr = ungroup(expr);
+    let Expr::Array(array) = expr else {
+        errors.spanned(
+            expr,
+            format!("`{what}` must be an array of three numbers, e.g. `[1.0, 0.0, 0.0]`"),
+        );
+        return None;
+    };
+    if array.elems.len() != 3 {
+        errors.spanned(
+            expr,
+            format!(
+                "`{what}` needs exactly 3 numbers `[x, y, z]`, found {}",
+                array.elems.len()
+            ),
+        );
+        return None;
+    }
+    let mut out = [0.0; 3];
+    let mut ok = true;
+    for (o, e) in out.iter_mut().zip(array.elems.iter()) {
+        match number(e) {
+            Some(x) if x.is_finite() => *o = x,
+            Some(_) => {
+                errors.spanned(e, "this number is not finite in f64");
+                ok = false;
+            }
+            None => {
+                errors.spanned(
+                    e,
+                    "expected a number literal such as `1.0`, `-0.5` or `2` \
+                     (constant names and expressions are not evaluated here)",
+                );
+                ok = false;
+            }
+        }
+    }
+    ok.then_some(Given {
+        value: out,
+        span: expr.span(),
+    })
+}
+
+/// Parses `joint(direction = [..], moment = [..])` or `joint(direction = [..], point = [..])`.
+fn joint(meta: &Meta, index: usize, errors: &mut Errors) -> Option<JointAttr> {
+    let Meta::List(list) = meta else {
+        errors.spanned(
+            meta,
+            "expected `joint(direction = [x, y, z], moment = [x, y, z])` \
+             or `joint(direction = [x, y, z], point = [x, y, z])`",
+        );
+        return None;
+    };
+    let items = match entries(list.tokens.clone()) {
+        Ok(items) => items,
+        Err(e) => {
+            errors.push(e);
+            return None;
+        }
+    };
+    let mut direction: Option<Option<Vec3>> = None;
+    let mut locator: Option<(String, Option<Locator>)> = None;
+    for item in &items {
+        let Some(k) = key(item, errors) else { continue };
+        match k.as_str() {
+            "direction" => {
+                if direction.is_some() {
+                    errors.spanned(item.path(), "duplicate key `direction` in this joint");
+                    continue;
+                }
+                let v = value(item, errors, "direction = [1.0, 0.0, 0.0]")
+                    .and_then(|e| vec3(e, "direction", errors));
+                direction = Some(v);
+            }
+            "moment" | "point" => {
+                if let Some((prev, _)) = &locator {
+                    let msg = if *prev == k {
+                        format!("duplicate key `{k}` in this joint")
+                    } else {
+                        format!(
+                            "a joint takes either `moment` or `point`, not both \
+                             (`{prev}` is already given)"
+                        )
+                    };
+                    errors.spanned(item.path(), msg);
+                    continue;
+                }
+                let v = value(item, errors, &format!("{k} = [0.0, 0.0, 1.0]"))
+                    .and_then(|e| vec3(e, &k, errors))
+                    .map(|v| {
+                        if k == "moment" {
+                            Locator::Moment(v)
+                        } else {
+                            Locator::Point(v)
+                        }
+                    });
+                locator = Some((k, v));
+            }
+            _ => errors.spanned(
+                item.path(),
+                format!(
+                    "unknown key `{k}` in `joint(...)`; expected `direction` and one of \
+                     `moment` or `point`"
+                ),
+            ),
+        }
+    }
+    if direction.is_none() {
+        errors.spanned(
+            meta,
+            format!("joint {index} needs `direction = [x, y, z]`, the direction of its axis"),
+        );
+    }
+    if locator.is_none() {
+        errors.spanned(
+            meta,
+            format!(
+                "joint {index} needs `moment = [x, y, z]` (p x direction) or `point = [x, y, z]` \
+                 (a point on its axis)"
+            ),
+        );
+    }
+    match (direction, locator) {
+        (Some(Some(direction)), Some((_, Some(locator)))) => Some(JointAttr {
+            span: meta.span(),
+            direction,
+            locator,
+        }),
+        _ => None,
+    }
+}
+
+/// Parses the tokens of `#[chain3c(...)]`. Errors are collected; `None` if any.
+pub fn chain_attr(tokens: TokenStream, errors: &mut Errors) -> Option<ChainAttr> {
+    let items = match entries(tokens) {
+        Ok(items) => items,
+        Err(e) => {
+            errors.push(e);
+            return None;
+        }
+    };
+    let mut order_seen = false;
+    let mut order_value = None;
+    let mut axes: Option<(AxesKind, Span)> = None;
+    let mut joints = Vec::new();
+    let mut joint_spans = Vec::new();
+    let mut joints_ok = true;
+    for item in &items {
+        let Some(k) = key(item, errors) else { continue };
+        match k.as_str() {
+            "order" => {
+                if order_seen {
+                    errors.spanned(item.path(), "duplicate key `order`");
+                    continue;
+                }
+                order_seen = true;
+                order_value = value(item, errors, "order = 3").and_then(|e| order(e, errors));
+            }
+            "axes" => {
+                if axes.is_some() {
+                    errors.spanned(item.path(), "duplicate key `axes`");
+                    continue;
+                }
+                let Some(e) = value(item, errors, "axes = runtime") else {
+                    continue;
+                };
+                let kind = match ungroup(e) {
+                    Expr::Path(p) if p.path.is_ident("runtime") => Some(AxesKind::Runtime),
+                    Expr::Path(p) if p.path.is_ident("constant") => Some(AxesKind::Constant),
+                    _ => None,
+                };
+                match kind {
+                    Some(kind) => axes = Some((kind, item.span())),
+                    None => errors.spanned(
+                        e,
+                        "expected `axes = runtime` (lines passed at run time) or \
+                         `axes = constant` (the default: lines given by `joint(...)`)",
+                    ),
+                }
+            }
+            "joint" => {
+                joint_spans.push(item.span());
+                match joint(item, joints.len() + 1, errors) {
+                    Some(j) => joints.push(j),
+                    None => joints_ok = false,
+                }
+            }
+            _ => errors.spanned(
+                item.path(),
+                format!("unknown key `{k}`; expected `order`, `joint(...)` or `axes`"),
+            ),
+        }
+    }
+    if !order_seen {
+        errors.at(
+            Span::call_site(),
+            "missing `order = N`: the highest time derivative carried (0 to 10), \
+             e.g. `#[chain3c(order = 3, joint(...), joint(...), joint(...))]`",
+        );
+    }
+    let axes_kind = axes.map(|a| a.0).unwrap_or(AxesKind::Constant);
+    match axes_kind {
+        AxesKind::Constant => {
+            let n = joint_spans.len();
+            if n < 3 {
+                errors.at(
+                    Span::call_site(),
+                    format!(
+                        "a 3C chain has exactly three joints, found {n}: add \
+                         `joint(direction = [..], moment = [..])` entries base to tip, \
+                         or use `axes = runtime` to pass the lines at run time"
+                    ),
+                );
+            }
+            for span in joint_spans.iter().skip(3) {
+                errors.at(
+                    *span,
+                    format!("a 3C chain has exactly three joints, found {n}: remove this one"),
+                );
+            }
+        }
+        AxesKind::Runtime => {
+            for span in &joint_spans {
+                errors.at(
+                    *span,
+                    "with `axes = runtime` the joint lines are an argument of the kernel: \
+                     remove the `joint(...)` entries, or remove `axes = runtime`",
+                );
+            }
+        }
+    }
+    let order = order_value?;
+    if !errors.is_empty() || !joints_ok {
+        return None;
+    }
+    Some(ChainAttr {
+        order,
+        joints,
+        axes: axes_kind,
+    })
+}
+
+/// Parses the tokens of `#[kernel(...)]`. Errors are collected; `None` if any.
+pub fn kernel_attr(tokens: TokenStream, errors: &mut Errors) -> Option<KernelAttr> {
+    let items = match entries(tokens) {
+        Ok(items) => items,
+        Err(e) => {
+            errors.push(e);
+            return None;
+        }
+    };
+    let mut order_seen = false;
+    let mut order_value = None;
+    for item in &items {
+        let Some(k) = key(item, errors) else { continue };
+        match k.as_str() {
+            "order" => {
+                if order_seen {
+                    errors.spanned(item.path(), "duplicate key `order`");
+                    continue;
+                }
+                order_seen = true;
+                order_value = value(item, errors, "order = 3").and_then(|e| order(e, errors));
+            }
+            _ => errors.spanned(
+                item.path(),
+                format!("unknown key `{k}`; `#[kernel(...)]` takes only `order = N`"),
+            ),
+        }
+    }
+    if !order_seen {
+        errors.at(
+            Span::call_site(),
+            "missing `order = N`: the highest time derivative carried (0 to 10), \
+             e.g. `#[kernel(order = 3)]`",
+        );
+    }
+    Some(KernelAttr {
+        order: order_value?,
+    })
+}
+
+/// A type of the kernel language.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Ty {
+    /// `f64`: a plain constant (no time derivatives, no dual part).
+    Real,
+    /// `Hmd`: `hmd_runtime::Hmd<f64, K>`.
+    Hmd,
+    /// `DualVector`: `hmd_runtime::DualVector<f64, K>`.
+    Vector,
+    /// `DualTensor`: `hmd_runtime::DualTensor<f64, K>`.
+    Tensor,
+    /// `Line`: `hmd_runtime::Line<f64>`, a joint axis (parameters only).
+    Line,
+    /// A tuple of the above (results only).
+    Tuple(Vec<Ty>),
+}
+
+impl core::fmt::Display for Ty {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Ty::Real => f.write_str("f64"),
+            Ty::Hmd => f.write_str("Hmd"),
+            Ty::Vector => f.write_str("DualVector"),
+            Ty::Tensor => f.write_str("DualTensor"),
+            Ty::Line => f.write_str("Line"),
+            Ty::Tuple(items) => {
+                f.write_str("(")?;
+                for (i, t) in items.iter().enumerate() {
+                    if i > 0 {
+                        f.write_str(", ")?;
+                    }
+                    write!(f, "{t}")?;
+                }
+                f.write_str(")")
+            }
+        }
+    }
+}
+
+/// A kernel parameter: name, language type, and whether it is passed by reference.
+pub struct Param {
+    /// The parameter's name.
+    pub ident: syn::Ident,
+    /// Its language type.
+    pub ty: Ty,
+    /// `&T` rather than `T`.
+    pub by_ref: bool,
+}
+
+/// The parsed signature of a `#[kernel]` function.
+pub struct KernelSig {
+    /// Parameters in order.
+    pub params: Vec<Param>,
+    /// The result type.
+    pub result: Ty,
+    /// The result type's tokens (for error spans).
+    pub result_span: Span,
+}
+
+const TYPES_HELP: &str = "kernel types are `Hmd`, `DualVector`, `DualTensor`, `Line` \
+    (parameters only), `f64`, references to them, and tuples of them as results; \
+    the macro fills in `<f64, K>` from `order`";
+
+/// Parses a type written in a kernel signature. `k` is the number of coefficients.
+pub fn ty(t: &syn::Type, k: usize, allow_tuple: bool, errors: &mut Errors) -> Option<Ty> {
+    match t {
+        syn::Type::Paren(p) => ty(&p.elem, k, allow_tuple, errors),
+        syn::Type::Group(g) => ty(&g.elem, k, allow_tuple, errors),
+        syn::Type::Tuple(tuple) if allow_tuple && !tuple.elems.is_empty() => {
+            let items: Vec<Option<Ty>> = tuple
+                .elems
+                .iter()
+                .map(|e| ty(e, k, false, errors))
+                .collect();
+            items.into_iter().collect::<Option<Vec<_>>>().map(Ty::Tuple)
+        }
+        syn::Type::Path(p) if p.qself.is_none() => {
+            let last = p.path.segments.last()?;
+            let name = last.ident.to_string();
+            let parsed = match name.as_str() {
+                "f64" => Some(Ty::Real),
+                "Hmd" => Some(Ty::Hmd),
+                "DualVector" => Some(Ty::Vector),
+                "DualTensor" => Some(Ty::Tensor),
+                "Line" => Some(Ty::Line),
+                _ => None,
+            };
+            let Some(parsed) = parsed else {
+                errors.spanned(t, format!("unsupported type in a kernel: {TYPES_HELP}"));
+                return None;
+            };
+            match &last.arguments {
+                syn::PathArguments::None => Some(parsed),
+                syn::PathArguments::AngleBracketed(args) => {
+                    // Accept the spelled-out form when it agrees with `order`.
+                    let want = match parsed {
+                        Ty::Line => "f64".to_string(),
+                        _ => format!("f64, {k}"),
+                    };
+                    let got = quote::ToTokens::to_token_stream(&args.args)
+                        .to_string()
+                        .replace(' ', "");
+                    if got == want.replace(' ', "") {
+                        Some(parsed)
+                    } else {
+                        errors.spanned(
+                            args,
+                            format!(
+                                "write `{name}` without parameters (the macro makes it \
+                                 `{name}<{want}>` from `order`), or exactly `{name}<{want}>`"
+                            ),
+                        );
+                        None
+                    }
+                }
+                syn::PathArguments::Parenthesized(_) => {
+                    errors.spanned(t, format!("unsupported type in a kernel: {TYPES_HELP}"));
+                    None
+                }
+            }
+        }
+        _ => {
+            errors.spanned(t, format!("unsupported type in a kernel: {TYPES_HELP}"));
+            None
+        }
+    }
+}
+
+/// Parses and checks the signature of a `#[kernel]` function.
+pub fn kernel_sig(sig: &syn::Signature, k: usize, errors: &mut Errors) -> Option<KernelSig> {
+    if let Some(c) = &sig.constness {
+        errors.spanned(
+            c,
+            "a kernel cannot be `const fn` (it calls sqrt, sin, atan2, ...)",
+        );
+    }
+    if let Some(a) = &sig.asyncness {
+        errors.spanned(
+            a,
+            "a kernel cannot be `async`: it is straight-line arithmetic",
+        );
+    }
+    if let Some(u) = &sig.unsafety {
+        errors.spanned(u, "a kernel cannot be `unsafe`: the generated code is safe");
+    }
+    if let Some(abi) = &sig.abi {
+        errors.spanned(
+            abi,
+            "a kernel cannot declare an ABI; for C use the `hmd emit-c` header generator",
+        );
+    }
+    if !sig.generics.params.is_empty() || sig.generics.where_clause.is_some() {
+        errors.spanned(
+            &sig.generics,
+            "a kernel cannot be generic: the scalar is `f64` and the order comes from \
+             `#[kernel(order = N)]`",
+        );
+    }
+    if let Some(v) = &sig.variadic {
+        errors.spanned(v, "a kernel cannot be variadic");
+    }
+    let mut params = Vec::new();
+    let mut ok = true;
+    for input in &sig.inputs {
+        match input {
+            syn::FnArg::Receiver(r) => {
+                errors.spanned(
+                    r,
+                    "a kernel is a free function: `self` is not supported; \
+                     pass the value as a parameter",
+                );
+                ok = false;
+            }
+            syn::FnArg::Typed(pt) => {
+                let ident = match &*pt.pat {
+                    syn::Pat::Ident(pi) if pi.by_ref.is_none() && pi.subpat.is_none() => {
+                        if let Some(m) = &pi.mutability {
+                            errors.spanned(
+                                m,
+                                "kernel parameters are immutable values: remove `mut` \
+                                 and bind new values with `let`",
+                            );
+                        }
+                        Some(pi.ident.clone())
+                    }
+                    _ => {
+                        errors.spanned(
+                            &pt.pat,
+                            "a kernel parameter must be a plain name such as `x`",
+                        );
+                        None
+                    }
+                };
+                let (inner, by_ref) = match &*pt.ty {
+                    syn::Type::Reference(r) => {
+                        if let Some(m) = &r.mutability {
+                            errors.spanned(
+                                m,
+                                "kernel parameters are read-only: use `&T` or `T`, the \
+                                 result is returned",
+                            );
+                        }
+                        (&*r.elem, true)
+                    }
+                    t => (t, false),
+                };
+                let t = ty(inner, k, false, errors);
+                match (ident, t) {
+                    (Some(ident), Some(ty)) => params.push(Param { ident, ty, by_ref }),
+                    _ => ok = false,
+                }
+            }
+        }
+    }
+    let (result, result_span) = match &sig.output {
+        syn::ReturnType::Default => {
+            errors.spanned(
+                &sig.ident,
+                "a kernel returns its result: add a return type such as `-> Hmd` \
+                 or `-> (Hmd, DualVector)`",
+            );
+            (None, sig.ident.span())
+        }
+        syn::ReturnType::Type(_, t) => {
+            let r = match &**t {
+                syn::Type::Reference(_) => {
+                    errors.spanned(t, "a kernel returns values, not references");
+                    None
+                }
+                _ => ty(t, k, true, errors),
+            };
+            if r == Some(Ty::Line) {
+                errors.spanned(t, "a kernel cannot return a `Line`: return a `DualVector`");
+                (None, t.span())
+            } else {
+                (r, t.span())
+            }
+        }
+    };
+    if !ok {
+        return None;
+    }
+    Some(KernelSig {
+        params,
+        result: result?,
+        result_span,
+    })
+}

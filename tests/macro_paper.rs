@@ -1,0 +1,120 @@
+//! The paper's arm through `#[chain3c]` reproduces Fig. 2 (examples/paper_example.json).
+
+use hmd_runtime::{DualTensor, Hmd, Status};
+use serde_json::Value;
+
+const PAPER_JSON: &str = include_str!("../examples/paper_example.json");
+
+/// Fig. 1's arm as the issue writes it (joint 3 located by a point; its moment
+/// `p x u` is the JSON's `[1, -1, 0]`).
+#[hmd_macros::chain3c(
+    order = 3,
+    joint(direction = [1.0, 0.0, 0.0], moment = [0.0, 0.0, 1.0]),
+    joint(direction = [0.7071067811865476, 0.0, 0.7071067811865476], moment = [0.35355339059327373, 0.0, -0.35355339059327373]),
+    joint(direction = [-0.7071067811865476, -0.7071067811865476, 0.0], point = [0.0, 0.0, 1.4142135623730951]),
+)]
+pub struct PaperArm;
+
+fn hmd4(v: &Value) -> Hmd<f64, 4> {
+    let take = |key: &str| -> [f64; 4] {
+        let a = v[key].as_array().expect("array");
+        core::array::from_fn(|k| a[k].as_f64().expect("number"))
+    };
+    Hmd::from_coefficients(take("re"), take("du"))
+}
+
+fn json() -> Value {
+    serde_json::from_str(PAPER_JSON).expect("paper_example.json parses")
+}
+
+fn target() -> DualTensor<f64, 4> {
+    let t = &json()["target_row_major"];
+    DualTensor(core::array::from_fn(|i| {
+        core::array::from_fn(|j| hmd4(&t[i][j]))
+    }))
+}
+
+/// `a` and `b` agree to 1e-8 relative (Fig. 2 prints ~9 digits); `re[0]` modulo 2 pi.
+fn assert_close(a: &Hmd<f64, 4>, b: &Hmd<f64, 4>, what: &str) {
+    let tau = core::f64::consts::TAU;
+    for k in 0..4 {
+        for (x, y, part) in [(a.re.c[k], b.re.c[k], "re"), (a.du.c[k], b.du.c[k], "du")] {
+            let mut e = x - y;
+            if part == "re" && k == 0 {
+                e -= (e / tau).round() * tau;
+            }
+            assert!(
+                e.abs() <= 1e-8 * y.abs().max(1.0),
+                "{what} {part}[{k}]: macro {x}, Fig. 2 {y}"
+            );
+        }
+    }
+}
+
+#[test]
+fn macro_axes_are_the_papers() {
+    let v = json();
+    for (i, row) in PaperArm::AXES.iter().enumerate() {
+        let a = &v["axes"][i];
+        for c in 0..3 {
+            let d = a["direction"][c].as_f64().unwrap();
+            let m = a["moment"][c].as_f64().unwrap();
+            assert!((row[c] - d).abs() < 1e-12, "joint {} direction", i + 1);
+            assert!((row[3 + c] - m).abs() < 1e-12, "joint {} moment", i + 1);
+        }
+    }
+    assert_eq!(PaperArm::ORDER, 3);
+    assert_eq!(PaperArm::TARGET_LEN, 72);
+}
+
+#[test]
+fn chain3c_reproduces_fig2() {
+    let v = json();
+    let fig2 = &v["solutions_as_printed_in_fig2"];
+    let solution = PaperArm::ik(&target());
+    for (b, branch) in solution.branches.iter().enumerate() {
+        assert_eq!(branch.status, Status::VALID, "branch {b}");
+        assert!(
+            branch.fk_residual < 1e-12,
+            "branch {b}: {}",
+            branch.fk_residual
+        );
+        for j in 0..3 {
+            let want = hmd4(&fig2[b][j]);
+            assert_close(
+                &branch.joints[j],
+                &want,
+                &format!("branch {b} joint {}", j + 1),
+            );
+        }
+    }
+}
+
+#[test]
+fn flat_kernel_reproduces_fig2() {
+    let v = json();
+    let fig2 = &v["solutions_as_printed_in_fig2"];
+    let mut flat = [0.0; 72];
+    for (e, x) in target().0.iter().flatten().enumerate() {
+        flat[8 * e..8 * e + 4].copy_from_slice(&x.re.c);
+        flat[8 * e + 4..8 * e + 8].copy_from_slice(&x.du.c);
+    }
+    let mut joints = [0.0; 48];
+    let mut status = [0u32; 2];
+    PaperArm::ik_flat(&flat, &mut joints, &mut status);
+    assert_eq!(status, [Status::VALID.0; 2]);
+    for b in 0..2 {
+        for j in 0..3 {
+            let o = (3 * b + j) * 8;
+            let got = Hmd::from_coefficients(
+                core::array::from_fn(|k| joints[o + k]),
+                core::array::from_fn(|k| joints[o + 4 + k]),
+            );
+            assert_close(
+                &got,
+                &hmd4(&fig2[b][j]),
+                &format!("flat branch {b} joint {}", j + 1),
+            );
+        }
+    }
+}
