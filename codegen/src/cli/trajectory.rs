@@ -4,7 +4,7 @@ use super::plot::{plot, Panel, Series};
 use super::{angle_distance, derivative_name, print, unit, CliResult};
 use codegen::robot::path::PathSpec;
 use codegen::robot::Robot;
-use hmd_runtime::{Hmd, Status};
+use hmd_runtime::{Branch, Hmd, Status};
 use std::f64::consts::TAU;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -37,6 +37,41 @@ fn cost(prev: &Tracked, cand: &[Hmd<f64, K>; 3], dt: f64) -> f64 {
     } else {
         f64::INFINITY
     }
+}
+
+/// The IK branches of a sample, matched to the tracked branches of the previous sample
+/// (nearest neighbour of the first-order prediction, angles modulo 2 pi) and with their
+/// angles unwrapped to the multiple of 2 pi nearest the previous sample.
+fn track(prev: Option<&[Tracked; 2]>, cand: &[Branch<K>; 2], dt: f64) -> [Tracked; 2] {
+    let perm = match prev {
+        None => [0, 1],
+        Some(p) => {
+            let same = cost(&p[0], &cand[0].joints, dt) + cost(&p[1], &cand[1].joints, dt);
+            let swap = cost(&p[0], &cand[1].joints, dt) + cost(&p[1], &cand[0].joints, dt);
+            if swap < same {
+                [1, 0]
+            } else {
+                [0, 1]
+            }
+        }
+    };
+    let mut tracked = [0, 1].map(|b| Tracked {
+        source: perm[b],
+        status: cand[perm[b]].status,
+        fk_residual: cand[perm[b]].fk_residual,
+        joints: cand[perm[b]].joints,
+    });
+    if let Some(p) = prev {
+        for (b, tb) in tracked.iter_mut().enumerate() {
+            for (j, q) in tb.joints.iter_mut().enumerate() {
+                let shift = ((p[b].joints[j].re.c[0] - q.re.c[0]) / TAU).round();
+                if shift.is_finite() {
+                    q.re.c[0] += TAU * shift;
+                }
+            }
+        }
+    }
+    tracked
 }
 
 /// A CSV number: shortest round-trip form, in exponent form when very small or large.
@@ -73,37 +108,10 @@ pub fn run(robot_path: &Path, path_path: &Path, samples: usize, out: &Path) -> C
             .hyper_state::<K>(&chain, t)
             .map_err(|e| format!("{}: the path's pose at t = {t}: {e}", path_path.display()))?;
         let sol = chain.inverse(&state);
-        let cand = sol.branches;
-        let perm = match rows.last() {
-            None => [0, 1],
-            Some((_, p)) => {
-                let same = cost(&p[0], &cand[0].joints, dt) + cost(&p[1], &cand[1].joints, dt);
-                let swap = cost(&p[0], &cand[1].joints, dt) + cost(&p[1], &cand[0].joints, dt);
-                if swap < same {
-                    [1, 0]
-                } else {
-                    [0, 1]
-                }
-            }
-        };
-        let mut tracked = [0, 1].map(|b| Tracked {
-            source: perm[b],
-            status: cand[perm[b]].status,
-            fk_residual: cand[perm[b]].fk_residual,
-            joints: cand[perm[b]].joints,
-        });
+        let tracked = track(rows.last().map(|(_, p)| p), &sol.branches, dt);
         if let Some((_, p)) = rows.last() {
             if p[0].source != tracked[0].source {
                 swaps += 1;
-            }
-            // Unwrap the angles: the multiple of 2 pi nearest the previous sample.
-            for (b, tb) in tracked.iter_mut().enumerate() {
-                for (j, q) in tb.joints.iter_mut().enumerate() {
-                    let shift = ((p[b].joints[j].re.c[0] - q.re.c[0]) / TAU).round();
-                    if shift.is_finite() {
-                        q.re.c[0] += TAU * shift;
-                    }
-                }
             }
         }
         if tracked.iter().any(|b| !b.status.is_valid()) {
@@ -222,4 +230,48 @@ pub fn run(robot_path: &Path, path_path: &Path, samples: usize, out: &Path) -> C
         );
     }
     Ok(0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn branch(a: [f64; 3], da: [f64; 3]) -> Branch<K> {
+        Branch {
+            joints: [0, 1, 2].map(|j| Hmd::from_coefficients([a[j], da[j], 0.0, 0.0], [0.0; 4])),
+            status: Status::VALID,
+            fk_residual: 0.0,
+        }
+    }
+
+    #[test]
+    fn tracking_follows_continuity_through_a_label_swap_and_unwraps() {
+        let dt = 0.01;
+        let b0 = branch([3.1, 0.5, -1.0], [2.0, 0.0, 0.0]);
+        let b1 = branch([-1.0, 0.2, 2.0], [0.0, 0.0, 0.0]);
+        let first = track(None, &[b0, b1], dt);
+        assert_eq!(first.map(|t| t.source), [0, 1]);
+        // Next sample: the IK returns them in the other order, and joint 1 of the first
+        // branch has crossed pi (3.1 + 2 dt = 3.12, then 3.16 - 2 pi after wrapping).
+        let n0 = branch([3.16 - TAU, 0.5, -1.0], [2.0, 0.0, 0.0]);
+        let n1 = branch([-1.0, 0.2, 2.0], [0.0, 0.0, 0.0]);
+        let next = track(Some(&first), &[n1, n0], dt);
+        assert_eq!(next.map(|t| t.source), [1, 0]);
+        assert!(
+            (next[0].joints[0].re.c[0] - 3.16).abs() < 1e-12,
+            "unwrapped"
+        );
+        assert!((next[1].joints[2].re.c[0] - 2.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn non_finite_candidates_keep_the_labels() {
+        let b = branch([0.0; 3], [0.0; 3]);
+        let bad = branch([f64::NAN; 3], [0.0; 3]);
+        let first = track(None, &[b, b], 0.1);
+        let next = track(Some(&first), &[bad, bad], 0.1);
+        assert_eq!(next.map(|t| t.source), [0, 1]);
+        assert_eq!(number(1e-20), "1e-20");
+        assert_eq!(number(0.25), "0.25");
+    }
 }
