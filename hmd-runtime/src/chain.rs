@@ -214,7 +214,7 @@ impl Chain3C<f64> {
             let n = (u[0] * u[0] + u[1] * u[1] + u[2] * u[2]).sqrt();
             let dot = u[0] * m[0] + u[1] * m[1] + u[2] * m[2];
             let error = (n - 1.0).abs().max(dot.abs());
-            if !(error <= 1e-9) {
+            if error.is_nan() || error > 1e-9 {
                 return Err(ChainError::NotUnitLine {
                     joint: i + 1,
                     error,
@@ -232,7 +232,7 @@ impl Chain3C<f64> {
         let d = lines.map(|l| l.direction());
         for (first, second) in [(1usize, 2usize), (3, 2)] {
             let s = sine(d[second - 1], d[first - 1]);
-            if !(s > AXIS_PARALLEL_TOL) {
+            if s.is_nan() || s <= AXIS_PARALLEL_TOL {
                 let (first, second) = (first.min(second), first.max(second));
                 return Err(ChainError::ParallelAxes {
                     first,

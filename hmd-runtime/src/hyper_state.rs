@@ -109,8 +109,8 @@ impl<T: Real, const K: usize> DualTensor<T, K> {
         let mut s = [[Multidual::zero(); 3]; 3];
         for (i, si) in s.iter_mut().enumerate() {
             for (j, sij) in si.iter_mut().enumerate() {
-                for k in 0..3 {
-                    *sij += self.0[i][k].du.mul_md(&r[j][k]);
+                for (x, rjk) in self.0[i].iter().zip(&r[j]) {
+                    *sij += x.du.mul_md(rjk);
                 }
             }
         }
@@ -340,9 +340,9 @@ impl<const K: usize> HyperState<K> {
             a: [[0.0; 3]; K],
             phi: [[[0.0; 3]; 3]; K],
         };
-        for k in 0..K {
-            let rk = Matrix3::from_fn(|i, j| r[i][j].c[k] * f[k]);
-            let pk = Vector3::new(p[0].c[k], p[1].c[k], p[2].c[k]) * f[k];
+        for (k, &fk) in f.iter().enumerate() {
+            let rk = Matrix3::from_fn(|i, j| r[i][j].c[k] * fk);
+            let pk = Vector3::new(p[0].c[k], p[1].c[k], p[2].c[k]) * fk;
             let phi = rk * r0.transpose();
             let a = if k == 0 {
                 Vector3::zeros()

@@ -208,8 +208,8 @@ impl<T: Real, const K: usize> Multidual<T, K> {
             let r = T::one() / self.c[0];
             for k in 1..K {
                 let mut acc = T::zero();
-                for j in 1..k {
-                    acc += l[j] * num::<T>(j) * self.c[k - j];
+                for (j, lj) in l.iter().enumerate().take(k).skip(1) {
+                    acc += *lj * num::<T>(j) * self.c[k - j];
                 }
                 l[k] = (self.c[k] - acc * inv::<T>(k)) * r;
             }

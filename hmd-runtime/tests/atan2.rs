@@ -79,7 +79,12 @@ fn at_zero_real_part_of_x() {
         // Rotating the argument by phi shifts the angle by phi and changes nothing else;
         // the rotated x has a non-zero real part.
         // Relative to the largest coefficient (large for small |y0|: the angle turns fast).
-        let scale = th.re.c.iter().chain(&th.du.c).fold(1.0f64, |m, v| m.max(v.abs()));
+        let scale = th
+            .re
+            .c
+            .iter()
+            .chain(&th.du.c)
+            .fold(1.0f64, |m, v| m.max(v.abs()));
         let tol = 1e-12 * scale;
         for phi in [0.7, -0.7, 2.5] {
             let (xr, yr) = rotate(&x, &y, phi);

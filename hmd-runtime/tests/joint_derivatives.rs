@@ -2,6 +2,8 @@
 //! finite differences of order-0 solutions along a smooth trajectory (same branch
 //! tracked). Prints the accuracy gap (run with `--nocapture`).
 
+#![allow(clippy::needless_range_loop)] // index loops mirror the formulas
+
 mod common;
 
 use common::{angle_diff, random_chain, Rng};
