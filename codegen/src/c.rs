@@ -7,15 +7,92 @@ use crate::{banner, fk_kernel, ik_kernel, Axes, CodegenError, KernelSpec};
 
 /// C keywords (C99 and C++) that cannot name a parameter or prefix.
 const RESERVED: &[&str] = &[
-    "auto", "break", "case", "char", "const", "continue", "default", "do", "double", "else",
-    "enum", "extern", "float", "for", "goto", "if", "inline", "int", "long", "register",
-    "restrict", "return", "short", "signed", "sizeof", "static", "struct", "switch", "typedef",
-    "union", "unsigned", "void", "volatile", "while", "class", "namespace", "template", "this",
-    "new", "delete", "operator", "private", "public", "protected", "virtual", "bool", "true",
-    "false", "try", "catch", "throw", "fn", "let", "mut", "ref", "self", "Self", "type", "use",
-    "mod", "impl", "trait", "pub", "crate", "super", "match", "loop", "move", "where", "as",
-    "in", "dyn", "async", "await", "box", "yield", "abstract", "final", "override", "macro",
-    "priv", "typeof", "unsafe", "unsized", "virtual", "become",
+    "auto",
+    "break",
+    "case",
+    "char",
+    "const",
+    "continue",
+    "default",
+    "do",
+    "double",
+    "else",
+    "enum",
+    "extern",
+    "float",
+    "for",
+    "goto",
+    "if",
+    "inline",
+    "int",
+    "long",
+    "register",
+    "restrict",
+    "return",
+    "short",
+    "signed",
+    "sizeof",
+    "static",
+    "struct",
+    "switch",
+    "typedef",
+    "union",
+    "unsigned",
+    "void",
+    "volatile",
+    "while",
+    "class",
+    "namespace",
+    "template",
+    "this",
+    "new",
+    "delete",
+    "operator",
+    "private",
+    "public",
+    "protected",
+    "virtual",
+    "bool",
+    "true",
+    "false",
+    "try",
+    "catch",
+    "throw",
+    "fn",
+    "let",
+    "mut",
+    "ref",
+    "self",
+    "Self",
+    "type",
+    "use",
+    "mod",
+    "impl",
+    "trait",
+    "pub",
+    "crate",
+    "super",
+    "match",
+    "loop",
+    "move",
+    "where",
+    "as",
+    "in",
+    "dyn",
+    "async",
+    "await",
+    "box",
+    "yield",
+    "abstract",
+    "final",
+    "override",
+    "macro",
+    "priv",
+    "typeof",
+    "unsafe",
+    "unsized",
+    "virtual",
+    "become",
 ];
 
 /// Checks that `name` is an identifier valid in C, C++ and Rust.
@@ -35,7 +112,9 @@ pub(crate) fn check_ident(name: &str, what: &str) -> Result<(), CodegenError> {
         _ => {}
     }
     if !chars.all(|c| c.is_ascii_alphanumeric() || c == '_') {
-        return bad(format!("{what} may hold only ASCII letters, digits and `_`"));
+        return bad(format!(
+            "{what} may hold only ASCII letters, digits and `_`"
+        ));
     }
     if RESERVED.contains(&name) {
         return bad(format!("{what} is a C, C++ or Rust keyword"));
@@ -106,7 +185,11 @@ pub(crate) fn counts_line(before: &Counts, after: &Counts) -> [String; 2] {
 /// `__restrict`, or an empty string). Needs `<math.h>` and `<stdint.h>`; if the kernel
 /// uses a select, a helper `static inline double name_select(double, double, double)` is
 /// emitted before it.
-pub fn emit_c_fn(kernel: &Kernel, name: &str, restrict_macro: &str) -> Result<String, CodegenError> {
+pub fn emit_c_fn(
+    kernel: &Kernel,
+    name: &str,
+    restrict_macro: &str,
+) -> Result<String, CodegenError> {
     check_ident(name, "a function name")?;
     check_params(kernel)?;
     let mut w = Writer::new();
@@ -267,8 +350,12 @@ pub(crate) fn header(spec: &KernelSpec, prefix: &str) -> Result<String, CodegenE
     w.line(" * Flat layouts (K = ORDER + 1 Taylor coefficients, each HMD number [re[0..K], du[0..K]]):");
     w.line(" *   target: 3 x 3 dual tensor, row major, 9 x 2K doubles;");
     w.line(" *   ik joints: 2 branches x 3 joints x 2K doubles, branch 0 the primary solution;");
-    w.line(" *   status: one word per branch, bits REACHABLE 1, REGULAR 2, NONDEGENERATE 4, FINITE 8;");
-    w.line(" *   fk joints: 3 joints x 2K doubles (re: angle, du: translation along the joint line).");
+    w.line(
+        " *   status: one word per branch, bits REACHABLE 1, REGULAR 2, NONDEGENERATE 4, FINITE 8;",
+    );
+    w.line(
+        " *   fk joints: 3 joints x 2K doubles (re: angle, du: translation along the joint line).",
+    );
     if spec.axes == Axes::Runtime {
         w.line(" *   axes: 3 lines x [direction[3], moment[3]], base to tip (unit directions,");
         w.line(" *   moments orthogonal to them, u2 not parallel to u1 or u3: not checked here).");

@@ -398,7 +398,8 @@ impl Graph {
     }
 
     fn is(&self, id: Id, v: f64) -> bool {
-        self.c(id).is_some_and(|x| x == v && x.is_sign_negative() == v.is_sign_negative())
+        self.c(id)
+            .is_some_and(|x| x == v && x.is_sign_negative() == v.is_sign_negative())
     }
 
     /// Whether `id` is the constant zero of either sign.

@@ -45,8 +45,9 @@ impl WithOrder for Ik<'_> {
         let mut t = Tracer::new()?;
         let chain = chain(&mut t, self.0);
         let flat = t.input_array("target", 18 * K);
-        let target = DualTensor::<Sym, K>([0, 1, 2]
-            .map(|i| [0, 1, 2].map(|j| hmd_from::<K>(&flat[(3 * i + j) * 2 * K..]))));
+        let target = DualTensor::<Sym, K>(
+            [0, 1, 2].map(|i| [0, 1, 2].map(|j| hmd_from::<K>(&flat[(3 * i + j) * 2 * K..]))),
+        );
         let raw = chain.inverse_raw::<K>(&target);
         let mut joints = Vec::with_capacity(12 * K);
         for branch in &raw.joints {

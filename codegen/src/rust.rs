@@ -76,6 +76,8 @@ pub fn emit_rust_body(kernel: &Kernel) -> Result<TokenStream, CodegenError> {
     }
     let mut temps = vec![u32::MAX; g.len()];
     let mut next = 0u32;
+    let mut temp_names = Vec::new();
+    let mut masks = Vec::new();
     for &id in &schedule {
         let node = g.node(id);
         if matches!(node, Node::Const(_) | Node::Input(_)) {
@@ -158,12 +160,14 @@ pub fn emit_rust_body(kernel: &Kernel) -> Result<TokenStream, CodegenError> {
             Node::Select(c, a, b) => {
                 let (c, a, b) = (o(c), o(a), o(b));
                 let m = ident(&format!("m{n}"));
-                stmts.push(quote!(let #m: u64 = ((#c != 0.0) as u64).wrapping_neg();));
+                masks.push(m.clone());
+                stmts.push(quote!(#m = ((#c != 0.0) as u64).wrapping_neg();));
                 quote!(f64::from_bits((f64::to_bits(#a) & #m) | (f64::to_bits(#b) & !#m)))
             }
             Node::Const(_) | Node::Input(_) => unreachable!(),
         };
-        stmts.push(quote!(let #t: f64 = #expr;));
+        temp_names.push(t.clone());
+        stmts.push(quote!(#t = #expr;));
     }
     for p in &kernel.params {
         if let Param::Output { name, ty, values } = p {
@@ -178,8 +182,25 @@ pub fn emit_rust_body(kernel: &Kernel) -> Result<TokenStream, CodegenError> {
             }
         }
     }
-    Ok(quote!(#(#stmts)*))
+    // Temporaries are declared up front, DECL_CHUNK per `let` (deferred initialization,
+    // each assigned exactly once): one `let` per temporary would nest one debug-info scope
+    // per statement, which overflows LLVM's stack on large kernels in debug builds.
+    let mut decls = Vec::new();
+    for (names, ty) in [(&temp_names, quote!(f64)), (&masks, quote!(u64))] {
+        for chunk in names.chunks(DECL_CHUNK) {
+            let tys = chunk.iter().map(|_| ty.clone());
+            decls.push(if chunk.len() == 1 {
+                quote!(let #(#chunk)*: #ty;)
+            } else {
+                quote!(let (#(#chunk),*): (#(#tys),*);)
+            });
+        }
+    }
+    Ok(quote!(#(#decls)* #(#stmts)*))
 }
+
+/// Temporaries declared per `let` statement.
+const DECL_CHUNK: usize = 256;
 
 /// A complete `fn name(params) { .. }` (no visibility; prepend `pub` tokens as needed) with
 /// the operation counts as doc lines and lints of straight-line code allowed.
@@ -224,7 +245,6 @@ fn fn_tokens(
         #[doc = #a]
         #[doc = #b]
         #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables, non_snake_case)]
-        #[inline]
         #vis fn #f(#(#params),*) {
             #body
         }

@@ -1,0 +1,214 @@
+//! Kernels generated at build time (C through FFI, Rust by include!) equal the runtime's
+//! generic `Chain3C::<f64>::inverse_kernel` and `forward_tensor`.
+
+use codegen_build_test::*;
+use hmd_runtime::{Chain3C, DualTensor, Hmd, Line};
+
+fn paper_lines() -> [Line<f64>; 3] {
+    let v: serde_json::Value =
+        serde_json::from_str(include_str!("../../examples/paper_example.json")).unwrap();
+    let vec3 =
+        |x: &serde_json::Value| -> [f64; 3] { core::array::from_fn(|i| x[i].as_f64().unwrap()) };
+    core::array::from_fn(|i| {
+        let a = &v["axes"][i];
+        Line::new(vec3(&a["direction"]), vec3(&a["moment"])).unwrap()
+    })
+}
+
+fn paper_target() -> Vec<f64> {
+    let v: serde_json::Value =
+        serde_json::from_str(include_str!("../../examples/paper_example.json")).unwrap();
+    let t = &v["target_row_major"];
+    let mut out = Vec::new();
+    for i in 0..3 {
+        for j in 0..3 {
+            for key in ["re", "du"] {
+                out.extend(
+                    t[i][j][key]
+                        .as_array()
+                        .unwrap()
+                        .iter()
+                        .map(|c| c.as_f64().unwrap()),
+                );
+            }
+        }
+    }
+    out
+}
+
+struct Rng(u64);
+impl Rng {
+    fn next(&mut self) -> f64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        let x = self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11;
+        3.0 * (x as f64 / (1u64 << 53) as f64) - 1.5
+    }
+}
+
+fn random_lines(rng: &mut Rng) -> [Line<f64>; 3] {
+    loop {
+        let lines: [Line<f64>; 3] = core::array::from_fn(|_| {
+            let d = [0; 3].map(|_| rng.next());
+            let p = [0; 3].map(|_| rng.next());
+            Line::through_point(d, p)
+                .unwrap_or_else(|_| Line::new([0.0, 0.0, 1.0], [0.0; 3]).unwrap())
+        });
+        if Chain3C::new(lines).is_ok() {
+            return lines;
+        }
+    }
+}
+
+fn axes_flat(lines: &[Line<f64>; 3]) -> [f64; 18] {
+    let mut a = [0.0; 18];
+    for (i, l) in lines.iter().enumerate() {
+        a[6 * i..6 * i + 3].copy_from_slice(&l.direction());
+        a[6 * i + 3..6 * i + 6].copy_from_slice(&l.moment());
+    }
+    a
+}
+
+fn close(what: &str, got: &[f64], want: &[f64], k: usize) {
+    assert_eq!(got.len(), want.len());
+    for (i, (&g, &w)) in got.iter().zip(want).enumerate() {
+        let mut diff = (g - w).abs();
+        if k > 0 && i % (2 * k) == 0 {
+            // Angles: a zero folded to +0 may turn atan2's -pi into pi.
+            diff = diff.min((diff - 2.0 * std::f64::consts::PI).abs());
+        }
+        let scale = 1.0f64.max(g.abs()).max(w.abs());
+        assert!(
+            diff <= 1e-13 * scale || g == w,
+            "{what}[{i}]: got {g:e}, want {w:e}"
+        );
+    }
+}
+
+/// Runtime reference for K coefficients: (fk target, ik joints, status).
+fn reference<const K: usize>(
+    lines: &[Line<f64>; 3],
+    joints: &[f64],
+    target: &[f64],
+) -> (Vec<f64>, Vec<f64>, [u32; 2]) {
+    let chain = Chain3C::new(*lines).unwrap();
+    let h = |f: &[f64]| {
+        let mut re = [0.0; K];
+        let mut du = [0.0; K];
+        re.copy_from_slice(&f[..K]);
+        du.copy_from_slice(&f[K..2 * K]);
+        Hmd::<f64, K>::from_coefficients(re, du)
+    };
+    let j = [0, 1, 2].map(|i| h(&joints[i * 2 * K..]));
+    let mut fk = vec![0.0; 18 * K];
+    chain.forward_tensor(&j).to_flat(&mut fk).unwrap();
+    let (sol, status) = chain.inverse_kernel(&DualTensor::<f64, K>::from_flat(target).unwrap());
+    let mut ik = Vec::new();
+    for b in &sol {
+        for x in b {
+            ik.extend_from_slice(&x.re.c);
+            ik.extend_from_slice(&x.du.c);
+        }
+    }
+    (fk, ik, status)
+}
+
+macro_rules! check_rust {
+    ($($m:ident, $k:literal, $runtime:tt);* $(;)?) => {$({
+        const K: usize = $k;
+        let mut rng = Rng(0x5eed_0000 + K as u64 * 2 + $runtime as u64);
+        let paper = paper_lines();
+        let mut chains = vec![paper];
+        if $runtime {
+            chains.push(random_lines(&mut rng));
+        }
+        for lines in chains {
+            let mut targets: Vec<[f64; 18 * K]> = Vec::new();
+            if K <= 4 {
+                let full = paper_target();
+                let t: Vec<f64> = full.chunks(4).flat_map(|p| p[..K].to_vec()).collect();
+                targets.push(t.try_into().unwrap());
+            }
+            for _ in 0..3 {
+                let joints: Vec<f64> = (0..6 * K).map(|_| rng.next()).collect();
+                let (fk, _, _) = reference::<K>(&lines, &joints, &[0.0; 18 * K]);
+                targets.push(fk.try_into().unwrap());
+            }
+            for target in &targets {
+                let joints: [f64; 6 * K] = core::array::from_fn(|_| rng.next());
+                let (fk_want, ik_want, status_want) = reference::<K>(&lines, &joints, target);
+                let mut fk = [0.0; 18 * K];
+                let mut ik = [0.0; 12 * K];
+                let mut status = [0u32; 2];
+                rust_call!($m, $runtime, lines, joints, fk, target, ik, status);
+                let what = concat!("Rust ", stringify!($m));
+                close(&format!("{what} fk"), &fk, &fk_want, 0);
+                close(&format!("{what} ik"), &ik, &ik_want, K);
+                assert_eq!(status, status_want, "{what} status");
+            }
+        }
+    })*};
+}
+
+macro_rules! rust_call {
+    ($m:ident, true, $lines:expr, $j:expr, $fk:expr, $t:expr, $ik:expr, $s:expr) => {{
+        let axes = axes_flat(&$lines);
+        $m::fk_flat(&axes, &$j, &mut $fk);
+        $m::ik_flat(&axes, $t, &mut $ik, &mut $s);
+    }};
+    ($m:ident, false, $lines:expr, $j:expr, $fk:expr, $t:expr, $ik:expr, $s:expr) => {{
+        $m::fk_flat(&$j, &mut $fk);
+        $m::ik_flat($t, &mut $ik, &mut $s);
+    }};
+}
+
+#[test]
+fn generated_rust_matches_runtime_orders_0_to_6() {
+    check_rust!(
+        o0c, 1, false; o0r, 1, true; o1c, 2, false; o1r, 2, true;
+        o2c, 3, false; o2r, 3, true; o3c, 4, false; o3r, 4, true;
+        o4c, 5, false; o4r, 5, true; o5c, 6, false; o5r, 6, true;
+        o6c, 7, false; o6r, 7, true;
+    );
+}
+
+#[test]
+fn build_time_c_header_through_ffi_matches_runtime() {
+    let lines = paper_lines();
+    // Paper arm, order 3, constant axes: the paper's own target (Fig. 1).
+    let target: [f64; 72] = paper_target().try_into().unwrap();
+    let mut joints = [0.0; 48];
+    let mut status = [0u32; 2];
+    ffi::paper3_ik(&target, &mut joints, &mut status);
+    let fk_in: [f64; 24] = core::array::from_fn(|i| 0.1 * i as f64 - 1.0);
+    let (fk_want, ik_want, status_want) = reference::<4>(&lines, &fk_in, &target);
+    close("C paper3 ik", &joints, &ik_want, 4);
+    assert_eq!(status, status_want);
+    assert_eq!(
+        status,
+        [15, 15],
+        "both branches of the paper's example are valid"
+    );
+    // Fig. 2: alpha2 = -1.910633236 + 4.242640687 eps^3 on the primary branch.
+    assert!((joints[8] + 1.910633236).abs() < 1e-9 && (joints[11] - 4.242640687).abs() < 1e-9);
+    let mut fk = [0.0; 72];
+    ffi::paper3_fk(&fk_in, &mut fk);
+    close("C paper3 fk", &fk, &fk_want, 0);
+
+    // Order 2, runtime axes, a random chain: target = FK of random joints.
+    let mut rng = Rng(77);
+    for _ in 0..5 {
+        let lines = random_lines(&mut rng);
+        let axes = axes_flat(&lines);
+        let j: [f64; 18] = core::array::from_fn(|_| rng.next());
+        let mut target = [0.0; 54];
+        ffi::rt2_fk(&axes, &j, &mut target);
+        let (fk_want, ik_want, status_want) = reference::<3>(&lines, &j, &target);
+        close("C rt2 fk", &target, &fk_want, 0);
+        let mut joints = [0.0; 36];
+        ffi::rt2_ik(&axes, &target, &mut joints, &mut status);
+        close("C rt2 ik", &joints, &ik_want, 3);
+        assert_eq!(status, status_want);
+    }
+}
