@@ -3,6 +3,8 @@
 //!
 //! - `generic`: the runtime's `Chain3C::<f64>::inverse_kernel::<K>`;
 //! - `num_dual`: Algorithm 1 written with num-dual types (benches/common/num_dual_ik.rs);
+//! - `c`: codegen's C header for the chain's constant axes, compiled at `-O2` (cc crate's
+//!   compiler) into a shared library at startup, called through FFI;
 //! - `fd_generic`: finite differences, `2m + 1` order-0 inverses (generic kernel) and
 //!   central differences (orders 1 and 2: m = 1; order 3: m = 2).
 //!
@@ -56,6 +58,84 @@ macro_rules! num_dual_orders {
         )*
         g.finish();
     }};
+}
+
+/// The benchmarked orders.
+const ORDERS: [usize; 7] = [0, 1, 2, 3, 4, 6, 8];
+
+fn c_kernels(c: &mut Criterion) {
+    let which: Vec<(ChainId, usize)> = ChainId::ALL
+        .iter()
+        .flat_map(|&id| ORDERS.map(|o| (id, o)))
+        .collect();
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("hmd_c_kernels");
+    let t0 = std::time::Instant::now();
+    let kernels = common::c_ffi::build(&dir, &which);
+    eprintln!(
+        "C kernels ready in {:.1} s ({:?} -O2 -shared, under {})",
+        t0.elapsed().as_secs_f64(),
+        common::c_ffi::compiler().get_program(),
+        dir.display()
+    );
+    for id in ChainId::ALL {
+        let mut g = c.benchmark_group(format!("ik_{}", id.name()));
+        for k in kernels.iter().filter(|k| k.chain == id) {
+            let kk = k.order + 1;
+            let target = match k.order {
+                0 => fixtures::flat(&fixtures::target::<1>(id)),
+                1 => fixtures::flat(&fixtures::target::<2>(id)),
+                2 => fixtures::flat(&fixtures::target::<3>(id)),
+                3 => fixtures::flat(&fixtures::target::<4>(id)),
+                4 => fixtures::flat(&fixtures::target::<5>(id)),
+                6 => fixtures::flat(&fixtures::target::<7>(id)),
+                8 => fixtures::flat(&fixtures::target::<9>(id)),
+                o => unreachable!("order {o}"),
+            };
+            let mut joints = vec![0.0; 12 * kk];
+            let mut status = [0u32; 2];
+            g.bench_function(BenchmarkId::new("c", k.order), |b| {
+                b.iter(|| {
+                    // SAFETY: lengths 18K / 12K / 2 as the generated header declares.
+                    unsafe {
+                        (k.ik)(
+                            black_box(target.as_ptr()),
+                            black_box(joints.as_mut_ptr()),
+                            black_box(status.as_mut_ptr()),
+                        )
+                    }
+                })
+            });
+            black_box((&joints, &status));
+        }
+        g.finish();
+        let mut g = c.benchmark_group(format!("fk_{}", id.name()));
+        for k in kernels.iter().filter(|k| k.chain == id) {
+            let kk = k.order + 1;
+            let joints: Vec<f64> = (0..3)
+                .flat_map(|j| {
+                    let w = fixtures::waves(id)[j];
+                    let (mut re, mut du) = (vec![0.0; kk], vec![0.0; kk]);
+                    let mut f = 1.0;
+                    for n in 0..kk {
+                        if n > 0 {
+                            f *= n as f64;
+                        }
+                        re[n] = w[0].derivative(n, 0.0) / f;
+                        du[n] = w[1].derivative(n, 0.0) / f;
+                    }
+                    re.into_iter().chain(du)
+                })
+                .collect();
+            let mut target = vec![0.0; 18 * kk];
+            g.bench_function(BenchmarkId::new("c", k.order), |b| {
+                b.iter(|| {
+                    // SAFETY: lengths 6K / 18K as the generated header declares.
+                    unsafe { (k.fk)(black_box(joints.as_ptr()), black_box(target.as_mut_ptr())) }
+                })
+            });
+        }
+        g.finish();
+    }
 }
 
 fn generic(c: &mut Criterion) {
@@ -117,6 +197,6 @@ fn config() -> Criterion {
 criterion_group! {
     name = benches;
     config = config();
-    targets = generic, num_dual, finite_differences
+    targets = generic, c_kernels, num_dual, finite_differences
 }
 criterion_main!(benches);
