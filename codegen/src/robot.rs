@@ -423,7 +423,7 @@ pub const MAX_TARGET_COEFFICIENT: f64 = 1e100;
 #[derive(Clone, Debug, PartialEq)]
 pub enum TargetData {
     /// `{"target": [[h, h, h], [h, h, h], [h, h, h]]}`: the HMD tensor, row major.
-    Tensor([[HmdJson; 3]; 3]),
+    Tensor(Box<[[HmdJson; 3]; 3]>),
     /// `{"pose_derivatives": [g, g', ...]}`: 4 x 4 homogeneous matrices.
     PoseDerivatives(Vec<Matrix4<f64>>),
 }
@@ -520,7 +520,7 @@ impl TargetFile {
                         })
                     })
                 });
-                (order.unwrap_or(0), TargetData::Tensor(tensor))
+                (order.unwrap_or(0), TargetData::Tensor(Box::new(tensor)))
             }
             (None, Some(g)) => {
                 if g.is_empty() {
@@ -616,10 +616,18 @@ impl TargetFile {
         let result = match &self.data {
             TargetData::Tensor(t) => {
                 let mut tensor = DualTensor::<f64, K>::zero();
-                for i in 0..3 {
-                    for j in 0..3 {
-                        tensor.0[i][j] = t[i][j].to_hmd::<K>().ok_or_else(|| {
-                            FileError::quantity(&self.file, format!("target[{i}][{j}]"), "length")
+                for (i, (out, row)) in tensor.0.iter_mut().zip(t.iter()).enumerate() {
+                    for (j, (o, h)) in out.iter_mut().zip(row).enumerate() {
+                        *o = h.to_hmd::<K>().ok_or_else(|| {
+                            FileError::quantity(
+                                &self.file,
+                                format!("target[{i}][{j}]"),
+                                format!(
+                                    "has order {}, expected {}",
+                                    h.re.len().saturating_sub(1),
+                                    K - 1
+                                ),
+                            )
                         })?;
                     }
                 }

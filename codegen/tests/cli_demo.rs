@@ -14,6 +14,7 @@ const FIG2: [&str; 5] = [
 
 /// Table 1 as printed (NaN where the paper lost the entry), rows joint 1..3, solutions 1, 2.
 const NA: f64 = f64::NAN;
+#[allow(clippy::approx_constant)] // 3.1415 is the paper's printed (truncated) pi
 const TABLE1: [[[f64; 8]; 3]; 2] = [
     [
         [3.1415, 6.0, -2.0, NA, NA, NA, 9.6568, 324.0],
