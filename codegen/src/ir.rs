@@ -577,6 +577,9 @@ impl Graph {
             // x < x is 0 also for NaN.
             Lt(a, b) if a == b => self.constant(0.0),
             Select(c, a, b) => {
+                if let Some(cv) = self.c(c) {
+                    return if cv != 0.0 { a } else { b };
+                }
                 if a == b {
                     return a;
                 }

@@ -1,0 +1,144 @@
+//! Branch-free and allocation-free, shown on the machine code: the kernels compiled out of
+//! line at -O2 -fno-math-errno contain no conditional jump and no call to an allocator.
+
+mod common;
+use codegen::{c_header, emit_c_fn, Axes, ScalarType, Tracer};
+use common::*;
+use hmd_runtime::Real;
+use std::path::PathBuf;
+use std::process::Command;
+
+fn tmp_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("hmd-codegen-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// Compiles `source` to an object file and returns `objdump -dr` of it.
+fn disassemble(dir: &PathBuf, name: &str, source: &str) -> String {
+    let c = dir.join(format!("{name}.c"));
+    let o = dir.join(format!("{name}.o"));
+    std::fs::write(&c, source).unwrap();
+    let out = Command::new("gcc")
+        .args(["-std=c99", "-O2", "-fno-math-errno", "-Wall", "-Wextra", "-Werror", "-c"])
+        .arg(&c)
+        .arg("-o")
+        .arg(&o)
+        .output()
+        .expect("gcc runs");
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = Command::new("objdump").arg("-dr").arg(&o).output().expect("objdump runs");
+    assert!(out.status.success());
+    String::from_utf8(out.stdout).unwrap()
+}
+
+/// Asserts no conditional jump and no allocator reference; returns (instructions, calls).
+fn check_straight_line(what: &str, asm: &str) -> (usize, Vec<String>) {
+    let mut instructions = 0;
+    let mut calls = Vec::new();
+    for line in asm.lines() {
+        let fields: Vec<&str> = line.split('\t').collect();
+        if fields.len() >= 3 {
+            instructions += 1;
+            let mnemonic = fields[2].split_whitespace().next().unwrap_or("");
+            assert!(
+                !(mnemonic.starts_with('j') && mnemonic != "jmp"),
+                "{what}: conditional jump: {line}"
+            );
+            assert!(!mnemonic.starts_with("loop"), "{what}: loop instruction: {line}");
+        }
+        for f in ["malloc", "calloc", "realloc", "free"] {
+            assert!(
+                !line.contains(&format!("<{f}")) && !line.contains(&format!(" {f}-")),
+                "{what}: reference to {f}: {line}"
+            );
+        }
+        if line.contains("R_X86_64_PLT32") {
+            if let Some(sym) = line.split_whitespace().last() {
+                calls.push(sym.split('-').next().unwrap().to_string());
+            }
+        }
+    }
+    assert!(instructions > 50, "{what}: the disassembly looks empty ({instructions} instructions)");
+    (instructions, calls)
+}
+
+#[test]
+fn paper_kernels_have_no_branches_and_no_allocation() {
+    let dir = tmp_dir("objdump");
+    for (tag, order, axes) in [
+        ("c3", 3, Axes::Constant(paper_lines())),
+        ("r2", 2, Axes::Runtime),
+    ] {
+        let header = c_header(&spec(order, axes), "k").unwrap();
+        std::fs::write(dir.join(format!("k_{tag}.h")), &header).unwrap();
+        let (ik_args, fk_args, ik_call, fk_call) = if axes == Axes::Runtime {
+            (
+                "const double *a, const double *t, double *j, uint32_t *s",
+                "const double *a, const double *j, double *t",
+                "k_ik(a, t, j, s)",
+                "k_fk(a, j, t)",
+            )
+        } else {
+            (
+                "const double *t, double *j, uint32_t *s",
+                "const double *j, double *t",
+                "k_ik(t, j, s)",
+                "k_fk(j, t)",
+            )
+        };
+        let src = format!(
+            "#include \"k_{tag}.h\"\n\
+             __attribute__((noinline)) void ik_out_of_line({ik_args}) {{ {ik_call}; }}\n\
+             __attribute__((noinline)) void fk_out_of_line({fk_args}) {{ {fk_call}; }}\n"
+        );
+        let asm = disassemble(&dir, &format!("w_{tag}"), &src);
+        let (n, calls) = check_straight_line(tag, &asm);
+        // Calls may go only to libm's elementary functions (or the kernels themselves).
+        for c in &calls {
+            let ok = ["sin", "cos", "sincos", "atan2", "sqrt", "fmax", "fmin", "k_ik", "k_fk"]
+                .contains(&c.as_str());
+            assert!(ok, "{tag}: unexpected call to {c}");
+        }
+        assert!(calls.iter().any(|c| c == "atan2"), "{tag}: atan2 calls expected");
+        eprintln!("{tag}: {n} instructions, calls {calls:?}");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn comparisons_finite_and_select_compile_branch_free() {
+    let mut t = Tracer::new().unwrap();
+    let x = t.input_array("x", 3);
+    let lt = x[0].lt_flag(x[1]);
+    let le = x[1].le_flag(x[2]);
+    let fin = (x[0] * x[2]).finite_flag();
+    let sel = (lt * le).select(x[0], x[2] * x[1]);
+    let mx = x[0].max(x[1]).min(x[2]);
+    t.output("y", ScalarType::F64, &[lt, le, fin, sel, mx]);
+    t.output("s", ScalarType::U32, &[lt + le * f64_(2.0)]);
+    let kernel = t.finish();
+    let f = emit_c_fn(&kernel, "flags", "").unwrap();
+    let src = format!(
+        "#include <math.h>\n#include <stdint.h>\n{f}\n\
+         __attribute__((noinline)) void out_of_line(const double *x, double *y, uint32_t *s) {{ flags(x, y, s); }}\n\
+         __attribute__((noinline)) double pad(double a) {{ return a * 3.0 + 1.0; }}\n"
+    );
+    let dir = tmp_dir("flags");
+    let asm = disassemble(&dir, "flags", &src);
+    let lines: Vec<&str> = asm.lines().collect();
+    // The function is small: check it without the >50-instruction guard.
+    for line in &lines {
+        let fields: Vec<&str> = line.split('\t').collect();
+        if fields.len() >= 3 {
+            let m = fields[2].split_whitespace().next().unwrap_or("");
+            assert!(!(m.starts_with('j') && m != "jmp"), "conditional jump: {line}");
+        }
+    }
+    assert!(asm.contains("out_of_line"));
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+fn f64_(x: f64) -> codegen::Sym {
+    codegen::Sym::from_f64(x)
+}
