@@ -67,43 +67,64 @@ fn quintic(tau: f64) -> f64 {
     tau * tau * tau * (10.0 - 15.0 * tau + 6.0 * tau * tau)
 }
 
-/// The pose of examples/paper_screw_path.toml at time t, computed with nalgebra:
-/// g(t) = S(s) g0, S a rotation by angle*s about the line through p along u, plus
-/// distance*s along u; g0 the forward kinematics of the start joints.
-fn paper_path_pose(t: f64) -> Matrix4<f64> {
-    let chain = paper_chain();
-    let start = [[0.3, 0.0], [-1.2, 0.1], [0.8, 0.0]].map(|[a, d]| Hmd::<f64, 1>::from_dual(a, d));
-    let g0 = HyperState::from_tensor(chain.forward_tensor(&start))
-        .unwrap()
-        .pose_derivatives()[0];
-    let s = quintic(t / 2.0);
-    let u = Unit::new_normalize(Vector3::new(0.0, 0.3, 1.0));
-    let p = Vector3::new(0.5, 0.0, 0.2);
-    let r = Rotation3::from_axis_angle(&u, 0.9 * s);
-    let shift = p - r * p + u.into_inner() * (0.4 * s);
+/// Septic s(tau).
+fn septic(tau: f64) -> f64 {
+    tau.powi(4) * (35.0 - 84.0 * tau + 70.0 * tau * tau - 20.0 * tau.powi(3))
+}
+
+/// The screw motion, as a 4 x 4 matrix computed with nalgebra: rotation by `angle` about
+/// the line through `p` along `u`, and translation `distance` along `u`.
+fn screw(u: [f64; 3], p: [f64; 3], angle: f64, distance: f64) -> Matrix4<f64> {
+    let u = Unit::new_normalize(Vector3::from(u));
+    let p = Vector3::from(p);
+    let r = Rotation3::from_axis_angle(&u, angle);
+    let shift = p - r * p + u.into_inner() * distance;
     let mut m = Matrix4::identity();
     m.fixed_view_mut::<3, 3>(0, 0).copy_from(r.matrix());
     m.fixed_view_mut::<3, 1>(0, 3).copy_from(&shift);
-    m * g0
+    m
 }
 
-#[test]
-fn paper_path_csv_matches_fk_and_finite_differences() {
-    let n = 101;
-    let (csv, dir) = run(
-        "examples/paper_arm.toml",
-        "examples/paper_screw_path.toml",
-        n,
-        "paper_path",
-    );
+/// The pose of forward kinematics of joint values `[alpha, d]` (order 0).
+fn start_pose(chain: &hmd_runtime::Chain3C<f64>, joints: [[f64; 2]; 3]) -> Matrix4<f64> {
+    let q = joints.map(|[a, d]| Hmd::<f64, 1>::from_dual(a, d));
+    HyperState::from_tensor(chain.forward_tensor(&q))
+        .unwrap()
+        .pose_derivatives()[0]
+}
+
+/// examples/paper_screw_path.toml at time t.
+fn paper_path_pose(t: f64) -> Matrix4<f64> {
+    let s = quintic(t / 2.0);
+    screw([0.0, 0.3, 1.0], [0.5, 0.0, 0.2], 0.9 * s, 0.4 * s)
+        * start_pose(&paper_chain(), [[0.3, 0.0], [-1.2, 0.1], [0.8, 0.0]])
+}
+
+/// examples/skew_screw_path.toml at time t (the second line: direction (1, 1, 0) with
+/// moment (0, 0, 0.2) passes through (0.1, -0.1, 0)).
+fn skew_path_pose(t: f64) -> Matrix4<f64> {
+    let s = septic(t / 1.5);
+    screw([0.1, 0.0, 1.0], [0.3, 0.2, 0.0], 0.5 * s, 0.05 * s)
+        * screw([1.0, 1.0, 0.0], [0.1, -0.1, 0.0], -0.3 * s, 0.0)
+        * start_pose(&skew_chain(), [[0.4, 0.02], [-1.1, 0.05], [0.7, -0.01]])
+}
+
+/// Checks a trajectory CSV: both branches valid, every column against the five-point
+/// finite difference of the previous one, no jumps, and forward kinematics of every
+/// row's joints (order 1) against the independent pose and its central difference.
+fn check_csv(
+    csv: &Csv,
+    chain: &hmd_runtime::Chain3C<f64>,
+    pose: &dyn Fn(f64) -> Matrix4<f64>,
+    duration: f64,
+) {
+    let n = csv.rows.len();
     assert_eq!(csv.header.len(), 1 + 2 * (3 + 3 * 8));
-    assert_eq!(csv.rows.len(), n);
     let t = csv.col("t");
     assert_eq!(t[0], 0.0);
-    assert_eq!(t[n - 1], 2.0);
+    assert_eq!(t[n - 1], duration);
     let dt = t[1] - t[0];
     let ix = csv.index();
-    let chain = paper_chain();
     for b in 0..2 {
         assert!(
             csv.col(&format!("b{b}_status")).iter().all(|s| *s == 15.0),
@@ -113,7 +134,6 @@ fn paper_path_csv_matches_fk_and_finite_differences() {
             .col(&format!("b{b}_fk_residual"))
             .iter()
             .all(|r| *r < 1e-9));
-        // Finite differences of each column against the next derivative's column.
         for j in 1..=3 {
             for base in ["alpha", "d"] {
                 for k in 0..3 {
@@ -142,8 +162,6 @@ fn paper_path_csv_matches_fk_and_finite_differences() {
                 }
             }
         }
-        // Forward kinematics of every row's joints is the path's pose; the joint
-        // velocities give the pose's time derivative (central difference of the pose).
         for (i, row) in csv.rows.iter().enumerate() {
             let q =
                 |j: usize, base: &str, k: usize| row[ix[&format!("b{b}_{base}{j}{}", SUFFIX[k])]];
@@ -156,19 +174,28 @@ fn paper_path_csv_matches_fk_and_finite_differences() {
             let g = HyperState::from_tensor(chain.forward_tensor(&joints))
                 .unwrap()
                 .pose_derivatives();
-            let expect = paper_path_pose(t[i]);
+            let expect = pose(t[i]);
             assert!((g[0] - expect).abs().max() < 1e-9, "t = {}: pose", t[i]);
             let h = 1e-5;
-            let (ta, tb) = ((t[i] - h).max(0.0), (t[i] + h).min(2.0));
-            let dg = (paper_path_pose(tb) - paper_path_pose(ta)) / (tb - ta);
-            assert!(
-                (g[1] - dg).abs().max() < 1e-5,
-                "t = {}: velocity {}",
-                t[i],
-                (g[1] - dg).abs().max()
-            );
+            let (ta, tb) = ((t[i] - h).max(0.0), (t[i] + h).min(duration));
+            let dg = (pose(tb) - pose(ta)) / (tb - ta);
+            let e = (g[1] - dg).abs().max();
+            assert!(e < 1e-5, "t = {}: velocity {e}", t[i]);
         }
     }
+}
+
+#[test]
+fn paper_path_csv_matches_fk_and_finite_differences() {
+    let n = 101;
+    let (csv, dir) = run(
+        "examples/paper_arm.toml",
+        "examples/paper_screw_path.toml",
+        n,
+        "paper_path",
+    );
+    assert_eq!(csv.rows.len(), n);
+    check_csv(&csv, &paper_chain(), &paper_path_pose, 2.0);
     for f in ["position", "velocity", "acceleration", "jerk"] {
         let svg = std::fs::read_to_string(dir.join(format!("{f}.svg"))).unwrap();
         assert!(
@@ -177,6 +204,17 @@ fn paper_path_csv_matches_fk_and_finite_differences() {
         );
         assert!(svg.contains("alpha1") && svg.contains("branch 1"));
     }
+}
+
+#[test]
+fn skew_path_csv_matches_fk_and_finite_differences() {
+    let (csv, _) = run(
+        "examples/skew_arm.toml",
+        "examples/skew_screw_path.toml",
+        61,
+        "skew_path",
+    );
+    check_csv(&csv, &skew_chain(), &skew_path_pose, 1.5);
 }
 
 #[test]

@@ -128,13 +128,17 @@ fn output_is_deterministic() {
     .unwrap();
     assert_eq!(a, b);
     let r1 = rust_source(&sp).unwrap();
-    let r2 = std::thread::spawn(move || rust_source(&sp).unwrap()).join().unwrap();
+    let r2 = std::thread::spawn(move || rust_source(&sp).unwrap())
+        .join()
+        .unwrap();
     assert_eq!(r1, r2);
 }
 
 #[test]
 fn errors_say_what_is_wrong() {
-    let e = c_header(&spec(11, Axes::Runtime), "p").unwrap_err().to_string();
+    let e = c_header(&spec(11, Axes::Runtime), "p")
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("order 11") && e.contains("0 to 10"), "{e}");
     let l = paper_lines();
     let parallel = KernelSpec {
@@ -144,9 +148,13 @@ fn errors_say_what_is_wrong() {
     };
     let e = c_header(&parallel, "p").unwrap_err().to_string();
     assert!(e.contains("parallel") && e.contains("bad"), "{e}");
-    let e = c_header(&spec(1, Axes::Runtime), "9p").unwrap_err().to_string();
+    let e = c_header(&spec(1, Axes::Runtime), "9p")
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("prefix"), "{e}");
-    let e = c_header(&spec(1, Axes::Runtime), "int").unwrap_err().to_string();
+    let e = c_header(&spec(1, Axes::Runtime), "int")
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("keyword"), "{e}");
 }
 
@@ -157,8 +165,12 @@ fn snapshot(path: &str, text: &str) {
         std::fs::write(&full, text).unwrap();
         return;
     }
-    let want = std::fs::read_to_string(&full)
-        .unwrap_or_else(|e| panic!("{}: {e} (run with HMD_BLESS=1 to create it)", full.display()));
+    let want = std::fs::read_to_string(&full).unwrap_or_else(|e| {
+        panic!(
+            "{}: {e} (run with HMD_BLESS=1 to create it)",
+            full.display()
+        )
+    });
     assert!(
         want == text,
         "{} differs from the generated text (rerun with HMD_BLESS=1 if the change is intended)",

@@ -20,14 +20,30 @@ fn disassemble(dir: &PathBuf, name: &str, source: &str) -> String {
     let o = dir.join(format!("{name}.o"));
     std::fs::write(&c, source).unwrap();
     let out = Command::new("gcc")
-        .args(["-std=c99", "-O2", "-fno-math-errno", "-Wall", "-Wextra", "-Werror", "-c"])
+        .args([
+            "-std=c99",
+            "-O2",
+            "-fno-math-errno",
+            "-Wall",
+            "-Wextra",
+            "-Werror",
+            "-c",
+        ])
         .arg(&c)
         .arg("-o")
         .arg(&o)
         .output()
         .expect("gcc runs");
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let out = Command::new("objdump").arg("-dr").arg(&o).output().expect("objdump runs");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let out = Command::new("objdump")
+        .arg("-dr")
+        .arg(&o)
+        .output()
+        .expect("objdump runs");
     assert!(out.status.success());
     String::from_utf8(out.stdout).unwrap()
 }
@@ -45,7 +61,10 @@ fn check_straight_line(what: &str, asm: &str) -> (usize, Vec<String>) {
                 !(mnemonic.starts_with('j') && mnemonic != "jmp"),
                 "{what}: conditional jump: {line}"
             );
-            assert!(!mnemonic.starts_with("loop"), "{what}: loop instruction: {line}");
+            assert!(
+                !mnemonic.starts_with("loop"),
+                "{what}: loop instruction: {line}"
+            );
         }
         for f in ["malloc", "calloc", "realloc", "free"] {
             assert!(
@@ -59,7 +78,10 @@ fn check_straight_line(what: &str, asm: &str) -> (usize, Vec<String>) {
             }
         }
     }
-    assert!(instructions > 50, "{what}: the disassembly looks empty ({instructions} instructions)");
+    assert!(
+        instructions > 50,
+        "{what}: the disassembly looks empty ({instructions} instructions)"
+    );
     (instructions, calls)
 }
 
@@ -96,11 +118,16 @@ fn paper_kernels_have_no_branches_and_no_allocation() {
         let (n, calls) = check_straight_line(tag, &asm);
         // Calls may go only to libm's elementary functions (or the kernels themselves).
         for c in &calls {
-            let ok = ["sin", "cos", "sincos", "atan2", "sqrt", "fmax", "fmin", "k_ik", "k_fk"]
-                .contains(&c.as_str());
+            let ok = [
+                "sin", "cos", "sincos", "atan2", "sqrt", "fmax", "fmin", "k_ik", "k_fk",
+            ]
+            .contains(&c.as_str());
             assert!(ok, "{tag}: unexpected call to {c}");
         }
-        assert!(calls.iter().any(|c| c == "atan2"), "{tag}: atan2 calls expected");
+        assert!(
+            calls.iter().any(|c| c == "atan2"),
+            "{tag}: atan2 calls expected"
+        );
         eprintln!("{tag}: {n} instructions, calls {calls:?}");
     }
     std::fs::remove_dir_all(&dir).ok();
@@ -132,7 +159,10 @@ fn comparisons_finite_and_select_compile_branch_free() {
         let fields: Vec<&str> = line.split('\t').collect();
         if fields.len() >= 3 {
             let m = fields[2].split_whitespace().next().unwrap_or("");
-            assert!(!(m.starts_with('j') && m != "jmp"), "conditional jump: {line}");
+            assert!(
+                !(m.starts_with('j') && m != "jmp"),
+                "conditional jump: {line}"
+            );
         }
     }
     assert!(asm.contains("out_of_line"));

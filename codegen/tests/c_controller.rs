@@ -1,0 +1,84 @@
+//! examples/c-controller builds with its Makefile (header emitted by the codegen library)
+//! and prints the joint rates the runtime computes for the same sampled trajectory.
+
+mod common;
+use codegen::{write_c_header, Axes};
+use common::*;
+use std::process::Command;
+
+#[test]
+fn c_controller_example_builds_runs_and_matches_runtime() {
+    let build = std::env::temp_dir().join(format!("hmd-c-controller-{}", std::process::id()));
+    std::fs::create_dir_all(&build).unwrap();
+    let lines = paper_lines();
+    let order = 2;
+    write_c_header(
+        &spec(order, Axes::Constant(lines)),
+        "arm",
+        &build.join("paper_arm.h"),
+    )
+    .unwrap();
+    let example = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/c-controller");
+    let exe = build.join("controller");
+    let out = Command::new("make")
+        .arg("-C")
+        .arg(&example)
+        .arg(format!("BUILD={}", build.display()))
+        .arg(&exe)
+        .output()
+        .expect("make runs");
+    assert!(
+        out.status.success(),
+        "make failed:\n{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let out = Command::new(&exe).output().expect("controller runs");
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+
+    let k = order + 1;
+    let mut ticks = 0;
+    for line in text.lines() {
+        let f: Vec<&str> = line.split_whitespace().collect();
+        assert_eq!(f.len(), 9, "line {line:?}");
+        let t: f64 = f[1].parse().unwrap();
+        let status: u32 = f[2].parse().unwrap();
+        // The same joint motion as main.c, in Taylor coefficients.
+        let series = |a0: f64, a1: f64, w: f64| -> Vec<f64> {
+            let mut fact = 1.0;
+            (0..k)
+                .map(|i| {
+                    let d = a1 * w.powf(i as f64) * (w * t + i as f64 * 1.5707963267948966).sin();
+                    if i > 0 {
+                        fact *= i as f64;
+                    }
+                    (if i == 0 { a0 } else { 0.0 }) + d / fact
+                })
+                .collect()
+        };
+        let mut motion = Vec::new();
+        for j in 0..3 {
+            motion.extend(series(0.3 + 0.2 * j as f64, 0.4, 1.0 + j as f64));
+            motion.extend(series(0.1 * j as f64, 0.05, 2.0));
+        }
+        let target = runtime_fk(&lines, order, &motion);
+        let (joints, want_status) = runtime_ik(&lines, order, &target);
+        assert_eq!(status, want_status[0], "tick {}", f[0]);
+        assert_eq!(status, 15, "the demo trajectory stays valid");
+        for j in 0..3 {
+            let rates = [joints[j * 2 * k + 1], joints[j * 2 * k + k + 1]];
+            for (r, s) in rates.iter().zip(&f[3 + 2 * j..5 + 2 * j]) {
+                let got: f64 = s.parse().unwrap();
+                assert!(
+                    (got - r).abs() <= 1e-9 * (1.0 + r.abs()),
+                    "tick {}: {got} vs {r}",
+                    f[0]
+                );
+            }
+        }
+        ticks += 1;
+    }
+    assert_eq!(ticks, 50);
+    std::fs::remove_dir_all(&build).ok();
+}
