@@ -1,20 +1,19 @@
 //! Property: over random chains and random joint trajectories of orders 0 to 8, forward
 //! kinematics (Eq. 17) then the closed-form inverse (Algorithm 1) recovers the joints on
 //! one branch, and both valid branches reproduce the target.
-
 //!
 //! Conditioning. Near the singular branch point (`d -> 0`, Eq. 29) and near the degenerate
 //! configuration (`R u3 -> +-u1`, Eq. 22) the inverse map itself is ill-conditioned, and
 //! more so the higher the order: the k-th Taylor coefficient of a square-root branch point
-//! `sqrt(x)` scales like `x^(1/2 - k)`, so rounding errors of the target (~1e-16) reach the
-//! order-n coefficients amplified by up to `m^-(2n-1)`, `m = min(d / sqrt(a^2 + b^2),
-//! |u1 x R u3|)`. (Measured: the forward-kinematics residual stays tiny, i.e. the kernel is
-//! backward stable; the joint error tracks the amplification of tiny target perturbations.)
-//! The kernel's square root of `d^2 = a^2 + b^2 - c^2` adds to this: its rounding error
-//! is amplified like `d^(1-2k)` in the k-th coefficient, so near `d = 0` even the FK residual
-//! of a branch grows (measured: 1e-6 relative at order 3 with d = 0.006).
-//! So the FK residual and the joints are checked at 1e-9 where `m >= min_m(K)`, and the rest (counted, a small fraction) are checked against a
-//! tolerance widened by the conditioning factor `10 (min_m(K) / m)^(2n + 2)`.
+//! `sqrt(x)` scales like `x^(1/2 - k)`, and the atan2 recurrences of alpha1 and alpha3
+//! divide by `|u1 x R u3|^4` at every order. With `m = min(d / sqrt(a^2 + b^2),
+//! |u1 x R u3|)`, the measured joint errors grow roughly like `m^-1` per order, within a
+//! small factor of the growth of the inverse map's own sensitivity to perturbations of
+//! the target of rounding size; the FK residual of a branch grows with them (order 8,
+//! m ~ 0.15-0.2: up to 2e-8 relative).
+//! So the FK residual and the joints are checked at 1e-9 where `m >= min_m(K)`, and the
+//! rest (counted, a minority) against a tolerance widened by the conditioning factor
+//! `10 (min_m(K) / m)^(2n + 2)`. The seed is fixed (override with `HMD_SEED=<u64>`).
 
 mod common;
 
