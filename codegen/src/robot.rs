@@ -236,6 +236,11 @@ pub(crate) fn spanned_line(
     };
     line.map_err(|e| match e {
         LineError::ZeroDirection { .. } => make("direction", e.to_string()).at(dir_pos),
+        LineError::NotFinite { .. } if quantity == "point" => make(
+            "point",
+            "the moment point x direction is not finite (values too large)".to_string(),
+        )
+        .at(pos),
         LineError::NotFinite { quantity } => make(quantity, e.to_string()).at(pos),
         LineError::NotOrthogonal { .. } => make(quantity, e.to_string()).at(pos),
     })

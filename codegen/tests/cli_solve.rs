@@ -339,3 +339,39 @@ fn no_panic_on_garbage() {
         }
     }
 }
+
+#[test]
+fn fk_of_the_printed_fig2_joints_is_the_paper_target() {
+    let (code, out, err) = hmd(&[
+        "fk",
+        "--robot",
+        "examples/paper_arm.toml",
+        "--joints",
+        "examples/paper_joints.json",
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["order"], 3);
+    let mut got = paper_target();
+    for i in 0..3 {
+        for j in 0..3 {
+            got.0[i][j] = hmd_of::<4>(&v["target"][i][j]);
+        }
+    }
+    // Fig. 2 prints 9 decimals; FK of those digits is the Fig. 1 target to ~1e-7.
+    let r = residual(&got, &paper_target());
+    assert!(r < 1e-6, "{r}");
+    // Human output: the tensor, the pose derivatives and the invariants up to order 3.
+    let (code, out, _) = hmd(&[
+        "fk",
+        "--robot",
+        "examples/paper_arm.toml",
+        "--joints",
+        "examples/paper_joints.json",
+    ]);
+    assert_eq!(code, 0);
+    for s in ["R[3][3] = ", "g''':", "a_1 = ", "Phi_3 = "] {
+        assert!(out.contains(s), "{s} in {out}");
+    }
+}

@@ -48,7 +48,7 @@ fn solve_k<const K: usize>(robot: &Robot, target: &TargetFile, json: bool) -> Cl
         return Ok(code);
     }
     let mut s = format!(
-        "robot {} , target {} (order {})\n\n",
+        "robot {}, target {} (order {})\n\n",
         robot.name,
         target.file,
         K - 1

@@ -23,9 +23,15 @@ pub struct Panel {
     pub series: Vec<Series>,
 }
 
+/// Values drawn: finite and below 1e15 in magnitude (beyond, the axis arithmetic of the
+/// plot would overflow; such samples leave a gap like non-finite ones).
+fn plottable(v: f64) -> bool {
+    v.is_finite() && v.abs() <= 1e15
+}
+
 fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-    for v in values.filter(|v| v.is_finite()) {
+    for v in values.filter(|v| plottable(*v)) {
         lo = lo.min(v);
         hi = hi.max(v);
     }
@@ -88,10 +94,10 @@ pub fn plot(path: &Path, title: &str, panels: &[Panel]) -> Result<(), String> {
             } else {
                 ShapeStyle::from(base).stroke_width(2)
             };
-            // Split at non-finite values so an invalid sample leaves a gap.
+            // Split at values not drawn so an invalid sample leaves a gap.
             let mut segments: Vec<Vec<(f64, f64)>> = vec![Vec::new()];
             for &(x, y) in &s.points {
-                if x.is_finite() && y.is_finite() {
+                if plottable(x) && plottable(y) {
                     if let Some(last) = segments.last_mut() {
                         last.push((x, y));
                     }
