@@ -446,6 +446,7 @@ pub struct TargetFile {
 
 #[derive(Deserialize)]
 struct TargetRaw {
+    order: Option<usize>,
     target: Option<Vec<Vec<HmdJson>>>,
     pose_derivatives: Option<Vec<Vec<Vec<f64>>>>,
 }
@@ -568,6 +569,15 @@ impl TargetFile {
                 (g.len() - 1, TargetData::PoseDerivatives(mats))
             }
         };
+        if let Some(declared) = raw.order {
+            if declared != order {
+                return Err(FileError::quantity(
+                    file,
+                    "order",
+                    format!("is {declared}, but the coefficients give order {order}"),
+                ));
+            }
+        }
         Ok(TargetFile {
             file: file.to_string(),
             order,
@@ -968,6 +978,8 @@ moment = [1.0, -1.0, 0.0]
         );
         let e = terr("{\"target\": [[]]}");
         assert!(e.contains("target: needs 3 rows"), "{e}");
+        let e = terr(&TARGET.replacen("{\"target\"", "{\"order\": 2, \"target\"", 1));
+        assert!(e.contains("t.json: order: is 2, but the coefficients give order 1"), "{e}");
         let e = terr("{}");
         assert!(e.contains("t.json: target: missing"), "{e}");
         let e = terr("{\"target\": [], \"pose_derivatives\": []}");
