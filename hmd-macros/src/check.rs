@@ -7,9 +7,16 @@ use hmd_runtime::{Chain3C, ChainError, Line, LineError};
 
 /// Builds the three lines (Eq. 16: unit direction, moment `p x u`) and checks the
 /// Main Theorem's axis conditions `Re(u2 x u1) != 0`, `Re(u2 x u3) != 0`.
-pub fn chain(joints: &[JointAttr], errors: &mut Errors) -> Option<Chain3C<f64>> {
+/// Joints with mistakes (`None`) are skipped; the axis conditions are checked only when
+/// exactly three valid lines are given.
+pub fn chain(joints: &[Option<JointAttr>], errors: &mut Errors) -> Option<Chain3C<f64>> {
     let mut lines = Vec::with_capacity(3);
+    let mut all = true;
     for (i, j) in joints.iter().enumerate() {
+        let Some(j) = j else {
+            all = false;
+            continue;
+        };
         let d = j.direction.value;
         let line = match &j.locator {
             Locator::Moment(m) => Line::new(d, m.value),
@@ -18,6 +25,7 @@ pub fn chain(joints: &[JointAttr], errors: &mut Errors) -> Option<Chain3C<f64>> 
         match line {
             Ok(l) => lines.push(l),
             Err(e) => {
+                all = false;
                 let span = match (&e, &j.locator) {
                     (LineError::ZeroDirection { .. }, _) => j.direction.span,
                     (
@@ -39,7 +47,11 @@ pub fn chain(joints: &[JointAttr], errors: &mut Errors) -> Option<Chain3C<f64>> 
             }
         }
     }
+    if !all {
+        return None;
+    }
     let lines: [Line<f64>; 3] = lines.try_into().ok()?;
+    let joints: Vec<&JointAttr> = joints.iter().flatten().collect();
     match Chain3C::new(lines) {
         Ok(c) => Some(c),
         Err(e) => {

@@ -26,6 +26,12 @@ impl Errors {
         self.push(syn::Error::new_spanned(tokens, message));
     }
 
+    /// Adds an error spanned on the user's tokens and sets `flag`.
+    pub fn spanned_then<T: ToTokens>(&mut self, flag: &mut bool, tokens: T, message: impl Display) {
+        *flag = true;
+        self.spanned(tokens, message);
+    }
+
     /// Adds an error at a span.
     pub fn at(&mut self, span: proc_macro2::Span, message: impl Display) {
         self.push(syn::Error::new(span, message));

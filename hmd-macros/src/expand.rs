@@ -53,13 +53,16 @@ pub fn chain3c(attr: TokenStream, item: TokenStream) -> TokenStream {
         let e = errors.to_compile_errors();
         return quote!(#item #e);
     };
+    let Some(order) = attr.order else {
+        return quote!(#item);
+    };
     let axes = match lines {
         Some(lines) => Axes::Constant(lines),
         None => Axes::Runtime,
     };
     let spec = KernelSpec {
         name: item.ident.to_string(),
-        order: attr.order.value,
+        order: order.value,
         axes,
     };
     let kernels = match codegen::rust_kernels(&spec) {
@@ -376,6 +379,9 @@ impl WithOrder for TraceKernel<'_> {
             let v = Value::from_inputs(&p.ty, &mut || next.next().expect("inputs counted"));
             interp.bind(p.ident.to_string(), v);
         }
+        for name in &self.sig.poisoned {
+            interp.bind(name.to_string(), Value::Poison);
+        }
         let result = interp.block(self.block);
         check_result(&result.ty(), self.sig, self.block, self.errors);
         if !self.errors.is_empty() {
@@ -390,13 +396,14 @@ impl WithOrder for TraceKernel<'_> {
 
 /// Reports a result whose type differs from the signature's, on the final expression.
 fn check_result(found: &Option<Ty>, sig: &KernelSig, block: &syn::Block, errors: &mut Errors) {
-    let Some(found) = found else { return };
-    if *found == sig.result {
+    let (Some(found), Some(want)) = (found, &sig.result) else {
+        return;
+    };
+    if found == want {
         return;
     }
     let msg = format!(
-        "type mismatch: the body's result is `{found}`, but the signature returns `{}`",
-        sig.result
+        "type mismatch: the body's result is `{found}`, but the signature returns `{want}`"
     );
     match block.stmts.last() {
         Some(syn::Stmt::Expr(e, None)) => errors.spanned(e, msg),
@@ -424,24 +431,23 @@ pub fn kernel(attr: TokenStream, item: TokenStream) -> TokenStream {
     // mistakes too.
     let k = attr.as_ref().map(|a| a.order.value + 1).unwrap_or(1);
     let sig = parse::kernel_sig(&func.sig, k, &mut errors);
-    let kernel = match &sig {
-        Some(sig) => {
-            let trace = TraceKernel {
-                sig,
-                block: &func.block,
-                errors: &mut errors,
-            };
-            match codegen::with_order(k - 1, trace) {
-                Ok(Ok(kernel)) => kernel,
-                Ok(Err(e)) | Err(e) => {
-                    errors.at(Span::call_site(), format!("hmd codegen failed: {e}"));
-                    None
-                }
-            }
-        }
-        None => None,
+    let trace = TraceKernel {
+        sig: &sig,
+        block: &func.block,
+        errors: &mut errors,
     };
-    let (Some(sig), Some(kernel), true) = (sig, kernel, attr.is_some() && errors.is_empty()) else {
+    let kernel = match codegen::with_order(k - 1, trace) {
+        Ok(Ok(kernel)) => kernel,
+        Ok(Err(e)) | Err(e) => {
+            errors.at(Span::call_site(), format!("hmd codegen failed: {e}"));
+            None
+        }
+    };
+    let (Some(result_ty), Some(kernel), true) = (
+        sig.result.clone(),
+        kernel,
+        attr.is_some() && errors.is_empty(),
+    ) else {
         return fallback(&func, errors);
     };
     let inner = match codegen::emit_rust_fn(&kernel, "__hmd_kernel") {
@@ -472,10 +478,10 @@ pub fn kernel(attr: TokenStream, item: TokenStream) -> TokenStream {
         })
         .collect();
     let n_in = lit(inputs.len());
-    let n_out = lit(scalar_count(&sig.result, k));
+    let n_out = lit(scalar_count(&result_ty, k));
     let out = format_ident!("__hmd_out");
-    let result = build(&out, &sig.result, k, &mut 0);
-    let ret = rust_type(&sig.result, k);
+    let result = build(&out, &result_ty, k, &mut 0);
+    let ret = rust_type(&result_ty, k);
     let attrs = &func.attrs;
     let vis = &func.vis;
     let name = &func.sig.ident;

@@ -488,6 +488,16 @@ impl<'e, T: Real, const K: usize> Interp<'e, T, K> {
                         )
                     }
                 };
+                if let Some(v) = self.lookup(&name) {
+                    // A binding called like a function (e.g. a closure, already reported).
+                    if matches!(v, Value::Poison) {
+                        return Value::Poison;
+                    }
+                    return self.error(
+                        &call.func,
+                        format!("`{name}` is a value, not a function: kernels have no closures"),
+                    );
+                }
                 let args: Vec<&Expr> = call.args.iter().collect();
                 self.call(&name, call.func.to_token_stream(), e, &args)
             }

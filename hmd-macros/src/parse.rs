@@ -56,10 +56,10 @@ pub enum AxesKind {
 
 /// The parsed `#[chain3c(...)]` attribute.
 pub struct ChainAttr {
-    /// The order n (K = n + 1 coefficients).
-    pub order: Given<usize>,
-    /// The joints as given (three when the axes are constant, none when at run time).
-    pub joints: Vec<JointAttr>,
+    /// The order n (K = n + 1 coefficients), `None` if missing or wrong.
+    pub order: Option<Given<usize>>,
+    /// The joints as given, `None` for one with a mistake (already reported).
+    pub joints: Vec<Option<JointAttr>>,
     /// Constant or run-time axes.
     pub axes: AxesKind,
 }
@@ -296,7 +296,9 @@ fn joint(meta: &Meta, index: usize, errors: &mut Errors) -> Option<JointAttr> {
     }
 }
 
-/// Parses the tokens of `#[chain3c(...)]`. Errors are collected; `None` if any.
+/// Parses the tokens of `#[chain3c(...)]`. Errors are collected; what could be read is
+/// returned (so that the geometry of well-formed joints is checked too), `None` only
+/// when the tokens are not a list of entries.
 pub fn chain_attr(tokens: TokenStream, errors: &mut Errors) -> Option<ChainAttr> {
     let items = match entries(tokens) {
         Ok(items) => items,
@@ -310,7 +312,7 @@ pub fn chain_attr(tokens: TokenStream, errors: &mut Errors) -> Option<ChainAttr>
     let mut axes: Option<(AxesKind, Span)> = None;
     let mut joints = Vec::new();
     let mut joint_spans = Vec::new();
-    let mut joints_ok = true;
+    let mut axes_invalid = false;
     for item in &items {
         let Some(k) = key(item, errors) else { continue };
         match k.as_str() {
@@ -337,7 +339,8 @@ pub fn chain_attr(tokens: TokenStream, errors: &mut Errors) -> Option<ChainAttr>
                 };
                 match kind {
                     Some(kind) => axes = Some((kind, item.span())),
-                    None => errors.spanned(
+                    None => errors.spanned_then(
+                        &mut axes_invalid,
                         e,
                         "expected `axes = runtime` (lines passed at run time) or \
                          `axes = constant` (the default: lines given by `joint(...)`)",
@@ -345,11 +348,9 @@ pub fn chain_attr(tokens: TokenStream, errors: &mut Errors) -> Option<ChainAttr>
                 }
             }
             "joint" => {
-                joint_spans.push(item.span());
-                match joint(item, joints.len() + 1, errors) {
-                    Some(j) => joints.push(j),
-                    None => joints_ok = false,
-                }
+                joint_spans.push(quote::ToTokens::to_token_stream(item));
+                let j = joint(item, joints.len() + 1, errors);
+                joints.push(j);
             }
             _ => errors.spanned(
                 item.path(),
@@ -366,6 +367,8 @@ pub fn chain_attr(tokens: TokenStream, errors: &mut Errors) -> Option<ChainAttr>
     }
     let axes_kind = axes.map(|a| a.0).unwrap_or(AxesKind::Constant);
     match axes_kind {
+        // With an invalid `axes` value it is unknown whether joints belong here.
+        AxesKind::Constant if axes_invalid => {}
         AxesKind::Constant => {
             let n = joint_spans.len();
             if n < 3 {
@@ -378,29 +381,25 @@ pub fn chain_attr(tokens: TokenStream, errors: &mut Errors) -> Option<ChainAttr>
                     ),
                 );
             }
-            for span in joint_spans.iter().skip(3) {
-                errors.at(
-                    *span,
+            for tokens in joint_spans.iter().skip(3) {
+                errors.spanned(
+                    tokens,
                     format!("a 3C chain has exactly three joints, found {n}: remove this one"),
                 );
             }
         }
         AxesKind::Runtime => {
-            for span in &joint_spans {
-                errors.at(
-                    *span,
+            for tokens in &joint_spans {
+                errors.spanned(
+                    tokens,
                     "with `axes = runtime` the joint lines are an argument of the kernel: \
                      remove the `joint(...)` entries, or remove `axes = runtime`",
                 );
             }
         }
     }
-    let order = order_value?;
-    if !errors.is_empty() || !joints_ok {
-        return None;
-    }
     Some(ChainAttr {
-        order,
+        order: order_value,
         joints,
         axes: axes_kind,
     })
@@ -497,10 +496,13 @@ pub struct Param {
 
 /// The parsed signature of a `#[kernel]` function.
 pub struct KernelSig {
-    /// Parameters in order.
+    /// Parameters in order (those with a valid name and type).
     pub params: Vec<Param>,
-    /// The result type.
-    pub result: Ty,
+    /// Names of parameters whose type is wrong (bound to a poisoned value so that the
+    /// body is still checked).
+    pub poisoned: Vec<syn::Ident>,
+    /// The result type, `None` if missing or wrong.
+    pub result: Option<Ty>,
     /// The result type's tokens (for error spans).
     pub result_span: Span,
 }
@@ -575,7 +577,7 @@ pub fn ty(t: &syn::Type, k: usize, allow_tuple: bool, errors: &mut Errors) -> Op
 }
 
 /// Parses and checks the signature of a `#[kernel]` function.
-pub fn kernel_sig(sig: &syn::Signature, k: usize, errors: &mut Errors) -> Option<KernelSig> {
+pub fn kernel_sig(sig: &syn::Signature, k: usize, errors: &mut Errors) -> KernelSig {
     if let Some(c) = &sig.constness {
         errors.spanned(
             c,
@@ -608,7 +610,7 @@ pub fn kernel_sig(sig: &syn::Signature, k: usize, errors: &mut Errors) -> Option
         errors.spanned(v, "a kernel cannot be variadic");
     }
     let mut params = Vec::new();
-    let mut ok = true;
+    let mut poisoned = Vec::new();
     for input in &sig.inputs {
         match input {
             syn::FnArg::Receiver(r) => {
@@ -617,7 +619,6 @@ pub fn kernel_sig(sig: &syn::Signature, k: usize, errors: &mut Errors) -> Option
                     "a kernel is a free function: `self` is not supported; \
                      pass the value as a parameter",
                 );
-                ok = false;
             }
             syn::FnArg::Typed(pt) => {
                 let ident = match &*pt.pat {
@@ -655,7 +656,8 @@ pub fn kernel_sig(sig: &syn::Signature, k: usize, errors: &mut Errors) -> Option
                 let t = ty(inner, k, false, errors);
                 match (ident, t) {
                     (Some(ident), Some(ty)) => params.push(Param { ident, ty, by_ref }),
-                    _ => ok = false,
+                    (Some(ident), None) => poisoned.push(ident),
+                    _ => {}
                 }
             }
         }
@@ -685,12 +687,10 @@ pub fn kernel_sig(sig: &syn::Signature, k: usize, errors: &mut Errors) -> Option
             }
         }
     };
-    if !ok {
-        return None;
-    }
-    Some(KernelSig {
+    KernelSig {
         params,
-        result: result?,
+        poisoned,
+        result,
         result_span,
-    })
+    }
 }

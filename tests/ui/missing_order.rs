@@ -1,0 +1,9 @@
+// No order given.
+#[hmd_macros::chain3c(
+    joint(direction = [1.0, 0.0, 0.0], moment = [0.0, 0.0, 1.0]),
+    joint(direction = [0.0, 1.0, 0.0], point = [0.0, 0.0, 0.5]),
+    joint(direction = [0.0, 0.0, 1.0], moment = [0.0, 0.0, 0.0]),
+)]
+pub struct Arm;
+
+fn main() {}
