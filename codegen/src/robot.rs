@@ -979,7 +979,10 @@ moment = [1.0, -1.0, 0.0]
         let e = terr("{\"target\": [[]]}");
         assert!(e.contains("target: needs 3 rows"), "{e}");
         let e = terr(&TARGET.replacen("{\"target\"", "{\"order\": 2, \"target\"", 1));
-        assert!(e.contains("t.json: order: is 2, but the coefficients give order 1"), "{e}");
+        assert!(
+            e.contains("t.json: order: is 2, but the coefficients give order 1"),
+            "{e}"
+        );
         let e = terr("{}");
         assert!(e.contains("t.json: target: missing"), "{e}");
         let e = terr("{\"target\": [], \"pose_derivatives\": []}");
