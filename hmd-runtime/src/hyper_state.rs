@@ -190,17 +190,23 @@ impl<const K: usize> HyperState<K> {
                 }
             }
         }
-        let tol = tolerance * scale * scale;
+        // A NaN tolerance would accept anything: it counts as 0 (exact).
+        // Compared relative to scale^2 (divided, never multiplied, so that huge
+        // coefficients cannot overflow the tolerance to infinity and pass anything); a
+        // non-finite entry of R R^T - I always fails.
+        let rel_tol = tolerance.max(0.0);
+        let tol = rel_tol * scale * scale;
         let err = tensor
             .mul_tensor(&tensor.transpose())
             .sub(&DualTensor::identity());
         let mut worst: Option<TargetError> = None;
-        let mut worst_value = tol;
+        let mut worst_value = rel_tol;
         for (e, x) in err.0.iter().flatten().enumerate() {
             for (part, m) in [("re", &x.re), ("du", &x.du)] {
                 for (k, v) in m.c.iter().enumerate() {
-                    if v.abs() > worst_value {
-                        worst_value = v.abs();
+                    let rel = v.abs() / scale / scale;
+                    if !(rel <= worst_value) {
+                        worst_value = if rel.is_nan() { f64::INFINITY } else { rel };
                         worst = Some(TargetError::NotOrthogonal {
                             row: e / 3,
                             col: e % 3,

@@ -88,3 +88,19 @@ fn printed_moment_of_u2_is_wrong() {
         e => panic!("unexpected error {e}"),
     }
 }
+
+#[test]
+fn huge_coefficients_do_not_defeat_the_orthogonality_check() {
+    // A scaled identity is not orthogonal at any scale, including where scale^2 overflows.
+    for s in [2.0, 1e100, 1e160, 1e300] {
+        let mut t = hmd_runtime::DualTensor::<f64, 2>::identity();
+        for i in 0..3 {
+            t.0[i][i].re.c[0] = s;
+        }
+        let r = hmd_runtime::HyperState::from_tensor(t);
+        assert!(
+            matches!(r, Err(hmd_runtime::TargetError::NotOrthogonal { .. })),
+            "scale {s}: {r:?}"
+        );
+    }
+}
