@@ -1,0 +1,97 @@
+//! A counting global allocator shows that the generated kernels (flat and typed) and a
+//! `#[kernel]` function allocate nothing.
+
+use hmd_runtime::{DualVector, Hmd};
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
+thread_local! {
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+/// Counts allocations made on the current thread (other test threads do not interfere).
+struct Counting;
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
+        System.alloc(layout)
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        System.dealloc(ptr, layout)
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
+        System.realloc(ptr, layout, new_size)
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn allocations_in(f: impl FnOnce()) -> usize {
+    let before = ALLOCATIONS.with(|c| c.get());
+    f();
+    ALLOCATIONS.with(|c| c.get()) - before
+}
+
+#[hmd_macros::chain3c(
+    order = 3,
+    joint(direction = [1.0, 0.0, 0.0], moment = [0.0, 0.0, 1.0]),
+    joint(direction = [0.7071067811865476, 0.0, 0.7071067811865476], moment = [0.35355339059327373, 0.0, -0.35355339059327373]),
+    joint(direction = [-0.7071067811865476, -0.7071067811865476, 0.0], point = [0.0, 0.0, 1.4142135623730951]),
+)]
+pub struct PaperArm;
+
+#[hmd_macros::chain3c(order = 3, axes = runtime)]
+pub struct Calibrated;
+
+#[hmd_macros::kernel(order = 3)]
+fn speed(v: &DualVector, gain: f64) -> (Hmd, DualVector) {
+    let s = norm(v);
+    (s * gain, v / s)
+}
+
+#[test]
+fn the_counter_counts() {
+    let n = allocations_in(|| {
+        let v = vec![1.0f64; 16];
+        std::hint::black_box(&v);
+    });
+    assert!(
+        n >= 1,
+        "the counting allocator saw {n} allocations of a Vec"
+    );
+}
+
+#[test]
+fn generated_kernels_do_not_allocate() {
+    let h = |x: f64| Hmd::<f64, 4>::from_coefficients([x, 0.3, -0.1, 0.05], [0.2, -0.1, 0.0, 0.1]);
+    let joints = [h(0.4), h(-1.1), h(0.8)];
+    let lines = PaperArm::lines();
+    let axes = Calibrated::axes_flat(&lines);
+    let mut flat_joints = [0.0; 24];
+    for (j, x) in joints.iter().enumerate() {
+        flat_joints[8 * j..8 * j + 4].copy_from_slice(&x.re.c);
+        flat_joints[8 * j + 4..8 * j + 8].copy_from_slice(&x.du.c);
+    }
+    let mut target = [0.0; 72];
+    let mut out = [0.0; 48];
+    let mut status = [0u32; 2];
+    let n = allocations_in(|| {
+        PaperArm::fk_flat(&flat_joints, &mut target);
+        PaperArm::ik_flat(&target, &mut out, &mut status);
+        Calibrated::fk_flat(&axes, &flat_joints, &mut target);
+        Calibrated::ik_flat(&axes, &target, &mut out, &mut status);
+        let t = PaperArm::fk(&joints);
+        let solution = PaperArm::ik(&t);
+        let raw = PaperArm::ik_raw(&t);
+        let t2 = Calibrated::fk(&lines, &joints);
+        let solution2 = Calibrated::ik(&lines, &t2);
+        let v = DualVector([h(3.0), h(4.0), h(0.5)]);
+        let r = speed(&v, 2.0);
+        std::hint::black_box((&target, &out, &status, &solution, &raw, &solution2, &r));
+    });
+    assert_eq!(n, 0, "the generated kernels allocated {n} times");
+    assert_eq!(status, [15, 15]);
+}

@@ -1,0 +1,142 @@
+//! The expansion is straight-line: the tokens `codegen::rust_kernels` produces for the
+//! order-3 paper arm (exactly what `#[chain3c]` puts into its hidden module) contain no
+//! branch, loop, heap type, macro, and no call other than scalar math.
+
+use codegen::{Axes, KernelSpec};
+use hmd_runtime::Line;
+use proc_macro2::{Delimiter, TokenStream, TokenTree};
+
+/// Calls allowed in a kernel: `f64` math and bit casts of the branch-free select.
+const SCALAR_MATH: &[&str] = &[
+    "sqrt",
+    "sin",
+    "cos",
+    "atan2",
+    "exp",
+    "ln",
+    "abs",
+    "max",
+    "min",
+    "is_finite",
+    "to_bits",
+    "from_bits",
+    "wrapping_neg",
+];
+const FORBIDDEN: &[&str] = &[
+    "if", "match", "loop", "while", "for", "Vec", "Box", "vec", "alloc", "String", "Rc", "Arc",
+    "HashMap", "BTreeMap", "unsafe", "return", "break", "continue",
+];
+
+/// Checks a token stream, skipping attributes (`#[doc = ..]`, `#[allow(..)]`) and the
+/// parameter list that follows each `fn NAME`.
+fn check(tokens: TokenStream, violations: &mut Vec<String>) {
+    let trees: Vec<TokenTree> = tokens.into_iter().collect();
+    let mut i = 0;
+    while i < trees.len() {
+        match &trees[i] {
+            TokenTree::Punct(p) if p.as_char() == '#' => {
+                // `#[...]`: an attribute.
+                i += 2;
+                continue;
+            }
+            TokenTree::Punct(p) if p.as_char() == '!' => {
+                violations.push(format!("macro invocation near token {i}"));
+            }
+            TokenTree::Ident(id) => {
+                let s = id.to_string();
+                if FORBIDDEN.contains(&s.as_str()) {
+                    violations.push(format!("`{s}`"));
+                }
+                if s == "fn" {
+                    // `fn name(params)`: a definition, not a call.
+                    i += 3;
+                    continue;
+                }
+                if let Some(TokenTree::Group(g)) = trees.get(i + 1) {
+                    // `let (t0, t1): (f64, f64);` declares; keywords are not callees.
+                    let keyword = matches!(s.as_str(), "let" | "mut" | "as" | "in");
+                    if g.delimiter() == Delimiter::Parenthesis
+                        && !keyword
+                        && !SCALAR_MATH.contains(&s.as_str())
+                    {
+                        violations.push(format!("call of `{s}`"));
+                    }
+                }
+            }
+            TokenTree::Group(g) => check(g.stream(), violations),
+            _ => {}
+        }
+        i += 1;
+    }
+}
+
+fn paper_lines() -> [Line<f64>; 3] {
+    let s = core::f64::consts::FRAC_1_SQRT_2;
+    [
+        Line::new([1.0, 0.0, 0.0], [0.0, 0.0, 1.0]).unwrap(),
+        Line::new([s, 0.0, s], [0.5 * s, 0.0, -0.5 * s]).unwrap(),
+        Line::new([-s, -s, 0.0], [1.0, -1.0, 0.0]).unwrap(),
+    ]
+}
+
+fn assert_straight_line(spec: &KernelSpec) {
+    let tokens = codegen::rust_kernels(spec).expect("kernels generate");
+    let text = tokens.to_string();
+    assert!(text.contains("fn ik_flat") && text.contains("fn fk_flat"));
+    // Literal array lengths in the signatures (K = 4).
+    assert!(
+        text.contains("target : & [f64 ; 72]"),
+        "{}",
+        &text[..400.min(text.len())]
+    );
+    assert!(text.contains("joints : & mut [f64 ; 48]"));
+    assert!(text.contains("status : & mut [u32 ; 2]"));
+    let mut violations = Vec::new();
+    check(tokens, &mut violations);
+    assert!(violations.is_empty(), "not straight-line: {violations:?}");
+}
+
+#[test]
+fn constant_axes_kernels_are_straight_line() {
+    assert_straight_line(&KernelSpec {
+        name: "PaperArm".into(),
+        order: 3,
+        axes: Axes::Constant(paper_lines()),
+    });
+}
+
+#[test]
+fn runtime_axes_kernels_are_straight_line() {
+    assert_straight_line(&KernelSpec {
+        name: "Calibrated".into(),
+        order: 3,
+        axes: Axes::Runtime,
+    });
+}
+
+#[test]
+fn the_checker_catches_branches_loops_allocations_and_calls() {
+    for (src, what) in [
+        (
+            "fn f(x: &[f64; 1]) { let t0: f64 = if x[0] > 0.0 { 1.0 } else { 2.0 }; }",
+            "`if`",
+        ),
+        ("fn f() { for i in 0..3 {} }", "`for`"),
+        ("fn f() { let v = Vec::new(); }", "`Vec`"),
+        ("fn f() { let b = Box::new(1.0); }", "`Box`"),
+        ("fn f(x: f64) { let y = helper(x); }", "call of `helper`"),
+        ("fn f(x: f64) { let y = x.powf(2.0); }", "call of `powf`"),
+    ] {
+        let mut v = Vec::new();
+        check(src.parse().unwrap(), &mut v);
+        assert!(v.iter().any(|s| s == what), "{src}: {v:?}");
+    }
+    let mut v = Vec::new();
+    check(
+        "fn f(x: f64) { let y = f64::sqrt(x) * f64::atan2(x, 1.0); }"
+            .parse()
+            .unwrap(),
+        &mut v,
+    );
+    assert!(v.is_empty(), "{v:?}");
+}
