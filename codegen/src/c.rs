@@ -205,9 +205,7 @@ fn write_fn(w: &mut Writer, kernel: &Kernel, name: &str, restrict: &str) {
         .any(|&id| matches!(g.node(id), Node::Select(..)));
     let select_fn = format!("{name}_select");
     if uses_select {
-        w.line(&format!(
-            "/* a where c != 0, else b: a bit mask, not a branch (union punning is defined in C99 and supported by C++ compilers). */"
-        ));
+        w.line("/* a where c != 0, else b: a bit mask, not a branch (union punning is defined in C99 and supported by C++ compilers). */");
         w.line(&format!(
             "static inline double {select_fn}(double c, double a, double b)"
         ));
@@ -410,9 +408,9 @@ pub(crate) fn header(spec: &KernelSpec, prefix: &str) -> Result<String, CodegenE
     w.line("extern \"C\" {");
     w.line("#endif");
     w.blank();
-    w.line(&format!(
-        "/* Inverse kinematics: both branches of every joint's hyper-state and their status. */"
-    ));
+    w.line(
+        "/* Inverse kinematics: both branches of every joint's hyper-state and their status. */",
+    );
     write_fn(&mut w, &ik, &format!("{prefix}_ik"), &rm);
     w.blank();
     w.line("/* Forward kinematics: the target tensor of the joints' hyper-states. */");

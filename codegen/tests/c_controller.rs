@@ -49,7 +49,9 @@ fn c_controller_example_builds_runs_and_matches_runtime() {
             let mut fact = 1.0;
             (0..k)
                 .map(|i| {
-                    let d = a1 * w.powf(i as f64) * (w * t + i as f64 * 1.5707963267948966).sin();
+                    let d = a1
+                        * w.powf(i as f64)
+                        * (w * t + i as f64 * std::f64::consts::FRAC_PI_2).sin();
                     if i > 0 {
                         fact *= i as f64;
                     }

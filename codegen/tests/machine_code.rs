@@ -15,7 +15,7 @@ fn tmp_dir(name: &str) -> PathBuf {
 }
 
 /// Compiles `source` to an object file and returns `objdump -dr` of it.
-fn disassemble(dir: &PathBuf, name: &str, source: &str) -> String {
+fn disassemble(dir: &std::path::Path, name: &str, source: &str) -> String {
     let c = dir.join(format!("{name}.c"));
     let o = dir.join(format!("{name}.o"));
     std::fs::write(&c, source).unwrap();
