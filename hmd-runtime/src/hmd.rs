@@ -175,16 +175,21 @@ impl<T: Real, const K: usize> Hmd<T, K> {
         if n == 0 {
             return Self::one();
         }
-        let p1 = self.re.powi(n - 1);
-        Self::new(
-            p1.mul_md(&self.re),
-            p1.mul_md(&self.du).scale(T::from_f64(n as f64)),
-        )
+        // A^(n-1), then A^n = A^(n-1) A; for n < 0 from A^n (n - 1 may overflow i32).
+        let (p1, p) = if n > 0 {
+            let p1 = self.re.powi(n - 1);
+            (p1, p1.mul_md(&self.re))
+        } else {
+            let p = self.re.powi(n);
+            (p.div_md(&self.re), p)
+        };
+        Self::new(p, p1.mul_md(&self.du).scale(T::from_f64(n as f64)))
     }
 
     /// The scalar part `Re(re.c[0])`, the value at the instant, no dual part.
     #[inline]
     pub fn real(&self) -> T {
+        let () = Multidual::<T, K>::NONEMPTY;
         self.re.c[0]
     }
 }

@@ -54,8 +54,14 @@ impl fmt::Display for LineError {
 
 impl std::error::Error for LineError {}
 
+/// Euclidean length, scaled so that huge (or tiny) finite coordinates do not overflow.
 fn norm(v: [f64; 3]) -> f64 {
-    (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
+    let s = v[0].abs().max(v[1].abs()).max(v[2].abs());
+    if s == 0.0 || !s.is_finite() {
+        return s;
+    }
+    let w = v.map(|x| x / s);
+    s * (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt()
 }
 
 fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {

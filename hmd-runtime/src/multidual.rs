@@ -31,9 +31,13 @@ impl<T: Real, const K: usize> Multidual<T, K> {
     /// The order n = K - 1 (the highest derivative carried).
     pub const ORDER: usize = K - 1;
 
+    /// Compile-time check, evaluated where a function reads `c[0]`: `K >= 1`.
+    pub(crate) const NONEMPTY: () = assert!(K >= 1, "multidual numbers need K >= 1 coefficients");
+
     /// The constant `x` (all higher coefficients zero).
     #[inline]
     pub fn constant(x: T) -> Self {
+        let () = Self::NONEMPTY;
         let mut c = [T::zero(); K];
         c[0] = x;
         Self { c }
@@ -91,6 +95,7 @@ impl<T: Real, const K: usize> Multidual<T, K> {
     /// The real part `c[0]`.
     #[inline]
     pub fn real(&self) -> T {
+        let () = Self::NONEMPTY;
         self.c[0]
     }
 
@@ -120,6 +125,7 @@ impl<T: Real, const K: usize> Multidual<T, K> {
 
     /// Quotient `self / b`: `q_k = (a_k - sum_{i=1..k} b_i q_{k-i}) / b_0`.
     pub fn div_md(&self, b: &Self) -> Self {
+        let () = Self::NONEMPTY;
         let r = T::one() / b.c[0];
         let mut q = [T::zero(); K];
         for k in 0..K {
@@ -139,6 +145,7 @@ impl<T: Real, const K: usize> Multidual<T, K> {
 
     /// Square root: `s_k = (a_k - sum_{i=1..k-1} s_i s_{k-i}) / (2 s_0)`.
     pub fn sqrt(&self) -> Self {
+        let () = Self::NONEMPTY;
         let mut s = [T::zero(); K];
         s[0] = self.c[0].sqrt();
         if K > 1 {
@@ -156,6 +163,7 @@ impl<T: Real, const K: usize> Multidual<T, K> {
 
     /// Sine and cosine together: `k s_k = sum j a_j c_{k-j}`, `k c_k = -sum j a_j s_{k-j}`.
     pub fn sin_cos(&self) -> (Self, Self) {
+        let () = Self::NONEMPTY;
         let mut s = [T::zero(); K];
         let mut c = [T::zero(); K];
         let (s0, c0) = self.c[0].sin_cos();
@@ -188,6 +196,7 @@ impl<T: Real, const K: usize> Multidual<T, K> {
 
     /// Exponential: `k e_k = sum_{j=1..k} j a_j e_{k-j}`.
     pub fn exp(&self) -> Self {
+        let () = Self::NONEMPTY;
         let mut e = [T::zero(); K];
         e[0] = self.c[0].exp();
         for k in 1..K {
@@ -202,6 +211,7 @@ impl<T: Real, const K: usize> Multidual<T, K> {
 
     /// Natural logarithm: `l_k = (a_k - (1/k) sum_{j=1..k-1} j l_j a_{k-j}) / a_0`.
     pub fn ln(&self) -> Self {
+        let () = Self::NONEMPTY;
         let mut l = [T::zero(); K];
         l[0] = self.c[0].ln();
         if K > 1 {
@@ -223,6 +233,7 @@ impl<T: Real, const K: usize> Multidual<T, K> {
     /// `theta' = (x y' - y x') / (x^2 + y^2)`, so it is smooth wherever
     /// `x_0^2 + y_0^2 != 0`, including `x_0 = 0`.
     pub fn atan2(&self, x: &Self) -> Self {
+        let () = Self::NONEMPTY;
         let y = self;
         let mut th = [T::zero(); K];
         th[0] = y.c[0].atan2(x.c[0]);

@@ -66,6 +66,11 @@ fn line_errors() {
         Line::through_point([0.0; 3], [1.0, 2.0, 3.0]),
         Err(LineError::ZeroDirection { length: 0.0 })
     );
+    // Huge but finite coordinates are normalized without overflow (|d| = inf in f64).
+    let l = Line::new([1e200, 1e200, 0.0], [0.0, 0.0, 3e200]).unwrap();
+    let h = core::f64::consts::FRAC_1_SQRT_2;
+    assert!((l.direction()[0] - h).abs() < 1e-15 && (l.direction()[1] - h).abs() < 1e-15);
+    assert!((l.moment()[2] - 3.0 * h).abs() < 1e-14);
     // The checks pass on good data: a line through a point has its moment p x u.
     let l = Line::through_point([0.0, 0.0, 2.0], [1.0, 2.0, 3.0]).unwrap();
     assert_eq!(l.direction(), [0.0, 0.0, 1.0]);
@@ -167,6 +172,11 @@ fn target_errors() {
     t.0[0][1].re.c[2] = 1e-6;
     assert!(HyperState::from_tensor(t).is_err());
     assert!(HyperState::from_tensor_with_tolerance(t, 1e-5).is_ok());
+    // A NaN tolerance counts as 0, it does not accept everything.
+    assert!(HyperState::from_tensor_with_tolerance(t, f64::NAN).is_err());
+    assert!(
+        HyperState::from_tensor_with_tolerance(DualTensor::<f64, 3>::identity(), f64::NAN).is_ok()
+    );
     // Not finite.
     let mut t = DualTensor::<f64, 3>::identity();
     t.0[1][2].du.c[1] = f64::NAN;

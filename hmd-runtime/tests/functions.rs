@@ -379,6 +379,21 @@ taylor_tests! {
 }
 
 #[test]
+fn powi_extreme_exponents_do_not_panic() {
+    let x = Hmd::<f64, 3>::from_coefficients([2.0, 0.5, 0.1], [0.3, 0.0, 0.2]);
+    for n in [i32::MIN, i32::MIN + 1, i32::MAX] {
+        let p = x.powi(n);
+        // 2^(+-2^31) is out of f64 range: 0 or infinite, but computed without a panic.
+        assert!(p.re.c[0] == 0.0 || p.re.c[0].is_infinite(), "{n}: {p:?}");
+    }
+    let p = x.powi(-1);
+    let r = x.recip();
+    for k in 0..3 {
+        assert!((p.re.c[k] - r.re.c[k]).abs() < 1e-15 && (p.du.c[k] - r.du.c[k]).abs() < 1e-15);
+    }
+}
+
+#[test]
 fn powi_at_zero_real_part() {
     // x = eps + 2 eps^2: x^3 = eps^3 + 6 eps^4 + 12 eps^5 + 8 eps^6 (truncated at K = 6).
     let x = Multidual::<f64, 6>::from_coefficients([0.0, 1.0, 2.0, 0.0, 0.0, 0.0]);
