@@ -205,7 +205,7 @@ impl<const K: usize> HyperState<K> {
             for (part, m) in [("re", &x.re), ("du", &x.du)] {
                 for (k, v) in m.c.iter().enumerate() {
                     let rel = v.abs() / scale / scale;
-                    if !(rel <= worst_value) {
+                    if rel.is_nan() || rel > worst_value {
                         worst_value = if rel.is_nan() { f64::INFINITY } else { rel };
                         worst = Some(TargetError::NotOrthogonal {
                             row: e / 3,
