@@ -76,7 +76,7 @@ proptest! {
     fn powi_is_repeated_product(x in hmd(-2.0..2.0), n in 0i32..6) {
         let mut p = Hmd::one();
         for _ in 0..n {
-            p = p * x;
+            p *= x;
         }
         assert_close(&x.powi(n), &p, 1e-13)?;
     }
