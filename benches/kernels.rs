@@ -1,12 +1,15 @@
 //! One complete inverse (both branches, status words, all coefficients) and one forward
 //! kinematics, for two chains at orders 0, 1, 2, 3, 4, 6, 8, by every implementation:
 //!
+//! - `unrolled`: the `chain3c` macro's kernel with the chain's axes fixed (`ik_flat`);
+//! - `unrolled_rt`: the macro's runtime-axes kernel (calibrated robot), axes passed in;
 //! - `generic`: the runtime's `Chain3C::<f64>::inverse_kernel::<K>`;
 //! - `num_dual`: Algorithm 1 written with num-dual types (benches/common/num_dual_ik.rs);
 //! - `c`: codegen's C header for the chain's constant axes, compiled at `-O2` (cc crate's
 //!   compiler) into a shared library at startup, called through FFI;
 //! - `fd_generic`: finite differences, `2m + 1` order-0 inverses (generic kernel) and
-//!   central differences (orders 1 and 2: m = 1; order 3: m = 2).
+//!   central differences (orders 1 and 2: m = 1; order 3: m = 2);
+//! - `fd_unrolled`: the same with the unrolled order-0 kernel.
 //!
 //! Benchmark ids: `ik_<chain>/<implementation>/<order>`, `fk_<chain>/<implementation>/<order>`.
 //! Run `scripts/bench_report` afterwards for the markdown table.
@@ -16,6 +19,8 @@ use hmd_runtime::DualTensor;
 use std::time::Duration;
 
 mod common;
+#[path = "common/unrolled.rs"]
+mod unrolled;
 use common::fd;
 use common::fixtures::{self, ChainId};
 use common::num_dual_ik as nd;
@@ -58,6 +63,79 @@ macro_rules! num_dual_orders {
         )*
         g.finish();
     }};
+}
+
+/// The 18 line coordinates of a chain for the runtime-axes kernels.
+fn axes18(id: ChainId) -> [f64; 18] {
+    let mut a = [0.0; 18];
+    for (i, l) in fixtures::chain(id).lines().iter().enumerate() {
+        a[6 * i..6 * i + 3].copy_from_slice(&l.direction());
+        a[6 * i + 3..6 * i + 6].copy_from_slice(&l.moment());
+    }
+    a
+}
+
+/// Flat joints (3 x 2K) of the fixed joint hyper-states.
+fn joints_flat<const K: usize>(id: ChainId) -> Vec<f64> {
+    fixtures::joints::<K>(id)
+        .iter()
+        .flat_map(|h| h.re.c.into_iter().chain(h.du.c))
+        .collect()
+}
+
+/// The macro's kernels of one order: constant axes (`$m::$o`) and runtime axes.
+macro_rules! unrolled_orders {
+    ($c:ident, $id:expr, $m:ident; $($o:ident => $k:literal),*) => {{
+        let id: ChainId = $id;
+        let a18 = axes18(id);
+        let mut g = $c.benchmark_group(format!("ik_{}", id.name()));
+        $(
+            let t: [f64; 18 * $k] = fixtures::flat(&fixtures::target::<$k>(id)).try_into().unwrap();
+            let mut joints = [0.0; 12 * $k];
+            let mut status = [0u32; 2];
+            g.bench_function(BenchmarkId::new("unrolled", $k - 1), |b| {
+                b.iter(|| {
+                    unrolled::$m::$o::ik_flat(black_box(&t), black_box(&mut joints), black_box(&mut status))
+                })
+            });
+            g.bench_function(BenchmarkId::new("unrolled_rt", $k - 1), |b| {
+                b.iter(|| {
+                    unrolled::runtime_axes::$o::ik_flat(
+                        black_box(&a18),
+                        black_box(&t),
+                        black_box(&mut joints),
+                        black_box(&mut status),
+                    )
+                })
+            });
+        )*
+        g.finish();
+        let mut g = $c.benchmark_group(format!("fk_{}", id.name()));
+        $(
+            let j: [f64; 6 * $k] = joints_flat::<$k>(id).try_into().unwrap();
+            let mut target = [0.0; 18 * $k];
+            g.bench_function(BenchmarkId::new("unrolled", $k - 1), |b| {
+                b.iter(|| unrolled::$m::$o::fk_flat(black_box(&j), black_box(&mut target)))
+            });
+            g.bench_function(BenchmarkId::new("unrolled_rt", $k - 1), |b| {
+                b.iter(|| {
+                    unrolled::runtime_axes::$o::fk_flat(
+                        black_box(&a18),
+                        black_box(&j),
+                        black_box(&mut target),
+                    )
+                })
+            });
+        )*
+        g.finish();
+    }};
+}
+
+fn unrolled_kernels(c: &mut Criterion) {
+    unrolled_orders!(c, ChainId::Paper, paper;
+        O0 => 1, O1 => 2, O2 => 3, O3 => 4, O4 => 5, O6 => 7, O8 => 9);
+    unrolled_orders!(c, ChainId::Generic, generic_lines;
+        O0 => 1, O1 => 2, O2 => 3, O3 => 4, O4 => 5, O6 => 7, O8 => 9);
 }
 
 /// The benchmarked orders.
@@ -183,6 +261,37 @@ fn finite_differences(c: &mut Criterion) {
                 fd::central5(&x, black_box(FD_STEP))
             })
         });
+        // The same with the unrolled order-0 kernel, the fastest order-0 inverse here.
+        let ik0: fn(&[f64; 18], &mut [f64; 12], &mut [u32; 2]) = match id {
+            ChainId::Paper => unrolled::paper::O0::ik_flat,
+            ChainId::Generic => unrolled::generic_lines::O0::ik_flat,
+        };
+        let f3: [[f64; 18]; 3] = s3.map(|t| fixtures::flat(&t).try_into().unwrap());
+        let f5: [[f64; 18]; 5] = s5.map(|t| fixtures::flat(&t).try_into().unwrap());
+        for order in [1usize, 2] {
+            g.bench_with_input(BenchmarkId::new("fd_unrolled", order), &f3, |b, s| {
+                b.iter(|| {
+                    let x: [fd::Sample; 3] = core::array::from_fn(|i| {
+                        let mut j = [0.0; 12];
+                        let mut st = [0u32; 2];
+                        ik0(black_box(&s[i]), &mut j, &mut st);
+                        fd::sample_of_flat(&j)
+                    });
+                    fd::central3(&x, black_box(FD_STEP))
+                })
+            });
+        }
+        g.bench_with_input(BenchmarkId::new("fd_unrolled", 3), &f5, |b, s| {
+            b.iter(|| {
+                let x: [fd::Sample; 5] = core::array::from_fn(|i| {
+                    let mut j = [0.0; 12];
+                    let mut st = [0u32; 2];
+                    ik0(black_box(&s[i]), &mut j, &mut st);
+                    fd::sample_of_flat(&j)
+                });
+                fd::central5(&x, black_box(FD_STEP))
+            })
+        });
         g.finish();
     }
 }
@@ -197,6 +306,6 @@ fn config() -> Criterion {
 criterion_group! {
     name = benches;
     config = config();
-    targets = generic, c_kernels, num_dual, finite_differences
+    targets = unrolled_kernels, generic, c_kernels, num_dual, finite_differences
 }
 criterion_main!(benches);

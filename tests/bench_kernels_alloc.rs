@@ -5,6 +5,8 @@
 
 #[path = "../benches/common/mod.rs"]
 mod common;
+#[path = "../benches/common/unrolled.rs"]
+mod unrolled;
 
 use common::fixtures::{self, ChainId};
 use common::num_dual_ik as nd;
@@ -159,4 +161,79 @@ fn c_kernels_do_not_allocate_and_agree() {
             o => unreachable!("order {o} not built"),
         }
     }
+}
+
+/// The 18 line coordinates of the runtime-axes kernels: 3 x `[direction, moment]`.
+fn axes18(id: ChainId) -> [f64; 18] {
+    let mut a = [0.0; 18];
+    for (i, l) in fixtures::chain(id).lines().iter().enumerate() {
+        a[6 * i..6 * i + 3].copy_from_slice(&l.direction());
+        a[6 * i + 3..6 * i + 6].copy_from_slice(&l.moment());
+    }
+    a
+}
+
+macro_rules! unrolled_checks {
+    ($($o:ident => $k:literal),*) => {
+        $(
+            for id in ChainId::ALL {
+                use unrolled::{generic_lines, paper, runtime_axes};
+                let order = $k - 1;
+                let chain = fixtures::chain(id);
+                let t = fixtures::target::<$k>(id);
+                let flat: [f64; 18 * $k] = fixtures::flat(&t).try_into().unwrap();
+                let (gj, gs) = chain.inverse_kernel::<$k>(&t);
+                let expected = fixtures::flat_joints(&gj);
+                let jt = fixtures::joints::<$k>(id);
+                let jflat: [f64; 6 * $k] = jt
+                    .iter()
+                    .flat_map(|h| h.re.c.into_iter().chain(h.du.c))
+                    .collect::<Vec<_>>()
+                    .try_into()
+                    .unwrap();
+                let fk_expected = fixtures::flat(&chain.forward_tensor(&jt));
+                let (axes, ik, fk): (_, fn(&[f64; 18 * $k], &mut [f64; 12 * $k], &mut [u32; 2]), fn(&[f64; 6 * $k], &mut [f64; 18 * $k])) = match id {
+                    ChainId::Paper => (paper::$o::AXES, paper::$o::ik_flat, paper::$o::fk_flat),
+                    ChainId::Generic => (generic_lines::$o::AXES, generic_lines::$o::ik_flat, generic_lines::$o::fk_flat),
+                };
+                // The literal axes of the macro invocation are the fixtures' lines.
+                let a18 = axes18(id);
+                for (i, row) in axes.iter().enumerate() {
+                    assert_eq!(row[..], a18[6 * i..6 * i + 6], "{id:?} order {order}: axes of joint {}", i + 1);
+                }
+                let mut joints = [0.0; 12 * $k];
+                let mut status = [0u32; 2];
+                let n = allocations(10, || ik(std::hint::black_box(&flat), &mut joints, &mut status));
+                assert_eq!(n, 0, "unrolled inverse, {id:?} order {order}");
+                assert_eq!(status, gs, "unrolled status, {id:?} order {order}");
+                let err = fixtures::max_rel_diff(&joints, &expected);
+                assert!(err < 1e-10, "unrolled vs generic {err:e}, {id:?} order {order}");
+                let mut out = [0.0; 18 * $k];
+                let n = allocations(10, || fk(std::hint::black_box(&jflat), &mut out));
+                assert_eq!(n, 0, "unrolled forward, {id:?} order {order}");
+                let err = fixtures::max_rel_diff(&out, &fk_expected);
+                assert!(err < 1e-12, "unrolled fk vs generic {err:e}, {id:?} order {order}");
+
+                let mut joints = [0.0; 12 * $k];
+                let mut status = [0u32; 2];
+                let n = allocations(10, || {
+                    runtime_axes::$o::ik_flat(&a18, std::hint::black_box(&flat), &mut joints, &mut status)
+                });
+                assert_eq!(n, 0, "runtime-axes inverse, {id:?} order {order}");
+                assert_eq!(status, gs, "runtime-axes status, {id:?} order {order}");
+                let err = fixtures::max_rel_diff(&joints, &expected);
+                assert!(err < 1e-10, "runtime-axes vs generic {err:e}, {id:?} order {order}");
+                let mut out = [0.0; 18 * $k];
+                let n = allocations(10, || runtime_axes::$o::fk_flat(&a18, std::hint::black_box(&jflat), &mut out));
+                assert_eq!(n, 0, "runtime-axes forward, {id:?} order {order}");
+                let err = fixtures::max_rel_diff(&out, &fk_expected);
+                assert!(err < 1e-12, "runtime-axes fk vs generic {err:e}, {id:?} order {order}");
+            }
+        )*
+    };
+}
+
+#[test]
+fn unrolled_kernels_do_not_allocate_and_agree() {
+    unrolled_checks!(O0 => 1, O1 => 2, O2 => 3, O3 => 4, O4 => 5, O6 => 7, O8 => 9);
 }
