@@ -8,11 +8,11 @@ use hmd_runtime::{Chain3C, DualTensor, Hmd, Line};
 macro_rules! skew_arm {
     ($name:ident, $order:literal) => {
         #[hmd_macros::chain3c(
-                    order = $order,
-                    joint(direction = [0.3, -0.5, 0.8], point = [0.1, 0.2, -0.3]),
-                    joint(direction = [-0.6, 0.2, 0.4], point = [0.5, -0.1, 0.7]),
-                    joint(direction = [0.1, 0.9, -0.2], point = [-0.4, 0.6, 1.1]),
-                )]
+                            order = $order,
+                            joint(direction = [0.3, -0.5, 0.8], point = [0.1, 0.2, -0.3]),
+                            joint(direction = [-0.6, 0.2, 0.4], point = [0.5, -0.1, 0.7]),
+                            joint(direction = [0.1, 0.9, -0.2], point = [-0.4, 0.6, 1.1]),
+                        )]
         pub struct $name;
     };
 }
@@ -190,8 +190,8 @@ fn typed_ik_matches_flat_and_runtime_solution() {
     for b in 0..2 {
         assert_eq!(solution.branches[b].status.0, status[b]);
         assert!(solution.branches[b].fk_residual < 1e-9);
-        for j in 0..3 {
-            assert_hmd_close(&solution.branches[b].joints[j], &raw[b][j], "typed ik");
+        for (got, want) in solution.branches[b].joints.iter().zip(&raw[b]) {
+            assert_hmd_close(got, want, "typed ik");
         }
     }
     // One branch is the joints we started from (angles modulo 2 pi).

@@ -81,8 +81,7 @@ pub fn chain3c(attr: TokenStream, item: TokenStream) -> TokenStream {
 fn chain_impl(name: &syn::Ident, spec: &KernelSpec, kernels: &TokenStream) -> TokenStream {
     let k = spec.k();
     let (kk, order) = (lit(k), lit(spec.order));
-    let (two_k, target_len, joints_len, fk_len) =
-        (lit(2 * k), lit(18 * k), lit(12 * k), lit(6 * k));
+    let (target_len, joints_len, fk_len) = (lit(18 * k), lit(12 * k), lit(6 * k));
     let module = format_ident!("__hmd_chain3c_{}", name);
     let rt = quote!(::hmd_runtime);
     let hmd = quote!(#rt::Hmd<f64, #kk>);
@@ -109,6 +108,11 @@ fn chain_impl(name: &syn::Ident, spec: &KernelSpec, kernels: &TokenStream) -> To
     let axes_flat_call = if runtime { quote!(axes,) } else { quote!() };
     let constants = match &spec.axes {
         Axes::Constant(lines) => {
+            let line_values = lines.iter().map(|l| {
+                let d: Vec<TokenStream> = l.direction().iter().map(|&x| f64_lit(x)).collect();
+                let m: Vec<TokenStream> = l.moment().iter().map(|&x| f64_lit(x)).collect();
+                quote!(#rt::Line::new_unchecked([#(#d),*], [#(#m),*]))
+            });
             let rows = lines.iter().map(|l| {
                 let v: Vec<TokenStream> = l
                     .direction()
@@ -125,27 +129,25 @@ fn chain_impl(name: &syn::Ident, spec: &KernelSpec, kernels: &TokenStream) -> To
 
                 /// The joint lines as runtime lines (validated at compile time).
                 pub fn lines() -> [#rt::Line<f64>; 3] {
-                    let a = Self::AXES;
-                    [0, 1, 2].map(|i| {
-                        #rt::Line::new_unchecked([a[i][0], a[i][1], a[i][2]], [a[i][3], a[i][4], a[i][5]])
-                    })
+                    [#(#line_values),*]
                 }
             }
         }
-        Axes::Runtime => quote! {
-            /// The flat form `[direction[3], moment[3]]` x 3 of runtime lines (validate
-            /// them first, e.g. with `hmd_runtime::Chain3C::new`: the kernels do not
-            /// check the Main Theorem's axis conditions).
-            pub fn axes_flat(lines: &[#rt::Line<f64>; 3]) -> [f64; 18] {
-                let mut a = [0.0f64; 18];
-                for (i, l) in lines.iter().enumerate() {
-                    let (d, m) = (l.direction(), l.moment());
-                    a[6 * i..6 * i + 3].copy_from_slice(&d);
-                    a[6 * i + 3..6 * i + 6].copy_from_slice(&m);
-                }
-                a
+        Axes::Runtime => {
+            let mut axes_reads = Vec::new();
+            for i in 0..3 {
+                let i = lit(i);
+                reads(quote!(lines[#i]), &Ty::Line, k, &mut axes_reads);
             }
-        },
+            quote! {
+                /// The flat form `[direction[3], moment[3]]` x 3 of runtime lines (validate
+                /// them first, e.g. with `hmd_runtime::Chain3C::new`: the kernels do not
+                /// check the Main Theorem's axis conditions).
+                pub fn axes_flat(lines: &[#rt::Line<f64>; 3]) -> [f64; 18] {
+                    [#(#axes_reads),*]
+                }
+            }
+        }
     };
     let ik_doc = if runtime {
         "Inverse kinematics for run-time `axes` (3 lines `[direction, moment]`), flat layout \
@@ -161,6 +163,21 @@ fn chain_impl(name: &syn::Ident, spec: &KernelSpec, kernels: &TokenStream) -> To
     } else {
         "Forward kinematics, flat layout: joints 3 x 2K, target 9 x 2K row major."
     };
+    let mut target_reads = Vec::new();
+    reads(quote!(target), &Ty::Tensor, k, &mut target_reads);
+    let mut fk_reads = Vec::new();
+    for j in 0..3 {
+        let j = lit(j);
+        reads(quote!(joints[#j]), &Ty::Hmd, k, &mut fk_reads);
+    }
+    let joints_out = format_ident!("joints");
+    let mut offset = 0;
+    let ik_joints: Vec<TokenStream> = (0..6)
+        .map(|_| build(&joints_out, &Ty::Hmd, k, &mut offset))
+        .collect();
+    let (ik_b0, ik_b1) = (&ik_joints[0..3], &ik_joints[3..6]);
+    let target_out = format_ident!("target");
+    let fk_result = build(&target_out, &Ty::Tensor, k, &mut 0);
     quote! {
         #[doc(hidden)]
         #[allow(non_snake_case, clippy::all)]
@@ -197,23 +214,13 @@ fn chain_impl(name: &syn::Ident, spec: &KernelSpec, kernels: &TokenStream) -> To
             /// Inverse kinematics on the runtime's types: both branches (branch 0 the
             /// primary solution) with their status words.
             pub fn ik_raw(#axes_param target: &#tensor) -> ([[#hmd; 3]; 2], [#rt::Status; 2]) {
-                let mut flat = [0.0f64; #target_len];
-                for (e, x) in target.0.iter().flatten().enumerate() {
-                    flat[e * #two_k..e * #two_k + #kk].copy_from_slice(&x.re.c);
-                    flat[e * #two_k + #kk..(e + 1) * #two_k].copy_from_slice(&x.du.c);
-                }
+                let flat: [f64; #target_len] = [#(#target_reads),*];
                 let mut joints = [0.0f64; #joints_len];
                 let mut status = [0u32; 2];
                 Self::ik_flat(#axes_flat_arg &flat, &mut joints, &mut status);
-                let h = |o: usize| -> #hmd {
-                    #rt::Hmd::from_coefficients(
-                        ::core::array::from_fn(|k| joints[o + k]),
-                        ::core::array::from_fn(|k| joints[o + #kk + k]),
-                    )
-                };
                 (
-                    [0, 1].map(|b| [0, 1, 2].map(|j| h((3 * b + j) * #two_k))),
-                    status.map(#rt::Status),
+                    [[#(#ik_b0),*], [#(#ik_b1),*]],
+                    [#rt::Status { 0: status[0] }, #rt::Status { 0: status[1] }],
                 )
             }
 
@@ -221,30 +228,30 @@ fn chain_impl(name: &syn::Ident, spec: &KernelSpec, kernels: &TokenStream) -> To
             /// branches with status and forward-kinematics residual (by the generated FK).
             pub fn ik(#axes_param target: &#tensor) -> #rt::Solution<#kk> {
                 let (joints, status) = Self::ik_raw(#axes_arg target);
-                let branch = |b: usize| #rt::Branch {
-                    joints: joints[b],
-                    status: status[b],
-                    fk_residual: #rt::residual(&Self::fk(#axes_arg &joints[b]), target),
-                };
-                #rt::Solution { branches: [branch(0), branch(1)] }
+                let fk0 = Self::fk(#axes_arg &joints[0]);
+                let fk1 = Self::fk(#axes_arg &joints[1]);
+                #rt::Solution {
+                    branches: [
+                        #rt::Branch {
+                            joints: joints[0],
+                            status: status[0],
+                            fk_residual: #rt::residual(&fk0, target),
+                        },
+                        #rt::Branch {
+                            joints: joints[1],
+                            status: status[1],
+                            fk_residual: #rt::residual(&fk1, target),
+                        },
+                    ],
+                }
             }
 
             /// Forward kinematics on the runtime's types: the tip's HMD tensor (Eq. 17).
             pub fn fk(#axes_param joints: &[#hmd; 3]) -> #tensor {
-                let mut flat = [0.0f64; #fk_len];
-                for (j, x) in joints.iter().enumerate() {
-                    flat[j * #two_k..j * #two_k + #kk].copy_from_slice(&x.re.c);
-                    flat[j * #two_k + #kk..(j + 1) * #two_k].copy_from_slice(&x.du.c);
-                }
+                let flat: [f64; #fk_len] = [#(#fk_reads),*];
                 let mut target = [0.0f64; #target_len];
                 Self::fk_flat(#axes_flat_arg &flat, &mut target);
-                let h = |o: usize| -> #hmd {
-                    #rt::Hmd::from_coefficients(
-                        ::core::array::from_fn(|k| target[o + k]),
-                        ::core::array::from_fn(|k| target[o + #kk + k]),
-                    )
-                };
-                #rt::DualTensor([0, 1, 2].map(|i| [0, 1, 2].map(|j| h((3 * i + j) * #two_k))))
+                #fk_result
             }
 
             /// The chain as a runtime `Chain3C` (for comparison with the generic kernel).
@@ -312,6 +319,10 @@ fn reads(x: TokenStream, ty: &Ty, k: usize, out: &mut Vec<TokenStream>) {
 
 /// The expression building a value of type `ty` from `out[*offset..]`.
 fn build(out: &syn::Ident, ty: &Ty, k: usize, offset: &mut usize) -> TokenStream {
+    if let Ty::Tuple(items) = ty {
+        let parts: Vec<TokenStream> = items.iter().map(|t| build(out, t, k, offset)).collect();
+        return quote!((#(#parts,)*));
+    }
     let kk = lit(k);
     let mut take = |n: usize| -> Vec<TokenStream> {
         let v = (*offset..*offset + n)
@@ -350,12 +361,7 @@ fn build(out: &syn::Ident, ty: &Ty, k: usize, offset: &mut usize) -> TokenStream
                 .collect();
             quote!(::hmd_runtime::DualTensor::<f64, #kk> { 0: [#(#rows),*] })
         }
-        Ty::Line => unreachable!("kernels do not return lines"),
-        Ty::Tuple(items) => {
-            drop(take);
-            let parts: Vec<TokenStream> = items.iter().map(|t| build(out, t, k, offset)).collect();
-            quote!((#(#parts,)*))
-        }
+        Ty::Line | Ty::Tuple(_) => unreachable!("kernels do not return lines; tuples above"),
     }
 }
 

@@ -23,6 +23,8 @@ mod errors;
 mod expand;
 mod interp;
 mod parse;
+#[cfg(test)]
+mod tests;
 
 use proc_macro::TokenStream;
 

@@ -1,0 +1,248 @@
+//! Unit tests of the expansion on `proc_macro2` tokens: the macros' own output is
+//! straight-line, and the interpreter computes what the runtime computes.
+
+use crate::errors::Errors;
+use crate::interp::{Interp, Value};
+use hmd_runtime::{DualVector, Hmd};
+use proc_macro2::{Delimiter, TokenStream, TokenTree};
+use quote::{quote, ToTokens};
+
+const CONTROL_OR_HEAP: &[&str] = &[
+    "if", "match", "loop", "while", "for", "Vec", "Box", "vec", "alloc", "String", "Rc", "Arc",
+    "unsafe", "return", "break", "continue",
+];
+const SCALAR_MATH: &[&str] = &[
+    "sqrt",
+    "sin",
+    "cos",
+    "atan2",
+    "exp",
+    "ln",
+    "abs",
+    "max",
+    "min",
+    "is_finite",
+    "to_bits",
+    "from_bits",
+    "wrapping_neg",
+];
+
+/// Control flow, heap types, macros, closures, and (with `strict`) calls other than
+/// scalar math found in `tokens` (attributes and `fn NAME(params)` skipped).
+fn violations(tokens: TokenStream, strict: bool, out: &mut Vec<String>) {
+    let trees: Vec<TokenTree> = tokens.into_iter().collect();
+    let mut i = 0;
+    while i < trees.len() {
+        match &trees[i] {
+            TokenTree::Punct(p) if p.as_char() == '#' => {
+                i += 2;
+                continue;
+            }
+            TokenTree::Punct(p) if p.as_char() == '!' => out.push("macro".into()),
+            TokenTree::Punct(p) if p.as_char() == '|' => out.push("closure".into()),
+            TokenTree::Ident(id) => {
+                let s = id.to_string();
+                if CONTROL_OR_HEAP.contains(&s.as_str()) {
+                    out.push(format!("`{s}`"));
+                }
+                if s == "fn" {
+                    i += 3;
+                    continue;
+                }
+                if let Some(TokenTree::Group(g)) = trees.get(i + 1) {
+                    let keyword = matches!(s.as_str(), "let" | "mut" | "as" | "in");
+                    if strict
+                        && g.delimiter() == Delimiter::Parenthesis
+                        && !keyword
+                        && !SCALAR_MATH.contains(&s.as_str())
+                    {
+                        out.push(format!("call of `{s}`"));
+                    }
+                }
+            }
+            TokenTree::Group(g) => violations(g.stream(), strict, out),
+            _ => {}
+        }
+        i += 1;
+    }
+}
+
+/// The body of the item `fn name` inside `file`, searched recursively.
+fn find_fn(items: &[syn::Item], name: &str) -> Option<syn::ItemFn> {
+    for item in items {
+        match item {
+            syn::Item::Fn(f) if f.sig.ident == name => return Some(f.clone()),
+            syn::Item::Fn(f) => {
+                let inner: Vec<syn::Item> = f
+                    .block
+                    .stmts
+                    .iter()
+                    .filter_map(|s| match s {
+                        syn::Stmt::Item(i) => Some(i.clone()),
+                        _ => None,
+                    })
+                    .collect();
+                if let Some(f) = find_fn(&inner, name) {
+                    return Some(f);
+                }
+            }
+            syn::Item::Mod(m) => {
+                if let Some((_, items)) = &m.content {
+                    if let Some(f) = find_fn(items, name) {
+                        return Some(f);
+                    }
+                }
+            }
+            _ => {}
+        }
+    }
+    None
+}
+
+fn paper_arm() -> TokenStream {
+    crate::expand::chain3c(
+        quote!(
+            order = 3,
+            joint(direction = [1.0, 0.0, 0.0], moment = [0.0, 0.0, 1.0]),
+            joint(
+                direction = [0.7071067811865476, 0.0, 0.7071067811865476],
+                moment = [0.35355339059327373, 0.0, -0.35355339059327373]
+            ),
+            joint(
+                direction = [-0.7071067811865476, -0.7071067811865476, 0.0],
+                point = [0.0, 0.0, 1.4142135623730951]
+            ),
+        ),
+        quote!(
+            pub struct PaperArm;
+        ),
+    )
+}
+
+#[test]
+fn chain3c_expansion_is_straight_line() {
+    let tokens = paper_arm();
+    let file: syn::File = syn::parse2(tokens.clone()).expect("expansion parses");
+    // The kernels in the hidden module: nothing but scalar math.
+    for name in ["ik_flat", "fk_flat"] {
+        let f = find_fn(&file.items, name).expect("kernel present");
+        let body = f.block.to_token_stream();
+        let mut v = Vec::new();
+        violations(body, true, &mut v);
+        assert!(v.is_empty(), "{name}: {v:?}");
+    }
+    // The whole expansion (typed wrappers included): no control flow, heap, closures.
+    let mut v = Vec::new();
+    violations(tokens.clone(), false, &mut v);
+    assert!(v.is_empty(), "expansion: {v:?}");
+    let text = tokens.to_string();
+    assert!(text.contains("pub const ORDER : usize = 3"));
+    assert!(text
+        .contains("target : & [f64 ; 72] , joints : & mut [f64 ; 48] , status : & mut [u32 ; 2]"));
+}
+
+#[test]
+fn runtime_axes_expansion_takes_the_lines() {
+    let tokens = crate::expand::chain3c(
+        quote!(order = 1, axes = runtime),
+        quote!(
+            struct Robot;
+        ),
+    );
+    let text = tokens.to_string();
+    assert!(
+        text.contains("axes : & [f64 ; 18] , target : & [f64 ; 36]"),
+        "{text}"
+    );
+    assert!(text.contains("lines : & [:: hmd_runtime :: Line < f64 > ; 3]"));
+    let mut v = Vec::new();
+    violations(tokens, false, &mut v);
+    assert!(v.is_empty(), "{v:?}");
+}
+
+#[test]
+fn kernel_expansion_is_straight_line() {
+    let tokens = crate::expand::kernel(
+        quote!(order = 3),
+        quote!(
+            /// Doc comments are kept.
+            pub fn f(a: Hmd, v: &DualVector, t: DualTensor, l: &Line, s: f64) -> (Hmd, DualTensor) {
+                let x = sin(a) * sqrt(a * a + 1.0) / atan2(a, 2.0);
+                let u = cross(v, t * v) * x;
+                (
+                    dot(u, v) + triple(v, u, to_vector(l)) * s,
+                    screw(l, x) * outer(u, v),
+                )
+            }
+        ),
+    );
+    let text = tokens.to_string();
+    assert!(text.contains("Doc comments are kept"));
+    assert!(
+        text.contains("pub fn f (a : :: hmd_runtime :: Hmd < f64 , 4 >"),
+        "{text}"
+    );
+    let file: syn::File = syn::parse2(tokens.clone()).expect("expansion parses");
+    let inner = find_fn(&file.items, "__hmd_kernel").expect("inner kernel");
+    let mut v = Vec::new();
+    violations(inner.block.to_token_stream(), true, &mut v);
+    assert!(v.is_empty(), "kernel body: {v:?}");
+    let mut v = Vec::new();
+    violations(tokens, false, &mut v);
+    assert!(v.is_empty(), "expansion: {v:?}");
+}
+
+#[test]
+fn errors_are_collected_not_thrown() {
+    let tokens = crate::expand::kernel(
+        quote!(order = 2),
+        quote!(
+            fn f(v: DualVector, s: Hmd) -> Hmd {
+                let a = v + s;
+                let b = sinh(s);
+                if true {
+                    s
+                } else {
+                    s
+                }
+            }
+        ),
+    );
+    let text = tokens.to_string();
+    assert_eq!(text.matches("compile_error").count(), 3, "{text}");
+    assert!(text.contains("DualVector + Hmd"));
+    assert!(text.contains("unknown kernel function `sinh`"));
+    assert!(text.contains("`if` is not allowed"));
+}
+
+/// The interpreter over `f64` computes the runtime's expression.
+#[test]
+fn interpreter_over_f64_matches_runtime() {
+    let block: syn::Block = syn::parse2(quote!({
+        let n = norm(v);
+        let (s, c) = sin_cos(n);
+        (v / n * s + v * c, n.powi(3) - 2.0)
+    }))
+    .unwrap();
+    let h = |x: f64| Hmd::<f64, 3>::from_coefficients([x, 0.5, -0.25], [0.1, 0.0, 0.2]);
+    let v = DualVector([h(1.0), h(-2.0), h(0.5)]);
+    let mut errors = Errors::default();
+    let mut interp = Interp::<f64, 3>::new(&mut errors);
+    interp.bind("v".into(), Value::Vector(v));
+    let result = interp.block(&block);
+    assert!(errors.is_empty());
+    let Value::Tuple(items) = result else {
+        panic!("a tuple")
+    };
+    let n = v.dot(&v).sqrt();
+    let (s, c) = n.sin_cos();
+    let want = v.scale(&n.recip()).scale(&s).add(&v.scale(&c));
+    let Value::Vector(got) = &items[0] else {
+        panic!("a vector")
+    };
+    assert_eq!(got, &want);
+    let Value::Hmd(p) = &items[1] else {
+        panic!("an Hmd")
+    };
+    assert_eq!(*p, n.powi(3) - Hmd::constant(2.0));
+}
