@@ -73,11 +73,8 @@ fn axes_flat(lines: &[Line<f64>; 3]) -> [f64; 18] {
 fn close(what: &str, got: &[f64], want: &[f64], k: usize) {
     assert_eq!(got.len(), want.len());
     for (i, (&g, &w)) in got.iter().zip(want).enumerate() {
-        let mut diff = (g - w).abs();
-        if k > 0 && i % (2 * k) == 0 {
-            // Angles: a zero folded to +0 may turn atan2's -pi into pi.
-            diff = diff.min((diff - 2.0 * std::f64::consts::PI).abs());
-        }
+        let _ = k;
+        let diff = (g - w).abs();
         let scale = 1.0f64.max(g.abs()).max(w.abs());
         assert!(
             diff <= 1e-13 * scale || g == w,

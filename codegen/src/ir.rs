@@ -462,7 +462,7 @@ impl Graph {
                 let (a, b) = (a.min(b), a.max(b));
                 self.intern(Add(a, b))
             }
-            // x - 0 = x, 0 - x = -x, x - (-y) = x + y.
+            // x - 0 = x, 0 - x = -x, x - (-y) = x + y, (-x) - y = -(x + y).
             Sub(a, b) => {
                 if self.is_zero(b) {
                     return a;
@@ -472,6 +472,10 @@ impl Graph {
                 }
                 if let Neg(y) = self.node(b) {
                     return self.add_folded(Add(a, y));
+                }
+                if let Neg(x) = self.node(a) {
+                    let s = self.add_folded(Add(x, b));
+                    return self.add_folded(Neg(s));
                 }
                 self.intern(Sub(a, b))
             }
@@ -533,6 +537,10 @@ impl Graph {
                     (Neg(x), Neg(y)) => return self.add_folded(Div(x, y)),
                     (Neg(x), _) => {
                         let q = self.add_folded(Div(x, b));
+                        return self.add_folded(Neg(q));
+                    }
+                    (_, Neg(y)) => {
+                        let q = self.add_folded(Div(a, y));
                         return self.add_folded(Neg(q));
                     }
                     _ => {}

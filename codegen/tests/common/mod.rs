@@ -136,17 +136,16 @@ pub fn runtime_ik(lines: &[Line<f64>; 3], order: usize, target: &[f64]) -> (Vec<
     go!(0 => 1, 1 => 2, 2 => 3, 3 => 4, 4 => 5, 5 => 6, 6 => 7, 7 => 8, 8 => 9)
 }
 
-/// `|a - b| <= tol max(1, |a|, |b|)` element-wise; angles' real parts are compared modulo
-/// 2 pi (a signed zero folded to +0 may turn atan2's -pi into pi). Panics with the index.
-pub fn assert_close(what: &str, got: &[f64], want: &[f64], tol: f64, k: usize) {
+/// `|a - b| <= tol max(1, |a|, |b|)` element-wise (NaN equals NaN); panics with the index.
+///
+/// Angles are compared as they are, not modulo 2 pi: the generator folds `x * 0` to `+0`,
+/// which could in principle turn atan2's -pi into pi for a target with an exact signed
+/// zero; none of the cases here does, and a failure there would be worth a look.
+pub fn assert_close(what: &str, got: &[f64], want: &[f64], tol: f64, _k: usize) {
     assert_eq!(got.len(), want.len(), "{what}: length");
     for (i, (&g, &w)) in got.iter().zip(want).enumerate() {
         let scale = 1.0f64.max(g.abs()).max(w.abs());
-        let mut diff = (g - w).abs();
-        if k != usize::MAX && i % (2 * k) == 0 {
-            let tau = 2.0 * std::f64::consts::PI;
-            diff = diff.min(((g - w).abs() - tau).abs());
-        }
+        let diff = (g - w).abs();
         let ok = diff <= tol * scale || (g.is_nan() && w.is_nan()) || g == w;
         assert!(
             ok,
