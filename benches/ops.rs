@@ -41,6 +41,37 @@ fn ops(c: &mut Criterion) {
     ops_orders!(c; 1, 2, 3, 4, 5, 6, 7, 8, 9);
 }
 
+/// 1000 dependent register-register integer additions (1 cycle latency each on x86-64
+/// cores; register operands, because some cores fold chains of immediate adds): the time per
+/// addition is the core's cycle time, so `scripts/bench_report` can state the clock the
+/// benchmarks actually ran at (turbo included) instead of assuming one.
+#[cfg(target_arch = "x86_64")]
+fn clock(c: &mut Criterion) {
+    fn chain(x: u64) -> u64 {
+        let mut x = x;
+        for _ in 0..100 {
+            // SAFETY: register-only arithmetic, no memory access, no flags relied on.
+            unsafe {
+                core::arch::asm!(
+                    "add {0}, {1}", "add {0}, {1}", "add {0}, {1}", "add {0}, {1}",
+                    "add {0}, {1}", "add {0}, {1}", "add {0}, {1}", "add {0}, {1}",
+                    "add {0}, {1}", "add {0}, {1}",
+                    inout(reg) x,
+                    in(reg) 1u64,
+                    options(pure, nomem, nostack)
+                );
+            }
+        }
+        x
+    }
+    c.bench_function("clock/dependent_int_adds_1000", |b| {
+        b.iter(|| chain(black_box(7)))
+    });
+}
+
+#[cfg(not(target_arch = "x86_64"))]
+fn clock(_: &mut Criterion) {}
+
 fn config() -> Criterion {
     Criterion::default()
         .sample_size(20)
@@ -51,6 +82,6 @@ fn config() -> Criterion {
 criterion_group! {
     name = benches;
     config = config();
-    targets = ops
+    targets = ops, clock
 }
 criterion_main!(benches);
