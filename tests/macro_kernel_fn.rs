@@ -196,3 +196,54 @@ fn order_zero_kernel() {
     let du = -(dx * y - x * dy) / (y * y) + 3.0 * x.exp() * dx;
     close(order_zero(a, b).du.c[0], du, "dual part by hand");
 }
+
+/// No parameters: a constant dual number.
+#[kernel(order = 1)]
+fn constant() -> Hmd {
+    hmd(1.5, -2.0) * 2
+}
+
+/// Plain f64 parameters and result, by reference, shadowing and a nested block.
+#[kernel(order = 1)]
+fn plain(a: &f64, b: f64) -> f64 {
+    let c = a * b;
+    let c = { c + sqrt(b) };
+    c / 2.0 - atan2(a, b).powi(2)
+}
+
+/// Method syntax on vectors and tensors, rows and entries.
+#[kernel(order = 1)]
+fn methods(v: DualVector, t: DualTensor) -> (DualVector, Hmd) {
+    let w = t.mul_vector(&v).cross(&v);
+    let row = t[2];
+    (
+        w.scale(&row.dot(&v)) + identity() * v - -v,
+        t.transpose()[0][1] + t[1][0].sqrt(),
+    )
+}
+
+#[test]
+fn small_kernels() {
+    let c = constant();
+    assert_eq!(c.re.c, [3.0, 0.0]);
+    assert_eq!(c.du.c, [-4.0, 0.0]);
+    let (a, b) = (0.7f64, 2.5f64);
+    let want = (a * b + b.sqrt()) / 2.0 - a.atan2(b).powi(2);
+    close(plain(&a, b), want, "plain f64 kernel");
+
+    let mut rng = Rng(14);
+    let v: DualVector<f64, 2> = rng.vector();
+    let mut t: DualTensor<f64, 2> = rng.tensor();
+    t.0[1][0].re.c[0] = 1.0 + t.0[1][0].re.c[0].abs();
+    let (got_w, got_s) = methods(v, t);
+    let w = t.mul_vector(&v).cross(&v);
+    let want_w = w
+        .scale(&DualVector(t.0[2]).dot(&v))
+        .add(&DualTensor::identity().mul_vector(&v))
+        .add(&v);
+    let want_s = t.0[1][0] + t.0[1][0].sqrt();
+    for i in 0..3 {
+        close_hmd(&got_w.0[i], &want_w.0[i], "method kernel vector");
+    }
+    close_hmd(&got_s, &want_s, "method kernel scalar");
+}
