@@ -16,7 +16,12 @@ fn fig2_every_printed_digit() {
     let p = paper();
     let sol = p.chain.inverse(&p.target);
     for (b, branch) in sol.branches.iter().enumerate() {
-        assert_eq!(branch.status, Status::VALID, "branch {b}: {}", branch.status);
+        assert_eq!(
+            branch.status,
+            Status::VALID,
+            "branch {b}: {}",
+            branch.status
+        );
         for j in 0..3 {
             let got = branch.joints[j];
             let want = p.fig2[b][j];
@@ -24,9 +29,17 @@ fn fig2_every_printed_digit() {
                 // Fig. 2 prints 9 decimals (ERRATA 2: the angle itself modulo 2 pi).
                 let (g, w) = (got.re.c[k], want.re.c[k]);
                 let e = if k == 0 { angle_diff(g, w) } else { g - w };
-                assert!(e.abs() < 1e-8 * w.abs().max(1.0), "branch {b} joint {} re[{k}]: {g} vs {w}", j + 1);
+                assert!(
+                    e.abs() < 1e-8 * w.abs().max(1.0),
+                    "branch {b} joint {} re[{k}]: {g} vs {w}",
+                    j + 1
+                );
                 let (g, w) = (got.du.c[k], want.du.c[k]);
-                assert!((g - w).abs() < 1e-8 * w.abs().max(1.0), "branch {b} joint {} du[{k}]: {g} vs {w}", j + 1);
+                assert!(
+                    (g - w).abs() < 1e-8 * w.abs().max(1.0),
+                    "branch {b} joint {} du[{k}]: {g} vs {w}",
+                    j + 1
+                );
             }
         }
     }
@@ -48,12 +61,17 @@ fn forward_kinematics_of_both_branches_meets_the_target() {
 /// Table 1 as printed (time derivatives), with the three entries lost in print restored
 /// from Fig. 2 (ERRATA 3: alpha''' = -18, d = -1, d' = -12 for solution 1, joint 1).
 /// Rows: alpha, alpha', alpha'', alpha''', d, d', d'', d'''. The table truncates to 4
-/// decimals, so compare within 1e-4.
+/// decimals, so compare within 1e-4 (3.1415 is the printed, truncated pi).
+#[allow(clippy::approx_constant)]
 const TABLE1: [[[f64; 8]; 3]; 2] = [
     [
         [3.1415, 6.0, -2.0, -18.0, -1.0, -12.0, 9.6568, 324.0],
-        [-1.9106, 0.0, 0.0, 25.4558, -3.1380, 8.4852, 48.0832, -318.1980],
-        [1.9106, 0.0, -2.8284, 0.0, -5.1045, -8.4852, 54.9116, 195.1614],
+        [
+            -1.9106, 0.0, 0.0, 25.4558, -3.1380, 8.4852, 48.0832, -318.1980,
+        ],
+        [
+            1.9106, 0.0, -2.8284, 0.0, -5.1045, -8.4852, 54.9116, 195.1614,
+        ],
     ],
     [
         [0.0, 6.0, -2.0, 18.0, 1.0, 0.0, 77.6568, -36.0],
@@ -67,12 +85,17 @@ fn table1_time_derivatives() {
     let p = paper();
     let sol = p.chain.inverse(&p.target);
     for (b, branch) in sol.branches.iter().enumerate() {
-        for j in 0..3 {
-            let (alpha, d) = branch.joints[j].derivatives();
+        for (j, joint) in branch.joints.iter().enumerate() {
+            let (alpha, d) = joint.derivatives();
             let got: Vec<f64> = alpha.iter().chain(d.iter()).copied().collect();
             for (q, (&g, &w)) in got.iter().zip(TABLE1[b][j].iter()).enumerate() {
                 let e = if q == 0 { angle_diff(g, w) } else { g - w };
-                assert!(e.abs() < 1e-4, "solution {} joint {} quantity {q}: {g} vs printed {w}", b + 1, j + 1);
+                assert!(
+                    e.abs() < 1e-4,
+                    "solution {} joint {} quantity {q}: {g} vs printed {w}",
+                    b + 1,
+                    j + 1
+                );
             }
         }
     }
