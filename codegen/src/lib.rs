@@ -15,6 +15,16 @@
 //!    topological schedule).
 //! 3. [`c_header`] / [`rust_kernels`] / [`rust_source`] emit the code.
 //!
+//! # Exactness
+//!
+//! Every rewrite is exact in IEEE arithmetic for finite values, so the emitted kernels
+//! reproduce the runtime's `f64` results (the tests compare at 1e-13 relative, and
+//! observe equality), with two documented departures: `x * 0 -> 0` and `x + 0 -> x` (the
+//! identities that make constant axes vanish) ignore the sign of zero and NaN/inf
+//! operands. For a non-finite target the FINITE bit is cleared as in the runtime, but
+//! with constant axes the other bits may differ (a NaN multiplied by an axis' zero no
+//! longer reaches them). `finite(x)` is never rewritten unless `x` is a constant.
+//!
 //! # Order dispatch
 //!
 //! The order n is a runtime value of the generator, but the runtime's algorithms take the
@@ -250,18 +260,19 @@ pub fn op_count_table(
     let mut s = String::new();
     s.push_str(&format!(
         "Operation counts of the `ik` kernel of `{name}`: traced generic code (before) and \
-         emitted straight-line code with constant axes (after); the last column is the \
-         total of the runtime-axes kernel. `cmp` counts comparisons and finiteness tests.\n\n"
+         emitted straight-line code with constant axes (after); then the total of the \
+         runtime-axes kernel, and the `fk` kernel's totals (constant axes). `cmp` counts \
+         comparisons and finiteness tests.\n\n"
     ));
     s.push_str("| order | total before | total after |");
     for k in kinds {
         s.push_str(&format!(" {} |", k.name()));
     }
-    s.push_str(" runtime-axes total |\n|---|---|---|");
+    s.push_str(" runtime-axes total | fk total |\n|---|---|---|");
     for _ in kinds {
         s.push_str("---|");
     }
-    s.push_str("---|\n");
+    s.push_str("---|---|\n");
     for order in orders {
         let c = op_counts(&KernelSpec {
             name: name.to_string(),
@@ -278,7 +289,12 @@ pub fn op_count_table(
         for k in kinds {
             s.push_str(&format!(" {} -> {} |", b.get(k), a.get(k)));
         }
-        s.push_str(&format!(" {} |\n", r.counts_after().total()));
+        s.push_str(&format!(
+            " {} | {} -> {} |\n",
+            r.counts_after().total(),
+            c.fk_before.total(),
+            c.fk_after.total()
+        ));
     }
     Ok(s)
 }

@@ -113,16 +113,21 @@ fn check(dir: &Path, order: usize, runtime: bool, cases: &[Case]) {
         .arg("-o")
         .arg(&exe)
         .arg("-lm"));
-    // The header alone as C++17.
-    std::fs::write(
-        sub.join("use.cpp"),
-        "#include \"kernel.h\"\nint main() { return 0; }\n",
-    )
-    .unwrap();
+    // The header as C++17, with the kernels instantiated through extern "C" pointers.
+    let axes_param = if runtime { "const double *, " } else { "" };
+    let cpp = format!(
+        "#include \"kernel.h\"\n\
+         extern \"C\" {{ typedef void ik_t({axes_param}const double *, double *, uint32_t *);\n\
+         typedef void fk_t({axes_param}const double *, double *); }}\n\
+         ik_t *use_ik() {{ return k_ik; }}\nfk_t *use_fk() {{ return k_fk; }}\n"
+    );
+    std::fs::write(sub.join("use.cpp"), cpp).unwrap();
     run(Command::new("g++")
-        .args(["-std=c++17", "-Wall", "-Werror", "-fsyntax-only", "-I"])
+        .args(["-std=c++17", "-Wall", "-Werror", "-c", "-I"])
         .arg(&sub)
-        .arg(sub.join("use.cpp")));
+        .arg(sub.join("use.cpp"))
+        .arg("-o")
+        .arg(sub.join("use.o")));
 
     let mut input = format!("{}\n", cases.len());
     for c in cases {

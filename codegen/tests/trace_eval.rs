@@ -57,3 +57,46 @@ fn paper_example_through_ir() {
     assert!((got[0][8] + 1.910633236).abs() < 1e-9);
     assert!((got[0][11] - 4.242640687).abs() < 1e-9);
 }
+
+#[test]
+fn non_finite_targets_clear_the_finite_bit() {
+    let lines = paper_lines();
+    for runtime_axes in [false, true] {
+        let axes = if runtime_axes {
+            Axes::Runtime
+        } else {
+            Axes::Constant(lines)
+        };
+        let ik = ik_kernel(&spec(2, axes)).unwrap();
+        let a = axes_flat(&lines);
+        let mut rng = Rng(99);
+        let good = runtime_fk(&lines, 2, &random_joints(&mut rng, 3));
+        for (i, bad) in [
+            (0, f64::NAN),
+            (5, f64::INFINITY),
+            (17, f64::NAN),
+            (40, f64::NEG_INFINITY),
+        ] {
+            let mut target = good.clone();
+            target[i] = bad;
+            let mut inputs: Vec<&[f64]> = if runtime_axes { vec![&a] } else { vec![] };
+            inputs.push(&target);
+            let got = ik.eval(&inputs).unwrap();
+            let (_, status) = runtime_ik(&lines, 2, &target);
+            for b in 0..2 {
+                assert_eq!(status[b] & 8, 0, "runtime: entry {i} = {bad}");
+                assert_eq!(
+                    got[1][b] as u32 & 8,
+                    0,
+                    "generated: entry {i} = {bad}, runtime_axes {runtime_axes}"
+                );
+            }
+            // With constant axes, `x * 0` is folded to 0 where IEEE gives NaN for x = NaN, so
+            // the other bits may differ from the runtime's (documented in the crate docs);
+            // with runtime axes nothing of the kind is folded and the words are equal.
+            if runtime_axes {
+                assert_eq!(got[1], status.map(f64::from).to_vec(), "entry {i} = {bad}");
+            }
+        }
+    }
+}
