@@ -150,9 +150,9 @@ fn c_kernels(c: &mut Criterion) {
     let t0 = std::time::Instant::now();
     let kernels = common::c_ffi::build(&dir, &which);
     eprintln!(
-        "C kernels ready in {:.1} s ({:?} -O2 -shared, under {})",
+        "C kernels ready in {:.1} s (compiled as {:?} -shared -o lib.so src.c, under {})",
         t0.elapsed().as_secs_f64(),
-        common::c_ffi::compiler().get_program(),
+        common::c_ffi::compiler(),
         dir.display()
     );
     for id in ChainId::ALL {
@@ -298,9 +298,9 @@ fn finite_differences(c: &mut Criterion) {
 
 fn config() -> Criterion {
     Criterion::default()
-        .sample_size(20)
-        .warm_up_time(Duration::from_millis(300))
-        .measurement_time(Duration::from_millis(800))
+        .sample_size(30)
+        .warm_up_time(Duration::from_millis(500))
+        .measurement_time(Duration::from_millis(1500))
 }
 
 criterion_group! {

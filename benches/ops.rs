@@ -75,8 +75,8 @@ fn clock(_: &mut Criterion) {}
 fn config() -> Criterion {
     Criterion::default()
         .sample_size(20)
-        .warm_up_time(Duration::from_millis(200))
-        .measurement_time(Duration::from_millis(500))
+        .warm_up_time(Duration::from_millis(300))
+        .measurement_time(Duration::from_millis(700))
 }
 
 criterion_group! {
