@@ -209,3 +209,16 @@ fn build_time_c_header_through_ffi_matches_runtime() {
         assert_eq!(status, status_want);
     }
 }
+
+#[test]
+fn generated_rust_axis_check() {
+    let lines = paper_lines();
+    let mut flags = [0u32; 1];
+    o2r::check_axes_flat(&axes_flat(&lines), &mut flags);
+    assert_eq!(flags, [7]);
+    let mut parallel = axes_flat(&lines);
+    parallel.copy_within(12..18, 6); // u2 = u3
+    o2r::check_axes_flat(&parallel, &mut flags);
+    assert_eq!(flags[0] & 4, 0);
+    assert!(Chain3C::new([lines[0], lines[2], lines[2]]).is_err());
+}

@@ -3,7 +3,7 @@
 use crate::ir::{Counts, Id, Node};
 use crate::sym::{Kernel, Param, ScalarType};
 use crate::writer::Writer;
-use crate::{banner, fk_kernel, ik_kernel, Axes, CodegenError, KernelSpec};
+use crate::{banner, check_axes_kernel, fk_kernel, ik_kernel, Axes, CodegenError, KernelSpec};
 
 /// C keywords (C99 and C++) that cannot name a parameter or prefix.
 const RESERVED: &[&str] = &[
@@ -388,6 +388,10 @@ pub(crate) fn header(spec: &KernelSpec, prefix: &str) -> Result<String, CodegenE
         ];
         if spec.axes == Axes::Runtime {
             d.push(("AXES_LEN".into(), "18".into()));
+            d.push(("AXES_UNIT".into(), "1u".into()));
+            d.push(("AXES_U1_U2".into(), "2u".into()));
+            d.push(("AXES_U2_U3".into(), "4u".into()));
+            d.push(("AXES_VALID".into(), "7u".into()));
         }
         for (n, v) in [
             ("REACHABLE", "1u"),
@@ -416,6 +420,17 @@ pub(crate) fn header(spec: &KernelSpec, prefix: &str) -> Result<String, CodegenE
     w.line("/* Forward kinematics: the target tensor of the joints' hyper-states. */");
     write_fn(&mut w, &fk, &format!("{prefix}_fk"), &rm);
     w.blank();
+    if spec.axes == Axes::Runtime {
+        w.line("/* Axis conditions of the Main Theorem for runtime axes: flags[0] is AXES_VALID when the");
+        w.line(" * lines are unit lines and u2 is parallel to neither u1 nor u3 (call it once per calibration). */");
+        write_fn(
+            &mut w,
+            &check_axes_kernel()?,
+            &format!("{prefix}_check_axes"),
+            &rm,
+        );
+        w.blank();
+    }
     w.line("#ifdef __cplusplus");
     w.line("}");
     w.line("#endif");

@@ -58,6 +58,12 @@
 //! `P_STATUS_LEN` (and `P_AXES_LEN` for runtime axes) and the status bits `P_REACHABLE`,
 //! `P_REGULAR`, `P_NONDEGENERATE`, `P_FINITE`, `P_VALID`.
 //!
+//! For runtime axes the header also has
+//! `void P_check_axes(const double *P_RESTRICT axes, uint32_t *P_RESTRICT flags)`: one word,
+//! `P_AXES_UNIT` (1) + `P_AXES_U1_U2` (2) + `P_AXES_U2_U3` (4) = `P_AXES_VALID` when the
+//! axes satisfy `Chain3C::new`'s conditions (call it when the calibration is loaded), and
+//! `rust_kernels` a `check_axes_flat(axes: &[f64; 18], flags: &mut [u32; 1])`.
+//!
 //! Rust (`rust_kernels`, `rust_source`), with literal array lengths:
 //! ```text
 //! pub fn ik_flat(target: &[f64; 18K], joints: &mut [f64; 12K], status: &mut [u32; 2])
@@ -103,7 +109,9 @@ use std::path::Path;
 
 pub use c::emit_c_fn;
 pub use ir::{Counts, Graph, Id, Node, OpKind};
-pub use kernels::{fk_kernel, ik_kernel};
+pub use kernels::{
+    axes_flags, check_axes_kernel, fk_kernel, ik_kernel, AXES_U1_U2, AXES_U2_U3, AXES_UNIT,
+};
 pub use rust::{emit_rust_body, emit_rust_fn};
 pub use sym::{Kernel, Param, ScalarType, Sym, Tracer, TracerBusy};
 

@@ -3,7 +3,7 @@
 use crate::c::{check_ident, check_params, counts_line};
 use crate::ir::{Id, Node};
 use crate::sym::{Kernel, Param, ScalarType};
-use crate::{banner, fk_kernel, ik_kernel, CodegenError, KernelSpec};
+use crate::{banner, check_axes_kernel, fk_kernel, ik_kernel, Axes, CodegenError, KernelSpec};
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::quote;
 
@@ -270,6 +270,14 @@ pub(crate) fn kernels(spec: &KernelSpec) -> Result<TokenStream, CodegenError> {
         "fk_flat",
         "Forward kinematics: the target tensor (9 x 2K, row major) of the joints (3 x 2K).",
     )?;
+    if spec.axes == Axes::Runtime {
+        let check = kernel_tokens(
+            &check_axes_kernel()?,
+            "check_axes_flat",
+            "Axis conditions of the Main Theorem: flags[0] = 7 (unit lines 1, u2 not parallel to u1 2, nor to u3 4) when valid.",
+        )?;
+        return Ok(quote!(#ik #fk #check));
+    }
     Ok(quote!(#ik #fk))
 }
 

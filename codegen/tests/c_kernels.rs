@@ -227,3 +227,78 @@ fn c_headers_compile_and_match_runtime_orders_0_to_6() {
     });
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn c_axis_check_matches_chain3c_new() {
+    let dir = tmp_dir("axes");
+    let header = c_header(&spec(0, Axes::Runtime), "k").unwrap();
+    std::fs::write(dir.join("kernel.h"), &header).unwrap();
+    let main = r#"
+#include <stdio.h>
+#include "kernel.h"
+int main(void) {
+    double axes[K_AXES_LEN];
+    uint32_t flags[1];
+    int i;
+    for (;;) {
+        for (i = 0; i < K_AXES_LEN; i++) if (scanf("%lf", &axes[i]) != 1) return 0;
+        k_check_axes(axes, flags);
+        printf("%u\n", (unsigned)flags[0]);
+    }
+}
+"#;
+    std::fs::write(dir.join("main.c"), main).unwrap();
+    let exe = dir.join("check");
+    run(Command::new("gcc")
+        .args([
+            "-std=c99",
+            "-O2",
+            "-Wall",
+            "-Wextra",
+            "-Wpedantic",
+            "-Werror",
+            "-I",
+        ])
+        .arg(&dir)
+        .arg(dir.join("main.c"))
+        .arg("-o")
+        .arg(&exe)
+        .arg("-lm"));
+    let cases = axes_cases(&mut Rng(6));
+    let mut input = String::new();
+    for a in &cases {
+        for x in a {
+            // glibc's scanf reads "nan".
+            input.push_str(&format!(
+                "{}\n",
+                if x.is_nan() {
+                    "nan".into()
+                } else {
+                    format!("{x:?}")
+                }
+            ));
+        }
+    }
+    let mut child = Command::new(&exe)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .spawn()
+        .unwrap();
+    child
+        .stdin
+        .take()
+        .unwrap()
+        .write_all(input.as_bytes())
+        .unwrap();
+    let out = child.wait_with_output().unwrap();
+    let flags: Vec<u32> = String::from_utf8(out.stdout)
+        .unwrap()
+        .lines()
+        .map(|l| l.parse().unwrap())
+        .collect();
+    assert_eq!(flags.len(), cases.len());
+    for (a, f) in cases.iter().zip(flags) {
+        assert_axes_flags(a, f);
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -100,3 +100,20 @@ fn non_finite_targets_clear_the_finite_bit() {
         }
     }
 }
+
+#[test]
+fn axis_check_matches_chain3c_new() {
+    let k = codegen::check_axes_kernel().unwrap();
+    let mut rng = Rng(5);
+    let cases = axes_cases(&mut rng);
+    let mut seen = std::collections::BTreeSet::new();
+    for a in &cases {
+        let flags = k.eval(&[a]).unwrap()[0][0] as u32;
+        assert_axes_flags(a, flags);
+        seen.insert(flags);
+    }
+    assert!(
+        seen.len() >= 4,
+        "the cases exercise several outcomes: {seen:?}"
+    );
+}

@@ -161,3 +161,59 @@ pub fn spec(order: usize, axes: Axes) -> KernelSpec {
         axes,
     }
 }
+
+/// Raw axes sets (18 coordinates) for the axis-condition checks: valid, parallel,
+/// antiparallel, non-unit, non-orthogonal moment, NaN, zero.
+pub fn axes_cases(rng: &mut Rng) -> Vec<[f64; 18]> {
+    let mut out = Vec::new();
+    for _ in 0..4 {
+        out.push(axes_flat(&random_lines(rng)).try_into().unwrap());
+    }
+    let base: [f64; 18] = axes_flat(&paper_lines()).try_into().unwrap();
+    let mut parallel12 = base;
+    parallel12.copy_within(0..6, 6);
+    out.push(parallel12);
+    let mut anti23 = base;
+    for i in 0..6 {
+        anti23[12 + i] = -base[6 + i];
+    }
+    out.push(anti23);
+    let mut long = base;
+    for x in &mut long[0..3] {
+        *x *= 2.0;
+    }
+    out.push(long);
+    let mut skew_moment = base;
+    skew_moment[15] += 0.5; // u3 . m3 != 0
+    out.push(skew_moment);
+    let mut nan = base;
+    nan[7] = f64::NAN;
+    out.push(nan);
+    let mut nan_moment = base;
+    nan_moment[4] = f64::NAN;
+    out.push(nan_moment);
+    out.push([0.0; 18]);
+    out
+}
+
+/// Checks flags of the generated axis check against `Chain3C::new` (which reports the
+/// first failing condition only).
+pub fn assert_axes_flags(axes: &[f64; 18], flags: u32) {
+    use hmd_runtime::ChainError;
+    let lines: [Line<f64>; 3] = core::array::from_fn(|i| {
+        let a = &axes[6 * i..6 * i + 6];
+        Line::new_unchecked([a[0], a[1], a[2]], [a[3], a[4], a[5]])
+    });
+    match Chain3C::new(lines) {
+        Ok(_) => assert_eq!(flags, 7, "{axes:?}"),
+        Err(ChainError::NotUnitLine { .. }) => assert_eq!(flags & 1, 0, "{axes:?}: flags {flags}"),
+        Err(ChainError::ParallelAxes {
+            first: 1,
+            second: 2,
+            ..
+        }) => {
+            assert_eq!(flags & 3, 1, "{axes:?}: flags {flags}")
+        }
+        Err(ChainError::ParallelAxes { .. }) => assert_eq!(flags & 7, 3, "{axes:?}: flags {flags}"),
+    }
+}
