@@ -53,12 +53,22 @@ pub fn chain3c(attr: TokenStream, item: TokenStream) -> TokenStream {
         let e = errors.to_compile_errors();
         return quote!(#item #e);
     };
-    let Some(order) = attr.order else {
-        return quote!(#item);
+    // A missing order or invalid lines were reported above; never expand silently.
+    let internal = || {
+        let e = syn::Error::new(
+            Span::call_site(),
+            "internal error of #[chain3c]: no order or no lines, but no error reported",
+        )
+        .to_compile_error();
+        quote!(#item #e)
     };
-    let axes = match lines {
-        Some(lines) => Axes::Constant(lines),
-        None => Axes::Runtime,
+    let Some(order) = attr.order else {
+        return internal();
+    };
+    let axes = match (attr.axes, lines) {
+        (AxesKind::Runtime, _) => Axes::Runtime,
+        (AxesKind::Constant, Some(lines)) => Axes::Constant(lines),
+        (AxesKind::Constant, None) => return internal(),
     };
     let spec = KernelSpec {
         name: item.ident.to_string(),
