@@ -459,6 +459,12 @@ impl Graph {
                 if let Neg(x) = self.node(a) {
                     return self.add_folded(Sub(b, x));
                 }
+                // x + (-c) = x - c (exact), so constants print positive.
+                let (x, c) = if self.c(a).is_some() { (b, a) } else { (a, b) };
+                if let Some(cv) = self.c(c).filter(|v| *v < 0.0) {
+                    let pos = self.constant(-cv);
+                    return self.intern(Sub(x, pos));
+                }
                 let (a, b) = (a.min(b), a.max(b));
                 self.intern(Add(a, b))
             }
@@ -476,6 +482,11 @@ impl Graph {
                 if let Neg(x) = self.node(a) {
                     let s = self.add_folded(Add(x, b));
                     return self.add_folded(Neg(s));
+                }
+                // x - (-c) = x + c (exact).
+                if let Some(cv) = self.c(b).filter(|v| *v < 0.0) {
+                    let pos = self.constant(-cv);
+                    return self.add_folded(Add(a, pos));
                 }
                 self.intern(Sub(a, b))
             }

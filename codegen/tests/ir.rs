@@ -192,3 +192,12 @@ fn op_count_table_orders_0_to_8() {
     );
     snapshot("OPCOUNTS.md", &text);
 }
+
+#[test]
+fn negative_constants_fold_into_the_operation() {
+    assert_eq!(s("(+ x -2)"), "(- x 2)");
+    assert_eq!(s("(+ -2 x)"), "(- x 2)");
+    assert_eq!(s("(- x -2)"), "(+ x 2)");
+    assert_eq!(s("(- (neg x) y)"), "(neg (+ x y))");
+    assert_eq!(s("(/ x (neg y))"), "(neg (/ x y))");
+}
