@@ -53,7 +53,10 @@ fn operand(kernel: &Kernel, temps: &[u32], id: Id) -> TokenStream {
 
 /// The statements of a traced kernel: reads its inputs and writes its outputs by their
 /// parameter names (input arrays `&[f64; N]` or scalars `f64`, outputs `&mut [T; N]`), for
-/// a caller-written signature. Straight-line: `let` bindings of `f64` and stores.
+/// a caller-written signature. Straight-line: temporaries declared up front (deferred
+/// initialization, each assigned once), then assignments and stores. The caller's function
+/// should allow `unused_parens`, `clippy::all` and `clippy::pedantic`, as [`emit_rust_fn`]
+/// does.
 pub fn emit_rust_body(kernel: &Kernel) -> Result<TokenStream, CodegenError> {
     check_params(kernel)?;
     let g = &kernel.graph;

@@ -3,7 +3,8 @@
 //! `Sym` is `Copy` and holds only an [`Id`]; its operations append nodes to a thread-local
 //! [`Graph`] installed by [`Tracer::new`] and taken back by [`Tracer::finish`]. Using a
 //! `Sym` with no tracer active on the thread is a programming error and panics with a
-//! message saying so.
+//! message saying so; a `Sym` is meaningful only inside the tracer that made it (its id
+//! would name another node in a later graph).
 
 use crate::ir::{Graph, Id, InputName, Node};
 use hmd_runtime::Real;
