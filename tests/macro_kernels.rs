@@ -8,11 +8,11 @@ use hmd_runtime::{Chain3C, DualTensor, Hmd, Line};
 macro_rules! skew_arm {
     ($name:ident, $order:literal) => {
         #[hmd_macros::chain3c(
-                            order = $order,
-                            joint(direction = [0.3, -0.5, 0.8], point = [0.1, 0.2, -0.3]),
-                            joint(direction = [-0.6, 0.2, 0.4], point = [0.5, -0.1, 0.7]),
-                            joint(direction = [0.1, 0.9, -0.2], point = [-0.4, 0.6, 1.1]),
-                        )]
+                                    order = $order,
+                                    joint(direction = [0.3, -0.5, 0.8], point = [0.1, 0.2, -0.3]),
+                                    joint(direction = [-0.6, 0.2, 0.4], point = [0.5, -0.1, 0.7]),
+                                    joint(direction = [0.1, 0.9, -0.2], point = [-0.4, 0.6, 1.1]),
+                                )]
         pub struct $name;
     };
 }
@@ -152,6 +152,7 @@ macro_rules! runtime_case {
                     continue;
                 };
                 let lines = *chain.lines();
+                assert!($arm::axes_valid(&lines), "lines accepted by Chain3C::new");
                 compare(
                     &chain,
                     &mut rng,
@@ -205,4 +206,21 @@ fn typed_ik_matches_flat_and_runtime_solution() {
         })
     });
     assert!(matches, "neither branch recovers the joints");
+}
+
+#[test]
+fn runtime_axis_check_rejects_parallel_axes() {
+    let u1 = Line::new([1.0, 0.0, 0.0], [0.0, 0.0, 1.0]).unwrap();
+    let u2 = Line::through_point([0.0, 1.0, 0.0], [0.5, 0.0, 0.0]).unwrap();
+    let u3 = Line::new([0.0, 0.0, 1.0], [0.0, 0.0, 0.0]).unwrap();
+    let parallel = Line::through_point([-2.0, 0.0, 0.0], [0.0, 1.0, 0.0]).unwrap();
+    assert!(Chain3C::new([u1, u2, u3]).is_ok());
+    assert!(Runtime3::axes_valid(&[u1, u2, u3]));
+    for lines in [
+        [u1, parallel, u3],
+        [u1, u2, Line::new([0.0, 1.0, 0.0], [0.0; 3]).unwrap()],
+    ] {
+        assert!(Chain3C::new(lines).is_err());
+        assert!(!Runtime3::axes_valid(&lines));
+    }
 }

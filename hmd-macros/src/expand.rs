@@ -156,6 +156,21 @@ fn chain_impl(name: &syn::Ident, spec: &KernelSpec, kernels: &TokenStream) -> To
                 pub fn axes_flat(lines: &[#rt::Line<f64>; 3]) -> [f64; 18] {
                     [#(#axes_reads),*]
                 }
+
+                /// The Main Theorem's axis conditions on flat axes, branch-free (codegen's
+                /// `check_axes_flat`): `flags[0] = 7` (1 unit lines, 2 u2 not parallel to
+                /// u1, 4 u2 not parallel to u3) when they hold, as `Chain3C::new` checks.
+                #[inline]
+                pub fn check_axes_flat(axes: &[f64; 18], flags: &mut [u32; 1]) {
+                    #module::check_axes_flat(axes, flags)
+                }
+
+                /// Whether `lines` satisfy the axis conditions the kernels assume.
+                pub fn axes_valid(lines: &[#rt::Line<f64>; 3]) -> bool {
+                    let mut flags = [0u32; 1];
+                    Self::check_axes_flat(&Self::axes_flat(lines), &mut flags);
+                    flags[0] == 7
+                }
             }
         }
     };

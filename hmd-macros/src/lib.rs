@@ -102,7 +102,8 @@ use proc_macro::TokenStream;
 /// - constant axes: `AXES: [[f64; 6]; 3]`, `lines()`, `chain()`;
 /// - runtime axes: every function takes the lines first, `&[f64; 18]` in the flat ones
 ///   (3 x `[direction, moment]`, see `axes_flat`) and `&[Line<f64>; 3]` in the typed
-///   ones. The kernels do not check the axes: build them with `Chain3C::new`.
+///   ones. The kernels do not check the axes: build them with `Chain3C::new`, or
+///   check flat axes with the branch-free `check_axes_flat` / `axes_valid`.
 ///
 /// ```
 /// use hmd_runtime::{Chain3C, Hmd, Line, Status};
@@ -121,6 +122,7 @@ use proc_macro::TokenStream;
 ///     Hmd::from_coefficients([-0.5, 0.0, 0.2], [0.3, 0.0, 0.1]),
 /// ];
 /// let target = Calibrated::fk(chain.lines(), &joints);
+/// assert!(Calibrated::axes_valid(chain.lines()));
 /// let (branches, status) = Calibrated::ik_raw(chain.lines(), &target);
 /// assert!(status[0].is_valid() && status[1].is_valid());
 /// let _ = branches;
