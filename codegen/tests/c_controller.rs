@@ -41,9 +41,10 @@ fn c_controller_example_builds_runs_and_matches_runtime() {
     let mut ticks = 0;
     for line in text.lines() {
         let f: Vec<&str> = line.split_whitespace().collect();
-        assert_eq!(f.len(), 9, "line {line:?}");
+        assert_eq!(f.len(), 10, "line {line:?}");
         let t: f64 = f[1].parse().unwrap();
-        let status: u32 = f[2].parse().unwrap();
+        let branch: usize = f[2].parse().expect("a valid branch is followed");
+        let status: u32 = f[3].parse().unwrap();
         // The same joint motion as main.c, in Taylor coefficients.
         let series = |a0: f64, a1: f64, w: f64| -> Vec<f64> {
             let mut fact = 1.0;
@@ -66,15 +67,26 @@ fn c_controller_example_builds_runs_and_matches_runtime() {
         }
         let target = runtime_fk(&lines, order, &motion);
         let (joints, want_status) = runtime_ik(&lines, order, &target);
-        assert_eq!(status, want_status[0], "tick {}", f[0]);
+        assert_eq!(status, want_status[branch], "tick {}", f[0]);
         assert_eq!(status, 15, "the demo trajectory stays valid");
         for j in 0..3 {
-            let rates = [joints[j * 2 * k + 1], joints[j * 2 * k + k + 1]];
-            for (r, s) in rates.iter().zip(&f[3 + 2 * j..5 + 2 * j]) {
+            let h = &joints[(3 * branch + j) * 2 * k..];
+            let rates = [h[1], h[k + 1]];
+            // Independent reference: the rates of the motion that generated the target.
+            let analytic = [
+                0.4 * (1.0 + j as f64) * ((1.0 + j as f64) * t).cos(),
+                0.1 * (2.0 * t).cos(),
+            ];
+            for ((r, a), s) in rates.iter().zip(analytic).zip(&f[4 + 2 * j..6 + 2 * j]) {
                 let got: f64 = s.parse().unwrap();
                 assert!(
                     (got - r).abs() <= 1e-9 * (1.0 + r.abs()),
-                    "tick {}: {got} vs {r}",
+                    "tick {}: {got} vs runtime {r}",
+                    f[0]
+                );
+                assert!(
+                    (got - a).abs() <= 1e-9,
+                    "tick {}: {got} vs the motion's rate {a}",
                     f[0]
                 );
             }

@@ -5,17 +5,20 @@
  * Every tick (1 kHz here) the loop receives the target hyper-state of the tool:
  * pose, velocity, acceleration, ... as an HMD tensor. In this demo the sampled
  * trajectory is synthesized with arm_fk from a smooth joint motion (a planner would
- * provide it in a real controller). arm_ik returns both branches; the loop uses the
- * primary branch (0) when its status is ARM_VALID and prints the joint rates
- * (alpha' in rad/s, d' in length units/s) that a velocity-controlled drive would get.
+ * provide it in a real controller). arm_ik returns both branches; the loop follows the
+ * valid branch nearest to the measured joint positions (here: the motion itself, as an
+ * encoder would report it) and prints the joint rates (alpha' in rad/s, d' in length
+ * units/s) that a velocity-controlled drive would get.
  *
- * Output, one line per tick: tick t status0 alpha1' d1' alpha2' d2' alpha3' d3'
+ * Output, one line per tick: tick t branch status alpha1' d1' alpha2' d2' alpha3' d3'
+ * (branch -1 and nan rates when neither branch is valid).
  */
 #include <stdio.h>
 #include <math.h>
 #include "paper_arm.h"
 
 #define TICKS 50
+#define TWO_PI 6.283185307179586
 #define RATE_HZ 1000.0
 
 /* Taylor coefficients c[0..K) of a0 + a1 sin(w t) at time t (c[k] = k-th derivative / k!). */
@@ -29,6 +32,20 @@ static void sine_series(double a0, double a1, double w, double t, double *c)
         if (k > 0) f *= (double)k;
         c[k] = (k == 0 ? a0 : 0.0) + d / f;
     }
+}
+
+/* Squared distance of branch b's joint positions to the measured ones (angles mod 2 pi). */
+static double distance(const double *joints, int b, const double *measured)
+{
+    double s = 0.0;
+    int j;
+    for (j = 0; j < 3; j++) {
+        const double *h = &joints[(3 * b + j) * 2 * ARM_K];
+        const double *m = &measured[j * 2 * ARM_K];
+        const double da = remainder(h[0] - m[0], TWO_PI), dd = h[ARM_K] - m[ARM_K];
+        s += da * da + dd * dd;
+    }
+    return s;
 }
 
 int main(void)
@@ -45,16 +62,25 @@ int main(void)
         }
         arm_fk(motion, target);          /* the sampled target of this tick */
         arm_ik(target, joints, status);  /* both branches, branch-free, fixed time */
-        printf("%d %.17g %u", tick, t, (unsigned)status[0]);
-        for (j = 0; j < 3; j++) {
-            const double *h = &joints[j * 2 * ARM_K];  /* branch 0, joint j */
-            if (status[0] == ARM_VALID) {
-                printf(" %.17g %.17g", h[1], h[ARM_K + 1]);  /* first derivatives: c[1] * 1! */
-            } else {
-                printf(" nan nan");
+        {
+            int b = -1, c;
+            for (c = 0; c < 2; c++) {
+                if (status[c] == ARM_VALID &&
+                    (b < 0 || distance(joints, c, motion) < distance(joints, b, motion))) {
+                    b = c;
+                }
             }
+            printf("%d %.17g %d %u", tick, t, b, (unsigned)status[b < 0 ? 0 : b]);
+            for (j = 0; j < 3; j++) {
+                if (b >= 0) {
+                    const double *h = &joints[(3 * b + j) * 2 * ARM_K];
+                    printf(" %.17g %.17g", h[1], h[ARM_K + 1]);  /* c[1] * 1! = first derivative */
+                } else {
+                    printf(" nan nan");
+                }
+            }
+            printf("\n");
         }
-        printf("\n");
     }
     return 0;
 }
