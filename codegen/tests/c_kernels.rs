@@ -302,3 +302,25 @@ int main(void) {
     }
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn c_headers_of_orders_7_to_10_compile_cleanly() {
+    let dir = tmp_dir("high");
+    for order in 7..=10 {
+        for axes in [Axes::Constant(paper_lines()), Axes::Runtime] {
+            let h = dir.join("kernel.h");
+            std::fs::write(&h, c_header(&spec(order, axes), "k").unwrap()).unwrap();
+            run(Command::new("gcc")
+                .args([
+                    "-std=c99",
+                    "-Wall",
+                    "-Wextra",
+                    "-Wpedantic",
+                    "-Werror",
+                    "-fsyntax-only",
+                ])
+                .arg(&h));
+        }
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}

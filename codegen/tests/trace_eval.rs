@@ -117,3 +117,34 @@ fn axis_check_matches_chain3c_new() {
         "the cases exercise several outcomes: {seen:?}"
     );
 }
+
+#[test]
+fn ir_matches_runtime_orders_7_to_10() {
+    let mut rng = Rng(0xfeed);
+    for order in 7..=10 {
+        let k = order + 1;
+        let lines = random_lines(&mut rng);
+        for axes in [Axes::Constant(lines), Axes::Runtime] {
+            let ik = ik_kernel(&spec(order, axes)).unwrap();
+            let a = axes_flat(&lines);
+            let target = runtime_fk(&lines, order, &random_joints(&mut rng, k));
+            let mut inputs: Vec<&[f64]> = if axes == Axes::Runtime {
+                vec![&a]
+            } else {
+                vec![]
+            };
+            inputs.push(&target);
+            let got = ik.eval(&inputs).unwrap();
+            let (want, status) = runtime_ik(&lines, order, &target);
+            assert_close(
+                &format!("ik order {order} {axes:?}"),
+                &got[0],
+                &want,
+                1e-13,
+                k,
+            );
+            assert_eq!(got[1], status.map(f64::from).to_vec());
+        }
+    }
+    assert!(ik_kernel(&spec(11, Axes::Runtime)).is_err());
+}

@@ -109,7 +109,7 @@ pub fn runtime_fk(lines: &[Line<f64>; 3], order: usize, joints: &[f64]) -> Vec<f
             }
         };
     }
-    go!(0 => 1, 1 => 2, 2 => 3, 3 => 4, 4 => 5, 5 => 6, 6 => 7, 7 => 8, 8 => 9)
+    go!(0 => 1, 1 => 2, 2 => 3, 3 => 4, 4 => 5, 5 => 6, 6 => 7, 7 => 8, 8 => 9, 9 => 10, 10 => 11)
 }
 
 /// Runtime reference: `Chain3C::<f64>::inverse_kernel`, flat target -> (joints 2 x 3 x 2K, status).
@@ -133,7 +133,7 @@ pub fn runtime_ik(lines: &[Line<f64>; 3], order: usize, target: &[f64]) -> (Vec<
             }
         };
     }
-    go!(0 => 1, 1 => 2, 2 => 3, 3 => 4, 4 => 5, 5 => 6, 6 => 7, 7 => 8, 8 => 9)
+    go!(0 => 1, 1 => 2, 2 => 3, 3 => 4, 4 => 5, 5 => 6, 6 => 7, 7 => 8, 8 => 9, 9 => 10, 10 => 11)
 }
 
 /// `|a - b| <= tol max(1, |a|, |b|)` element-wise (NaN equals NaN); panics with the index.
