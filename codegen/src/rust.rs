@@ -158,7 +158,7 @@ pub fn emit_rust_body(kernel: &Kernel) -> Result<TokenStream, CodegenError> {
             }
             Node::Finite(a) => {
                 let a = o(a);
-                quote!((f64::is_finite(#a) as u8) as f64)
+                quote!(((f64::abs(#a) <= f64::MAX) as u8) as f64)
             }
             Node::Select(c, a, b) => {
                 let (c, a, b) = (o(c), o(a), o(b));

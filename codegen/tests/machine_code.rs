@@ -172,3 +172,49 @@ fn comparisons_finite_and_select_compile_branch_free() {
 fn f64_(x: f64) -> codegen::Sym {
     codegen::Sym::from_f64(x)
 }
+
+#[test]
+fn generated_rust_has_no_branches_and_no_allocation() {
+    let dir = tmp_dir("rust-objdump");
+    for (tag, axes) in [("c", Axes::Constant(paper_lines())), ("r", Axes::Runtime)] {
+        let src = codegen::rust_source(&spec(2, axes)).unwrap();
+        let rs = dir.join(format!("k{tag}.rs"));
+        let obj = dir.join(format!("k{tag}.o"));
+        std::fs::write(&rs, src).unwrap();
+        let out = Command::new("rustc")
+            .args([
+                "--edition",
+                "2021",
+                "--crate-type=lib",
+                "-C",
+                "opt-level=2",
+                "--emit=obj",
+                "-o",
+            ])
+            .arg(&obj)
+            .arg(&rs)
+            .output()
+            .expect("rustc runs");
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let out = Command::new("objdump")
+            .arg("-dr")
+            .arg(&obj)
+            .output()
+            .expect("objdump runs");
+        let asm = String::from_utf8(out.stdout).unwrap();
+        let (n, _) = check_straight_line(tag, &asm);
+        for line in asm.lines().filter(|l| l.contains("R_X86_64_")) {
+            assert!(
+                !line.contains("alloc") && !line.contains("panic"),
+                "{tag}: {line}"
+            );
+        }
+        assert!(asm.contains("ik_flat") && asm.contains("fk_flat"));
+        eprintln!("Rust {tag}: {n} instructions");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}

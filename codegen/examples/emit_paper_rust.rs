@@ -1,0 +1,32 @@
+//! Writes the paper arm's Rust kernels for an order (default 3) to stdout:
+//! `cargo run -p codegen --example emit_paper_rust -- 3 [runtime]`.
+
+use codegen::{rust_source, Axes, KernelSpec};
+use hmd_runtime::Line;
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let args: Vec<String> = std::env::args().collect();
+    let order: usize = args.get(1).map(|s| s.parse()).transpose()?.unwrap_or(3);
+    let v: serde_json::Value =
+        serde_json::from_str(include_str!("../../examples/paper_example.json"))?;
+    let vec3 = |x: &serde_json::Value| -> [f64; 3] {
+        core::array::from_fn(|i| x[i].as_f64().unwrap_or(f64::NAN))
+    };
+    let line = |i: usize| {
+        let a = &v["axes"][i];
+        Line::new(vec3(&a["direction"]), vec3(&a["moment"]))
+    };
+    let lines = [line(0)?, line(1)?, line(2)?];
+    let axes = if args.get(2).map(String::as_str) == Some("runtime") {
+        Axes::Runtime
+    } else {
+        Axes::Constant(lines)
+    };
+    let spec = KernelSpec {
+        name: "paper_arm".into(),
+        order,
+        axes,
+    };
+    print!("{}", rust_source(&spec)?);
+    Ok(())
+}
