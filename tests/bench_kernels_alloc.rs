@@ -196,10 +196,12 @@ macro_rules! unrolled_checks {
                     ChainId::Paper => (paper::$o::AXES, paper::$o::ik_flat, paper::$o::fk_flat),
                     ChainId::Generic => (generic_lines::$o::AXES, generic_lines::$o::ik_flat, generic_lines::$o::fk_flat),
                 };
-                // The literal axes of the macro invocation are the fixtures' lines.
+                // The literal axes of the macro invocation are the fixtures' lines (the
+                // macro normalizes the direction again: equal up to rounding).
                 let a18 = axes18(id);
                 for (i, row) in axes.iter().enumerate() {
-                    assert_eq!(row[..], a18[6 * i..6 * i + 6], "{id:?} order {order}: axes of joint {}", i + 1);
+                    let d = fixtures::max_rel_diff(&row[..], &a18[6 * i..6 * i + 6]);
+                    assert!(d <= 1e-15, "{id:?} order {order}: axes of joint {} differ by {d:e}", i + 1);
                 }
                 let mut joints = [0.0; 12 * $k];
                 let mut status = [0u32; 2];
