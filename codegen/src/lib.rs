@@ -103,6 +103,7 @@ mod rust;
 mod sym;
 mod writer;
 
+#[cfg(feature = "files")]
 pub mod robot;
 
 use std::path::Path;
