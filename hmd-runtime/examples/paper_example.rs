@@ -13,14 +13,21 @@ fn main() {
         for (j, h) in br.joints.iter().enumerate() {
             println!("alpha{}_hat_ = {h}", j + 1);
         }
-        println!("status {}, forward-kinematics residual {:.1e}", br.status, br.fk_residual);
+        println!(
+            "status {}, forward-kinematics residual {:.1e}",
+            br.status, br.fk_residual
+        );
     }
     println!("\nTable 1 (time derivatives)");
     println!("sol joint  alpha      alpha'     alpha''    alpha'''   d          d'         d''        d'''");
     for (b, br) in sol.branches.iter().enumerate() {
         for (j, h) in br.joints.iter().enumerate() {
             let (a, d) = h.derivatives();
-            let row: Vec<String> = a.iter().chain(d.iter()).map(|x| format!("{x:<10.4}")).collect();
+            let row: Vec<String> = a
+                .iter()
+                .chain(d.iter())
+                .map(|x| format!("{x:<10.4}"))
+                .collect();
             println!("{:<3} {:<5}  {}", b + 1, j + 1, row.join(" "));
         }
     }
