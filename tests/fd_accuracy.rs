@@ -99,7 +99,7 @@ fn finite_difference_errors() {
             jerk.push(e5[2] / m5[2]);
             // Error bounds that hold in the truncation regime (h >= 1e-2) of smooth data:
             // the estimates are usable but never exact.
-            if h <= 1e-2 && h >= 1e-3 {
+            if (1e-3..=1e-2).contains(&h) {
                 assert!(
                     e5[0] / m5[0] < 1e-5,
                     "{id:?} h={h}: 5-point velocity error {e5:?}"
