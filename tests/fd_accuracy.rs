@@ -97,7 +97,7 @@ fn finite_difference_errors() {
                 id.name(), e5[0], e5[0] / m5[0], e5[1], e5[1] / m5[1], e5[2], e5[2] / m5[2]
             );
             jerk.push(e5[2] / m5[2]);
-            // Error bounds that hold in the truncation regime (h >= 1e-2) of smooth data:
+            // Error bounds that hold for 1e-3 <= h <= 1e-2 on this smooth data
             // the estimates are usable but never exact.
             if (1e-3..=1e-2).contains(&h) {
                 assert!(
