@@ -17,7 +17,7 @@ impl Writer {
     pub(crate) fn line(&mut self, text: &str) {
         if !text.is_empty() {
             let n: usize = self.indents.iter().sum();
-            self.out.extend(std::iter::repeat(' ').take(n));
+            self.out.extend(std::iter::repeat_n(' ', n));
             self.out.push_str(text);
         }
         self.out.push('\n');

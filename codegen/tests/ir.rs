@@ -108,9 +108,10 @@ fn constant_axes_vanish_from_the_kernel() {
         }
         assert!(!matches!(node, Node::Input(n) if k.graph.inputs()[n as usize].array == "axes"));
     }
-    // Folding the axes removes more than half the traced operations.
+    // Folding the axes removes more than a third of the traced operations (the traced
+    // code already factors the chain constants out of the branches, Eq. 32-37).
     let c = op_counts(&spec(3, Axes::Constant(paper_lines()))).unwrap();
-    assert!(c.ik_after.total() * 2 < c.ik_before.total(), "{:?}", c);
+    assert!(c.ik_after.total() * 3 < c.ik_before.total() * 2, "{:?}", c);
     let r = op_counts(&spec(3, Axes::Runtime)).unwrap();
     assert!(c.ik_after.total() < r.ik_after.total());
 }

@@ -175,17 +175,35 @@ impl<T: Real> Chain3C<T> {
 
         let u1xw1 = l1.cross(&w1);
         let u3xw3 = l3.cross(&w3);
+        // (31)-(32), (35) by Rodrigues' formula on vectors, with s = sin(alpha2) and
+        // v = 1 - cos(alpha2):
+        //   v1 = R2 u3   = u3 + s (u2 x u3) + v u2 x (u2 x u3),
+        //   v3 = R2^T u1 = u1 + s (u1 x u2) + v u2 x (u2 x u1).
+        // The arguments of (34) and (37) are then affine in s and v, with coefficients
+        // that depend on the chain and the target only, shared by both branches:
+        //   (34) <u1, v1, w1> = -v1 . (u1 x w1),  (u1 x v1) . (u1 x w1);
+        //   (37) <u3, w3, v3> =  v3 . (u3 x w3),  (u3 x v3) . (u3 x w3).
+        let p1 = u2.cross(&u3);
+        let v1_terms = [u3, p1, u2.cross(&p1)];
+        let v3_terms = [u1, u1.cross(&u2), u2.cross(&u2.cross(&u1))];
+        let y1 = v1_terms.map(|e| -u1xw1.dot_constant(&e));
+        let x1 = v1_terms.map(|e| u1xw1.dot_constant(&u1.cross(&e)));
+        let y3 = v3_terms.map(|e| u3xw3.dot_constant(&e));
+        let x3 = v3_terms.map(|e| u3xw3.dot_constant(&u3.cross(&e)));
+        let affine = |f: &[Hmd<T, K>; 3], s: &Hmd<T, K>, v: &Hmd<T, K>| {
+            f[0] + f[1].mul_hmd(s) + f[2].mul_hmd(v)
+        };
+
         let cb = c.mul_dual(b0.re.c[0], b0.du.c[0]);
         let ca = c.mul_dual(a0.re.c[0], a0.du.c[0]);
         let da = d.mul_dual(a0.re.c[0], a0.du.c[0]);
         let db = d.mul_dual(b0.re.c[0], b0.du.c[0]);
         let branch = |y: Hmd<T, K>, x: Hmd<T, K>| {
             let alpha2 = y.atan2(&x); // (28)
-            let r2 = l2.screw(&alpha2); // (31)
-            let v1 = l3.image(&r2); // (32) v1 = R2 u3
-            let alpha1 = l1.dot(&v1.cross(&w1)).atan2(&l1.cross(&v1).dot(&u1xw1)); // (34)
-            let v3 = l1.image(&r2.transpose()); // (35) v3 = R2^T u1
-            let alpha3 = l3.dot(&w3.cross(&v3)).atan2(&l3.cross(&v3).dot(&u3xw3)); // (37)
+            let (s, cos) = alpha2.sin_cos(); // (31)
+            let v = Hmd::one() - cos;
+            let alpha1 = affine(&y1, &s, &v).atan2(&affine(&x1, &s, &v)); // (32)-(34)
+            let alpha3 = affine(&y3, &s, &v).atan2(&affine(&x3, &s, &v)); // (35)-(37)
             let joints = [alpha1, alpha2, alpha3];
             let mut sum = T::zero();
             for j in &joints {

@@ -28,6 +28,13 @@ impl<T: Real, const K: usize> DualVector<T, K> {
         self.0[0].mul_hmd(&b.0[0]) + self.0[1].mul_hmd(&b.0[1]) + self.0[2].mul_hmd(&b.0[2])
     }
 
+    /// `self . c` for a constant dual vector `c` (no eps terms): Theta(K), not Theta(K^2).
+    pub fn dot_constant(&self, c: &DualVector<T, 1>) -> Hmd<T, K> {
+        self.0[0].mul_dual(c.0[0].re.c[0], c.0[0].du.c[0])
+            + self.0[1].mul_dual(c.0[1].re.c[0], c.0[1].du.c[0])
+            + self.0[2].mul_dual(c.0[2].re.c[0], c.0[2].du.c[0])
+    }
+
     /// Cross product.
     pub fn cross(&self, b: &Self) -> Self {
         let a = &self.0;
