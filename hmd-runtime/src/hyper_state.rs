@@ -124,6 +124,28 @@ impl<T: Real, const K: usize> DualTensor<T, K> {
     }
 }
 
+impl<const K: usize> DualTensor<f64, K> {
+    /// The orthogonal dual tensor `(I + eps0 rho x) R` of a pose (Eq. 5), at rest (every
+    /// eps^k coefficient with k > 0 zero).
+    pub fn from_isometry(pose: &Isometry3<f64>) -> Self {
+        HyperState::<K>::from_pose(pose).tensor
+    }
+
+    /// The pose at the instant (the eps^0 coefficients, Eq. 5) as a 4 x 4 homogeneous
+    /// matrix `[[R, rho], [0, 1]]`, with `(rho x) = D R^T` from the dual part D.
+    pub fn to_homogeneous(&self) -> Matrix4<f64> {
+        let (r, p) = self.rotation_translation();
+        let mut m = Matrix4::identity();
+        for i in 0..3 {
+            for j in 0..3 {
+                m[(i, j)] = r[i][j].c[0];
+            }
+            m[(i, 3)] = p[i].c[0];
+        }
+        m
+    }
+}
+
 /// A validated target: an orthogonal HMD tensor (Eq. 13, 14), the hyper-state of a
 /// rigid-body motion up to order `K - 1` at one instant.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -243,6 +265,14 @@ impl<const K: usize> HyperState<K> {
         HyperState {
             tensor: DualTensor::from_rotation_translation(&rot, &pos),
         }
+    }
+
+    /// A pose at rest from a 4 x 4 homogeneous matrix, validated (last row `[0 0 0 1]`,
+    /// orthogonal, proper).
+    pub fn from_homogeneous(g: &Matrix4<f64>) -> Result<Self, TargetError> {
+        let mut g_k = [Matrix4::zeros(); K];
+        g_k[0] = *g;
+        Self::from_pose_derivatives(&g_k)
     }
 
     /// The hyper-state of a pose and its time derivatives `g, g', ..., g^(n)`, 4 x 4
