@@ -148,10 +148,10 @@ impl<T: Real, const K: usize> Hmd<T, K> {
     /// `Re(x)^2 + Re(self)^2 != 0`, also at `Re(x) = 0`.
     pub fn atan2(&self, x: &Self) -> Self {
         let y = self;
-        let th = y.re.atan2(&x.re);
+        let norm = x.re.mul_md(&x.re) + y.re.mul_md(&y.re);
+        let th = y.re.atan2_with_norm(&x.re, &norm);
         let num = x.re.mul_md(&y.du) - y.re.mul_md(&x.du);
-        let den = x.re.mul_md(&x.re) + y.re.mul_md(&y.re);
-        Self::new(th, num.div_md(&den))
+        Self::new(th, num.div_md(&norm))
     }
 
     /// Arctangent.

@@ -233,31 +233,30 @@ impl<T: Real, const K: usize> Multidual<T, K> {
     /// `theta' = (x y' - y x') / (x^2 + y^2)`, so it is smooth wherever
     /// `x_0^2 + y_0^2 != 0`, including `x_0 = 0`.
     pub fn atan2(&self, x: &Self) -> Self {
+        let norm = x.mul_md(x) + self.mul_md(self);
+        self.atan2_with_norm(x, &norm)
+    }
+
+    /// [`Multidual::atan2`] given `norm = x^2 + y^2`, which the HMD atan2 shares with its
+    /// dual part (Eq. 12).
+    pub(crate) fn atan2_with_norm(&self, x: &Self, norm: &Self) -> Self {
         let () = Self::NONEMPTY;
         let y = self;
+        let d = &norm.c;
         let mut th = [T::zero(); K];
         th[0] = y.c[0].atan2(x.c[0]);
         if K > 1 {
-            // Series of length K - 1: numerator N = x y' - y x', denominator D = x^2 + y^2.
-            let mut n = [T::zero(); K];
-            let mut d = [T::zero(); K];
-            for k in 0..K - 1 {
-                let mut nk = T::zero();
-                let mut dk = T::zero();
-                for i in 0..=k {
-                    let dy = y.c[k - i + 1] * num::<T>(k - i + 1);
-                    let dx = x.c[k - i + 1] * num::<T>(k - i + 1);
-                    nk += x.c[i] * dy - y.c[i] * dx;
-                    dk += x.c[i] * x.c[k - i] + y.c[i] * y.c[k - i];
-                }
-                n[k] = nk;
-                d[k] = dk;
-            }
-            // q = N / D, then theta_k = q_{k-1} / k.
+            // Series of length K - 1: numerator N = x y' - y x'; q = N / (x^2 + y^2),
+            // then theta_k = q_{k-1} / k.
             let r = T::one() / d[0];
             let mut q = [T::zero(); K];
             for k in 0..K - 1 {
-                let mut s = n[k];
+                let mut s = T::zero();
+                for i in 0..=k {
+                    let dy = y.c[k - i + 1] * num::<T>(k - i + 1);
+                    let dx = x.c[k - i + 1] * num::<T>(k - i + 1);
+                    s += x.c[i] * dy - y.c[i] * dx;
+                }
                 for i in 1..=k {
                     s -= d[i] * q[k - i];
                 }
