@@ -81,6 +81,23 @@ impl<const K: usize> RawSolution<f64, K> {
     }
 }
 
+/// Conditioning of a target for a chain (see [`Chain3C::conditioning`]), both in [0, 1].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Conditioning {
+    /// `d / sqrt(a^2 + b^2)` (Eq. 25-29): 0 at a singular target (the branches coincide),
+    /// 1 where `c = 0`.
+    pub regular: f64,
+    /// `|u1 x R u3|` (22): 0 at a degenerate target, 1 where `R u3` is orthogonal to `u1`.
+    pub nondegenerate: f64,
+}
+
+impl Conditioning {
+    /// The smaller of the two.
+    pub fn min(&self) -> f64 {
+        self.regular.min(self.nondegenerate)
+    }
+}
+
 /// One branch of the inverse: joint hyper-states, status and forward-kinematics residual.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Branch<const K: usize> {
@@ -274,6 +291,34 @@ impl Chain3C<f64> {
     ) -> ([[Hmd<f64, K>; 3]; 2], [u32; 2]) {
         let raw = self.inverse_raw(target);
         (raw.joints, raw.status_bits())
+    }
+
+    /// How well conditioned the inverse is at `target`, from real parts: the distance to
+    /// the singular set `d = 0` (Eq. 29) and to the degenerate set `R u3 = +-u1` (22).
+    ///
+    /// Near either set the higher-order coefficients lose accuracy roughly by a factor
+    /// `1 / min` per order, while the status bits use fixed tolerances: at high orders,
+    /// check this (or the branch's `fk_residual`) before trusting the last coefficients.
+    pub fn conditioning<const K: usize>(&self, target: &HyperState<K>) -> Conditioning {
+        let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+        let cross = |a: [f64; 3], b: [f64; 3]| {
+            [
+                a[1] * b[2] - a[2] * b[1],
+                a[2] * b[0] - a[0] * b[2],
+                a[0] * b[1] - a[1] * b[0],
+            ]
+        };
+        let [u1, u2, u3] = self.lines.map(|l| l.direction());
+        let r = target.tensor().real();
+        let w1 = [0, 1, 2].map(|i| dot(r[i], u3)); // (33) on real parts
+        let (a, b) = (dot(cross(u2, u1), cross(u2, u3)), dot(u1, cross(u2, u3))); // (25), (26)
+        let c = dot(u1, w1) - dot(u1, u2) * dot(u2, u3); // (27)
+        let rr = a * a + b * b;
+        let x = cross(u1, w1);
+        Conditioning {
+            regular: ((rr - c * c).max(0.0) / rr).sqrt(),
+            nondegenerate: dot(x, x).sqrt(),
+        }
     }
 
     /// The closed-form inverse on a validated hyper-state: both branches with status and

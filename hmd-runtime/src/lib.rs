@@ -50,7 +50,7 @@ mod status;
 mod tensor;
 
 pub use chain::{
-    residual, Branch, Chain3C, ChainError, RawSolution, Solution, AXIS_PARALLEL_TOL,
+    residual, Branch, Chain3C, ChainError, Conditioning, RawSolution, Solution, AXIS_PARALLEL_TOL,
     NONDEGENERATE_TOL, REACHABLE_TOL, REGULAR_TOL,
 };
 pub use hmd::Hmd;
