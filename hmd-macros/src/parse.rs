@@ -110,6 +110,27 @@ fn ungroup(expr: &Expr) -> &Expr {
     }
 }
 
+/// The `order = N` key of an attribute, shared by `#[chain3c]` and `#[kernel]`.
+#[derive(Default)]
+struct OrderKey {
+    /// Whether the key was given (even with a bad value).
+    seen: bool,
+    /// The order, if given and valid.
+    value: Option<Given<usize>>,
+}
+
+impl OrderKey {
+    /// Reads one `order = N` item; a second one is a duplicate-key error.
+    fn take(&mut self, item: &Meta, errors: &mut Errors) {
+        if self.seen {
+            errors.spanned(item.path(), "duplicate key `order`");
+            return;
+        }
+        self.seen = true;
+        self.value = value(item, errors, "order = 3").and_then(|e| order(e, errors));
+    }
+}
+
 /// An order: an integer literal in `0..=MAX_ORDER`.
 fn order(expr: &Expr, errors: &mut Errors) -> Option<Given<usize>> {
     let expr = ungroup(expr);
@@ -307,8 +328,7 @@ pub fn chain_attr(tokens: TokenStream, errors: &mut Errors) -> Option<ChainAttr>
             return None;
         }
     };
-    let mut order_seen = false;
-    let mut order_value = None;
+    let mut order_key = OrderKey::default();
     let mut axes: Option<(AxesKind, Span)> = None;
     let mut joints = Vec::new();
     let mut joint_spans = Vec::new();
@@ -316,14 +336,7 @@ pub fn chain_attr(tokens: TokenStream, errors: &mut Errors) -> Option<ChainAttr>
     for item in &items {
         let Some(k) = key(item, errors) else { continue };
         match k.as_str() {
-            "order" => {
-                if order_seen {
-                    errors.spanned(item.path(), "duplicate key `order`");
-                    continue;
-                }
-                order_seen = true;
-                order_value = value(item, errors, "order = 3").and_then(|e| order(e, errors));
-            }
+            "order" => order_key.take(item, errors),
             "axes" => {
                 if axes.is_some() {
                     errors.spanned(item.path(), "duplicate key `axes`");
@@ -358,7 +371,7 @@ pub fn chain_attr(tokens: TokenStream, errors: &mut Errors) -> Option<ChainAttr>
             ),
         }
     }
-    if !order_seen {
+    if !order_key.seen {
         errors.at(
             Span::call_site(),
             "missing `order = N`: the highest time derivative carried (0 to 10), \
@@ -399,7 +412,7 @@ pub fn chain_attr(tokens: TokenStream, errors: &mut Errors) -> Option<ChainAttr>
         }
     }
     Some(ChainAttr {
-        order: order_value,
+        order: order_key.value,
         joints,
         axes: axes_kind,
     })
@@ -414,26 +427,18 @@ pub fn kernel_attr(tokens: TokenStream, errors: &mut Errors) -> Option<KernelAtt
             return None;
         }
     };
-    let mut order_seen = false;
-    let mut order_value = None;
+    let mut order_key = OrderKey::default();
     for item in &items {
         let Some(k) = key(item, errors) else { continue };
         match k.as_str() {
-            "order" => {
-                if order_seen {
-                    errors.spanned(item.path(), "duplicate key `order`");
-                    continue;
-                }
-                order_seen = true;
-                order_value = value(item, errors, "order = 3").and_then(|e| order(e, errors));
-            }
+            "order" => order_key.take(item, errors),
             _ => errors.spanned(
                 item.path(),
                 format!("unknown key `{k}`; `#[kernel(...)]` takes only `order = N`"),
             ),
         }
     }
-    if !order_seen {
+    if !order_key.seen {
         errors.at(
             Span::call_site(),
             "missing `order = N`: the highest time derivative carried (0 to 10), \
@@ -441,7 +446,7 @@ pub fn kernel_attr(tokens: TokenStream, errors: &mut Errors) -> Option<KernelAtt
         );
     }
     Some(KernelAttr {
-        order: order_value?,
+        order: order_key.value?,
     })
 }
 
