@@ -1,10 +1,10 @@
 //! Emits kernels with the codegen library at build time:
 //! - C headers (paper arm order 3 with constant axes, order 2 with runtime axes) written to
-//!   OUT_DIR by `codegen::write_c_header`, compiled with `cc` (C99, -Wall -Wextra
+//!   OUT_DIR by `hmd_codegen::write_c_header`, compiled with `cc` (C99, -Wall -Wextra
 //!   -Wpedantic -Werror) behind non-inline wrappers and linked into this crate;
 //! - Rust kernels for orders 0..=6, constant and runtime axes, `include!`d by src/lib.rs.
 
-use codegen::{rust_source, write_c_header, write_if_changed, Axes, KernelSpec};
+use hmd_codegen::{rust_source, write_c_header, write_if_changed, Axes, KernelSpec};
 use hmd_runtime::Line;
 use std::path::PathBuf;
 

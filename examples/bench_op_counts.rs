@@ -7,7 +7,7 @@
 //! occupies the divider 4 cycles; sin, cos and atan2 are libm calls, listed but left out
 //! of the floor.
 
-use codegen::{op_counts, Axes, KernelSpec, OpKind};
+use hmd_codegen::{op_counts, Axes, KernelSpec, OpKind};
 use hmd_runtime::{Chain3C, Line};
 
 fn chains() -> Vec<(&'static str, Chain3C<f64>)> {

@@ -1,8 +1,8 @@
-//! The expansion is straight-line: the tokens `codegen::rust_kernels` produces for the
+//! The expansion is straight-line: the tokens `hmd_codegen::rust_kernels` produces for the
 //! order-3 paper arm (exactly what `#[chain3c]` puts into its hidden module) contain no
 //! branch, loop, heap type, macro, and no call other than scalar math.
 
-use codegen::{Axes, KernelSpec};
+use hmd_codegen::{Axes, KernelSpec};
 use hmd_runtime::Line;
 use proc_macro2::{Delimiter, TokenStream, TokenTree};
 
@@ -80,7 +80,7 @@ fn paper_lines() -> [Line<f64>; 3] {
 }
 
 fn assert_straight_line(spec: &KernelSpec) {
-    let tokens = codegen::rust_kernels(spec).expect("kernels generate");
+    let tokens = hmd_codegen::rust_kernels(spec).expect("kernels generate");
     let text = tokens.to_string();
     assert!(text.contains("fn ik_flat") && text.contains("fn fk_flat"));
     // Literal array lengths in the signatures (K = 4).

@@ -6,7 +6,7 @@
 //! `CARGO_TARGET_TMPDIR`, reusing a library whose source has not changed.
 
 use super::fixtures::{self, ChainId};
-use codegen::{Axes, KernelSpec};
+use hmd_codegen::{Axes, KernelSpec};
 use std::ffi::{c_char, c_int, c_void, CStr, CString};
 use std::path::{Path, PathBuf};
 
@@ -105,7 +105,7 @@ fn hash(s: &str) -> u64 {
 /// The C source of one kernel pair: the header plus exported, non-inline wrappers.
 fn source(chain: ChainId, order: usize) -> String {
     let prefix = format!("{}_o{order}", chain.name());
-    let header = codegen::c_header(&spec(chain, order), &prefix).expect("C header generates");
+    let header = hmd_codegen::c_header(&spec(chain, order), &prefix).expect("C header generates");
     format!(
         "{header}\n\
          void hmd_bench_ik(const double *t, double *j, uint32_t *s) {{ {prefix}_ik(t, j, s); }}\n\

@@ -1,9 +1,9 @@
-//! Kernels generated at build time by `codegen` (see build.rs): C through FFI, Rust by
+//! Kernels generated at build time by `hmd-codegen` (see build.rs): C through FFI, Rust by
 //! `include!`. The tests compare them with the generic kernels of `hmd-runtime`.
 
 #![warn(missing_docs)]
 
-/// C kernels compiled from headers emitted by `codegen::write_c_header` in build.rs.
+/// C kernels compiled from headers emitted by `hmd_codegen::write_c_header` in build.rs.
 pub mod ffi {
     extern "C" {
         /// Paper arm, order 3, constant axes: inverse kinematics.

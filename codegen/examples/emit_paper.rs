@@ -1,7 +1,7 @@
 //! Writes the paper arm's C header for an order (default 3) to stdout:
-//! `cargo run -p codegen --example emit_paper -- 3 [runtime]`.
+//! `cargo run -p hmd-codegen --example emit_paper -- 3 [runtime]`.
 
-use codegen::{c_header, Axes, KernelSpec};
+use hmd_codegen::{c_header, Axes, KernelSpec};
 use hmd_runtime::Line;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {

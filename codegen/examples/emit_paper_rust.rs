@@ -1,7 +1,7 @@
 //! Writes the paper arm's Rust kernels for an order (default 3) to stdout:
-//! `cargo run -p codegen --example emit_paper_rust -- 3 [runtime]`.
+//! `cargo run -p hmd-codegen --example emit_paper_rust -- 3 [runtime]`.
 
-use codegen::{rust_source, Axes, KernelSpec};
+use hmd_codegen::{rust_source, Axes, KernelSpec};
 use hmd_runtime::Line;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {

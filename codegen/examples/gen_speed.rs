@@ -1,7 +1,7 @@
 //! Measures how long generating the paper arm's C header and Rust source takes.
-//! Run with `cargo run --release -p codegen --example gen_speed`.
+//! Run with `cargo run --release -p hmd-codegen --example gen_speed`.
 
-use codegen::{c_header, rust_source, Axes, KernelSpec};
+use hmd_codegen::{c_header, rust_source, Axes, KernelSpec};
 use hmd_runtime::Line;
 use std::time::Instant;
 

@@ -9,7 +9,7 @@
 //! `(<= a b)`, `(finite a)` and `(select c a b)` (`a` where `c != 0`, else `b`).
 //!
 //! ```
-//! use codegen::ir::simplify;
+//! use hmd_codegen::ir::simplify;
 //! assert_eq!(simplify("(+ x 0)").unwrap(), "x");
 //! assert_eq!(simplify("(* (sqrt 4) y)").unwrap(), "(* 2 y)");
 //! ```

@@ -74,11 +74,11 @@
 //! # Tracing arbitrary functions (for `hmd-macros`)
 //!
 //! ```
-//! use codegen::{emit_rust_fn, ScalarType, Tracer};
+//! use hmd_codegen::{emit_rust_fn, ScalarType, Tracer};
 //! use hmd_runtime::Hmd;
 //! let mut t = Tracer::new().unwrap();          // installs a fresh graph on this thread
 //! let a = t.input_array("a", 4);               // parameter `a: &[f64; 4]`
-//! let x = Hmd::<codegen::Sym, 2>::from_coefficients([a[0], a[1]], [a[2], a[3]]);
+//! let x = Hmd::<hmd_codegen::Sym, 2>::from_coefficients([a[0], a[1]], [a[2], a[3]]);
 //! let y = x.sin() * x;                         // any generic hmd-runtime code
 //! let out: Vec<_> = y.re.c.iter().chain(&y.du.c).copied().collect();
 //! t.output("out", ScalarType::F64, &out);      // parameter `out: &mut [f64; 4]`
@@ -102,9 +102,6 @@ mod kernels;
 mod rust;
 mod sym;
 mod writer;
-
-#[cfg(feature = "files")]
-pub mod robot;
 
 use std::path::Path;
 

@@ -21,7 +21,7 @@ fn with_graph<R>(f: impl FnOnce(&mut Graph) -> R) -> R {
         let mut g = g.borrow_mut();
         let g = g
             .as_mut()
-            .expect("codegen::Sym used with no codegen::Tracer active on this thread");
+            .expect("hmd_codegen::Sym used with no hmd_codegen::Tracer active on this thread");
         f(g)
     })
 }
@@ -301,7 +301,7 @@ impl Kernel {
 /// Records a function of [`Sym`] values into a [`Kernel`].
 ///
 /// ```
-/// use codegen::{Tracer, Sym, ScalarType};
+/// use hmd_codegen::{Tracer, Sym, ScalarType};
 /// use hmd_runtime::Real;
 /// let mut t = Tracer::new().unwrap();
 /// let x = t.input_array("x", 2);
@@ -317,7 +317,7 @@ pub struct Tracer {
 
 /// A tracer is already active on this thread (tracers do not nest).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
-#[error("a codegen::Tracer is already active on this thread (tracers do not nest)")]
+#[error("a hmd_codegen::Tracer is already active on this thread (tracers do not nest)")]
 pub struct TracerBusy;
 
 impl Tracer {

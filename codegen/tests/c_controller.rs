@@ -2,8 +2,8 @@
 //! and prints the joint rates the runtime computes for the same sampled trajectory.
 
 mod common;
-use codegen::{write_c_header, Axes};
 use common::*;
+use hmd_codegen::{write_c_header, Axes};
 use std::process::Command;
 
 #[test]

@@ -2,8 +2,8 @@
 //! same numbers as the runtime's generic kernels, orders 0 to 6, constant and runtime axes.
 
 mod common;
-use codegen::{c_header, Axes};
 use common::*;
+use hmd_codegen::{c_header, Axes};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};

@@ -2,8 +2,8 @@
 //! line at -O2 -fno-math-errno contain no conditional jump and no call to an allocator.
 
 mod common;
-use codegen::{c_header, emit_c_fn, Axes, ScalarType, Tracer};
 use common::*;
+use hmd_codegen::{c_header, emit_c_fn, Axes, ScalarType, Tracer};
 use hmd_runtime::Real;
 use std::path::PathBuf;
 use std::process::Command;
@@ -169,15 +169,15 @@ fn comparisons_finite_and_select_compile_branch_free() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
-fn f64_(x: f64) -> codegen::Sym {
-    codegen::Sym::from_f64(x)
+fn f64_(x: f64) -> hmd_codegen::Sym {
+    hmd_codegen::Sym::from_f64(x)
 }
 
 #[test]
 fn generated_rust_has_no_branches_and_no_allocation() {
     let dir = tmp_dir("rust-objdump");
     for (tag, axes) in [("c", Axes::Constant(paper_lines())), ("r", Axes::Runtime)] {
-        let src = codegen::rust_source(&spec(2, axes)).unwrap();
+        let src = hmd_codegen::rust_source(&spec(2, axes)).unwrap();
         let rs = dir.join(format!("k{tag}.rs"));
         let obj = dir.join(format!("k{tag}.o"));
         std::fs::write(&rs, src).unwrap();

@@ -1,8 +1,8 @@
 //! The traced and optimized IR, interpreted over f64, equals the runtime's generic kernels.
 
 mod common;
-use codegen::{fk_kernel, ik_kernel, Axes};
 use common::*;
+use hmd_codegen::{fk_kernel, ik_kernel, Axes};
 
 #[test]
 fn ir_matches_runtime_orders_0_to_6() {
@@ -103,7 +103,7 @@ fn non_finite_targets_clear_the_finite_bit() {
 
 #[test]
 fn axis_check_matches_chain3c_new() {
-    let k = codegen::check_axes_kernel().unwrap();
+    let k = hmd_codegen::check_axes_kernel().unwrap();
     let mut rng = Rng(5);
     let cases = axes_cases(&mut rng);
     let mut seen = std::collections::BTreeSet::new();

@@ -6,7 +6,7 @@
 #
 # The header is `hmd emit-c --robot ../paper_arm.toml --order $(ORDER) --prefix arm`.
 
-HMD ?= cargo run -q -p codegen --bin hmd --
+HMD ?= cargo run -q --release --bin hmd --
 ORDER ?= 2
 CC ?= cc
 CFLAGS ?= -std=c99 -O2 -Wall -Wextra -Wpedantic -Werror

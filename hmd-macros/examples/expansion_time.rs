@@ -1,10 +1,10 @@
 //! Measures what `#[chain3c(order = 3, ...)]` spends at expansion time: tracing the
 //! runtime's IK and FK with codegen's symbolic scalar, optimizing and emitting tokens
-//! (`codegen::rust_kernels`, the call the macro makes). Run in the profile the proc macro
+//! (`hmd_codegen::rust_kernels`, the call the macro makes). Run in the profile the proc macro
 //! is built with (`cargo run --example expansion_time -p hmd-macros`, the dev profile by
 //! default) and with `--release` for comparison. Prints numbers; asserts nothing.
 
-use codegen::{Axes, KernelSpec};
+use hmd_codegen::{Axes, KernelSpec};
 use hmd_runtime::Line;
 use std::time::Instant;
 
@@ -35,7 +35,7 @@ fn main() {
             let mut len = 0;
             for _ in 0..runs {
                 let t0 = Instant::now();
-                let tokens = codegen::rust_kernels(&spec).expect("kernels generate");
+                let tokens = hmd_codegen::rust_kernels(&spec).expect("kernels generate");
                 best = best.min(t0.elapsed().as_secs_f64());
                 len = tokens.to_string().len();
             }

@@ -1,10 +1,10 @@
 //! Expansion of `#[chain3c]` and `#[kernel]` on `proc_macro2` tokens (testable outside
-//! the compiler): parse, check, trace with `codegen`, emit with `quote`.
+//! the compiler): parse, check, trace with `hmd-codegen`, emit with `quote`.
 
 use crate::errors::Errors;
 use crate::interp::{scalar_count, Interp, Value};
 use crate::parse::{self, AxesKind, KernelSig, Ty};
-use codegen::{Axes, KernelSpec, ScalarType, Sym, Tracer, WithOrder};
+use hmd_codegen::{Axes, KernelSpec, ScalarType, Sym, Tracer, WithOrder};
 use proc_macro2::{Literal, Span, TokenStream};
 use quote::{format_ident, quote};
 
@@ -75,7 +75,7 @@ pub fn chain3c(attr: TokenStream, item: TokenStream) -> TokenStream {
         order: order.value,
         axes,
     };
-    let kernels = match codegen::rust_kernels(&spec) {
+    let kernels = match hmd_codegen::rust_kernels(&spec) {
         Ok(k) => k,
         Err(e) => {
             let e = syn::Error::new(Span::call_site(), format!("hmd codegen failed: {e}"))
@@ -398,7 +398,7 @@ struct TraceKernel<'a> {
 }
 
 impl WithOrder for TraceKernel<'_> {
-    type Output = Result<Option<codegen::Kernel>, codegen::CodegenError>;
+    type Output = Result<Option<hmd_codegen::Kernel>, hmd_codegen::CodegenError>;
 
     fn call<const K: usize>(self) -> Self::Output {
         let mut tracer = Tracer::new()?;
@@ -467,7 +467,7 @@ pub fn kernel(attr: TokenStream, item: TokenStream) -> TokenStream {
         block: &func.block,
         errors: &mut errors,
     };
-    let kernel = match codegen::with_order(k - 1, trace) {
+    let kernel = match hmd_codegen::with_order(k - 1, trace) {
         Ok(Ok(kernel)) => kernel,
         Ok(Err(e)) | Err(e) => {
             errors.at(Span::call_site(), format!("hmd codegen failed: {e}"));
@@ -481,7 +481,7 @@ pub fn kernel(attr: TokenStream, item: TokenStream) -> TokenStream {
     ) else {
         return fallback(&func, errors);
     };
-    let inner = match codegen::emit_rust_fn(&kernel, "__hmd_kernel") {
+    let inner = match hmd_codegen::emit_rust_fn(&kernel, "__hmd_kernel") {
         Ok(t) => t,
         Err(e) => {
             errors.at(Span::call_site(), format!("hmd codegen failed: {e}"));

@@ -1,5 +1,5 @@
 //! The kernel expression language, interpreted at expansion time over any
-//! `T: hmd_runtime::Real` (the symbolic scalar of `codegen` when expanding, `f64` in
+//! `T: hmd_runtime::Real` (the symbolic scalar of `hmd-codegen` when expanding, `f64` in
 //! tests) by calling the runtime's own generic methods, so the traced code is the
 //! runtime's code.
 //!

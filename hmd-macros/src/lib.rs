@@ -7,7 +7,7 @@
 //! - [`macro@kernel`]: any function of HMD numbers, dual vectors and dual tensors written
 //!   in a small expression language.
 //!
-//! Both are adapters over the `codegen` crate: the runtime's generic code
+//! Both are adapters over the `hmd-codegen` crate: the runtime's generic code
 //! (`hmd_runtime`, over `T: Real`) is traced with a symbolic scalar, optimized (constant
 //! folding, CSE, dead-code elimination) and emitted as Rust tokens. The generated code
 //! refers to `::hmd_runtime::...`, so a crate using these macros depends on `hmd-runtime`

@@ -34,7 +34,7 @@
 //! ```
 //!
 //! Every algorithm is generic over [`Real`], so the same code runs over `f64`, `f32` and
-//! the symbolic scalar of the `codegen` crate, which traces it into straight-line kernels.
+//! the symbolic scalar of the `hmd-codegen` crate, which traces it into straight-line kernels.
 //! Nothing here allocates: numbers, vectors and tensors are fixed-size arrays.
 
 #![warn(missing_docs)]

@@ -1,7 +1,7 @@
 //! Shared by the codegen tests: the paper's arm, valid targets, the runtime reference.
 #![allow(dead_code)]
 
-use codegen::{Axes, KernelSpec};
+use hmd_codegen::{Axes, KernelSpec};
 use hmd_runtime::{Chain3C, DualTensor, Hmd, Line};
 use serde_json::Value;
 

@@ -9,7 +9,7 @@ use std::process::Command;
 
 /// The workspace root (examples/ lives there).
 pub fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
 /// Runs `hmd` with `args` in the workspace root: (exit code, stdout, stderr).

@@ -6,7 +6,12 @@ use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-mod cli;
+mod demo;
+mod emit;
+mod kin;
+mod output;
+mod plot;
+mod trajectory;
 
 /// Closed-form inverse kinematics of 3C serial chains on the hyper-state (pose,
 /// velocity, acceleration, jerk, ...), with hyper-multidual numbers.
@@ -193,25 +198,25 @@ The pose is g(t) = S1(s(t)) ... Sm(s(t)) g0, s the time law from 0 to 1.")]
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Demo => cli::demo::run(),
+        Command::Demo => demo::run(),
         Command::Solve {
             robot,
             target,
             json,
-        } => cli::kin::solve(&robot, &target, json),
+        } => kin::solve(&robot, &target, json),
         Command::Fk {
             robot,
             joints,
             json,
-        } => cli::kin::fk(&robot, &joints, json),
-        Command::Check { robot } => cli::kin::check(&robot),
+        } => kin::fk(&robot, &joints, json),
+        Command::Check { robot } => kin::check(&robot),
         Command::EmitC {
             robot,
             order,
             prefix,
             runtime_axes,
             out,
-        } => cli::emit::emit_c(
+        } => emit::emit_c(
             &robot,
             order,
             prefix.as_deref(),
@@ -223,14 +228,14 @@ fn main() -> ExitCode {
             order,
             runtime_axes,
             out,
-        } => cli::emit::emit_rust(&robot, order, runtime_axes, out.as_deref()),
-        Command::Stats { robot, order } => cli::emit::stats(&robot, order),
+        } => emit::emit_rust(&robot, order, runtime_axes, out.as_deref()),
+        Command::Stats { robot, order } => emit::stats(&robot, order),
         Command::Trajectory {
             robot,
             path,
             samples,
             out,
-        } => cli::trajectory::run(&robot, &path, samples, &out),
+        } => trajectory::run(&robot, &path, samples, &out),
     };
     match result {
         Ok(code) => ExitCode::from(code),

@@ -21,7 +21,9 @@
 //! time law, rising from 0 to 1. Poses are displacements from the robot's home
 //! configuration, in the base frame, as for the targets of `hmd solve`.
 
-use super::{line_column, read_file, spanned_line, toml_error, vec3, FileError, FileErrorKind};
+use super::error::{
+    line_column, read_file, spanned_line, toml_error, vec3, FileError, FileErrorKind,
+};
 use hmd_runtime::nalgebra::{Matrix3, Rotation3, Unit, Vector3};
 use hmd_runtime::{Chain3C, DualTensor, Hmd, HyperState, Line, Multidual, TargetError};
 use serde::Deserialize;

@@ -1,13 +1,13 @@
 //! `hmd demo`: the paper's numerical example (Section 5, Fig. 1, Fig. 2, Table 1).
 
-use super::{angle_distance, derivative_table, fig2_form, print, vec3, CliResult};
-use codegen::robot::HmdJson;
+use crate::output::{angle_distance, derivative_table, fig2_form, print, vec3, CliResult};
+use hmd::files::HmdJson;
 use hmd_runtime::{residual, Chain3C, DualTensor, Hmd, HyperState, Line};
 use serde::Deserialize;
 
 /// The corrected Fig. 1 input and the printed Fig. 2 output (a copy of
 /// `shared/vectors/paper_example.json`, kept in the repository).
-const PAPER_EXAMPLE: &str = include_str!("../../../examples/paper_example.json");
+const PAPER_EXAMPLE: &str = include_str!("../examples/paper_example.json");
 
 #[derive(Deserialize)]
 struct Axis {

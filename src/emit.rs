@@ -1,8 +1,8 @@
 //! `hmd emit-c`, `hmd emit-rust`, `hmd stats`: the code generator of this crate.
 
-use super::{print, CliResult};
-use codegen::robot::Robot;
-use codegen::{c_header, op_count_table, op_counts, rust_source, Axes, KernelSpec};
+use crate::output::{print, CliResult};
+use hmd::files::Robot;
+use hmd_codegen::{c_header, op_count_table, op_counts, rust_source, Axes, KernelSpec};
 use std::path::Path;
 
 fn spec(robot: &Robot, order: usize, runtime_axes: bool) -> KernelSpec {

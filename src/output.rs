@@ -3,12 +3,6 @@
 use hmd_runtime::Hmd;
 use std::io::Write;
 
-pub mod demo;
-pub mod emit;
-pub mod kin;
-pub mod plot;
-pub mod trajectory;
-
 /// What a command returns: its exit code, or an error printed to stderr (exit 1).
 pub type CliResult = Result<u8, Box<dyn std::error::Error>>;
 

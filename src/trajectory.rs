@@ -1,9 +1,9 @@
 //! `hmd trajectory`: order-3 IK along a path, branch tracking, CSV and SVG plots.
 
-use super::plot::{plot, Panel, Series};
-use super::{angle_distance, derivative_name, print, unit, CliResult};
-use codegen::robot::path::PathSpec;
-use codegen::robot::Robot;
+use crate::output::{angle_distance, derivative_name, print, unit, CliResult};
+use crate::plot::{plot, Panel, Series};
+use hmd::files::path::PathSpec;
+use hmd::files::Robot;
 use hmd_runtime::{Branch, Hmd, Status};
 use std::f64::consts::TAU;
 use std::fmt::Write as _;

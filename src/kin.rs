@@ -1,7 +1,7 @@
 //! `hmd solve`, `hmd fk`, `hmd check`.
 
-use super::{derivative_table, fig2_form, print, vec3, with_k, CliResult};
-use codegen::robot::{HmdJson, JointsFile, Robot, TargetFile};
+use crate::output::{derivative_table, fig2_form, print, vec3, with_k, CliResult};
+use hmd::files::{HmdJson, JointsFile, Robot, TargetFile};
 use hmd_runtime::{Chain3C, HyperState, AXIS_PARALLEL_TOL};
 use serde::Serialize;
 use std::path::Path;
@@ -163,7 +163,7 @@ fn fk_k<const K: usize>(robot: &Robot, joints: &JointsFile, json: bool) -> CliRe
     }
     s.push_str("\nPose g and its time derivatives (4 x 4 homogeneous):\n");
     for (k, m) in g.iter().enumerate() {
-        s.push_str(&format!("  {}:\n", super::derivative_name("g", k)));
+        s.push_str(&format!("  {}:\n", crate::output::derivative_name("g", k)));
         s.push_str(&matrix_text(m, "    "));
     }
     if K > 1 {

@@ -1,0 +1,19 @@
+//! The file formats of DESIGN.md ("Robot and target files"): robot TOML, HMD numbers,
+//! targets and joints in JSON; and the trajectory path TOML ([`path`]).
+//!
+//! Every loader returns a [`FileError`] whose `Display` names the file and, for TOML
+//! (all errors) and JSON syntax errors, the line and column; for a wrong quantity it
+//! names the joint (1-based) or the quantity (`target[1][2].du`, `pose_derivatives[0]`).
+
+mod error;
+mod hmd_json;
+mod joints;
+pub mod path;
+mod robot;
+mod target;
+
+pub use error::{FileError, FileErrorKind};
+pub use hmd_json::HmdJson;
+pub use joints::JointsFile;
+pub use robot::Robot;
+pub use target::{TargetData, TargetFile, MAX_TARGET_COEFFICIENT};
