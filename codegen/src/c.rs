@@ -388,10 +388,11 @@ pub(crate) fn header(spec: &KernelSpec, prefix: &str) -> Result<String, CodegenE
         ];
         if spec.axes == Axes::Runtime {
             d.push(("AXES_LEN".into(), "18".into()));
-            d.push(("AXES_UNIT".into(), "1u".into()));
-            d.push(("AXES_U1_U2".into(), "2u".into()));
-            d.push(("AXES_U2_U3".into(), "4u".into()));
-            d.push(("AXES_VALID".into(), "7u".into()));
+            use hmd_runtime::{AXES_U1_U2, AXES_U2_U3, AXES_UNIT};
+            d.push(("AXES_UNIT".into(), format!("{AXES_UNIT}u")));
+            d.push(("AXES_U1_U2".into(), format!("{AXES_U1_U2}u")));
+            d.push(("AXES_U2_U3".into(), format!("{AXES_U2_U3}u")));
+            d.push(("AXES_VALID".into(), format!("{}u", hmd_runtime::AXES_VALID)));
         }
         for (n, v) in [
             ("REACHABLE", "1u"),

@@ -2,7 +2,7 @@
 
 use crate::sym::{Kernel, ScalarType, Sym, Tracer};
 use crate::{with_order, Axes, CodegenError, KernelSpec, WithOrder};
-use hmd_runtime::{Chain3C, DualTensor, Hmd, Line, Real, AXIS_PARALLEL_TOL};
+use hmd_runtime::{Chain3C, DualTensor, Hmd, Line, Real};
 
 /// The chain over `Sym`: constants, or the 18 coordinates of the input `axes`.
 fn chain(tracer: &mut Tracer, axes: &Axes) -> Chain3C<Sym> {
@@ -94,50 +94,14 @@ pub fn fk_kernel(spec: &KernelSpec) -> Result<Kernel, CodegenError> {
     with_order(spec.order, Fk(&spec.axes))?
 }
 
-/// Tolerance of `Chain3C::new` on `| |u| - 1 |` and `|u . m|`.
-const UNIT_TOL: f64 = 1e-9;
-
-/// Bit of [`check_axes_kernel`]'s result: the three lines are unit lines.
-pub const AXES_UNIT: u32 = 1;
-/// Bit of [`check_axes_kernel`]'s result: `u2` is not parallel to `u1`.
-pub const AXES_U1_U2: u32 = 2;
-/// Bit of [`check_axes_kernel`]'s result: `u2` is not parallel to `u3`.
-pub const AXES_U2_U3: u32 = 4;
-
-/// The axis conditions of `Chain3C::new` (unit lines, Main Theorem's `Re(u2 x u1) != 0`
-/// and `Re(u2 x u3) != 0`, same tolerances and NaN semantics) as branch-free flags over
-/// any [`Real`]: `AXES_UNIT + AXES_U1_U2 + AXES_U2_U3` when the 18 coordinates make a
-/// chain the inverse applies to. (`Chain3C::new` exists only for `f64`; this is its
-/// traceable counterpart for runtime axes, checked against it by the tests.)
-pub fn axes_flags<T: Real>(a: &[T]) -> T {
-    let dot = |x: &[T], y: &[T]| x[0] * y[0] + x[1] * y[1] + x[2] * y[2];
-    let mut unit = T::one();
-    for i in 0..3 {
-        let (u, m) = (&a[6 * i..6 * i + 3], &a[6 * i + 3..6 * i + 6]);
-        let n = dot(u, u).sqrt();
-        let error = (n - T::one()).abs().max(dot(u, m).abs());
-        unit *= error.le_flag(T::from_f64(UNIT_TOL));
-    }
-    let sine = |x: &[T], y: &[T]| {
-        let c = [
-            x[1] * y[2] - x[2] * y[1],
-            x[2] * y[0] - x[0] * y[2],
-            x[0] * y[1] - x[1] * y[0],
-        ];
-        dot(&c, &c).sqrt()
-    };
-    let (u1, u2, u3) = (&a[0..3], &a[6..9], &a[12..15]);
-    let tol = T::from_f64(AXIS_PARALLEL_TOL);
-    let p12 = tol.lt_flag(sine(u2, u1));
-    let p23 = tol.lt_flag(sine(u2, u3));
-    unit + p12 * T::from_f64(AXES_U1_U2 as f64) + p23 * T::from_f64(AXES_U2_U3 as f64)
-}
-
-/// Traces [`axes_flags`]: parameters `axes` (18 doubles) and `flags` (one `u32` word).
+/// Traces the runtime's [`hmd_runtime::axes_flags`] (the axis conditions of
+/// `Chain3C::new`, branch-free): parameters `axes` (18 doubles) and `flags` (one `u32` word).
 pub fn check_axes_kernel() -> Result<Kernel, CodegenError> {
     let mut t = Tracer::new()?;
     let a = t.input_array("axes", 18);
-    let f = axes_flags(&a);
+    let mut flat = [Sym::from_f64(0.0); 18];
+    flat.copy_from_slice(&a);
+    let f = hmd_runtime::axes_flags(&flat);
     t.output("flags", ScalarType::U32, &[f]);
     Ok(t.finish())
 }

@@ -1,11 +1,10 @@
 //! 3C serial chains: forward kinematics (Eq. 17) and the closed-form inverse on the
 //! hyper-state (Algorithm 1, Eq. 23-37).
 
+use crate::axes::{AxisMeasures, AXIS_PARALLEL_TOL};
 use crate::{DualTensor, Hmd, HyperState, Line, Real, Status};
 use core::fmt;
 
-/// Axis condition of the Main Theorem: `|Re(u2 x u1)|` and `|Re(u2 x u3)|` must exceed this.
-pub const AXIS_PARALLEL_TOL: f64 = 1e-9;
 /// REACHABLE is set when `c^2 <= (a^2 + b^2) (1 + REACHABLE_TOL)` on real parts (Eq. 21).
 pub const REACHABLE_TOL: f64 = 1e-12;
 /// REGULAR is set when `d^2 > REGULAR_TOL (a^2 + b^2)` on real parts (Eq. 29).
@@ -244,35 +243,19 @@ impl Chain3C<f64> {
     /// A chain from three lines, checking the Main Theorem's axis conditions
     /// `Re(u2 x u1) != 0` and `Re(u2 x u3) != 0`.
     pub fn new(lines: [Line<f64>; 3]) -> Result<Self, ChainError> {
-        for (i, l) in lines.iter().enumerate() {
-            let (u, m) = (l.direction(), l.moment());
-            let n = (u[0] * u[0] + u[1] * u[1] + u[2] * u[2]).sqrt();
-            let dot = u[0] * m[0] + u[1] * m[1] + u[2] * m[2];
-            let error = (n - 1.0).abs().max(dot.abs());
-            if error.is_nan() || error > 1e-9 {
-                return Err(ChainError::NotUnitLine {
-                    joint: i + 1,
-                    error,
-                });
-            }
+        let m = AxisMeasures::of(&lines);
+        if let Some(i) = (0..3).find(|&i| !m.is_unit(i)) {
+            return Err(ChainError::NotUnitLine {
+                joint: i + 1,
+                error: m.unit_error[i],
+            });
         }
-        let sine = |a: [f64; 3], b: [f64; 3]| {
-            let x = [
-                a[1] * b[2] - a[2] * b[1],
-                a[2] * b[0] - a[0] * b[2],
-                a[0] * b[1] - a[1] * b[0],
-            ];
-            (x[0] * x[0] + x[1] * x[1] + x[2] * x[2]).sqrt()
-        };
-        let d = lines.map(|l| l.direction());
-        for (first, second) in [(1usize, 2usize), (3, 2)] {
-            let s = sine(d[second - 1], d[first - 1]);
-            if s.is_nan() || s <= AXIS_PARALLEL_TOL {
-                let (first, second) = (first.min(second), first.max(second));
+        for (second, sine) in [(2, m.sine_12), (3, m.sine_23)] {
+            if !AxisMeasures::not_parallel(sine) {
                 return Err(ChainError::ParallelAxes {
-                    first,
+                    first: second - 1,
                     second,
-                    sine: s,
+                    sine,
                 });
             }
         }

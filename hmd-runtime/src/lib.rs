@@ -40,6 +40,7 @@
 #![warn(missing_docs)]
 #![forbid(unsafe_code)]
 
+mod axes;
 mod chain;
 mod hmd;
 mod hyper_state;
@@ -49,9 +50,13 @@ mod real;
 mod status;
 mod tensor;
 
+pub use axes::{
+    axes_flags, AxisMeasures, AXES_U1_U2, AXES_U2_U3, AXES_UNIT, AXES_VALID, AXIS_PARALLEL_TOL,
+    UNIT_LINE_TOL,
+};
 pub use chain::{
-    residual, Branch, Chain3C, ChainError, Conditioning, RawSolution, Solution, AXIS_PARALLEL_TOL,
-    NONDEGENERATE_TOL, REACHABLE_TOL, REGULAR_TOL,
+    residual, Branch, Chain3C, ChainError, Conditioning, RawSolution, Solution, NONDEGENERATE_TOL,
+    REACHABLE_TOL, REGULAR_TOL,
 };
 pub use hmd::Hmd;
 pub use hyper_state::{HyperState, Invariants, TargetError, ORTHOGONALITY_TOL};

@@ -1,21 +1,12 @@
-// Shared by the paper-example test and example: loads examples/paper_example.json.
+// Shared by the paper-example test and example: the paper's example (hmd-test-kit) as
+// hmd-runtime types.
 #![allow(dead_code)]
 
 use hmd_runtime::{Chain3C, DualTensor, Hmd, HyperState, Line};
-use serde_json::Value;
+use hmd_test_kit::paper::{self, Coefficients};
 
-pub const PAPER_JSON: &str = include_str!("../../examples/paper_example.json");
-
-pub fn hmd4(v: &Value) -> Hmd<f64, 4> {
-    let take = |key: &str| -> [f64; 4] {
-        let a = v[key].as_array().expect("array");
-        core::array::from_fn(|k| a[k].as_f64().expect("number"))
-    };
-    Hmd::from_coefficients(take("re"), take("du"))
-}
-
-pub fn vec3(v: &Value) -> [f64; 3] {
-    core::array::from_fn(|i| v[i].as_f64().expect("number"))
+pub fn hmd4(c: &Coefficients) -> Hmd<f64, 4> {
+    Hmd::from_coefficients(c.re, c.du)
 }
 
 pub struct Paper {
@@ -26,19 +17,13 @@ pub struct Paper {
 }
 
 pub fn paper() -> Paper {
-    let v: Value = serde_json::from_str(PAPER_JSON).expect("paper_example.json parses");
-    let lines: [Line<f64>; 3] = core::array::from_fn(|i| {
-        let a = &v["axes"][i];
-        Line::new(vec3(&a["direction"]), vec3(&a["moment"])).expect("unit line")
-    });
-    let t = &v["target_row_major"];
-    let tensor = DualTensor(core::array::from_fn(|i| {
-        core::array::from_fn(|j| hmd4(&t[i][j]))
-    }));
-    let s = &v["solutions_as_printed_in_fig2"];
+    let p = paper::example();
+    let lines: [Line<f64>; 3] =
+        core::array::from_fn(|i| Line::new(p.directions[i], p.moments[i]).expect("unit line"));
+    let tensor = DualTensor(p.target.map(|row| row.map(|c| hmd4(&c))));
     Paper {
         chain: Chain3C::new(lines).expect("valid chain"),
         target: HyperState::from_tensor(tensor).expect("orthogonal target"),
-        fig2: core::array::from_fn(|b| core::array::from_fn(|j| hmd4(&s[b][j]))),
+        fig2: p.fig2.map(|b| b.map(|c| hmd4(&c))),
     }
 }

@@ -4,50 +4,7 @@
 
 use hmd_runtime::{Chain3C, Hmd, Line};
 
-/// SplitMix64: small, deterministic, good enough for test data.
-pub struct Rng(u64);
-
-impl Rng {
-    /// A generator from a seed.
-    pub fn new(seed: u64) -> Self {
-        Rng(seed)
-    }
-
-    /// The next 64 random bits.
-    pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform in [0, 1).
-    pub fn unit(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
-    }
-
-    /// Uniform in [lo, hi).
-    pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.unit()
-    }
-
-    /// A uniformly distributed unit vector.
-    pub fn unit_vector(&mut self) -> [f64; 3] {
-        loop {
-            let v = [0, 1, 2].map(|_| self.uniform(-1.0, 1.0));
-            let n = norm(v);
-            if n > 0.1 && n <= 1.0 {
-                return v.map(|x| x / n);
-            }
-        }
-    }
-
-    /// A point in the cube [-s, s]^3.
-    pub fn point(&mut self, s: f64) -> [f64; 3] {
-        [0, 1, 2].map(|_| self.uniform(-s, s))
-    }
-}
+pub use hmd_test_kit::Rng;
 
 pub fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]

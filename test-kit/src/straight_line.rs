@@ -1,0 +1,149 @@
+//! Checks that generated code is straight-line: on Rust tokens ([`token_violations`]) and on
+//! `objdump -dr` output ([`disassembly_violations`]).
+
+use proc_macro2::{Delimiter, TokenStream, TokenTree};
+
+/// Calls allowed in a kernel: `f64`/`f32` math and the bit casts of the branch-free select.
+pub const SCALAR_MATH: &[&str] = &[
+    "sqrt",
+    "sin",
+    "cos",
+    "atan2",
+    "exp",
+    "ln",
+    "abs",
+    "max",
+    "min",
+    "is_finite",
+    "to_bits",
+    "from_bits",
+    "wrapping_neg",
+];
+
+/// Identifiers that must not appear in a kernel body: control flow, heap types, `unsafe`.
+pub const FORBIDDEN: &[&str] = &[
+    "if", "match", "loop", "while", "for", "Vec", "Box", "vec", "alloc", "String", "Rc", "Arc",
+    "HashMap", "BTreeMap", "unsafe", "return", "break", "continue",
+];
+
+/// What in `tokens` is not straight-line code: forbidden identifiers, macro invocations and
+/// calls of anything but [`SCALAR_MATH`] (attributes and the parameter list of each
+/// `fn NAME(..)` are skipped). Empty when the code is straight-line.
+pub fn token_violations(tokens: TokenStream) -> Vec<String> {
+    let mut out = Vec::new();
+    scan(tokens, &mut out);
+    out
+}
+
+fn scan(tokens: TokenStream, violations: &mut Vec<String>) {
+    let trees: Vec<TokenTree> = tokens.into_iter().collect();
+    let mut i = 0;
+    while i < trees.len() {
+        match &trees[i] {
+            TokenTree::Punct(p) if p.as_char() == '#' => {
+                // `#[...]`: an attribute.
+                i += 2;
+                continue;
+            }
+            TokenTree::Punct(p) if p.as_char() == '!' => {
+                violations.push(format!("macro invocation near token {i}"));
+            }
+            TokenTree::Ident(id) => {
+                let s = id.to_string();
+                if FORBIDDEN.contains(&s.as_str()) {
+                    violations.push(format!("`{s}`"));
+                }
+                if s == "fn" {
+                    // `fn name(params)`: a definition, not a call.
+                    i += 3;
+                    continue;
+                }
+                if let Some(TokenTree::Group(g)) = trees.get(i + 1) {
+                    // `let (t0, t1): (f64, f64);` declares; keywords are not callees.
+                    let keyword = matches!(s.as_str(), "let" | "mut" | "as" | "in");
+                    if g.delimiter() == Delimiter::Parenthesis
+                        && !keyword
+                        && !SCALAR_MATH.contains(&s.as_str())
+                    {
+                        violations.push(format!("call of `{s}`"));
+                    }
+                }
+            }
+            TokenTree::Group(g) => scan(g.stream(), violations),
+            _ => {}
+        }
+        i += 1;
+    }
+}
+
+/// The result of scanning a disassembly.
+#[derive(Clone, Debug, Default)]
+pub struct Disassembly {
+    /// Instructions seen.
+    pub instructions: usize,
+    /// Symbols called through the PLT (`R_X86_64_PLT32` relocations).
+    pub calls: Vec<String>,
+    /// Conditional jumps, loop instructions and allocator references found.
+    pub violations: Vec<String>,
+}
+
+/// Scans `objdump -dr` output for conditional jumps, loop instructions and references to
+/// the allocator, and collects the PLT calls.
+pub fn disassembly_violations(asm: &str) -> Disassembly {
+    let mut d = Disassembly::default();
+    for line in asm.lines() {
+        let fields: Vec<&str> = line.split('\t').collect();
+        if fields.len() >= 3 {
+            d.instructions += 1;
+            let mnemonic = fields[2].split_whitespace().next().unwrap_or("");
+            if mnemonic.starts_with('j') && mnemonic != "jmp" {
+                d.violations.push(format!("conditional jump: {line}"));
+            }
+            if mnemonic.starts_with("loop") {
+                d.violations.push(format!("loop instruction: {line}"));
+            }
+        }
+        for f in ["malloc", "calloc", "realloc", "free"] {
+            if line.contains(&format!("<{f}")) || line.contains(&format!(" {f}-")) {
+                d.violations.push(format!("reference to {f}: {line}"));
+            }
+        }
+        if line.contains("R_X86_64_PLT32") {
+            if let Some(sym) = line.split_whitespace().last() {
+                d.calls.push(sym.split('-').next().unwrap_or(sym).to_string());
+            }
+        }
+    }
+    d
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_token_scan_catches_branches_loops_heap_and_calls() {
+        for (src, what) in [
+            ("fn f(x: f64) { let t = if x > 0.0 { 1.0 } else { 2.0 }; }", "`if`"),
+            ("fn f() { for i in 0..3 {} }", "`for`"),
+            ("fn f() { let v = Vec::new(); }", "`Vec`"),
+            ("fn f(x: f64) { let y = helper(x); }", "call of `helper`"),
+            ("fn f() { println!(\"x\"); }", "macro invocation"),
+        ] {
+            let v = token_violations(src.parse().unwrap());
+            assert!(v.iter().any(|s| s.contains(what)), "{src}: {v:?}");
+        }
+        let ok = "fn f(x: f64) { let y = f64::sqrt(x) * f64::atan2(x, 1.0); }";
+        assert!(token_violations(ok.parse().unwrap()).is_empty());
+    }
+
+    #[test]
+    fn the_disassembly_scan_catches_jumps_and_malloc() {
+        let asm = "  10:\t0f 84 00\tje     20 <f+0x20>\n  12:\te8 00\tcall   17 <malloc>\n  17:\tc3\tret\n";
+        let d = disassembly_violations(asm);
+        assert_eq!(d.instructions, 3);
+        assert_eq!(d.violations.len(), 2, "{:?}", d.violations);
+        let clean = disassembly_violations("  0:\tc3\tret\n  1:\teb 00\tjmp 3 <g>\n");
+        assert!(clean.violations.is_empty());
+    }
+}
