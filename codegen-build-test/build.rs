@@ -9,15 +9,8 @@ use hmd_runtime::Line;
 use std::path::PathBuf;
 
 fn paper_lines() -> [Line<f64>; 3] {
-    let text = include_str!("../examples/paper_example.json");
-    let v: serde_json::Value = serde_json::from_str(text).expect("paper_example.json parses");
-    let vec3 = |x: &serde_json::Value| -> [f64; 3] {
-        core::array::from_fn(|i| x[i].as_f64().expect("number"))
-    };
-    core::array::from_fn(|i| {
-        let a = &v["axes"][i];
-        Line::new(vec3(&a["direction"]), vec3(&a["moment"])).expect("unit line")
-    })
+    let p = hmd_test_kit::paper::example();
+    core::array::from_fn(|i| Line::new(p.directions[i], p.moments[i]).expect("unit line"))
 }
 
 fn main() {

@@ -11,14 +11,9 @@ use hmd_codegen::{op_counts, Axes, KernelSpec, OpKind};
 use hmd_runtime::{Chain3C, Line};
 
 fn chains() -> Vec<(&'static str, Chain3C<f64>)> {
-    let v: serde_json::Value =
-        serde_json::from_str(include_str!("paper_example.json")).expect("json");
-    let vec3 = |x: &serde_json::Value| -> [f64; 3] {
-        core::array::from_fn(|i| x[i].as_f64().expect("number"))
-    };
+    let p = hmd_test_kit::paper::example();
     let paper = Chain3C::new(core::array::from_fn(|i| {
-        let a = &v["axes"][i];
-        Line::new(vec3(&a["direction"]), vec3(&a["moment"])).expect("line")
+        Line::new(p.directions[i], p.moments[i]).expect("line")
     }))
     .expect("chain");
     // The same lines as benches/common/fixtures.rs (ChainId::Generic).

@@ -10,48 +10,19 @@ mod unrolled;
 
 use common::fixtures::{self, ChainId};
 use common::num_dual_ik as nd;
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-
-struct Counting;
-
-thread_local! {
-    static ARMED: Cell<bool> = const { Cell::new(false) };
-    static COUNT: Cell<usize> = const { Cell::new(0) };
-}
-
-// SAFETY: forwards to the system allocator; only counts.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        if ARMED.with(|a| a.get()) {
-            COUNT.with(|c| c.set(c.get() + 1));
-        }
-        System.alloc(l)
-    }
-    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        System.dealloc(p, l)
-    }
-    unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
-        if ARMED.with(|a| a.get()) {
-            COUNT.with(|c| c.set(c.get() + 1));
-        }
-        System.realloc(p, l, n)
-    }
-}
+use hmd_test_kit::CountingAllocator;
 
 #[global_allocator]
-static ALLOC: Counting = Counting;
+static ALLOC: CountingAllocator = CountingAllocator;
 
 /// Allocations made by `calls` calls of `f` (after one warm-up call).
 fn allocations(calls: usize, mut f: impl FnMut()) -> usize {
     f();
-    COUNT.with(|c| c.set(0));
-    ARMED.with(|a| a.set(true));
-    for _ in 0..calls {
-        f();
-    }
-    ARMED.with(|a| a.set(false));
-    COUNT.with(|c| c.get())
+    hmd_test_kit::allocations(|| {
+        for _ in 0..calls {
+            f();
+        }
+    })
 }
 
 #[test]

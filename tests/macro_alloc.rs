@@ -2,38 +2,10 @@
 //! `#[kernel]` function allocate nothing.
 
 use hmd_runtime::{DualVector, Hmd};
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-
-thread_local! {
-    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
-}
-
-/// Counts allocations made on the current thread (other test threads do not interfere).
-struct Counting;
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
-        System.alloc(layout)
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        System.dealloc(ptr, layout)
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
-        System.realloc(ptr, layout, new_size)
-    }
-}
+use hmd_test_kit::{allocations, CountingAllocator};
 
 #[global_allocator]
-static GLOBAL: Counting = Counting;
-
-fn allocations_in(f: impl FnOnce()) -> usize {
-    let before = ALLOCATIONS.with(|c| c.get());
-    f();
-    ALLOCATIONS.with(|c| c.get()) - before
-}
+static GLOBAL: CountingAllocator = CountingAllocator;
 
 #[hmd_macros::chain3c(
     order = 3,
@@ -54,7 +26,7 @@ fn speed(v: &DualVector, gain: f64) -> (Hmd, DualVector) {
 
 #[test]
 fn the_counter_counts() {
-    let n = allocations_in(|| {
+    let n = allocations(|| {
         let v = vec![1.0f64; 16];
         std::hint::black_box(&v);
     });
@@ -78,7 +50,7 @@ fn generated_kernels_do_not_allocate() {
     let mut target = [0.0; 72];
     let mut out = [0.0; 48];
     let mut status = [0u32; 2];
-    let n = allocations_in(|| {
+    let n = allocations(|| {
         PaperArm::fk_flat(&flat_joints, &mut target);
         PaperArm::ik_flat(&target, &mut out, &mut status);
         Calibrated::fk_flat(&axes, &flat_joints, &mut target);

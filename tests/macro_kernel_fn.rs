@@ -89,17 +89,19 @@ fn order_zero(a: Hmd<f64, 1>, b: Hmd) -> Hmd {
     c - 0.5
 }
 
-/// xorshift64*, deterministic.
-struct Rng(u64);
+/// The test kit's generator, with this suite's random values.
+struct Rng(hmd_test_kit::Rng);
 
 impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        let x = self.0.wrapping_mul(0x2545_F491_4F6C_DD1D);
-        (x >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    fn new(seed: u64) -> Self {
+        Rng(hmd_test_kit::Rng::new(seed))
     }
+
+    /// Uniform in [-1, 1).
+    fn next(&mut self) -> f64 {
+        self.0.signed()
+    }
+
     fn hmd<const K: usize>(&mut self) -> Hmd<f64, K> {
         Hmd::from_coefficients(
             core::array::from_fn(|_| self.next()),
@@ -137,7 +139,7 @@ fn close_hmd<const K: usize>(a: &Hmd<f64, K>, b: &Hmd<f64, K>, what: &str) {
 
 #[test]
 fn mixed_kernel_equals_runtime_expression() {
-    let mut rng = Rng(11);
+    let mut rng = Rng::new(11);
     for _ in 0..20 {
         let (a, mut b) = (rng.hmd::<4>(), rng.hmd::<4>());
         b.re.c[0] = 1.0 + b.re.c[0].abs();
@@ -158,7 +160,7 @@ fn mixed_kernel_equals_runtime_expression() {
 
 #[test]
 fn line_kernel_equals_runtime_expression() {
-    let mut rng = Rng(12);
+    let mut rng = Rng::new(12);
     for _ in 0..20 {
         let (l, v, t, q) = (rng.line(), rng.vector(), rng.tensor(), rng.hmd::<3>());
         let got = lines_and_parts(l, &v, &t, q);
@@ -173,7 +175,7 @@ fn line_kernel_equals_runtime_expression() {
 
 #[test]
 fn forward_kernel_equals_chain_forward() {
-    let mut rng = Rng(13);
+    let mut rng = Rng::new(13);
     for _ in 0..10 {
         let lines = [rng.line(), rng.line(), rng.line()];
         let q = [rng.hmd::<5>(), rng.hmd::<5>(), rng.hmd::<5>()];
@@ -231,7 +233,7 @@ fn small_kernels() {
     let want = (a * b + b.sqrt()) / 2.0 - a.atan2(b).powi(2);
     close(plain(&a, b), want, "plain f64 kernel");
 
-    let mut rng = Rng(14);
+    let mut rng = Rng::new(14);
     let v: DualVector<f64, 2> = rng.vector();
     let mut t: DualTensor<f64, 2> = rng.tensor();
     t.0[1][0].re.c[0] = 1.0 + t.0[1][0].re.c[0].abs();

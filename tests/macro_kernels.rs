@@ -39,16 +39,17 @@ calibrated!(Runtime4, 4);
 calibrated!(Runtime5, 5);
 calibrated!(Runtime6, 6);
 
-/// xorshift64*: a small deterministic generator (no dependency).
-struct Rng(u64);
+/// The test kit's generator, with this suite's random values.
+struct Rng(hmd_test_kit::Rng);
 
 impl Rng {
+    fn new(seed: u64) -> Self {
+        Rng(hmd_test_kit::Rng::new(seed))
+    }
+
+    /// Uniform in [-1, 1).
     fn next(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        let x = self.0.wrapping_mul(0x2545_F491_4F6C_DD1D);
-        (x >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        self.0.signed()
     }
 
     fn hmd<const K: usize>(&mut self, scale0: f64) -> Hmd<f64, K> {
@@ -129,7 +130,7 @@ macro_rules! constant_case {
     ($test:ident, $arm:ident) => {
         #[test]
         fn $test() {
-            let mut rng = Rng(0x9E37_79B9_7F4A_7C15 ^ $arm::ORDER as u64);
+            let mut rng = Rng::new(0x9E37_79B9_7F4A_7C15 ^ $arm::ORDER as u64);
             let chain = Chain3C::new($arm::lines()).expect("valid chain");
             compare(
                 &chain,
@@ -146,7 +147,7 @@ macro_rules! runtime_case {
     ($test:ident, $arm:ident) => {
         #[test]
         fn $test() {
-            let mut rng = Rng(0xD1B5_4A32_D192_ED03 ^ $arm::ORDER as u64);
+            let mut rng = Rng::new(0xD1B5_4A32_D192_ED03 ^ $arm::ORDER as u64);
             for _ in 0..4 {
                 let Ok(chain) = Chain3C::new([rng.line(), rng.line(), rng.line()]) else {
                     continue;
@@ -182,7 +183,7 @@ runtime_case!(runtime_axes_order_6, Runtime6);
 
 #[test]
 fn typed_ik_matches_flat_and_runtime_solution() {
-    let mut rng = Rng(7);
+    let mut rng = Rng::new(7);
     let chain = Chain3C::new(Skew3::lines()).expect("valid chain");
     let joints = [rng.hmd::<4>(2.0), rng.hmd::<4>(2.0), rng.hmd::<4>(2.0)];
     let target = chain.forward_tensor(&joints);

@@ -1,9 +1,7 @@
 //! The paper's arm through `#[chain3c]` reproduces Fig. 2 (examples/paper_example.json).
 
 use hmd_runtime::{DualTensor, Hmd, Status};
-use serde_json::Value;
-
-const PAPER_JSON: &str = include_str!("../examples/paper_example.json");
+use hmd_test_kit::paper::{self, Coefficients};
 
 /// Fig. 1's arm as the issue writes it (joint 3 located by a point; its moment
 /// `p x u` is the JSON's `[1, -1, 0]`).
@@ -15,23 +13,12 @@ const PAPER_JSON: &str = include_str!("../examples/paper_example.json");
 )]
 pub struct PaperArm;
 
-fn hmd4(v: &Value) -> Hmd<f64, 4> {
-    let take = |key: &str| -> [f64; 4] {
-        let a = v[key].as_array().expect("array");
-        core::array::from_fn(|k| a[k].as_f64().expect("number"))
-    };
-    Hmd::from_coefficients(take("re"), take("du"))
-}
-
-fn json() -> Value {
-    serde_json::from_str(PAPER_JSON).expect("paper_example.json parses")
+fn hmd4(c: &Coefficients) -> Hmd<f64, 4> {
+    Hmd::from_coefficients(c.re, c.du)
 }
 
 fn target() -> DualTensor<f64, 4> {
-    let t = &json()["target_row_major"];
-    DualTensor(core::array::from_fn(|i| {
-        core::array::from_fn(|j| hmd4(&t[i][j]))
-    }))
+    DualTensor(paper::example().target.map(|row| row.map(|c| hmd4(&c))))
 }
 
 /// `a` and `b` agree to 1e-8 relative (Fig. 2 prints ~9 digits); `re[0]` modulo 2 pi.
@@ -53,12 +40,10 @@ fn assert_close(a: &Hmd<f64, 4>, b: &Hmd<f64, 4>, what: &str) {
 
 #[test]
 fn macro_axes_are_the_papers() {
-    let v = json();
+    let p = paper::example();
     for (i, row) in PaperArm::AXES.iter().enumerate() {
-        let a = &v["axes"][i];
         for c in 0..3 {
-            let d = a["direction"][c].as_f64().unwrap();
-            let m = a["moment"][c].as_f64().unwrap();
+            let (d, m) = (p.directions[i][c], p.moments[i][c]);
             assert!((row[c] - d).abs() < 1e-12, "joint {} direction", i + 1);
             assert!((row[3 + c] - m).abs() < 1e-12, "joint {} moment", i + 1);
         }
@@ -69,8 +54,7 @@ fn macro_axes_are_the_papers() {
 
 #[test]
 fn chain3c_reproduces_fig2() {
-    let v = json();
-    let fig2 = &v["solutions_as_printed_in_fig2"];
+    let fig2 = paper::example().fig2;
     let solution = PaperArm::ik(&target());
     for (b, branch) in solution.branches.iter().enumerate() {
         assert_eq!(branch.status, Status::VALID, "branch {b}");
@@ -92,8 +76,7 @@ fn chain3c_reproduces_fig2() {
 
 #[test]
 fn flat_kernel_reproduces_fig2() {
-    let v = json();
-    let fig2 = &v["solutions_as_printed_in_fig2"];
+    let fig2 = paper::example().fig2;
     let mut flat = [0.0; 72];
     for (e, x) in target().0.iter().flatten().enumerate() {
         flat[8 * e..8 * e + 4].copy_from_slice(&x.re.c);

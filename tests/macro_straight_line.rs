@@ -4,70 +4,12 @@
 
 use hmd_codegen::{Axes, KernelSpec};
 use hmd_runtime::Line;
-use proc_macro2::{Delimiter, TokenStream, TokenTree};
+use hmd_test_kit::straight_line::token_violations;
+use proc_macro2::TokenStream;
 
-/// Calls allowed in a kernel: `f64` math and bit casts of the branch-free select.
-const SCALAR_MATH: &[&str] = &[
-    "sqrt",
-    "sin",
-    "cos",
-    "atan2",
-    "exp",
-    "ln",
-    "abs",
-    "max",
-    "min",
-    "is_finite",
-    "to_bits",
-    "from_bits",
-    "wrapping_neg",
-];
-const FORBIDDEN: &[&str] = &[
-    "if", "match", "loop", "while", "for", "Vec", "Box", "vec", "alloc", "String", "Rc", "Arc",
-    "HashMap", "BTreeMap", "unsafe", "return", "break", "continue",
-];
-
-/// Checks a token stream, skipping attributes (`#[doc = ..]`, `#[allow(..)]`) and the
-/// parameter list that follows each `fn NAME`.
+/// Everything in `tokens` that is not straight-line code (the test kit's scan).
 fn check(tokens: TokenStream, violations: &mut Vec<String>) {
-    let trees: Vec<TokenTree> = tokens.into_iter().collect();
-    let mut i = 0;
-    while i < trees.len() {
-        match &trees[i] {
-            TokenTree::Punct(p) if p.as_char() == '#' => {
-                // `#[...]`: an attribute.
-                i += 2;
-                continue;
-            }
-            TokenTree::Punct(p) if p.as_char() == '!' => {
-                violations.push(format!("macro invocation near token {i}"));
-            }
-            TokenTree::Ident(id) => {
-                let s = id.to_string();
-                if FORBIDDEN.contains(&s.as_str()) {
-                    violations.push(format!("`{s}`"));
-                }
-                if s == "fn" {
-                    // `fn name(params)`: a definition, not a call.
-                    i += 3;
-                    continue;
-                }
-                if let Some(TokenTree::Group(g)) = trees.get(i + 1) {
-                    // `let (t0, t1): (f64, f64);` declares; keywords are not callees.
-                    let keyword = matches!(s.as_str(), "let" | "mut" | "as" | "in");
-                    if g.delimiter() == Delimiter::Parenthesis
-                        && !keyword
-                        && !SCALAR_MATH.contains(&s.as_str())
-                    {
-                        violations.push(format!("call of `{s}`"));
-                    }
-                }
-            }
-            TokenTree::Group(g) => check(g.stream(), violations),
-            _ => {}
-        }
-        i += 1;
-    }
+    violations.extend(token_violations(tokens));
 }
 
 fn paper_lines() -> [Line<f64>; 3] {

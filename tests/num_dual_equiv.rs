@@ -78,17 +78,12 @@ fn num_dual_nested_equals_runtime_orders_4_6_8() {
 
 #[test]
 fn num_dual_reproduces_the_paper_example() {
-    // Fig. 1 target and Fig. 2 solutions as printed (9 digits), read from the JSON file.
-    let v: serde_json::Value = serde_json::from_str(fixtures::PAPER_JSON).unwrap();
-    let h = |x: &serde_json::Value| {
-        let take =
-            |key: &str| -> [f64; 4] { core::array::from_fn(|k| x[key][k].as_f64().unwrap()) };
-        hmd_runtime::Hmd::<f64, 4>::from_coefficients(take("re"), take("du"))
+    // Fig. 1 target and Fig. 2 solutions as printed (9 digits), from the test kit.
+    let p = hmd_test_kit::paper::example();
+    let h = |c: &hmd_test_kit::paper::Coefficients| {
+        hmd_runtime::Hmd::<f64, 4>::from_coefficients(c.re, c.du)
     };
-    let t = &v["target_row_major"];
-    let tensor = hmd_runtime::DualTensor(core::array::from_fn(|i| {
-        core::array::from_fn(|j| h(&t[i][j]))
-    }));
+    let tensor = hmd_runtime::DualTensor(p.target.map(|row| row.map(|c| h(&c))));
     let lines = fixtures::axes(ChainId::Paper).map(|(u, m)| nd::line::<num_dual::Dual3_64>(u, m));
     let (nj, status) = nd::inverse(&lines, &nd::target::<num_dual::Dual3_64, 4>(&tensor));
     assert_eq!(status, [15, 15]);
@@ -96,7 +91,7 @@ fn num_dual_reproduces_the_paper_example() {
     let fig2: Vec<f64> = (0..2)
         .flat_map(|b| (0..3).map(move |j| (b, j)))
         .flat_map(|(b, j)| {
-            let e = h(&v["solutions_as_printed_in_fig2"][b][j]);
+            let e = h(&p.fig2[b][j]);
             e.re.c.into_iter().chain(e.du.c)
         })
         .collect();

@@ -7,9 +7,6 @@
 
 use hmd_runtime::{Chain3C, DualTensor, Hmd, Line};
 
-/// The paper's example arm, lines from `examples/paper_example.json`.
-pub const PAPER_JSON: &str = include_str!("../../examples/paper_example.json");
-
 /// Which chain.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ChainId {
@@ -36,14 +33,8 @@ impl ChainId {
 pub fn axes(id: ChainId) -> [([f64; 3], [f64; 3]); 3] {
     match id {
         ChainId::Paper => {
-            let v: serde_json::Value = serde_json::from_str(PAPER_JSON).expect("json parses");
-            let vec3 = |x: &serde_json::Value| -> [f64; 3] {
-                core::array::from_fn(|i| x[i].as_f64().expect("number"))
-            };
-            core::array::from_fn(|i| {
-                let a = &v["axes"][i];
-                (vec3(&a["direction"]), vec3(&a["moment"]))
-            })
+            let p = hmd_test_kit::paper::example();
+            core::array::from_fn(|i| (p.directions[i], p.moments[i]))
         }
         ChainId::Generic => {
             let dirs = [

@@ -4,54 +4,22 @@
 use codegen_build_test::*;
 use hmd_runtime::{Chain3C, DualTensor, Hmd, Line};
 
+use hmd_test_kit::Rng;
+
 fn paper_lines() -> [Line<f64>; 3] {
-    let v: serde_json::Value =
-        serde_json::from_str(include_str!("../../examples/paper_example.json")).unwrap();
-    let vec3 =
-        |x: &serde_json::Value| -> [f64; 3] { core::array::from_fn(|i| x[i].as_f64().unwrap()) };
-    core::array::from_fn(|i| {
-        let a = &v["axes"][i];
-        Line::new(vec3(&a["direction"]), vec3(&a["moment"])).unwrap()
-    })
+    let p = hmd_test_kit::paper::example();
+    core::array::from_fn(|i| Line::new(p.directions[i], p.moments[i]).unwrap())
 }
 
 fn paper_target() -> Vec<f64> {
-    let v: serde_json::Value =
-        serde_json::from_str(include_str!("../../examples/paper_example.json")).unwrap();
-    let t = &v["target_row_major"];
-    let mut out = Vec::new();
-    for i in 0..3 {
-        for j in 0..3 {
-            for key in ["re", "du"] {
-                out.extend(
-                    t[i][j][key]
-                        .as_array()
-                        .unwrap()
-                        .iter()
-                        .map(|c| c.as_f64().unwrap()),
-                );
-            }
-        }
-    }
-    out
-}
-
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        let x = self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11;
-        3.0 * (x as f64 / (1u64 << 53) as f64) - 1.5
-    }
+    hmd_test_kit::paper::example().target_flat()
 }
 
 fn random_lines(rng: &mut Rng) -> [Line<f64>; 3] {
     loop {
         let lines: [Line<f64>; 3] = core::array::from_fn(|_| {
-            let d = [0; 3].map(|_| rng.next());
-            let p = [0; 3].map(|_| rng.next());
+            let d = [0; 3].map(|_| rng.uniform(-1.5, 1.5));
+            let p = [0; 3].map(|_| rng.uniform(-1.5, 1.5));
             Line::through_point(d, p)
                 .unwrap_or_else(|_| Line::new([0.0, 0.0, 1.0], [0.0; 3]).unwrap())
         });
@@ -114,7 +82,7 @@ fn reference<const K: usize>(
 macro_rules! check_rust {
     ($($m:ident, $k:literal, $runtime:tt);* $(;)?) => {$({
         const K: usize = $k;
-        let mut rng = Rng(0x5eed_0000 + K as u64 * 2 + $runtime as u64);
+        let mut rng = Rng::new(0x5eed_0000 + K as u64 * 2 + $runtime as u64);
         let paper = paper_lines();
         let mut chains = vec![paper];
         if $runtime {
@@ -128,12 +96,12 @@ macro_rules! check_rust {
                 targets.push(t.try_into().unwrap());
             }
             for _ in 0..3 {
-                let joints: Vec<f64> = (0..6 * K).map(|_| rng.next()).collect();
+                let joints: Vec<f64> = (0..6 * K).map(|_| rng.uniform(-1.5, 1.5)).collect();
                 let (fk, _, _) = reference::<K>(&lines, &joints, &[0.0; 18 * K]);
                 targets.push(fk.try_into().unwrap());
             }
             for target in &targets {
-                let joints: [f64; 6 * K] = core::array::from_fn(|_| rng.next());
+                let joints: [f64; 6 * K] = core::array::from_fn(|_| rng.uniform(-1.5, 1.5));
                 let (fk_want, ik_want, status_want) = reference::<K>(&lines, &joints, target);
                 let mut fk = [0.0; 18 * K];
                 let mut ik = [0.0; 12 * K];
@@ -194,11 +162,11 @@ fn build_time_c_header_through_ffi_matches_runtime() {
     close("C paper3 fk", &fk, &fk_want, 0);
 
     // Order 2, runtime axes, a random chain: target = FK of random joints.
-    let mut rng = Rng(77);
+    let mut rng = Rng::new(77);
     for _ in 0..5 {
         let lines = random_lines(&mut rng);
         let axes = axes_flat(&lines);
-        let j: [f64; 18] = core::array::from_fn(|_| rng.next());
+        let j: [f64; 18] = core::array::from_fn(|_| rng.uniform(-1.5, 1.5));
         let mut target = [0.0; 54];
         ffi::rt2_fk(&axes, &j, &mut target);
         let (fk_want, ik_want, status_want) = reference::<3>(&lines, &j, &target);

@@ -7,15 +7,8 @@ use hmd_runtime::Line;
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().collect();
     let order: usize = args.get(1).map(|s| s.parse()).transpose()?.unwrap_or(3);
-    let v: serde_json::Value =
-        serde_json::from_str(include_str!("../../examples/paper_example.json"))?;
-    let vec3 = |x: &serde_json::Value| -> [f64; 3] {
-        core::array::from_fn(|i| x[i].as_f64().unwrap_or(f64::NAN))
-    };
-    let line = |i: usize| {
-        let a = &v["axes"][i];
-        Line::new(vec3(&a["direction"]), vec3(&a["moment"]))
-    };
+    let p = hmd_test_kit::paper::example();
+    let line = |i: usize| Line::new(p.directions[i], p.moments[i]);
     let lines = [line(0)?, line(1)?, line(2)?];
     let axes = if args.get(2).map(String::as_str) == Some("runtime") {
         Axes::Runtime

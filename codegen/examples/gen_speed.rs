@@ -35,16 +35,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     Ok(())
 }
 
-/// The joint lines of examples/paper_example.json.
+/// The joint lines of the paper's example (hmd-test-kit).
 fn paper_lines() -> Result<[Line<f64>; 3], Box<dyn std::error::Error>> {
-    let v: serde_json::Value =
-        serde_json::from_str(include_str!("../../examples/paper_example.json"))?;
-    let vec3 = |x: &serde_json::Value| -> [f64; 3] {
-        core::array::from_fn(|i| x[i].as_f64().unwrap_or(f64::NAN))
-    };
-    let line = |i: usize| {
-        let a = &v["axes"][i];
-        Line::new(vec3(&a["direction"]), vec3(&a["moment"]))
-    };
+    let p = hmd_test_kit::paper::example();
+    let line = |i: usize| Line::new(p.directions[i], p.moments[i]);
     Ok([line(0)?, line(1)?, line(2)?])
 }

@@ -202,7 +202,7 @@ fn c_headers_compile_and_match_runtime_orders_0_to_6() {
     let dir = tmp_dir("equiv");
     let paper = paper_lines();
     let mut jobs = Vec::new();
-    let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
+    let mut rng = Rng::new(0x9e37_79b9_7f4a_7c15);
     for order in 0..=6 {
         jobs.push((order, false, cases(order, paper, &mut rng)));
         // Runtime axes: the paper's lines and a random chain through the same kernel.
@@ -264,7 +264,7 @@ int main(void) {
         .arg("-o")
         .arg(&exe)
         .arg("-lm"));
-    let cases = axes_cases(&mut Rng(6));
+    let cases = axes_cases(&mut Rng::new(6));
     let mut input = String::new();
     for a in &cases {
         for x in a {

@@ -50,39 +50,14 @@ fn disassemble(dir: &std::path::Path, name: &str, source: &str) -> String {
 
 /// Asserts no conditional jump and no allocator reference; returns (instructions, calls).
 fn check_straight_line(what: &str, asm: &str) -> (usize, Vec<String>) {
-    let mut instructions = 0;
-    let mut calls = Vec::new();
-    for line in asm.lines() {
-        let fields: Vec<&str> = line.split('\t').collect();
-        if fields.len() >= 3 {
-            instructions += 1;
-            let mnemonic = fields[2].split_whitespace().next().unwrap_or("");
-            assert!(
-                !(mnemonic.starts_with('j') && mnemonic != "jmp"),
-                "{what}: conditional jump: {line}"
-            );
-            assert!(
-                !mnemonic.starts_with("loop"),
-                "{what}: loop instruction: {line}"
-            );
-        }
-        for f in ["malloc", "calloc", "realloc", "free"] {
-            assert!(
-                !line.contains(&format!("<{f}")) && !line.contains(&format!(" {f}-")),
-                "{what}: reference to {f}: {line}"
-            );
-        }
-        if line.contains("R_X86_64_PLT32") {
-            if let Some(sym) = line.split_whitespace().last() {
-                calls.push(sym.split('-').next().unwrap().to_string());
-            }
-        }
-    }
+    let d = hmd_test_kit::straight_line::disassembly_violations(asm);
+    assert!(d.violations.is_empty(), "{what}: {:#?}", d.violations);
     assert!(
-        instructions > 50,
-        "{what}: the disassembly looks empty ({instructions} instructions)"
+        d.instructions > 50,
+        "{what}: the disassembly looks empty ({} instructions)",
+        d.instructions
     );
-    (instructions, calls)
+    (d.instructions, d.calls)
 }
 
 #[test]

@@ -7,7 +7,7 @@ use hmd_codegen::{fk_kernel, ik_kernel, Axes};
 #[test]
 fn ir_matches_runtime_orders_0_to_6() {
     let paper = paper_lines();
-    let mut rng = Rng(0x1234_5678_9abc_def1);
+    let mut rng = Rng::new(0x1234_5678_9abc_def1);
     for order in 0..=6 {
         let k = order + 1;
         for (label, lines) in [("paper", paper), ("random", random_lines(&mut rng))] {
@@ -69,7 +69,7 @@ fn non_finite_targets_clear_the_finite_bit() {
         };
         let ik = ik_kernel(&spec(2, axes)).unwrap();
         let a = axes_flat(&lines);
-        let mut rng = Rng(99);
+        let mut rng = Rng::new(99);
         let good = runtime_fk(&lines, 2, &random_joints(&mut rng, 3));
         for (i, bad) in [
             (0, f64::NAN),
@@ -104,7 +104,7 @@ fn non_finite_targets_clear_the_finite_bit() {
 #[test]
 fn axis_check_matches_chain3c_new() {
     let k = hmd_codegen::check_axes_kernel().unwrap();
-    let mut rng = Rng(5);
+    let mut rng = Rng::new(5);
     let cases = axes_cases(&mut rng);
     let mut seen = std::collections::BTreeSet::new();
     for a in &cases {
@@ -120,7 +120,7 @@ fn axis_check_matches_chain3c_new() {
 
 #[test]
 fn ir_matches_runtime_orders_7_to_10() {
-    let mut rng = Rng(0xfeed);
+    let mut rng = Rng::new(0xfeed);
     for order in 7..=10 {
         let k = order + 1;
         let lines = random_lines(&mut rng);

@@ -4,67 +4,20 @@
 use crate::errors::Errors;
 use crate::interp::{Interp, Value};
 use hmd_runtime::{DualVector, Hmd};
-use proc_macro2::{Delimiter, TokenStream, TokenTree};
+use hmd_test_kit::straight_line::{scan_tokens, Scan};
+use proc_macro2::TokenStream;
 use quote::{quote, ToTokens};
 
-const CONTROL_OR_HEAP: &[&str] = &[
-    "if", "match", "loop", "while", "for", "Vec", "Box", "vec", "alloc", "String", "Rc", "Arc",
-    "unsafe", "return", "break", "continue",
-];
-const SCALAR_MATH: &[&str] = &[
-    "sqrt",
-    "sin",
-    "cos",
-    "atan2",
-    "exp",
-    "ln",
-    "abs",
-    "max",
-    "min",
-    "is_finite",
-    "to_bits",
-    "from_bits",
-    "wrapping_neg",
-];
-
 /// Control flow, heap types, macros, closures, and (with `strict`) calls other than
-/// scalar math found in `tokens` (attributes and `fn NAME(params)` skipped).
+/// scalar math found in `tokens` (the test kit's scan).
 fn violations(tokens: TokenStream, strict: bool, out: &mut Vec<String>) {
-    let trees: Vec<TokenTree> = tokens.into_iter().collect();
-    let mut i = 0;
-    while i < trees.len() {
-        match &trees[i] {
-            TokenTree::Punct(p) if p.as_char() == '#' => {
-                i += 2;
-                continue;
-            }
-            TokenTree::Punct(p) if p.as_char() == '!' => out.push("macro".into()),
-            TokenTree::Punct(p) if p.as_char() == '|' => out.push("closure".into()),
-            TokenTree::Ident(id) => {
-                let s = id.to_string();
-                if CONTROL_OR_HEAP.contains(&s.as_str()) {
-                    out.push(format!("`{s}`"));
-                }
-                if s == "fn" {
-                    i += 3;
-                    continue;
-                }
-                if let Some(TokenTree::Group(g)) = trees.get(i + 1) {
-                    let keyword = matches!(s.as_str(), "let" | "mut" | "as" | "in");
-                    if strict
-                        && g.delimiter() == Delimiter::Parenthesis
-                        && !keyword
-                        && !SCALAR_MATH.contains(&s.as_str())
-                    {
-                        out.push(format!("call of `{s}`"));
-                    }
-                }
-            }
-            TokenTree::Group(g) => violations(g.stream(), strict, out),
-            _ => {}
-        }
-        i += 1;
-    }
+    out.extend(scan_tokens(
+        tokens,
+        Scan {
+            calls: strict,
+            closures: true,
+        },
+    ));
 }
 
 /// The body of the item `fn name` inside `file`, searched recursively.

@@ -54,7 +54,11 @@ impl PaperExample {
 
     /// The target in the flat layout (9 x 2K doubles, row major).
     pub fn target_flat(&self) -> Vec<f64> {
-        self.target.iter().flatten().flat_map(|c| c.flat()).collect()
+        self.target
+            .iter()
+            .flatten()
+            .flat_map(|c| c.flat())
+            .collect()
     }
 }
 
@@ -92,14 +96,23 @@ mod tests {
     #[test]
     fn the_copy_in_examples_is_the_shared_vector() {
         // The shared vectors sit beside the repository on the developers' machines and CI.
-        let shared = concat!(env!("CARGO_MANIFEST_DIR"), "/../../shared/vectors/paper_example.json");
+        let shared = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../shared/vectors/paper_example.json"
+        );
         if let Ok(text) = std::fs::read_to_string(shared) {
             let a: serde_json::Value = serde_json::from_str(&text).unwrap();
             let b: serde_json::Value = serde_json::from_str(super::PAPER_JSON).unwrap();
-            assert_eq!(a, b, "examples/paper_example.json differs from shared/vectors");
+            assert_eq!(
+                a, b,
+                "examples/paper_example.json differs from shared/vectors"
+            );
         }
         let p = super::example();
         assert_eq!(p.order, 3);
-        assert_eq!(p.moments[1][2], -p.moments[1][0], "ERRATA 1: u2's moment z = -x");
+        assert_eq!(
+            p.moments[1][2], -p.moments[1][0],
+            "ERRATA 1: u2's moment z = -x"
+        );
     }
 }

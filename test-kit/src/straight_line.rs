@@ -26,16 +26,37 @@ pub const FORBIDDEN: &[&str] = &[
     "HashMap", "BTreeMap", "unsafe", "return", "break", "continue",
 ];
 
+/// What [`scan_tokens`] reports besides forbidden identifiers and macro invocations.
+#[derive(Clone, Copy, Debug)]
+pub struct Scan {
+    /// Report calls of anything but [`SCALAR_MATH`] (off for wrapper code that calls the
+    /// kernels).
+    pub calls: bool,
+    /// Report closures (a `|` token: only for code without bitwise or).
+    pub closures: bool,
+}
+
 /// What in `tokens` is not straight-line code: forbidden identifiers, macro invocations and
 /// calls of anything but [`SCALAR_MATH`] (attributes and the parameter list of each
 /// `fn NAME(..)` are skipped). Empty when the code is straight-line.
 pub fn token_violations(tokens: TokenStream) -> Vec<String> {
+    scan_tokens(
+        tokens,
+        Scan {
+            calls: true,
+            closures: false,
+        },
+    )
+}
+
+/// [`token_violations`] with a choice of what else to report.
+pub fn scan_tokens(tokens: TokenStream, what: Scan) -> Vec<String> {
     let mut out = Vec::new();
-    scan(tokens, &mut out);
+    scan(tokens, what, &mut out);
     out
 }
 
-fn scan(tokens: TokenStream, violations: &mut Vec<String>) {
+fn scan(tokens: TokenStream, what: Scan, violations: &mut Vec<String>) {
     let trees: Vec<TokenTree> = tokens.into_iter().collect();
     let mut i = 0;
     while i < trees.len() {
@@ -47,6 +68,9 @@ fn scan(tokens: TokenStream, violations: &mut Vec<String>) {
             }
             TokenTree::Punct(p) if p.as_char() == '!' => {
                 violations.push(format!("macro invocation near token {i}"));
+            }
+            TokenTree::Punct(p) if what.closures && p.as_char() == '|' => {
+                violations.push(format!("closure near token {i}"));
             }
             TokenTree::Ident(id) => {
                 let s = id.to_string();
@@ -61,7 +85,8 @@ fn scan(tokens: TokenStream, violations: &mut Vec<String>) {
                 if let Some(TokenTree::Group(g)) = trees.get(i + 1) {
                     // `let (t0, t1): (f64, f64);` declares; keywords are not callees.
                     let keyword = matches!(s.as_str(), "let" | "mut" | "as" | "in");
-                    if g.delimiter() == Delimiter::Parenthesis
+                    if what.calls
+                        && g.delimiter() == Delimiter::Parenthesis
                         && !keyword
                         && !SCALAR_MATH.contains(&s.as_str())
                     {
@@ -69,7 +94,7 @@ fn scan(tokens: TokenStream, violations: &mut Vec<String>) {
                     }
                 }
             }
-            TokenTree::Group(g) => scan(g.stream(), violations),
+            TokenTree::Group(g) => scan(g.stream(), what, violations),
             _ => {}
         }
         i += 1;
@@ -110,7 +135,8 @@ pub fn disassembly_violations(asm: &str) -> Disassembly {
         }
         if line.contains("R_X86_64_PLT32") {
             if let Some(sym) = line.split_whitespace().last() {
-                d.calls.push(sym.split('-').next().unwrap_or(sym).to_string());
+                d.calls
+                    .push(sym.split('-').next().unwrap_or(sym).to_string());
             }
         }
     }
@@ -124,7 +150,10 @@ mod tests {
     #[test]
     fn the_token_scan_catches_branches_loops_heap_and_calls() {
         for (src, what) in [
-            ("fn f(x: f64) { let t = if x > 0.0 { 1.0 } else { 2.0 }; }", "`if`"),
+            (
+                "fn f(x: f64) { let t = if x > 0.0 { 1.0 } else { 2.0 }; }",
+                "`if`",
+            ),
             ("fn f() { for i in 0..3 {} }", "`for`"),
             ("fn f() { let v = Vec::new(); }", "`Vec`"),
             ("fn f(x: f64) { let y = helper(x); }", "call of `helper`"),

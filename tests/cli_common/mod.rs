@@ -39,8 +39,7 @@ pub fn scratch(name: &str) -> PathBuf {
 
 /// The paper's example vector (a copy of shared/vectors/paper_example.json).
 pub fn paper_example() -> Value {
-    let text = std::fs::read_to_string(root().join("examples/paper_example.json")).unwrap();
-    serde_json::from_str(&text).unwrap()
+    serde_json::from_str(hmd_test_kit::paper::PAPER_JSON).unwrap()
 }
 
 fn floats(v: &Value) -> Vec<f64> {

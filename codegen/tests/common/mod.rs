@@ -3,52 +3,19 @@
 
 use hmd_codegen::{Axes, KernelSpec};
 use hmd_runtime::{Chain3C, DualTensor, Hmd, Line};
-use serde_json::Value;
-
-pub const PAPER_JSON: &str = include_str!("../../../examples/paper_example.json");
-
-fn vec3(v: &Value) -> [f64; 3] {
-    core::array::from_fn(|i| v[i].as_f64().expect("number"))
-}
 
 /// The joint lines of the paper's example (Fig. 1, corrected u2).
 pub fn paper_lines() -> [Line<f64>; 3] {
-    let v: Value = serde_json::from_str(PAPER_JSON).expect("paper_example.json parses");
-    core::array::from_fn(|i| {
-        let a = &v["axes"][i];
-        Line::new(vec3(&a["direction"]), vec3(&a["moment"])).expect("unit line")
-    })
+    let p = hmd_test_kit::paper::example();
+    core::array::from_fn(|i| Line::new(p.directions[i], p.moments[i]).expect("unit line"))
 }
 
 /// The paper's order-3 target, flat (9 x 8 doubles).
 pub fn paper_target_flat() -> Vec<f64> {
-    let v: Value = serde_json::from_str(PAPER_JSON).unwrap();
-    let t = &v["target_row_major"];
-    let mut out = Vec::new();
-    for i in 0..3 {
-        for j in 0..3 {
-            for key in ["re", "du"] {
-                for c in t[i][j][key].as_array().unwrap() {
-                    out.push(c.as_f64().unwrap());
-                }
-            }
-        }
-    }
-    out
+    hmd_test_kit::paper::example().target_flat()
 }
 
-/// A deterministic pseudo-random generator (xorshift64*), uniform in [lo, hi).
-pub struct Rng(pub u64);
-
-impl Rng {
-    pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        let x = self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11;
-        lo + (hi - lo) * (x as f64 / (1u64 << 53) as f64)
-    }
-}
+pub use hmd_test_kit::Rng;
 
 /// Random joint hyper-states, flat (3 x 2K).
 pub fn random_joints(rng: &mut Rng, k: usize) -> Vec<f64> {

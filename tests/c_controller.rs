@@ -1,6 +1,8 @@
 //! examples/c-controller builds with its Makefile (header emitted by the codegen library)
 //! and prints the joint rates the runtime computes for the same sampled trajectory.
 
+// The runtime references of the compiler's own tests (dynamic order over const K).
+#[path = "../codegen/tests/common/mod.rs"]
 mod common;
 use common::*;
 use hmd_codegen::{write_c_header, Axes};
@@ -18,7 +20,7 @@ fn c_controller_example_builds_runs_and_matches_runtime() {
         &build.join("paper_arm.h"),
     )
     .unwrap();
-    let example = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/c-controller");
+    let example = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/c-controller");
     let exe = build.join("controller");
     let out = Command::new("make")
         .arg("-C")
