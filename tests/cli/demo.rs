@@ -1,7 +1,6 @@
 //! `hmd demo` against the paper's printed Fig. 2 and Table 1.
 
-mod cli_common;
-use cli_common::{angle_distance, hmd, paper_example};
+use crate::common::{angle_distance, hmd, paper_example};
 
 /// Fig. 2 as printed in the paper (alpha1 of the primary solution checked separately).
 const FIG2: [&str; 5] = [

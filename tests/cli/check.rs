@@ -1,7 +1,6 @@
 //! `hmd check` and `--help` on every command.
 
-mod cli_common;
-use cli_common::{hmd, scratch};
+use crate::common::{hmd, scratch};
 
 fn value_after(out: &str, key: &str) -> f64 {
     let i = out.find(key).unwrap_or_else(|| panic!("{key} in {out}")) + key.len();

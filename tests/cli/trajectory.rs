@@ -2,8 +2,7 @@
 //! here with nalgebra (forward kinematics of each row), and an exactly known motion
 //! across alpha = pi (branch tracking and unwrapping).
 
-mod cli_common;
-use cli_common::*;
+use crate::common::*;
 use hmd_runtime::nalgebra::{Matrix4, Rotation3, Unit, Vector3};
 use hmd_runtime::{Hmd, HyperState};
 use std::collections::HashMap;

@@ -1,7 +1,6 @@
 //! `hmd emit-c`, `hmd emit-rust` and `hmd stats` on the example robots.
 
-mod cli_common;
-use cli_common::{hmd, scratch};
+use crate::common::{hmd, scratch};
 
 #[test]
 fn emit_c_writes_a_header_for_the_robot() {

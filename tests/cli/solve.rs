@@ -1,8 +1,7 @@
 //! `hmd solve` and `hmd fk` on the example files, checked against the paper's Fig. 2 and
 //! against forward kinematics recomputed here with hmd-runtime.
 
-mod cli_common;
-use cli_common::*;
+use crate::common::*;
 use hmd_runtime::{residual, Hmd, HyperState};
 use serde_json::Value;
 

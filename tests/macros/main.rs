@@ -1,0 +1,8 @@
+//! `#[chain3c]` and `#[kernel]` expanded in a user's crate: one test binary for the macro
+//! suites (one link instead of four). The allocation test keeps its own binary (it installs
+//! a global allocator), and so does the trybuild UI suite (tests/compiletest.rs).
+
+mod kernel_fn;
+mod kernels;
+mod paper;
+mod straight_line;
