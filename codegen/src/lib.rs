@@ -95,6 +95,7 @@
 //! [`write_c_header`] writes a header from a `build.rs` (only if its content changed).
 
 #![warn(missing_docs)]
+#![forbid(unsafe_code)]
 
 mod c;
 pub mod ir;

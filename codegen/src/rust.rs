@@ -277,7 +277,7 @@ pub(crate) fn kernels(spec: &KernelSpec) -> Result<TokenStream, CodegenError> {
         let check = kernel_tokens(
             &check_axes_kernel()?,
             "check_axes_flat",
-            "Axis conditions of the Main Theorem: flags[0] = 7 (unit lines 1, u2 not parallel to u1 2, nor to u3 4) when valid.",
+            "Axis conditions of the Main Theorem: `flags[0] = 7` (unit lines 1, u2 not parallel to u1 2, nor to u3 4) when valid.",
         )?;
         return Ok(quote!(#ik #fk #check));
     }

@@ -17,6 +17,7 @@
 //! reported together.
 
 #![warn(missing_docs)]
+#![forbid(unsafe_code)]
 
 mod check;
 mod errors;

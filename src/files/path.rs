@@ -94,7 +94,7 @@ pub enum StartPose {
 pub struct Screw {
     /// The screw axis in the base frame.
     pub line: Line<f64>,
-    /// Total rotation [rad].
+    /// Total rotation, in rad.
     pub angle: f64,
     /// Total translation along the axis.
     pub distance: f64,
@@ -103,7 +103,7 @@ pub struct Screw {
 /// A path file.
 #[derive(Clone, Debug, PartialEq)]
 pub struct PathSpec {
-    /// Duration [s].
+    /// Duration, in s.
     pub duration: f64,
     /// The time law.
     pub time_law: TimeLaw,

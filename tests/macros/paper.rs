@@ -63,8 +63,8 @@ fn chain3c_reproduces_fig2() {
             "branch {b}: {}",
             branch.fk_residual
         );
-        for j in 0..3 {
-            let want = hmd4(&fig2[b][j]);
+        for (j, want) in fig2[b].iter().enumerate() {
+            let want = hmd4(want);
             assert_close(
                 &branch.joints[j],
                 &want,
@@ -86,8 +86,8 @@ fn flat_kernel_reproduces_fig2() {
     let mut status = [0u32; 2];
     PaperArm::ik_flat(&flat, &mut joints, &mut status);
     assert_eq!(status, [Status::VALID.0; 2]);
-    for b in 0..2 {
-        for j in 0..3 {
+    for (b, printed) in fig2.iter().enumerate() {
+        for (j, want) in printed.iter().enumerate() {
             let o = (3 * b + j) * 8;
             let got = Hmd::from_coefficients(
                 core::array::from_fn(|k| joints[o + k]),
@@ -95,7 +95,7 @@ fn flat_kernel_reproduces_fig2() {
             );
             assert_close(
                 &got,
-                &hmd4(&fig2[b][j]),
+                &hmd4(want),
                 &format!("flat branch {b} joint {}", j + 1),
             );
         }
