@@ -3,21 +3,11 @@
 
 mod common;
 
-use common::{cross, dot};
+use common::{cross, dot, paper_chain};
 use hmd_runtime::nalgebra::{Isometry3, Matrix4, Vector3};
 use hmd_runtime::{
     Chain3C, ChainError, DualTensor, Hmd, HyperState, IkError, Line, LineError, Status, TargetError,
 };
-
-fn paper_chain() -> Chain3C<f64> {
-    let s = core::f64::consts::FRAC_1_SQRT_2;
-    Chain3C::new([
-        Line::new([1.0, 0.0, 0.0], [0.0, 0.0, 1.0]).unwrap(),
-        Line::new([s, 0.0, s], [0.5 * s, 0.0, -0.5 * s]).unwrap(),
-        Line::new([-s, -s, 0.0], [1.0, -1.0, 0.0]).unwrap(),
-    ])
-    .unwrap()
-}
 
 /// u1 = x, u2 at 30 degrees from x in the xy plane, u3 = x: reachable targets have
 /// `x . R x` in [cos 60deg, 1] (Eq. 21).

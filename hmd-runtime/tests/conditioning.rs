@@ -2,7 +2,7 @@
 //! degenerate sets.
 
 mod common;
-use common::{conditioning, cross, dot, random_chain, random_joint, Rng};
+use common::{conditioning, cross, dot, paper_chain, random_chain, random_joint, Rng};
 use hmd_runtime::{Chain3C, Hmd, Line};
 
 #[test]
@@ -21,16 +21,6 @@ fn conditioning_matches_an_independent_computation() {
         );
         assert!((0.0..=1.0 + 1e-12).contains(&c.min()));
     }
-}
-
-fn paper_chain() -> Chain3C<f64> {
-    let s = core::f64::consts::FRAC_1_SQRT_2;
-    Chain3C::new([
-        Line::new([1.0, 0.0, 0.0], [0.0, 0.0, 1.0]).unwrap(),
-        Line::new([s, 0.0, s], [0.5 * s, 0.0, -0.5 * s]).unwrap(),
-        Line::new([-s, -s, 0.0], [1.0, -1.0, 0.0]).unwrap(),
-    ])
-    .unwrap()
 }
 
 #[test]

@@ -1,21 +1,17 @@
 //! No heap allocation in forward or inverse kinematics: a counting global allocator that
 //! counts only allocations made on the current thread between start and stop markers.
 
-use hmd_runtime::{Chain3C, Hmd, HyperState, Line};
+use hmd_runtime::{Chain3C, Hmd, HyperState};
 use hmd_test_kit::{allocations, CountingAllocator};
 use std::hint::black_box;
 
 #[global_allocator]
 static GLOBAL: CountingAllocator = CountingAllocator;
 
+mod common;
+
 fn chain() -> Chain3C<f64> {
-    let s = core::f64::consts::FRAC_1_SQRT_2;
-    Chain3C::new([
-        Line::new([1.0, 0.0, 0.0], [0.0, 0.0, 1.0]).unwrap(),
-        Line::new([s, 0.0, s], [0.5 * s, 0.0, -0.5 * s]).unwrap(),
-        Line::new([-s, -s, 0.0], [1.0, -1.0, 0.0]).unwrap(),
-    ])
-    .unwrap()
+    common::paper_chain()
 }
 
 fn check<const K: usize>() {

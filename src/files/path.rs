@@ -434,12 +434,10 @@ distance = 0.25
 "#;
 
     fn chain() -> Chain3C<f64> {
-        let s = core::f64::consts::FRAC_1_SQRT_2;
-        Chain3C::new([
-            Line::new([1.0, 0.0, 0.0], [0.0, 0.0, 1.0]).unwrap(),
-            Line::new([s, 0.0, s], [0.5 * s, 0.0, -0.5 * s]).unwrap(),
-            Line::new([-s, -s, 0.0], [1.0, -1.0, 0.0]).unwrap(),
-        ])
+        let p = hmd_test_kit::paper::example();
+        Chain3C::new(core::array::from_fn(|i| {
+            Line::new(p.directions[i], p.moments[i]).unwrap()
+        }))
         .unwrap()
     }
 

@@ -6,6 +6,15 @@ use hmd_runtime::{Chain3C, Hmd, Line};
 
 pub use hmd_test_kit::Rng;
 
+/// The chain of the paper's example (Fig. 1, corrected u2), from the test kit.
+pub fn paper_chain() -> Chain3C<f64> {
+    let p = hmd_test_kit::paper::example();
+    Chain3C::new(core::array::from_fn(|i| {
+        Line::new(p.directions[i], p.moments[i]).expect("unit line")
+    }))
+    .expect("valid chain")
+}
+
 pub fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
