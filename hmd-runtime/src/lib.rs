@@ -45,6 +45,7 @@ mod hmd;
 mod hyper_state;
 mod line;
 mod multidual;
+mod opw;
 mod real;
 mod status;
 mod tensor;
@@ -58,6 +59,11 @@ pub use hyper_state::{HyperState, Invariants, TargetError, ORTHOGONALITY_TOL};
 pub use line::{Line, LineError, LINE_ORTHOGONALITY_TOL};
 pub use multidual::Multidual;
 pub use nalgebra;
+pub use opw::{
+    opw_min_conditioning, OpwArm, OpwBranch, OpwConditioning, OpwError, OpwParameter,
+    OpwParameters, OpwSolution, RawOpwSolution, OPW_ACCURACY, OPW_ERROR_GAIN, OPW_LENGTH_TOL,
+    OPW_REACHABLE_TOL,
+};
 pub use real::Real;
 pub use status::{IkError, LengthError, Status};
 pub use tensor::{DualTensor, DualVector};

@@ -1,0 +1,633 @@
+//! Industrial 6R arms with an ortho-parallel basis and a spherical wrist (OPW class,
+//! Brandstötter, Angerer and Hofbaur 2014): forward kinematics on the hyper-state and the
+//! closed-form inverse of all 8 branches, evaluated in multidual arithmetic, branch-free.
+//!
+//! # Geometry and joint convention
+//!
+//! Seven lengths `a1, a2, b, c1, c2, c3, c4` (the paper's Fig. 2). With model angles
+//! `q = sign * joint - offset` (per joint), at `q = 0` the arm stands upright:
+//! joint 1 is the z axis, joints 2 and 3 are parallel to y through `(a1, 0, c1)` and
+//! `(a1, 0, c1 + c2)`, joints 4, 5, 6 are z, y, z through the wrist centre
+//! `(a1 + a2, b, c1 + c2 + c3)` and the flange sits `c4` above it with the base
+//! orientation. The flange pose is the product of screw exponentials of these lines
+//! (as for [`crate::Chain3C`], Eq. 17) times that zero pose, so the target is the same
+//! HMD tensor `R + eps0 (rho x) R` (Eq. 5) that [`HyperState`] validates and converts.
+//!
+//! # Branch slots (fixed)
+//!
+//! `slot = 4 * shoulder + 2 * elbow + wrist`, in model angles (before offsets and sign
+//! corrections):
+//!
+//! | slot | shoulder | elbow | wrist |
+//! |---|---|---|---|
+//! | 0 | front | up   | no flip |
+//! | 1 | front | up   | flip    |
+//! | 2 | front | down | no flip |
+//! | 3 | front | down | flip    |
+//! | 4 | back  | up   | no flip |
+//! | 5 | back  | up   | flip    |
+//! | 6 | back  | down | no flip |
+//! | 7 | back  | down | flip    |
+//!
+//! - shoulder *front*: the wrist centre is on the `+x` side of joint 1 in the arm's
+//!   frame (its distance `rho` from the joint-1 axis, less the `b` offset, is measured
+//!   along the direction of `a1`); *back*: joint 1 turned by about pi, the arm reaching
+//!   over its own base.
+//! - elbow *up*: joint 3 lies above the line from joint 2 to the wrist centre, in the
+//!   arm's vertical plane; *down*: below it. (Front up has `q3 + atan2(a2, c3)` in
+//!   `[0, pi]`, back up in `[-pi, 0]`.)
+//! - wrist *no flip*: `q5` in `[0, pi]`; *flip*: `q4 + pi, -q5, q6 + pi`.
+//!
+//! # Status (bits of [`Status`], computed without branching)
+//!
+//! - `REACHABLE`: the square roots have non-negative arguments on real parts, within
+//!   [`OPW_REACHABLE_TOL`]: the wrist centre is at least `|b|` from the joint-1 axis,
+//!   and the triangle joint 2 - joint 3 - wrist centre closes (elbow).
+//! - `REGULAR`: away from the shoulder and elbow singularities, in the order-aware sense
+//!   below, with `m = min(rho / (|a1| + c2 + kappa), sin(elbow))`, `rho` the distance
+//!   of the wrist centre from the joint-1 axis in the arm plane, `kappa = |(a2, c3)|`,
+//!   and `sin(elbow)` the sine of the interior angle at joint 3 (0 stretched or folded).
+//! - `NONDEGENERATE`: away from the wrist singularity, `m = |sin q5|`.
+//! - `FINITE`: every output coefficient is finite.
+//!
+//! Order-aware rule: near a singularity the k-th Taylor coefficient of a joint loses
+//! accuracy like `eps / m^(k+1)`; a measure `m` passes at order n when
+//! `m^(n+1) > OPW_ERROR_GAIN * f64::EPSILON / OPW_ACCURACY`, that is when
+//! `m > opw_min_conditioning(n)`. The constants hold for f64 and for targets whose
+//! Taylor coefficients are of the order of the arm's size (lengths) and of 1 (angles) in
+//! the chosen time unit; faster motions need a smaller time step in the series.
+
+use crate::{residual, DualTensor, Hmd, HyperState, Line, Multidual, Real, Status};
+use core::f64::consts::PI;
+use core::fmt;
+
+/// REACHABLE is set when the square-root arguments are `>= -OPW_REACHABLE_TOL` times
+/// their scale (`(|a1| + c2 + kappa)^2` and `(2 c2 kappa)^2`) on real parts.
+pub const OPW_REACHABLE_TOL: f64 = 1e-12;
+/// The relative accuracy that a valid OPW branch guarantees for each joint coefficient
+/// (relative to `max(1, |value|)`), for targets with coefficients of order 1.
+pub const OPW_ACCURACY: f64 = 1e-9;
+/// Error gain of the order-aware rule: coefficient k of a joint is within
+/// `OPW_ERROR_GAIN * eps / m^(k+1)` (measured with the tests' sweeps, with margin).
+pub const OPW_ERROR_GAIN: f64 = 100.0;
+/// Smallest relative length accepted for `c2` and `kappa = |(a2, c3)|`, relative to the
+/// sum of the absolute lengths.
+pub const OPW_LENGTH_TOL: f64 = 1e-9;
+
+/// The smallest conditioning measure `m` (REGULAR, NONDEGENERATE) accepted at order
+/// `n`: `(OPW_ERROR_GAIN eps / OPW_ACCURACY)^(1 / (n + 1))`.
+pub fn opw_min_conditioning(order: usize) -> f64 {
+    (OPW_ERROR_GAIN * f64::EPSILON / OPW_ACCURACY).powf(1.0 / (order as f64 + 1.0))
+}
+
+/// The seven lengths of an OPW arm (Brandstötter et al. 2014, Fig. 2).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OpwParameters<T> {
+    /// Offset of joint 2 from joint 1 along x.
+    pub a1: T,
+    /// Offset of the wrist centre from joint 3 along x (often negative).
+    pub a2: T,
+    /// Lateral offset along y.
+    pub b: T,
+    /// Height of joint 2 above the base.
+    pub c1: T,
+    /// Length from joint 2 to joint 3.
+    pub c2: T,
+    /// Length from joint 3 to the wrist centre along z.
+    pub c3: T,
+    /// Length from the wrist centre to the flange.
+    pub c4: T,
+}
+
+/// Which parameter of an OPW arm an error is about.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum OpwParameter {
+    /// `a1`.
+    A1,
+    /// `a2`.
+    A2,
+    /// `b`.
+    B,
+    /// `c1`.
+    C1,
+    /// `c2`.
+    C2,
+    /// `c3`.
+    C3,
+    /// `c4`.
+    C4,
+    /// The offset of a joint, 1-based.
+    Offset(usize),
+    /// The sign correction of a joint, 1-based.
+    SignCorrection(usize),
+}
+
+impl fmt::Display for OpwParameter {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            OpwParameter::A1 => f.write_str("a1"),
+            OpwParameter::A2 => f.write_str("a2"),
+            OpwParameter::B => f.write_str("b"),
+            OpwParameter::C1 => f.write_str("c1"),
+            OpwParameter::C2 => f.write_str("c2"),
+            OpwParameter::C3 => f.write_str("c3"),
+            OpwParameter::C4 => f.write_str("c4"),
+            OpwParameter::Offset(j) => write!(f, "offset of joint {j}"),
+            OpwParameter::SignCorrection(j) => write!(f, "sign correction of joint {j}"),
+        }
+    }
+}
+
+/// Why parameters do not make an OPW arm the closed-form inverse applies to.
+#[derive(Clone, Debug, PartialEq)]
+pub enum OpwError {
+    /// A length or an offset is NaN or infinite.
+    NotFinite {
+        /// Which one.
+        parameter: OpwParameter,
+    },
+    /// `c2` (joint 2 to joint 3) is not positive.
+    NonPositiveC2 {
+        /// The value given.
+        c2: f64,
+        /// The smallest accepted (`OPW_LENGTH_TOL` times the sum of the lengths).
+        min: f64,
+    },
+    /// `kappa = |(a2, c3)|`, the distance from joint 3 to the wrist centre, is ~0.
+    ZeroForearm {
+        /// `a2` given.
+        a2: f64,
+        /// `c3` given.
+        c3: f64,
+        /// The smallest accepted kappa.
+        min: f64,
+    },
+    /// A sign correction is neither +1 nor -1.
+    BadSignCorrection {
+        /// Joint, 1-based.
+        joint: usize,
+        /// The value given.
+        value: i8,
+    },
+}
+
+impl fmt::Display for OpwError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            OpwError::NotFinite { parameter } => write!(f, "OPW parameter {parameter} is not finite"),
+            OpwError::NonPositiveC2 { c2, min } => write!(
+                f,
+                "OPW parameter c2 = {c2} must be positive (at least {min:e}): it is the length from joint 2 to joint 3"
+            ),
+            OpwError::ZeroForearm { a2, c3, min } => write!(
+                f,
+                "OPW parameters a2 = {a2}, c3 = {c3}: the distance sqrt(a2^2 + c3^2) from joint 3 to the wrist centre must be positive (at least {min:e})"
+            ),
+            OpwError::BadSignCorrection { joint, value } => write!(
+                f,
+                "OPW sign correction of joint {joint} is {value}, must be +1 or -1"
+            ),
+        }
+    }
+}
+
+impl std::error::Error for OpwError {}
+
+/// An OPW arm: lengths, joint offsets and sign corrections. Joint values relate to the
+/// model angles of the paper by `q = sign * joint - offset`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OpwArm<T> {
+    params: OpwParameters<T>,
+    offsets: [T; 6],
+    signs: [T; 6],
+}
+
+/// The raw output of the OPW inverse kernel: 8 branches in the fixed slots of the module
+/// documentation, and their status as scalars.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RawOpwSolution<T, const K: usize> {
+    /// `joints[slot][joint]`: `re` the joint angle's Taylor coefficients, `du` zero
+    /// (revolute joints do not translate).
+    pub joints: [[Hmd<T, K>; 6]; 8],
+    /// Status bits of each branch as a scalar `sum bit_i 2^i` (DESIGN.md table).
+    pub status: [T; 8],
+}
+
+impl<const K: usize> RawOpwSolution<f64, K> {
+    /// The status words as `u32` bits.
+    pub fn status_bits(&self) -> [u32; 8] {
+        self.status.map(|s| s as u32)
+    }
+}
+
+/// Conditioning of one OPW branch at a target, from real parts, both in [0, 1].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OpwConditioning {
+    /// `min(rho / (|a1| + c2 + kappa), sin(elbow))`: 0 at a shoulder or elbow singularity.
+    pub arm: f64,
+    /// `|sin q5|`: 0 at the wrist singularity.
+    pub wrist: f64,
+}
+
+/// One branch of the OPW inverse: joint hyper-states, status and FK residual.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OpwBranch<const K: usize> {
+    /// Joint values base to tip (`re` the angle, `du` zero).
+    pub joints: [Hmd<f64, K>; 6],
+    /// Which conditions hold (DESIGN.md status bits).
+    pub status: Status,
+    /// Largest absolute coefficient difference between the forward kinematics of
+    /// `joints` and the target (infinite if either is not finite).
+    pub fk_residual: f64,
+}
+
+/// All 8 branches of the OPW inverse, in the fixed slots of the module documentation.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OpwSolution<const K: usize> {
+    /// `branches[slot]`.
+    pub branches: [OpwBranch<K>; 8],
+}
+
+impl<const K: usize> OpwSolution<K> {
+    /// The branches with every status bit set.
+    pub fn valid(&self) -> impl Iterator<Item = &OpwBranch<K>> {
+        self.branches.iter().filter(|b| b.status.is_valid())
+    }
+}
+
+/// `x` wrapped from (-2 pi, 2 pi] into (-pi, pi], without branching.
+fn wrap<T: Real>(x: T) -> T {
+    let (pi, tau) = (T::from_f64(PI), T::from_f64(2.0 * PI));
+    x + tau * x.le_flag(-pi) - tau * pi.lt_flag(x)
+}
+
+/// `x + pi` for `x` in (-pi, pi], wrapped into (-pi, pi].
+fn add_pi<T: Real, const K: usize>(mut x: Multidual<T, K>) -> Multidual<T, K> {
+    x.c[0] = wrap(x.c[0] + T::from_f64(PI));
+    x
+}
+
+/// A multidual constant.
+fn cst<T: Real, const K: usize>(x: T) -> Multidual<T, K> {
+    Multidual::constant(x)
+}
+
+/// Everything the inverse computes: joints, status and the conditioning measures.
+struct Inverse<T, const K: usize> {
+    raw: RawOpwSolution<T, K>,
+    arm: [T; 8],
+    wrist: [T; 8],
+}
+
+impl<T: Real> OpwArm<T> {
+    /// An arm from parameters without checks (symbolic tracing, or values already
+    /// validated by [`OpwArm::new`]); `signs` must be +1 or -1 and offsets in (-pi, pi].
+    pub fn new_unchecked(params: OpwParameters<T>, offsets: [T; 6], signs: [T; 6]) -> Self {
+        OpwArm {
+            params,
+            offsets,
+            signs,
+        }
+    }
+
+    /// The seven lengths.
+    pub fn parameters(&self) -> &OpwParameters<T> {
+        &self.params
+    }
+
+    /// The joint offsets (`q = sign * joint - offset`).
+    pub fn offsets(&self) -> &[T; 6] {
+        &self.offsets
+    }
+
+    /// The sign corrections, +1 or -1.
+    pub fn sign_corrections(&self) -> &[T; 6] {
+        &self.signs
+    }
+
+    /// The six joint lines at the zero configuration (model angles 0), base to tip.
+    pub fn joint_lines(&self) -> [Line<T>; 6] {
+        let p = &self.params;
+        let o = T::zero();
+        let (z, y) = ([o, o, T::one()], [o, T::one(), o]);
+        // moment = point x direction.
+        let m = |pt: [T; 3], u: [T; 3]| {
+            [
+                pt[1] * u[2] - pt[2] * u[1],
+                pt[2] * u[0] - pt[0] * u[2],
+                pt[0] * u[1] - pt[1] * u[0],
+            ]
+        };
+        let j2 = [p.a1, o, p.c1];
+        let j3 = [p.a1, o, p.c1 + p.c2];
+        let wc = [p.a1 + p.a2, p.b, p.c1 + p.c2 + p.c3];
+        [
+            Line::new_unchecked(z, [o; 3]),
+            Line::new_unchecked(y, m(j2, y)),
+            Line::new_unchecked(y, m(j3, y)),
+            Line::new_unchecked(z, m(wc, z)),
+            Line::new_unchecked(y, m(wc, y)),
+            Line::new_unchecked(z, m(wc, z)),
+        ]
+    }
+
+    /// Model angles `q = sign * joint - offset` of a joint hyper-state.
+    fn model_angle<const K: usize>(&self, i: usize, joint: &Hmd<T, K>) -> Hmd<T, K> {
+        let mut q = joint.scale(self.signs[i]);
+        q.re.c[0] -= self.offsets[i];
+        q
+    }
+
+    /// Forward kinematics on the hyper-state: the flange's HMD tensor for six joint
+    /// hyper-states (base to tip; `re` the angle, `du` a translation along the joint
+    /// line, zero for revolute joints): `exp(q1 L1) ... exp(q6 L6) G0` (Eq. 17) with the
+    /// lines of [`OpwArm::joint_lines`] and `G0` the flange pose at `q = 0`.
+    pub fn forward_tensor<const K: usize>(&self, joints: &[Hmd<T, K>; 6]) -> DualTensor<T, K> {
+        let lines = self.joint_lines();
+        let mut t = lines[0].screw(&self.model_angle(0, &joints[0]));
+        for i in 1..6 {
+            t = t.mul_tensor(&lines[i].screw(&self.model_angle(i, &joints[i])));
+        }
+        // Times G0 = (I + eps0 (p0 x)) I, a dual constant: entry (k, j) of (p0 x).
+        let p = &self.params;
+        let p0 = [p.a1 + p.a2, p.b, p.c1 + p.c2 + p.c3 + p.c4];
+        let o = T::zero();
+        let s = [[o, -p0[2], p0[1]], [p0[2], o, -p0[0]], [-p0[1], p0[0], o]];
+        DualTensor([0, 1, 2].map(|i| {
+            [0, 1, 2].map(|j| {
+                let mut e = t.0[i][j];
+                for (k, sk) in s.iter().enumerate() {
+                    e.du += t.0[i][k].re.scale(sk[j]);
+                }
+                e
+            })
+        }))
+    }
+
+    /// The closed-form inverse (Brandstötter et al. 2014, Sec. 3), branch-free: all 8
+    /// branches in the fixed slots of the module documentation, with status words.
+    pub fn inverse_raw<const K: usize>(&self, target: &DualTensor<T, K>) -> RawOpwSolution<T, K> {
+        self.solve(target).raw
+    }
+
+    fn solve<const K: usize>(&self, target: &DualTensor<T, K>) -> Inverse<T, K> {
+        let p = self.params;
+        let zero = T::zero();
+        let two = T::from_f64(2.0);
+        let (r, pos) = target.rotation_translation();
+        // Wrist centre c = p - c4 R z.
+        let cx = pos[0] - r[0][2].scale(p.c4);
+        let cy = pos[1] - r[1][2].scale(p.c4);
+        let cz = pos[2] - r[2][2].scale(p.c4);
+
+        // Shoulder: rho = sqrt(cx^2 + cy^2 - b^2), the wrist centre's distance from
+        // the joint-1 axis in the arm plane. In the frame turned by q1 the wrist centre
+        // is at (rho, b) (front) or (-rho, b) (back).
+        let mut r2 = cx * cx + cy * cy;
+        r2.c[0] -= p.b * p.b;
+        let r2_0 = r2.c[0];
+        r2.c[0] = r2_0.max(zero);
+        let rho = r2.sqrt();
+        let q1_front = (cy * rho - cx.scale(p.b)).atan2(&(cx * rho + cy.scale(p.b)));
+        let q1_back = (-(cy * rho) - cx.scale(p.b)).atan2(&(cy.scale(p.b) - cx * rho));
+
+        // Arm plane: the wrist centre relative to joint 2 is (u, v), u horizontal along
+        // the arm, v vertical. The triangle joint 2 - joint 3 - wrist centre has sides
+        // s = |(u, v)|, c2, kappa; with B = s^2 - c2^2 - kappa^2 and A = B + 2 c2^2,
+        // W = 4 c2^2 kappa^2 - B^2 = (4 area)^2 serves both angles:
+        //   angle at joint 2 = atan2(sqrt W, A), elbow = atan2(sqrt W, B)
+        // (the paper's arc cosines, without dividing by s).
+        let kappa2 = p.a2 * p.a2 + p.c3 * p.c3;
+        let kappa = kappa2.sqrt();
+        let c2sq = p.c2 * p.c2;
+        let reach = p.a1.abs() + p.c2 + kappa;
+        let v = cz - cst(p.c1);
+        let triangle = |u: Multidual<T, K>| {
+            let mut b = u * u + v * v;
+            b.c[0] -= c2sq + kappa2;
+            let mut a = b;
+            a.c[0] += two * c2sq;
+            let mut w2 = (b * b).scale(-T::one());
+            w2.c[0] += T::from_f64(4.0) * c2sq * kappa2;
+            let w2_0 = w2.c[0];
+            w2.c[0] = w2_0.max(zero);
+            (a, b, w2.sqrt(), w2_0)
+        };
+        // q3 + psi3 = +-elbow, psi3 = atan2(a2, c3), as one atan2 each.
+        let q3_of = |w: &Multidual<T, K>, b: &Multidual<T, K>, sign: T| {
+            let ws = w.scale(sign);
+            (ws.scale(p.c3) - b.scale(p.a2)).atan2(&(b.scale(p.c3) + ws.scale(p.a2)))
+        };
+        let mut uf = rho;
+        uf.c[0] -= p.a1;
+        let mut ub = rho;
+        ub.c[0] += p.a1;
+        let (af, bf, wf, wf2_0) = triangle(uf);
+        let (ab, bb, wb, wb2_0) = triangle(ub);
+        let (one, m_one) = (T::one(), -T::one());
+        // (q1, q2, q3) of the four arm branches: front up, front down, back up, back down.
+        let arms = [
+            (
+                q1_front,
+                (uf * af - v * wf).atan2(&(v * af + uf * wf)),
+                q3_of(&wf, &bf, one),
+            ),
+            (
+                q1_front,
+                (uf * af + v * wf).atan2(&(v * af - uf * wf)),
+                q3_of(&wf, &bf, m_one),
+            ),
+            (
+                q1_back,
+                (wb * v - ab * ub).atan2(&(ab * v + wb * ub)),
+                q3_of(&wb, &bb, m_one),
+            ),
+            (
+                q1_back,
+                (-(ub * ab + v * wb)).atan2(&(v * ab - ub * wb)),
+                q3_of(&wb, &bb, one),
+            ),
+        ];
+
+        // Status measures of the arm (real parts).
+        let n1 = Multidual::<T, K>::ORDER;
+        let thr = T::from_f64(opw_min_conditioning(n1));
+        let rtol = T::from_f64(OPW_REACHABLE_TOL);
+        let elbow_scale = two * p.c2 * kappa;
+        let shoulder_m = (rho.c[0] / reach).min(T::one());
+        let reach_ok = (-r2_0).le_flag(rtol * reach * reach);
+        let arm_measure = |w: &Multidual<T, K>| shoulder_m.min(w.c[0] / elbow_scale);
+        let arm_reach = |w2_0: T| reach_ok * (-w2_0).le_flag(rtol * elbow_scale * elbow_scale);
+        let shared = [
+            (arm_measure(&wf), arm_reach(wf2_0)),
+            (arm_measure(&wb), arm_reach(wb2_0)),
+        ];
+
+        let mut joints = [[Hmd::zero(); 6]; 8];
+        let mut status = [zero; 8];
+        let mut arm_m = [zero; 8];
+        let mut wrist_m = [zero; 8];
+        for (i, (q1, q2, q3)) in arms.iter().enumerate() {
+            // Wrist: R_w = (Rz(q1) Ry(q2 + q3))^T R = Rz(q4) Ry(q5) Rz(q6).
+            let (s1, c1) = q1.sin_cos();
+            let (s23, c23) = (*q2 + *q3).sin_cos();
+            let h2 = c1 * r[0][2] + s1 * r[1][2];
+            let x4 = c23 * h2 - s23 * r[2][2]; // s5 c4
+            let y4 = c1 * r[1][2] - s1 * r[0][2]; // s5 s4
+            let m5 = s23 * h2 + c23 * r[2][2]; // c5
+            let h0 = c1 * r[0][0] + s1 * r[1][0];
+            let h1 = c1 * r[0][1] + s1 * r[1][1];
+            let x6 = -(s23 * h0 + c23 * r[2][0]); // s5 c6
+            let y6 = s23 * h1 + c23 * r[2][1]; // s5 s6
+            let n4 = x4 * x4 + y4 * y4;
+            let q4 = y4.atan2_with_norm(&x4, &n4);
+            let s5 = n4.sqrt();
+            let q5 = s5.atan2(&m5);
+            let q6 = y6.atan2(&x6);
+            let wrist_measure = s5.c[0];
+            let (arm_measure, reachable) = shared[i / 2];
+            let regular = thr.lt_flag(arm_measure);
+            let nondegenerate = thr.lt_flag(wrist_measure);
+            let bits = reachable
+                + regular * T::from_f64(Status::REGULAR.0 as f64)
+                + nondegenerate * T::from_f64(Status::NONDEGENERATE.0 as f64);
+            for (flip, model) in [
+                [*q1, *q2, *q3, q4, q5, q6],
+                [*q1, *q2, *q3, add_pi(q4), -q5, add_pi(q6)],
+            ]
+            .into_iter()
+            .enumerate()
+            {
+                let slot = 2 * i + flip;
+                let mut sum = zero;
+                for (j, q) in model.iter().enumerate() {
+                    // joint = sign * (q + offset), the angle wrapped into (-pi, pi].
+                    let mut a = *q;
+                    a.c[0] = wrap(a.c[0] + self.offsets[j]);
+                    let a = a.scale(self.signs[j]);
+                    for k in 0..K {
+                        sum += a.c[k];
+                    }
+                    joints[slot][j] = Hmd::new(a, Multidual::zero());
+                }
+                status[slot] = bits + sum.finite_flag() * T::from_f64(Status::FINITE.0 as f64);
+                arm_m[slot] = arm_measure;
+                wrist_m[slot] = wrist_measure;
+            }
+        }
+        Inverse {
+            raw: RawOpwSolution { joints, status },
+            arm: arm_m,
+            wrist: wrist_m,
+        }
+    }
+}
+
+impl OpwArm<f64> {
+    /// An OPW arm, checked: every value finite, `c2 > 0` and `sqrt(a2^2 + c3^2) > 0`
+    /// (relative to the sum of the lengths, [`OPW_LENGTH_TOL`]), sign corrections +1 or
+    /// -1. Offsets are wrapped into (-pi, pi].
+    pub fn new(
+        params: OpwParameters<f64>,
+        offsets: [f64; 6],
+        sign_corrections: [i8; 6],
+    ) -> Result<Self, OpwError> {
+        let p = params;
+        let named = [
+            (OpwParameter::A1, p.a1),
+            (OpwParameter::A2, p.a2),
+            (OpwParameter::B, p.b),
+            (OpwParameter::C1, p.c1),
+            (OpwParameter::C2, p.c2),
+            (OpwParameter::C3, p.c3),
+            (OpwParameter::C4, p.c4),
+        ];
+        for (parameter, x) in named {
+            if !x.is_finite() {
+                return Err(OpwError::NotFinite { parameter });
+            }
+        }
+        for (j, o) in offsets.iter().enumerate() {
+            if !o.is_finite() {
+                return Err(OpwError::NotFinite {
+                    parameter: OpwParameter::Offset(j + 1),
+                });
+            }
+        }
+        for (j, &s) in sign_corrections.iter().enumerate() {
+            if s != 1 && s != -1 {
+                return Err(OpwError::BadSignCorrection {
+                    joint: j + 1,
+                    value: s,
+                });
+            }
+        }
+        let total: f64 = named.iter().map(|(_, x)| x.abs()).sum();
+        let min = OPW_LENGTH_TOL * total;
+        if !(p.c2 > min) {
+            return Err(OpwError::NonPositiveC2 { c2: p.c2, min });
+        }
+        if !(p.a2.hypot(p.c3) > min) {
+            return Err(OpwError::ZeroForearm {
+                a2: p.a2,
+                c3: p.c3,
+                min,
+            });
+        }
+        let offsets = offsets.map(|o| {
+            let w = o.rem_euclid(2.0 * PI);
+            if w > PI {
+                w - 2.0 * PI
+            } else {
+                w
+            }
+        });
+        Ok(OpwArm {
+            params,
+            offsets,
+            signs: sign_corrections.map(f64::from),
+        })
+    }
+
+    /// Forward kinematics on the hyper-state.
+    pub fn forward<const K: usize>(&self, joints: &[Hmd<f64, K>; 6]) -> HyperState<K> {
+        HyperState::from_tensor_unchecked(self.forward_tensor(joints))
+    }
+
+    /// The raw inverse kernel over `f64`: all 8 branches and the status words.
+    pub fn inverse_kernel<const K: usize>(
+        &self,
+        target: &DualTensor<f64, K>,
+    ) -> ([[Hmd<f64, K>; 6]; 8], [u32; 8]) {
+        let raw = self.inverse_raw(target);
+        (raw.joints, raw.status_bits())
+    }
+
+    /// The conditioning measures of each branch slot at `target` (the `m` of the
+    /// REGULAR and NONDEGENERATE rules; compare with [`opw_min_conditioning`]).
+    pub fn conditioning<const K: usize>(&self, target: &HyperState<K>) -> [OpwConditioning; 8] {
+        let s = self.solve(target.tensor());
+        core::array::from_fn(|i| OpwConditioning {
+            arm: s.arm[i],
+            wrist: s.wrist[i],
+        })
+    }
+
+    /// The closed-form inverse on a validated hyper-state: all 8 branches with status
+    /// and forward-kinematics residual.
+    pub fn inverse<const K: usize>(&self, target: &HyperState<K>) -> OpwSolution<K> {
+        let raw = self.inverse_raw(target.tensor());
+        let status = raw.status_bits();
+        OpwSolution {
+            branches: core::array::from_fn(|i| {
+                let joints = raw.joints[i];
+                OpwBranch {
+                    joints,
+                    status: Status(status[i]),
+                    fk_residual: residual(&self.forward_tensor(&joints), target.tensor()),
+                }
+            }),
+        }
+    }
+}
