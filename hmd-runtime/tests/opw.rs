@@ -1,0 +1,666 @@
+//! OPW arms (`OpwArm`) on four published arms: forward kinematics against the paper's
+//! closed-form forward map written here (order 0) and its finite differences (orders
+//! 1-3); round trips FK -> IK at orders 0-8 over random joint jets, the generating
+//! joints recovered in the slot predicted from the geometry; joint rates at order 3
+//! against finite differences of order-0 solutions; status near the wrist, shoulder and
+//! elbow singularities; bad parameters and bad targets.
+//!
+//! Parameters (metres, radians) as published with the OPW paper (Brandstötter et al.
+//! 2014) and in rs-opw-kinematics: KUKA KR6 R700 sixx, ABB IRB 2400/10, Fanuc
+//! R-2000iB/200R, Stäubli TX40 (the one with a lateral offset b).
+
+mod common;
+
+use common::{angle_diff, Rng};
+use core::f64::consts::{FRAC_PI_2, PI};
+use hmd_runtime::{
+    opw_min_conditioning, DualTensor, Hmd, HyperState, Multidual, OpwArm, OpwError, OpwParameter,
+    OpwParameters, Status,
+};
+
+struct Published {
+    name: &'static str,
+    p: OpwParameters<f64>,
+    offsets: [f64; 6],
+    signs: [i8; 6],
+}
+
+fn published() -> [Published; 4] {
+    let p = |a1, a2, b, c1, c2, c3, c4| OpwParameters {
+        a1,
+        a2,
+        b,
+        c1,
+        c2,
+        c3,
+        c4,
+    };
+    [
+        Published {
+            name: "KUKA KR6 R700 sixx",
+            p: p(0.025, -0.035, 0.0, 0.400, 0.315, 0.365, 0.080),
+            offsets: [0.0, -FRAC_PI_2, 0.0, 0.0, 0.0, 0.0],
+            signs: [-1, 1, 1, -1, 1, -1],
+        },
+        Published {
+            name: "ABB IRB 2400/10",
+            p: p(0.100, -0.135, 0.0, 0.615, 0.705, 0.755, 0.085),
+            offsets: [0.0, 0.0, -FRAC_PI_2, 0.0, 0.0, 0.0],
+            signs: [1; 6],
+        },
+        Published {
+            name: "Fanuc R-2000iB/200R",
+            p: p(0.720, -0.225, 0.0, 0.600, 1.075, 1.280, 0.235),
+            offsets: [0.0, 0.0, -FRAC_PI_2, 0.0, 0.0, 0.0],
+            signs: [1; 6],
+        },
+        Published {
+            name: "Staubli TX40",
+            p: p(0.0, 0.0, 0.035, 0.320, 0.225, 0.225, 0.065),
+            offsets: [0.0, 0.0, -FRAC_PI_2, 0.0, 0.0, 0.0],
+            signs: [1; 6],
+        },
+    ]
+}
+
+fn arm(r: &Published) -> OpwArm<f64> {
+    OpwArm::new(r.p, r.offsets, r.signs).unwrap()
+}
+
+// ---------------------------------------------------------------------------------------
+// The paper's forward map in plain f64, written here independently of the crate.
+
+type M3 = [[f64; 3]; 3];
+
+fn mat_mul(a: &M3, b: &M3) -> M3 {
+    core::array::from_fn(|i| core::array::from_fn(|j| (0..3).map(|k| a[i][k] * b[k][j]).sum()))
+}
+
+fn rot_z(q: f64) -> M3 {
+    let (s, c) = q.sin_cos();
+    [[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]
+}
+
+fn rot_y(q: f64) -> M3 {
+    let (s, c) = q.sin_cos();
+    [[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]]
+}
+
+/// Model angles `q = sign * joint - offset`.
+fn model(r: &Published, joints: &[f64; 6]) -> [f64; 6] {
+    core::array::from_fn(|i| f64::from(r.signs[i]) * joints[i] - r.offsets[i])
+}
+
+/// Joint values from model angles.
+fn joints_of(r: &Published, q: &[f64; 6]) -> [f64; 6] {
+    core::array::from_fn(|i| f64::from(r.signs[i]) * (q[i] + r.offsets[i]))
+}
+
+/// The flange pose of the paper's forward kinematics: wrist centre
+/// `Rz(q1) (c2 sin q2 + k sin(q2 + q3 + psi3) + a1, b, c2 cos q2 + k cos(..)) + c1 z`,
+/// `R = Rz(q1) Ry(q2 + q3) Rz(q4) Ry(q5) Rz(q6)`, flange = wrist centre + c4 R z.
+fn paper_fk(r: &Published, joints: &[f64; 6]) -> (M3, [f64; 3]) {
+    let q = model(r, joints);
+    let p = &r.p;
+    let psi3 = p.a2.atan2(p.c3);
+    let k = p.a2.hypot(p.c3);
+    let cx1 = p.c2 * q[1].sin() + k * (q[1] + q[2] + psi3).sin() + p.a1;
+    let cz1 = p.c2 * q[1].cos() + k * (q[1] + q[2] + psi3).cos();
+    let (s1, c1) = q[0].sin_cos();
+    let c = [cx1 * c1 - p.b * s1, cx1 * s1 + p.b * c1, cz1 + p.c1];
+    let rot = [
+        rot_z(q[0]),
+        rot_y(q[1] + q[2]),
+        rot_z(q[3]),
+        rot_y(q[4]),
+        rot_z(q[5]),
+    ]
+    .iter()
+    .fold(rot_z(0.0), |acc, m| mat_mul(&acc, m));
+    let pos = core::array::from_fn(|i| c[i] + p.c4 * rot[i][2]);
+    (rot, pos)
+}
+
+/// The branch slot of model angles, from the geometry (module documentation of `opw`):
+/// shoulder front when the wrist centre is on the `+x` side of joint 1 in the arm's frame;
+/// elbow up when, seen with the wrist centre to the right of joint 1, joint 3 is to the
+/// left of the line joint 2 -> wrist centre; wrist flip when `sin q5 < 0`.
+fn expected_slot(r: &Published, q: &[f64; 6]) -> usize {
+    let p = &r.p;
+    let psi3 = p.a2.atan2(p.c3);
+    let k = p.a2.hypot(p.c3);
+    // Arm plane coordinates (x along the arm's frame after q1, z up).
+    let p2 = [p.a1, p.c1];
+    let p3 = [p.a1 + p.c2 * q[1].sin(), p.c1 + p.c2 * q[1].cos()];
+    let wc = [
+        p3[0] + k * (q[1] + q[2] + psi3).sin(),
+        p3[1] + k * (q[1] + q[2] + psi3).cos(),
+    ];
+    let back = wc[0] < 0.0;
+    let f = if back { -1.0 } else { 1.0 };
+    let (d, e) = (
+        [wc[0] - p2[0], wc[1] - p2[1]],
+        [p3[0] - p2[0], p3[1] - p2[1]],
+    );
+    let left = f * (d[0] * e[1] - d[1] * e[0]) > 0.0;
+    // Where the wrist centre is farther out than joint 2, "left" is "above the line".
+    if f * d[0] > 1e-3 {
+        let above = e[1] - d[1] * e[0] / d[0] > 0.0;
+        assert_eq!(left, above, "elbow side: {q:?}");
+    }
+    let flip = q[4].sin() < 0.0;
+    4 * usize::from(back) + 2 * usize::from(!left) + usize::from(flip)
+}
+
+// ---------------------------------------------------------------------------------------
+// Jets.
+
+/// Random model-angle jets: angles in (-pi, pi), other coefficients in [-s, s].
+fn random_model<const K: usize>(rng: &mut Rng, s: f64) -> [[f64; K]; 6] {
+    core::array::from_fn(|_| {
+        let mut c: [f64; K] = core::array::from_fn(|_| rng.uniform(-s, s));
+        c[0] = rng.uniform(-PI, PI);
+        c
+    })
+}
+
+/// Joint hyper-states from model-angle jets (du = 0).
+fn joint_jets<const K: usize>(r: &Published, q: &[[f64; K]; 6]) -> [Hmd<f64, K>; 6] {
+    core::array::from_fn(|i| {
+        let s = f64::from(r.signs[i]);
+        let mut re = q[i].map(|x| s * x);
+        re[0] = s * (q[i][0] + r.offsets[i]);
+        Hmd::from_coefficients(re, [0.0; K])
+    })
+}
+
+/// Relative error of recovered joints against the truth: angles modulo 2 pi, the other
+/// coefficients directly, each relative to max(1, |truth|); du must be exactly 0.
+fn joint_error<const K: usize>(got: &[Hmd<f64, K>; 6], truth: &[Hmd<f64, K>; 6]) -> f64 {
+    let mut worst = 0.0f64;
+    for (g, t) in got.iter().zip(truth) {
+        for k in 0..K {
+            let e = if k == 0 {
+                angle_diff(g.re.c[0], t.re.c[0])
+            } else {
+                (g.re.c[k] - t.re.c[k]) / t.re.c[k].abs().max(1.0)
+            };
+            if !e.is_finite() || g.du.c[k] != 0.0 {
+                return f64::INFINITY;
+            }
+            worst = worst.max(e.abs());
+        }
+    }
+    worst
+}
+
+fn tensor_scale<const K: usize>(t: &DualTensor<f64, K>) -> f64 {
+    t.0.iter()
+        .flatten()
+        .flat_map(|x| x.re.c.iter().chain(x.du.c.iter()))
+        .fold(1.0f64, |m, v| m.max(v.abs()))
+}
+
+// ---------------------------------------------------------------------------------------
+
+#[test]
+fn forward_matches_the_papers_formula() {
+    let mut rng = Rng::new(0x0F0);
+    for r in published() {
+        let arm = arm(&r);
+        for _ in 0..200 {
+            let j: [f64; 6] = core::array::from_fn(|_| rng.uniform(-PI, PI));
+            let h = arm.forward(&j.map(|a| Hmd::<f64, 1>::constant(a)));
+            let g = h.pose_derivatives()[0];
+            let (rot, pos) = paper_fk(&r, &j);
+            for i in 0..3 {
+                for k in 0..3 {
+                    assert!((g[(i, k)] - rot[i][k]).abs() < 1e-13, "{}: R {j:?}", r.name);
+                }
+                assert!((g[(i, 3)] - pos[i]).abs() < 1e-13, "{}: p {j:?}", r.name);
+            }
+        }
+    }
+}
+
+/// Derivatives 1..=3 of `g` at 0: central differences with one Richardson step.
+fn fd3(g: impl Fn(f64) -> f64) -> [f64; 3] {
+    let d1 = |h: f64| (g(h) - g(-h)) / (2.0 * h);
+    let d2 = |h: f64| (g(h) - 2.0 * g(0.0) + g(-h)) / (h * h);
+    let d3 = |h: f64| (g(2.0 * h) - 2.0 * g(h) + 2.0 * g(-h) - g(-2.0 * h)) / (2.0 * h * h * h);
+    let rich = |d: &dyn Fn(f64) -> f64, h: f64| (4.0 * d(h / 2.0) - d(h)) / 3.0;
+    [rich(&d1, 2e-3), rich(&d2, 1e-2), rich(&d3, 1e-2)]
+}
+
+fn poly(c: &[f64; 4], t: f64) -> f64 {
+    c.iter().rev().fold(0.0, |acc, ck| acc * t + ck)
+}
+
+#[test]
+fn forward_derivatives_match_finite_differences() {
+    let mut rng = Rng::new(0x0F1);
+    for r in published() {
+        let arm = arm(&r);
+        for case in 0..20 {
+            let q = random_model::<4>(&mut rng, 0.5);
+            let joints = joint_jets(&r, &q);
+            let g = arm.forward(&joints).pose_derivatives();
+            let joint_at =
+                |t: f64| -> [f64; 6] { joints_of(&r, &core::array::from_fn(|i| poly(&q[i], t))) };
+            for row in 0..3 {
+                for col in 0..4 {
+                    let entry = |t: f64| {
+                        let (rot, pos) = paper_fk(&r, &joint_at(t));
+                        if col < 3 {
+                            rot[row][col]
+                        } else {
+                            pos[row]
+                        }
+                    };
+                    let fd = fd3(entry);
+                    for k in 1..4 {
+                        let e = (g[k][(row, col)] - fd[k - 1]).abs();
+                        assert!(
+                            e < 1e-6 * g[k][(row, col)].abs().max(1.0),
+                            "{} case {case}: g^({k})[{row}][{col}] = {} vs {}",
+                            r.name,
+                            g[k][(row, col)],
+                            fd[k - 1]
+                        );
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Round trips at order K - 1. Returns (cases, generating branch valid).
+fn round_trip<const K: usize>(cases: usize, seed: u64) -> (usize, usize) {
+    let mut rng = Rng::new(seed);
+    let (mut total, mut valid) = (0, 0);
+    for r in published() {
+        let arm = arm(&r);
+        for case in 0..cases {
+            let q = random_model::<K>(&mut rng, 0.5);
+            let truth = joint_jets(&r, &q);
+            let target = HyperState::from_tensor(arm.forward_tensor(&truth)).unwrap();
+            let sol = arm.inverse(&target);
+            let slot = expected_slot(&r, &q.map(|c| c[0]));
+            let what = format!(
+                "{} order {} case {case} slot {slot}: q = {q:?}",
+                r.name,
+                K - 1
+            );
+            let b = &sol.branches[slot];
+            // The generating configuration is reachable.
+            assert!(b.status.contains(Status::REACHABLE), "{what}: {}", b.status);
+            total += 1;
+            if b.status.is_valid() {
+                valid += 1;
+                let e = joint_error(&b.joints, &truth);
+                assert!(e <= 1e-9, "{what}: joint error {e:e}");
+            } else {
+                // Invalid only for a reason the conditioning shows.
+                let m = arm.conditioning(&target)[slot];
+                let thr = opw_min_conditioning(K - 1);
+                assert!(m.arm <= thr || m.wrist <= thr, "{what}: {} {m:?}", b.status);
+            }
+            let s = tensor_scale(target.tensor());
+            for (i, br) in sol.branches.iter().enumerate() {
+                if br.status.is_valid() {
+                    assert!(
+                        br.fk_residual <= 1e-9 * s,
+                        "{what}: branch {i} residual {:e}",
+                        br.fk_residual
+                    );
+                }
+            }
+        }
+    }
+    (total, valid)
+}
+
+macro_rules! round_trips {
+    ($($name:ident: $k:literal, $cases:expr, $min_valid:expr;)*) => {$(
+        #[test]
+        fn $name() {
+            let (total, valid) = round_trip::<$k>($cases, 0x0A00 + $k);
+            assert!(
+                valid as f64 >= $min_valid * total as f64,
+                "order {}: generating branch valid in only {valid} of {total}",
+                $k - 1
+            );
+        }
+    )*};
+}
+
+round_trips! {
+    round_trip_order_0: 1, 150, 0.97;
+    round_trip_order_1: 2, 100, 0.9;
+    round_trip_order_2: 3, 80, 0.8;
+    round_trip_order_3: 4, 80, 0.7;
+    round_trip_order_5: 6, 60, 0.5;
+    round_trip_order_8: 9, 60, 0.3;
+}
+
+#[test]
+fn joint_rates_match_finite_differences_of_order_0_solutions() {
+    let mut rng = Rng::new(0x0F3);
+    for r in published() {
+        let arm = arm(&r);
+        let mut checked = 0;
+        for case in 0..20 {
+            // Analytic model-angle trajectories q_i(t) = a_i + b_i sin(w_i t + phi_i).
+            let coef: [[f64; 4]; 6] = core::array::from_fn(|_| {
+                [
+                    rng.uniform(-PI, PI),
+                    rng.uniform(0.1, 0.6),
+                    rng.uniform(0.5, 2.0),
+                    rng.uniform(-PI, PI),
+                ]
+            });
+            let q_at = |t: f64| -> [f64; 6] {
+                core::array::from_fn(|i| {
+                    coef[i][0] + coef[i][1] * (coef[i][2] * t + coef[i][3]).sin()
+                })
+            };
+            let target = HyperState::<4>::from_time_function(0.0, |t| {
+                let joints: [Hmd<f64, 4>; 6] = core::array::from_fn(|i| {
+                    let s = f64::from(r.signs[i]);
+                    let x = (t.scale(coef[i][2]) + Hmd::constant(coef[i][3])).sin();
+                    (x.scale(coef[i][1]) + Hmd::constant(coef[i][0] + r.offsets[i])).scale(s)
+                });
+                arm.forward_tensor(&joints)
+            })
+            .unwrap();
+            let slot = expected_slot(&r, &q_at(0.0));
+            let b = arm.inverse(&target).branches[slot];
+            if !b.status.is_valid() {
+                continue;
+            }
+            checked += 1;
+            let order0 = |t: f64| {
+                let j = joints_of(&r, &q_at(t)).map(Hmd::<f64, 1>::constant);
+                let h = arm.forward(&j);
+                arm.inverse(&h).branches[slot].joints
+            };
+            for j in 0..6 {
+                let a0 = b.joints[j].re.c[0];
+                // Unwrapped relative to the order-3 solution's angle.
+                let fd = fd3(|t| a0 + angle_diff(order0(t)[j].re.c[0], a0));
+                let exact = b.joints[j].re.derivatives();
+                for (k, tol) in [(1, 1e-8), (2, 1e-7), (3, 1e-6)] {
+                    let e = (exact[k] - fd[k - 1]).abs();
+                    assert!(
+                        e <= tol * exact[k].abs().max(1.0),
+                        "{} case {case} joint {}: derivative {k}: {} vs finite difference {}",
+                        r.name,
+                        j + 1,
+                        exact[k],
+                        fd[k - 1]
+                    );
+                }
+            }
+        }
+        assert!(checked >= 15, "{}: only {checked} valid", r.name);
+    }
+}
+
+/// Solves FK(joints) and returns (slot, its status, its joint error, conditioning).
+fn probe<const K: usize>(r: &Published, q: [f64; 6], seed: u64) -> (Status, f64, f64, f64) {
+    let mut rng = Rng::new(seed);
+    let mut m = random_model::<K>(&mut rng, 0.5);
+    for i in 0..6 {
+        m[i][0] = q[i];
+    }
+    let arm = arm(r);
+    let truth = joint_jets(r, &m);
+    let target = HyperState::from_tensor(arm.forward_tensor(&truth)).unwrap();
+    let slot = expected_slot(r, &q);
+    let b = arm.inverse(&target).branches[slot];
+    let c = arm.conditioning(&target)[slot];
+    (b.status, joint_error(&b.joints, &truth), c.arm, c.wrist)
+}
+
+/// Approaches a singularity along `q(delta)`; checks the status changes as documented:
+/// valid far away, not valid close, and valid only when accurate. Returns whether an
+/// invalid branch was also inaccurate (the flag caught a real loss).
+fn approach<const K: usize>(
+    r: &Published,
+    q_of: impl Fn(f64) -> [f64; 6],
+    bit: Status,
+    what: &str,
+) -> bool {
+    let mut caught = false;
+    for (i, delta) in [0.3, 1e-1, 1e-2, 1e-3, 1e-4, 1e-6, 1e-8, 1e-10, 0.0]
+        .into_iter()
+        .enumerate()
+    {
+        let q = q_of(delta);
+        let (status, err, arm_m, wrist_m) = probe::<K>(r, q, 0x51 + i as u64);
+        let m = if bit == Status::NONDEGENERATE {
+            wrist_m
+        } else {
+            arm_m
+        };
+        let thr = opw_min_conditioning(K - 1);
+        let w = format!(
+            "{} {what} order {}, delta {delta:e}: {status}, m {m:e}, error {err:e}",
+            r.name,
+            K - 1
+        );
+        if delta == 0.3 {
+            assert!(status.is_valid(), "{w}");
+        }
+        if m <= thr || delta <= 1e-8 {
+            assert!(!status.contains(bit), "{w}");
+        }
+        if status.is_valid() {
+            assert!(err <= 1e-9, "{w}");
+        } else if err > 1e-9 {
+            caught = true;
+        }
+    }
+    caught
+}
+
+#[test]
+fn wrist_singularity_is_flagged() {
+    let r = &published()[0];
+    let base = [0.4, 0.3, 0.9, 0.7, 0.0, -0.5];
+    let q_of = |d: f64| {
+        let mut q = base;
+        q[4] = d;
+        q
+    };
+    approach::<1>(r, q_of, Status::NONDEGENERATE, "q5 -> 0");
+    let c3 = approach::<4>(r, q_of, Status::NONDEGENERATE, "q5 -> 0");
+    let c6 = approach::<7>(r, q_of, Status::NONDEGENERATE, "q5 -> 0");
+    assert!(c3 && c6, "the rule should reject some inaccurate branches");
+}
+
+#[test]
+fn shoulder_singularity_is_flagged() {
+    // The wrist centre at distance delta * reach from the joint-1 axis (in the arm frame;
+    // for the TX40 the axis is offset by b), reach = |a1| + c2 + k:
+    // q3 from sin(q2 + q3 + psi3) = (delta reach - a1 - c2 sin q2) / k.
+    for r in [&published()[1], &published()[3]] {
+        let p = r.p;
+        let (psi3, k) = (p.a2.atan2(p.c3), p.a2.hypot(p.c3));
+        let (q2, reach): (f64, f64) = (0.8, p.a1.abs() + p.c2 + k);
+        let q_of = |d: f64| {
+            let s = (d * reach - p.a1 - p.c2 * q2.sin()) / k;
+            [0.2, q2, s.asin() - q2 - psi3, 0.6, 0.8, -0.4]
+        };
+        approach::<1>(r, q_of, Status::REGULAR, "shoulder");
+        approach::<4>(r, q_of, Status::REGULAR, "shoulder");
+        approach::<7>(r, q_of, Status::REGULAR, "shoulder");
+    }
+}
+
+#[test]
+fn elbow_singularity_is_flagged() {
+    // Stretched elbow: q3 + psi3 -> 0.
+    for r in &published()[..3] {
+        let psi3 = r.p.a2.atan2(r.p.c3);
+        let q_of = |d: f64| [0.2, 0.3, d - psi3, 0.6, 0.8, -0.4];
+        approach::<1>(r, q_of, Status::REGULAR, "elbow");
+        approach::<4>(r, q_of, Status::REGULAR, "elbow");
+        approach::<7>(r, q_of, Status::REGULAR, "elbow");
+    }
+}
+
+#[test]
+fn bad_parameters_are_errors() {
+    let good = published()[0].p;
+    let mk = |f: &dyn Fn(&mut OpwParameters<f64>)| {
+        let mut p = good;
+        f(&mut p);
+        OpwArm::new(p, [0.0; 6], [1; 6])
+    };
+    assert_eq!(
+        mk(&|p| p.a1 = f64::NAN).unwrap_err(),
+        OpwError::NotFinite {
+            parameter: OpwParameter::A1
+        }
+    );
+    let e = mk(&|p| p.c4 = f64::INFINITY).unwrap_err();
+    assert!(e.to_string().contains("c4 is not finite"), "{e}");
+    let e = mk(&|p| p.c2 = 0.0).unwrap_err();
+    assert!(
+        matches!(e, OpwError::NonPositiveC2 { c2, .. } if c2 == 0.0),
+        "{e:?}"
+    );
+    assert!(e.to_string().contains("c2 = 0"), "{e}");
+    assert!(matches!(
+        mk(&|p| p.c2 = -0.3),
+        Err(OpwError::NonPositiveC2 { .. })
+    ));
+    let e = mk(&|p| {
+        p.a2 = 0.0;
+        p.c3 = 0.0
+    })
+    .unwrap_err();
+    assert!(matches!(e, OpwError::ZeroForearm { .. }), "{e:?}");
+    assert!(e.to_string().contains("joint 3 to the wrist centre"), "{e}");
+    let e = OpwArm::new(good, [0.0, 0.0, f64::NAN, 0.0, 0.0, 0.0], [1; 6]).unwrap_err();
+    assert_eq!(
+        e,
+        OpwError::NotFinite {
+            parameter: OpwParameter::Offset(3)
+        }
+    );
+    assert!(e.to_string().contains("offset of joint 3"), "{e}");
+    let e = OpwArm::new(good, [0.0; 6], [1, 1, 1, 1, 0, 1]).unwrap_err();
+    assert_eq!(e, OpwError::BadSignCorrection { joint: 5, value: 0 });
+    assert!(e.to_string().contains("joint 5 is 0"), "{e}");
+    // Offsets are wrapped into (-pi, pi]: the same arm.
+    let a = OpwArm::new(
+        good,
+        [2.0 * PI + 0.5, 0.0, 0.0, 0.0, 0.0, -3.0 * PI],
+        [1; 6],
+    )
+    .unwrap();
+    assert!((a.offsets()[0] - 0.5).abs() < 1e-12 && (a.offsets()[5] - PI).abs() < 1e-12);
+}
+
+#[test]
+fn bad_targets_do_not_panic() {
+    let r = &published()[2];
+    let arm = arm(r);
+    // Far out of reach: no branch reachable, nothing valid.
+    let far = HyperState::<4>::from_pose(&hmd_runtime::nalgebra::Isometry3::translation(
+        10.0, 0.0, 1.0,
+    ));
+    let sol = arm.inverse(&far);
+    for b in &sol.branches {
+        assert!(!b.status.contains(Status::REACHABLE), "{}", b.status);
+    }
+    assert_eq!(sol.valid().count(), 0);
+    // A NaN target through the raw kernel: no branch finite.
+    let mut t = arm.forward_tensor(&[Hmd::<f64, 3>::constant(0.3); 6]);
+    t.0[1][2].re.c[1] = f64::NAN;
+    let (_, status) = arm.inverse_kernel(&t);
+    for s in status {
+        assert_eq!(s & Status::FINITE.0, 0, "{s}");
+    }
+    // Exactly at the wrist singularity and on the joint-1 axis at once.
+    let p = r.p;
+    let k = p.a2.hypot(p.c3);
+    let q3 = (-(p.a1 + p.c2 * 0.3f64.sin()) / k).asin() - 0.3 - p.a2.atan2(p.c3);
+    let j = joints_of(r, &[0.0, 0.3, q3, 0.0, 0.0, 0.0]).map(Hmd::<f64, 4>::constant);
+    let sol = arm.inverse(&arm.forward(&j));
+    assert_eq!(sol.valid().count(), 0);
+}
+
+#[test]
+fn every_valid_slot_is_a_distinct_configuration() {
+    // At a generic pose all 8 slots are valid and distinct, and each sits in its
+    // documented slot (the geometry of its own model angles).
+    let mut rng = Rng::new(0x0F7);
+    for r in published() {
+        let arm = arm(&r);
+        let mut full = 0;
+        for _ in 0..40 {
+            let q: [f64; 6] = core::array::from_fn(|_| rng.uniform(-PI, PI));
+            let target = arm.forward(&joints_of(&r, &q).map(Hmd::<f64, 1>::constant));
+            let sol = arm.inverse(&target);
+            if sol.valid().count() == 8 {
+                full += 1;
+            }
+            for (slot, b) in sol.branches.iter().enumerate() {
+                if b.status.is_valid() {
+                    let got = model(&r, &b.joints.map(|j| j.re.c[0]));
+                    assert_eq!(expected_slot(&r, &got), slot, "{}: {got:?}", r.name);
+                }
+            }
+        }
+        assert!(full >= 5, "{}: {full} poses with 8 valid slots", r.name);
+    }
+}
+
+#[test]
+fn f32_agrees_with_f64() {
+    let r = &published()[1];
+    let a64 = arm(r);
+    let p = r.p;
+    let p32 = OpwParameters {
+        a1: p.a1 as f32,
+        a2: p.a2 as f32,
+        b: p.b as f32,
+        c1: p.c1 as f32,
+        c2: p.c2 as f32,
+        c3: p.c3 as f32,
+        c4: p.c4 as f32,
+    };
+    let a32 = OpwArm::new_unchecked(p32, a64.offsets().map(|o| o as f32), [1.0f32; 6]);
+    let j: [Hmd<f64, 3>; 6] = core::array::from_fn(|i| {
+        Hmd::from_coefficients([0.3 * i as f64 - 0.7, 0.2, -0.1], [0.0; 3])
+    });
+    let t64 = a64.forward_tensor(&j);
+    let t32 = DualTensor(t64.0.map(|row| {
+        row.map(|x| {
+            Hmd::new(
+                Multidual::from_coefficients(x.re.c.map(|v| v as f32)),
+                Multidual::from_coefficients(x.du.c.map(|v| v as f32)),
+            )
+        })
+    }));
+    let (s64, s32) = (a64.inverse_raw(&t64), a32.inverse_raw(&t32));
+    for slot in 0..8 {
+        if s64.status[slot] != 15.0 {
+            continue;
+        }
+        assert_eq!(s32.status[slot], 15.0, "slot {slot}");
+        for (x, y) in s64.joints[slot].iter().zip(&s32.joints[slot]) {
+            for k in 0..3 {
+                let d = if k == 0 {
+                    angle_diff(x.re.c[0], f64::from(y.re.c[0]))
+                } else {
+                    x.re.c[k] - f64::from(y.re.c[k])
+                };
+                assert!(d.abs() < 1e-3, "slot {slot}: {x:?} vs {y:?}");
+            }
+        }
+    }
+}
