@@ -44,18 +44,25 @@
 //!   [`OPW_REACHABLE_TOL`]: the wrist centre is at least `|b|` from the joint-1 axis,
 //!   and the triangle joint 2 - joint 3 - wrist centre closes (elbow).
 //! - `REGULAR`: away from the shoulder and elbow singularities, in the order-aware sense
-//!   below, with `m = min(rho / (|a1| + c2 + kappa), sin(elbow))`, `rho` the distance
-//!   of the wrist centre from the joint-1 axis in the arm plane, `kappa = |(a2, c3)|`,
-//!   and `sin(elbow)` the sine of the interior angle at joint 3 (0 stretched or folded).
-//! - `NONDEGENERATE`: away from the wrist singularity, `m = |sin q5|`.
+//!   below, with the arm measure `m_arm = min(1, rho / (|a1| + c2 + kappa)) sin(elbow)`,
+//!   `rho` the distance of the wrist centre from the joint-1 axis in the arm plane,
+//!   `kappa = |(a2, c3)|`, and `sin(elbow)` the sine of the interior angle at joint 3
+//!   (0 stretched or folded). A product, not a minimum: where both vanish at once (a
+//!   folded elbow that puts the wrist centre on the joint-1 axis) the errors multiply.
+//! - `NONDEGENERATE`: away from the wrist singularity, `m = |sin q5| m_arm` (the wrist
+//!   angles inherit the arm angles' errors, amplified by `1 / |sin q5|`).
 //! - `FINITE`: every output coefficient is finite.
 //!
 //! Order-aware rule: near a singularity the k-th Taylor coefficient of a joint loses
 //! accuracy like `eps / m^(k+1)`; a measure `m` passes at order n when
 //! `m^(n+1) > OPW_ERROR_GAIN * f64::EPSILON / OPW_ACCURACY`, that is when
-//! `m > opw_min_conditioning(n)`. The constants hold for f64 and for targets whose
-//! Taylor coefficients are of the order of the arm's size (lengths) and of 1 (angles) in
-//! the chosen time unit; faster motions need a smaller time step in the series.
+//! `m > opw_min_conditioning(n)` (1.1e-5 at order 0, 0.058 at order 3, 0.28 at order 8).
+//! The sweep of `tests/opw_sweep.rs` (6000 near-singular cases per order, four arms)
+//! measured `err m^(n+1) / eps <= 11` at every order 0-8, so `OPW_ERROR_GAIN = 50`
+//! leaves a margin of about 4.5; it found no valid branch off by more than
+//! `OPW_ACCURACY` (relative to `max(1, |value|)`). The constants hold for f64, and for
+//! targets whose Taylor coefficients are of the order of the arm's size (lengths) and
+//! of 1 (angles) in the chosen time unit; a faster motion needs a shorter time unit.
 
 use crate::{residual, DualTensor, Hmd, HyperState, Line, Multidual, Real, Status};
 use core::f64::consts::PI;
@@ -69,7 +76,7 @@ pub const OPW_REACHABLE_TOL: f64 = 1e-12;
 pub const OPW_ACCURACY: f64 = 1e-9;
 /// Error gain of the order-aware rule: coefficient k of a joint is within
 /// `OPW_ERROR_GAIN * eps / m^(k+1)` (measured with the tests' sweeps, with margin).
-pub const OPW_ERROR_GAIN: f64 = 100.0;
+pub const OPW_ERROR_GAIN: f64 = 50.0;
 /// Smallest relative length accepted for `c2` and `kappa = |(a2, c3)|`, relative to the
 /// sum of the absolute lengths.
 pub const OPW_LENGTH_TOL: f64 = 1e-9;
@@ -224,9 +231,10 @@ impl<const K: usize> RawOpwSolution<f64, K> {
 /// Conditioning of one OPW branch at a target, from real parts, both in [0, 1].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct OpwConditioning {
-    /// `min(rho / (|a1| + c2 + kappa), sin(elbow))`: 0 at a shoulder or elbow singularity.
+    /// `min(1, rho / (|a1| + c2 + kappa)) sin(elbow)`: 0 at a shoulder or elbow
+    /// singularity (the REGULAR measure).
     pub arm: f64,
-    /// `|sin q5|`: 0 at the wrist singularity.
+    /// `|sin q5|`: 0 at the wrist singularity (NONDEGENERATE tests `arm * wrist`).
     pub wrist: f64,
 }
 
@@ -457,7 +465,7 @@ impl<T: Real> OpwArm<T> {
         let elbow_scale = two * p.c2 * kappa;
         let shoulder_m = (rho.c[0] / reach).min(T::one());
         let reach_ok = (-r2_0).le_flag(rtol * reach * reach);
-        let arm_measure = |w: &Multidual<T, K>| shoulder_m.min(w.c[0] / elbow_scale);
+        let arm_measure = |w: &Multidual<T, K>| shoulder_m * (w.c[0] / elbow_scale).min(T::one());
         let arm_reach = |w2_0: T| reach_ok * (-w2_0).le_flag(rtol * elbow_scale * elbow_scale);
         let shared = [
             (arm_measure(&wf), arm_reach(wf2_0)),
@@ -488,7 +496,7 @@ impl<T: Real> OpwArm<T> {
             let wrist_measure = s5.c[0];
             let (arm_measure, reachable) = shared[i / 2];
             let regular = thr.lt_flag(arm_measure);
-            let nondegenerate = thr.lt_flag(wrist_measure);
+            let nondegenerate = thr.lt_flag(wrist_measure * arm_measure);
             let bits = reachable
                 + regular * T::from_f64(Status::REGULAR.0 as f64)
                 + nondegenerate * T::from_f64(Status::NONDEGENERATE.0 as f64);
@@ -563,12 +571,13 @@ impl OpwArm<f64> {
                 });
             }
         }
+        // Every value is finite here, so the comparisons below are total.
         let total: f64 = named.iter().map(|(_, x)| x.abs()).sum();
         let min = OPW_LENGTH_TOL * total;
-        if !(p.c2 > min) {
+        if p.c2 <= min {
             return Err(OpwError::NonPositiveC2 { c2: p.c2, min });
         }
-        if !(p.a2.hypot(p.c3) > min) {
+        if p.a2.hypot(p.c3) <= min {
             return Err(OpwError::ZeroForearm {
                 a2: p.a2,
                 c3: p.c3,

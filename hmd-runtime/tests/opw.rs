@@ -10,196 +10,15 @@
 //! R-2000iB/200R, Stäubli TX40 (the one with a lateral offset b).
 
 mod common;
+mod opw_common;
 
 use common::{angle_diff, Rng};
-use core::f64::consts::{FRAC_PI_2, PI};
+use core::f64::consts::PI;
 use hmd_runtime::{
     opw_min_conditioning, DualTensor, Hmd, HyperState, Multidual, OpwArm, OpwError, OpwParameter,
     OpwParameters, Status,
 };
-
-struct Published {
-    name: &'static str,
-    p: OpwParameters<f64>,
-    offsets: [f64; 6],
-    signs: [i8; 6],
-}
-
-fn published() -> [Published; 4] {
-    let p = |a1, a2, b, c1, c2, c3, c4| OpwParameters {
-        a1,
-        a2,
-        b,
-        c1,
-        c2,
-        c3,
-        c4,
-    };
-    [
-        Published {
-            name: "KUKA KR6 R700 sixx",
-            p: p(0.025, -0.035, 0.0, 0.400, 0.315, 0.365, 0.080),
-            offsets: [0.0, -FRAC_PI_2, 0.0, 0.0, 0.0, 0.0],
-            signs: [-1, 1, 1, -1, 1, -1],
-        },
-        Published {
-            name: "ABB IRB 2400/10",
-            p: p(0.100, -0.135, 0.0, 0.615, 0.705, 0.755, 0.085),
-            offsets: [0.0, 0.0, -FRAC_PI_2, 0.0, 0.0, 0.0],
-            signs: [1; 6],
-        },
-        Published {
-            name: "Fanuc R-2000iB/200R",
-            p: p(0.720, -0.225, 0.0, 0.600, 1.075, 1.280, 0.235),
-            offsets: [0.0, 0.0, -FRAC_PI_2, 0.0, 0.0, 0.0],
-            signs: [1; 6],
-        },
-        Published {
-            name: "Staubli TX40",
-            p: p(0.0, 0.0, 0.035, 0.320, 0.225, 0.225, 0.065),
-            offsets: [0.0, 0.0, -FRAC_PI_2, 0.0, 0.0, 0.0],
-            signs: [1; 6],
-        },
-    ]
-}
-
-fn arm(r: &Published) -> OpwArm<f64> {
-    OpwArm::new(r.p, r.offsets, r.signs).unwrap()
-}
-
-// ---------------------------------------------------------------------------------------
-// The paper's forward map in plain f64, written here independently of the crate.
-
-type M3 = [[f64; 3]; 3];
-
-fn mat_mul(a: &M3, b: &M3) -> M3 {
-    core::array::from_fn(|i| core::array::from_fn(|j| (0..3).map(|k| a[i][k] * b[k][j]).sum()))
-}
-
-fn rot_z(q: f64) -> M3 {
-    let (s, c) = q.sin_cos();
-    [[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]
-}
-
-fn rot_y(q: f64) -> M3 {
-    let (s, c) = q.sin_cos();
-    [[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]]
-}
-
-/// Model angles `q = sign * joint - offset`.
-fn model(r: &Published, joints: &[f64; 6]) -> [f64; 6] {
-    core::array::from_fn(|i| f64::from(r.signs[i]) * joints[i] - r.offsets[i])
-}
-
-/// Joint values from model angles.
-fn joints_of(r: &Published, q: &[f64; 6]) -> [f64; 6] {
-    core::array::from_fn(|i| f64::from(r.signs[i]) * (q[i] + r.offsets[i]))
-}
-
-/// The flange pose of the paper's forward kinematics: wrist centre
-/// `Rz(q1) (c2 sin q2 + k sin(q2 + q3 + psi3) + a1, b, c2 cos q2 + k cos(..)) + c1 z`,
-/// `R = Rz(q1) Ry(q2 + q3) Rz(q4) Ry(q5) Rz(q6)`, flange = wrist centre + c4 R z.
-fn paper_fk(r: &Published, joints: &[f64; 6]) -> (M3, [f64; 3]) {
-    let q = model(r, joints);
-    let p = &r.p;
-    let psi3 = p.a2.atan2(p.c3);
-    let k = p.a2.hypot(p.c3);
-    let cx1 = p.c2 * q[1].sin() + k * (q[1] + q[2] + psi3).sin() + p.a1;
-    let cz1 = p.c2 * q[1].cos() + k * (q[1] + q[2] + psi3).cos();
-    let (s1, c1) = q[0].sin_cos();
-    let c = [cx1 * c1 - p.b * s1, cx1 * s1 + p.b * c1, cz1 + p.c1];
-    let rot = [
-        rot_z(q[0]),
-        rot_y(q[1] + q[2]),
-        rot_z(q[3]),
-        rot_y(q[4]),
-        rot_z(q[5]),
-    ]
-    .iter()
-    .fold(rot_z(0.0), |acc, m| mat_mul(&acc, m));
-    let pos = core::array::from_fn(|i| c[i] + p.c4 * rot[i][2]);
-    (rot, pos)
-}
-
-/// The branch slot of model angles, from the geometry (module documentation of `opw`):
-/// shoulder front when the wrist centre is on the `+x` side of joint 1 in the arm's frame;
-/// elbow up when, seen with the wrist centre to the right of joint 1, joint 3 is to the
-/// left of the line joint 2 -> wrist centre; wrist flip when `sin q5 < 0`.
-fn expected_slot(r: &Published, q: &[f64; 6]) -> usize {
-    let p = &r.p;
-    let psi3 = p.a2.atan2(p.c3);
-    let k = p.a2.hypot(p.c3);
-    // Arm plane coordinates (x along the arm's frame after q1, z up).
-    let p2 = [p.a1, p.c1];
-    let p3 = [p.a1 + p.c2 * q[1].sin(), p.c1 + p.c2 * q[1].cos()];
-    let wc = [
-        p3[0] + k * (q[1] + q[2] + psi3).sin(),
-        p3[1] + k * (q[1] + q[2] + psi3).cos(),
-    ];
-    let back = wc[0] < 0.0;
-    let f = if back { -1.0 } else { 1.0 };
-    let (d, e) = (
-        [wc[0] - p2[0], wc[1] - p2[1]],
-        [p3[0] - p2[0], p3[1] - p2[1]],
-    );
-    let left = f * (d[0] * e[1] - d[1] * e[0]) > 0.0;
-    // Where the wrist centre is farther out than joint 2, "left" is "above the line".
-    if f * d[0] > 1e-3 {
-        let above = e[1] - d[1] * e[0] / d[0] > 0.0;
-        assert_eq!(left, above, "elbow side: {q:?}");
-    }
-    let flip = q[4].sin() < 0.0;
-    4 * usize::from(back) + 2 * usize::from(!left) + usize::from(flip)
-}
-
-// ---------------------------------------------------------------------------------------
-// Jets.
-
-/// Random model-angle jets: angles in (-pi, pi), other coefficients in [-s, s].
-fn random_model<const K: usize>(rng: &mut Rng, s: f64) -> [[f64; K]; 6] {
-    core::array::from_fn(|_| {
-        let mut c: [f64; K] = core::array::from_fn(|_| rng.uniform(-s, s));
-        c[0] = rng.uniform(-PI, PI);
-        c
-    })
-}
-
-/// Joint hyper-states from model-angle jets (du = 0).
-fn joint_jets<const K: usize>(r: &Published, q: &[[f64; K]; 6]) -> [Hmd<f64, K>; 6] {
-    core::array::from_fn(|i| {
-        let s = f64::from(r.signs[i]);
-        let mut re = q[i].map(|x| s * x);
-        re[0] = s * (q[i][0] + r.offsets[i]);
-        Hmd::from_coefficients(re, [0.0; K])
-    })
-}
-
-/// Relative error of recovered joints against the truth: angles modulo 2 pi, the other
-/// coefficients directly, each relative to max(1, |truth|); du must be exactly 0.
-fn joint_error<const K: usize>(got: &[Hmd<f64, K>; 6], truth: &[Hmd<f64, K>; 6]) -> f64 {
-    let mut worst = 0.0f64;
-    for (g, t) in got.iter().zip(truth) {
-        for k in 0..K {
-            let e = if k == 0 {
-                angle_diff(g.re.c[0], t.re.c[0])
-            } else {
-                (g.re.c[k] - t.re.c[k]) / t.re.c[k].abs().max(1.0)
-            };
-            if !e.is_finite() || g.du.c[k] != 0.0 {
-                return f64::INFINITY;
-            }
-            worst = worst.max(e.abs());
-        }
-    }
-    worst
-}
-
-fn tensor_scale<const K: usize>(t: &DualTensor<f64, K>) -> f64 {
-    t.0.iter()
-        .flatten()
-        .flat_map(|x| x.re.c.iter().chain(x.du.c.iter()))
-        .fold(1.0f64, |m, v| m.max(v.abs()))
-}
+use opw_common::*;
 
 // ---------------------------------------------------------------------------------------
 
@@ -210,7 +29,7 @@ fn forward_matches_the_papers_formula() {
         let arm = arm(&r);
         for _ in 0..200 {
             let j: [f64; 6] = core::array::from_fn(|_| rng.uniform(-PI, PI));
-            let h = arm.forward(&j.map(|a| Hmd::<f64, 1>::constant(a)));
+            let h = arm.forward(&j.map(Hmd::<f64, 1>::constant));
             let g = h.pose_derivatives()[0];
             let (rot, pos) = paper_fk(&r, &j);
             for i in 0..3 {
@@ -303,7 +122,11 @@ fn round_trip<const K: usize>(cases: usize, seed: u64) -> (usize, usize) {
                 // Invalid only for a reason the conditioning shows.
                 let m = arm.conditioning(&target)[slot];
                 let thr = opw_min_conditioning(K - 1);
-                assert!(m.arm <= thr || m.wrist <= thr, "{what}: {} {m:?}", b.status);
+                assert!(
+                    m.arm <= thr || m.arm * m.wrist <= thr,
+                    "{what}: {} {m:?}",
+                    b.status
+                );
             }
             let s = tensor_scale(target.tensor());
             for (i, br) in sol.branches.iter().enumerate() {
@@ -337,10 +160,10 @@ macro_rules! round_trips {
 round_trips! {
     round_trip_order_0: 1, 150, 0.97;
     round_trip_order_1: 2, 100, 0.9;
-    round_trip_order_2: 3, 80, 0.8;
-    round_trip_order_3: 4, 80, 0.7;
-    round_trip_order_5: 6, 60, 0.5;
-    round_trip_order_8: 9, 60, 0.3;
+    round_trip_order_2: 3, 80, 0.7;
+    round_trip_order_3: 4, 80, 0.5;
+    round_trip_order_5: 6, 60, 0.3;
+    round_trip_order_8: 9, 60, 0.15;
 }
 
 #[test]
@@ -349,7 +172,7 @@ fn joint_rates_match_finite_differences_of_order_0_solutions() {
     for r in published() {
         let arm = arm(&r);
         let mut checked = 0;
-        for case in 0..20 {
+        for case in 0..40 {
             // Analytic model-angle trajectories q_i(t) = a_i + b_i sin(w_i t + phi_i).
             let coef: [[f64; 4]; 6] = core::array::from_fn(|_| {
                 [
@@ -402,7 +225,7 @@ fn joint_rates_match_finite_differences_of_order_0_solutions() {
                 }
             }
         }
-        assert!(checked >= 15, "{}: only {checked} valid", r.name);
+        assert!(checked >= 15, "{}: only {checked} of 40 valid", r.name);
     }
 }
 
@@ -427,19 +250,20 @@ fn probe<const K: usize>(r: &Published, q: [f64; 6], seed: u64) -> (Status, f64,
 /// invalid branch was also inaccurate (the flag caught a real loss).
 fn approach<const K: usize>(
     r: &Published,
+    far: f64,
     q_of: impl Fn(f64) -> [f64; 6],
     bit: Status,
     what: &str,
 ) -> bool {
     let mut caught = false;
-    for (i, delta) in [0.3, 1e-1, 1e-2, 1e-3, 1e-4, 1e-6, 1e-8, 1e-10, 0.0]
+    for (i, delta) in [far, 1e-1, 1e-2, 1e-3, 1e-4, 1e-6, 1e-8, 1e-10, 0.0]
         .into_iter()
         .enumerate()
     {
         let q = q_of(delta);
         let (status, err, arm_m, wrist_m) = probe::<K>(r, q, 0x51 + i as u64);
         let m = if bit == Status::NONDEGENERATE {
-            wrist_m
+            wrist_m * arm_m
         } else {
             arm_m
         };
@@ -449,7 +273,7 @@ fn approach<const K: usize>(
             r.name,
             K - 1
         );
-        if delta == 0.3 {
+        if delta == far {
             assert!(status.is_valid(), "{w}");
         }
         if m <= thr || delta <= 1e-8 {
@@ -473,9 +297,9 @@ fn wrist_singularity_is_flagged() {
         q[4] = d;
         q
     };
-    approach::<1>(r, q_of, Status::NONDEGENERATE, "q5 -> 0");
-    let c3 = approach::<4>(r, q_of, Status::NONDEGENERATE, "q5 -> 0");
-    let c6 = approach::<7>(r, q_of, Status::NONDEGENERATE, "q5 -> 0");
+    approach::<1>(r, 1.0, q_of, Status::NONDEGENERATE, "q5 -> 0");
+    let c3 = approach::<4>(r, 1.0, q_of, Status::NONDEGENERATE, "q5 -> 0");
+    let c6 = approach::<7>(r, 1.0, q_of, Status::NONDEGENERATE, "q5 -> 0");
     assert!(c3 && c6, "the rule should reject some inaccurate branches");
 }
 
@@ -487,14 +311,14 @@ fn shoulder_singularity_is_flagged() {
     for r in [&published()[1], &published()[3]] {
         let p = r.p;
         let (psi3, k) = (p.a2.atan2(p.c3), p.a2.hypot(p.c3));
-        let (q2, reach): (f64, f64) = (0.8, p.a1.abs() + p.c2 + k);
+        let (q2, reach): (f64, f64) = (1.2, p.a1.abs() + p.c2 + k);
         let q_of = |d: f64| {
             let s = (d * reach - p.a1 - p.c2 * q2.sin()) / k;
-            [0.2, q2, s.asin() - q2 - psi3, 0.6, 0.8, -0.4]
+            [0.2, q2, s.asin() - q2 - psi3, 0.6, 1.5, -0.4]
         };
-        approach::<1>(r, q_of, Status::REGULAR, "shoulder");
-        approach::<4>(r, q_of, Status::REGULAR, "shoulder");
-        approach::<7>(r, q_of, Status::REGULAR, "shoulder");
+        approach::<1>(r, 0.6, q_of, Status::REGULAR, "shoulder");
+        approach::<4>(r, 0.6, q_of, Status::REGULAR, "shoulder");
+        approach::<7>(r, 0.6, q_of, Status::REGULAR, "shoulder");
     }
 }
 
@@ -503,10 +327,10 @@ fn elbow_singularity_is_flagged() {
     // Stretched elbow: q3 + psi3 -> 0.
     for r in &published()[..3] {
         let psi3 = r.p.a2.atan2(r.p.c3);
-        let q_of = |d: f64| [0.2, 0.3, d - psi3, 0.6, 0.8, -0.4];
-        approach::<1>(r, q_of, Status::REGULAR, "elbow");
-        approach::<4>(r, q_of, Status::REGULAR, "elbow");
-        approach::<7>(r, q_of, Status::REGULAR, "elbow");
+        let q_of = |d: f64| [0.2, 0.3, d - psi3, 0.6, 1.5, -0.4];
+        approach::<1>(r, 1.0, q_of, Status::REGULAR, "elbow");
+        approach::<4>(r, 1.0, q_of, Status::REGULAR, "elbow");
+        approach::<7>(r, 1.0, q_of, Status::REGULAR, "elbow");
     }
 }
 
