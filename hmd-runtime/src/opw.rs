@@ -64,7 +64,7 @@
 //! targets whose Taylor coefficients are of the order of the arm's size (lengths) and
 //! of 1 (angles) in the chosen time unit; a faster motion needs a shorter time unit.
 
-use crate::{residual, DualTensor, Hmd, HyperState, Line, Multidual, Real, Status};
+use crate::{residual, DualTensor, Hmd, HyperState, LengthError, Line, Multidual, Real, Status};
 use core::f64::consts::PI;
 use core::fmt;
 
@@ -219,6 +219,18 @@ pub struct RawOpwSolution<T, const K: usize> {
     pub joints: [[Hmd<T, K>; 6]; 8],
     /// Status bits of each branch as a scalar `sum bit_i 2^i` (DESIGN.md table).
     pub status: [T; 8],
+}
+
+impl<T: Real, const K: usize> RawOpwSolution<T, K> {
+    /// The joint angles in the flat layout of DESIGN.md: 8 branches x 6 joints x K
+    /// angle coefficients, slot 0 first (the `du` parts, zero, are not stored).
+    pub fn angles_to_flat(&self, out: &mut [T]) -> Result<(), LengthError> {
+        LengthError::check("OPW joint angles", 48 * K, out.len())?;
+        for (e, j) in self.joints.iter().flatten().enumerate() {
+            out[e * K..(e + 1) * K].copy_from_slice(&j.re.c);
+        }
+        Ok(())
+    }
 }
 
 impl<const K: usize> RawOpwSolution<f64, K> {

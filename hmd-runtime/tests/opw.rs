@@ -488,3 +488,125 @@ fn f32_agrees_with_f64() {
         }
     }
 }
+
+/// The paper's inverse (Brandstötter et al. 2014, Sec. 3) in plain f64, written here
+/// with its arc cosines and per-branch atan2 (a different formulation from the crate's):
+/// the 8 model-angle solutions, unordered.
+fn paper_ik(r: &Published, rot: &M3, pos: &[f64; 3]) -> Vec<[f64; 6]> {
+    let p = &r.p;
+    let c = [0, 1, 2].map(|i| pos[i] - p.c4 * rot[i][2]);
+    let nx1 = (c[0] * c[0] + c[1] * c[1] - p.b * p.b).sqrt() - p.a1;
+    let (t1, t2) = (c[1].atan2(c[0]), p.b.atan2(nx1 + p.a1));
+    let (th1_i, th1_ii) = (t1 - t2, t1 + t2 - PI);
+    let v = c[2] - p.c1;
+    let s1_2 = nx1 * nx1 + v * v;
+    let s2_2 = (nx1 + 2.0 * p.a1).powi(2) + v * v;
+    let k2 = p.a2 * p.a2 + p.c3 * p.c3;
+    let c22 = p.c2 * p.c2;
+    let g1 = ((s1_2 + c22 - k2) / (2.0 * s1_2.sqrt() * p.c2)).acos();
+    let g2 = ((s2_2 + c22 - k2) / (2.0 * s2_2.sqrt() * p.c2)).acos();
+    let (f1, f2) = (nx1.atan2(v), (nx1 + 2.0 * p.a1).atan2(v));
+    let e1 = ((s1_2 - c22 - k2) / (2.0 * p.c2 * k2.sqrt())).acos();
+    let e2 = ((s2_2 - c22 - k2) / (2.0 * p.c2 * k2.sqrt())).acos();
+    let psi3 = p.a2.atan2(p.c3);
+    let arms = [
+        (th1_i, f1 - g1, e1 - psi3),
+        (th1_i, f1 + g1, -e1 - psi3),
+        (th1_ii, -g2 - f2, e2 - psi3),
+        (th1_ii, g2 - f2, -e2 - psi3),
+    ];
+    let mut out = Vec::new();
+    for (q1, q2, q3) in arms {
+        let (s1, c1) = q1.sin_cos();
+        let (s23, c23) = (q2 + q3).sin_cos();
+        let m = rot[0][2] * s23 * c1 + rot[1][2] * s23 * s1 + rot[2][2] * c23;
+        let q4 = (rot[1][2] * c1 - rot[0][2] * s1)
+            .atan2(rot[0][2] * c23 * c1 + rot[1][2] * c23 * s1 - rot[2][2] * s23);
+        let q5 = (1.0 - m * m).sqrt().atan2(m);
+        let q6 = (rot[0][1] * s23 * c1 + rot[1][1] * s23 * s1 + rot[2][1] * c23)
+            .atan2(-rot[0][0] * s23 * c1 - rot[1][0] * s23 * s1 - rot[2][0] * c23);
+        out.push([q1, q2, q3, q4, q5, q6]);
+        out.push([q1, q2, q3, q4 + PI, -q5, q6 - PI]);
+    }
+    out
+}
+
+#[test]
+fn order_0_solutions_match_the_papers_inverse_as_sets() {
+    let mut rng = Rng::new(0x0F9);
+    for r in published() {
+        let arm = arm(&r);
+        let mut compared = 0;
+        for case in 0..300 {
+            let q: [f64; 6] = core::array::from_fn(|_| rng.uniform(-PI, PI));
+            let j = joints_of(&r, &q);
+            let (rot, pos) = paper_fk(&r, &j);
+            let reference = paper_ik(&r, &rot, &pos);
+            let target = arm.forward(&j.map(Hmd::<f64, 1>::constant));
+            let sol = arm.inverse(&target);
+            for b in sol.valid() {
+                let got = model(&r, &b.joints.map(|x| x.re.c[0]));
+                let close = |s: &[f64; 6]| (0..6).all(|i| angle_diff(s[i], got[i]).abs() < 1e-9);
+                assert!(
+                    reference.iter().any(close),
+                    "{} case {case}: valid branch {got:?} not among the paper's {reference:?}",
+                    r.name
+                );
+                compared += 1;
+            }
+            // Every finite reference solution with FK reproducing the pose at a
+            // well-conditioned configuration appears among the valid branches.
+            if sol.valid().count() == 8 {
+                for s in &reference {
+                    let (r2, p2) = paper_fk(&r, &joints_of(&r, s));
+                    let ok = (0..3).all(|i| {
+                        (p2[i] - pos[i]).abs() < 1e-9
+                            && (0..3).all(|k| (r2[i][k] - rot[i][k]).abs() < 1e-9)
+                    });
+                    assert!(
+                        ok,
+                        "{} case {case}: paper solution {s:?} does not reproduce the pose",
+                        r.name
+                    );
+                    let found = sol.valid().any(|b| {
+                        let got = model(&r, &b.joints.map(|x| x.re.c[0]));
+                        (0..6).all(|i| angle_diff(s[i], got[i]).abs() < 1e-9)
+                    });
+                    assert!(
+                        found,
+                        "{} case {case}: paper solution {s:?} missing",
+                        r.name
+                    );
+                }
+            }
+        }
+        assert!(
+            compared > 1000,
+            "{}: only {compared} branches compared",
+            r.name
+        );
+    }
+}
+
+#[test]
+fn flat_angle_layout() {
+    let r = &published()[0];
+    let arm = arm(r);
+    let j = [0.3, -0.2, 0.5, 0.1, 0.9, -0.4]
+        .map(|a| Hmd::<f64, 2>::from_coefficients([a, 0.1], [0.0; 2]));
+    let raw = arm.inverse_raw(&arm.forward_tensor(&j));
+    let mut flat = [0.0; 96];
+    raw.angles_to_flat(&mut flat).unwrap();
+    for slot in 0..8 {
+        for joint in 0..6 {
+            for k in 0..2 {
+                assert_eq!(
+                    flat[(slot * 6 + joint) * 2 + k].to_bits(),
+                    raw.joints[slot][joint].re.c[k].to_bits()
+                );
+            }
+        }
+    }
+    let e = raw.angles_to_flat(&mut [0.0; 95]).unwrap_err();
+    assert_eq!((e.expected, e.found), (96, 95));
+}
