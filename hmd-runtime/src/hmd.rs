@@ -154,6 +154,20 @@ impl<T: Real, const K: usize> Hmd<T, K> {
         Self::new(th, num.div_md(&norm))
     }
 
+    /// Arcsine: `asin(A) + eps0 B / sqrt(1 - A^2)`, for `|Re A| < 1`.
+    pub fn asin(&self) -> Self {
+        let (a, s) = self.re.asin_series();
+        Self::new(a, self.du.div_md(&s))
+    }
+
+    /// Arccosine: `acos(A) - eps0 B / sqrt(1 - A^2)`, for `|Re A| < 1`.
+    pub fn acos(&self) -> Self {
+        let (a, s) = self.re.asin_series();
+        let mut c = -a;
+        c.c[0] = s.c[0].atan2(self.re.c[0]);
+        Self::new(c, -self.du.div_md(&s))
+    }
+
     /// Arctangent.
     pub fn atan(&self) -> Self {
         self.atan2(&Self::one())

@@ -267,6 +267,49 @@ impl<T: Real, const K: usize> Multidual<T, K> {
         Self { c: th }
     }
 
+    /// `sqrt(1 - x^2)` and the arcsine series together: `theta' = x' / sqrt(1 - x^2)`,
+    /// integrated by the quotient recurrence (Theta(K^2)); the real part of `1 - x^2` is
+    /// formed as `(1 - x0)(1 + x0)` for accuracy near `|x0| = 1`.
+    pub(crate) fn asin_series(&self) -> (Self, Self) {
+        let () = Self::NONEMPTY;
+        let x = self;
+        let one = T::one();
+        let mut w = (x.mul_md(x)).scale(-one);
+        w.c[0] = (one - x.c[0]) * (one + x.c[0]);
+        let s = w.sqrt();
+        let mut th = [T::zero(); K];
+        th[0] = x.c[0].atan2(s.c[0]);
+        if K > 1 {
+            // q = x' / s (series of length K - 1), theta_{k+1} = q_k / (k + 1).
+            let r = one / s.c[0];
+            let mut q = [T::zero(); K];
+            for k in 0..K - 1 {
+                let mut acc = x.c[k + 1] * num::<T>(k + 1);
+                for i in 1..=k {
+                    acc -= s.c[i] * q[k - i];
+                }
+                q[k] = acc * r;
+                th[k + 1] = q[k] * inv::<T>(k + 1);
+            }
+        }
+        (Self { c: th }, s)
+    }
+
+    /// Arcsine, for `|x0| < 1` (at `|x0| = 1` the higher coefficients are not finite,
+    /// outside the domain nothing is): `theta' = x' / sqrt(1 - x^2)`.
+    pub fn asin(&self) -> Self {
+        self.asin_series().0
+    }
+
+    /// Arccosine, for `|x0| < 1`: `theta' = -x' / sqrt(1 - x^2)`, the real part
+    /// `atan2(sqrt(1 - x0^2), x0)` (accurate near `x0 = 1` too).
+    pub fn acos(&self) -> Self {
+        let (a, s) = self.asin_series();
+        let mut c = -a;
+        c.c[0] = s.c[0].atan2(self.c[0]);
+        c
+    }
+
     /// Arctangent, `atan2(self, 1)`.
     pub fn atan(&self) -> Self {
         self.atan2(&Self::one())
