@@ -60,7 +60,7 @@ pub use line::{Line, LineError, LINE_ORTHOGONALITY_TOL};
 pub use multidual::Multidual;
 pub use nalgebra;
 pub use opw::{
-    opw_min_conditioning, OpwArm, OpwBranch, OpwConditioning, OpwError, OpwParameter,
+    opw_min_conditioning, OpwArm, OpwBranch, OpwConditioning, OpwError, OpwIkError, OpwParameter,
     OpwParameters, OpwSolution, RawOpwSolution, OPW_ACCURACY, OPW_ERROR_GAIN, OPW_LENGTH_TOL,
     OPW_REACHABLE_TOL,
 };

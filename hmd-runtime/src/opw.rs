@@ -202,6 +202,34 @@ impl std::error::Error for OpwError {}
 
 /// An OPW arm: lengths, joint offsets and sign corrections. Joint values relate to the
 /// model angles of the paper by `q = sign * joint - offset`.
+///
+/// The KUKA KR6 R700 sixx (metres), joint jets up to jerk, forward then inverse:
+///
+/// ```
+/// use hmd_runtime::{Hmd, OpwArm, OpwParameters};
+///
+/// let arm = OpwArm::new(
+///     OpwParameters { a1: 0.025, a2: -0.035, b: 0.0, c1: 0.400, c2: 0.315, c3: 0.365, c4: 0.080 },
+///     [0.0, -core::f64::consts::FRAC_PI_2, 0.0, 0.0, 0.0, 0.0],
+///     [-1, 1, 1, -1, 1, -1],
+/// )?;
+/// // Joint angles and their Taylor coefficients (rad, rad/s, rad/s^2 / 2, rad/s^3 / 6).
+/// let q = [0.3, -0.5, 0.7, 0.2, 0.9, -1.1];
+/// let joints: [Hmd<f64, 4>; 6] =
+///     q.map(|a| Hmd::from_coefficients([a, 0.2, -0.05, 0.01], [0.0; 4]));
+/// let target = arm.forward(&joints); // the flange's hyper-state
+/// let solution = arm.inverse(&target);
+/// // Slot 0 is front shoulder, elbow up, no wrist flip: the generating configuration.
+/// let b = &solution.branches[0];
+/// assert!(b.status.is_valid() && b.fk_residual < 1e-12);
+/// for (got, want) in b.joints.iter().zip(&joints) {
+///     for k in 0..4 {
+///         assert!((got.re.c[k] - want.re.c[k]).abs() < 1e-12);
+///     }
+/// }
+/// assert!(solution.valid().count() >= 4);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct OpwArm<T> {
     params: OpwParameters<T>,
@@ -261,6 +289,60 @@ pub struct OpwBranch<const K: usize> {
     /// `joints` and the target (infinite if either is not finite).
     pub fk_residual: f64,
 }
+
+impl<const K: usize> OpwBranch<K> {
+    /// `Ok` for a valid branch, else the first condition that fails, with an OPW
+    /// message (the [`Status`] bits are those of DESIGN.md; [`Status::check`] words them
+    /// for the 3C chain).
+    pub fn check(&self) -> Result<(), OpwIkError> {
+        for (flag, err) in [
+            (Status::REACHABLE, OpwIkError::Unreachable),
+            (Status::REGULAR, OpwIkError::Singular),
+            (Status::NONDEGENERATE, OpwIkError::Degenerate),
+            (Status::FINITE, OpwIkError::NotFinite),
+        ] {
+            if !self.status.contains(flag) {
+                return Err(err);
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Why a branch of the OPW inverse is not a valid solution.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum OpwIkError {
+    /// The wrist centre is out of reach for this branch.
+    Unreachable,
+    /// Too close to a shoulder or elbow singularity for this order.
+    Singular,
+    /// Too close to the wrist singularity (`sin q5 = 0`) for this order.
+    Degenerate,
+    /// Some coefficient is not finite.
+    NotFinite,
+}
+
+impl fmt::Display for OpwIkError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            OpwIkError::Unreachable => {
+                "target unreachable on this branch: the triangle joint 2 - joint 3 - wrist centre \
+                 does not close, or the wrist centre is nearer than |b| to the joint-1 axis"
+            }
+            OpwIkError::Singular => {
+                "shoulder or elbow singularity: the arm's conditioning is below \
+                 opw_min_conditioning(order), the higher coefficients would not be accurate"
+            }
+            OpwIkError::Degenerate => {
+                "wrist singularity: |sin q5| times the arm's conditioning is below \
+                 opw_min_conditioning(order), q4 and q6 are not accurately determined"
+            }
+            OpwIkError::NotFinite => "a joint coefficient is not finite",
+        })
+    }
+}
+
+impl std::error::Error for OpwIkError {}
 
 /// All 8 branches of the OPW inverse, in the fixed slots of the module documentation.
 #[derive(Clone, Copy, Debug, PartialEq)]

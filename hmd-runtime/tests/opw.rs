@@ -15,8 +15,8 @@ mod opw_common;
 use common::{angle_diff, Rng};
 use core::f64::consts::PI;
 use hmd_runtime::{
-    opw_min_conditioning, DualTensor, Hmd, HyperState, Multidual, OpwArm, OpwError, OpwParameter,
-    OpwParameters, Status,
+    opw_min_conditioning, DualTensor, Hmd, HyperState, Multidual, OpwArm, OpwError, OpwIkError,
+    OpwParameter, OpwParameters, Status,
 };
 use opw_common::*;
 
@@ -279,6 +279,23 @@ fn approach<const K: usize>(
         if m <= thr || delta <= 1e-8 {
             assert!(!status.contains(bit), "{w}");
         }
+        let expected = if bit == Status::NONDEGENERATE {
+            OpwIkError::Degenerate
+        } else {
+            OpwIkError::Singular
+        };
+        if status.contains(Status::REACHABLE) && !status.contains(bit) {
+            let b = hmd_runtime::OpwBranch::<K> {
+                joints: [Hmd::zero(); 6],
+                status,
+                fk_residual: 0.0,
+            };
+            if bit == Status::NONDEGENERATE && !status.contains(Status::REGULAR) {
+                assert_eq!(b.check(), Err(OpwIkError::Singular), "{w}");
+            } else {
+                assert_eq!(b.check(), Err(expected), "{w}");
+            }
+        }
         if status.is_valid() {
             assert!(err <= 1e-9, "{w}");
         } else if err > 1e-9 {
@@ -401,6 +418,9 @@ fn bad_targets_do_not_panic() {
         assert!(!b.status.contains(Status::REACHABLE), "{}", b.status);
     }
     assert_eq!(sol.valid().count(), 0);
+    let e = sol.branches[0].check().unwrap_err();
+    assert_eq!(e, OpwIkError::Unreachable);
+    assert!(e.to_string().contains("wrist centre"), "{e}");
     // A NaN target through the raw kernel: no branch finite.
     let mut t = arm.forward_tensor(&[Hmd::<f64, 3>::constant(0.3); 6]);
     t.0[1][2].re.c[1] = f64::NAN;
