@@ -202,10 +202,14 @@ fn joint_rates_match_finite_differences_of_order_0_solutions() {
                 continue;
             }
             checked += 1;
+            // Order-0 solves of the same slot, each instant solved once for all joints.
+            let cache = std::cell::RefCell::new(std::collections::HashMap::new());
             let order0 = |t: f64| {
-                let j = joints_of(&r, &q_at(t)).map(Hmd::<f64, 1>::constant);
-                let h = arm.forward(&j);
-                arm.inverse(&h).branches[slot].joints
+                *cache.borrow_mut().entry(t.to_bits()).or_insert_with(|| {
+                    let j = joints_of(&r, &q_at(t)).map(Hmd::<f64, 1>::constant);
+                    let raw = arm.inverse_raw(&arm.forward_tensor(&j));
+                    raw.joints[slot]
+                })
             };
             for j in 0..6 {
                 let a0 = b.joints[j].re.c[0];
