@@ -33,10 +33,25 @@
 //!   frame (its distance `rho` from the joint-1 axis, less the `b` offset, is measured
 //!   along the direction of `a1`); *back*: joint 1 turned by about pi, the arm reaching
 //!   over its own base.
-//! - elbow *up*: joint 3 lies above the line from joint 2 to the wrist centre, in the
-//!   arm's vertical plane; *down*: below it. (Front up has `q3 + atan2(a2, c3)` in
-//!   `[0, pi]`, back up in `[-pi, 0]`.)
+//! - elbow *up*: in the arm's vertical plane, seen with the wrist centre to the right of
+//!   joint 1, joint 3 is to the left of (counterclockwise from) the directed line
+//!   joint 2 -> wrist centre; that is above the line wherever the wrist centre is
+//!   farther from the joint-1 axis than joint 2 is (the usual case). *down*: the other
+//!   side. (Front up has `q3 + atan2(a2, c3)` in `[0, pi]`, back up in `[-pi, 0]`.)
 //! - wrist *no flip*: `q5` in `[0, pi]`; *flip*: `q4 + pi, -q5, q6 + pi`.
+//!
+//! `tests/opw.rs` recomputes the slot of every valid branch from its own angles with
+//! these definitions.
+//!
+//! # Output
+//!
+//! Joint `i` is `sign_i * wrap(q_i + offset_i)`, the angle wrapped into (-pi, pi]
+//! before the sign correction, higher coefficients `sign_i * q_i[k]`. The dual parts
+//! are zero: revolute joints do not translate, and the pose's dual part enters through
+//! the flange translation `rho` of `(rho x) = D R^T`. The inverse is evaluated in
+//! multidual arithmetic on `R` and `rho` (the paper's formulas with the arc cosines
+//! written as `atan2(sqrt(W), A)`, Heron's `W` shared by joints 2 and 3 and each
+//! difference of two angles folded into one atan2), Theta(K^2) per operation.
 //!
 //! # Status (bits of [`Status`], computed without branching)
 //!
