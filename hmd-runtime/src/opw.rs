@@ -2,82 +2,7 @@
 //! Brandstötter, Angerer and Hofbaur 2014): forward kinematics on the hyper-state and the
 //! closed-form inverse of all 8 branches, evaluated in multidual arithmetic, branch-free.
 //!
-//! # Geometry and joint convention
-//!
-//! Seven lengths `a1, a2, b, c1, c2, c3, c4` (the paper's Fig. 2). With model angles
-//! `q = sign * joint - offset` (per joint), at `q = 0` the arm stands upright:
-//! joint 1 is the z axis, joints 2 and 3 are parallel to y through `(a1, 0, c1)` and
-//! `(a1, 0, c1 + c2)`, joints 4, 5, 6 are z, y, z through the wrist centre
-//! `(a1 + a2, b, c1 + c2 + c3)` and the flange sits `c4` above it with the base
-//! orientation. The flange pose is the product of screw exponentials of these lines
-//! (as for [`crate::Chain3C`], Eq. 17) times that zero pose, so the target is the same
-//! HMD tensor `R + eps0 (rho x) R` (Eq. 5) that [`HyperState`] validates and converts.
-//!
-//! # Branch slots (fixed)
-//!
-//! `slot = 4 * shoulder + 2 * elbow + wrist`, in model angles (before offsets and sign
-//! corrections):
-//!
-//! | slot | shoulder | elbow | wrist |
-//! |---|---|---|---|
-//! | 0 | front | up   | no flip |
-//! | 1 | front | up   | flip    |
-//! | 2 | front | down | no flip |
-//! | 3 | front | down | flip    |
-//! | 4 | back  | up   | no flip |
-//! | 5 | back  | up   | flip    |
-//! | 6 | back  | down | no flip |
-//! | 7 | back  | down | flip    |
-//!
-//! - shoulder *front*: the wrist centre is on the `+x` side of joint 1 in the arm's
-//!   frame (its distance `rho` from the joint-1 axis, less the `b` offset, is measured
-//!   along the direction of `a1`); *back*: joint 1 turned by about pi, the arm reaching
-//!   over its own base.
-//! - elbow *up*: in the arm's vertical plane, seen with the wrist centre to the right of
-//!   joint 1, joint 3 is to the left of (counterclockwise from) the directed line
-//!   joint 2 -> wrist centre; that is above the line wherever the wrist centre is
-//!   farther from the joint-1 axis than joint 2 is (the usual case). *down*: the other
-//!   side. (Front up has `q3 + atan2(a2, c3)` in `[0, pi]`, back up in `[-pi, 0]`.)
-//! - wrist *no flip*: `q5` in `[0, pi]`; *flip*: `q4 + pi, -q5, q6 + pi`.
-//!
-//! `tests/opw.rs` recomputes the slot of every valid branch from its own angles with
-//! these definitions.
-//!
-//! # Output
-//!
-//! Joint `i` is `sign_i * wrap(q_i + offset_i)`, the angle wrapped into (-pi, pi]
-//! before the sign correction, higher coefficients `sign_i * q_i[k]`. The dual parts
-//! are zero: revolute joints do not translate, and the pose's dual part enters through
-//! the flange translation `rho` of `(rho x) = D R^T`. The inverse is evaluated in
-//! multidual arithmetic on `R` and `rho` (the paper's formulas with the arc cosines
-//! written as `atan2(sqrt(W), A)`, Heron's `W` shared by joints 2 and 3 and each
-//! difference of two angles folded into one atan2), Theta(K^2) per operation.
-//!
-//! # Status (bits of [`Status`], computed without branching)
-//!
-//! - `REACHABLE`: the square roots have non-negative arguments on real parts, within
-//!   [`OPW_REACHABLE_TOL`]: the wrist centre is at least `|b|` from the joint-1 axis,
-//!   and the triangle joint 2 - joint 3 - wrist centre closes (elbow).
-//! - `REGULAR`: away from the shoulder and elbow singularities, in the order-aware sense
-//!   below, with the arm measure `m_arm = min(1, rho / (|a1| + c2 + kappa)) sin(elbow)`,
-//!   `rho` the distance of the wrist centre from the joint-1 axis in the arm plane,
-//!   `kappa = |(a2, c3)|`, and `sin(elbow)` the sine of the interior angle at joint 3
-//!   (0 stretched or folded). A product, not a minimum: where both vanish at once (a
-//!   folded elbow that puts the wrist centre on the joint-1 axis) the errors multiply.
-//! - `NONDEGENERATE`: away from the wrist singularity, `m = |sin q5| m_arm` (the wrist
-//!   angles inherit the arm angles' errors, amplified by `1 / |sin q5|`).
-//! - `FINITE`: every output coefficient is finite.
-//!
-//! Order-aware rule: near a singularity the k-th Taylor coefficient of a joint loses
-//! accuracy like `eps / m^(k+1)`; a measure `m` passes at order n when
-//! `m^(n+1) > OPW_ERROR_GAIN * f64::EPSILON / OPW_ACCURACY`, that is when
-//! `m > opw_min_conditioning(n)` (1.1e-5 at order 0, 0.058 at order 3, 0.28 at order 8).
-//! The sweep of `tests/opw_sweep.rs` (6000 near-singular cases per order, four arms)
-//! measured `err m^(n+1) / eps <= 11` at every order 0-8, so `OPW_ERROR_GAIN = 50`
-//! leaves a margin of about 4.5; it found no valid branch off by more than
-//! `OPW_ACCURACY` (relative to `max(1, |value|)`). The constants hold for f64, and for
-//! targets whose Taylor coefficients are of the order of the arm's size (lengths) and
-//! of 1 (angles) in the chosen time unit; a faster motion needs a shorter time unit.
+//! Conventions, branch slots and status rules: see [`OpwArm`].
 
 use crate::{residual, DualTensor, Hmd, HyperState, LengthError, Line, Multidual, Real, Status};
 use core::f64::consts::PI;
@@ -218,6 +143,85 @@ impl std::error::Error for OpwError {}
 /// An OPW arm: lengths, joint offsets and sign corrections. Joint values relate to the
 /// model angles of the paper by `q = sign * joint - offset`.
 ///
+/// # Geometry and joint convention
+///
+/// Seven lengths `a1, a2, b, c1, c2, c3, c4` (the paper's Fig. 2). With model angles
+/// `q = sign * joint - offset` (per joint), at `q = 0` the arm stands upright:
+/// joint 1 is the z axis, joints 2 and 3 are parallel to y through `(a1, 0, c1)` and
+/// `(a1, 0, c1 + c2)`, joints 4, 5, 6 are z, y, z through the wrist centre
+/// `(a1 + a2, b, c1 + c2 + c3)` and the flange sits `c4` above it with the base
+/// orientation. The flange pose is the product of screw exponentials of these lines
+/// (as for [`Chain3C`](crate::Chain3C), Eq. 17) times that zero pose, so the target is the same
+/// HMD tensor `R + eps0 (rho x) R` (Eq. 5) that [`HyperState`] validates and converts.
+///
+/// # Branch slots (fixed)
+///
+/// `slot = 4 * shoulder + 2 * elbow + wrist`, in model angles (before offsets and sign
+/// corrections):
+///
+/// | slot | shoulder | elbow | wrist |
+/// |---|---|---|---|
+/// | 0 | front | up   | no flip |
+/// | 1 | front | up   | flip    |
+/// | 2 | front | down | no flip |
+/// | 3 | front | down | flip    |
+/// | 4 | back  | up   | no flip |
+/// | 5 | back  | up   | flip    |
+/// | 6 | back  | down | no flip |
+/// | 7 | back  | down | flip    |
+///
+/// - shoulder *front*: the wrist centre is on the `+x` side of joint 1 in the arm's
+///   frame (its distance `rho` from the joint-1 axis, less the `b` offset, is measured
+///   along the direction of `a1`); *back*: joint 1 turned by about pi, the arm reaching
+///   over its own base.
+/// - elbow *up*: in the arm's vertical plane, seen with the wrist centre to the right of
+///   joint 1, joint 3 is to the left of (counterclockwise from) the directed line
+///   joint 2 -> wrist centre; that is above the line wherever the wrist centre is
+///   farther from the joint-1 axis than joint 2 is (the usual case). *down*: the other
+///   side. (Front up has `q3 + atan2(a2, c3)` in `[0, pi]`, back up in `[-pi, 0]`.)
+/// - wrist *no flip*: `q5` in `[0, pi]`; *flip*: `q4 + pi, -q5, q6 + pi`.
+///
+/// `tests/opw.rs` recomputes the slot of every valid branch from its own angles with
+/// these definitions.
+///
+/// # Output
+///
+/// Joint `i` is `sign_i * wrap(q_i + offset_i)`, the angle wrapped into (-pi, pi]
+/// before the sign correction, higher coefficients `sign_i * q_i[k]`. The dual parts
+/// are zero: revolute joints do not translate, and the pose's dual part enters through
+/// the flange translation `rho` of `(rho x) = D R^T`. The inverse is evaluated in
+/// multidual arithmetic on `R` and `rho` (the paper's formulas with the arc cosines
+/// written as `atan2(sqrt(W), A)`, Heron's `W` shared by joints 2 and 3 and each
+/// difference of two angles folded into one atan2), Theta(K^2) per operation.
+///
+/// # Status (bits of [`Status`], computed without branching)
+///
+/// - `REACHABLE`: the square roots have non-negative arguments on real parts, within
+///   [`OPW_REACHABLE_TOL`]: the wrist centre is at least `|b|` from the joint-1 axis,
+///   and the triangle joint 2 - joint 3 - wrist centre closes (elbow).
+/// - `REGULAR`: away from the shoulder and elbow singularities, in the order-aware sense
+///   below, with the arm measure `m_arm = min(1, rho / (|a1| + c2 + kappa)) sin(elbow)`,
+///   `rho` the distance of the wrist centre from the joint-1 axis in the arm plane,
+///   `kappa = |(a2, c3)|`, and `sin(elbow)` the sine of the interior angle at joint 3
+///   (0 stretched or folded). A product, not a minimum: where both vanish at once (a
+///   folded elbow that puts the wrist centre on the joint-1 axis) the errors multiply.
+/// - `NONDEGENERATE`: away from the wrist singularity, `m = |sin q5| m_arm` (the wrist
+///   angles inherit the arm angles' errors, amplified by `1 / |sin q5|`).
+/// - `FINITE`: every output coefficient is finite.
+///
+/// Order-aware rule: near a singularity the k-th Taylor coefficient of a joint loses
+/// accuracy like `eps / m^(k+1)`; a measure `m` passes at order n when
+/// `m^(n+1) > OPW_ERROR_GAIN * f64::EPSILON / OPW_ACCURACY`, that is when
+/// `m > opw_min_conditioning(n)` (1.1e-5 at order 0, 0.058 at order 3, 0.28 at order 8).
+/// The sweep of `tests/opw_sweep.rs` (6000 near-singular cases per order, four arms)
+/// measured `err m^(n+1) / eps <= 11` at every order 0-8, so `OPW_ERROR_GAIN = 50`
+/// leaves a margin of about 4.5; it found no valid branch off by more than
+/// `OPW_ACCURACY` (relative to `max(1, |value|)`). The constants hold for f64, and for
+/// targets whose Taylor coefficients are of the order of the arm's size (lengths) and
+/// of 1 (angles) in the chosen time unit; a faster motion needs a shorter time unit.
+///
+/// # Example
+///
 /// The KUKA KR6 R700 sixx (metres), joint jets up to jerk, forward then inverse:
 ///
 /// ```
@@ -252,8 +256,8 @@ pub struct OpwArm<T> {
     signs: [T; 6],
 }
 
-/// The raw output of the OPW inverse kernel: 8 branches in the fixed slots of the module
-/// documentation, and their status as scalars.
+/// The raw output of the OPW inverse kernel: 8 branches in the fixed slots of
+/// [`OpwArm`], and their status as scalars.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RawOpwSolution<T, const K: usize> {
@@ -359,7 +363,7 @@ impl fmt::Display for OpwIkError {
 
 impl std::error::Error for OpwIkError {}
 
-/// All 8 branches of the OPW inverse, in the fixed slots of the module documentation.
+/// All 8 branches of the OPW inverse, in the fixed slots of [`OpwArm`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct OpwSolution<const K: usize> {
     /// `branches[slot]`.
@@ -483,7 +487,7 @@ impl<T: Real> OpwArm<T> {
     }
 
     /// The closed-form inverse (Brandstötter et al. 2014, Sec. 3), branch-free: all 8
-    /// branches in the fixed slots of the module documentation, with status words.
+    /// branches in the fixed slots of [`OpwArm`], with status words.
     pub fn inverse_raw<const K: usize>(&self, target: &DualTensor<T, K>) -> RawOpwSolution<T, K> {
         self.solve(target).raw
     }
