@@ -200,7 +200,8 @@ impl std::error::Error for OpwError {}
 ///   [`OPW_REACHABLE_TOL`]: the wrist centre is at least `|b|` from the joint-1 axis,
 ///   and the triangle joint 2 - joint 3 - wrist centre closes (elbow).
 /// - `REGULAR`: away from the shoulder and elbow singularities, in the order-aware sense
-///   below, with the arm measure `m_arm = min(1, rho / (|a1| + c2 + kappa)) sin(elbow)`,
+///   below, with the arm measure `m_arm = rho / (|a1| + c2 + kappa) sin(elbow)` (at most
+///   1 on reachable targets; a NaN stays NaN and fails),
 ///   `rho` the distance of the wrist centre from the joint-1 axis in the arm plane,
 ///   `kappa = |(a2, c3)|`, and `sin(elbow)` the sine of the interior angle at joint 3
 ///   (0 stretched or folded). A product, not a minimum: where both vanish at once (a
@@ -290,7 +291,7 @@ impl<const K: usize> RawOpwSolution<f64, K> {
 /// Conditioning of one OPW branch at a target, from real parts, both in [0, 1].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct OpwConditioning {
-    /// `min(1, rho / (|a1| + c2 + kappa)) sin(elbow)`: 0 at a shoulder or elbow
+    /// `rho / (|a1| + c2 + kappa) sin(elbow)`: 0 at a shoulder or elbow
     /// singularity (the REGULAR measure).
     pub arm: f64,
     /// `|sin q5|`: 0 at the wrist singularity (NONDEGENERATE tests `arm * wrist`).
@@ -576,9 +577,11 @@ impl<T: Real> OpwArm<T> {
         let thr = T::from_f64(opw_min_conditioning(n1));
         let rtol = T::from_f64(OPW_REACHABLE_TOL);
         let elbow_scale = two * p.c2 * kappa;
-        let shoulder_m = (rho.c[0] / reach).min(T::one());
+        // Both factors are <= 1 on reachable targets (triangle inequality, B^2 >= 0); no
+        // clamp, so that a NaN propagates into the flags (lt_flag(thr, NaN) = 0).
+        let shoulder_m = rho.c[0] / reach;
         let reach_ok = (-r2_0).le_flag(rtol * reach * reach);
-        let arm_measure = |w: &Multidual<T, K>| shoulder_m * (w.c[0] / elbow_scale).min(T::one());
+        let arm_measure = |w: &Multidual<T, K>| shoulder_m * (w.c[0] / elbow_scale);
         let arm_reach = |w2_0: T| reach_ok * (-w2_0).le_flag(rtol * elbow_scale * elbow_scale);
         let shared = [
             (arm_measure(&wf), arm_reach(wf2_0)),

@@ -432,6 +432,13 @@ fn bad_targets_do_not_panic() {
     for s in status {
         assert_eq!(s & Status::FINITE.0, 0, "{s}");
     }
+    // NaN in the translation: no conditioning bit is set from a NaN measure either.
+    let mut t = arm.forward_tensor(&[Hmd::<f64, 3>::constant(0.3); 6]);
+    t.0[0][1].du.c[0] = f64::NAN;
+    let (_, status) = arm.inverse_kernel(&t);
+    for s in status {
+        assert_eq!(s & (Status::REGULAR.0 | Status::FINITE.0), 0, "{s}");
+    }
     // Exactly at the wrist singularity and on the joint-1 axis at once.
     let p = r.p;
     let k = p.a2.hypot(p.c3);
