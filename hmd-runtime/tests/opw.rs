@@ -148,6 +148,7 @@ macro_rules! round_trips {
         #[test]
         fn $name() {
             let (total, valid) = round_trip::<$k>($cases, 0x0A00 + $k);
+            println!("order {}: generating branch valid in {valid} of {total}", $k - 1);
             assert!(
                 valid as f64 >= $min_valid * total as f64,
                 "order {}: generating branch valid in only {valid} of {total}",
@@ -162,7 +163,10 @@ round_trips! {
     round_trip_order_1: 2, 100, 0.9;
     round_trip_order_2: 3, 80, 0.7;
     round_trip_order_3: 4, 80, 0.5;
+    round_trip_order_4: 5, 40, 0.4;
     round_trip_order_5: 6, 60, 0.3;
+    round_trip_order_6: 7, 40, 0.2;
+    round_trip_order_7: 8, 40, 0.15;
     round_trip_order_8: 9, 60, 0.15;
 }
 
