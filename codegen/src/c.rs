@@ -1,9 +1,13 @@
-//! The C99 emitter: header-only, `static inline`, branch-free straight-line code.
+//! The C99 emitter: a single-header library (declarations; definitions with external
+//! linkage under `P_IMPLEMENTATION` or `static inline` under `P_STATIC_INLINE`),
+//! branch-free straight-line code.
 
-use crate::ir::{Counts, Id, Node};
-use crate::sym::{Kernel, Param, ScalarType};
+use crate::abi::{c_scalar, AbiParam, KernelKind, Signature};
+use crate::ir::{fill, Counts, Id, Node, Spelling};
+use crate::kernels::kernel;
+use crate::sym::{Kernel, Param, ScalarType, Store};
 use crate::writer::Writer;
-use crate::{banner, check_axes_kernel, fk_kernel, ik_kernel, Axes, CodegenError, KernelSpec};
+use crate::{banner, Axes, CodegenError, KernelSpec};
 
 /// C keywords (C99 and C++) that cannot name a parameter or prefix.
 const RESERVED: &[&str] = &[
@@ -124,7 +128,7 @@ pub(crate) fn check_ident(name: &str, what: &str) -> Result<(), CodegenError> {
 
 /// Checks parameter names: identifiers, distinct, and not of the temporaries' form.
 pub(crate) fn check_params(kernel: &Kernel) -> Result<(), CodegenError> {
-    for (i, p) in kernel.params.iter().enumerate() {
+    for (i, p) in kernel.params().iter().enumerate() {
         let name = p.name();
         check_ident(name, "a kernel parameter name")?;
         let temp = name.len() > 1
@@ -136,7 +140,7 @@ pub(crate) fn check_params(kernel: &Kernel) -> Result<(), CodegenError> {
                 reason: "names of the form t<N>, c<N>, m<N> are reserved for temporaries".into(),
             });
         }
-        if kernel.params[..i].iter().any(|q| q.name() == name) {
+        if kernel.params()[..i].iter().any(|q| q.name() == name) {
             return Err(CodegenError::Name {
                 name: name.into(),
                 reason: "two kernel parameters have this name".into(),
@@ -165,9 +169,9 @@ fn literal(x: f64) -> String {
 
 /// Operand text of a node: a temporary, an input element or a literal.
 fn operand(kernel: &Kernel, temps: &[u32], id: Id) -> String {
-    match kernel.graph.node(id) {
+    match kernel.graph().node(id) {
         Node::Const(b) => literal(f64::from_bits(b)),
-        Node::Input(n) => kernel.graph.inputs()[n as usize].to_string(),
+        Node::Input(n) => kernel.graph().inputs()[n as usize].to_string(),
         _ => format!("t{}", temps[id.index()]),
     }
 }
@@ -193,21 +197,49 @@ pub fn emit_c_fn(
     check_ident(name, "a function name")?;
     check_params(kernel)?;
     let mut w = Writer::new();
-    write_fn(&mut w, kernel, name, restrict_macro);
+    write_fn(&mut w, kernel, name, restrict_macro, "", "static inline");
     Ok(w.finish())
 }
 
-fn write_fn(w: &mut Writer, kernel: &Kernel, name: &str, restrict: &str) {
-    let g = &kernel.graph;
+/// The C parameter list of a traced kernel.
+fn c_params(kernel: &Kernel, restrict: &str) -> String {
+    let r = if restrict.is_empty() {
+        String::new()
+    } else {
+        format!("{restrict} ")
+    };
+    let params: Vec<String> = kernel
+        .params()
+        .iter()
+        .map(|p| match p {
+            Param::InputArray { name, .. } => format!("const double *{r}{name}"),
+            Param::InputScalar { name } => format!("double {name}"),
+            Param::Output { name, ty, .. } => format!("{} *{r}{name}", c_scalar(*ty)),
+        })
+        .collect();
+    if params.is_empty() {
+        "void".to_string()
+    } else {
+        params.join(", ")
+    }
+}
+
+/// Writes the definition of `name`: `attrs` (e.g. `P_FUNC`, may be empty) and `linkage`
+/// (e.g. `static inline`, may be empty) before `void`.
+fn write_fn(w: &mut Writer, kernel: &Kernel, name: &str, restrict: &str, attrs: &str, linkage: &str) {
+    let g = kernel.graph();
     let schedule = kernel.schedule();
+    let stores = kernel.stores();
     let uses_select = schedule
         .iter()
         .any(|&id| matches!(g.node(id), Node::Select(..)));
     let select_fn = format!("{name}_select");
+    let lead = |s: &str| [attrs, s].iter().filter(|x| !x.is_empty()).copied().collect::<Vec<_>>().join(" ");
     if uses_select {
         w.line("/* a where c != 0, else b: a bit mask, not a branch (union punning is defined in C99 and supported by C++ compilers). */");
         w.line(&format!(
-            "static inline double {select_fn}(double c, double a, double b)"
+            "{} double {select_fn}(double c, double a, double b)",
+            lead("static inline")
         ));
         w.line("{");
         w.push_indent(4);
@@ -224,119 +256,139 @@ fn write_fn(w: &mut Writer, kernel: &Kernel, name: &str, restrict: &str) {
     for l in counts_line(&kernel.counts_before(), &kernel.counts_after()) {
         w.line(&format!("/* {l} */"));
     }
-    let r = if restrict.is_empty() {
-        String::new()
-    } else {
-        format!("{restrict} ")
-    };
-    let params: Vec<String> = kernel
-        .params
-        .iter()
-        .map(|p| match p {
-            Param::InputArray { name, .. } => format!("const double *{r}{name}"),
-            Param::InputScalar { name } => format!("double {name}"),
-            Param::Output { name, ty, .. } => match ty {
-                ScalarType::F64 => format!("double *{r}{name}"),
-                ScalarType::U32 => format!("uint32_t *{r}{name}"),
-            },
-        })
-        .collect();
-    let params = if params.is_empty() {
-        "void".to_string()
-    } else {
-        params.join(", ")
-    };
-    w.line(&format!("static inline void {name}({params})"));
+    let head = lead(linkage);
+    let head = if head.is_empty() { String::new() } else { format!("{head} ") };
+    w.line(&format!("{head}void {name}({})", c_params(kernel, restrict)));
     w.line("{");
     w.push_indent(4);
     // Unused inputs would trip -Wunused-parameter.
     let used: Vec<bool> = {
-        let mut u = vec![false; kernel.params.len()];
+        let mut u = vec![false; kernel.params().len()];
         for &id in &schedule {
             if let Node::Input(n) = g.node(id) {
                 let arr = &g.inputs()[n as usize].array;
-                if let Some(i) = kernel.params.iter().position(|p| p.name() == arr) {
+                if let Some(i) = kernel.params().iter().position(|p| p.name() == arr) {
                     u[i] = true;
                 }
             }
         }
         u
     };
-    for (p, u) in kernel.params.iter().zip(&used) {
+    for (p, u) in kernel.params().iter().zip(&used) {
         if !u && !matches!(p, Param::Output { .. }) {
             w.line(&format!("(void){};", p.name()));
+        }
+    }
+    // Which nodes are read as doubles (a flag read only by status words stays an int).
+    let mut as_double = vec![false; g.len()];
+    for &id in &schedule {
+        for a in g.node(id).args() {
+            as_double[a.index()] = true;
+        }
+    }
+    for s in stores.iter().flatten() {
+        if let Store::Value(v) = s {
+            as_double[v.index()] = true;
         }
     }
     let mut temps = vec![u32::MAX; g.len()];
     let mut next = 0u32;
     for &id in &schedule {
         let node = g.node(id);
-        if matches!(node, Node::Const(_) | Node::Input(_)) {
+        let Some(info) = node.info() else {
             continue;
-        }
+        };
         let t = next;
         next += 1;
         temps[id.index()] = t;
-        let o = |a: Id| operand(kernel, &temps, a);
-        let expr = match node {
-            Node::Add(a, b) => format!("{} + {}", o(a), o(b)),
-            Node::Sub(a, b) => format!("{} - {}", o(a), o(b)),
-            Node::Mul(a, b) => format!("{} * {}", o(a), o(b)),
-            Node::Div(a, b) => format!("{} / {}", o(a), o(b)),
-            Node::Neg(a) => format!("-{}", o(a)),
-            Node::Sqrt(a) => format!("sqrt({})", o(a)),
-            Node::Sin(a) => format!("sin({})", o(a)),
-            Node::Cos(a) => format!("cos({})", o(a)),
-            Node::Atan2(a, b) => format!("atan2({}, {})", o(a), o(b)),
-            Node::Exp(a) => format!("exp({})", o(a)),
-            Node::Ln(a) => format!("log({})", o(a)),
-            Node::Abs(a) => format!("fabs({})", o(a)),
-            Node::Max(a, b) => format!("fmax({}, {})", o(a), o(b)),
-            Node::Min(a, b) => format!("fmin({}, {})", o(a), o(b)),
+        let ops: Vec<String> = node.args().map(|a| operand(kernel, &temps, a)).collect();
+        let expr = match info.c {
+            Spelling::Value(f) => fill(f, &ops),
             // Comparisons go through an int so compilers emit setcc, not a branch.
-            Node::Lt(a, b) => {
-                w.line(&format!("const int c{t} = {} < {};", o(a), o(b)));
+            Spelling::Flag(f) => {
+                w.line(&format!("const int c{t} = {};", fill(f, &ops)));
+                if !as_double[id.index()] {
+                    continue;
+                }
                 format!("(double)c{t}")
             }
-            Node::Le(a, b) => {
-                w.line(&format!("const int c{t} = {} <= {};", o(a), o(b)));
-                format!("(double)c{t}")
-            }
-            Node::Finite(a) => {
-                w.line(&format!(
-                    "const int c{t} = fabs({}) <= 1.7976931348623157e308;",
-                    o(a)
-                ));
-                format!("(double)c{t}")
-            }
-            Node::Select(c, a, b) => format!("{select_fn}({}, {}, {})", o(c), o(a), o(b)),
-            Node::Const(_) | Node::Input(_) => unreachable!(),
+            Spelling::Select => fill(&format!("{select_fn}($0, $1, $2)"), &ops),
         };
         w.line(&format!("const double t{t} = {expr};"));
     }
-    for p in &kernel.params {
-        if let Param::Output { name, ty, values } = p {
-            for (i, &v) in values.iter().enumerate() {
-                let x = operand(kernel, &temps, v);
-                match ty {
-                    ScalarType::F64 => w.line(&format!("{name}[{i}] = {x};")),
-                    ScalarType::U32 => w.line(&format!("{name}[{i}] = (uint32_t){x};")),
+    let outputs = kernel.params().iter().filter_map(|p| match p {
+        Param::Output { name, ty, .. } => Some((name, ty)),
+        _ => None,
+    });
+    for ((name, ty), stores) in outputs.zip(&stores) {
+        for (i, s) in stores.iter().enumerate() {
+            let x = match s {
+                Store::Value(v) => {
+                    let x = operand(kernel, &temps, *v);
+                    match ty {
+                        ScalarType::F64 => x,
+                        ScalarType::U32 => format!("(uint32_t){x}"),
+                    }
                 }
-            }
+                // Status words: integer or/shift of the comparison ints.
+                Store::Word(word) => word.render(
+                    |f| format!("(uint32_t)c{}", temps[f.index()]),
+                    |n| format!("{n}u"),
+                ),
+            };
+            w.line(&format!("{name}[{i}] = {x};"));
         }
     }
     w.pop_indent();
     w.line("}");
 }
 
+/// The text of a robot name safe inside a `/* */` or `//` comment: printable ASCII other
+/// than `*`, `/`, `?` and `\` is kept, anything else becomes `\u{..}` (so `*/`, `/*`,
+/// trigraphs such as `??/` and line breaks cannot occur).
+pub(crate) fn comment_safe(name: &str) -> String {
+    name.chars()
+        .map(|c| {
+            if (c.is_ascii_graphic() || c == ' ') && !matches!(c, '*' | '/' | '?' | '\\') {
+                c.to_string()
+            } else {
+                format!("\\u{{{:x}}}", c as u32)
+            }
+        })
+        .collect()
+}
+
+/// The `_AT` macro of a parameter: the row-major offset of an element.
+fn at_macro(up: &str, name: &str, p: &AbiParam) -> String {
+    let args: Vec<&str> = p.axes().iter().map(|a| a.index).collect();
+    let mut expr = format!("({})", args[0]);
+    for a in &p.axes()[1..] {
+        expr = format!("({expr} * {} + ({}))", a.len, a.index);
+    }
+    format!("#define {up}_{name}({}) {expr}", args.join(", "))
+}
+
 /// The header of DESIGN.md "C" for `spec`.
 pub(crate) fn header(spec: &KernelSpec, prefix: &str) -> Result<String, CodegenError> {
     check_ident(prefix, "the prefix")?;
     spec.validate()?;
-    let ik = ik_kernel(spec)?;
-    let fk = fk_kernel(spec)?;
     let up = prefix.to_ascii_uppercase();
     let k = spec.k();
+    let kinds = KernelKind::for_axes(&spec.axes);
+    let sigs: Vec<Signature> = kinds.iter().map(|kind| kind.signature(k, &spec.axes)).collect();
+    let kernels = kinds
+        .iter()
+        .map(|&kind| kernel(kind, spec))
+        .collect::<Result<Vec<_>, _>>()?;
+    // Every buffer once (ik and fk share the target layout).
+    let mut buffers: Vec<(KernelKind, &AbiParam)> = Vec::new();
+    for sig in &sigs {
+        for p in sig.params() {
+            if !buffers.iter().any(|(_, q)| q.len_macro() == p.len_macro()) {
+                buffers.push((sig.kind(), p));
+            }
+        }
+    }
     let mut w = Writer::new();
     w.line("/*");
     for l in banner(spec) {
@@ -345,18 +397,43 @@ pub(crate) fn header(spec: &KernelSpec, prefix: &str) -> Result<String, CodegenE
     w.line(" *");
     w.line(" * Closed-form inverse (ik) and forward (fk) kinematics of a 3C chain on the");
     w.line(" * hyper-state, straight-line code: no loops, no branches, no allocation.");
-    w.line(" * Flat layouts (K = ORDER + 1 Taylor coefficients, each HMD number [re[0..K], du[0..K]]):");
-    w.line(" *   target: 3 x 3 dual tensor, row major, 9 x 2K doubles;");
-    w.line(" *   ik joints: 2 branches x 3 joints x 2K doubles, branch 0 the primary solution;");
-    w.line(
-        " *   status: one word per branch, bits REACHABLE 1, REGULAR 2, NONDEGENERATE 4, FINITE 8;",
-    );
-    w.line(
-        " *   fk joints: 3 joints x 2K doubles (re: angle, du: translation along the joint line).",
-    );
+    w.line(" *");
+    w.line(" * Use as a single-header library: in exactly one C or C++ file write");
+    w.line(&format!(" *     #define {up}_IMPLEMENTATION"));
+    w.line(" * before including this header to define the functions there (external linkage);");
+    w.line(" * everywhere else the header only declares them. Or define");
+    w.line(&format!(" * {up}_STATIC_INLINE before every inclusion for static inline definitions in each"));
+    w.line(&format!(" * file. {up}_FUNC (empty unless defined before) precedes every function, e.g."));
+    w.line(" * __device__ or a section attribute. The definitions refuse -ffast-math and");
+    w.line(" * -ffinite-math-only (#error): those remove the finiteness test, and a NaN target");
+    w.line(" * would report valid.");
+    w.line(" *");
+    w.line(&format!(
+        " * Buffers: flat arrays, row major over the axes listed (the last varies fastest), K = {up}_K"
+    ));
+    w.line(" * Taylor coefficients, part 0 the real and 1 the dual part of an HMD number; the");
+    w.line(&format!(
+        " * buffers of one call must not overlap ({up}_RESTRICT is restrict); _AT macros give offsets."
+    ));
+    for (kind, p) in &buffers {
+        let at = p
+            .at_macro()
+            .map(|m| format!(", {up}_{m}"))
+            .unwrap_or_default();
+        w.line(&format!(
+            " *   {} {}: {} {}[{}] = {}{at};",
+            kind.c_suffix(),
+            p.name(),
+            c_scalar(p.scalar()),
+            up_len(&up, p),
+            p.len(),
+            p.layout()
+        ));
+        w.line(&format!(" *     {}.", p.doc()));
+    }
     if spec.axes == Axes::Runtime {
-        w.line(" *   axes: 3 lines x [direction[3], moment[3]], base to tip (unit directions,");
-        w.line(" *   moments orthogonal to them, u2 not parallel to u1 or u3: not checked here).");
+        w.line(" *   The axes must be unit lines (moments orthogonal to the directions), u2 not");
+        w.line(&format!(" *   parallel to u1 or u3: the kernels do not check it ({prefix}_check_axes does)."));
     }
     w.line(" */");
     let guard = format!("{up}_HMD_H");
@@ -377,58 +454,59 @@ pub(crate) fn header(spec: &KernelSpec, prefix: &str) -> Result<String, CodegenE
     w.line("#endif");
     w.line("#endif");
     w.blank();
-    let defs: Vec<(String, String)> = {
-        let mut d = vec![
-            ("ORDER".into(), spec.order.to_string()),
-            ("K".into(), k.to_string()),
-            ("TARGET_LEN".into(), (18 * k).to_string()),
-            ("JOINTS_LEN".into(), (12 * k).to_string()),
-            ("FK_JOINTS_LEN".into(), (6 * k).to_string()),
-            ("STATUS_LEN".into(), "2".into()),
-        ];
-        if spec.axes == Axes::Runtime {
-            d.push(("AXES_LEN".into(), "18".into()));
-            d.push(("AXES_UNIT".into(), "1u".into()));
-            d.push(("AXES_U1_U2".into(), "2u".into()));
-            d.push(("AXES_U2_U3".into(), "4u".into()));
-            d.push(("AXES_VALID".into(), "7u".into()));
-        }
-        for (n, v) in [
-            ("REACHABLE", "1u"),
-            ("REGULAR", "2u"),
-            ("NONDEGENERATE", "4u"),
-            ("FINITE", "8u"),
-            ("VALID", "15u"),
-        ] {
-            d.push((n.into(), v.into()));
-        }
-        d
-    };
+    let func = format!("{up}_FUNC");
+    let linkage = format!("{up}_LINKAGE");
+    w.line(&format!("#ifndef {func}"));
+    w.line(&format!("#define {func}"));
+    w.line("#endif");
+    w.line(&format!("#ifdef {up}_STATIC_INLINE"));
+    w.line(&format!("#define {linkage} static inline"));
+    w.line("#else");
+    w.line(&format!("#define {linkage}"));
+    w.line("#endif");
+    w.blank();
+    let mut defs: Vec<(String, String)> = vec![
+        ("ORDER".into(), spec.order.to_string()),
+        ("K".into(), k.to_string()),
+    ];
+    for (_, p) in &buffers {
+        defs.push((p.len_macro(), p.len().to_string()));
+    }
+    if spec.axes == Axes::Runtime {
+        defs.push(("AXES_UNIT".into(), "1u".into()));
+        defs.push(("AXES_U1_U2".into(), "2u".into()));
+        defs.push(("AXES_U2_U3".into(), "4u".into()));
+        defs.push(("AXES_VALID".into(), "7u".into()));
+    }
+    for (n, v) in [
+        ("REACHABLE", "1u"),
+        ("REGULAR", "2u"),
+        ("NONDEGENERATE", "4u"),
+        ("FINITE", "8u"),
+        ("VALID", "15u"),
+    ] {
+        defs.push((n.into(), v.into()));
+    }
     for (n, v) in defs {
         w.line(&format!("#define {up}_{n} {v}"));
+    }
+    for (_, p) in &buffers {
+        if let Some(m) = p.at_macro() {
+            w.line(&at_macro(&up, m, p));
+        }
     }
     w.blank();
     w.line("#ifdef __cplusplus");
     w.line("extern \"C\" {");
     w.line("#endif");
     w.blank();
-    w.line(
-        "/* Inverse kinematics: both branches of every joint's hyper-state and their status. */",
-    );
-    write_fn(&mut w, &ik, &format!("{prefix}_ik"), &rm);
-    w.blank();
-    w.line("/* Forward kinematics: the target tensor of the joints' hyper-states. */");
-    write_fn(&mut w, &fk, &format!("{prefix}_fk"), &rm);
-    w.blank();
-    if spec.axes == Axes::Runtime {
-        w.line("/* Axis conditions of the Main Theorem for runtime axes: flags[0] is AXES_VALID when the");
-        w.line(" * lines are unit lines and u2 is parallel to neither u1 nor u3 (call it once per calibration). */");
-        write_fn(
-            &mut w,
-            &check_axes_kernel()?,
-            &format!("{prefix}_check_axes"),
-            &rm,
-        );
+    for sig in &sigs {
+        w.line(&format!("/* {} */", sig.doc()));
+        w.line(&format!(
+            "{func} {linkage} void {prefix}_{}({});",
+            sig.kind().c_suffix(),
+            sig.c_params(&rm)
+        ));
         w.blank();
     }
     w.line("#ifdef __cplusplus");
@@ -436,5 +514,38 @@ pub(crate) fn header(spec: &KernelSpec, prefix: &str) -> Result<String, CodegenE
     w.line("#endif");
     w.blank();
     w.line(&format!("#endif /* {guard} */"));
+    w.blank();
+    let defined = format!("{up}_HMD_DEFINED");
+    w.line(&format!(
+        "#if (defined({up}_IMPLEMENTATION) || defined({up}_STATIC_INLINE)) && !defined({defined})"
+    ));
+    w.line(&format!("#define {defined}"));
+    w.line("#if defined(__FAST_MATH__) || (defined(__FINITE_MATH_ONLY__) && __FINITE_MATH_ONLY__)");
+    w.line(&format!(
+        "#error \"{prefix}: do not compile the kernels with -ffast-math or -ffinite-math-only: they remove the finiteness test, and a NaN target would report valid\""
+    ));
+    w.line("#endif");
+    w.blank();
+    w.line("#ifdef __cplusplus");
+    w.line("extern \"C\" {");
+    w.line("#endif");
+    w.blank();
+    for (sig, kernel) in sigs.iter().zip(&kernels) {
+        let name = format!("{prefix}_{}", sig.kind().c_suffix());
+        debug_assert_eq!(c_params(kernel, &rm), sig.c_params(&rm), "{name} as the ABI states");
+        w.line(&format!("/* {} */", sig.doc()));
+        write_fn(&mut w, kernel, &name, &rm, &func, &linkage);
+        w.blank();
+    }
+    w.line("#ifdef __cplusplus");
+    w.line("}");
+    w.line("#endif");
+    w.blank();
+    w.line(&format!("#endif /* {up}_IMPLEMENTATION || {up}_STATIC_INLINE */"));
     Ok(w.finish())
+}
+
+/// `P_NAME_LEN` of a buffer.
+fn up_len(up: &str, p: &AbiParam) -> String {
+    format!("{up}_{}", p.len_macro())
 }

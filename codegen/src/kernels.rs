@@ -1,11 +1,36 @@
 //! Tracing the runtime's generic `Chain3C` inverse and forward kinematics.
 
-use crate::sym::{Kernel, ScalarType, Sym, Tracer};
+use crate::abi::{AbiParam, KernelKind, Role, Signature};
+use crate::sym::{Kernel, Sym, Tracer};
 use crate::{with_order, Axes, CodegenError, KernelSpec, WithOrder};
 use hmd_runtime::{Chain3C, DualTensor, Hmd, Line, Real, AXIS_PARALLEL_TOL};
 
-/// The chain over `Sym`: constants, or the 18 coordinates of the input `axes`.
-fn chain(tracer: &mut Tracer, axes: &Axes) -> Chain3C<Sym> {
+/// Traces `f` on the inputs of `sig`: declares each input parameter (name and length from
+/// the ABI), runs `f` on their scalars in signature order, and declares each output with
+/// the values `f` returns for it (their number checked against the ABI).
+pub(crate) fn trace(
+    sig: &Signature,
+    f: impl FnOnce(&[Vec<Sym>]) -> Vec<Vec<Sym>>,
+) -> Result<Kernel, CodegenError> {
+    let mut t = Tracer::new()?;
+    let (ins, outs): (Vec<&AbiParam>, Vec<&AbiParam>) =
+        sig.params().iter().partition(|p| p.role() == Role::Input);
+    debug_assert!(
+        sig.params()[..ins.len()].iter().all(|p| p.role() == Role::Input),
+        "inputs come first"
+    );
+    let inputs: Vec<Vec<Sym>> = ins.iter().map(|p| t.input_array(p.name(), p.len())).collect();
+    let values = f(&inputs);
+    assert_eq!(values.len(), outs.len(), "one value list per output of {:?}", sig.kind());
+    for (p, v) in outs.iter().zip(values) {
+        assert_eq!(v.len(), p.len(), "`{}` of {:?} holds {} scalars", p.name(), sig.kind(), p.len());
+        t.output(p.name(), p.scalar(), &v);
+    }
+    Ok(t.finish())
+}
+
+/// The chain over `Sym`: constants, or the coordinates of the next input (`axes`).
+fn chain<'a>(axes: &Axes, inputs: &mut impl Iterator<Item = &'a Vec<Sym>>) -> Chain3C<Sym> {
     let lines = match axes {
         Axes::Constant(lines) => lines.map(|l| {
             Line::new_unchecked(
@@ -14,7 +39,7 @@ fn chain(tracer: &mut Tracer, axes: &Axes) -> Chain3C<Sym> {
             )
         }),
         Axes::Runtime => {
-            let a = tracer.input_array("axes", 18);
+            let a = inputs.next().expect("runtime axes are the first input");
             [0, 1, 2].map(|i| {
                 let v = &a[6 * i..6 * i + 6];
                 Line::new_unchecked([v[0], v[1], v[2]], [v[3], v[4], v[5]])
@@ -24,11 +49,12 @@ fn chain(tracer: &mut Tracer, axes: &Axes) -> Chain3C<Sym> {
     Chain3C::new_unchecked(lines)
 }
 
-fn hmd_from<const K: usize>(flat: &[Sym]) -> Hmd<Sym, K> {
+/// The HMD number at `flat[at..]` (part x coefficient).
+fn hmd_from<const K: usize>(flat: &[Sym], at: usize) -> Hmd<Sym, K> {
     let mut re = [Sym::from_f64(0.0); K];
     let mut du = re;
-    re.copy_from_slice(&flat[..K]);
-    du.copy_from_slice(&flat[K..2 * K]);
+    re.copy_from_slice(&flat[at..at + K]);
+    du.copy_from_slice(&flat[at + K..at + 2 * K]);
     Hmd::from_coefficients(re, du)
 }
 
@@ -37,27 +63,34 @@ fn push_hmd<const K: usize>(out: &mut Vec<Sym>, h: &Hmd<Sym, K>) {
     out.extend_from_slice(&h.du.c);
 }
 
+fn offset(sig: &Signature, name: &str, index: &[usize]) -> usize {
+    sig.param(name)
+        .and_then(|p| p.offset(index))
+        .unwrap_or_else(|| panic!("{name}{index:?} is in the ABI of {:?}", sig.kind()))
+}
+
 struct Ik<'a>(&'a Axes);
 
 impl WithOrder for Ik<'_> {
     type Output = Result<Kernel, CodegenError>;
     fn call<const K: usize>(self) -> Self::Output {
-        let mut t = Tracer::new()?;
-        let chain = chain(&mut t, self.0);
-        let flat = t.input_array("target", 18 * K);
-        let target = DualTensor::<Sym, K>(
-            [0, 1, 2].map(|i| [0, 1, 2].map(|j| hmd_from::<K>(&flat[(3 * i + j) * 2 * K..]))),
-        );
-        let raw = chain.inverse_raw::<K>(&target);
-        let mut joints = Vec::with_capacity(12 * K);
-        for branch in &raw.joints {
-            for j in branch {
-                push_hmd(&mut joints, j);
+        let sig = KernelKind::Ik.signature(K, self.0);
+        trace(&sig, |inputs| {
+            let mut inputs = inputs.iter();
+            let chain = chain(self.0, &mut inputs);
+            let flat = inputs.next().expect("target");
+            let target = DualTensor::<Sym, K>([0, 1, 2].map(|i| {
+                [0, 1, 2].map(|j| hmd_from::<K>(flat, offset(&sig, "target", &[i, j, 0, 0])))
+            }));
+            let raw = chain.inverse_raw::<K>(&target);
+            let mut joints = Vec::with_capacity(12 * K);
+            for branch in &raw.joints {
+                for j in branch {
+                    push_hmd(&mut joints, j);
+                }
             }
-        }
-        t.output("joints", ScalarType::F64, &joints);
-        t.output("status", ScalarType::U32, &raw.status);
-        Ok(t.finish())
+            vec![joints, raw.status.to_vec()]
+        })
     }
 }
 
@@ -66,32 +99,44 @@ struct Fk<'a>(&'a Axes);
 impl WithOrder for Fk<'_> {
     type Output = Result<Kernel, CodegenError>;
     fn call<const K: usize>(self) -> Self::Output {
-        let mut t = Tracer::new()?;
-        let chain = chain(&mut t, self.0);
-        let flat = t.input_array("joints", 6 * K);
-        let joints = [0, 1, 2].map(|j| hmd_from::<K>(&flat[j * 2 * K..]));
-        let tensor = chain.forward_tensor::<K>(&joints);
-        let mut target = Vec::with_capacity(18 * K);
-        for h in tensor.0.iter().flatten() {
-            push_hmd(&mut target, h);
-        }
-        t.output("target", ScalarType::F64, &target);
-        Ok(t.finish())
+        let sig = KernelKind::Fk.signature(K, self.0);
+        trace(&sig, |inputs| {
+            let mut inputs = inputs.iter();
+            let chain = chain(self.0, &mut inputs);
+            let flat = inputs.next().expect("joints");
+            let joints =
+                [0, 1, 2].map(|j| hmd_from::<K>(flat, offset(&sig, "joints", &[j, 0, 0])));
+            let tensor = chain.forward_tensor::<K>(&joints);
+            let mut target = Vec::with_capacity(18 * K);
+            for h in tensor.0.iter().flatten() {
+                push_hmd(&mut target, h);
+            }
+            vec![target]
+        })
     }
 }
 
-/// Traces `Chain3C::<Sym>::inverse_raw::<K>` for `spec`: parameters `[axes,] target,
-/// joints, status` (flat layouts of the crate docs).
+/// Traces `Chain3C::<Sym>::inverse_raw::<K>` for `spec`: the parameters of
+/// [`Signature::ik`] (`[axes,] target, joints, status`).
 pub fn ik_kernel(spec: &KernelSpec) -> Result<Kernel, CodegenError> {
     spec.validate()?;
     with_order(spec.order, Ik(&spec.axes))?
 }
 
-/// Traces `Chain3C::<Sym>::forward_tensor::<K>` for `spec`: parameters `[axes,] joints,
-/// target`.
+/// Traces `Chain3C::<Sym>::forward_tensor::<K>` for `spec`: the parameters of
+/// [`Signature::fk`] (`[axes,] joints, target`).
 pub fn fk_kernel(spec: &KernelSpec) -> Result<Kernel, CodegenError> {
     spec.validate()?;
     with_order(spec.order, Fk(&spec.axes))?
+}
+
+/// The kernel of `kind` for `spec`.
+pub fn kernel(kind: KernelKind, spec: &KernelSpec) -> Result<Kernel, CodegenError> {
+    match kind {
+        KernelKind::Ik => ik_kernel(spec),
+        KernelKind::Fk => fk_kernel(spec),
+        KernelKind::CheckAxes => check_axes_kernel(),
+    }
 }
 
 /// Tolerance of `Chain3C::new` on `| |u| - 1 |` and `|u . m|`.
@@ -135,9 +180,7 @@ pub fn axes_flags<T: Real>(a: &[T]) -> T {
 
 /// Traces [`axes_flags`]: parameters `axes` (18 doubles) and `flags` (one `u32` word).
 pub fn check_axes_kernel() -> Result<Kernel, CodegenError> {
-    let mut t = Tracer::new()?;
-    let a = t.input_array("axes", 18);
-    let f = axes_flags(&a);
-    t.output("flags", ScalarType::U32, &[f]);
-    Ok(t.finish())
+    trace(&Signature::check_axes(), |inputs| {
+        vec![vec![axes_flags(&inputs[0])]]
+    })
 }

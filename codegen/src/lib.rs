@@ -41,25 +41,39 @@
 //! for robots whose calibrated axes come at run time; the caller must validate them, e.g.
 //! with `hmd_runtime::Chain3C::new`: the kernel does not check the axis conditions).
 //!
-//! Flat layouts (DESIGN.md), K = order + 1:
-//! - `target`: 9 x 2K doubles (dual tensor, row major, each entry `[re[0..K], du[0..K]]`),
-//! - `joints` of `ik`: 2 branches x 3 joints x 2K doubles, branch 0 the primary solution,
-//! - `status`: 2 words (one per branch) with DESIGN.md's bits (1 REACHABLE, 2 REGULAR,
-//!   4 NONDEGENERATE, 8 FINITE),
-//! - `joints` of `fk`: 3 joints x 2K doubles.
+//! Flat layouts (DESIGN.md), K = order + 1, are described once per kernel kind by
+//! [`abi::Signature`] (named axes, row major), and every emitter prints from it:
+//! - `target`: row(3) x col(3) x part(2: re, du) x coefficient(K) doubles,
+//! - `joints` of `ik`: branch(2) x joint(3) x part x coefficient, branch 0 the primary
+//!   solution,
+//! - `status`: branch(2) words with DESIGN.md's bits (1 REACHABLE, 2 REGULAR,
+//!   4 NONDEGENERATE, 8 FINITE), built with integer operations from the comparisons,
+//! - `joints` of `fk`: joint(3) x part x coefficient,
+//! - `axes` (runtime axes): joint(3) x `[direction[3], moment[3]]`.
 //!
-//! C (`c_header`, prefix `P`; `P_RESTRICT` is `restrict` in C99, `__restrict` in C++):
+//! C (`c_header`, prefix `P`; `P_RESTRICT` is `restrict` in C99, `__restrict` in C++; the
+//! buffers of one call must not overlap):
 //! ```c
-//! void P_ik(const double *P_RESTRICT target, double *P_RESTRICT joints, uint32_t *P_RESTRICT status);
-//! void P_fk(const double *P_RESTRICT joints, double *P_RESTRICT target);
+//! P_FUNC P_LINKAGE void P_ik(const double *P_RESTRICT target, double *P_RESTRICT joints, uint32_t *P_RESTRICT status);
+//! P_FUNC P_LINKAGE void P_fk(const double *P_RESTRICT joints, double *P_RESTRICT target);
 //! /* Axes::Runtime: the same with `const double *P_RESTRICT axes` as first parameter. */
 //! ```
-//! with `#define P_ORDER n`, `P_K`, `P_TARGET_LEN`, `P_JOINTS_LEN`, `P_FK_JOINTS_LEN`,
-//! `P_STATUS_LEN` (and `P_AXES_LEN` for runtime axes) and the status bits `P_REACHABLE`,
-//! `P_REGULAR`, `P_NONDEGENERATE`, `P_FINITE`, `P_VALID`.
+//! A single-header library: the header declares the functions; `#define P_IMPLEMENTATION`
+//! before including it in one translation unit defines them there with external linkage,
+//! `#define P_STATIC_INLINE` (before every inclusion) defines them `static inline` in each
+//! unit instead. `P_FUNC` (empty unless defined first) precedes every function, for
+//! `__device__` or a section attribute. The definitions `#error` under `-ffast-math` or
+//! `-ffinite-math-only` (`__FAST_MATH__`, a non-zero `__FINITE_MATH_ONLY__`): those remove
+//! the finiteness test, and a NaN target would report valid.
+//!
+//! Macros: `#define P_ORDER n`, `P_K`, the lengths `P_TARGET_LEN`, `P_JOINTS_LEN`,
+//! `P_STATUS_LEN`, `P_FK_JOINTS_LEN` (and `P_AXES_LEN`, `P_AXES_FLAGS_LEN` for runtime
+//! axes), the offsets `P_TARGET_AT(row, col, part, k)`, `P_IK_JOINT_AT(branch, joint, part,
+//! k)`, `P_FK_JOINT_AT(joint, part, k)`, and the status bits `P_REACHABLE`, `P_REGULAR`,
+//! `P_NONDEGENERATE`, `P_FINITE`, `P_VALID`.
 //!
 //! For runtime axes the header also has
-//! `void P_check_axes(const double *P_RESTRICT axes, uint32_t *P_RESTRICT flags)`: one word,
+//! `P_check_axes(const double *P_RESTRICT axes, uint32_t *P_RESTRICT flags)`: one word,
 //! `P_AXES_UNIT` (1) + `P_AXES_U1_U2` (2) + `P_AXES_U2_U3` (4) = `P_AXES_VALID` when the
 //! axes satisfy `Chain3C::new`'s conditions (call it when the calibration is loaded), and
 //! `rust_kernels` a `check_axes_flat(axes: &[f64; 18], flags: &mut [u32; 1])`.
@@ -96,6 +110,7 @@
 
 #![warn(missing_docs)]
 
+pub mod abi;
 mod c;
 pub mod ir;
 mod kernels;
@@ -108,7 +123,8 @@ use std::path::Path;
 pub use c::emit_c_fn;
 pub use ir::{Counts, Graph, Id, Node, OpKind};
 pub use kernels::{
-    axes_flags, check_axes_kernel, fk_kernel, ik_kernel, AXES_U1_U2, AXES_U2_U3, AXES_UNIT,
+    axes_flags, check_axes_kernel, fk_kernel, ik_kernel, kernel, AXES_U1_U2, AXES_U2_U3,
+    AXES_UNIT,
 };
 pub use rust::{emit_rust_body, emit_rust_fn};
 pub use sym::{Kernel, Param, ScalarType, Sym, Tracer, TracerBusy};
@@ -334,6 +350,14 @@ pub fn rust_kernels(spec: &KernelSpec) -> Result<proc_macro2::TokenStream, Codeg
     rust::kernels(spec)
 }
 
+/// Rust bindings of the C header [`c_header`]`(spec, prefix)` compiled in implementation
+/// mode: a module `sys` with the `extern "C"` declarations and, beside it, one safe
+/// wrapper per kernel (`prefix_ik`, ...) whose array types fix the buffer lengths, printed
+/// from the [`abi`] descriptions; formatted source for `include!`.
+pub fn rust_c_bindings(spec: &KernelSpec, prefix: &str) -> Result<String, CodegenError> {
+    rust::c_bindings(spec, prefix)
+}
+
 /// [`rust_kernels`] as formatted source with the banner (for `include!` or a file).
 pub fn rust_source(spec: &KernelSpec) -> Result<String, CodegenError> {
     rust::source(spec)
@@ -358,10 +382,7 @@ pub fn banner(spec: &KernelSpec) -> Vec<String> {
     };
     vec![
         format!("generated by hmd {GENERATOR_VERSION} (codegen), do not edit"),
-        format!(
-            "robot: {}",
-            spec.name.escape_debug().to_string().replace("*/", "* /")
-        ),
+        format!("robot: {}", c::comment_safe(&spec.name)),
         format!("order: {} (K = {} coefficients)", spec.order, spec.k()),
         format!("axes: {axes}"),
     ]

@@ -1,14 +1,22 @@
 //! The Rust emitter: proc_macro2 tokens, printable as formatted source.
 
 use crate::c::{check_ident, check_params, counts_line};
-use crate::ir::{Id, Node};
-use crate::sym::{Kernel, Param, ScalarType};
-use crate::{banner, check_axes_kernel, fk_kernel, ik_kernel, Axes, CodegenError, KernelSpec};
+use crate::abi::{rust_scalar, KernelKind, Signature};
+use crate::ir::{fill, Id, Node, Spelling};
+use crate::kernels::kernel;
+use crate::sym::{Kernel, Param, ScalarType, Store};
+use crate::{banner, CodegenError, KernelSpec};
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::quote;
 
 fn ident(s: &str) -> Ident {
     Ident::new(s, Span::call_site())
+}
+
+/// Tokens of a filled spelling template (operands are printed tokens).
+fn tokens(text: &str) -> TokenStream {
+    text.parse()
+        .unwrap_or_else(|e| panic!("operation spelling `{text}` is not Rust: {e}"))
 }
 
 /// Exact round-trip Rust expression of a constant.
@@ -31,10 +39,10 @@ fn literal(x: f64) -> TokenStream {
 }
 
 fn operand(kernel: &Kernel, temps: &[u32], id: Id) -> TokenStream {
-    match kernel.graph.node(id) {
+    match kernel.graph().node(id) {
         Node::Const(b) => literal(f64::from_bits(b)),
         Node::Input(n) => {
-            let inp = &kernel.graph.inputs()[n as usize];
+            let inp = &kernel.graph().inputs()[n as usize];
             let a = ident(&inp.array);
             match inp.index {
                 Some(i) => {
@@ -59,19 +67,19 @@ fn operand(kernel: &Kernel, temps: &[u32], id: Id) -> TokenStream {
 /// does.
 pub fn emit_rust_body(kernel: &Kernel) -> Result<TokenStream, CodegenError> {
     check_params(kernel)?;
-    let g = &kernel.graph;
+    let g = kernel.graph();
     let schedule = kernel.schedule();
     let mut stmts = Vec::with_capacity(schedule.len() + 16);
-    let mut used = vec![false; kernel.params.len()];
+    let mut used = vec![false; kernel.params().len()];
     for &id in &schedule {
         if let Node::Input(n) = g.node(id) {
             let arr = &g.inputs()[n as usize].array;
-            if let Some(i) = kernel.params.iter().position(|p| p.name() == arr) {
+            if let Some(i) = kernel.params().iter().position(|p| p.name() == arr) {
                 used[i] = true;
             }
         }
     }
-    for (p, u) in kernel.params.iter().zip(&used) {
+    for (p, u) in kernel.params().iter().zip(&used) {
         if !u && !matches!(p, Param::Output { .. }) {
             let n = ident(p.name());
             stmts.push(quote!(let _ = #n;));
@@ -83,106 +91,63 @@ pub fn emit_rust_body(kernel: &Kernel) -> Result<TokenStream, CodegenError> {
     let mut masks = Vec::new();
     for &id in &schedule {
         let node = g.node(id);
-        if matches!(node, Node::Const(_) | Node::Input(_)) {
+        let Some(info) = node.info() else {
             continue;
-        }
+        };
         let n = next;
         next += 1;
         temps[id.index()] = n;
         let t = ident(&format!("t{n}"));
-        let o = |a: Id| operand(kernel, &temps, a);
-        let expr = match node {
-            Node::Add(a, b) => {
-                let (a, b) = (o(a), o(b));
-                quote!(#a + #b)
+        let ops: Vec<String> = node
+            .args()
+            .map(|a| operand(kernel, &temps, a).to_string())
+            .collect();
+        let expr = match info.rust {
+            Spelling::Value(f) => tokens(&fill(f, &ops)),
+            Spelling::Flag(f) => {
+                let test = tokens(&fill(f, &ops));
+                quote!(((#test) as u8) as f64)
             }
-            Node::Sub(a, b) => {
-                let (a, b) = (o(a), o(b));
-                quote!(#a - #b)
-            }
-            Node::Mul(a, b) => {
-                let (a, b) = (o(a), o(b));
-                quote!(#a * #b)
-            }
-            Node::Div(a, b) => {
-                let (a, b) = (o(a), o(b));
-                quote!(#a / #b)
-            }
-            Node::Neg(a) => {
-                let a = o(a);
-                quote!(-#a)
-            }
-            Node::Sqrt(a) => {
-                let a = o(a);
-                quote!(f64::sqrt(#a))
-            }
-            Node::Sin(a) => {
-                let a = o(a);
-                quote!(f64::sin(#a))
-            }
-            Node::Cos(a) => {
-                let a = o(a);
-                quote!(f64::cos(#a))
-            }
-            Node::Atan2(a, b) => {
-                let (a, b) = (o(a), o(b));
-                quote!(f64::atan2(#a, #b))
-            }
-            Node::Exp(a) => {
-                let a = o(a);
-                quote!(f64::exp(#a))
-            }
-            Node::Ln(a) => {
-                let a = o(a);
-                quote!(f64::ln(#a))
-            }
-            Node::Abs(a) => {
-                let a = o(a);
-                quote!(f64::abs(#a))
-            }
-            Node::Max(a, b) => {
-                let (a, b) = (o(a), o(b));
-                quote!(f64::max(#a, #b))
-            }
-            Node::Min(a, b) => {
-                let (a, b) = (o(a), o(b));
-                quote!(f64::min(#a, #b))
-            }
-            Node::Lt(a, b) => {
-                let (a, b) = (o(a), o(b));
-                quote!(((#a < #b) as u8) as f64)
-            }
-            Node::Le(a, b) => {
-                let (a, b) = (o(a), o(b));
-                quote!(((#a <= #b) as u8) as f64)
-            }
-            Node::Finite(a) => {
-                let a = o(a);
-                quote!(((f64::abs(#a) <= f64::MAX) as u8) as f64)
-            }
-            Node::Select(c, a, b) => {
-                let (c, a, b) = (o(c), o(a), o(b));
+            Spelling::Select => {
                 let m = ident(&format!("m{n}"));
                 masks.push(m.clone());
+                let c = tokens(&ops[0]);
                 stmts.push(quote!(#m = ((#c != 0.0) as u64).wrapping_neg();));
-                quote!(f64::from_bits((f64::to_bits(#a) & #m) | (f64::to_bits(#b) & !#m)))
+                tokens(&fill(
+                    &format!("f64::from_bits((f64::to_bits($1) & {m}) | (f64::to_bits($2) & !{m}))"),
+                    &ops,
+                ))
             }
-            Node::Const(_) | Node::Input(_) => unreachable!(),
         };
         temp_names.push(t.clone());
         stmts.push(quote!(#t = #expr;));
     }
-    for p in &kernel.params {
-        if let Param::Output { name, ty, values } = p {
-            let a = ident(name);
-            for (i, &v) in values.iter().enumerate() {
-                let x = operand(kernel, &temps, v);
-                let i = Literal::usize_unsuffixed(i);
-                stmts.push(match ty {
-                    ScalarType::F64 => quote!(#a[#i] = #x;),
-                    ScalarType::U32 => quote!(#a[#i] = (#x) as u32;),
-                });
-            }
+    let outputs = kernel.params().iter().filter_map(|p| match p {
+        Param::Output { name, ty, .. } => Some((name, ty)),
+        _ => None,
+    });
+    for ((name, ty), stores) in outputs.zip(kernel.stores()) {
+        let a = ident(name);
+        for (i, s) in stores.iter().enumerate() {
+            let i = Literal::usize_unsuffixed(i);
+            stmts.push(match (s, ty) {
+                (Store::Value(v), ScalarType::F64) => {
+                    let x = operand(kernel, &temps, *v);
+                    quote!(#a[#i] = #x;)
+                }
+                (Store::Value(v), ScalarType::U32) => {
+                    let x = operand(kernel, &temps, *v);
+                    quote!(#a[#i] = (#x) as u32;)
+                }
+                // Status words: integer or/shift of the comparison flags.
+                (Store::Word(word), _) => {
+                    let x = tokens(&word.render(
+                        |f| format!("({} as u32)", operand(kernel, &temps, f)),
+                        |n| format!("{n}u32"),
+                    ));
+                    quote!(#a[#i] = #x;)
+                }
+            });
         }
     }
     // Temporaries are declared up front, DECL_CHUNK per `let` (deferred initialization,
@@ -220,7 +185,7 @@ fn fn_tokens(
     check_ident(name, "a function name")?;
     let body = emit_rust_body(kernel)?;
     let params: Vec<TokenStream> = kernel
-        .params
+        .params()
         .iter()
         .map(|p| match p {
             Param::InputArray { name, len } => {
@@ -232,11 +197,12 @@ fn fn_tokens(
                 quote!(#n: f64)
             }
             Param::Output { name, ty, values } => {
-                let (n, l) = (ident(name), Literal::usize_unsuffixed(values.len()));
-                match ty {
-                    ScalarType::F64 => quote!(#n: &mut [f64; #l]),
-                    ScalarType::U32 => quote!(#n: &mut [u32; #l]),
-                }
+                let (n, l, t) = (
+                    ident(name),
+                    Literal::usize_unsuffixed(values.len()),
+                    rust_scalar(*ty),
+                );
+                quote!(#n: &mut [#t; #l])
             }
         })
         .collect();
@@ -259,29 +225,52 @@ fn kernel_tokens(kernel: &Kernel, name: &str, doc: &str) -> Result<TokenStream, 
     fn_tokens(kernel, name, quote!(pub), quote!(#[doc = #doc] #[doc = ""]))
 }
 
+/// The Rust doc line of a kernel kind.
+fn rust_doc(kind: KernelKind) -> &'static str {
+    match kind {
+        KernelKind::Ik => "Inverse kinematics: both branches (2 x 3 joints x 2K) and their status words.",
+        KernelKind::Fk => "Forward kinematics: the target tensor (9 x 2K, row major) of the joints (3 x 2K).",
+        KernelKind::CheckAxes => "Axis conditions of the Main Theorem: flags[0] = 7 (unit lines 1, u2 not parallel to u1 2, nor to u3 4) when valid.",
+    }
+}
+
 pub(crate) fn kernels(spec: &KernelSpec) -> Result<TokenStream, CodegenError> {
     spec.validate()?;
-    let ik = ik_kernel(spec)?;
-    let fk = fk_kernel(spec)?;
-    let ik = kernel_tokens(
-        &ik,
-        "ik_flat",
-        "Inverse kinematics: both branches (2 x 3 joints x 2K) and their status words.",
-    )?;
-    let fk = kernel_tokens(
-        &fk,
-        "fk_flat",
-        "Forward kinematics: the target tensor (9 x 2K, row major) of the joints (3 x 2K).",
-    )?;
-    if spec.axes == Axes::Runtime {
-        let check = kernel_tokens(
-            &check_axes_kernel()?,
-            "check_axes_flat",
-            "Axis conditions of the Main Theorem: flags[0] = 7 (unit lines 1, u2 not parallel to u1 2, nor to u3 4) when valid.",
-        )?;
-        return Ok(quote!(#ik #fk #check));
+    let mut out = TokenStream::new();
+    for &kind in KernelKind::for_axes(&spec.axes) {
+        let k = kernel(kind, spec)?;
+        out.extend(kernel_tokens(&k, kind.rust_name(), rust_doc(kind))?);
     }
-    Ok(quote!(#ik #fk))
+    Ok(out)
+}
+
+pub(crate) fn c_bindings(spec: &KernelSpec, prefix: &str) -> Result<String, CodegenError> {
+    crate::c::check_ident(prefix, "the prefix")?;
+    spec.validate()?;
+    let (mut decls, mut wrappers) = (Vec::new(), Vec::new());
+    for &kind in KernelKind::for_axes(&spec.axes) {
+        let sig: Signature = kind.signature(spec.k(), &spec.axes);
+        let (d, w) = sig.rust_ffi(&format!("{prefix}_{}", kind.c_suffix()));
+        decls.push(d);
+        wrappers.push(w);
+    }
+    let tokens = quote! {
+        /// The C functions (header compiled with the implementation macro defined).
+        pub mod sys {
+            extern "C" {
+                #(#decls)*
+            }
+        }
+        #(#wrappers)*
+    };
+    let file: syn::File = syn::parse2(tokens).map_err(|e| CodegenError::Rust(e.to_string()))?;
+    let mut s = String::new();
+    for l in banner(spec) {
+        s.push_str(&format!("// {l}\n"));
+    }
+    s.push_str(&format!("// Rust bindings of the C header with prefix `{prefix}`.\n\n"));
+    s.push_str(&prettyplease::unparse(&file));
+    Ok(s)
 }
 
 pub(crate) fn source(spec: &KernelSpec) -> Result<String, CodegenError> {

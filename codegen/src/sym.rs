@@ -6,7 +6,7 @@
 //! message saying so; a `Sym` is meaningful only inside the tracer that made it (its id
 //! would name another node in a later graph).
 
-use crate::ir::{Graph, Id, InputName, Node};
+use crate::ir::{BitWord, Graph, Id, InputName, Node};
 use hmd_runtime::Real;
 use std::cell::RefCell;
 use std::fmt;
@@ -30,7 +30,7 @@ fn with_graph<R>(f: impl FnOnce(&mut Graph) -> R) -> R {
 /// hash-consed on insertion). Implements [`hmd_runtime::Real`], so `Hmd<Sym, K>`,
 /// `Chain3C<Sym>` and every generic algorithm of the runtime can be traced.
 #[derive(Clone, Copy, PartialEq, Eq, Hash)]
-pub struct Sym(pub Id);
+pub struct Sym(Id);
 
 impl Sym {
     /// The node this scalar stands for.
@@ -50,7 +50,7 @@ impl Sym {
 
 impl fmt::Debug for Sym {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "Sym({})", self.0 .0)
+        write!(f, "Sym({})", self.0.index())
     }
 }
 
@@ -177,16 +177,67 @@ impl Param {
     }
 }
 
-/// A traced function: its graph and its parameters in signature order.
+/// A traced function: its graph and its parameters in signature order. Made only by a
+/// [`Tracer`], so every id it holds names a node of its own graph.
 #[derive(Clone, Debug)]
 pub struct Kernel {
-    /// The graph (folded and hash-consed; dead nodes are dropped by the emitters).
-    pub graph: Graph,
-    /// Parameters in signature order.
-    pub params: Vec<Param>,
+    graph: Graph,
+    params: Vec<Param>,
+}
+
+/// One element of an output as the emitters write it: a value, or a `u32` word built with
+/// integer operations from comparison flags.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) enum Store {
+    /// The value of a node (`as u32` for a `U32` output that is not a [`BitWord`]).
+    Value(Id),
+    /// A status word.
+    Word(BitWord),
 }
 
 impl Kernel {
+    /// The graph (folded and hash-consed; dead nodes are dropped by the emitters).
+    pub fn graph(&self) -> &Graph {
+        &self.graph
+    }
+
+    /// Parameters in signature order.
+    pub fn params(&self) -> &[Param] {
+        &self.params
+    }
+
+    /// What the emitters store in each element of each output parameter (in parameter
+    /// order): `U32` outputs that are sums of flags become [`Store::Word`]s.
+    pub(crate) fn stores(&self) -> Vec<Vec<Store>> {
+        self.params
+            .iter()
+            .filter_map(|p| match p {
+                Param::Output { ty, values, .. } => Some(
+                    values
+                        .iter()
+                        .map(|&v| match ty {
+                            ScalarType::U32 => self.graph.bit_word(v).map_or(Store::Value(v), Store::Word),
+                            ScalarType::F64 => Store::Value(v),
+                        })
+                        .collect(),
+                ),
+                _ => None,
+            })
+            .collect()
+    }
+
+    /// The nodes the emitted code needs: output values, and the flags of status words.
+    fn roots(&self) -> Vec<Id> {
+        let mut r = Vec::new();
+        for s in self.stores().into_iter().flatten() {
+            match s {
+                Store::Value(v) => r.push(v),
+                Store::Word(w) => r.extend(w.bits.into_iter().flat_map(|(_, f)| f)),
+            }
+        }
+        r
+    }
+
     /// Every output value, in parameter then element order.
     pub fn outputs(&self) -> Vec<Id> {
         self.params
@@ -199,14 +250,16 @@ impl Kernel {
             .collect()
     }
 
-    /// The live nodes in arena (topological) order: the deterministic schedule.
+    /// The live nodes in arena (topological) order: the deterministic schedule of the
+    /// emitted code (status words are built from their flags with integer operations).
     pub fn schedule(&self) -> Vec<Id> {
-        self.graph.schedule(&self.outputs())
+        self.graph.schedule(&self.roots())
     }
 
-    /// Operation counts after folding, CSE and dead-code elimination.
+    /// Operation counts of the emitted code: after folding, CSE and dead-code elimination
+    /// (floating-point operations; the integer or/shift of status words are not counted).
     pub fn counts_after(&self) -> crate::ir::Counts {
-        self.graph.counts(&self.outputs())
+        self.graph.counts(&self.roots())
     }
 
     /// Interprets the live graph over `f64` (for tests and tools): `inputs` holds one slice
@@ -240,44 +293,18 @@ impl Kernel {
         }
         let g = &self.graph;
         let mut v = vec![0.0f64; g.len()];
-        for id in self.schedule() {
-            use Node::*;
-            let a = |i: Id| v[i.index()];
-            let flag = |b: bool| if b { 1.0 } else { 0.0 };
+        for id in g.schedule(&self.outputs()) {
             let x = match g.node(id) {
-                Const(b) => f64::from_bits(b),
-                Input(n) => {
+                Node::Const(b) => f64::from_bits(b),
+                Node::Input(n) => {
                     let inp = &g.inputs()[n as usize];
                     let p = decl
                         .iter()
                         .position(|(name, _)| *name == inp.array)
-                        .unwrap();
+                        .expect("every input scalar belongs to a declared parameter");
                     inputs[p][inp.index.unwrap_or(0)]
                 }
-                Add(x, y) => a(x) + a(y),
-                Sub(x, y) => a(x) - a(y),
-                Mul(x, y) => a(x) * a(y),
-                Div(x, y) => a(x) / a(y),
-                Neg(x) => -a(x),
-                Sqrt(x) => a(x).sqrt(),
-                Sin(x) => a(x).sin(),
-                Cos(x) => a(x).cos(),
-                Atan2(x, y) => a(x).atan2(a(y)),
-                Exp(x) => a(x).exp(),
-                Ln(x) => a(x).ln(),
-                Abs(x) => a(x).abs(),
-                Max(x, y) => a(x).max(a(y)),
-                Min(x, y) => a(x).min(a(y)),
-                Lt(x, y) => flag(a(x) < a(y)),
-                Le(x, y) => flag(a(x) <= a(y)),
-                Finite(x) => flag(a(x).is_finite()),
-                Select(c, x, y) => {
-                    if a(c) != 0.0 {
-                        a(x)
-                    } else {
-                        a(y)
-                    }
-                }
+                node => node.eval(|a| v[a.index()]).expect("an operation"),
             };
             v[id.index()] = x;
         }
@@ -308,7 +335,7 @@ impl Kernel {
 /// let y = (x[0] * x[1] + Sym::from_f64(0.0)).sqrt();
 /// t.output("y", ScalarType::F64, &[y]);
 /// let kernel = t.finish();
-/// assert_eq!(kernel.graph.to_sexpr(kernel.outputs()[0]), "(sqrt (* x[0] x[1]))");
+/// assert_eq!(kernel.graph().to_sexpr(kernel.outputs()[0]), "(sqrt (* x[0] x[1]))");
 /// ```
 pub struct Tracer {
     params: Vec<Param>,
@@ -368,7 +395,15 @@ impl Tracer {
     }
 
     /// Declares the next parameter as an output array holding `values`.
+    ///
+    /// # Panics
+    /// If a value was made by another tracer (a `Sym` is meaningful only in its own).
     pub fn output(&mut self, name: &str, ty: ScalarType, values: &[Sym]) {
+        let len = with_graph(|g| g.len());
+        assert!(
+            values.iter().all(|s| s.0.index() < len),
+            "hmd_codegen::Tracer::output: output `{name}` holds a Sym of another tracer"
+        );
         self.params.push(Param::Output {
             name: name.to_string(),
             ty,

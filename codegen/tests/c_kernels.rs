@@ -29,6 +29,7 @@ fn run(cmd: &mut Command) -> String {
 
 const DRIVER: &str = r#"
 #include <stdio.h>
+#define K_IMPLEMENTATION
 #include "kernel.h"
 
 static double read1(void) {
@@ -116,7 +117,7 @@ fn check(dir: &Path, order: usize, runtime: bool, cases: &[Case]) {
     // The header as C++17, with the kernels instantiated through extern "C" pointers.
     let axes_param = if runtime { "const double *, " } else { "" };
     let cpp = format!(
-        "#include \"kernel.h\"\n\
+        "#define K_STATIC_INLINE\n#include \"kernel.h\"\n\
          extern \"C\" {{ typedef void ik_t({axes_param}const double *, double *, uint32_t *);\n\
          typedef void fk_t({axes_param}const double *, double *); }}\n\
          ik_t *use_ik() {{ return k_ik; }}\nfk_t *use_fk() {{ return k_fk; }}\n"
@@ -235,6 +236,7 @@ fn c_axis_check_matches_chain3c_new() {
     std::fs::write(dir.join("kernel.h"), &header).unwrap();
     let main = r#"
 #include <stdio.h>
+#define K_IMPLEMENTATION
 #include "kernel.h"
 int main(void) {
     double axes[K_AXES_LEN];
@@ -318,6 +320,7 @@ fn c_headers_of_orders_7_to_10_compile_cleanly() {
                     "-Wpedantic",
                     "-Werror",
                     "-fsyntax-only",
+                    "-DK_IMPLEMENTATION",
                 ])
                 .arg(&h));
         }

@@ -94,19 +94,19 @@ fn dead_code_is_eliminated() {
 fn constant_axes_vanish_from_the_kernel() {
     let k = ik_kernel(&spec(3, Axes::Constant(paper_lines()))).unwrap();
     for id in k.schedule() {
-        let node = k.graph.node(id);
+        let node = k.graph().node(id);
         let trivial = |x: f64| x == 0.0 || x == 1.0 || x == -1.0;
-        let has = |i| k.graph.constant_value(i).is_some_and(trivial);
+        let has = |i| k.graph().constant_value(i).is_some_and(trivial);
         match node {
-            Node::Mul(a, b) => assert!(!has(a) && !has(b), "{}", k.graph.to_sexpr(id)),
-            Node::Div(_, b) => assert!(!has(b), "{}", k.graph.to_sexpr(id)),
+            Node::Mul(a, b) => assert!(!has(a) && !has(b), "{}", k.graph().to_sexpr(id)),
+            Node::Div(_, b) => assert!(!has(b), "{}", k.graph().to_sexpr(id)),
             Node::Add(a, b) | Node::Sub(a, b) => {
-                let zero = |i| k.graph.constant_value(i) == Some(0.0);
-                assert!(!zero(a) && !zero(b), "{}", k.graph.to_sexpr(id))
+                let zero = |i| k.graph().constant_value(i) == Some(0.0);
+                assert!(!zero(a) && !zero(b), "{}", k.graph().to_sexpr(id))
             }
             _ => {}
         }
-        assert!(!matches!(node, Node::Input(n) if k.graph.inputs()[n as usize].array == "axes"));
+        assert!(!matches!(node, Node::Input(n) if k.graph().inputs()[n as usize].array == "axes"));
     }
     // Folding the axes removes more than a third of the traced operations (the traced
     // code already factors the chain constants out of the branches, Eq. 32-37).

@@ -110,7 +110,7 @@ fn paper_kernels_have_no_branches_and_no_allocation() {
             )
         };
         let src = format!(
-            "#include \"k_{tag}.h\"\n\
+            "#define K_STATIC_INLINE\n#include \"k_{tag}.h\"\n\
              __attribute__((noinline)) void ik_out_of_line({ik_args}) {{ {ik_call}; }}\n\
              __attribute__((noinline)) void fk_out_of_line({fk_args}) {{ {fk_call}; }}\n"
         );

@@ -15,6 +15,8 @@
  */
 #include <stdio.h>
 #include <math.h>
+/* This file is the one translation unit that defines the kernels (single-header library). */
+#define ARM_IMPLEMENTATION
 #include "paper_arm.h"
 
 #define TICKS 50
@@ -40,8 +42,8 @@ static double distance(const double *joints, int b, const double *measured)
     double s = 0.0;
     int j;
     for (j = 0; j < 3; j++) {
-        const double *h = &joints[(3 * b + j) * 2 * ARM_K];
-        const double *m = &measured[j * 2 * ARM_K];
+        const double *h = &joints[ARM_IK_JOINT_AT(b, j, 0, 0)];
+        const double *m = &measured[ARM_FK_JOINT_AT(j, 0, 0)];
         const double da = remainder(h[0] - m[0], TWO_PI), dd = h[ARM_K] - m[ARM_K];
         s += da * da + dd * dd;
     }
@@ -57,8 +59,8 @@ int main(void)
         const double t = tick / RATE_HZ;
         /* Joint j: alpha_j(t) = 0.3 + 0.2 j + 0.4 sin((1 + j) t), d_j(t) = 0.1 j + 0.05 sin(2 t). */
         for (j = 0; j < 3; j++) {
-            sine_series(0.3 + 0.2 * j, 0.4, 1.0 + j, t, &motion[j * 2 * ARM_K]);
-            sine_series(0.1 * j, 0.05, 2.0, t, &motion[j * 2 * ARM_K + ARM_K]);
+            sine_series(0.3 + 0.2 * j, 0.4, 1.0 + j, t, &motion[ARM_FK_JOINT_AT(j, 0, 0)]);
+            sine_series(0.1 * j, 0.05, 2.0, t, &motion[ARM_FK_JOINT_AT(j, 1, 0)]);
         }
         arm_fk(motion, target);          /* the sampled target of this tick */
         arm_ik(target, joints, status);  /* both branches, branch-free, fixed time */
@@ -73,7 +75,7 @@ int main(void)
             printf("%d %.17g %d %u", tick, t, b, (unsigned)status[b < 0 ? 0 : b]);
             for (j = 0; j < 3; j++) {
                 if (b >= 0) {
-                    const double *h = &joints[(3 * b + j) * 2 * ARM_K];
+                    const double *h = &joints[ARM_IK_JOINT_AT(b, j, 0, 0)];
                     printf(" %.17g %.17g", h[1], h[ARM_K + 1]);  /* c[1] * 1! = first derivative */
                 } else {
                     printf(" nan nan");

@@ -4,6 +4,7 @@
 //!
 //! Text form (s-expressions, used by the unit tests): constants are numbers (`0`, `-1.5`,
 //! `1e-12`, `inf`, `-inf`, `nan`), inputs are symbols (`x`, `target[3]`), and operations are
+//! `(head operand...)` with the heads of the operation table ([`OPS`], module `ops`):
 //! `(+ a b)`, `(- a b)`, `(* a b)`, `(/ a b)`, `(neg a)`, `(sqrt a)`, `(sin a)`, `(cos a)`,
 //! `(atan2 y x)`, `(exp a)`, `(ln a)`, `(abs a)`, `(max a b)`, `(min a b)`, `(< a b)`,
 //! `(<= a b)`, `(finite a)` and `(select c a b)` (`a` where `c != 0`, else `b`).
@@ -14,63 +15,22 @@
 //! assert_eq!(simplify("(* (sqrt 4) y)").unwrap(), "(* 2 y)");
 //! ```
 
+mod ops;
+
+pub(crate) use ops::fill;
+pub use ops::{Node, OpInfo, Spelling, OPS};
 use std::collections::HashMap;
 use std::fmt;
 
 /// A node of the arena, an index smaller than the index of every node that uses it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub struct Id(pub u32);
+pub struct Id(u32);
 
 impl Id {
     /// The arena index.
     pub fn index(self) -> usize {
         self.0 as usize
     }
-}
-
-/// One scalar operation. Constants are stored as `f64` bits so nodes hash exactly.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Node {
-    /// A constant (`f64::to_bits`; NaN canonicalized).
-    Const(u64),
-    /// The `n`-th input scalar of the graph (see [`Graph::inputs`]).
-    Input(u32),
-    /// `a + b`.
-    Add(Id, Id),
-    /// `a - b`.
-    Sub(Id, Id),
-    /// `a * b`.
-    Mul(Id, Id),
-    /// `a / b`.
-    Div(Id, Id),
-    /// `-a`.
-    Neg(Id),
-    /// `sqrt(a)`.
-    Sqrt(Id),
-    /// `sin(a)`.
-    Sin(Id),
-    /// `cos(a)`.
-    Cos(Id),
-    /// `atan2(y, x)`.
-    Atan2(Id, Id),
-    /// `exp(a)`.
-    Exp(Id),
-    /// `ln(a)`.
-    Ln(Id),
-    /// `|a|`.
-    Abs(Id),
-    /// `max(a, b)` (IEEE maxNum: a NaN operand yields the other one, like `f64::max`).
-    Max(Id, Id),
-    /// `min(a, b)` (IEEE minNum).
-    Min(Id, Id),
-    /// `1` if `a < b`, else `0`.
-    Lt(Id, Id),
-    /// `1` if `a <= b`, else `0`.
-    Le(Id, Id),
-    /// `1` if `a` is neither infinite nor NaN, else `0`.
-    Finite(Id),
-    /// `a` where `c != 0`, else `b` (compiled to a bit mask, never a branch).
-    Select(Id, Id, Id),
 }
 
 /// The kind of an operation, for operation counts.
@@ -152,7 +112,7 @@ impl OpKind {
 
 /// Operation counts by kind.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct Counts(pub [u64; 15]);
+pub struct Counts([u64; 15]);
 
 impl Counts {
     /// The count of one kind.
@@ -197,77 +157,14 @@ impl fmt::Display for Counts {
 }
 
 impl Node {
-    /// The operands, in order.
-    pub fn args(&self) -> impl Iterator<Item = Id> {
-        let (n, a) = match *self {
-            Node::Const(_) | Node::Input(_) => (0, [Id(0); 3]),
-            Node::Neg(a)
-            | Node::Sqrt(a)
-            | Node::Sin(a)
-            | Node::Cos(a)
-            | Node::Exp(a)
-            | Node::Ln(a)
-            | Node::Abs(a)
-            | Node::Finite(a) => (1, [a, Id(0), Id(0)]),
-            Node::Add(a, b)
-            | Node::Sub(a, b)
-            | Node::Mul(a, b)
-            | Node::Div(a, b)
-            | Node::Atan2(a, b)
-            | Node::Max(a, b)
-            | Node::Min(a, b)
-            | Node::Lt(a, b)
-            | Node::Le(a, b) => (2, [a, b, Id(0)]),
-            Node::Select(c, a, b) => (3, [c, a, b]),
-        };
-        a.into_iter().take(n)
-    }
-
-    /// The kind of operation (`None` for constants and inputs).
+    /// The counting category (`None` for constants and inputs).
     pub fn kind(&self) -> Option<OpKind> {
-        Some(match self {
-            Node::Const(_) | Node::Input(_) => return None,
-            Node::Add(..) => OpKind::Add,
-            Node::Sub(..) => OpKind::Sub,
-            Node::Mul(..) => OpKind::Mul,
-            Node::Div(..) => OpKind::Div,
-            Node::Neg(..) => OpKind::Neg,
-            Node::Sqrt(..) => OpKind::Sqrt,
-            Node::Sin(..) => OpKind::Sin,
-            Node::Cos(..) => OpKind::Cos,
-            Node::Atan2(..) => OpKind::Atan2,
-            Node::Exp(..) => OpKind::Exp,
-            Node::Ln(..) => OpKind::Ln,
-            Node::Abs(..) => OpKind::Abs,
-            Node::Max(..) | Node::Min(..) => OpKind::MinMax,
-            Node::Lt(..) | Node::Le(..) | Node::Finite(..) => OpKind::Cmp,
-            Node::Select(..) => OpKind::Select,
-        })
+        self.info().map(|i| i.kind)
     }
 
     /// The s-expression head (`+`, `sqrt`, ...), `None` for constants and inputs.
     pub fn head(&self) -> Option<&'static str> {
-        Some(match self {
-            Node::Const(_) | Node::Input(_) => return None,
-            Node::Add(..) => "+",
-            Node::Sub(..) => "-",
-            Node::Mul(..) => "*",
-            Node::Div(..) => "/",
-            Node::Neg(..) => "neg",
-            Node::Sqrt(..) => "sqrt",
-            Node::Sin(..) => "sin",
-            Node::Cos(..) => "cos",
-            Node::Atan2(..) => "atan2",
-            Node::Exp(..) => "exp",
-            Node::Ln(..) => "ln",
-            Node::Abs(..) => "abs",
-            Node::Max(..) => "max",
-            Node::Min(..) => "min",
-            Node::Lt(..) => "<",
-            Node::Le(..) => "<=",
-            Node::Finite(..) => "finite",
-            Node::Select(..) => "select",
-        })
+        self.info().map(|i| i.head)
     }
 }
 
@@ -307,14 +204,6 @@ fn canon(x: f64) -> u64 {
         f64::NAN.to_bits()
     } else {
         x.to_bits()
-    }
-}
-
-fn flag(b: bool) -> f64 {
-    if b {
-        1.0
-    } else {
-        0.0
     }
 }
 
@@ -410,39 +299,11 @@ impl Graph {
     fn add_folded(&mut self, node: Node) -> Id {
         use Node::*;
         // Constant subtrees: evaluate with the same f64 semantics as the runtime.
-        if !matches!(node, Const(_) | Input(_)) {
-            let vals: Vec<Option<f64>> = node.args().map(|a| self.c(a)).collect();
-            if vals.iter().all(|v| v.is_some()) {
-                let v: Vec<f64> = vals.into_iter().map(Option::unwrap).collect();
-                let x = match node {
-                    Add(..) => v[0] + v[1],
-                    Sub(..) => v[0] - v[1],
-                    Mul(..) => v[0] * v[1],
-                    Div(..) => v[0] / v[1],
-                    Neg(..) => -v[0],
-                    Sqrt(..) => v[0].sqrt(),
-                    Sin(..) => v[0].sin(),
-                    Cos(..) => v[0].cos(),
-                    Atan2(..) => v[0].atan2(v[1]),
-                    Exp(..) => v[0].exp(),
-                    Ln(..) => v[0].ln(),
-                    Abs(..) => v[0].abs(),
-                    Max(..) => v[0].max(v[1]),
-                    Min(..) => v[0].min(v[1]),
-                    Lt(..) => flag(v[0] < v[1]),
-                    Le(..) => flag(v[0] <= v[1]),
-                    Finite(..) => flag(v[0].is_finite()),
-                    Select(..) => {
-                        if v[0] != 0.0 {
-                            v[1]
-                        } else {
-                            v[2]
-                        }
-                    }
-                    Const(_) | Input(_) => unreachable!(),
-                };
-                return self.constant(x);
-            }
+        if node.info().is_some() && node.args().all(|a| self.c(a).is_some()) {
+            let x = node
+                .eval(|a| self.c(a).expect("checked constant"))
+                .expect("an operation");
+            return self.constant(x);
         }
         match node {
             // x + 0 = x, 0 + x = x, x + (-y) = x - y, (-x) + y = y - x.
@@ -708,52 +569,15 @@ impl Graph {
             args.push(self.parse_expr(t, pos)?);
         }
         *pos += 1;
-        let arity = |n: usize| -> Result<(), ParseError> {
-            if args.len() == n {
-                Ok(())
-            } else {
-                Err(ParseError(format!(
+        let node = match Node::from_head(&head, &args) {
+            Some(Ok(node)) => node,
+            Some(Err(n)) => {
+                return Err(ParseError(format!(
                     "`{head}` takes {n} operands, got {}",
                     args.len()
                 )))
             }
-        };
-        use Node::*;
-        let node = match head.as_str() {
-            "+" | "-" | "*" | "/" | "atan2" | "max" | "min" | "<" | "<=" => {
-                arity(2)?;
-                let (a, b) = (args[0], args[1]);
-                match head.as_str() {
-                    "+" => Add(a, b),
-                    "-" => Sub(a, b),
-                    "*" => Mul(a, b),
-                    "/" => Div(a, b),
-                    "atan2" => Atan2(a, b),
-                    "max" => Max(a, b),
-                    "min" => Min(a, b),
-                    "<" => Lt(a, b),
-                    _ => Le(a, b),
-                }
-            }
-            "neg" | "sqrt" | "sin" | "cos" | "exp" | "ln" | "abs" | "finite" => {
-                arity(1)?;
-                let a = args[0];
-                match head.as_str() {
-                    "neg" => Neg(a),
-                    "sqrt" => Sqrt(a),
-                    "sin" => Sin(a),
-                    "cos" => Cos(a),
-                    "exp" => Exp(a),
-                    "ln" => Ln(a),
-                    "abs" => Abs(a),
-                    _ => Finite(a),
-                }
-            }
-            "select" => {
-                arity(3)?;
-                Select(args[0], args[1], args[2])
-            }
-            other => return Err(ParseError(format!("unknown operator `{other}`"))),
+            None => return Err(ParseError(format!("unknown operator `{head}`"))),
         };
         Ok(self.add(node))
     }
@@ -781,6 +605,108 @@ impl Graph {
             index: None,
         })
     }
+}
+
+/// A status word written with integer operations: `constant | (f & g ...) << shift | ...`
+/// where every `f`, `g` is a comparison node (value `0` or `1`). See [`Graph::bit_word`].
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct BitWord {
+    /// Bits that are always set.
+    pub constant: u32,
+    /// `(shift, flags)`: bit `shift` is set when every flag is `1` (the product of flags).
+    pub bits: Vec<(u32, Vec<Id>)>,
+}
+
+impl BitWord {
+    /// The word as an expression of integer operations: `flag(f)` spells the `u32` value
+    /// (0 or 1) of a flag, `lit(n)` a `u32` literal; terms are joined by `|`, products of
+    /// flags by `&`, and bits above the first shifted with `<<`.
+    pub fn render(&self, flag: impl Fn(Id) -> String, lit: impl Fn(u32) -> String) -> String {
+        let mut terms = Vec::new();
+        for (shift, flags) in &self.bits {
+            let f: Vec<String> = flags.iter().map(|&f| flag(f)).collect();
+            let x = if f.len() == 1 {
+                f[0].clone()
+            } else {
+                format!("({})", f.join(" & "))
+            };
+            terms.push(if *shift == 0 {
+                x
+            } else {
+                format!("({x} << {shift})")
+            });
+        }
+        if self.constant != 0 || terms.is_empty() {
+            terms.push(lit(self.constant));
+        }
+        terms.join(" | ")
+    }
+}
+
+impl Graph {
+    /// The value `id` as a [`BitWord`] when it is a sum of products of comparison flags and
+    /// powers of two, each with a different bit (so that the sum is the bitwise or): the
+    /// form of the runtime's status words. `None` for any other value.
+    pub fn bit_word(&self, id: Id) -> Option<BitWord> {
+        let mut word = BitWord {
+            constant: 0,
+            bits: Vec::new(),
+        };
+        let mut used = 0u64;
+        self.word_terms(id, &mut word, &mut used)?;
+        Some(word)
+    }
+
+    fn word_terms(&self, id: Id, word: &mut BitWord, used: &mut u64) -> Option<()> {
+        if let Node::Add(a, b) = self.node(id) {
+            self.word_terms(a, word, used)?;
+            return self.word_terms(b, word, used);
+        }
+        let mask = if let Some(v) = self.c(id) {
+            let bits = small_word(v)?;
+            word.constant |= bits;
+            u64::from(bits)
+        } else {
+            let (shift, flags) = self.flag_product(id)?;
+            let mask = 1u64 << shift;
+            if flags.is_empty() {
+                word.constant |= 1 << shift;
+            } else {
+                word.bits.push((shift, flags));
+            }
+            mask
+        };
+        if *used & mask != 0 {
+            return None;
+        }
+        *used |= mask;
+        Some(())
+    }
+
+    /// `(shift, flags)` when `id` is `2^shift` times a product of comparison flags.
+    fn flag_product(&self, id: Id) -> Option<(u32, Vec<Id>)> {
+        match self.node(id) {
+            Node::Const(_) => {
+                let v = self.c(id)?;
+                let bits = small_word(v)?;
+                (bits.is_power_of_two()).then(|| (bits.trailing_zeros(), Vec::new()))
+            }
+            Node::Mul(a, b) => {
+                let (sa, mut fa) = self.flag_product(a)?;
+                let (sb, fb) = self.flag_product(b)?;
+                fa.extend(fb);
+                let shift = sa + sb;
+                (shift < 32).then_some((shift, fa))
+            }
+            n if matches!(n.info().map(|i| i.c), Some(Spelling::Flag(_))) => Some((0, vec![id])),
+            _ => None,
+        }
+    }
+}
+
+/// `v` as a `u32` when it is a non-negative integer below `2^32`.
+fn small_word(v: f64) -> Option<u32> {
+    (v >= 0.0 && v < 4_294_967_296.0 && v.fract() == 0.0).then_some(v as u32)
 }
 
 fn is_power_of_two(x: f64) -> bool {
@@ -849,6 +775,65 @@ mod tests {
         assert_eq!(s("(finite (- x x))"), "(finite (- x x))");
         assert_eq!(s("(finite 3)"), "1");
         assert_eq!(s("(finite (/ 1 0))"), "0");
+    }
+
+    /// Every row of the operation table prints and parses back to the same node, and its
+    /// head and arity are those the table states.
+    #[test]
+    fn op_table_round_trips_text_form() {
+        for op in OPS {
+            let mut g = Graph::new();
+            let args: Vec<Id> = ["x", "y", "z"][..op.arity]
+                .iter()
+                .map(|n| {
+                    g.input(InputName {
+                        array: n.to_string(),
+                        index: None,
+                    })
+                })
+                .collect();
+            let node = Node::from_head(op.head, &args).unwrap().unwrap();
+            assert_eq!(node.info(), Some(op));
+            assert_eq!(node.args().collect::<Vec<_>>(), args);
+            let id = g.add(node);
+            let text = g.to_sexpr(id);
+            assert_eq!(text, format!("({} {})", op.head, ["x", "y", "z"][..op.arity].join(" ")));
+            let back = g.parse(&text).unwrap();
+            assert_eq!(back, id, "{text}");
+            assert_eq!(g.node(back), node);
+            // A wrong arity is refused with the table's arity.
+            assert_eq!(Node::from_head(op.head, &args[..op.arity - 1]), Some(Err(op.arity)));
+        }
+        assert_eq!(Node::from_head("nope", &[]), None);
+    }
+
+    #[test]
+    fn status_sums_are_bit_words() {
+        let mut g = Graph::new();
+        let w = g.parse("(+ (+ (< x 1) (* 2 (<= y 1))) (* 8 (* (finite x) (finite y))))").unwrap();
+        let flags: Vec<Id> = ["(< x 1)", "(<= y 1)", "(finite x)", "(finite y)"]
+            .iter()
+            .map(|t| g.parse(t).unwrap())
+            .collect();
+        let word = g.bit_word(w).unwrap();
+        assert_eq!(word.constant, 0);
+        let mut bits = word.bits.clone();
+        bits.sort();
+        assert_eq!(
+            bits,
+            vec![
+                (0, vec![flags[0]]),
+                (1, vec![flags[1]]),
+                (3, vec![flags[2], flags[3]])
+            ]
+        );
+        // A constant bit, and sums that are not bitwise ors.
+        let c = g.parse("(+ 4 (< x 1))").unwrap();
+        assert_eq!(g.bit_word(c).unwrap().constant, 4);
+        for t in ["(+ (< x 1) (< y 1))", "(* 3 (< x 1))", "(+ x (< x 1))", "(+ 0.5 (< x 1))"] {
+            let id = g.parse(t).unwrap();
+            assert_eq!(g.bit_word(id), None, "{t}");
+        }
     }
 
     #[test]

@@ -1,0 +1,425 @@
+//! The kernel ABI: one typed description per kernel kind of its C/Rust signature, from
+//! which every consumer prints (the tracer's inputs and outputs, C prototypes, length and
+//! offset macros, Rust array types, FFI bindings, the macros' typed wrappers, banners).
+//!
+//! A [`Signature`] is the parameters of one kernel in signature order; an [`AbiParam`] has
+//! a name, a [`Role`], a [`ScalarType`] and a flat layout: named [`Axis`]es, row major
+//! (the last axis varies fastest). Adding a kernel kind is one new constructor here (and
+//! its tracing); the emitters iterate over descriptions.
+//!
+//! ```
+//! use hmd_codegen::abi::Signature;
+//! let ik = Signature::ik(4, false);
+//! let joints = ik.param("joints").unwrap();
+//! assert_eq!(joints.layout(), "branch(2) x joint(3) x part(2) x coefficient(4)");
+//! assert_eq!(joints.len(), 48);
+//! // Branch 1, joint 2, dual part, coefficient 3.
+//! assert_eq!(joints.offset(&[1, 2, 1, 3]), Some(((1 * 3 + 2) * 2 + 1) * 4 + 3));
+//! ```
+
+use crate::sym::ScalarType;
+use crate::Axes;
+use proc_macro2::{Ident, Literal, Span, TokenStream};
+use quote::quote;
+
+/// Whether the kernel reads or writes a parameter.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Role {
+    /// Read only (`const T *`, `&[T; N]`).
+    Input,
+    /// Written (`T *`, `&mut [T; N]`).
+    Output,
+}
+
+/// One named axis of a flat layout.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Axis {
+    /// Name (`coefficient`).
+    pub name: &'static str,
+    /// Index name, the parameter of the `_AT` macros (`k`).
+    pub index: &'static str,
+    /// Number of entries.
+    pub len: usize,
+}
+
+/// One parameter of a kernel: name, role, scalar type and flat layout.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct AbiParam {
+    name: &'static str,
+    role: Role,
+    scalar: ScalarType,
+    axes: Vec<Axis>,
+    macro_name: &'static str,
+    at_macro: Option<&'static str>,
+    doc: &'static str,
+}
+
+impl AbiParam {
+    /// The parameter name (C and Rust).
+    pub fn name(&self) -> &'static str {
+        self.name
+    }
+
+    /// Input or output.
+    pub fn role(&self) -> Role {
+        self.role
+    }
+
+    /// Scalar type of the elements.
+    pub fn scalar(&self) -> ScalarType {
+        self.scalar
+    }
+
+    /// The axes, outermost first.
+    pub fn axes(&self) -> &[Axis] {
+        &self.axes
+    }
+
+    /// Number of scalars (the product of the axis lengths).
+    pub fn len(&self) -> usize {
+        self.axes.iter().map(|a| a.len).product()
+    }
+
+    /// Whether the layout holds no scalar.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Flat (row-major) offset of the element at `index` (one entry per axis), `None` if
+    /// the number of indices or one of them is out of range.
+    pub fn offset(&self, index: &[usize]) -> Option<usize> {
+        if index.len() != self.axes.len() {
+            return None;
+        }
+        let mut o = 0;
+        for (i, a) in index.iter().zip(&self.axes) {
+            if *i >= a.len {
+                return None;
+            }
+            o = o * a.len + i;
+        }
+        Some(o)
+    }
+
+    /// `name(len) x name(len) ...`.
+    pub fn layout(&self) -> String {
+        let axes: Vec<String> = self
+            .axes
+            .iter()
+            .map(|a| format!("{}({})", a.name, a.len))
+            .collect();
+        axes.join(" x ")
+    }
+
+    /// Name of the length macro without the prefix (`TARGET_LEN`).
+    pub fn len_macro(&self) -> String {
+        format!("{}_LEN", self.macro_name)
+    }
+
+    /// Name of the offset macro without the prefix (`TARGET_AT`), if it has one.
+    pub fn at_macro(&self) -> Option<&'static str> {
+        self.at_macro
+    }
+
+    /// What the buffer holds (one line).
+    pub fn doc(&self) -> &'static str {
+        self.doc
+    }
+
+    /// The C parameter `const double *R name`, `R` the restrict spelling (may be empty).
+    pub fn c_param(&self, restrict: &str) -> String {
+        let r = if restrict.is_empty() {
+            String::new()
+        } else {
+            format!("{restrict} ")
+        };
+        let c = if self.role == Role::Input { "const " } else { "" };
+        format!("{c}{} *{r}{}", c_scalar(self.scalar), self.name)
+    }
+
+    /// The Rust element type tokens (`f64`, `u32`).
+    pub fn rust_scalar(&self) -> TokenStream {
+        rust_scalar(self.scalar)
+    }
+
+    /// The Rust parameter type `&[f64; N]` or `&mut [u32; N]`.
+    pub fn rust_type(&self) -> TokenStream {
+        let (t, n) = (self.rust_scalar(), Literal::usize_unsuffixed(self.len()));
+        match self.role {
+            Role::Input => quote!(&[#t; #n]),
+            Role::Output => quote!(&mut [#t; #n]),
+        }
+    }
+
+    /// The Rust raw-pointer type of the C function (`*const f64`, `*mut u32`).
+    pub fn rust_pointer(&self) -> TokenStream {
+        let t = self.rust_scalar();
+        match self.role {
+            Role::Input => quote!(*const #t),
+            Role::Output => quote!(*mut #t),
+        }
+    }
+}
+
+/// The C spelling of a scalar type.
+pub fn c_scalar(t: ScalarType) -> &'static str {
+    match t {
+        ScalarType::F64 => "double",
+        ScalarType::U32 => "uint32_t",
+    }
+}
+
+/// The Rust spelling of a scalar type.
+pub fn rust_scalar(t: ScalarType) -> TokenStream {
+    match t {
+        ScalarType::F64 => quote!(f64),
+        ScalarType::U32 => quote!(u32),
+    }
+}
+
+/// The kernel kinds of a 3C chain.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum KernelKind {
+    /// Inverse kinematics, both branches with status.
+    Ik,
+    /// Forward kinematics.
+    Fk,
+    /// The Main Theorem's axis conditions on runtime axes.
+    CheckAxes,
+}
+
+impl KernelKind {
+    /// The kinds a header or module for `axes` holds, in order.
+    pub fn for_axes(axes: &Axes) -> &'static [KernelKind] {
+        match axes {
+            Axes::Constant(_) => &[KernelKind::Ik, KernelKind::Fk],
+            Axes::Runtime => &[KernelKind::Ik, KernelKind::Fk, KernelKind::CheckAxes],
+        }
+    }
+
+    /// The C function name after the prefix and `_` (`ik`).
+    pub fn c_suffix(self) -> &'static str {
+        match self {
+            KernelKind::Ik => "ik",
+            KernelKind::Fk => "fk",
+            KernelKind::CheckAxes => "check_axes",
+        }
+    }
+
+    /// The Rust function name (`ik_flat`).
+    pub fn rust_name(self) -> &'static str {
+        match self {
+            KernelKind::Ik => "ik_flat",
+            KernelKind::Fk => "fk_flat",
+            KernelKind::CheckAxes => "check_axes_flat",
+        }
+    }
+
+    /// The signature of this kind at `k` coefficients for `axes`.
+    pub fn signature(self, k: usize, axes: &Axes) -> Signature {
+        let runtime = *axes == Axes::Runtime;
+        match self {
+            KernelKind::Ik => Signature::ik(k, runtime),
+            KernelKind::Fk => Signature::fk(k, runtime),
+            KernelKind::CheckAxes => Signature::check_axes(),
+        }
+    }
+}
+
+/// The parameters of one kernel, in signature order (inputs first).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Signature {
+    kind: KernelKind,
+    params: Vec<AbiParam>,
+    doc: &'static str,
+}
+
+fn ax(name: &'static str, len: usize) -> Axis {
+    let index = if name == "coefficient" { "k" } else { name };
+    Axis { name, index, len }
+}
+
+/// An HMD number: part (re, du) x coefficient (K).
+fn hmd_axes(k: usize) -> [Axis; 2] {
+    [ax("part", 2), ax("coefficient", k)]
+}
+
+fn axes_param() -> AbiParam {
+    AbiParam {
+        name: "axes",
+        role: Role::Input,
+        scalar: ScalarType::F64,
+        axes: vec![ax("joint", 3), ax("coordinate", 6)],
+        macro_name: "AXES",
+        at_macro: None,
+        doc: "the joint lines base to tip, coordinates [direction[3], moment[3]]",
+    }
+}
+
+fn target_param(role: Role, k: usize) -> AbiParam {
+    let mut axes = vec![ax("row", 3), ax("col", 3)];
+    axes.extend(hmd_axes(k));
+    AbiParam {
+        name: "target",
+        role,
+        scalar: ScalarType::F64,
+        axes,
+        macro_name: "TARGET",
+        at_macro: Some("TARGET_AT"),
+        doc: "the 3 x 3 dual tensor of the tip, row major; part 0 re, 1 du",
+    }
+}
+
+fn fk_joints_param(k: usize) -> AbiParam {
+    let mut axes = vec![ax("joint", 3)];
+    axes.extend(hmd_axes(k));
+    AbiParam {
+        name: "joints",
+        role: Role::Input,
+        scalar: ScalarType::F64,
+        axes,
+        macro_name: "FK_JOINTS",
+        at_macro: Some("FK_JOINT_AT"),
+        doc: "one joint's hyper-state per joint; re: angle, du: translation along the joint line",
+    }
+}
+
+impl Signature {
+    /// `[axes,] target -> joints, status`: the inverse of a 3C chain at `k` coefficients.
+    pub fn ik(k: usize, runtime_axes: bool) -> Signature {
+        let mut params: Vec<AbiParam> = runtime_axes.then(axes_param).into_iter().collect();
+        params.push(target_param(Role::Input, k));
+        let mut joints = vec![ax("branch", 2), ax("joint", 3)];
+        joints.extend(hmd_axes(k));
+        params.push(AbiParam {
+            name: "joints",
+            role: Role::Output,
+            scalar: ScalarType::F64,
+            axes: joints,
+            macro_name: "JOINTS",
+            at_macro: Some("IK_JOINT_AT"),
+            doc: "both branches of every joint's hyper-state, branch 0 the primary solution",
+        });
+        params.push(AbiParam {
+            name: "status",
+            role: Role::Output,
+            scalar: ScalarType::U32,
+            axes: vec![ax("branch", 2)],
+            macro_name: "STATUS",
+            at_macro: None,
+            doc: "one word per branch, bits REACHABLE 1, REGULAR 2, NONDEGENERATE 4, FINITE 8",
+        });
+        Signature {
+            kind: KernelKind::Ik,
+            params,
+            doc: "Inverse kinematics: both branches of every joint's hyper-state and their status.",
+        }
+    }
+
+    /// `[axes,] joints -> target`: the forward kinematics of a 3C chain.
+    pub fn fk(k: usize, runtime_axes: bool) -> Signature {
+        let mut params: Vec<AbiParam> = runtime_axes.then(axes_param).into_iter().collect();
+        params.push(fk_joints_param(k));
+        params.push(target_param(Role::Output, k));
+        Signature {
+            kind: KernelKind::Fk,
+            params,
+            doc: "Forward kinematics: the target tensor of the joints' hyper-states.",
+        }
+    }
+
+    /// `axes -> flags`: the Main Theorem's axis conditions of runtime axes.
+    pub fn check_axes() -> Signature {
+        Signature {
+            kind: KernelKind::CheckAxes,
+            params: vec![
+                axes_param(),
+                AbiParam {
+                    name: "flags",
+                    role: Role::Output,
+                    scalar: ScalarType::U32,
+                    axes: vec![ax("word", 1)],
+                    macro_name: "AXES_FLAGS",
+                    at_macro: None,
+                    doc: "one word, bits AXES_UNIT 1, AXES_U1_U2 2, AXES_U2_U3 4",
+                },
+            ],
+            doc: "Axis conditions of the Main Theorem for runtime axes: flags[0] is AXES_VALID when the lines are unit lines and u2 is parallel to neither u1 nor u3 (call it once per calibration).",
+        }
+    }
+
+    /// The kind described.
+    pub fn kind(&self) -> KernelKind {
+        self.kind
+    }
+
+    /// The parameters in signature order.
+    pub fn params(&self) -> &[AbiParam] {
+        &self.params
+    }
+
+    /// The parameter called `name`.
+    pub fn param(&self, name: &str) -> Option<&AbiParam> {
+        self.params.iter().find(|p| p.name == name)
+    }
+
+    /// What the kernel computes (one sentence).
+    pub fn doc(&self) -> &'static str {
+        self.doc
+    }
+
+    /// The C parameter list (`const double *R target, double *R joints, ...`).
+    pub fn c_params(&self, restrict: &str) -> String {
+        let p: Vec<String> = self.params.iter().map(|p| p.c_param(restrict)).collect();
+        p.join(", ")
+    }
+
+    /// The Rust parameter list `target: &[f64; 72], joints: &mut [f64; 48], ...`.
+    pub fn rust_params(&self) -> TokenStream {
+        let p = self.params.iter().map(|p| {
+            let (n, t) = (ident(p.name), p.rust_type());
+            quote!(#n: #t)
+        });
+        quote!(#(#p),*)
+    }
+
+    /// The Rust argument list `target, joints, ...` (the parameters passed on).
+    pub fn rust_args(&self) -> TokenStream {
+        let p = self.params.iter().map(|p| ident(p.name));
+        quote!(#(#p),*)
+    }
+
+    /// Rust bindings of the C function `c_name`: an `extern "C"` declaration inside a
+    /// module `sys` is the caller's; this gives the safe wrapper `pub fn rust_name(..)`
+    /// whose array types fix the lengths, calling `sys::c_name`.
+    pub(crate) fn rust_ffi(&self, c_name: &str) -> (TokenStream, TokenStream) {
+        let f = ident(c_name);
+        let raw = self.params.iter().map(|p| {
+            let (n, t) = (ident(p.name), p.rust_pointer());
+            quote!(#n: #t)
+        });
+        let decl = quote!(pub fn #f(#(#raw),*););
+        let params = self.rust_params();
+        let ptrs = self.params.iter().map(|p| {
+            let n = ident(p.name);
+            match p.role {
+                Role::Input => quote!(#n.as_ptr()),
+                Role::Output => quote!(#n.as_mut_ptr()),
+            }
+        });
+        let doc = format!(" {} (C `{c_name}`; the array types fix the lengths)", self.doc);
+        let wrapper = quote! {
+            #[doc = #doc]
+            pub fn #f(#params) {
+                // The arrays have the lengths of the C function's buffers and, being
+                // distinct borrows, do not overlap (the C parameters are restrict).
+                unsafe { sys::#f(#(#ptrs),*) }
+            }
+        };
+        (decl, wrapper)
+    }
+}
+
+fn ident(s: &str) -> Ident {
+    Ident::new(s, Span::call_site())
+}
