@@ -291,16 +291,13 @@ fn write_fn(w: &mut Writer, kernel: &Kernel, name: &str, restrict: &str, attrs: 
             as_double[v.index()] = true;
         }
     }
-    let mut temps = vec![u32::MAX; g.len()];
-    let mut next = 0u32;
+    let temps = kernel.temp_numbers();
     for &id in &schedule {
         let node = g.node(id);
         let Some(info) = node.info() else {
             continue;
         };
-        let t = next;
-        next += 1;
-        temps[id.index()] = t;
+        let t = temps[id.index()];
         let ops: Vec<String> = node.args().map(|a| operand(kernel, &temps, a)).collect();
         let expr = match info.c {
             Spelling::Value(f) => fill(f, &ops),
@@ -421,7 +418,7 @@ pub(crate) fn header(spec: &KernelSpec, prefix: &str) -> Result<String, CodegenE
             .map(|m| format!(", {up}_{m}"))
             .unwrap_or_default();
         w.line(&format!(
-            " *   {} {}: {} {}[{}] = {}{at};",
+            " *   {} {}: {}[{} = {}], {}{at};",
             kind.c_suffix(),
             p.name(),
             c_scalar(p.scalar()),

@@ -5,32 +5,61 @@ use crate::sym::{Kernel, Sym, Tracer};
 use crate::{with_order, Axes, CodegenError, KernelSpec, WithOrder};
 use hmd_runtime::{Chain3C, DualTensor, Hmd, Line, Real, AXIS_PARALLEL_TOL};
 
-/// Traces `f` on the inputs of `sig`: declares each input parameter (name and length from
-/// the ABI), runs `f` on their scalars in signature order, and declares each output with
-/// the values `f` returns for it (their number checked against the ABI).
+/// The input parameters of a signature, declared on the tracer one at a time (in
+/// signature order) when the traced code asks for them, so that constants made before
+/// keep the smaller ids (the canonical operand order of commutative nodes).
+pub(crate) struct Inputs<'a> {
+    tracer: &'a mut Tracer,
+    params: std::vec::IntoIter<&'a AbiParam>,
+}
+
+impl Inputs<'_> {
+    /// Declares the next input parameter and returns its scalars.
+    fn next(&mut self) -> Vec<Sym> {
+        let p = self.params.next().expect("the traced code reads only the ABI's inputs");
+        self.tracer.input_array(p.name(), p.len())
+    }
+}
+
+/// Traces `f` on the inputs of `sig`: `f` declares each input parameter (name and length
+/// from the ABI) as it reads it and returns the values of each output parameter, which
+/// are declared with their number checked against the ABI.
 pub(crate) fn trace(
     sig: &Signature,
-    f: impl FnOnce(&[Vec<Sym>]) -> Vec<Vec<Sym>>,
+    f: impl FnOnce(&mut Inputs) -> Vec<Vec<Sym>>,
 ) -> Result<Kernel, CodegenError> {
     let mut t = Tracer::new()?;
     let (ins, outs): (Vec<&AbiParam>, Vec<&AbiParam>) =
         sig.params().iter().partition(|p| p.role() == Role::Input);
     debug_assert!(
-        sig.params()[..ins.len()].iter().all(|p| p.role() == Role::Input),
+        sig.params()[..ins.len()]
+            .iter()
+            .all(|p| p.role() == Role::Input),
         "inputs come first"
     );
-    let inputs: Vec<Vec<Sym>> = ins.iter().map(|p| t.input_array(p.name(), p.len())).collect();
-    let values = f(&inputs);
+    let mut inputs = Inputs {
+        tracer: &mut t,
+        params: ins.into_iter(),
+    };
+    let values = f(&mut inputs);
+    assert!(inputs.params.next().is_none(), "every input of {:?} is read", sig.kind());
     assert_eq!(values.len(), outs.len(), "one value list per output of {:?}", sig.kind());
     for (p, v) in outs.iter().zip(values) {
-        assert_eq!(v.len(), p.len(), "`{}` of {:?} holds {} scalars", p.name(), sig.kind(), p.len());
+        assert_eq!(
+            v.len(),
+            p.len(),
+            "`{}` of {:?} holds {} scalars",
+            p.name(),
+            sig.kind(),
+            p.len()
+        );
         t.output(p.name(), p.scalar(), &v);
     }
     Ok(t.finish())
 }
 
 /// The chain over `Sym`: constants, or the coordinates of the next input (`axes`).
-fn chain<'a>(axes: &Axes, inputs: &mut impl Iterator<Item = &'a Vec<Sym>>) -> Chain3C<Sym> {
+fn chain(axes: &Axes, inputs: &mut Inputs) -> Chain3C<Sym> {
     let lines = match axes {
         Axes::Constant(lines) => lines.map(|l| {
             Line::new_unchecked(
@@ -39,7 +68,7 @@ fn chain<'a>(axes: &Axes, inputs: &mut impl Iterator<Item = &'a Vec<Sym>>) -> Ch
             )
         }),
         Axes::Runtime => {
-            let a = inputs.next().expect("runtime axes are the first input");
+            let a = inputs.next();
             [0, 1, 2].map(|i| {
                 let v = &a[6 * i..6 * i + 6];
                 Line::new_unchecked([v[0], v[1], v[2]], [v[3], v[4], v[5]])
@@ -76,9 +105,8 @@ impl WithOrder for Ik<'_> {
     fn call<const K: usize>(self) -> Self::Output {
         let sig = KernelKind::Ik.signature(K, self.0);
         trace(&sig, |inputs| {
-            let mut inputs = inputs.iter();
-            let chain = chain(self.0, &mut inputs);
-            let flat = inputs.next().expect("target");
+            let chain = chain(self.0, inputs);
+            let flat = &inputs.next();
             let target = DualTensor::<Sym, K>([0, 1, 2].map(|i| {
                 [0, 1, 2].map(|j| hmd_from::<K>(flat, offset(&sig, "target", &[i, j, 0, 0])))
             }));
@@ -101,9 +129,8 @@ impl WithOrder for Fk<'_> {
     fn call<const K: usize>(self) -> Self::Output {
         let sig = KernelKind::Fk.signature(K, self.0);
         trace(&sig, |inputs| {
-            let mut inputs = inputs.iter();
-            let chain = chain(self.0, &mut inputs);
-            let flat = inputs.next().expect("joints");
+            let chain = chain(self.0, inputs);
+            let flat = &inputs.next();
             let joints =
                 [0, 1, 2].map(|j| hmd_from::<K>(flat, offset(&sig, "joints", &[j, 0, 0])));
             let tensor = chain.forward_tensor::<K>(&joints);
@@ -181,6 +208,6 @@ pub fn axes_flags<T: Real>(a: &[T]) -> T {
 /// Traces [`axes_flags`]: parameters `axes` (18 doubles) and `flags` (one `u32` word).
 pub fn check_axes_kernel() -> Result<Kernel, CodegenError> {
     trace(&Signature::check_axes(), |inputs| {
-        vec![vec![axes_flags(&inputs[0])]]
+        vec![vec![axes_flags(&inputs.next())]]
     })
 }

@@ -85,8 +85,7 @@ pub fn emit_rust_body(kernel: &Kernel) -> Result<TokenStream, CodegenError> {
             stmts.push(quote!(let _ = #n;));
         }
     }
-    let mut temps = vec![u32::MAX; g.len()];
-    let mut next = 0u32;
+    let temps = kernel.temp_numbers();
     let mut temp_names = Vec::new();
     let mut masks = Vec::new();
     for &id in &schedule {
@@ -94,9 +93,7 @@ pub fn emit_rust_body(kernel: &Kernel) -> Result<TokenStream, CodegenError> {
         let Some(info) = node.info() else {
             continue;
         };
-        let n = next;
-        next += 1;
-        temps[id.index()] = n;
+        let n = temps[id.index()];
         let t = ident(&format!("t{n}"));
         let ops: Vec<String> = node
             .args()

@@ -226,6 +226,21 @@ impl Kernel {
             .collect()
     }
 
+    /// The number of each operation's temporary: its position among the operations of the
+    /// schedule of the output values, before status words are lowered to integer
+    /// operations (so the lowering leaves the names of the other temporaries unchanged).
+    pub(crate) fn temp_numbers(&self) -> Vec<u32> {
+        let mut t = vec![u32::MAX; self.graph.len()];
+        let mut n = 0;
+        for id in self.graph.schedule(&self.outputs()) {
+            if self.graph.node(id).info().is_some() {
+                t[id.index()] = n;
+                n += 1;
+            }
+        }
+        t
+    }
+
     /// The nodes the emitted code needs: output values, and the flags of status words.
     fn roots(&self) -> Vec<Id> {
         let mut r = Vec::new();
