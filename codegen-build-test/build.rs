@@ -1,10 +1,13 @@
 //! Emits kernels with the codegen library at build time:
 //! - C headers (paper arm order 3 with constant axes, order 2 with runtime axes) written to
 //!   OUT_DIR by `hmd_codegen::write_c_header`, compiled with `cc` (C99, -Wall -Wextra
-//!   -Wpedantic -Werror) behind non-inline wrappers and linked into this crate;
+//!   -Wpedantic -Werror) in implementation mode (`#define P_IMPLEMENTATION`) and linked
+//!   into this crate, with Rust bindings from `hmd_codegen::rust_c_bindings`;
 //! - Rust kernels for orders 0..=6, constant and runtime axes, `include!`d by src/lib.rs.
 
-use hmd_codegen::{rust_source, write_c_header, write_if_changed, Axes, KernelSpec};
+use hmd_codegen::{
+    rust_c_bindings, rust_source, write_c_header, write_if_changed, Axes, KernelSpec,
+};
 use hmd_runtime::Line;
 use std::path::PathBuf;
 
@@ -39,15 +42,20 @@ fn main() {
     .unwrap_or_else(|e| panic!("{e}"));
     write_c_header(&spec(2, Axes::Runtime), "rt2", &out.join("rt2.h"))
         .unwrap_or_else(|e| panic!("{e}"));
-    let wrapper = r#"#include "paper3.h"
-#include "rt2.h"
-void hmd_paper3_ik(const double *target, double *joints, uint32_t *status) { paper3_ik(target, joints, status); }
-void hmd_paper3_fk(const double *joints, double *target) { paper3_fk(joints, target); }
-void hmd_rt2_ik(const double *axes, const double *target, double *joints, uint32_t *status) { rt2_ik(axes, target, joints, status); }
-void hmd_rt2_fk(const double *axes, const double *joints, double *target) { rt2_fk(axes, joints, target); }
-"#;
-    let wrapper_path = out.join("wrappers.c");
-    write_if_changed(&wrapper_path, wrapper).unwrap_or_else(|e| panic!("{e}"));
+    // The one translation unit that defines the kernels (single-header library mode),
+    // and their Rust bindings printed from the same ABI descriptions.
+    let implementation = "#define PAPER3_IMPLEMENTATION\n#include \"paper3.h\"\n\
+                          #define RT2_IMPLEMENTATION\n#include \"rt2.h\"\n";
+    let wrapper_path = out.join("kernels.c");
+    write_if_changed(&wrapper_path, implementation).unwrap_or_else(|e| panic!("{e}"));
+    for (order, axes, prefix) in [
+        (3, Axes::Constant(lines), "paper3"),
+        (2, Axes::Runtime, "rt2"),
+    ] {
+        let ffi = rust_c_bindings(&spec(order, axes), prefix).unwrap_or_else(|e| panic!("{e}"));
+        write_if_changed(&out.join(format!("{prefix}_ffi.rs")), &ffi)
+            .unwrap_or_else(|e| panic!("{e}"));
+    }
     cc::Build::new()
         .file(&wrapper_path)
         .include(&out)

@@ -6,6 +6,7 @@
 //! `CARGO_TARGET_TMPDIR`, reusing a library whose source has not changed.
 
 use super::fixtures::{self, ChainId};
+use hmd_codegen::abi::Signature;
 use hmd_codegen::{Axes, KernelSpec};
 use std::ffi::{c_char, c_int, c_void, CStr, CString};
 use std::path::{Path, PathBuf};
@@ -39,22 +40,27 @@ pub struct CKernel {
 impl CKernel {
     /// Safe call of the inverse on flat buffers of the right length.
     pub fn ik(&self, target: &[f64], joints: &mut [f64], status: &mut [u32; 2]) {
-        let k = self.order + 1;
-        assert_eq!(target.len(), 18 * k, "target length");
-        assert_eq!(joints.len(), 12 * k, "joints length");
-        // SAFETY: the generated function reads 18K doubles and writes 12K doubles and 2
-        // words; the lengths are checked above and the buffers do not alias.
+        let sig = Signature::ik(self.order + 1, false);
+        assert_eq!(target.len(), len(&sig, "target"), "target length");
+        assert_eq!(joints.len(), len(&sig, "joints"), "joints length");
+        // SAFETY: the generated function reads and writes the buffers of its ABI signature;
+        // the lengths are checked above and the buffers do not alias.
         unsafe { (self.ik)(target.as_ptr(), joints.as_mut_ptr(), status.as_mut_ptr()) }
     }
 
     /// Safe call of the forward kinematics.
     pub fn fk(&self, joints: &[f64], target: &mut [f64]) {
-        let k = self.order + 1;
-        assert_eq!(joints.len(), 6 * k, "joints length");
-        assert_eq!(target.len(), 18 * k, "target length");
-        // SAFETY: reads 6K doubles, writes 18K doubles; lengths checked, no aliasing.
+        let sig = Signature::fk(self.order + 1, false);
+        assert_eq!(joints.len(), len(&sig, "joints"), "joints length");
+        assert_eq!(target.len(), len(&sig, "target"), "target length");
+        // SAFETY: buffers of the ABI signature; lengths checked, no aliasing.
         unsafe { (self.fk)(joints.as_ptr(), target.as_mut_ptr()) }
     }
+}
+
+/// The length of buffer `name` of a kernel signature.
+fn len(sig: &Signature, name: &str) -> usize {
+    sig.param(name).expect("a parameter of the ABI").len()
 }
 
 /// The code generator's spec of a chain at an order (constant axes).
@@ -102,14 +108,19 @@ fn hash(s: &str) -> u64 {
     h.finish()
 }
 
-/// The C source of one kernel pair: the header plus exported, non-inline wrappers.
+/// The C symbol prefix of a chain and order.
+fn prefix(chain: ChainId, order: usize) -> String {
+    format!("{}_o{order}", chain.name())
+}
+
+/// The C source of one kernel pair: the header in implementation mode (the functions have
+/// external linkage).
 fn source(chain: ChainId, order: usize) -> String {
-    let prefix = format!("{}_o{order}", chain.name());
+    let prefix = prefix(chain, order);
     let header = hmd_codegen::c_header(&spec(chain, order), &prefix).expect("C header generates");
     format!(
-        "{header}\n\
-         void hmd_bench_ik(const double *t, double *j, uint32_t *s) {{ {prefix}_ik(t, j, s); }}\n\
-         void hmd_bench_fk(const double *j, double *t) {{ {prefix}_fk(j, t); }}\n"
+        "#define {}_IMPLEMENTATION\n{header}",
+        prefix.to_ascii_uppercase()
     )
 }
 
@@ -128,7 +139,7 @@ fn load(so: &Path, chain: ChainId, order: usize) -> CKernel {
     let path = CString::new(so.to_str().expect("utf-8 path")).unwrap();
     // SAFETY: dlopen/dlsym with valid C strings; the library stays loaded for the process
     // (never dlclose'd), so the function pointers stay valid; their signatures are those
-    // of the wrappers in `source`.
+    // of the header's `P_ik` and `P_fk` (constant axes).
     unsafe {
         let h = dlopen(path.as_ptr(), RTLD_NOW);
         if h.is_null() {
@@ -139,8 +150,9 @@ fn load(so: &Path, chain: ChainId, order: usize) -> CKernel {
             assert!(!p.is_null(), "dlsym {name:?} in {}", so.display());
             p
         };
-        let ik = sym(c"hmd_bench_ik");
-        let fk = sym(c"hmd_bench_fk");
+        let name = |kind: &str| CString::new(format!("{}_{kind}", prefix(chain, order))).unwrap();
+        let ik = sym(&name("ik"));
+        let fk = sym(&name("fk"));
         CKernel {
             chain,
             order,

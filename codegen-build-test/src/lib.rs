@@ -3,54 +3,19 @@
 
 #![warn(missing_docs)]
 
-/// C kernels compiled from headers emitted by `hmd_codegen::write_c_header` in build.rs.
+/// C kernels compiled from headers emitted by `hmd_codegen::write_c_header` in build.rs
+/// (implementation mode), through the bindings `hmd_codegen::rust_c_bindings` prints.
 pub mod ffi {
-    extern "C" {
-        /// Paper arm, order 3, constant axes: inverse kinematics.
-        pub fn hmd_paper3_ik(target: *const f64, joints: *mut f64, status: *mut u32);
-        /// Paper arm, order 3, constant axes: forward kinematics.
-        pub fn hmd_paper3_fk(joints: *const f64, target: *mut f64);
-        /// Order 2, runtime axes: inverse kinematics.
-        pub fn hmd_rt2_ik(axes: *const f64, target: *const f64, joints: *mut f64, status: *mut u32);
-        /// Order 2, runtime axes: forward kinematics.
-        pub fn hmd_rt2_fk(axes: *const f64, joints: *const f64, target: *mut f64);
+    /// Paper arm, order 3, constant axes: `paper3_ik`, `paper3_fk`.
+    pub mod paper3 {
+        include!(concat!(env!("OUT_DIR"), "/paper3_ffi.rs"));
     }
-
-    /// Safe wrapper of [`hmd_paper3_ik`] (lengths fixed by the array types).
-    pub fn paper3_ik(target: &[f64; 72], joints: &mut [f64; 48], status: &mut [u32; 2]) {
-        // SAFETY: the arrays have the lengths the header's PAPER3_*_LEN macros state.
-        unsafe { hmd_paper3_ik(target.as_ptr(), joints.as_mut_ptr(), status.as_mut_ptr()) }
+    /// Order 2, runtime axes: `rt2_ik`, `rt2_fk`, `rt2_check_axes`.
+    pub mod rt2 {
+        include!(concat!(env!("OUT_DIR"), "/rt2_ffi.rs"));
     }
-
-    /// Safe wrapper of [`hmd_paper3_fk`].
-    pub fn paper3_fk(joints: &[f64; 24], target: &mut [f64; 72]) {
-        // SAFETY: lengths as in the header.
-        unsafe { hmd_paper3_fk(joints.as_ptr(), target.as_mut_ptr()) }
-    }
-
-    /// Safe wrapper of [`hmd_rt2_ik`].
-    pub fn rt2_ik(
-        axes: &[f64; 18],
-        target: &[f64; 54],
-        joints: &mut [f64; 36],
-        status: &mut [u32; 2],
-    ) {
-        // SAFETY: lengths as in the header.
-        unsafe {
-            hmd_rt2_ik(
-                axes.as_ptr(),
-                target.as_ptr(),
-                joints.as_mut_ptr(),
-                status.as_mut_ptr(),
-            )
-        }
-    }
-
-    /// Safe wrapper of [`hmd_rt2_fk`].
-    pub fn rt2_fk(axes: &[f64; 18], joints: &[f64; 18], target: &mut [f64; 54]) {
-        // SAFETY: lengths as in the header.
-        unsafe { hmd_rt2_fk(axes.as_ptr(), joints.as_ptr(), target.as_mut_ptr()) }
-    }
+    pub use paper3::{paper3_fk, paper3_ik};
+    pub use rt2::{rt2_check_axes, rt2_fk, rt2_ik};
 }
 
 macro_rules! generated {

@@ -133,7 +133,11 @@ impl AbiParam {
         } else {
             format!("{restrict} ")
         };
-        let c = if self.role == Role::Input { "const " } else { "" };
+        let c = if self.role == Role::Input {
+            "const "
+        } else {
+            ""
+        };
         format!("{c}{} *{r}{}", c_scalar(self.scalar), self.name)
     }
 
@@ -398,7 +402,8 @@ impl Signature {
             let (n, t) = (ident(p.name), p.rust_pointer());
             quote!(#n: #t)
         });
-        let decl = quote!(pub fn #f(#(#raw),*););
+        let raw_doc = format!(" `{c_name}` of the C header (raw pointers; use the safe wrapper).");
+        let decl = quote!(#[doc = #raw_doc] pub fn #f(#(#raw),*););
         let params = self.rust_params();
         let ptrs = self.params.iter().map(|p| {
             let n = ident(p.name);
@@ -407,7 +412,10 @@ impl Signature {
                 Role::Output => quote!(#n.as_mut_ptr()),
             }
         });
-        let doc = format!(" {} (C `{c_name}`; the array types fix the lengths)", self.doc);
+        let doc = format!(
+            " {} (C `{c_name}`; the array types fix the lengths)",
+            self.doc
+        );
         let wrapper = quote! {
             #[doc = #doc]
             pub fn #f(#params) {

@@ -226,7 +226,14 @@ fn c_params(kernel: &Kernel, restrict: &str) -> String {
 
 /// Writes the definition of `name`: `attrs` (e.g. `P_FUNC`, may be empty) and `linkage`
 /// (e.g. `static inline`, may be empty) before `void`.
-fn write_fn(w: &mut Writer, kernel: &Kernel, name: &str, restrict: &str, attrs: &str, linkage: &str) {
+fn write_fn(
+    w: &mut Writer,
+    kernel: &Kernel,
+    name: &str,
+    restrict: &str,
+    attrs: &str,
+    linkage: &str,
+) {
     let g = kernel.graph();
     let schedule = kernel.schedule();
     let stores = kernel.stores();
@@ -234,7 +241,14 @@ fn write_fn(w: &mut Writer, kernel: &Kernel, name: &str, restrict: &str, attrs: 
         .iter()
         .any(|&id| matches!(g.node(id), Node::Select(..)));
     let select_fn = format!("{name}_select");
-    let lead = |s: &str| [attrs, s].iter().filter(|x| !x.is_empty()).copied().collect::<Vec<_>>().join(" ");
+    let lead = |s: &str| {
+        [attrs, s]
+            .iter()
+            .filter(|x| !x.is_empty())
+            .copied()
+            .collect::<Vec<_>>()
+            .join(" ")
+    };
     if uses_select {
         w.line("/* a where c != 0, else b: a bit mask, not a branch (union punning is defined in C99 and supported by C++ compilers). */");
         w.line(&format!(
@@ -257,8 +271,15 @@ fn write_fn(w: &mut Writer, kernel: &Kernel, name: &str, restrict: &str, attrs: 
         w.line(&format!("/* {l} */"));
     }
     let head = lead(linkage);
-    let head = if head.is_empty() { String::new() } else { format!("{head} ") };
-    w.line(&format!("{head}void {name}({})", c_params(kernel, restrict)));
+    let head = if head.is_empty() {
+        String::new()
+    } else {
+        format!("{head} ")
+    };
+    w.line(&format!(
+        "{head}void {name}({})",
+        c_params(kernel, restrict)
+    ));
     w.line("{");
     w.push_indent(4);
     // Unused inputs would trip -Wunused-parameter.
@@ -372,7 +393,10 @@ pub(crate) fn header(spec: &KernelSpec, prefix: &str) -> Result<String, CodegenE
     let up = prefix.to_ascii_uppercase();
     let k = spec.k();
     let kinds = KernelKind::for_axes(&spec.axes);
-    let sigs: Vec<Signature> = kinds.iter().map(|kind| kind.signature(k, &spec.axes)).collect();
+    let sigs: Vec<Signature> = kinds
+        .iter()
+        .map(|kind| kind.signature(k, &spec.axes))
+        .collect();
     let kernels = kinds
         .iter()
         .map(|&kind| kernel(kind, spec))
@@ -399,8 +423,12 @@ pub(crate) fn header(spec: &KernelSpec, prefix: &str) -> Result<String, CodegenE
     w.line(&format!(" *     #define {up}_IMPLEMENTATION"));
     w.line(" * before including this header to define the functions there (external linkage);");
     w.line(" * everywhere else the header only declares them. Or define");
-    w.line(&format!(" * {up}_STATIC_INLINE before every inclusion for static inline definitions in each"));
-    w.line(&format!(" * file. {up}_FUNC (empty unless defined before) precedes every function, e.g."));
+    w.line(&format!(
+        " * {up}_STATIC_INLINE before every inclusion for static inline definitions in each"
+    ));
+    w.line(&format!(
+        " * file. {up}_FUNC (empty unless defined before) precedes every function, e.g."
+    ));
     w.line(" * __device__ or a section attribute. The definitions refuse -ffast-math and");
     w.line(" * -ffinite-math-only (#error): those remove the finiteness test, and a NaN target");
     w.line(" * would report valid.");
@@ -430,7 +458,9 @@ pub(crate) fn header(spec: &KernelSpec, prefix: &str) -> Result<String, CodegenE
     }
     if spec.axes == Axes::Runtime {
         w.line(" *   The axes must be unit lines (moments orthogonal to the directions), u2 not");
-        w.line(&format!(" *   parallel to u1 or u3: the kernels do not check it ({prefix}_check_axes does)."));
+        w.line(&format!(
+            " *   parallel to u1 or u3: the kernels do not check it ({prefix}_check_axes does)."
+        ));
     }
     w.line(" */");
     let guard = format!("{up}_HMD_H");
@@ -529,7 +559,11 @@ pub(crate) fn header(spec: &KernelSpec, prefix: &str) -> Result<String, CodegenE
     w.blank();
     for (sig, kernel) in sigs.iter().zip(&kernels) {
         let name = format!("{prefix}_{}", sig.kind().c_suffix());
-        debug_assert_eq!(c_params(kernel, &rm), sig.c_params(&rm), "{name} as the ABI states");
+        debug_assert_eq!(
+            c_params(kernel, &rm),
+            sig.c_params(&rm),
+            "{name} as the ABI states"
+        );
         w.line(&format!("/* {} */", sig.doc()));
         write_fn(&mut w, kernel, &name, &rm, &func, &linkage);
         w.blank();
@@ -538,7 +572,9 @@ pub(crate) fn header(spec: &KernelSpec, prefix: &str) -> Result<String, CodegenE
     w.line("}");
     w.line("#endif");
     w.blank();
-    w.line(&format!("#endif /* {up}_IMPLEMENTATION || {up}_STATIC_INLINE */"));
+    w.line(&format!(
+        "#endif /* {up}_IMPLEMENTATION || {up}_STATIC_INLINE */"
+    ));
     Ok(w.finish())
 }
 

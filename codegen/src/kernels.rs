@@ -16,7 +16,10 @@ pub(crate) struct Inputs<'a> {
 impl Inputs<'_> {
     /// Declares the next input parameter and returns its scalars.
     fn next(&mut self) -> Vec<Sym> {
-        let p = self.params.next().expect("the traced code reads only the ABI's inputs");
+        let p = self
+            .params
+            .next()
+            .expect("the traced code reads only the ABI's inputs");
         self.tracer.input_array(p.name(), p.len())
     }
 }
@@ -42,8 +45,17 @@ pub(crate) fn trace(
         params: ins.into_iter(),
     };
     let values = f(&mut inputs);
-    assert!(inputs.params.next().is_none(), "every input of {:?} is read", sig.kind());
-    assert_eq!(values.len(), outs.len(), "one value list per output of {:?}", sig.kind());
+    assert!(
+        inputs.params.next().is_none(),
+        "every input of {:?} is read",
+        sig.kind()
+    );
+    assert_eq!(
+        values.len(),
+        outs.len(),
+        "one value list per output of {:?}",
+        sig.kind()
+    );
     for (p, v) in outs.iter().zip(values) {
         assert_eq!(
             v.len(),
@@ -131,8 +143,7 @@ impl WithOrder for Fk<'_> {
         trace(&sig, |inputs| {
             let chain = chain(self.0, inputs);
             let flat = &inputs.next();
-            let joints =
-                [0, 1, 2].map(|j| hmd_from::<K>(flat, offset(&sig, "joints", &[j, 0, 0])));
+            let joints = [0, 1, 2].map(|j| hmd_from::<K>(flat, offset(&sig, "joints", &[j, 0, 0])));
             let tensor = chain.forward_tensor::<K>(&joints);
             let mut target = Vec::with_capacity(18 * K);
             for h in tensor.0.iter().flatten() {

@@ -123,8 +123,7 @@ use std::path::Path;
 pub use c::emit_c_fn;
 pub use ir::{Counts, Graph, Id, Node, OpKind};
 pub use kernels::{
-    axes_flags, check_axes_kernel, fk_kernel, ik_kernel, kernel, AXES_U1_U2, AXES_U2_U3,
-    AXES_UNIT,
+    axes_flags, check_axes_kernel, fk_kernel, ik_kernel, kernel, AXES_U1_U2, AXES_U2_U3, AXES_UNIT,
 };
 pub use rust::{emit_rust_body, emit_rust_fn};
 pub use sym::{Kernel, Param, ScalarType, Sym, Tracer, TracerBusy};

@@ -1,7 +1,7 @@
 //! The Rust emitter: proc_macro2 tokens, printable as formatted source.
 
-use crate::c::{check_ident, check_params, counts_line};
 use crate::abi::{rust_scalar, KernelKind, Signature};
+use crate::c::{check_ident, check_params, counts_line};
 use crate::ir::{fill, Id, Node, Spelling};
 use crate::kernels::kernel;
 use crate::sym::{Kernel, Param, ScalarType, Store};
@@ -111,7 +111,9 @@ pub fn emit_rust_body(kernel: &Kernel) -> Result<TokenStream, CodegenError> {
                 let c = tokens(&ops[0]);
                 stmts.push(quote!(#m = ((#c != 0.0) as u64).wrapping_neg();));
                 tokens(&fill(
-                    &format!("f64::from_bits((f64::to_bits($1) & {m}) | (f64::to_bits($2) & !{m}))"),
+                    &format!(
+                        "f64::from_bits((f64::to_bits($1) & {m}) | (f64::to_bits($2) & !{m}))"
+                    ),
                     &ops,
                 ))
             }
@@ -265,7 +267,9 @@ pub(crate) fn c_bindings(spec: &KernelSpec, prefix: &str) -> Result<String, Code
     for l in banner(spec) {
         s.push_str(&format!("// {l}\n"));
     }
-    s.push_str(&format!("// Rust bindings of the C header with prefix `{prefix}`.\n\n"));
+    s.push_str(&format!(
+        "// Rust bindings of the C header with prefix `{prefix}`.\n\n"
+    ));
     s.push_str(&prettyplease::unparse(&file));
     Ok(s)
 }

@@ -216,7 +216,9 @@ impl Kernel {
                     values
                         .iter()
                         .map(|&v| match ty {
-                            ScalarType::U32 => self.graph.bit_word(v).map_or(Store::Value(v), Store::Word),
+                            ScalarType::U32 => {
+                                self.graph.bit_word(v).map_or(Store::Value(v), Store::Word)
+                            }
                             ScalarType::F64 => Store::Value(v),
                         })
                         .collect(),

@@ -797,12 +797,18 @@ mod tests {
             assert_eq!(node.args().collect::<Vec<_>>(), args);
             let id = g.add(node);
             let text = g.to_sexpr(id);
-            assert_eq!(text, format!("({} {})", op.head, ["x", "y", "z"][..op.arity].join(" ")));
+            assert_eq!(
+                text,
+                format!("({} {})", op.head, ["x", "y", "z"][..op.arity].join(" "))
+            );
             let back = g.parse(&text).unwrap();
             assert_eq!(back, id, "{text}");
             assert_eq!(g.node(back), node);
             // A wrong arity is refused with the table's arity.
-            assert_eq!(Node::from_head(op.head, &args[..op.arity - 1]), Some(Err(op.arity)));
+            assert_eq!(
+                Node::from_head(op.head, &args[..op.arity - 1]),
+                Some(Err(op.arity))
+            );
         }
         assert_eq!(Node::from_head("nope", &[]), None);
     }
@@ -810,7 +816,9 @@ mod tests {
     #[test]
     fn status_sums_are_bit_words() {
         let mut g = Graph::new();
-        let w = g.parse("(+ (+ (< x 1) (* 2 (<= y 1))) (* 8 (* (finite x) (finite y))))").unwrap();
+        let w = g
+            .parse("(+ (+ (< x 1) (* 2 (<= y 1))) (* 8 (* (finite x) (finite y))))")
+            .unwrap();
         let flags: Vec<Id> = ["(< x 1)", "(<= y 1)", "(finite x)", "(finite y)"]
             .iter()
             .map(|t| g.parse(t).unwrap())
@@ -830,7 +838,12 @@ mod tests {
         // A constant bit, and sums that are not bitwise ors.
         let c = g.parse("(+ 4 (< x 1))").unwrap();
         assert_eq!(g.bit_word(c).unwrap().constant, 4);
-        for t in ["(+ (< x 1) (< y 1))", "(* 3 (< x 1))", "(+ x (< x 1))", "(+ 0.5 (< x 1))"] {
+        for t in [
+            "(+ (< x 1) (< y 1))",
+            "(* 3 (< x 1))",
+            "(+ x (< x 1))",
+            "(+ 0.5 (< x 1))",
+        ] {
             let id = g.parse(t).unwrap();
             assert_eq!(g.bit_word(id), None, "{t}");
         }
