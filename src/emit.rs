@@ -2,7 +2,9 @@
 
 use crate::output::{print, CliResult};
 use hmd::files::Robot;
-use hmd_codegen::{c_header, op_count_table, op_counts, rust_source, Axes, KernelSpec};
+use hmd_codegen::{
+    c_header, op_count_table, op_counts, rust_source, Axes, CodegenError, KernelSpec,
+};
 use std::path::Path;
 
 fn spec(robot: &Robot, order: usize, runtime_axes: bool) -> KernelSpec {
@@ -28,18 +30,6 @@ fn write_or_print(text: &str, out: Option<&Path>) -> CliResult {
     Ok(0)
 }
 
-/// A C identifier from a robot name (the default prefix).
-fn default_prefix(name: &str) -> String {
-    let mut p: String = name
-        .chars()
-        .map(|c| if c.is_ascii_alphanumeric() { c } else { '_' })
-        .collect();
-    if p.is_empty() || p.starts_with(|c: char| c.is_ascii_digit()) {
-        p.insert_str(0, "hmd_");
-    }
-    p
-}
-
 /// `hmd emit-c`.
 pub fn emit_c(
     robot: &Path,
@@ -49,8 +39,20 @@ pub fn emit_c(
     out: Option<&Path>,
 ) -> CliResult {
     let robot = Robot::from_file(robot)?;
-    let prefix = prefix.map_or_else(|| default_prefix(&robot.name), str::to_string);
-    let header = c_header(&spec(&robot, order, runtime_axes), &prefix)?;
+    let spec = spec(&robot, order, runtime_axes);
+    // The robot name is the default prefix when it is a valid identifier; it is never
+    // mangled silently into one.
+    let header = match prefix {
+        Some(p) => c_header(&spec, p)?,
+        None => c_header(&spec, &robot.name).map_err(|e| match e {
+            CodegenError::Name { name, reason } if name == robot.name => format!(
+                "the robot name `{name}` cannot be the C prefix ({reason}): choose one with \
+                 --prefix NAME"
+            )
+            .into(),
+            e => Box::<dyn std::error::Error>::from(e),
+        })?,
+    };
     write_or_print(&header, out)
 }
 
