@@ -4,6 +4,7 @@
 use crate::errors::Errors;
 use crate::interp::{scalar_count, Interp, Value};
 use crate::parse::{self, AxesKind, KernelSig, Ty};
+use hmd_codegen::abi::{KernelKind, Signature};
 use hmd_codegen::{Axes, KernelSpec, ScalarType, Sym, Tracer, WithOrder};
 use proc_macro2::{Literal, Span, TokenStream};
 use quote::{format_ident, quote};
@@ -91,31 +92,34 @@ pub fn chain3c(attr: TokenStream, item: TokenStream) -> TokenStream {
 fn chain_impl(name: &syn::Ident, spec: &KernelSpec, kernels: &TokenStream) -> TokenStream {
     let k = spec.k();
     let (kk, order) = (lit(k), lit(spec.order));
-    let (target_len, joints_len, fk_len) = (lit(18 * k), lit(12 * k), lit(6 * k));
+    // Buffer lengths and the flat signatures come from the kernel ABI descriptions.
+    let ik_sig = KernelKind::Ik.signature(k, &spec.axes);
+    let fk_sig = KernelKind::Fk.signature(k, &spec.axes);
+    let len = |sig: &Signature, name: &str| lit(sig.param(name).map_or(0, |p| p.len()));
+    let (target_len, joints_len, fk_len) = (
+        len(&ik_sig, "target"),
+        len(&ik_sig, "joints"),
+        len(&fk_sig, "joints"),
+    );
+    let status_len = len(&ik_sig, "status");
+    let (ik_params, ik_args) = (ik_sig.rust_params(), ik_sig.rust_args());
+    let (fk_params, fk_args) = (fk_sig.rust_params(), fk_sig.rust_args());
     let module = format_ident!("__hmd_chain3c_{}", name);
     let rt = quote!(::hmd_runtime);
     let hmd = quote!(#rt::Hmd<f64, #kk>);
     let tensor = quote!(#rt::DualTensor<f64, #kk>);
     let runtime = matches!(spec.axes, Axes::Runtime);
     // The extra leading argument of runtime-axes kernels, typed and flat.
-    let (axes_param, axes_flat_param, axes_arg, axes_flat_arg, lines_expr) = if runtime {
+    let (axes_param, axes_arg, axes_flat_arg, lines_expr) = if runtime {
         (
             quote!(lines: &[#rt::Line<f64>; 3],),
-            quote!(axes: &[f64; 18],),
             quote!(lines,),
             quote!(&Self::axes_flat(lines),),
             quote!(*lines),
         )
     } else {
-        (
-            quote!(),
-            quote!(),
-            quote!(),
-            quote!(),
-            quote!(Self::lines()),
-        )
+        (quote!(), quote!(), quote!(), quote!(Self::lines()))
     };
-    let axes_flat_call = if runtime { quote!(axes,) } else { quote!() };
     let constants = match &spec.axes {
         Axes::Constant(lines) => {
             let line_values = lines.iter().map(|l| {
@@ -226,14 +230,14 @@ fn chain_impl(name: &syn::Ident, spec: &KernelSpec, kernels: &TokenStream) -> To
 
             #[doc = #ik_doc]
             #[inline]
-            pub fn ik_flat(#axes_flat_param target: &[f64; #target_len], joints: &mut [f64; #joints_len], status: &mut [u32; 2]) {
-                #module::ik_flat(#axes_flat_call target, joints, status)
+            pub fn ik_flat(#ik_params) {
+                #module::ik_flat(#ik_args)
             }
 
             #[doc = #fk_doc]
             #[inline]
-            pub fn fk_flat(#axes_flat_param joints: &[f64; #fk_len], target: &mut [f64; #target_len]) {
-                #module::fk_flat(#axes_flat_call joints, target)
+            pub fn fk_flat(#fk_params) {
+                #module::fk_flat(#fk_args)
             }
 
             /// Inverse kinematics on the runtime's types: both branches (branch 0 the
@@ -241,7 +245,7 @@ fn chain_impl(name: &syn::Ident, spec: &KernelSpec, kernels: &TokenStream) -> To
             pub fn ik_raw(#axes_param target: &#tensor) -> ([[#hmd; 3]; 2], [#rt::Status; 2]) {
                 let flat: [f64; #target_len] = [#(#target_reads),*];
                 let mut joints = [0.0f64; #joints_len];
-                let mut status = [0u32; 2];
+                let mut status = [0u32; #status_len];
                 Self::ik_flat(#axes_flat_arg &flat, &mut joints, &mut status);
                 (
                     [[#(#ik_b0),*], [#(#ik_b1),*]],

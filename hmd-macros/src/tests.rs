@@ -39,7 +39,18 @@ fn violations(tokens: TokenStream, strict: bool, out: &mut Vec<String>) {
                 continue;
             }
             TokenTree::Punct(p) if p.as_char() == '!' => out.push("macro".into()),
-            TokenTree::Punct(p) if p.as_char() == '|' => out.push("closure".into()),
+            // A closure's `|` opens an expression; after an operand it is a bitwise or
+            // (the integer status words).
+            TokenTree::Punct(p)
+                if p.as_char() == '|'
+                    && !matches!(
+                        trees.get(i.wrapping_sub(1)),
+                        Some(TokenTree::Group(_) | TokenTree::Literal(_))
+                    )
+                    && !matches!(trees.get(i.wrapping_sub(1)), Some(TokenTree::Ident(id)) if id != "move") =>
+            {
+                out.push("closure".into())
+            }
             TokenTree::Ident(id) => {
                 let s = id.to_string();
                 if CONTROL_OR_HEAP.contains(&s.as_str()) {
