@@ -108,13 +108,24 @@ fn emit_c_rejects_a_robot_name_that_is_no_prefix() {
     let dir = scratch("emit_c_bad_name");
     let text = std::fs::read_to_string("examples/paper_arm.toml").unwrap();
     let robot = dir.join("arm.toml");
-    std::fs::write(&robot, text.replace("name = \"paper_arm\"", "name = \"my arm */\"")).unwrap();
+    std::fs::write(
+        &robot,
+        text.replace("name = \"paper_arm\"", "name = \"my arm */\""),
+    )
+    .unwrap();
     let r = robot.to_str().unwrap();
     let (code, _, err) = hmd(&["emit-c", "--robot", r, "--order", "1"]);
     assert_ne!(code, 0);
-    assert!(err.contains("--prefix") && err.contains("my arm */"), "{err}");
+    assert!(
+        err.contains("--prefix") && err.contains("my arm */"),
+        "{err}"
+    );
     // With a prefix the name only reaches the (comment-safe) banner.
     let (code, h, err) = hmd(&["emit-c", "--robot", r, "--order", "1", "--prefix", "arm"]);
     assert_eq!(code, 0, "{err}");
-    assert!(h.contains(" * robot: my arm \\u{2a}\\u{2f}\n"), "{}", &h[..400]);
+    assert!(
+        h.contains(" * robot: my arm \\u{2a}\\u{2f}\n"),
+        "{}",
+        &h[..400]
+    );
 }

@@ -35,14 +35,16 @@ pub struct CKernel {
     pub ik: IkFn,
     /// The forward kinematics.
     pub fk: FkFn,
+    /// Buffer lengths from the ABI (target, ik joints, fk joints), computed when loaded so
+    /// that a call allocates nothing.
+    lens: [usize; 3],
 }
 
 impl CKernel {
     /// Safe call of the inverse on flat buffers of the right length.
     pub fn ik(&self, target: &[f64], joints: &mut [f64], status: &mut [u32; 2]) {
-        let sig = Signature::ik(self.order + 1, false);
-        assert_eq!(target.len(), len(&sig, "target"), "target length");
-        assert_eq!(joints.len(), len(&sig, "joints"), "joints length");
+        assert_eq!(target.len(), self.lens[0], "target length");
+        assert_eq!(joints.len(), self.lens[1], "joints length");
         // SAFETY: the generated function reads and writes the buffers of its ABI signature;
         // the lengths are checked above and the buffers do not alias.
         unsafe { (self.ik)(target.as_ptr(), joints.as_mut_ptr(), status.as_mut_ptr()) }
@@ -50,9 +52,8 @@ impl CKernel {
 
     /// Safe call of the forward kinematics.
     pub fn fk(&self, joints: &[f64], target: &mut [f64]) {
-        let sig = Signature::fk(self.order + 1, false);
-        assert_eq!(joints.len(), len(&sig, "joints"), "joints length");
-        assert_eq!(target.len(), len(&sig, "target"), "target length");
+        assert_eq!(joints.len(), self.lens[2], "joints length");
+        assert_eq!(target.len(), self.lens[0], "target length");
         // SAFETY: buffers of the ABI signature; lengths checked, no aliasing.
         unsafe { (self.fk)(joints.as_ptr(), target.as_mut_ptr()) }
     }
@@ -153,9 +154,18 @@ fn load(so: &Path, chain: ChainId, order: usize) -> CKernel {
         let name = |kind: &str| CString::new(format!("{}_{kind}", prefix(chain, order))).unwrap();
         let ik = sym(&name("ik"));
         let fk = sym(&name("fk"));
+        let (ik_sig, fk_sig) = (
+            Signature::ik(order + 1, false),
+            Signature::fk(order + 1, false),
+        );
         CKernel {
             chain,
             order,
+            lens: [
+                len(&ik_sig, "target"),
+                len(&ik_sig, "joints"),
+                len(&fk_sig, "joints"),
+            ],
             ik: std::mem::transmute::<*mut c_void, IkFn>(ik),
             fk: std::mem::transmute::<*mut c_void, FkFn>(fk),
         }

@@ -261,21 +261,8 @@ int main(void) {
     };
     target.0.iter().flatten().for_each(&mut push_hmd);
     fk_joints.iter().for_each(&mut push_hmd);
-    let mut child = Command::new(&exe)
-        .stdin(std::process::Stdio::piped())
-        .stdout(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
-    use std::io::Write;
-    child
-        .stdin
-        .take()
-        .unwrap()
-        .write_all(input.as_bytes())
-        .unwrap();
-    let out = child.wait_with_output().unwrap();
-    assert!(out.status.success());
-    let text = String::from_utf8(out.stdout).unwrap();
+    let input = std::fs::File::open(write(&dir, "input.txt", &input)).unwrap();
+    let text = run(Command::new(&exe).stdin(input));
     let got: Vec<f64> = text.lines().map(|l| l.parse().unwrap()).collect();
     let raw = chain.inverse_raw::<K>(&target);
     let mut want: Vec<f64> = Vec::new();
