@@ -32,7 +32,7 @@ pub struct Scan {
     /// Report calls of anything but [`SCALAR_MATH`] (off for wrapper code that calls the
     /// kernels).
     pub calls: bool,
-    /// Report closures (a `|` token: only for code without bitwise or).
+    /// Report closures (a `|` that does not follow an operand).
     pub closures: bool,
 }
 
@@ -69,7 +69,17 @@ fn scan(tokens: TokenStream, what: Scan, violations: &mut Vec<String>) {
             TokenTree::Punct(p) if p.as_char() == '!' => {
                 violations.push(format!("macro invocation near token {i}"));
             }
-            TokenTree::Punct(p) if what.closures && p.as_char() == '|' => {
+            // A closure's `|` opens an expression; after an operand it is a bitwise or
+            // (the integer status words).
+            TokenTree::Punct(p)
+                if what.closures
+                    && p.as_char() == '|'
+                    && !matches!(
+                        trees.get(i.wrapping_sub(1)),
+                        Some(TokenTree::Group(_) | TokenTree::Literal(_))
+                    )
+                    && !matches!(trees.get(i.wrapping_sub(1)), Some(TokenTree::Ident(id)) if id != "move") =>
+            {
                 violations.push(format!("closure near token {i}"));
             }
             TokenTree::Ident(id) => {

@@ -6,11 +6,28 @@
  *
  * Closed-form inverse (ik) and forward (fk) kinematics of a 3C chain on the
  * hyper-state, straight-line code: no loops, no branches, no allocation.
- * Flat layouts (K = ORDER + 1 Taylor coefficients, each HMD number [re[0..K], du[0..K]]):
- *   target: 3 x 3 dual tensor, row major, 9 x 2K doubles;
- *   ik joints: 2 branches x 3 joints x 2K doubles, branch 0 the primary solution;
- *   status: one word per branch, bits REACHABLE 1, REGULAR 2, NONDEGENERATE 4, FINITE 8;
- *   fk joints: 3 joints x 2K doubles (re: angle, du: translation along the joint line).
+ *
+ * Use as a single-header library: in exactly one C or C++ file write
+ *     #define PAPER_ARM_IMPLEMENTATION
+ * before including this header to define the functions there (external linkage);
+ * everywhere else the header only declares them. Or define
+ * PAPER_ARM_STATIC_INLINE before every inclusion for static inline definitions in each
+ * file. PAPER_ARM_FUNC (empty unless defined before) precedes every function, e.g.
+ * __device__ or a section attribute. The definitions refuse -ffast-math and
+ * -ffinite-math-only (#error): those remove the finiteness test, and a NaN target
+ * would report valid.
+ *
+ * Buffers: flat arrays, row major over the axes listed (the last varies fastest), K = PAPER_ARM_K
+ * Taylor coefficients, part 0 the real and 1 the dual part of an HMD number; the
+ * buffers of one call must not overlap (PAPER_ARM_RESTRICT is restrict); _AT macros give offsets.
+ *   ik target: double[PAPER_ARM_TARGET_LEN = 72], row(3) x col(3) x part(2) x coefficient(4), PAPER_ARM_TARGET_AT;
+ *     the 3 x 3 dual tensor of the tip, row major; part 0 re, 1 du.
+ *   ik joints: double[PAPER_ARM_JOINTS_LEN = 48], branch(2) x joint(3) x part(2) x coefficient(4), PAPER_ARM_IK_JOINT_AT;
+ *     both branches of every joint's hyper-state, branch 0 the primary solution.
+ *   ik status: uint32_t[PAPER_ARM_STATUS_LEN = 2], branch(2);
+ *     one word per branch, bits REACHABLE 1, REGULAR 2, NONDEGENERATE 4, FINITE 8.
+ *   fk joints: double[PAPER_ARM_FK_JOINTS_LEN = 24], joint(3) x part(2) x coefficient(4), PAPER_ARM_FK_JOINT_AT;
+ *     one joint's hyper-state per joint; re: angle, du: translation along the joint line.
  */
 #ifndef PAPER_ARM_HMD_H
 #define PAPER_ARM_HMD_H
@@ -28,26 +45,60 @@
 #endif
 #endif
 
+#ifndef PAPER_ARM_FUNC
+#define PAPER_ARM_FUNC
+#endif
+#ifdef PAPER_ARM_STATIC_INLINE
+#define PAPER_ARM_LINKAGE static inline
+#else
+#define PAPER_ARM_LINKAGE
+#endif
+
 #define PAPER_ARM_ORDER 3
 #define PAPER_ARM_K 4
 #define PAPER_ARM_TARGET_LEN 72
 #define PAPER_ARM_JOINTS_LEN 48
-#define PAPER_ARM_FK_JOINTS_LEN 24
 #define PAPER_ARM_STATUS_LEN 2
+#define PAPER_ARM_FK_JOINTS_LEN 24
 #define PAPER_ARM_REACHABLE 1u
 #define PAPER_ARM_REGULAR 2u
 #define PAPER_ARM_NONDEGENERATE 4u
 #define PAPER_ARM_FINITE 8u
 #define PAPER_ARM_VALID 15u
+#define PAPER_ARM_TARGET_AT(row, col, part, k) ((((row) * 3 + (col)) * 2 + (part)) * 4 + (k))
+#define PAPER_ARM_IK_JOINT_AT(branch, joint, part, k) ((((branch) * 3 + (joint)) * 2 + (part)) * 4 + (k))
+#define PAPER_ARM_FK_JOINT_AT(joint, part, k) (((joint) * 2 + (part)) * 4 + (k))
 
 #ifdef __cplusplus
 extern "C" {
 #endif
 
 /* Inverse kinematics: both branches of every joint's hyper-state and their status. */
-/* operations emitted: total 2536: add 832, sub 371, mul 1307, div 7, neg 2, sqrt 1, sin 2, cos 2, atan2 6, minmax 1, cmp 5 */
+PAPER_ARM_FUNC PAPER_ARM_LINKAGE void paper_arm_ik(const double *PAPER_ARM_RESTRICT target, double *PAPER_ARM_RESTRICT joints, uint32_t *PAPER_ARM_RESTRICT status);
+
+/* Forward kinematics: the target tensor of the joints' hyper-states. */
+PAPER_ARM_FUNC PAPER_ARM_LINKAGE void paper_arm_fk(const double *PAPER_ARM_RESTRICT joints, double *PAPER_ARM_RESTRICT target);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* PAPER_ARM_HMD_H */
+
+#if (defined(PAPER_ARM_IMPLEMENTATION) || defined(PAPER_ARM_STATIC_INLINE)) && !defined(PAPER_ARM_HMD_DEFINED)
+#define PAPER_ARM_HMD_DEFINED
+#if defined(__FAST_MATH__) || (defined(__FINITE_MATH_ONLY__) && __FINITE_MATH_ONLY__)
+#error "paper_arm: do not compile the kernels with -ffast-math or -ffinite-math-only: they remove the finiteness test, and a NaN target would report valid"
+#endif
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* Inverse kinematics: both branches of every joint's hyper-state and their status. */
+/* operations emitted: total 2528: add 828, sub 371, mul 1303, div 7, neg 2, sqrt 1, sin 2, cos 2, atan2 6, minmax 1, cmp 5 */
 /* operations traced before optimization: total 4219: add 1543, sub 306, mul 2301, div 14, neg 38, sqrt 1, sin 2, cos 2, atan2 6, minmax 1, cmp 5 */
-static inline void paper_arm_ik(const double *PAPER_ARM_RESTRICT target, double *PAPER_ARM_RESTRICT joints, uint32_t *PAPER_ARM_RESTRICT status)
+PAPER_ARM_FUNC PAPER_ARM_LINKAGE void paper_arm_ik(const double *PAPER_ARM_RESTRICT target, double *PAPER_ARM_RESTRICT joints, uint32_t *PAPER_ARM_RESTRICT status)
 {
     const double t0 = 0.7071067811865476 * target[4];
     const double t1 = 0.7071067811865476 * target[5];
@@ -258,18 +309,11 @@ static inline void paper_arm_ik(const double *PAPER_ARM_RESTRICT target, double 
     const double t206 = t204 - t205;
     const double t207 = t180 * t206;
     const int c208 = t138 <= 0.37500000000037514;
-    const double t208 = (double)c208;
     const int c209 = 3.7500000000000017e-13 < t173;
-    const double t209 = (double)c209;
     const double t210 = t112 * t112;
     const double t211 = t72 * t72;
     const double t212 = t210 + t211;
     const int c213 = 1e-12 < t212;
-    const double t213 = (double)c213;
-    const double t214 = t209 * 2.0;
-    const double t215 = t208 + t214;
-    const double t216 = t213 * 4.0;
-    const double t217 = t215 + t216;
     const double t218 = t32 + t116;
     const double t219 = t33 + t117;
     const double t220 = t34 + t118;
@@ -1654,9 +1698,6 @@ static inline void paper_arm_ik(const double *PAPER_ARM_RESTRICT target, double 
     const double t1599 = t1525 + t1577;
     const double t1600 = t1598 + t1599;
     const int c1601 = fabs(t1600) <= 1.7976931348623157e308;
-    const double t1601 = (double)c1601;
-    const double t1602 = t1601 * 8.0;
-    const double t1603 = t217 + t1602;
     const double t1604 = t618 + t650;
     const double t1605 = t651 - t619;
     const double t1606 = t652 - t620;
@@ -2587,9 +2628,6 @@ static inline void paper_arm_ik(const double *PAPER_ARM_RESTRICT target, double 
     const double t2531 = t2457 + t2509;
     const double t2532 = t2530 + t2531;
     const int c2533 = fabs(t2532) <= 1.7976931348623157e308;
-    const double t2533 = (double)c2533;
-    const double t2534 = 8.0 * t2533;
-    const double t2535 = t217 + t2534;
     joints[0] = t1132;
     joints[1] = t1137;
     joints[2] = t1149;
@@ -2638,14 +2676,14 @@ static inline void paper_arm_ik(const double *PAPER_ARM_RESTRICT target, double 
     joints[45] = t2497;
     joints[46] = t2502;
     joints[47] = t2509;
-    status[0] = (uint32_t)t1603;
-    status[1] = (uint32_t)t2535;
+    status[0] = (uint32_t)c208 | ((uint32_t)c209 << 1) | ((uint32_t)c213 << 2) | ((uint32_t)c1601 << 3);
+    status[1] = (uint32_t)c208 | ((uint32_t)c209 << 1) | ((uint32_t)c213 << 2) | ((uint32_t)c2533 << 3);
 }
 
 /* Forward kinematics: the target tensor of the joints' hyper-states. */
 /* operations emitted: total 2222: add 721, sub 404, mul 1091, sin 3, cos 3 */
 /* operations traced before optimization: total 4890: add 2178, sub 24, mul 2643, neg 39, sin 3, cos 3 */
-static inline void paper_arm_fk(const double *PAPER_ARM_RESTRICT joints, double *PAPER_ARM_RESTRICT target)
+PAPER_ARM_FUNC PAPER_ARM_LINKAGE void paper_arm_fk(const double *PAPER_ARM_RESTRICT joints, double *PAPER_ARM_RESTRICT target)
 {
     const double t0 = sin(joints[0]);
     const double t1 = cos(joints[0]);
@@ -4947,4 +4985,4 @@ static inline void paper_arm_fk(const double *PAPER_ARM_RESTRICT joints, double 
 }
 #endif
 
-#endif /* PAPER_ARM_HMD_H */
+#endif /* PAPER_ARM_IMPLEMENTATION || PAPER_ARM_STATIC_INLINE */
