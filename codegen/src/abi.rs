@@ -348,7 +348,7 @@ impl Signature {
                     doc: "one word, bits AXES_UNIT 1, AXES_U1_U2 2, AXES_U2_U3 4",
                 },
             ],
-            doc: "Axis conditions of the Main Theorem for runtime axes: flags[0] is AXES_VALID when the lines are unit lines and u2 is parallel to neither u1 nor u3 (call it once per calibration).",
+            doc: "Axis conditions of the Main Theorem for runtime axes: `flags[0]` is `AXES_VALID` when the lines are unit lines and u2 is parallel to neither u1 nor u3 (call it once per calibration).",
         }
     }
 
