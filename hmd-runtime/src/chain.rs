@@ -13,6 +13,15 @@ pub const REGULAR_TOL: f64 = 1e-12;
 /// NONDEGENERATE is set when `|u1 x R u3|^2 > NONDEGENERATE_TOL` on real parts (Eq. 22).
 pub const NONDEGENERATE_TOL: f64 = 1e-12;
 
+/// A branch is valid only if every output coefficient is estimated to be within
+/// `VALID_TOL * max(1, |x|)` of the exact solution for the given target.
+pub const VALID_TOL: f64 = 1e-9;
+/// Gain of the angle-coefficient error bound of [`Chain3C::inverse_raw`]: 3 times the
+/// largest ratio (error / bound shape) seen in the double-double sweep (15.8).
+pub const ERROR_GAIN_ANGLE: f64 = 48.0;
+/// Gain of the translation-coefficient error bound: 3 times the largest ratio seen (196).
+pub const ERROR_GAIN_TRANSLATION: f64 = 600.0;
+
 /// A spatial chain of three cylindrical (screw) joints given by constant lines in the
 /// base frame at the zero configuration; the kinematic map is the product of screw
 /// exponentials `exp(alpha1 u1 x) exp(alpha2 u2 x) exp(alpha3 u3 x)` (Eq. 17).
@@ -72,6 +81,10 @@ pub struct RawSolution<T, const K: usize> {
     pub joints: [[Hmd<T, K>; 3]; 2],
     /// Status bits of each branch as a scalar `sum bit_i 2^i` (DESIGN.md table).
     pub status: [T; 2],
+    /// Estimated relative error of each branch's least accurate coefficient:
+    /// `max |x - x_exact| / max(1, |x|)` over every output coefficient (see
+    /// [`Chain3C::inverse_raw`]); infinite or NaN where the branch is singular.
+    pub error: [T; 2],
 }
 
 impl<const K: usize> RawSolution<f64, K> {
@@ -103,8 +116,12 @@ impl Conditioning {
 pub struct Branch<const K: usize> {
     /// Joint values base to tip: `re` the angle alpha(t), `du` the translation d(t).
     pub joints: [Hmd<f64, K>; 3],
-    /// Which conditions hold (DESIGN.md status bits).
+    /// Which conditions hold (DESIGN.md status bits; REGULAR and NONDEGENERATE are
+    /// order-aware: a valid branch is accurate to [`VALID_TOL`]).
     pub status: Status,
+    /// Estimated relative error of the least accurate coefficient (`RawSolution::error`),
+    /// `max |x - x_exact| / max(1, |x|)`; infinite or NaN where the branch is singular.
+    pub error_estimate: f64,
     /// Largest absolute difference, over all coefficients, between the forward kinematics
     /// of `joints` and the target (infinite if either is not finite).
     pub fk_residual: f64,
@@ -151,6 +168,17 @@ impl<T: Real> Chain3C<T> {
 
     /// The closed-form inverse (Algorithm 1), branch-free: both branches are always
     /// computed and the status bits are arithmetic results.
+    ///
+    /// Error estimate (`RawSolution::error`), fitted to and checked against a
+    /// double-double reference (tests/status_sweep.rs): with `m1 = d / sqrt(a^2 + b^2)`,
+    /// `g = |u1 x R u3|` on real parts (see [`Chain3C::conditioning`]) and the target's
+    /// time scale `sigma = max(1, max_k max|T_k|^(1/k))` over its coefficients `T_k`,
+    /// coefficient `k` of an angle is off by at most
+    /// `ERROR_GAIN_ANGLE eps sigma^k / (m1^(k+1) g)` and of a translation by
+    /// `ERROR_GAIN_TRANSLATION eps sigma^k / (m1^(k+2) g)`; the estimate is the largest
+    /// of these divided by `max(1, |coefficient|)`. A branch whose estimate exceeds
+    /// [`VALID_TOL`] loses REGULAR (if `m1 <= g`) or NONDEGENERATE (if `g < m1`), so a
+    /// valid branch (status 15) is accurate to `VALID_TOL` relative to `max(1, |x|)`.
     pub fn inverse_raw<const K: usize>(&self, target: &DualTensor<T, K>) -> RawSolution<T, K> {
         let [l1, l2, l3] = self.lines;
         // Constants of the chain, in order-0 HMD arithmetic.
@@ -186,9 +214,6 @@ impl<T: Real> Chain3C<T> {
         ];
         let nondegenerate =
             T::from_f64(NONDEGENERATE_TOL).lt_flag(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]);
-        let shared = reachable
-            + regular * T::from_f64(Status::REGULAR.0 as f64)
-            + nondegenerate * T::from_f64(Status::NONDEGENERATE.0 as f64);
 
         let u1xw1 = l1.cross(&w1);
         let u3xw3 = l3.cross(&w3);
@@ -228,14 +253,61 @@ impl<T: Real> Chain3C<T> {
                     sum += j.re.c[k] + j.du.c[k];
                 }
             }
-            let status = shared + sum.finite_flag() * T::from_f64(Status::FINITE.0 as f64);
-            (joints, status)
+            (joints, sum.finite_flag())
         };
-        let (j0, s0) = branch(cb + da, ca - db);
-        let (j1, s1) = branch(cb - da, ca + db);
+        let (j0, f0) = branch(cb + da, ca - db);
+        let (j1, f1) = branch(cb - da, ca + db);
+        // Error estimate (see `inverse_raw`'s docs): conditioning m1 = d / sqrt(a^2 + b^2)
+        // (Eq. 29), g = |u1 x R u3| (22), and the time scale sigma of the target.
+        let m1 = (dd.re.c[0] / rr).sqrt();
+        let g = (x[0] * x[0] + x[1] * x[1] + x[2] * x[2]).sqrt();
+        let mut sigma = T::one();
+        for k in 1..K {
+            let mut a = T::zero();
+            for h in target.0.iter().flatten() {
+                a = a.max(h.re.c[k].abs()).max(h.du.c[k].abs());
+            }
+            // a^(1/k); ln(0) = -inf gives 0.
+            sigma = sigma.max((a.ln() * T::from_f64(1.0 / k as f64)).exp());
+        }
+        let eps_g = T::from_f64(f64::EPSILON) / g;
+        let estimate = |j: &[Hmd<T, K>; 3]| {
+            // p = sigma^k / m1^(k+1): the angle bound at k, p / m1 the translation bound.
+            let mut p = T::one() / m1;
+            let mut worst = T::zero();
+            for k in 0..K {
+                let (bre, bdu) = (
+                    p * T::from_f64(ERROR_GAIN_ANGLE),
+                    p / m1 * T::from_f64(ERROR_GAIN_TRANSLATION),
+                );
+                for h in j {
+                    worst = worst.max(bre / h.re.c[k].abs().max(T::one()));
+                    worst = worst.max(bdu / h.du.c[k].abs().max(T::one()));
+                }
+                p = p * sigma / m1;
+            }
+            worst * eps_g
+        };
+        let (e0, e1) = (estimate(&j0), estimate(&j1));
+        // Order-aware REGULAR / NONDEGENERATE: an inaccurate branch loses the bit of the
+        // set it is nearer to (REGULAR when m1 <= g, NONDEGENERATE when g < m1).
+        let tol = T::from_f64(VALID_TOL);
+        let near_degenerate = g.lt_flag(m1);
+        let bits = |e: T, fin: T| {
+            let accurate = e.le_flag(tol);
+            let inaccurate = T::one() - accurate;
+            let reg = regular * (accurate + inaccurate * near_degenerate);
+            let nondeg = nondegenerate * (accurate + inaccurate * (T::one() - near_degenerate));
+            reachable
+                + reg * T::from_f64(Status::REGULAR.0 as f64)
+                + nondeg * T::from_f64(Status::NONDEGENERATE.0 as f64)
+                + fin * T::from_f64(Status::FINITE.0 as f64)
+        };
+        let (s0, s1) = (bits(e0, f0), bits(e1, f1));
         RawSolution {
             joints: [j0, j1],
             status: [s0, s1],
+            error: [e0, e1],
         }
     }
 }
@@ -331,6 +403,7 @@ impl Chain3C<f64> {
             Branch {
                 joints,
                 status: Status(status[i]),
+                error_estimate: raw.error[i],
                 fk_residual: residual(&self.forward_tensor(&joints), target.tensor()),
             }
         };

@@ -51,7 +51,8 @@ mod tensor;
 
 pub use chain::{
     residual, Branch, Chain3C, ChainError, Conditioning, RawSolution, Solution, AXIS_PARALLEL_TOL,
-    NONDEGENERATE_TOL, REACHABLE_TOL, REGULAR_TOL,
+    ERROR_GAIN_ANGLE, ERROR_GAIN_TRANSLATION, NONDEGENERATE_TOL, REACHABLE_TOL, REGULAR_TOL,
+    VALID_TOL,
 };
 pub use hmd::Hmd;
 pub use hyper_state::{HyperState, Invariants, TargetError, ORTHOGONALITY_TOL};

@@ -1,0 +1,419 @@
+//! Status sweep: a branch reported valid is accurate. Orders 0-10, random reachable
+//! targets and deliberately near-singular (`d -> 0`) and near-degenerate (`R u3 -> +-u1`)
+//! ones; the reference is the same generic `inverse_raw` run in double-double arithmetic
+//! on the (double-rounded) target, i.e. the exact solution for the given target to ~1e-30.
+//!
+//! `HMD_SWEEP_CASES=N` sets the cases per order and kind (CI default below); the script
+//! `scripts/status_sweep` runs the ignored full sweep in release and prints the table.
+
+mod common;
+mod dd;
+
+use common::{cross, dot, norm, Rng};
+use dd::Dd;
+use hmd_runtime::{Chain3C, DualTensor, Hmd, Line, Status, VALID_TOL};
+
+/// Cases per order and kind in CI (debug build).
+const CI_CASES: usize = 60;
+
+/// A standard normal sample (Box-Muller).
+fn normal(rng: &mut Rng) -> f64 {
+    let u = rng.unit().max(1e-300);
+    let v = rng.unit();
+    (-2.0 * u.ln()).sqrt() * (core::f64::consts::TAU * v).cos()
+}
+
+fn normal_point(rng: &mut Rng) -> [f64; 3] {
+    [0, 1, 2].map(|_| normal(rng))
+}
+
+/// `v` rotated by `angle` about the unit vector `u` (Rodrigues, independent of the crate).
+fn rotate(u: [f64; 3], angle: f64, v: [f64; 3]) -> [f64; 3] {
+    let (s, c) = angle.sin_cos();
+    let x = cross(u, v);
+    let uv = dot(u, v);
+    [0, 1, 2].map(|i| v[i] * c + x[i] * s + u[i] * uv * (1.0 - c))
+}
+
+/// Which kind of target a case is.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Kind {
+    /// Random joints: the typical case.
+    Random,
+    /// alpha2 within ~m of an extremum of `a cos + b sin`: `d / sqrt(a^2 + b^2) ~ m`.
+    NearSingular,
+    /// A chain with equal cone angles of u1 and u3 about u2 and alpha2 within ~m of the
+    /// angle that maps u3 to +-u1: `|u1 x R u3| ~ m`.
+    NearDegenerate,
+}
+
+/// A joint: angle U(-pi, pi), every other coefficient N(0, 1).
+fn joint<const K: usize>(rng: &mut Rng) -> Hmd<f64, K> {
+    let mut re = [0.0; K];
+    let mut du = [0.0; K];
+    re[0] = rng.uniform(-core::f64::consts::PI, core::f64::consts::PI);
+    for r in re.iter_mut().skip(1) {
+        *r = normal(rng);
+    }
+    for d in du.iter_mut() {
+        *d = normal(rng);
+    }
+    Hmd::from_coefficients(re, du)
+}
+
+fn log_uniform(rng: &mut Rng, lo: f64, hi: f64) -> f64 {
+    (rng.uniform(lo.ln(), hi.ln())).exp()
+}
+
+fn sign(rng: &mut Rng) -> f64 {
+    if rng.unit() < 0.5 {
+        -1.0
+    } else {
+        1.0
+    }
+}
+
+/// A chain and its generating joints for one case.
+fn case<const K: usize>(rng: &mut Rng, kind: Kind) -> (Chain3C<f64>, [Hmd<f64, K>; 3]) {
+    loop {
+        let mut u = [0, 1, 2].map(|_| rng.unit_vector());
+        if kind == Kind::NearDegenerate {
+            // u3 on the cone of u1 about u2 (or of -u1): R2(beta) u3 = +-u1 is reachable.
+            let beta = rng.uniform(-3.0, 3.0);
+            let s = sign(rng);
+            u[2] = rotate(u[1], beta, u[0]).map(|x| s * x);
+        }
+        if norm(cross(u[1], u[0])) < 0.2 || norm(cross(u[1], u[2])) < 0.2 {
+            continue;
+        }
+        let lines = [0, 1, 2].map(|i| Line::through_point(u[i], normal_point(rng)).unwrap());
+        let chain = Chain3C::new(lines).expect("axes checked non-parallel");
+        let mut joints: [Hmd<f64, K>; 3] = core::array::from_fn(|_| joint(rng));
+        let m = log_uniform(rng, 1e-8, 1e-2) * sign(rng);
+        match kind {
+            Kind::Random => {}
+            Kind::NearSingular => {
+                // c = a cos(alpha2) + b sin(alpha2) is extremal at atan2(b, a) (+ pi).
+                let a = dot(cross(u[1], u[0]), cross(u[1], u[2]));
+                let b = dot(u[0], cross(u[1], u[2]));
+                let half = if rng.unit() < 0.5 {
+                    0.0
+                } else {
+                    core::f64::consts::PI
+                };
+                joints[1].re.c[0] = b.atan2(a) + half + m;
+            }
+            Kind::NearDegenerate => {
+                // The alpha2 in [-pi, pi) that makes |u1 x R2 u3| smallest, found on real
+                // parts by a scan and golden-section refinement, then offset by m.
+                let g = |a: f64| norm(cross(u[0], rotate(u[1], a, u[2])));
+                let mut best = 0.0;
+                for i in 0..720 {
+                    let a = -core::f64::consts::PI + i as f64 * core::f64::consts::TAU / 720.0;
+                    if g(a) < g(best) {
+                        best = a;
+                    }
+                }
+                let (mut lo, mut hi) = (best - 0.01, best + 0.01);
+                for _ in 0..100 {
+                    let (x1, x2) = (lo + 0.382 * (hi - lo), lo + 0.618 * (hi - lo));
+                    if g(x1) < g(x2) {
+                        hi = x2;
+                    } else {
+                        lo = x1;
+                    }
+                }
+                joints[1].re.c[0] = 0.5 * (lo + hi) + m;
+            }
+        }
+        return (chain, joints);
+    }
+}
+
+fn to_dd_chain(chain: &Chain3C<f64>) -> Chain3C<Dd> {
+    Chain3C::new_unchecked(
+        chain
+            .lines()
+            .map(|l| Line::new_unchecked(l.direction().map(Dd::new), l.moment().map(Dd::new))),
+    )
+}
+
+fn to_dd_tensor<const K: usize>(t: &DualTensor<f64, K>) -> DualTensor<Dd, K> {
+    DualTensor(
+        t.0.map(|row| {
+            row.map(|h| Hmd::from_coefficients(h.re.c.map(Dd::new), h.du.c.map(Dd::new)))
+        }),
+    )
+}
+
+/// The outcome of one branch of one case.
+#[derive(Clone, Copy, Debug)]
+struct Outcome {
+    /// All status bits set.
+    valid: bool,
+    /// The kernel's estimate of the relative error of its least accurate coefficient.
+    estimate: f64,
+    /// Largest `|x - x_ref| / max(1, |x_ref|)` over all coefficients (angles mod 2 pi).
+    error: f64,
+    /// Whether the double-double reference is itself accurate to well below 1e-9.
+    judged: bool,
+}
+
+/// Solves one case in f64 and in double-double; compares every coefficient.
+fn outcomes<const K: usize>(
+    chain: &Chain3C<f64>,
+    target: &DualTensor<f64, K>,
+    dump: Option<(&str, f64, f64)>,
+) -> [Outcome; 2] {
+    let raw = chain.inverse_raw(target);
+    let reference = to_dd_chain(chain).inverse_raw(&to_dd_tensor(target));
+    if let Some((kind, m1, g)) = dump {
+        // One line per branch for fitting the estimator: order, kind, m1, g, then per
+        // joint and coefficient: |angle error|, |angle|, |translation error|, |translation|.
+        for b in 0..2 {
+            let mut sigma = 1.0f64;
+            for h in target.0.iter().flatten() {
+                for k in 1..K {
+                    let a = h.re.c[k].abs().max(h.du.c[k].abs());
+                    sigma = sigma.max(a.powf(1.0 / k as f64));
+                }
+            }
+            let mut line = format!("{} {kind} {m1:e} {g:e} {sigma:e}", K - 1);
+            for j in 0..3 {
+                let (x, r) = (raw.joints[b][j], reference.joints[b][j]);
+                for k in 0..K {
+                    let mut e = (Dd::new(x.re.c[k]) - r.re.c[k]).to_f64();
+                    if k == 0 {
+                        let tau = core::f64::consts::TAU;
+                        e = (e + core::f64::consts::PI).rem_euclid(tau) - core::f64::consts::PI;
+                    }
+                    let f = (Dd::new(x.du.c[k]) - r.du.c[k]).to_f64();
+                    line += &format!(
+                        " {:.3e} {:.3e} {:.3e} {:.3e}",
+                        e.abs(),
+                        r.re.c[k].to_f64().abs(),
+                        f.abs(),
+                        r.du.c[k].to_f64().abs()
+                    );
+                }
+            }
+            println!("DUMP {line}");
+        }
+    }
+    let bits = raw.status_bits();
+    core::array::from_fn(|b| {
+        let mut error = 0.0f64;
+        for j in 0..3 {
+            let (x, r) = (raw.joints[b][j], reference.joints[b][j]);
+            for k in 0..K {
+                for (v, w, angle) in [
+                    (x.re.c[k], r.re.c[k], k == 0),
+                    (x.du.c[k], r.du.c[k], false),
+                ] {
+                    let mut e = (Dd::new(v) - w).to_f64();
+                    if angle {
+                        let tau = core::f64::consts::TAU;
+                        e = (e + core::f64::consts::PI).rem_euclid(tau) - core::f64::consts::PI;
+                    }
+                    let e = e.abs() / w.to_f64().abs().max(1.0);
+                    error = if e.is_nan() {
+                        f64::INFINITY
+                    } else {
+                        error.max(e)
+                    };
+                }
+            }
+        }
+        // The reference loses accuracy like the f64 solution, scaled by the ratio of the
+        // unit roundoffs (2^-104 / 2^-52): its own estimate, rescaled, must be tiny.
+        let ref_estimate = reference.error[b].to_f64() * f64::EPSILON;
+        Outcome {
+            valid: Status(bits[b]).is_valid(),
+            estimate: raw.error[b],
+            error,
+            judged: ref_estimate < 1e-3 * VALID_TOL
+                && Status(reference.status[b].to_f64() as u32).contains(Status::FINITE),
+        }
+    })
+}
+
+/// Counts of one order.
+#[derive(Clone, Copy, Debug, Default)]
+struct Row {
+    branches: usize,
+    bad: usize,
+    false_accepts: usize,
+    false_rejects: usize,
+    unjudged: usize,
+    valid: usize,
+    worst_accepted: f64,
+}
+
+fn sweep<const K: usize>(rng: &mut Rng, cases: usize, kind: Kind) -> Row {
+    let mut row = Row::default();
+    {
+        for _ in 0..cases {
+            let (chain, joints) = case::<K>(rng, kind);
+            let target = chain.forward(&joints);
+            let dump = std::env::var("HMD_SWEEP_DUMP").is_ok();
+            let dump_data = dump.then(|| {
+                let c = chain.conditioning(&target);
+                (["R", "S", "D"][kind as usize], c.regular, c.nondegenerate)
+            });
+            for o in outcomes(&chain, target.tensor(), dump_data) {
+                row.branches += 1;
+                row.valid += o.valid as usize;
+                if !o.judged {
+                    // The reference itself is not accurate here: the f64 branch must be
+                    // rejected (its estimate is ~1e16 times the reference's).
+                    row.unjudged += 1;
+                    assert!(
+                        dump || !o.valid,
+                        "valid branch with an unreliable reference: {o:?}"
+                    );
+                    continue;
+                }
+                let bad = !(o.error <= VALID_TOL);
+                row.bad += bad as usize;
+                if o.valid {
+                    row.worst_accepted = row.worst_accepted.max(o.error);
+                }
+                if bad && o.valid {
+                    row.false_accepts += 1;
+                    eprintln!("false accept, order {}, {kind:?}: {o:?}", K - 1);
+                }
+                if !bad && !o.valid {
+                    row.false_rejects += 1;
+                }
+            }
+        }
+    }
+    row
+}
+
+fn run(cases: usize) -> Vec<Row> {
+    let kinds = [Kind::Random, Kind::NearSingular, Kind::NearDegenerate];
+    let mut rng = Rng::new(0x5747_5553_5745_4550);
+    let mut rows = Vec::new();
+    macro_rules! orders {
+        ($($k:literal)*) => { $( for kind in kinds {
+            rows.push((K_ORDER($k), kind, sweep::<$k>(&mut rng, cases, kind)));
+        } )* };
+    }
+    orders!(1 2 3 4 5 6 7 8 9 10 11);
+    println!(
+        "{:>5} {:>15} {:>9} {:>8} {:>7} {:>13} {:>13} {:>9} {:>14}",
+        "order",
+        "targets",
+        "branches",
+        "unjudged",
+        "bad",
+        "false_accept",
+        "false_reject",
+        "valid",
+        "worst_valid"
+    );
+    for (n, kind, r) in &rows {
+        let good = r.branches - r.unjudged - r.bad;
+        println!(
+            "{n:>5} {:>15} {:>9} {:>8} {:>7} {:>13} {:>6} ({:>4.1}%) {:>9} {:>14.2e}",
+            format!("{kind:?}"),
+            r.branches,
+            r.unjudged,
+            r.bad,
+            r.false_accepts,
+            r.false_rejects,
+            100.0 * r.false_rejects as f64 / good.max(1) as f64,
+            r.valid,
+            r.worst_accepted
+        );
+    }
+    rows.into_iter().map(|(_, _, r)| r).collect()
+}
+
+/// The order of `K` coefficients.
+#[allow(non_snake_case)]
+const fn K_ORDER(k: usize) -> usize {
+    k - 1
+}
+
+fn cases_from_env(default: usize) -> usize {
+    std::env::var("HMD_SWEEP_CASES")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(default)
+}
+
+#[test]
+fn no_false_accept_at_orders_0_to_10() {
+    let rows = run(cases_from_env(CI_CASES));
+    let accepts: usize = rows.iter().map(|r| r.false_accepts).sum();
+    assert_eq!(accepts, 0, "branches reported valid but not accurate");
+    // The sweep must exercise both outcomes at every order, or it proves nothing.
+    for (n, r) in rows.chunks(3).enumerate() {
+        assert!(r[0].valid > 0, "order {n}: no valid random branch at all");
+        let rejected: usize = r.iter().map(|r| r.bad + r.unjudged).sum();
+        assert!(rejected > 0, "order {n}: no inaccurate branch at all");
+    }
+}
+
+/// The full sweep for the table (`scripts/status_sweep`, release, 10^5 cases per order).
+#[test]
+#[ignore]
+fn full_sweep() {
+    let rows = run(cases_from_env(33_334));
+    let accepts: usize = rows.iter().map(|r| r.false_accepts).sum();
+    assert_eq!(accepts, 0, "branches reported valid but not accurate");
+}
+
+#[test]
+fn double_double_functions_are_accurate() {
+    use hmd_runtime::Real;
+    // Independent constants: pi/4, e, sqrt(2), ln(2), sin(1) to ~1e-32.
+    let pi_4 = Dd {
+        hi: 7.853_981_633_974_482_790e-1,
+        lo: 3.061_616_997_868_383_018e-17,
+    };
+    let e = Dd {
+        hi: 2.718_281_828_459_045_091,
+        lo: 1.445_646_891_729_250_158e-16,
+    };
+    let sqrt2 = Dd {
+        hi: 1.414_213_562_373_095_145,
+        lo: -9.667_293_313_452_913_451e-17,
+    };
+    let ln2 = Dd {
+        hi: 6.931_471_805_599_452_862e-1,
+        lo: 2.319_046_813_846_299_558e-17,
+    };
+    let sin1 = Dd {
+        hi: 8.414_709_848_078_965_049e-1,
+        lo: 1.776_845_092_935_536e-18,
+    };
+    let close = |a: Dd, b: Dd| ((a - b).to_f64()).abs() <= 1e-30 * b.to_f64().abs().max(1.0);
+    let one = Dd::new(1.0);
+    assert!(close(Real::atan2(one, one), pi_4));
+    assert!(close(
+        Dd::new(-1.0).atan2(Dd::new(-1.0)),
+        -(pi_4 * Dd::new(3.0))
+    ));
+    assert!(close(one.exp(), e));
+    assert!(close(Dd::new(2.0).sqrt(), sqrt2));
+    assert!(close(Dd::new(2.0).ln(), ln2));
+    assert!(close(one.sin(), sin1));
+    assert!(close((Dd::new(3.0) * pi_4).sin() * sqrt2, one));
+    let mut rng = Rng::new(7);
+    for _ in 0..200 {
+        let x = Dd::new(rng.uniform(-10.0, 10.0)) / Dd::new(3.0);
+        let (s, c) = x.sin_cos();
+        assert!(close(s * s + c * c, one), "{x:?}");
+        assert!(
+            close(s.atan2(c).sin(), s) && close(s.atan2(c).cos(), c),
+            "{x:?}"
+        );
+        assert!(close(x.exp().ln(), x), "{x:?}");
+        let y = x.abs() + Dd::new(0.1);
+        assert!(close(y.sqrt() * y.sqrt(), y), "{x:?}");
+        assert!(close((x / y) * y, x), "{x:?}");
+    }
+}
