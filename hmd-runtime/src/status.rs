@@ -3,20 +3,31 @@
 use core::fmt;
 
 /// Status of a branch: bit flags computed without branching (DESIGN.md table).
+///
+/// REGULAR and NONDEGENERATE are order-aware: besides their fixed-tolerance tests on
+/// real parts, a branch whose estimated error (`Branch::error_estimate`, see
+/// `Chain3C::inverse_raw`) exceeds `VALID_TOL` loses REGULAR when it is nearer the
+/// singular set (`d / sqrt(a^2 + b^2) <= |u1 x R u3|`), else NONDEGENERATE. So VALID
+/// (15) means accurate: every coefficient within `VALID_TOL * max(1, |x|)` of the exact
+/// solution for the given target (checked against double-double in
+/// tests/status_sweep.rs); the bound is conservative, so some accurate branches of
+/// high order near the singular or degenerate set are reported invalid.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct Status(pub u32);
 
 impl Status {
     /// Bit 0: the Main Theorem's (21) holds, `c^2 <= a^2 + b^2` on real parts.
     pub const REACHABLE: Status = Status(1);
-    /// Bit 1: `d` (Eq. 29) is not ~0, the branches are distinct and the higher-order
-    /// coefficients finite.
+    /// Bit 1: `d` (Eq. 29) is not ~0, the branches are distinct, and (order-aware) the
+    /// branch is accurate to `VALID_TOL` or its inaccuracy is blamed on NONDEGENERATE.
     pub const REGULAR: Status = Status(2);
-    /// Bit 2: (22) holds, `R u3 != +-u1`, so alpha1 and alpha3 are unique.
+    /// Bit 2: (22) holds, `R u3 != +-u1`, so alpha1 and alpha3 are unique, and
+    /// (order-aware) the branch is accurate to `VALID_TOL` or its inaccuracy is blamed on
+    /// REGULAR.
     pub const NONDEGENERATE: Status = Status(4);
     /// Bit 3: every output coefficient is finite.
     pub const FINITE: Status = Status(8);
-    /// All four bits: the branch is valid.
+    /// All four bits: the branch is valid, i.e. accurate to `VALID_TOL`.
     pub const VALID: Status = Status(15);
 
     /// Whether every bit of `flag` is set.
@@ -72,9 +83,11 @@ pub enum IkError {
     /// The target violates the Main Theorem's (21): no real alpha2 exists.
     Unreachable,
     /// `d = 0` (Eq. 29): the two branches coincide and the higher-order coefficients of
-    /// alpha2 are not defined.
+    /// alpha2 are not defined; or `d` is so small for the order that the branch is not
+    /// accurate to `VALID_TOL`.
     Singular,
-    /// `R u3 = +-u1` (22): alpha1 and alpha3 are not unique.
+    /// `R u3 = +-u1` (22): alpha1 and alpha3 are not unique; or `|u1 x R u3|` is so
+    /// small for the order that the branch is not accurate to `VALID_TOL`.
     Degenerate,
     /// Some coefficient is not finite.
     NotFinite,
@@ -86,8 +99,14 @@ impl fmt::Display for IkError {
             IkError::Unreachable => {
                 "target unreachable: |u1 (R - u2 (x) u2) u3| exceeds |u2 x u1| |u2 x u3| (Main Theorem, 21)"
             }
-            IkError::Singular => "singular target: d = 0 (Eq. 29), the branches coincide",
-            IkError::Degenerate => "degenerate target: R u3 = +-u1 (Main Theorem, 22)",
+            IkError::Singular => {
+                "singular target: d = 0 (Eq. 29), the branches coincide, or d too small \
+                 for this order (estimated error above VALID_TOL)"
+            }
+            IkError::Degenerate => {
+                "degenerate target: R u3 = +-u1 (Main Theorem, 22), or too close to it \
+                 for this order (estimated error above VALID_TOL)"
+            }
             IkError::NotFinite => "a joint coefficient is not finite",
         })
     }

@@ -1,7 +1,7 @@
 //! No heap allocation in forward or inverse kinematics: a counting global allocator that
 //! counts only allocations made on the current thread between start and stop markers.
 
-use hmd_runtime::{Chain3C, Hmd, HyperState, Line};
+use hmd_runtime::{Chain3C, Hmd, HyperState, Line, Status};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use std::hint::black_box;
@@ -106,8 +106,14 @@ fn check<const K: usize>() {
     for (what, count) in n {
         assert_eq!(count, 0, "K = {K}: {what} allocated {count} times");
     }
-    // The solution is a real one (the calls did work).
-    assert!(chain.inverse(&target).valid().count() == 2);
+    // The solution is a real one (the calls did work). Not `valid()`: at m1 = 0.14 the
+    // order-aware status rejects orders >= 3 (its bound is conservative there).
+    for b in chain.inverse(&target).branches {
+        assert!(
+            b.status.contains(Status::FINITE) && b.fk_residual < 1e-10,
+            "{b:?}"
+        );
+    }
 }
 
 #[test]

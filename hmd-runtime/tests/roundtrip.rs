@@ -55,7 +55,7 @@ fn joint_error<const K: usize>(got: &[Hmd<f64, K>; 3], truth: &[Hmd<f64, K>; 3])
 
 struct Stats {
     cases: usize,
-    /// Cases with an invalid branch (expected only at `m ~ 1e-6`): not checked.
+    /// Cases with an invalid branch (the order-aware status): not checked.
     invalid: usize,
     /// Valid cases below `min_m(K)`: joints checked only at the widened tolerance.
     skipped: usize,
@@ -95,14 +95,9 @@ fn run<const K: usize>(cases: usize, seed: u64) -> Stats {
         let sol = chain.inverse(&checked);
         let tscale = scale(&target.tensor().0.concat());
         if !sol.branches.iter().all(|b| b.status.is_valid()) {
-            // Only at the singular / degenerate set itself (tolerances ~1e-6 on m).
-            assert!(
-                m < 1e-4,
-                "K = {K}, case {}: status {} / {} (d = {d}, |u1 x R u3| = {nondeg})",
-                st.cases,
-                sol.branches[0].status,
-                sol.branches[1].status
-            );
+            // The order-aware status rejects branches whose error estimate exceeds
+            // VALID_TOL (tests/status_sweep.rs checks that no accepted branch is
+            // inaccurate); those cases are counted, not checked here.
             st.invalid += 1;
             continue;
         }
@@ -162,8 +157,10 @@ macro_rules! roundtrip {
                 (st.skipped as f64) < 0.25 * st.cases as f64,
                 "K = {}: {} of {} cases ill-conditioned", $k, st.skipped, st.cases
             );
+            // The order-aware status accepts 99% of these cases at order 0, 82% at order 3
+            // and half at order 8 (a conservative bound, see status_sweep.rs).
             assert!(
-                (st.invalid as f64) < 0.01 * st.cases as f64,
+                (st.invalid as f64) < 0.6 * st.cases as f64,
                 "K = {}: {} of {} cases invalid", $k, st.invalid, st.cases
             );
         }

@@ -14,7 +14,7 @@ use dd::Dd;
 use hmd_runtime::{Chain3C, DualTensor, Hmd, Line, Status, VALID_TOL};
 
 /// Cases per order and kind in CI (debug build).
-const CI_CASES: usize = 60;
+const CI_CASES: usize = 200;
 
 /// A standard normal sample (Box-Muller).
 fn normal(rng: &mut Rng) -> f64 {
@@ -247,6 +247,8 @@ struct Row {
     unjudged: usize,
     valid: usize,
     worst_accepted: f64,
+    /// Judged branches whose error exceeds the estimate (the estimate is a bound when 0).
+    underestimates: usize,
 }
 
 fn sweep<const K: usize>(rng: &mut Rng, cases: usize, kind: Kind) -> Row {
@@ -274,6 +276,7 @@ fn sweep<const K: usize>(rng: &mut Rng, cases: usize, kind: Kind) -> Row {
                     continue;
                 }
                 let bad = !(o.error <= VALID_TOL);
+                row.underestimates += (o.error > o.estimate) as usize;
                 row.bad += bad as usize;
                 if o.valid {
                     row.worst_accepted = row.worst_accepted.max(o.error);
@@ -302,7 +305,7 @@ fn run(cases: usize) -> Vec<Row> {
     }
     orders!(1 2 3 4 5 6 7 8 9 10 11);
     println!(
-        "{:>5} {:>15} {:>9} {:>8} {:>7} {:>13} {:>13} {:>9} {:>14}",
+        "{:>5} {:>15} {:>9} {:>8} {:>7} {:>13} {:>13} {:>9} {:>14} {:>8}",
         "order",
         "targets",
         "branches",
@@ -311,12 +314,13 @@ fn run(cases: usize) -> Vec<Row> {
         "false_accept",
         "false_reject",
         "valid",
-        "worst_valid"
+        "worst_valid",
+        "est<err"
     );
     for (n, kind, r) in &rows {
         let good = r.branches - r.unjudged - r.bad;
         println!(
-            "{n:>5} {:>15} {:>9} {:>8} {:>7} {:>13} {:>6} ({:>4.1}%) {:>9} {:>14.2e}",
+            "{n:>5} {:>15} {:>9} {:>8} {:>7} {:>13} {:>6} ({:>4.1}%) {:>9} {:>14.2e} {:>8}",
             format!("{kind:?}"),
             r.branches,
             r.unjudged,
@@ -325,7 +329,8 @@ fn run(cases: usize) -> Vec<Row> {
             r.false_rejects,
             100.0 * r.false_rejects as f64 / good.max(1) as f64,
             r.valid,
-            r.worst_accepted
+            r.worst_accepted,
+            r.underestimates
         );
     }
     rows.into_iter().map(|(_, _, r)| r).collect()
@@ -416,4 +421,39 @@ fn double_double_functions_are_accurate() {
         assert!(close(y.sqrt() * y.sqrt(), y), "{x:?}");
         assert!(close((x / y) * y, x), "{x:?}");
     }
+}
+
+/// The safe API carries the raw estimate, and the status follows it: a valid branch's
+/// estimate is within `VALID_TOL`, and a branch over it loses REGULAR or NONDEGENERATE.
+#[test]
+fn error_estimate_drives_the_status() {
+    let mut rng = Rng::new(0xe57);
+    let (mut valid, mut over) = (0, 0);
+    for i in 0..300 {
+        let kind = [Kind::Random, Kind::NearSingular, Kind::NearDegenerate][i % 3];
+        let (chain, joints) = case::<5>(&mut rng, kind);
+        let target = chain.forward(&joints);
+        let raw = chain.inverse_raw(target.tensor());
+        let sol = chain.inverse(&target);
+        for (b, branch) in sol.branches.iter().enumerate() {
+            assert_eq!(branch.error_estimate.to_bits(), raw.error[b].to_bits());
+            assert_eq!(branch.status.0, raw.status_bits()[b]);
+            if branch.status.is_valid() {
+                valid += 1;
+                assert!(branch.error_estimate <= VALID_TOL, "{branch:?}");
+            }
+            if !(branch.error_estimate <= VALID_TOL) {
+                over += 1;
+                assert!(
+                    !branch.status.contains(Status::REGULAR)
+                        || !branch.status.contains(Status::NONDEGENERATE),
+                    "{branch:?}"
+                );
+            }
+        }
+    }
+    assert!(
+        valid > 0 && over > 0,
+        "{valid} valid, {over} over the tolerance"
+    );
 }
