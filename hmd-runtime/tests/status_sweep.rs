@@ -275,7 +275,7 @@ fn sweep<const K: usize>(rng: &mut Rng, cases: usize, kind: Kind) -> Row {
                     );
                     continue;
                 }
-                let bad = !(o.error <= VALID_TOL);
+                let bad = o.error.is_nan() || o.error > VALID_TOL;
                 row.underestimates += (o.error > o.estimate) as usize;
                 row.bad += bad as usize;
                 if o.valid {
@@ -376,23 +376,23 @@ fn double_double_functions_are_accurate() {
     use hmd_runtime::Real;
     // Independent constants: pi/4, e, sqrt(2), ln(2), sin(1) to ~1e-32.
     let pi_4 = Dd {
-        hi: 7.853_981_633_974_482_790e-1,
-        lo: 3.061_616_997_868_383_018e-17,
+        hi: core::f64::consts::FRAC_PI_4,
+        lo: 3.061_616_997_868_383e-17,
     };
     let e = Dd {
-        hi: 2.718_281_828_459_045_091,
-        lo: 1.445_646_891_729_250_158e-16,
+        hi: core::f64::consts::E,
+        lo: 1.445_646_891_729_250_2e-16,
     };
     let sqrt2 = Dd {
-        hi: 1.414_213_562_373_095_145,
-        lo: -9.667_293_313_452_913_451e-17,
+        hi: core::f64::consts::SQRT_2,
+        lo: -9.667_293_313_452_913e-17,
     };
     let ln2 = Dd {
-        hi: 6.931_471_805_599_452_862e-1,
-        lo: 2.319_046_813_846_299_558e-17,
+        hi: core::f64::consts::LN_2,
+        lo: 2.319_046_813_846_299_6e-17,
     };
     let sin1 = Dd {
-        hi: 8.414_709_848_078_965_049e-1,
+        hi: 0.841_470_984_807_896_5,
         lo: 1.776_845_092_935_536e-18,
     };
     let close = |a: Dd, b: Dd| ((a - b).to_f64()).abs() <= 1e-30 * b.to_f64().abs().max(1.0);
@@ -442,7 +442,7 @@ fn error_estimate_drives_the_status() {
                 valid += 1;
                 assert!(branch.error_estimate <= VALID_TOL, "{branch:?}");
             }
-            if !(branch.error_estimate <= VALID_TOL) {
+            if branch.error_estimate.is_nan() || branch.error_estimate > VALID_TOL {
                 over += 1;
                 assert!(
                     !branch.status.contains(Status::REGULAR)

@@ -18,12 +18,12 @@ pub struct Dd {
 }
 
 const PI_2: Dd = Dd {
-    hi: 1.570_796_326_794_896_558,
-    lo: 6.123_233_995_736_766_036e-17,
+    hi: core::f64::consts::FRAC_PI_2,
+    lo: 6.123_233_995_736_766e-17,
 };
 const LN_2: Dd = Dd {
-    hi: 6.931_471_805_599_452_862e-1,
-    lo: 2.319_046_813_846_299_558e-17,
+    hi: core::f64::consts::LN_2,
+    lo: 2.319_046_813_846_299_6e-17,
 };
 
 #[inline]
@@ -249,18 +249,14 @@ impl Real for Dd {
         }
     }
     fn max(self, other: Self) -> Self {
-        if self.hi.is_nan() {
-            other
-        } else if self < other {
+        if self.hi.is_nan() || self < other {
             other
         } else {
             self
         }
     }
     fn min(self, other: Self) -> Self {
-        if self.hi.is_nan() {
-            other
-        } else if other < self {
+        if self.hi.is_nan() || other < self {
             other
         } else {
             self
