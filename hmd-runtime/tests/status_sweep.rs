@@ -89,6 +89,18 @@ fn case<const K: usize>(rng: &mut Rng, kind: Kind) -> (Chain3C<f64>, [Hmd<f64, K
         let lines = [0, 1, 2].map(|i| Line::through_point(u[i], normal_point(rng)).unwrap());
         let chain = Chain3C::new(lines).expect("axes checked non-parallel");
         let mut joints: [Hmd<f64, K>; 3] = core::array::from_fn(|_| joint(rng));
+        // HMD_SWEEP_TIME_SCALE=s: coefficient k times s^k (a trajectory s times faster).
+        if let Some(ts) = std::env::var("HMD_SWEEP_TIME_SCALE")
+            .ok()
+            .and_then(|v| v.parse::<f64>().ok())
+        {
+            for j in joints.iter_mut() {
+                for k in 1..K {
+                    j.re.c[k] *= ts.powi(k as i32);
+                    j.du.c[k] *= ts.powi(k as i32);
+                }
+            }
+        }
         let m = log_uniform(rng, 1e-8, 1e-2) * sign(rng);
         match kind {
             Kind::Random => {}
