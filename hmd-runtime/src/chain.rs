@@ -172,10 +172,11 @@ impl<T: Real> Chain3C<T> {
     /// Error estimate (`RawSolution::error`), fitted to and checked against a
     /// double-double reference (tests/status_sweep.rs): with `m1 = d / sqrt(a^2 + b^2)`,
     /// `g = |u1 x R u3|` on real parts (see [`Chain3C::conditioning`]) and the target's
-    /// time scale `sigma = max(1, max_k max|T_k|^(1/k))` over its coefficients `T_k`,
-    /// coefficient `k` of an angle is off by at most
-    /// `ERROR_GAIN_ANGLE eps sigma^k / (m1^(k+1) g)` and of a translation by
-    /// `ERROR_GAIN_TRANSLATION eps sigma^k / (m1^(k+2) g)`; the estimate is the largest
+    /// growth of the target's coefficients `P_0 = 1`,
+    /// `P_k = max(P_(k-1), max_(i=1..k) A_i P_(k-i))` (`A_i` the largest `|coefficient i|`
+    /// of the target; `P_k = sigma^k` for a target with time scale sigma), coefficient `k`
+    /// of an angle is off by at most `ERROR_GAIN_ANGLE eps P_k / (m1^(k+1) g)` and of a
+    /// translation by `ERROR_GAIN_TRANSLATION eps P_k / (m1^(k+2) g)`; the estimate is the largest
     /// of these divided by `max(1, |coefficient|)`. A branch whose estimate exceeds
     /// [`VALID_TOL`] loses REGULAR (if `m1 <= g`) or NONDEGENERATE (if `g < m1`), so a
     /// valid branch (status 15) is accurate to `VALID_TOL` relative to `max(1, |x|)`.
@@ -261,30 +262,39 @@ impl<T: Real> Chain3C<T> {
         // (Eq. 29), g = |u1 x R u3| (22), and the time scale sigma of the target.
         let m1 = (dd.re.c[0] / rr).sqrt();
         let g = (x[0] * x[0] + x[1] * x[1] + x[2] * x[2]).sqrt();
-        let mut sigma = T::one();
-        for k in 1..K {
-            let mut a = T::zero();
+        // Growth of the target's coefficients without roots (no ln/exp in kernels): the
+        // majorant P_0 = 1, P_k = max(P_(k-1), max_(i=1..k) A_i P_(k-i)) with A_i the
+        // largest |coefficient i| of the target; P_k = sigma^k when A_i = sigma^i.
+        let mut amax = [T::zero(); K];
+        for (k, ak) in amax.iter_mut().enumerate().skip(1) {
             for h in target.0.iter().flatten() {
-                a = a.max(h.re.c[k].abs()).max(h.du.c[k].abs());
+                *ak = ak.max(h.re.c[k].abs()).max(h.du.c[k].abs());
             }
-            // a^(1/k); ln(0) = -inf gives 0.
-            sigma = sigma.max((a.ln() * T::from_f64(1.0 / k as f64)).exp());
+        }
+        let mut growth = [T::one(); K];
+        for k in 1..K {
+            let mut pk = growth[k - 1];
+            for i in 1..=k {
+                pk = pk.max(amax[i] * growth[k - i]);
+            }
+            growth[k] = pk;
         }
         let eps_g = T::from_f64(f64::EPSILON) / g;
         let estimate = |j: &[Hmd<T, K>; 3]| {
-            // p = sigma^k / m1^(k+1): the angle bound at k, p / m1 the translation bound.
+            // p = 1 / m1^(k+1): the angle bound at k is gain P_k p, the translation's
+            // gain P_k p / m1.
             let mut p = T::one() / m1;
             let mut worst = T::zero();
             for k in 0..K {
                 let (bre, bdu) = (
-                    p * T::from_f64(ERROR_GAIN_ANGLE),
-                    p / m1 * T::from_f64(ERROR_GAIN_TRANSLATION),
+                    p * growth[k] * T::from_f64(ERROR_GAIN_ANGLE),
+                    p * growth[k] / m1 * T::from_f64(ERROR_GAIN_TRANSLATION),
                 );
                 for h in j {
                     worst = worst.max(bre / h.re.c[k].abs().max(T::one()));
                     worst = worst.max(bdu / h.du.c[k].abs().max(T::one()));
                 }
-                p = p * sigma / m1;
+                p = p / m1;
             }
             worst * eps_g
         };

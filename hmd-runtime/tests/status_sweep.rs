@@ -261,6 +261,8 @@ struct Row {
     worst_accepted: f64,
     /// Judged branches whose error exceeds the estimate (the estimate is a bound when 0).
     underestimates: usize,
+    /// Largest error / estimate over judged branches.
+    worst_ratio: f64,
 }
 
 fn sweep<const K: usize>(rng: &mut Rng, cases: usize, kind: Kind) -> Row {
@@ -289,6 +291,9 @@ fn sweep<const K: usize>(rng: &mut Rng, cases: usize, kind: Kind) -> Row {
                 }
                 let bad = o.error.is_nan() || o.error > VALID_TOL;
                 row.underestimates += (o.error > o.estimate) as usize;
+                if o.error.is_finite() {
+                    row.worst_ratio = row.worst_ratio.max(o.error / o.estimate);
+                }
                 row.bad += bad as usize;
                 if o.valid {
                     row.worst_accepted = row.worst_accepted.max(o.error);
@@ -317,7 +322,7 @@ fn run(cases: usize) -> Vec<Row> {
     }
     orders!(1 2 3 4 5 6 7 8 9 10 11);
     println!(
-        "{:>5} {:>15} {:>9} {:>8} {:>7} {:>13} {:>13} {:>9} {:>14} {:>8}",
+        "{:>5} {:>15} {:>9} {:>8} {:>7} {:>13} {:>13} {:>9} {:>14} {:>8} {:>10}",
         "order",
         "targets",
         "branches",
@@ -327,12 +332,13 @@ fn run(cases: usize) -> Vec<Row> {
         "false_reject",
         "valid",
         "worst_valid",
-        "est<err"
+        "est<err",
+        "err/est"
     );
     for (n, kind, r) in &rows {
         let good = r.branches - r.unjudged - r.bad;
         println!(
-            "{n:>5} {:>15} {:>9} {:>8} {:>7} {:>13} {:>6} ({:>4.1}%) {:>9} {:>14.2e} {:>8}",
+            "{n:>5} {:>15} {:>9} {:>8} {:>7} {:>13} {:>6} ({:>4.1}%) {:>9} {:>14.2e} {:>8} {:>10.2e}",
             format!("{kind:?}"),
             r.branches,
             r.unjudged,
@@ -342,7 +348,8 @@ fn run(cases: usize) -> Vec<Row> {
             100.0 * r.false_rejects as f64 / good.max(1) as f64,
             r.valid,
             r.worst_accepted,
-            r.underestimates
+            r.underestimates,
+            r.worst_ratio
         );
     }
     rows.into_iter().map(|(_, _, r)| r).collect()
