@@ -285,16 +285,16 @@ impl<T: Real> Chain3C<T> {
             // gain P_k p / m1.
             let mut p = T::one() / m1;
             let mut worst = T::zero();
-            for k in 0..K {
+            for (k, gk) in growth.iter().enumerate() {
                 let (bre, bdu) = (
-                    p * growth[k] * T::from_f64(ERROR_GAIN_ANGLE),
-                    p * growth[k] / m1 * T::from_f64(ERROR_GAIN_TRANSLATION),
+                    p * *gk * T::from_f64(ERROR_GAIN_ANGLE),
+                    p * *gk / m1 * T::from_f64(ERROR_GAIN_TRANSLATION),
                 );
                 for h in j {
                     worst = worst.max(bre / h.re.c[k].abs().max(T::one()));
                     worst = worst.max(bdu / h.du.c[k].abs().max(T::one()));
                 }
-                p = p / m1;
+                p /= m1;
             }
             worst * eps_g
         };
