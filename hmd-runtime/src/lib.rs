@@ -33,6 +33,12 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 //!
+//! A branch reported valid ([`Status::VALID`]) is accurate: every coefficient within
+//! [`VALID_TOL`] `* max(1, |x|)` of the exact solution for the given target, by an error
+//! bound from the conditioning and the order ([`Branch::error_estimate`],
+//! [`Chain3C::inverse_raw`]); near the singular or degenerate sets high orders are
+//! reported invalid (REGULAR or NONDEGENERATE cleared) rather than wrong.
+//!
 //! Every algorithm is generic over [`Real`], so the same code runs over `f64`, `f32` and
 //! the symbolic scalar of the `codegen` crate, which traces it into straight-line kernels.
 //! Nothing here allocates: numbers, vectors and tensors are fixed-size arrays.
