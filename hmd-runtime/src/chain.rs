@@ -224,14 +224,21 @@ impl<T: Real> Chain3C<T> {
         //   v3 = R2^T u1 = u1 + s (u1 x u2) + v u2 x (u2 x u1).
         // The arguments of (34) and (37) are then affine in s and v, with coefficients
         // that depend on the chain and the target only, shared by both branches:
-        //   (34) <u1, v1, w1> = -v1 . (u1 x w1),  (u1 x v1) . (u1 x w1);
-        //   (37) <u3, w3, v3> =  v3 . (u3 x w3),  (u3 x v3) . (u3 x w3).
+        //   (34) <u1, v1, w1> = -(u1 x v1) . z1,  (u1 x v1) . (u1 x w1);
+        //   (37) <u3, w3, v3> =  (u3 x v3) . z3,  (u3 x v3) . (u3 x w3),
+        // with z1 = u1 x (u1 x w1) = -(w1 projected off u1), z3 likewise (the ordinates
+        // by u . (p x q) = -p . (u x q), equal to -v1 . (u1 x w1) and v3 . (u3 x w3) in exact
+        // arithmetic). Near R u3 = +-u1 both factors are O(|u1 x R u3|) with rounding-size
+        // errors, so the ordinate's error is O(eps |u1 x R u3|), not O(eps): alpha1 and
+        // alpha3 lose eps / |u1 x R u3| (the problem's own conditioning), not its square.
         let p1 = u2.cross(&u3);
         let v1_terms = [u3, p1, u2.cross(&p1)];
         let v3_terms = [u1, u1.cross(&u2), u2.cross(&u2.cross(&u1))];
-        let y1 = v1_terms.map(|e| -u1xw1.dot_constant(&e));
+        let z1 = l1.cross(&u1xw1);
+        let z3 = l3.cross(&u3xw3);
+        let y1 = v1_terms.map(|e| -z1.dot_constant(&u1.cross(&e)));
         let x1 = v1_terms.map(|e| u1xw1.dot_constant(&u1.cross(&e)));
-        let y3 = v3_terms.map(|e| u3xw3.dot_constant(&e));
+        let y3 = v3_terms.map(|e| z3.dot_constant(&u3.cross(&e)));
         let x3 = v3_terms.map(|e| u3xw3.dot_constant(&u3.cross(&e)));
         let affine = |f: &[Hmd<T, K>; 3], s: &Hmd<T, K>, v: &Hmd<T, K>| {
             f[0] + f[1].mul_hmd(s) + f[2].mul_hmd(v)
