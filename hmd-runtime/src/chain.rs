@@ -16,10 +16,11 @@ pub const NONDEGENERATE_TOL: f64 = 1e-12;
 /// A branch is valid only if every output coefficient is estimated to be within
 /// `VALID_TOL * max(1, |x|)` of the exact solution for the given target.
 pub const VALID_TOL: f64 = 1e-9;
-/// Gain of the angle-coefficient error bound of [`Chain3C::inverse_raw`]: 3 times the
-/// largest ratio (error / bound shape) seen in the double-double sweep (15.8).
+/// Gain of the angle-coefficient error bound of [`Chain3C::inverse_raw`], fitted to a
+/// double-double sweep (3 times the largest error / bound ratio seen, 15.8). In the 10^5
+/// sweep of scripts/status_sweep no accepted branch exceeds its estimate.
 pub const ERROR_GAIN_ANGLE: f64 = 48.0;
-/// Gain of the translation-coefficient error bound: 3 times the largest ratio seen (196).
+/// Gain of the translation-coefficient error bound (3 times the largest ratio seen, 196).
 pub const ERROR_GAIN_TRANSLATION: f64 = 600.0;
 
 /// A spatial chain of three cylindrical (screw) joints given by constant lines in the
