@@ -18,7 +18,7 @@ pub const NONDEGENERATE_TOL: f64 = 1e-12;
 pub const VALID_TOL: f64 = 1e-9;
 /// Gain of the angle-coefficient error bound of [`Chain3C::inverse_raw`], fitted to a
 /// double-double sweep (3 times the largest error / bound ratio seen, 15.8). In the 10^5
-/// sweep of scripts/status_sweep no accepted branch exceeds its estimate.
+/// sweep of scripts/status_sweep no accepted branch is off by more than [`VALID_TOL`].
 pub const ERROR_GAIN_ANGLE: f64 = 48.0;
 /// Gain of the translation-coefficient error bound (3 times the largest ratio seen, 196).
 pub const ERROR_GAIN_TRANSLATION: f64 = 600.0;
