@@ -190,14 +190,23 @@ pub enum KernelKind {
     Fk,
     /// The Main Theorem's axis conditions on runtime axes.
     CheckAxes,
+    /// The estimated relative error of each IK branch's least accurate coefficient (the
+    /// quantity the status bits are decided on), for a controller that slows down before
+    /// the error grows.
+    IkError,
 }
 
 impl KernelKind {
     /// The kinds a header or module for `axes` holds, in order.
     pub fn for_axes(axes: &Axes) -> &'static [KernelKind] {
         match axes {
-            Axes::Constant(_) => &[KernelKind::Ik, KernelKind::Fk],
-            Axes::Runtime => &[KernelKind::Ik, KernelKind::Fk, KernelKind::CheckAxes],
+            Axes::Constant(_) => &[KernelKind::Ik, KernelKind::Fk, KernelKind::IkError],
+            Axes::Runtime => &[
+                KernelKind::Ik,
+                KernelKind::Fk,
+                KernelKind::CheckAxes,
+                KernelKind::IkError,
+            ],
         }
     }
 
@@ -207,6 +216,7 @@ impl KernelKind {
             KernelKind::Ik => "ik",
             KernelKind::Fk => "fk",
             KernelKind::CheckAxes => "check_axes",
+            KernelKind::IkError => "ik_error",
         }
     }
 
@@ -216,6 +226,7 @@ impl KernelKind {
             KernelKind::Ik => "ik_flat",
             KernelKind::Fk => "fk_flat",
             KernelKind::CheckAxes => "check_axes_flat",
+            KernelKind::IkError => "ik_error_flat",
         }
     }
 
@@ -226,6 +237,7 @@ impl KernelKind {
             KernelKind::Ik => Signature::ik(k, runtime),
             KernelKind::Fk => Signature::fk(k, runtime),
             KernelKind::CheckAxes => Signature::check_axes(),
+            KernelKind::IkError => Signature::ik_error(k, runtime),
         }
     }
 }
@@ -317,6 +329,26 @@ impl Signature {
             kind: KernelKind::Ik,
             params,
             doc: "Inverse kinematics: both branches of every joint's hyper-state and their status.",
+        }
+    }
+
+    /// `[axes,] target -> error`: the IK's error estimate per branch.
+    pub fn ik_error(k: usize, runtime_axes: bool) -> Signature {
+        let mut params: Vec<AbiParam> = runtime_axes.then(axes_param).into_iter().collect();
+        params.push(target_param(Role::Input, k));
+        params.push(AbiParam {
+            name: "error",
+            role: Role::Output,
+            scalar: ScalarType::F64,
+            axes: vec![ax("branch", 2)],
+            macro_name: "ERROR",
+            at_macro: None,
+            doc: "per branch, the estimated relative error of its least accurate coefficient (valid branches: at most 1e-9; inf or NaN where singular)",
+        });
+        Signature {
+            kind: KernelKind::IkError,
+            params,
+            doc: "Error estimate of the inverse kinematics: per branch, the relative error bound its status bits are decided on.",
         }
     }
 

@@ -134,6 +134,23 @@ impl WithOrder for Ik<'_> {
     }
 }
 
+struct IkError<'a>(&'a Axes);
+
+impl WithOrder for IkError<'_> {
+    type Output = Result<Kernel, CodegenError>;
+    fn call<const K: usize>(self) -> Self::Output {
+        let sig = KernelKind::IkError.signature(K, self.0);
+        trace(&sig, |inputs| {
+            let chain = chain(self.0, inputs);
+            let flat = &inputs.next();
+            let target = DualTensor::<Sym, K>([0, 1, 2].map(|i| {
+                [0, 1, 2].map(|j| hmd_from::<K>(flat, offset(&sig, "target", &[i, j, 0, 0])))
+            }));
+            vec![chain.inverse_raw::<K>(&target).error.to_vec()]
+        })
+    }
+}
+
 struct Fk<'a>(&'a Axes);
 
 impl WithOrder for Fk<'_> {
@@ -174,6 +191,10 @@ pub fn kernel(kind: KernelKind, spec: &KernelSpec) -> Result<Kernel, CodegenErro
         KernelKind::Ik => ik_kernel(spec),
         KernelKind::Fk => fk_kernel(spec),
         KernelKind::CheckAxes => check_axes_kernel(),
+        KernelKind::IkError => {
+            spec.validate()?;
+            with_order(spec.order, IkError(&spec.axes))?
+        }
     }
 }
 

@@ -95,6 +95,7 @@ fn chain_impl(name: &syn::Ident, spec: &KernelSpec, kernels: &TokenStream) -> To
     // Buffer lengths and the flat signatures come from the kernel ABI descriptions.
     let ik_sig = KernelKind::Ik.signature(k, &spec.axes);
     let fk_sig = KernelKind::Fk.signature(k, &spec.axes);
+    let err_sig = KernelKind::IkError.signature(k, &spec.axes);
     let len = |sig: &Signature, name: &str| lit(sig.param(name).map_or(0, |p| p.len()));
     let (target_len, joints_len, fk_len) = (
         len(&ik_sig, "target"),
@@ -104,6 +105,8 @@ fn chain_impl(name: &syn::Ident, spec: &KernelSpec, kernels: &TokenStream) -> To
     let status_len = len(&ik_sig, "status");
     let (ik_params, ik_args) = (ik_sig.rust_params(), ik_sig.rust_args());
     let (fk_params, fk_args) = (fk_sig.rust_params(), fk_sig.rust_args());
+    let (err_params, err_args) = (err_sig.rust_params(), err_sig.rust_args());
+    let error_len = len(&err_sig, "error");
     let module = format_ident!("__hmd_chain3c_{}", name);
     let rt = quote!(::hmd_runtime);
     let hmd = quote!(#rt::Hmd<f64, #kk>);
@@ -240,6 +243,14 @@ fn chain_impl(name: &syn::Ident, spec: &KernelSpec, kernels: &TokenStream) -> To
                 #module::fk_flat(#fk_args)
             }
 
+            /// The IK's error estimate per branch: the estimated relative error of the
+            /// branch's least accurate coefficient, the quantity its status bits are decided
+            /// on (at most 1e-9 on a valid branch).
+            #[inline]
+            pub fn ik_error_flat(#err_params) {
+                #module::ik_error_flat(#err_args)
+            }
+
             /// Inverse kinematics on the runtime's types: both branches (branch 0 the
             /// primary solution) with their status words.
             pub fn ik_raw(#axes_param target: &#tensor) -> ([[#hmd; 3]; 2], [#rt::Status; 2]) {
@@ -257,6 +268,9 @@ fn chain_impl(name: &syn::Ident, spec: &KernelSpec, kernels: &TokenStream) -> To
             /// branches with status and forward-kinematics residual (by the generated FK).
             pub fn ik(#axes_param target: &#tensor) -> #rt::Solution<#kk> {
                 let (joints, status) = Self::ik_raw(#axes_arg target);
+                let flat: [f64; #target_len] = [#(#target_reads),*];
+                let mut error = [0.0f64; #error_len];
+                Self::ik_error_flat(#axes_flat_arg &flat, &mut error);
                 let fk0 = Self::fk(#axes_arg &joints[0]);
                 let fk1 = Self::fk(#axes_arg &joints[1]);
                 #rt::Solution {
@@ -265,11 +279,13 @@ fn chain_impl(name: &syn::Ident, spec: &KernelSpec, kernels: &TokenStream) -> To
                             joints: joints[0],
                             status: status[0],
                             fk_residual: #rt::residual(&fk0, target),
+                            error_estimate: error[0],
                         },
                         #rt::Branch {
                             joints: joints[1],
                             status: status[1],
                             fk_residual: #rt::residual(&fk1, target),
+                            error_estimate: error[1],
                         },
                     ],
                 }

@@ -33,6 +33,12 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 //!
+//! A branch reported valid ([`Status::VALID`]) is accurate: every coefficient within
+//! [`VALID_TOL`] `* max(1, |x|)` of the exact solution for the given target, by an error
+//! bound from the conditioning and the order ([`Branch::error_estimate`],
+//! [`Chain3C::inverse_raw`]); near the singular or degenerate sets high orders are
+//! reported invalid (REGULAR or NONDEGENERATE cleared) rather than wrong.
+//!
 //! Every algorithm is generic over [`Real`], so the same code runs over `f64`, `f32` and
 //! the symbolic scalar of the `hmd-codegen` crate, which traces it into straight-line kernels.
 //! Nothing here allocates: numbers, vectors and tensors are fixed-size arrays.
@@ -56,8 +62,8 @@ pub use axes::{
     UNIT_LINE_TOL,
 };
 pub use chain::{
-    residual, Branch, Chain3C, ChainError, Conditioning, RawSolution, Solution, NONDEGENERATE_TOL,
-    REACHABLE_TOL, REGULAR_TOL,
+    residual, Branch, Chain3C, ChainError, Conditioning, RawSolution, Solution, ERROR_GAIN_ANGLE,
+    ERROR_GAIN_TRANSLATION, NONDEGENERATE_TOL, REACHABLE_TOL, REGULAR_TOL, VALID_TOL,
 };
 pub use hmd::Hmd;
 pub use hyper_state::{HyperState, Invariants, TargetError, ORTHOGONALITY_TOL};

@@ -107,7 +107,14 @@ fn compare<const K: usize>(
             want_status,
             "sample {s}: status words"
         );
-        if want_status != [15, 15] {
+        // Compared wherever both branches are reachable and finite: the generated code and
+        // the runtime run the same algorithm, valid or not (the status words, compared
+        // above, say where the order's accuracy is lost).
+        let (r, f) = (
+            hmd_runtime::Status::REACHABLE.0,
+            hmd_runtime::Status::FINITE.0,
+        );
+        if want_status.iter().any(|s| s & (r | f) != r | f) {
             continue;
         }
         valid += 1;
@@ -120,7 +127,7 @@ fn compare<const K: usize>(
     }
     assert!(
         valid * 2 >= samples,
-        "too few valid samples: {valid} of {samples}"
+        "too few reachable samples: {valid} of {samples}"
     );
 }
 
