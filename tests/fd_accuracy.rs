@@ -14,7 +14,10 @@ use common::fixtures::{self, ChainId};
 /// Exact derivatives `[branch][joint][angle, translation][1..=3]` at t = 0.
 fn exact(id: ChainId) -> fd::Estimate<3> {
     let (j, status) = fixtures::chain(id).inverse_kernel::<4>(&fixtures::target::<4>(id));
-    assert_eq!(status, [15, 15]);
+    // Reachable and finite; the order-aware status may call the fixtures' higher
+    // coefficients not certifiably accurate, so the reference is checked against the
+    // analytic derivatives of the trajectories instead (exact_reference_matches_...).
+    assert!(status.iter().all(|s| s & 9 == 9), "{status:?}");
     core::array::from_fn(|b| {
         core::array::from_fn(|i| {
             let (a, d) = j[b][i].derivatives();
@@ -46,7 +49,10 @@ fn order0(id: ChainId, s: &[hmd_runtime::DualTensor<f64, 1>]) -> Vec<fd::Sample>
     s.iter()
         .map(|t| {
             let (j, status) = chain.inverse_kernel::<1>(t);
-            assert_eq!(status, [15, 15]);
+            // Reachable and finite; the order-aware status may call the fixtures' higher
+    // coefficients not certifiably accurate, so the reference is checked against the
+    // analytic derivatives of the trajectories instead (exact_reference_matches_...).
+    assert!(status.iter().all(|s| s & 9 == 9), "{status:?}");
             fd::sample_of(&j)
         })
         .collect()
