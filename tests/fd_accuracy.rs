@@ -50,9 +50,9 @@ fn order0(id: ChainId, s: &[hmd_runtime::DualTensor<f64, 1>]) -> Vec<fd::Sample>
         .map(|t| {
             let (j, status) = chain.inverse_kernel::<1>(t);
             // Reachable and finite; the order-aware status may call the fixtures' higher
-    // coefficients not certifiably accurate, so the reference is checked against the
-    // analytic derivatives of the trajectories instead (exact_reference_matches_...).
-    assert!(status.iter().all(|s| s & 9 == 9), "{status:?}");
+            // coefficients not certifiably accurate, so the reference is checked against the
+            // analytic derivatives of the trajectories instead (exact_reference_matches_...).
+            assert!(status.iter().all(|s| s & 9 == 9), "{status:?}");
             fd::sample_of(&j)
         })
         .collect()

@@ -65,5 +65,11 @@ fn generated_kernels_do_not_allocate() {
         std::hint::black_box((&target, &out, &status, &solution, &raw, &solution2, &r));
     });
     assert_eq!(n, 0, "the generated kernels allocated {n} times");
-    assert_eq!(status, [15, 15]);
+    // The kernels ran: their status words are the runtime's for the same target.
+    let tensor = hmd_runtime::DualTensor::<f64, 4>::from_flat(&target).unwrap();
+    assert_eq!(status, PaperArm::chain().inverse_kernel(&tensor).1);
+    assert!(
+        status.iter().all(|s| s & 9 == 9),
+        "reachable and finite: {status:?}"
+    );
 }

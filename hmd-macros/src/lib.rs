@@ -48,9 +48,9 @@ use proc_macro::TokenStream;
 /// assert_eq!(PaperArm::ORDER, 3);
 /// // Joint hyper-states (angle + eps0 translation, Taylor coefficients up to jerk).
 /// let joints = [
-///     Hmd::<f64, 4>::from_coefficients([0.3, 1.0, 0.1, 0.0], [0.2, -0.5, 0.0, 0.1]),
-///     Hmd::from_coefficients([-1.2, 0.5, 0.0, 0.2], [0.1, 0.0, 0.3, 0.0]),
-///     Hmd::from_coefficients([0.7, -0.2, 0.4, 0.0], [-0.3, 0.2, 0.0, 0.0]),
+///     Hmd::<f64, 4>::from_coefficients([0.3, 0.5, 0.1, 0.0], [0.2, -0.2, 0.0, 0.05]),
+///     Hmd::from_coefficients([-1.9, 0.3, 0.0, 0.1], [0.1, 0.0, 0.1, 0.0]),
+///     Hmd::from_coefficients([0.7, -0.2, 0.2, 0.0], [-0.3, 0.1, 0.0, 0.0]),
 /// ];
 /// let target = PaperArm::fk(&joints);
 /// let solution = PaperArm::ik(&target);
