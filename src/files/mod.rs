@@ -1,4 +1,5 @@
-//! The file formats of DESIGN.md ("Robot and target files"): robot TOML, HMD numbers,
+//! The file formats of DESIGN.md ("Robot and target files"): robot TOML (3C chains and OPW
+//! arms, [`RobotFile`]), HMD numbers,
 //! targets and joints in JSON; and the trajectory path TOML ([`path`]).
 //!
 //! Every loader returns a [`FileError`] whose `Display` names the file and, for TOML
@@ -8,6 +9,7 @@
 mod error;
 mod hmd_json;
 mod joints;
+mod opw;
 pub mod path;
 mod robot;
 mod target;
@@ -15,5 +17,6 @@ mod target;
 pub use error::{FileError, FileErrorKind};
 pub use hmd_json::HmdJson;
 pub use joints::JointsFile;
+pub use opw::{JointLimits, OpwRobot, RobotFile};
 pub use robot::Robot;
 pub use target::{TargetData, TargetFile, MAX_TARGET_COEFFICIENT};

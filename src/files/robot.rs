@@ -14,6 +14,8 @@ struct RobotRaw {
     description: Option<String>,
     #[serde(default)]
     joint: Vec<Spanned<JointRaw>>,
+    /// Only to say that an OPW robot file is not a 3C chain.
+    opw: Option<Spanned<toml::Value>>,
 }
 
 #[derive(Deserialize)]
@@ -44,6 +46,15 @@ impl Robot {
     /// (for errors about the axis conditions), from the one parse.
     fn parse(text: &str, source_name: &str) -> Result<(Robot, [(usize, usize); 3]), FileError> {
         let raw: RobotRaw = toml::from_str(text).map_err(|e| toml_error(source_name, text, e))?;
+        if let Some(o) = &raw.opw {
+            return Err(FileError::quantity(
+                source_name,
+                "opw",
+                "this is an OPW arm ([opw] table), not a 3C chain: this command reads 3C chains \
+                 only (OPW arms: hmd solve, fk, check)",
+            )
+            .at(Some(line_column(text, o.span().start))));
+        }
         let name = raw.name.ok_or_else(|| {
             FileError::quantity(source_name, "name", "missing (give name = \"...\")")
                 .at(Some((1, 1)))
