@@ -1,8 +1,9 @@
-//! `hmd solve`, `hmd fk`, `hmd check`.
+//! `hmd solve`, `hmd fk`, `hmd check` (3C chains here, OPW arms in `kin_opw`).
 
+use crate::kin_opw;
 use crate::output::{derivative_table, fig2_form, print, vec3, with_k, CliResult};
-use hmd::files::{HmdJson, JointsFile, Robot, TargetFile};
-use hmd_runtime::{Chain3C, HyperState, AXIS_PARALLEL_TOL};
+use hmd::files::{HmdJson, JointsFile, Robot, RobotFile, TargetFile};
+use hmd_runtime::{Chain3C, Hmd, HyperState, AXIS_PARALLEL_TOL};
 use serde::Serialize;
 use std::path::Path;
 
@@ -84,9 +85,12 @@ fn solve_k<const K: usize>(robot: &Robot, target: &TargetFile, json: bool) -> Cl
 
 /// `hmd solve`.
 pub fn solve(robot: &Path, target: &Path, json: bool) -> CliResult {
-    let robot = Robot::from_file(robot)?;
+    let robot = RobotFile::from_file(robot)?;
     let target = TargetFile::from_file(target)?;
-    with_k!(target.order, K => solve_k::<K>(&robot, &target, json))
+    match &robot {
+        RobotFile::Chain3C(r) => with_k!(target.order, K => solve_k::<K>(r, &target, json)),
+        RobotFile::Opw(r) => with_k!(target.order, K => kin_opw::solve_k::<K>(r, &target, json)),
+    }
 }
 
 #[derive(Serialize)]
@@ -116,10 +120,14 @@ fn matrix_text(m: &hmd_runtime::nalgebra::Matrix4<f64>, indent: &str) -> String 
     s
 }
 
-fn fk_k<const K: usize>(robot: &Robot, joints: &JointsFile, json: bool) -> CliResult {
-    let chain = chain(robot)?;
-    let q = joints.hmd::<K>()?;
-    let state = chain.forward(&q);
+fn fk_k<const K: usize>(robot: &RobotFile, joints: &JointsFile, json: bool) -> CliResult {
+    let (q, state): (Vec<Hmd<f64, K>>, HyperState<K>) = match robot {
+        RobotFile::Chain3C(r) => {
+            let q = joints.hmd::<K>()?;
+            (q.to_vec(), chain(r)?.forward(&q))
+        }
+        RobotFile::Opw(r) => kin_opw::fk_state::<K>(r, joints)?,
+    };
     let t = state.tensor();
     let g = state.pose_derivatives();
     let inv = state.invariants();
@@ -149,12 +157,14 @@ fn fk_k<const K: usize>(robot: &Robot, joints: &JointsFile, json: bool) -> CliRe
     }
     let mut s = format!(
         "robot {}, joints {} (order {})\n\n",
-        robot.name,
+        robot.name(),
         joints.file,
         K - 1
     );
     s.push_str("Joints (alpha + eps0 d, Taylor coefficients):\n");
-    s.push_str(&fig2_form(&q));
+    for (i, j) in q.iter().enumerate() {
+        s.push_str(&format!("  alpha{}_hat = {}\n", i + 1, j));
+    }
     s.push_str("\nTarget HMD tensor R_hat (row major):\n");
     for i in 0..3 {
         for j in 0..3 {
@@ -189,7 +199,7 @@ fn fk_k<const K: usize>(robot: &Robot, joints: &JointsFile, json: bool) -> CliRe
 
 /// `hmd fk`.
 pub fn fk(robot: &Path, joints: &Path, json: bool) -> CliResult {
-    let robot = Robot::from_file(robot)?;
+    let robot = RobotFile::from_file(robot)?;
     let joints = JointsFile::from_file(joints)?;
     with_k!(joints.order, K => fk_k::<K>(&robot, &joints, json))
 }
@@ -215,6 +225,10 @@ pub fn check(robot_path: &Path) -> CliResult {
     let text = std::fs::read_to_string(robot_path)
         .map_err(|e| format!("{}: cannot read the file: {e}", robot_path.display()))?;
     let name = robot_path.display().to_string();
+    if RobotFile::is_opw_toml(&text, &name)? {
+        let robot = hmd::files::OpwRobot::from_toml_str(&text, &name)?;
+        return kin_opw::check(&robot, &name);
+    }
     let robot = Robot::parse_lines(&text, &name)?;
     let l = robot.lines;
     let mut s = format!("robot {} ({name})\n", robot.name);

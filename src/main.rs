@@ -9,6 +9,7 @@ use std::process::ExitCode;
 mod demo;
 mod emit;
 mod kin;
+mod kin_opw;
 mod output;
 mod plot;
 mod trajectory;

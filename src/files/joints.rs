@@ -1,4 +1,5 @@
-//! Joints JSON: `{"joints": [h, h, h]}`, joint hyper-states base to tip.
+//! Joints JSON: `{"joints": [h, h, h]}` (a 3C chain) or six of them (a 6R OPW arm),
+//! joint hyper-states base to tip.
 
 use super::error::{json_error, read_file, FileError};
 use super::hmd_json::HmdJson;
@@ -6,15 +7,16 @@ use hmd_runtime::Hmd;
 use serde::Deserialize;
 use std::path::Path;
 
-/// A joints file `{"joints": [h, h, h]}`: joint hyper-states base to tip.
+/// A joints file `{"joints": [h, h, h]}` (3C chain) or `{"joints": [h x 6]}` (OPW arm):
+/// joint hyper-states base to tip.
 #[derive(Clone, Debug, PartialEq)]
 pub struct JointsFile {
     /// The file's name.
     pub file: String,
     /// The order n.
     pub order: usize,
-    /// The three joints as read (`re` angle, `du` translation).
-    pub joints: [HmdJson; 3],
+    /// The joints as read (`re` angle, `du` translation), 3 or 6 of them.
+    pub joints: Vec<HmdJson>,
 }
 
 #[derive(Deserialize)]
@@ -30,11 +32,14 @@ impl JointsFile {
         let joints = raw.joints.ok_or_else(|| {
             FileError::quantity(file, "joints", "missing: give {\"joints\": [h, h, h]}")
         })?;
-        if joints.len() != 3 {
+        if joints.len() != 3 && joints.len() != 6 {
             return Err(FileError::quantity(
                 file,
                 "joints",
-                format!("needs 3 HMD numbers (base to tip), found {}", joints.len()),
+                format!(
+                    "needs 3 HMD numbers (a 3C chain) or 6 (an OPW arm), base to tip, found {}",
+                    joints.len()
+                ),
             ));
         }
         let mut order = 0;
@@ -53,13 +58,6 @@ impl JointsFile {
                 ));
             }
         }
-        let mut it = joints.into_iter();
-        let joints = [(); 3].map(|_| {
-            it.next().unwrap_or(HmdJson {
-                re: vec![],
-                du: vec![],
-            })
-        });
         Ok(JointsFile {
             file: file.to_string(),
             order,
@@ -74,9 +72,46 @@ impl JointsFile {
         Self::from_json_str(&text, &path.display().to_string())
     }
 
-    /// The joints as HMD numbers; `K` must be `order + 1`.
+    /// The three joints of a 3C chain as HMD numbers; `K` must be `order + 1`.
     pub fn hmd<const K: usize>(&self) -> Result<[Hmd<f64, K>; 3], FileError> {
-        let mut out = [Hmd::zero(); 3];
+        self.joints_n::<K, 3>("a 3C chain")
+    }
+
+    /// The six joints of an OPW arm (revolute: every `du` coefficient must be zero);
+    /// `K` must be `order + 1`.
+    pub fn revolute6<const K: usize>(&self) -> Result<[Hmd<f64, K>; 6], FileError> {
+        let out = self.joints_n::<K, 6>("an OPW arm")?;
+        for (i, j) in out.iter().enumerate() {
+            if let Some(k) = j.du.c.iter().position(|x| *x != 0.0) {
+                return Err(FileError::joint(
+                    &self.file,
+                    i + 1,
+                    "du",
+                    format!(
+                        "du[{k}] = {} but an OPW arm's joints are revolute: du must be zero",
+                        j.du.c[k]
+                    ),
+                ));
+            }
+        }
+        Ok(out)
+    }
+
+    fn joints_n<const K: usize, const N: usize>(
+        &self,
+        what: &str,
+    ) -> Result<[Hmd<f64, K>; N], FileError> {
+        if self.joints.len() != N {
+            return Err(FileError::quantity(
+                &self.file,
+                "joints",
+                format!(
+                    "{what} needs {N} joints, the file has {}",
+                    self.joints.len()
+                ),
+            ));
+        }
+        let mut out = [Hmd::zero(); N];
         for (i, j) in self.joints.iter().enumerate() {
             out[i] = j.to_hmd::<K>().ok_or_else(|| {
                 FileError::joint(
@@ -120,7 +155,35 @@ mod tests {
         let e = JointsFile::from_json_str(r#"{"joints": [{"re": [1], "du": [3]}]}"#, "j.json")
             .unwrap_err()
             .to_string();
-        assert!(e.contains("joints: needs 3"), "{e}");
+        assert!(
+            e.contains("joints: needs 3 HMD numbers (a 3C chain) or 6"),
+            "{e}"
+        );
+        assert!(j
+            .revolute6::<2>()
+            .unwrap_err()
+            .to_string()
+            .contains("an OPW arm needs 6 joints, the file has 3"));
+        let six = r#"{"joints": [{"re": [1], "du": [0]}, {"re": [2], "du": [0]}, {"re": [3], "du": [0]}, {"re": [4], "du": [0]}, {"re": [5], "du": [0]}, {"re": [6], "du": [0]}]}"#;
+        let j6 = JointsFile::from_json_str(six, "j.json").unwrap();
+        assert_eq!(j6.revolute6::<1>().unwrap()[5].re.c[0], 6.0);
+        assert!(j6
+            .hmd::<1>()
+            .unwrap_err()
+            .to_string()
+            .contains("a 3C chain needs 3 joints"));
+        let e = JointsFile::from_json_str(
+            &six.replacen(r#""du": [0]}]}"#, r#""du": [0.5]}]}"#, 1),
+            "j.json",
+        )
+        .unwrap()
+        .revolute6::<1>()
+        .unwrap_err()
+        .to_string();
+        assert!(
+            e.contains("joint 6: du: du[0] = 0.5 but an OPW arm's joints are revolute"),
+            "{e}"
+        );
         let e = JointsFile::from_json_str(r#"{"joints": [{"re": [], "du": []}, 1, 2]}"#, "j.json")
             .unwrap_err()
             .to_string();

@@ -124,7 +124,7 @@ impl RobotFile {
     /// Parses a robot TOML of either kind: an `[opw]` table makes it an OPW arm,
     /// otherwise it is a 3C chain ([`Robot::from_toml_str`]).
     pub fn from_toml_str(text: &str, source_name: &str) -> Result<RobotFile, FileError> {
-        if is_opw(text, source_name)? {
+        if Self::is_opw_toml(text, source_name)? {
             OpwRobot::from_toml_str(text, source_name).map(RobotFile::Opw)
         } else {
             Robot::from_toml_str(text, source_name).map(RobotFile::Chain3C)
@@ -138,6 +138,13 @@ impl RobotFile {
         Self::from_toml_str(&text, &path.display().to_string())
     }
 
+    /// Whether a robot TOML has a top-level `[opw]` table (TOML syntax errors reported).
+    pub fn is_opw_toml(text: &str, source_name: &str) -> Result<bool, FileError> {
+        let table: toml::Table =
+            toml::from_str(text).map_err(|e| toml_error(source_name, text, e))?;
+        Ok(table.contains_key("opw"))
+    }
+
     /// The robot's name.
     pub fn name(&self) -> &str {
         match self {
@@ -145,12 +152,6 @@ impl RobotFile {
             RobotFile::Opw(r) => &r.name,
         }
     }
-}
-
-/// Whether a robot TOML has a top-level `[opw]` table (TOML syntax errors reported).
-pub(crate) fn is_opw(text: &str, source_name: &str) -> Result<bool, FileError> {
-    let table: toml::Table = toml::from_str(text).map_err(|e| toml_error(source_name, text, e))?;
-    Ok(table.contains_key("opw"))
 }
 
 fn fmt_f64(x: f64) -> String {
@@ -190,7 +191,9 @@ fn six(
     }
     for (i, &c) in x.iter().enumerate() {
         if let Some(m) = check(c) {
-            return Err(FileError::quantity(file, quantity, format!("joint {}: {m}", i + 1)).at(pos));
+            return Err(
+                FileError::quantity(file, quantity, format!("joint {}: {m}", i + 1)).at(pos),
+            );
         }
     }
     Ok([x[0], x[1], x[2], x[3], x[4], x[5]])
@@ -339,7 +342,10 @@ impl OpwRobot {
     /// The robot as TOML in this module's format (lengths in metres, full precision).
     pub fn to_toml(&self) -> String {
         let p = &self.parameters;
-        let mut s = format!("name = {}\n\n[opw]\nunit = \"m\"\n", toml::Value::String(self.name.clone()));
+        let mut s = format!(
+            "name = {}\n\n[opw]\nunit = \"m\"\n",
+            toml::Value::String(self.name.clone())
+        );
         for (k, v) in [
             ("a1", p.a1),
             ("a2", p.a2),
@@ -352,7 +358,11 @@ impl OpwRobot {
             s.push_str(&format!("{k} = {}\n", fmt_f64(v)));
         }
         s.push_str(&format!("offsets = {}\n", list(&self.offsets)));
-        let signs: Vec<String> = self.sign_corrections.iter().map(|x| x.to_string()).collect();
+        let signs: Vec<String> = self
+            .sign_corrections
+            .iter()
+            .map(|x| x.to_string())
+            .collect();
         s.push_str(&format!("sign_corrections = [{}]\n", signs.join(", ")));
         let l = &self.limits;
         if !l.is_empty() {
@@ -395,8 +405,12 @@ fn parse_limits(l: &LimitsRaw, text: &str, file: &str) -> Result<JointLimits, Fi
             let mut out = [[0.0; 2]; 6];
             for (i, r) in x.iter().enumerate() {
                 let bad = |m: String| {
-                    Err(FileError::quantity(file, "limits.position", format!("joint {}: {m}", i + 1))
-                        .at(pos))
+                    Err(FileError::quantity(
+                        file,
+                        "limits.position",
+                        format!("joint {}: {m}", i + 1),
+                    )
+                    .at(pos))
                 };
                 if r.len() != 2 {
                     return bad(format!("needs [lower, upper], found {} values", r.len()));
@@ -496,7 +510,10 @@ velocity = [6.2, 5.2, 6.2, 6.6, 6.7, 10.7]
         let e = err(&KUKA.replacen("unit = \"mm\"\n", "", 1));
         assert!(e.starts_with("arm.toml:2:1: opw.unit: missing"), "{e}");
         let e = err(&KUKA.replacen("unit = \"mm\"", "unit = \"inch\"", 1));
-        assert!(e.starts_with("arm.toml:3:8: opw.unit: unknown unit \"inch\""), "{e}");
+        assert!(
+            e.starts_with("arm.toml:3:8: opw.unit: unknown unit \"inch\""),
+            "{e}"
+        );
         let e = err(&KUKA.replacen("c3 = 365\n", "", 1));
         assert!(e.starts_with("arm.toml:2:1: opw.c3: missing"), "{e}");
         let e = err(&KUKA.replacen("c3 = 365", "c33 = 365", 1));
@@ -511,12 +528,20 @@ velocity = [6.2, 5.2, 6.2, 6.6, 6.7, 10.7]
     fn bad_values_name_the_quantity_and_position() {
         let e = err(&KUKA.replacen("c2 = 315", "c2 = -315", 1));
         assert!(e.starts_with("arm.toml:8:6: opw.c2: c2 = -315 mm"), "{e}");
-        let e = err(&KUKA.replacen("a2 = -35", "a2 = 0", 1).replacen("c3 = 365", "c3 = 0", 1));
+        let e = err(&KUKA
+            .replacen("a2 = -35", "a2 = 0", 1)
+            .replacen("c3 = 365", "c3 = 0", 1));
         assert!(e.starts_with("arm.toml:5:6: opw.a2/c3:"), "{e}");
         let e = err(&KUKA.replacen("c1 = 400", "c1 = nan", 1));
-        assert!(e.starts_with("arm.toml:7:6: opw.c1: NaN is not finite"), "{e}");
+        assert!(
+            e.starts_with("arm.toml:7:6: opw.c1: NaN is not finite"),
+            "{e}"
+        );
         let e = err(&KUKA.replacen("a1 = 25", "a1 = \"25\"", 1));
-        assert!(e.starts_with("arm.toml:4:") && e.contains("TOML syntax error"), "{e}");
+        assert!(
+            e.starts_with("arm.toml:4:") && e.contains("TOML syntax error"),
+            "{e}"
+        );
         let e = err(&KUKA.replacen("[-1, 1, 1, -1, 1, -1]", "[-1, 1, 1, -1, 1]", 1));
         assert!(
             e.starts_with("arm.toml:12:20: opw.sign_corrections: needs 6 values"),
@@ -538,11 +563,16 @@ velocity = [6.2, 5.2, 6.2, 6.6, 6.7, 10.7]
     fn bad_limits() {
         let e = err(&KUKA.replacen("[-3.3, 0.7]", "[0.7, -3.3]", 1));
         assert!(
-            e.starts_with("arm.toml:15:12: limits.position: joint 2: [0.7, -3.3] is not an interval"),
+            e.starts_with(
+                "arm.toml:15:12: limits.position: joint 2: [0.7, -3.3] is not an interval"
+            ),
             "{e}"
         );
         let e = err(&KUKA.replacen("[-3.3, 0.7]", "[-3.3]", 1));
-        assert!(e.contains("limits.position: joint 2: needs [lower, upper]"), "{e}");
+        assert!(
+            e.contains("limits.position: joint 2: needs [lower, upper]"),
+            "{e}"
+        );
         let e = err(&KUKA.replacen("6.7, 10.7]", "0, 10.7]", 1));
         assert!(
             e.starts_with("arm.toml:16:12: limits.velocity: joint 5: 0 must be positive"),
@@ -566,6 +596,9 @@ velocity = [6.2, 5.2, 6.2, 6.6, 6.7, 10.7]
         let e = RobotFile::from_toml_str("name = [", "c.toml")
             .unwrap_err()
             .to_string();
-        assert!(e.starts_with("c.toml:1:") && e.contains("TOML syntax error"), "{e}");
+        assert!(
+            e.starts_with("c.toml:1:") && e.contains("TOML syntax error"),
+            "{e}"
+        );
     }
 }
