@@ -8,6 +8,7 @@ use std::process::ExitCode;
 
 mod demo;
 mod emit;
+mod import;
 mod kin;
 mod kin_opw;
 mod output;
@@ -194,6 +195,42 @@ The pose is g(t) = S1(s(t)) ... Sm(s(t)) g0, s the time law from 0 to 1.")]
         #[arg(long, value_name = "DIR")]
         out: PathBuf,
     },
+
+    /// Import a URDF as an OPW robot file: fit the seven lengths, offsets and signs.
+    #[command(
+        name = "import-urdf",
+        after_help = "Example:\n  hmd import-urdf examples/kuka_kr6_r700_sixx.urdf --out kr6.toml\n\n\
+Reads the serial chain of six revolute joints from --base (default: the root link) to --tip \
+(default: the child of the sixth revolute joint, then down through fixed joints while there is \
+one), reads the joint lines at joint values 0 and fits an OPW arm (hmd-runtime's OpwArm: joint 1 \
+the base z axis, joints 2, 3 parallel and perpendicular to it, joints 4, 5, 6 meeting in the \
+wrist centre, the flange z axis along joint 6). Prints the residual: for each joint the \
+distance of the URDF joint origin from the fitted line and the angle between the axes, the \
+flange pose, and the forward kinematics against the URDF's transforms at random joint values. \
+Exact (all below 1e-9): no warning. Within --tolerance (m) and --angle-tolerance (rad): a \
+warning with the sizes. Beyond: an error (exit 1), no file written. Limits (position, \
+velocity; acceleration and jerk from URDF 1.2) are copied into [limits]."
+    )]
+    ImportUrdf {
+        /// URDF file.
+        #[arg(value_name = "ROBOT.urdf")]
+        urdf: PathBuf,
+        /// Output robot TOML (default: stdout, the report then goes to stderr).
+        #[arg(long, value_name = "ROBOT.toml")]
+        out: Option<PathBuf>,
+        /// Base link (the frame of joint 1: its line must be the z axis).
+        #[arg(long, value_name = "LINK")]
+        base: Option<String>,
+        /// Tip link (the flange frame: its z axis must be joint 6's axis).
+        #[arg(long, value_name = "LINK")]
+        tip: Option<String>,
+        /// Largest accepted distance of the URDF from an exact OPW arm, in metres.
+        #[arg(long, default_value_t = 1e-3)]
+        tolerance: f64,
+        /// Largest accepted angle of the URDF from an exact OPW arm, in radians.
+        #[arg(long, default_value_t = 1e-3)]
+        angle_tolerance: f64,
+    },
 }
 
 fn main() -> ExitCode {
@@ -237,6 +274,21 @@ fn main() -> ExitCode {
             samples,
             out,
         } => trajectory::run(&robot, &path, samples, &out),
+        Command::ImportUrdf {
+            urdf,
+            out,
+            base,
+            tip,
+            tolerance,
+            angle_tolerance,
+        } => import::run(
+            &urdf,
+            out.as_deref(),
+            base.as_deref(),
+            tip.as_deref(),
+            tolerance,
+            angle_tolerance,
+        ),
     };
     match result {
         Ok(code) => ExitCode::from(code),

@@ -13,6 +13,7 @@ mod opw;
 pub mod path;
 mod robot;
 mod target;
+mod urdf;
 
 pub use error::{FileError, FileErrorKind};
 pub use hmd_json::HmdJson;
@@ -20,3 +21,4 @@ pub use joints::JointsFile;
 pub use opw::{JointLimits, OpwRobot, RobotFile};
 pub use robot::Robot;
 pub use target::{TargetData, TargetFile, MAX_TARGET_COEFFICIENT};
+pub use urdf::{import_urdf, FitResidual, UrdfImport, URDF_EXACT_TOL, URDF_FK_SAMPLES};

@@ -1,0 +1,555 @@
+//! URDF import (`hmd import-urdf`): the serial chain of six revolute joints of a URDF,
+//! its joint lines at the zero configuration, and the OPW arm that fits them.
+//!
+//! The fit is constructive (Brandstötter et al. 2014's geometry, read off the URDF's
+//! zero configuration): joint 1 is the base z axis, joints 2 and 3 are parallel and
+//! perpendicular to it, joints 4, 5, 6 meet in the wrist centre, the flange frame's z
+//! axis is joint 6. It gives the seven lengths, the offsets (the model angles of the
+//! URDF's zero configuration) and the sign corrections (the URDF axis directions). Then
+//! the fitted arm is compared with the URDF independently of how it was fitted: its
+//! joint lines at joint values 0 against the URDF's ([`FitResidual`]: the largest
+//! distance of a URDF joint origin from the fitted line, the largest angle between
+//! directions, and the flange pose), and its forward kinematics against the URDF's chain
+//! of transforms at random joint values. An exact OPW arm gives residuals of rounding
+//! size; a calibrated arm with small misalignments gives their size; an arm that is not
+//! OPW (a non-spherical wrist, skew shoulder) gives residuals of the size of its links.
+
+use super::error::FileError;
+use super::opw::{JointLimits, OpwRobot};
+use hmd_runtime::nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3};
+use hmd_runtime::{Hmd, OpwArm, OpwParameters};
+use std::collections::HashMap;
+use std::f64::consts::PI;
+
+/// Residuals at or below these sizes (m, rad) count as an exact OPW arm.
+pub const URDF_EXACT_TOL: f64 = 1e-9;
+/// Number of random joint sets of the forward-kinematics comparison.
+pub const URDF_FK_SAMPLES: usize = 200;
+
+/// How far a URDF is from the fitted OPW arm.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FitResidual {
+    /// Per joint: distance (m) of the URDF joint origin from the fitted joint line, and
+    /// angle (rad) between the URDF axis (times the sign correction) and the fitted one,
+    /// both at joint values 0.
+    pub joints: [(f64, f64); 6],
+    /// The flange (tip link) at joint values 0: position distance (m), rotation angle (rad).
+    pub tip: (f64, f64),
+    /// Largest forward-kinematics difference over [`URDF_FK_SAMPLES`] random joint sets
+    /// within the URDF's limits: position (m), rotation angle (rad).
+    pub fk: (f64, f64),
+}
+
+impl FitResidual {
+    /// The largest distance (m) of the joint lines, the tip and the FK comparison.
+    pub fn max_distance(&self) -> f64 {
+        self.joints
+            .iter()
+            .map(|j| j.0)
+            .fold(self.tip.0.max(self.fk.0), f64::max)
+    }
+
+    /// The largest angle (rad) of the joint lines, the tip and the FK comparison.
+    pub fn max_angle(&self) -> f64 {
+        self.joints
+            .iter()
+            .map(|j| j.1)
+            .fold(self.tip.1.max(self.fk.1), f64::max)
+    }
+
+    /// Where the largest distance and the largest angle of the joint lines and the
+    /// flange are (for messages; the FK comparison is [`FitResidual::fk`]).
+    pub fn worst(&self) -> (String, String) {
+        let names = |k: usize| match k {
+            0..=5 => format!("joint {}", k + 1),
+            _ => "flange".to_string(),
+        };
+        let all: Vec<(f64, f64)> = self.joints.iter().copied().chain([self.tip]).collect();
+        let arg = |f: &dyn Fn(&(f64, f64)) -> f64| {
+            let mut best = 0;
+            for (i, x) in all.iter().enumerate() {
+                if !(f(x) <= f(&all[best])) {
+                    best = i;
+                }
+            }
+            names(best)
+        };
+        (arg(&|x| x.0), arg(&|x| x.1))
+    }
+
+    /// The largest distance (m) and angle (rad) of the joint lines and the flange at
+    /// joint values 0 (without the FK comparison).
+    pub fn lines_max(&self) -> (f64, f64) {
+        self.joints
+            .iter()
+            .chain([&self.tip])
+            .fold((0.0f64, 0.0f64), |m, x| (m.0.max(x.0), m.1.max(x.1)))
+    }
+
+    /// Within [`URDF_EXACT_TOL`] (an exact OPW arm up to rounding).
+    pub fn is_exact(&self) -> bool {
+        self.max_distance() <= URDF_EXACT_TOL && self.max_angle() <= URDF_EXACT_TOL
+    }
+}
+
+/// An imported URDF: the OPW robot, the URDF names and the residual of the fit.
+#[derive(Clone, Debug, PartialEq)]
+pub struct UrdfImport {
+    /// The fitted robot (lengths in metres, limits from the URDF).
+    pub robot: OpwRobot,
+    /// The base link (the frame of joint 1's line, the z axis).
+    pub base_link: String,
+    /// The tip link (the flange frame).
+    pub tip_link: String,
+    /// The six revolute joints, base to tip.
+    pub joint_names: [String; 6],
+    /// How far the URDF is from the fitted arm.
+    pub residual: FitResidual,
+}
+
+/// One URDF joint on the path from the base to the tip.
+#[derive(Clone, Debug)]
+struct ChainJoint {
+    name: String,
+    origin: Isometry3<f64>,
+    /// Unit axis in the joint frame; `None` for a fixed joint.
+    axis: Option<Vector3<f64>>,
+    limit: urdf_rs::JointLimit,
+    continuous: bool,
+}
+
+fn pose(p: &urdf_rs::Pose) -> Isometry3<f64> {
+    let t = Translation3::new(p.xyz.0[0], p.xyz.0[1], p.xyz.0[2]);
+    let r = UnitQuaternion::from_euler_angles(p.rpy.0[0], p.rpy.0[1], p.rpy.0[2]);
+    Isometry3::from_parts(t, r)
+}
+
+/// The URDF's forward kinematics of the chain at six joint values (base to tip frame).
+fn chain_fk(chain: &[ChainJoint], q: &[f64; 6]) -> Isometry3<f64> {
+    let mut t = Isometry3::identity();
+    let mut i = 0;
+    for j in chain {
+        t *= j.origin;
+        if let Some(a) = j.axis {
+            t *= UnitQuaternion::from_scaled_axis(a * q[i]);
+            i += 1;
+        }
+    }
+    t
+}
+
+/// Rotation by `angle` about the line through `p` with unit direction `u`.
+fn screw(u: Vector3<f64>, p: Vector3<f64>, angle: f64) -> Isometry3<f64> {
+    let r = UnitQuaternion::from_scaled_axis(u * angle);
+    Isometry3::from_parts(Translation3::from(p - r * p), r)
+}
+
+fn sign(x: f64) -> f64 {
+    if x < 0.0 {
+        -1.0
+    } else {
+        1.0
+    }
+}
+
+fn unit_or(v: Vector3<f64>, what: &str) -> Result<Vector3<f64>, String> {
+    let n = v.norm();
+    if n.is_nan() || n < 0.5 {
+        return Err(what.to_string());
+    }
+    Ok(v / n)
+}
+
+fn wrap(x: f64) -> f64 {
+    let w = x.rem_euclid(2.0 * PI);
+    if w > PI {
+        w - 2.0 * PI
+    } else {
+        w
+    }
+}
+
+/// The OPW parameters, offsets and signs read off the joint lines (unit direction,
+/// origin) at the zero configuration and the tip pose.
+fn fit(
+    lines: &[(Vector3<f64>, Vector3<f64>); 6],
+    tip: &Isometry3<f64>,
+) -> Result<(OpwParameters<f64>, [f64; 6], [i8; 6]), String> {
+    let z = Vector3::z();
+    let [(d1, _), (d2, p2), (d3, p3), (d4, _), (d5, _), (d6, _)] = *lines;
+    let s1 = sign(d1.dot(&z));
+    // Joint 2: its axis y' (perpendicular to z) fixes the arm plane and q1.
+    let mut yp = unit_or(
+        Vector3::new(d2.x, d2.y, 0.0),
+        "joint 2's axis is (nearly) parallel to joint 1's: not an OPW arm (joint 2 must be \
+         perpendicular to joint 1)",
+    )?;
+    let mut xp = yp.cross(&z);
+    let mut a1 = p2.dot(&xp);
+    if a1 < -URDF_EXACT_TOL {
+        yp = -yp;
+        xp = -xp;
+        a1 = -a1;
+    }
+    let s2 = sign(d2.dot(&yp));
+    let q1 = (-yp.x).atan2(yp.y);
+    let c1 = p2.dot(&z);
+    // Joint 3: parallel to joint 2, at c2 from it in the arm plane.
+    let s3 = sign(d3.dot(&yp));
+    let (x3, z3) = (p3.dot(&xp), p3.dot(&z));
+    let c2 = (x3 - a1).hypot(z3 - c1);
+    let q2 = (x3 - a1).atan2(z3 - c1);
+    // The wrist centre: least-squares intersection of joints 4, 5, 6.
+    let mut m = Matrix3::zeros();
+    let mut rhs = Vector3::zeros();
+    for (d, p) in &lines[3..] {
+        let proj = Matrix3::identity() - d * d.transpose();
+        m += proj;
+        rhs += proj * p;
+    }
+    let c = m
+        .lu()
+        .solve(&rhs)
+        .ok_or("joints 4, 5, 6 are parallel: no wrist centre (not an OPW arm)")?;
+    // Joint 4: in the arm plane, along the forearm (c3 >= 0).
+    let w0 = unit_or(
+        d4 - yp * d4.dot(&yp),
+        "joint 4's axis is (nearly) parallel to joint 3's: not an OPW arm (spherical wrist \
+         expected)",
+    )?;
+    let j3 = xp * x3 + z * z3;
+    let e = c - j3;
+    let w = if e.dot(&w0) < 0.0 { -w0 } else { w0 };
+    let c3 = e.dot(&w);
+    let s4 = sign(d4.dot(&w));
+    let xf = yp.cross(&w);
+    let a2 = e.dot(&xf);
+    let b = c.dot(&yp);
+    let q3 = w.dot(&xp).atan2(w.dot(&z)) - q2;
+    // Joint 5: perpendicular to joint 4, q4 in (-pi/2, pi/2].
+    let y4c = unit_or(
+        d5 - w * d5.dot(&w),
+        "joint 5's axis is (nearly) parallel to joint 4's: not an OPW arm",
+    )?;
+    let s5 = if y4c.dot(&yp).abs() > 1e-12 {
+        sign(d5.dot(&yp))
+    } else {
+        sign(-d5.dot(&xf))
+    };
+    let y4 = y4c * sign(y4c.dot(&d5)) * s5;
+    let q4 = (-y4.dot(&xf)).atan2(y4.dot(&yp));
+    let x4 = y4.cross(&w);
+    // Joint 6: perpendicular to joint 5, q5 with cos q5 >= 0 where possible.
+    let vc = unit_or(
+        d6 - y4 * d6.dot(&y4),
+        "joint 6's axis is (nearly) parallel to joint 5's: not an OPW arm",
+    )?;
+    let s6 = if vc.dot(&w).abs() > 1e-12 {
+        sign(d6.dot(&w))
+    } else {
+        sign(d6.dot(&x4))
+    };
+    let v = vc * sign(vc.dot(&d6)) * s6;
+    let q5 = v.dot(&x4).atan2(v.dot(&w));
+    let x5 = y4.cross(&v);
+    // The flange: its rotation about joint 6, and c4 along it.
+    let f5 = Matrix3::from_columns(&[x5, y4, v]);
+    let mt = f5.transpose() * tip.rotation.to_rotation_matrix().matrix();
+    let q6 = mt[(1, 0)].atan2(mt[(0, 0)]);
+    let c4 = (tip.translation.vector - c).dot(&v);
+    let params = OpwParameters {
+        a1,
+        a2,
+        b,
+        c1,
+        c2,
+        c3,
+        c4,
+    };
+    let offsets = [q1, q2, q3, q4, q5, q6].map(|q| wrap(-q) + 0.0);
+    let signs = [s1, s2, s3, s4, s5, s6].map(|s| if s > 0.0 { 1i8 } else { -1 });
+    Ok((params, offsets, signs))
+}
+
+/// The fitted arm's joint lines (direction, a point) and flange pose at joint values 0,
+/// propagated from its model lines at q = 0 by screw motions (product of exponentials).
+fn arm_at_zero(arm: &OpwArm<f64>) -> ([(Vector3<f64>, Vector3<f64>); 6], Isometry3<f64>) {
+    let q: [f64; 6] = core::array::from_fn(|i| -arm.offsets()[i]);
+    let mut g = Isometry3::identity();
+    let mut out = [(Vector3::zeros(), Vector3::zeros()); 6];
+    for (i, l) in arm.joint_lines().iter().enumerate() {
+        let u = Vector3::from(l.direction());
+        let p = Vector3::from(l.closest_point());
+        out[i] = (
+            g.rotation * u,
+            (g * hmd_runtime::nalgebra::Point3::from(p)).coords,
+        );
+        g *= screw(u, p, q[i]);
+    }
+    let pr = arm.parameters();
+    let flange0 = Isometry3::translation(pr.a1 + pr.a2, pr.b, pr.c1 + pr.c2 + pr.c3 + pr.c4);
+    (out, g * flange0)
+}
+
+/// The OPW arm's flange pose at joint values `q` (hmd-runtime's forward kinematics).
+fn arm_fk(arm: &OpwArm<f64>, q: &[f64; 6]) -> Isometry3<f64> {
+    let g = arm
+        .forward(&q.map(Hmd::<f64, 1>::constant))
+        .pose_derivatives()[0];
+    let r = Rotation3::from_matrix_unchecked(g.fixed_view::<3, 3>(0, 0).into_owned());
+    Isometry3::from_parts(
+        Translation3::new(g[(0, 3)], g[(1, 3)], g[(2, 3)]),
+        UnitQuaternion::from_rotation_matrix(&r),
+    )
+}
+
+fn pose_difference(a: &Isometry3<f64>, b: &Isometry3<f64>) -> (f64, f64) {
+    (
+        (a.translation.vector - b.translation.vector).norm(),
+        a.rotation.angle_to(&b.rotation),
+    )
+}
+
+/// A small deterministic generator for the FK comparison (splitmix64).
+struct SplitMix(u64);
+
+impl SplitMix {
+    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^= z >> 31;
+        lo + (hi - lo) * ((z >> 11) as f64 / (1u64 << 53) as f64)
+    }
+}
+
+/// The chain of joints from `base` to `tip` (both link names), or an error.
+fn chain_between(robot: &urdf_rs::Robot, base: &str, tip: &str) -> Result<Vec<ChainJoint>, String> {
+    let by_child: HashMap<&str, &urdf_rs::Joint> = robot
+        .joints
+        .iter()
+        .map(|j| (j.child.link.as_str(), j))
+        .collect();
+    let mut path = vec![];
+    let mut link = tip;
+    while link != base {
+        let j = by_child
+            .get(link)
+            .ok_or_else(|| format!("link {tip:?} is not below link {base:?}"))?;
+        path.push(*j);
+        link = j.parent.link.as_str();
+        if path.len() > robot.joints.len() {
+            return Err("the URDF's joints form a loop".to_string());
+        }
+    }
+    path.reverse();
+    path.into_iter()
+        .map(|j| {
+            use urdf_rs::JointType as T;
+            let axis = match j.joint_type {
+                T::Fixed => None,
+                T::Revolute | T::Continuous => {
+                    let a = Vector3::from(j.axis.xyz.0);
+                    let n = a.norm();
+                    if !(n > 1e-12) || !n.is_finite() {
+                        return Err(format!("joint {:?}: axis has zero length", j.name));
+                    }
+                    Some(a / n)
+                }
+                ref t => {
+                    return Err(format!(
+                        "joint {:?} is {t:?}: an OPW arm has six revolute joints",
+                        j.name
+                    ))
+                }
+            };
+            Ok(ChainJoint {
+                name: j.name.clone(),
+                origin: pose(&j.origin),
+                axis,
+                limit: j.limit.clone(),
+                continuous: j.joint_type == T::Continuous,
+            })
+        })
+        .collect()
+}
+
+/// Imports a URDF (its text; `file` names it in errors): the serial chain from `base`
+/// (default: the root link) to `tip` (default: the child of the sixth revolute joint,
+/// followed down through fixed joints while there is exactly one), six revolute joints,
+/// fitted as an OPW arm. The residual is computed, not judged: see [`FitResidual`].
+pub fn import_urdf(
+    text: &str,
+    file: &str,
+    base: Option<&str>,
+    tip: Option<&str>,
+) -> Result<UrdfImport, FileError> {
+    let err = |m: String| FileError::quantity(file, "URDF", m);
+    let robot = urdf_rs::read_from_string(text).map_err(|e| err(format!("cannot parse: {e}")))?;
+    let children: Vec<&str> = robot.joints.iter().map(|j| j.child.link.as_str()).collect();
+    let base = match base {
+        Some(b) => b.to_string(),
+        None => {
+            let roots: Vec<&str> = robot
+                .links
+                .iter()
+                .map(|l| l.name.as_str())
+                .filter(|l| !children.contains(l))
+                .collect();
+            match roots.as_slice() {
+                [r] => r.to_string(),
+                _ => {
+                    return Err(err(format!(
+                        "expected one root link, found {roots:?}: give --base LINK"
+                    )))
+                }
+            }
+        }
+    };
+    if !robot.links.iter().any(|l| l.name == base) {
+        return Err(err(format!("no link named {base:?}")));
+    }
+    let tip = match tip {
+        Some(t) => t.to_string(),
+        None => {
+            // Down from the base: the unique movable path, then fixed joints.
+            let mut link = base.clone();
+            let mut revolute = 0;
+            loop {
+                let below: Vec<&urdf_rs::Joint> = robot
+                    .joints
+                    .iter()
+                    .filter(|j| j.parent.link == link)
+                    .collect();
+                let next = match below.as_slice() {
+                    [] => break,
+                    [j] => *j,
+                    many => {
+                        // Several children: follow the one joint that moves, if unique.
+                        let moving: Vec<&&urdf_rs::Joint> = many
+                            .iter()
+                            .filter(|j| j.joint_type != urdf_rs::JointType::Fixed)
+                            .collect();
+                        match (revolute < 6, moving.as_slice()) {
+                            (true, [j]) => **j,
+                            _ => break,
+                        }
+                    }
+                };
+                if revolute == 6 && next.joint_type != urdf_rs::JointType::Fixed {
+                    break;
+                }
+                if next.joint_type != urdf_rs::JointType::Fixed {
+                    revolute += 1;
+                }
+                link = next.child.link.clone();
+            }
+            link
+        }
+    };
+    let chain = chain_between(&robot, &base, &tip).map_err(err)?;
+    let movable: Vec<&ChainJoint> = chain.iter().filter(|j| j.axis.is_some()).collect();
+    if movable.len() != 6 {
+        return Err(err(format!(
+            "the chain from {base:?} to {tip:?} has {} revolute joints, an OPW arm has 6",
+            movable.len()
+        )));
+    }
+    // Joint lines at the zero configuration, in the base frame.
+    let mut lines = [(Vector3::zeros(), Vector3::zeros()); 6];
+    let mut t = Isometry3::identity();
+    let mut i = 0;
+    for j in &chain {
+        t *= j.origin;
+        if let Some(a) = j.axis {
+            lines[i] = (t.rotation * a, t.translation.vector);
+            i += 1;
+        }
+    }
+    let tip_pose = t;
+    let joint_names: [String; 6] = core::array::from_fn(|i| movable[i].name.clone());
+    let (parameters, offsets, signs) = fit(&lines, &tip_pose).map_err(err)?;
+    let arm = OpwArm::new(parameters, offsets, signs)
+        .map_err(|e| err(format!("the fitted OPW parameters are not usable: {e}")))?;
+    // The residual: the fitted arm at joint values 0 against the URDF's lines.
+    let (opw_lines, opw_tip) = arm_at_zero(&arm);
+    let mut joints = [(0.0, 0.0); 6];
+    for k in 0..6 {
+        let (du, pu) = lines[k];
+        let (dv, pv) = opw_lines[k];
+        let r = pu - pv;
+        let dist = (r - dv * r.dot(&dv)).norm();
+        let angle = (du * f64::from(signs[k])).angle(&dv);
+        joints[k] = (dist, angle);
+    }
+    let tip_res = pose_difference(&opw_tip, &tip_pose);
+    // Forward kinematics at random joint values within the limits (at most +-pi).
+    let mut rng = SplitMix(0x5EED_0F_0A11);
+    let mut fk = (0.0f64, 0.0f64);
+    for _ in 0..URDF_FK_SAMPLES {
+        let q: [f64; 6] = core::array::from_fn(|k| {
+            let l = &movable[k].limit;
+            let (lo, hi) = if movable[k].continuous || !(l.lower < l.upper) {
+                (-PI, PI)
+            } else {
+                (l.lower.max(-PI), l.upper.min(PI))
+            };
+            rng.uniform(lo, hi)
+        });
+        let d = pose_difference(&arm_fk(&arm, &q), &chain_fk(&chain, &q));
+        fk = (fk.0.max(d.0), fk.1.max(d.1));
+    }
+    let residual = FitResidual {
+        joints,
+        tip: tip_res,
+        fk,
+    };
+    Ok(UrdfImport {
+        robot: OpwRobot {
+            name: robot.name.clone(),
+            parameters,
+            offsets,
+            sign_corrections: signs,
+            limits: limits_of(&movable),
+        },
+        base_link: base,
+        tip_link: tip,
+        joint_names,
+        residual,
+    })
+}
+
+/// The URDF's limits: positions of revolute joints with `lower < upper` (others
+/// unbounded), velocity, and the acceleration and jerk of URDF 1.2, where given.
+fn limits_of(movable: &[&ChainJoint]) -> JointLimits {
+    let finite_pos = |x: f64| x.is_finite() && x > 0.0;
+    let position: [[f64; 2]; 6] = core::array::from_fn(|k| {
+        let l = &movable[k].limit;
+        if !movable[k].continuous && l.lower < l.upper {
+            [l.lower, l.upper]
+        } else {
+            [f64::NEG_INFINITY, f64::INFINITY]
+        }
+    });
+    let bound = |f: &dyn Fn(&urdf_rs::JointLimit) -> f64| {
+        let v: [f64; 6] = core::array::from_fn(|k| {
+            let x = f(&movable[k].limit);
+            if finite_pos(x) {
+                x
+            } else {
+                f64::INFINITY
+            }
+        });
+        v.iter().any(|x| x.is_finite()).then_some(v)
+    };
+    JointLimits {
+        position: position
+            .iter()
+            .any(|r| r[0].is_finite() || r[1].is_finite())
+            .then_some(position),
+        velocity: bound(&|l| l.velocity),
+        acceleration: bound(&|l| l.acceleration),
+        jerk: bound(&|l| l.jerk),
+    }
+}
