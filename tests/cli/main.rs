@@ -6,5 +6,6 @@ mod common;
 mod check;
 mod demo;
 mod emit;
+mod opw;
 mod solve;
 mod trajectory;
