@@ -268,11 +268,14 @@ pub fn solve_k<const K: usize>(robot: &OpwRobot, target: &TargetFile, json: bool
     Ok(code)
 }
 
-/// The six joints of an OPW arm from a joints file (`hmd fk`).
+/// Joints and the forward kinematics' hyper-state.
+pub type JointsAndState<const K: usize> = (Vec<Hmd<f64, K>>, HyperState<K>);
+
+/// The six joints of an OPW arm from a joints file (`hmd fk`), and their FK.
 pub fn fk_state<const K: usize>(
     robot: &OpwRobot,
     joints: &JointsFile,
-) -> Result<(Vec<Hmd<f64, K>>, HyperState<K>), Box<dyn std::error::Error>> {
+) -> Result<JointsAndState<K>, Box<dyn std::error::Error>> {
     let arm = robot.arm()?;
     let q = joints.revolute6::<K>()?;
     Ok((q.to_vec(), arm.forward(&q)))

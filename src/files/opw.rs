@@ -113,6 +113,7 @@ pub struct OpwRobot {
 
 /// A robot file of either kind: a 3C chain (`[[joint]]` tables) or an OPW arm (`[opw]`).
 #[derive(Clone, Debug, PartialEq)]
+#[allow(clippy::large_enum_variant)] // one value per command run: no need to box
 pub enum RobotFile {
     /// A 3C chain (three `[[joint]]` lines).
     Chain3C(Robot),

@@ -68,7 +68,7 @@ impl FitResidual {
         let arg = |f: &dyn Fn(&(f64, f64)) -> f64| {
             let mut best = 0;
             for (i, x) in all.iter().enumerate() {
-                if !(f(x) <= f(&all[best])) {
+                if f(x) > f(&all[best]) || f(x).is_nan() {
                     best = i;
                 }
             }
@@ -105,6 +105,17 @@ pub struct UrdfImport {
     pub joint_names: [String; 6],
     /// How far the URDF is from the fitted arm.
     pub residual: FitResidual,
+}
+
+/// Parameters, offsets and sign corrections of a fit.
+type Fitted = (OpwParameters<f64>, [f64; 6], [i8; 6]);
+
+/// Six joint lines: unit direction and a point, base frame.
+type Lines = [(Vector3<f64>, Vector3<f64>); 6];
+
+/// A URDF position limit that is an interval (URDF 1.0 writes 0, 0 when none is given).
+fn lower_below_upper(l: &urdf_rs::JointLimit) -> bool {
+    l.lower < l.upper
 }
 
 /// One URDF joint on the path from the base to the tip.
@@ -171,10 +182,7 @@ fn wrap(x: f64) -> f64 {
 
 /// The OPW parameters, offsets and signs read off the joint lines (unit direction,
 /// origin) at the zero configuration and the tip pose.
-fn fit(
-    lines: &[(Vector3<f64>, Vector3<f64>); 6],
-    tip: &Isometry3<f64>,
-) -> Result<(OpwParameters<f64>, [f64; 6], [i8; 6]), String> {
+fn fit(lines: &Lines, tip: &Isometry3<f64>) -> Result<Fitted, String> {
     let z = Vector3::z();
     let [(d1, _), (d2, p2), (d3, p3), (d4, _), (d5, _), (d6, _)] = *lines;
     let s1 = sign(d1.dot(&z));
@@ -273,7 +281,7 @@ fn fit(
 
 /// The fitted arm's joint lines (direction, a point) and flange pose at joint values 0,
 /// propagated from its model lines at q = 0 by screw motions (product of exponentials).
-fn arm_at_zero(arm: &OpwArm<f64>) -> ([(Vector3<f64>, Vector3<f64>); 6], Isometry3<f64>) {
+fn arm_at_zero(arm: &OpwArm<f64>) -> (Lines, Isometry3<f64>) {
     let q: [f64; 6] = core::array::from_fn(|i| -arm.offsets()[i]);
     let mut g = Isometry3::identity();
     let mut out = [(Vector3::zeros(), Vector3::zeros()); 6];
@@ -352,7 +360,7 @@ fn chain_between(robot: &urdf_rs::Robot, base: &str, tip: &str) -> Result<Vec<Ch
                 T::Revolute | T::Continuous => {
                     let a = Vector3::from(j.axis.xyz.0);
                     let n = a.norm();
-                    if !(n > 1e-12) || !n.is_finite() {
+                    if !n.is_finite() || n <= 1e-12 {
                         return Err(format!("joint {:?}: axis has zero length", j.name));
                     }
                     Some(a / n)
@@ -485,12 +493,12 @@ pub fn import_urdf(
     }
     let tip_res = pose_difference(&opw_tip, &tip_pose);
     // Forward kinematics at random joint values within the limits (at most +-pi).
-    let mut rng = SplitMix(0x5EED_0F_0A11);
+    let mut rng = SplitMix(0x5EED_0F0A);
     let mut fk = (0.0f64, 0.0f64);
     for _ in 0..URDF_FK_SAMPLES {
         let q: [f64; 6] = core::array::from_fn(|k| {
             let l = &movable[k].limit;
-            let (lo, hi) = if movable[k].continuous || !(l.lower < l.upper) {
+            let (lo, hi) = if movable[k].continuous || !lower_below_upper(l) {
                 (-PI, PI)
             } else {
                 (l.lower.max(-PI), l.upper.min(PI))
@@ -526,7 +534,7 @@ fn limits_of(movable: &[&ChainJoint]) -> JointLimits {
     let finite_pos = |x: f64| x.is_finite() && x > 0.0;
     let position: [[f64; 2]; 6] = core::array::from_fn(|k| {
         let l = &movable[k].limit;
-        if !movable[k].continuous && l.lower < l.upper {
+        if !movable[k].continuous && lower_below_upper(l) {
             [l.lower, l.upper]
         } else {
             [f64::NEG_INFINITY, f64::INFINITY]

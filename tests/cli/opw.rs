@@ -354,14 +354,9 @@ fn limits_are_reported_per_valid_branch() {
         let viol = l["violations"].as_array().unwrap();
         assert_eq!(l["within"], viol.is_empty());
         // Recompute here which derivative bounds the branch exceeds (k! c_k).
-        let vel = [
-            0.3,
-            5.235987755982989,
-            6.283185307179586,
-            6.649704450098396,
-            6.771877497737998,
-            10.733774899765127,
-        ];
+        // The data sheet's speeds (deg/s), joint 1 replaced by 0.3 rad/s.
+        let mut vel = [360.0f64, 300.0, 360.0, 381.0, 388.0, 615.0].map(f64::to_radians);
+        vel[0] = 0.3;
         let acc = [100.0, 100.0, 100.0, 100.0, 100.0, 0.5];
         for (j, h) in q.iter().enumerate() {
             for (k, bound, name) in [(1, vel[j], "velocity"), (2, acc[j], "acceleration")] {
