@@ -247,17 +247,15 @@ fn fit(lines: &Lines, tip: &Isometry3<f64>) -> Result<Fitted, String> {
     let y4 = y4c * sign(y4c.dot(&d5)) * s5;
     let q4 = (-y4.dot(&xf)).atan2(y4.dot(&yp));
     let x4 = y4.cross(&w);
-    // Joint 6: perpendicular to joint 5, q5 with cos q5 >= 0 where possible.
+    // Joint 6: perpendicular to joint 5, directed as the flange's z axis.
     let vc = unit_or(
         d6 - y4 * d6.dot(&y4),
         "joint 6's axis is (nearly) parallel to joint 5's: not an OPW arm",
     )?;
-    let s6 = if vc.dot(&w).abs() > 1e-12 {
-        sign(d6.dot(&w))
-    } else {
-        sign(d6.dot(&x4))
-    };
-    let v = vc * sign(vc.dot(&d6)) * s6;
+    // The flange's z axis is the model's joint-6 direction (R z of the forward map).
+    let tip_z = tip.rotation * Vector3::z();
+    let v = vc * sign(vc.dot(&tip_z));
+    let s6 = sign(d6.dot(&v));
     let q5 = v.dot(&x4).atan2(v.dot(&w));
     let x5 = y4.cross(&v);
     // The flange: its rotation about joint 6, and c4 along it.
@@ -314,8 +312,22 @@ fn arm_fk(arm: &OpwArm<f64>, q: &[f64; 6]) -> Isometry3<f64> {
 fn pose_difference(a: &Isometry3<f64>, b: &Isometry3<f64>) -> (f64, f64) {
     (
         (a.translation.vector - b.translation.vector).norm(),
-        a.rotation.angle_to(&b.rotation),
+        rotation_angle(&(a.rotation.inverse() * b.rotation)),
     )
+}
+
+/// The angle of a rotation, accurate near 0 (no arc cosine).
+fn rotation_angle(q: &UnitQuaternion<f64>) -> f64 {
+    2.0 * q
+        .quaternion()
+        .imag()
+        .norm()
+        .atan2(q.quaternion().scalar().abs())
+}
+
+/// The angle between two vectors, accurate near 0 and pi.
+fn vector_angle(a: &Vector3<f64>, b: &Vector3<f64>) -> f64 {
+    a.cross(b).norm().atan2(a.dot(b))
 }
 
 /// A small deterministic generator for the FK comparison (splitmix64).
@@ -488,7 +500,7 @@ pub fn import_urdf(
         let (dv, pv) = opw_lines[k];
         let r = pu - pv;
         let dist = (r - dv * r.dot(&dv)).norm();
-        let angle = (du * f64::from(signs[k])).angle(&dv);
+        let angle = vector_angle(&(du * f64::from(signs[k])), &dv);
         joints[k] = (dist, angle);
     }
     let tip_res = pose_difference(&opw_tip, &tip_pose);

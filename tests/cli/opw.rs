@@ -695,3 +695,98 @@ fn import_urdf_rejects_non_opw_arms() {
         assert!(!out.exists(), "case {i}: no file on rejection");
     }
 }
+
+/// A URDF of `arm` (any offsets and signs) with arbitrary link frames: each joint frame
+/// at a random point of its line with a random orientation, the axis written in it with
+/// the sign correction; the zero configuration is joint values 0. Built here from the
+/// arm's model lines moved by screw motions (product of exponentials).
+fn random_urdf(arm: &OpwArm<f64>, rng: &mut Rng) -> String {
+    let screw = |u: Vector3<f64>, p: Vector3<f64>, a: f64| {
+        let r = UnitQuaternion::from_scaled_axis(u * a);
+        Isometry3::from_parts(Translation3::from(p - r * p), r)
+    };
+    let q: [f64; 6] = core::array::from_fn(|i| -arm.offsets()[i]);
+    let mut g = Isometry3::identity();
+    let mut parent = Isometry3::identity();
+    let mut s = String::from("<robot name=\"generated\">\n  <link name=\"base_link\"/>\n");
+    let fmt = |x: &Isometry3<f64>| {
+        let t = x.translation.vector;
+        let (r, p, y) = x.rotation.euler_angles();
+        format!(
+            "<origin xyz=\"{:?} {:?} {:?}\" rpy=\"{r:?} {p:?} {y:?}\"/>",
+            t.x, t.y, t.z
+        )
+    };
+    for (i, l) in arm.joint_lines().iter().enumerate() {
+        let u = Vector3::from(l.direction());
+        let p = Vector3::from(l.closest_point());
+        let (uw, pw) = (g.rotation * u, g * hmd_runtime::nalgebra::Point3::from(p));
+        let rot = UnitQuaternion::from_euler_angles(
+            rng.uniform(-PI, PI),
+            rng.uniform(-1.5, 1.5),
+            rng.uniform(-PI, PI),
+        );
+        let origin = pw.coords + uw * rng.uniform(-0.3, 0.3);
+        let frame = Isometry3::from_parts(Translation3::from(origin), rot);
+        let axis = rot.inverse() * (uw * f64::from(arm.sign_corrections()[i] as i8));
+        let parent_name = if i == 0 {
+            "base_link".to_string()
+        } else {
+            format!("link_{i}")
+        };
+        s.push_str(&format!(
+            "  <link name=\"link_{}\"/>\n  <joint name=\"j{}\" type=\"revolute\">\n    {}\n    \
+             <parent link=\"{parent_name}\"/>\n    <child link=\"link_{}\"/>\n    \
+             <axis xyz=\"{:?} {:?} {:?}\"/>\n    <limit lower=\"-3.2\" upper=\"3.2\" effort=\"0\" velocity=\"1\"/>\n  </joint>\n",
+            i + 1,
+            i + 1,
+            fmt(&(parent.inverse() * frame)),
+            i + 1,
+            axis.x,
+            axis.y,
+            axis.z
+        ));
+        parent = frame;
+        g *= screw(u, p, q[i]);
+    }
+    let pr = arm.parameters();
+    let tool = g * Isometry3::translation(pr.a1 + pr.a2, pr.b, pr.c1 + pr.c2 + pr.c3 + pr.c4);
+    s.push_str(&format!(
+        "  <link name=\"tool0\"/>\n  <joint name=\"tool\" type=\"fixed\">\n    {}\n    \
+         <parent link=\"link_6\"/>\n    <child link=\"tool0\"/>\n  </joint>\n</robot>\n",
+        fmt(&(parent.inverse() * tool))
+    ));
+    s
+}
+
+#[test]
+fn import_urdf_recovers_published_arms_from_arbitrary_frames() {
+    let mut rng = Rng(2024);
+    for (file, published) in shipped() {
+        for case in 0..6 {
+            // The published lengths with arbitrary offsets and signs (another zero
+            // configuration and other axis directions in the URDF).
+            let offsets: [f64; 6] = core::array::from_fn(|_| rng.uniform(-PI, PI));
+            let signs: [i8; 6] =
+                core::array::from_fn(|_| if rng.uniform(0.0, 1.0) < 0.5 { -1 } else { 1 });
+            let arm = OpwArm::new(*published.parameters(), offsets, signs).unwrap();
+            let text = random_urdf(&arm, &mut rng);
+            let what = format!("{file} case {case}");
+            let imp = hmd::files::import_urdf(&text, "gen.urdf", None, None)
+                .unwrap_or_else(|e| panic!("{what}: {e}\n{text}"));
+            assert!(imp.residual.is_exact(), "{what}: {:?}", imp.residual);
+            let fitted = imp.robot.arm().unwrap();
+            // FK in the URDF's joint values: fitted arm = the arm = the URDF's transforms.
+            let urdf = urdf_rs::read_from_string(&text).unwrap();
+            let (dp, dr) = fk_difference(&fitted, &urdf, 50);
+            assert!(dp < 1e-12 && dr < 1e-12, "{what}: {dp} {dr}");
+            for _ in 0..20 {
+                let q: [f64; 6] = core::array::from_fn(|_| rng.uniform(-PI, PI));
+                let a = fitted.forward(&q.map(Hmd::<f64, 1>::constant));
+                let b = arm.forward(&q.map(Hmd::<f64, 1>::constant));
+                let e = residual(a.tensor(), b.tensor());
+                assert!(e < 1e-12, "{what}: {e}");
+            }
+        }
+    }
+}
