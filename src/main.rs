@@ -1,6 +1,7 @@
-//! `hmd`: closed-form inverse kinematics of 3C chains on the hyper-state, from the
-//! command line: the paper's demo, solve, forward kinematics, robot checks, code
-//! generation (C, Rust), operation counts and trajectories with plots.
+//! `hmd`: closed-form inverse kinematics of 3C chains and OPW arms (6R, spherical wrist)
+//! on the hyper-state, from the command line: the paper's demo, solve, forward
+//! kinematics, robot checks, URDF import, code generation (C, Rust), operation counts
+//! and trajectories with plots.
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -15,14 +16,17 @@ mod output;
 mod plot;
 mod trajectory;
 
-/// Closed-form inverse kinematics of 3C serial chains on the hyper-state (pose,
-/// velocity, acceleration, jerk, ...), with hyper-multidual numbers.
+/// Closed-form inverse kinematics of 3C serial chains and OPW arms (6R industrial robots
+/// with a spherical wrist) on the hyper-state (pose, velocity, acceleration, jerk, ...),
+/// with hyper-multidual numbers.
 #[derive(Parser)]
 #[command(
     name = "hmd",
     version,
     after_help = "Start with the paper's example:\n  hmd demo\n\n\
-File formats (robot TOML, target/joints JSON, path TOML): see examples/ and `hmd <command> --help`."
+File formats (robot TOML, target/joints JSON, path TOML): see examples/ and `hmd <command> --help`.\n\
+OPW arms (solve, fk, check): examples/kuka_kr6_r700_sixx.toml, abb_irb2400_10.toml, \
+fanuc_r2000ib_200r.toml, staubli_tx40.toml; from a URDF: `hmd import-urdf`."
 )]
 struct Cli {
     #[command(subcommand)]
@@ -38,7 +42,7 @@ form, Table 1 (time derivatives, with the three entries the paper lost), each br
 and forward-kinematics residual, and the agreement with the printed Fig. 2.")]
     Demo,
 
-    /// Closed-form hyper-state IK of a robot for a target: both branches.
+    /// Closed-form hyper-state IK of a robot for a target: both branches (3C), or 8 (OPW).
     #[command(
         after_help = "Example:\n  hmd solve --robot examples/paper_arm.toml --target examples/paper_target.json\n  \
 hmd solve --robot examples/paper_arm.toml --target examples/paper_target.json --json\n\n\
@@ -47,7 +51,14 @@ h = {\"re\": [..], \"du\": [..]} of Taylor coefficients) or {\"pose_derivatives\
 (4 x 4 homogeneous matrices as rows). The order is read from the lengths (0 to 10).\n\
 --json prints {\"order\": n, \"branches\": [{\"status\": bits, \"valid\": bool, \"fk_residual\": x, \
 \"joints\": [{\"re\": [..], \"du\": [..]} x3]} x2]}, branch 0 (the paper's primary solution) first; \
-a non-finite number is printed as null.\n\
+a non-finite number is printed as null.\n\n\
+OPW arms (robot file with an [opw] table, e.g. examples/kuka_kr6_r700_sixx.toml): 8 branches in \
+fixed slots, slot = 4 shoulder (front 0, back 1) + 2 elbow (up 0, down 1) + wrist (no flip 0, \
+flip 1); --json adds per branch \"slot\", \"configuration\" (e.g. \"shoulder front, elbow up, no \
+wrist flip\") and \"limits\": null, or for a valid branch of a robot with [limits] \
+{\"within\": bool, \"violations\": [{\"joint\", \"quantity\", \"value\", \"lower\", \"upper\"}], \
+\"not_checked\": [..], \"position_turns\": [k x6]}; \"joints\" has 6 entries (du zero). Derivative \
+k of a joint is k! times its coefficient k; position limits are checked modulo 2 pi.\n\
 Exit status: 0 if at least one branch is valid, 2 if none is, 1 on an input error."
     )]
     Solve {
@@ -68,7 +79,8 @@ Exit status: 0 if at least one branch is valid, 2 if none is, 1 on an input erro
 hmd fk --robot examples/skew_arm.toml --joints examples/skew_joints.json --json > target.json\n\n\
 The joints file is {\"joints\": [h, h, h]} base to tip, h = {\"re\": [alpha coefficients], \
 \"du\": [d coefficients]}. --json prints {\"order\", \"target\", \"pose\", \"invariants\"}; it is \
-itself a valid target file for `hmd solve`."
+itself a valid target file for `hmd solve`. For an OPW arm the joints file has 6 joints with du \
+zero (examples/kuka_kr6_joints.json)."
     )]
     Fk {
         /// Robot TOML file.
@@ -87,7 +99,14 @@ itself a valid target file for `hmd solve`."
         after_help = "Example:\n  hmd check --robot examples/skew_arm.toml\n\n\
 A robot file:\n  name = \"paper_arm\"\n  [[joint]]            # three of them, base to tip\n  \
 direction = [1.0, 0.0, 0.0]\n  moment = [0.0, 0.0, 1.0]   # or: point = [x, y, z], a point on the line\n\n\
-Exit status: 0 when |u2 x u1| and |u2 x u3| exceed the tolerance, 1 otherwise."
+An OPW robot file (see examples/kuka_kr6_r700_sixx.toml):\n  name = \"kr6\"\n  [opw]\n  \
+unit = \"mm\"                # or \"m\"\n  a1 = 25\n  a2 = -35\n  b = 0\n  c1 = 400\n  c2 = 315\n  \
+c3 = 365\n  c4 = 80\n  offsets = [0, -1.5707963267948966, 0, 0, 0, 0]   # rad, optional\n  \
+sign_corrections = [-1, 1, 1, -1, 1, -1]          # optional\n  [limits]                    \
+# optional, each key optional (rad, s)\n  position = [[lo, hi] x6]\n  velocity = [v x6]\n  \
+acceleration = [a x6]\n  jerk = [j x6]\n\n\
+Exit status: 0 when |u2 x u1| and |u2 x u3| exceed the tolerance (3C) or the OPW parameters are \
+valid, 1 otherwise."
     )]
     Check {
         /// Robot TOML file.
