@@ -316,6 +316,15 @@ moment = [1.0, -1.0, 0.0]
     }
 
     #[test]
+    fn an_opw_file_is_not_a_chain() {
+        let e = err("name = \"x\"\n\n[opw]\nunit = \"m\"\n");
+        assert!(
+            e.starts_with("arm.toml:3:1: opw: this is an OPW arm ([opw] table), not a 3C chain"),
+            "{e}"
+        );
+    }
+
+    #[test]
     fn missing_file() {
         let e = Robot::from_file("/nonexistent/robot.toml")
             .unwrap_err()

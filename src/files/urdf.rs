@@ -573,3 +573,63 @@ fn limits_of(movable: &[&ChainJoint]) -> JointLimits {
         jerk: bound(&|l| l.jerk),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const KR6: &str = include_str!("../../examples/kuka_kr6_r700_sixx.urdf");
+
+    #[test]
+    fn limits_from_urdf_1_2_and_continuous_joints() {
+        let t = KR6
+            .replacen(
+                "<robot name=\"kuka_kr6_r700_sixx\">",
+                "<robot name=\"kuka_kr6_r700_sixx\" version=\"1.2\">",
+                1,
+            )
+            .replacen(
+                "name=\"joint_a6\" type=\"revolute\"",
+                "name=\"joint_a6\" type=\"continuous\"",
+                1,
+            )
+            .replacen(
+                "effort=\"0\" velocity=\"6.283185307179586\"/>",
+                "effort=\"0\" velocity=\"6.283185307179586\" acceleration=\"20\" jerk=\"400\"/>",
+                1,
+            );
+        let imp = import_urdf(&t, "kr6.urdf", None, None).unwrap();
+        assert!(imp.residual.is_exact(), "{:?}", imp.residual);
+        let l = &imp.robot.limits;
+        let p = l.position.unwrap();
+        assert_eq!(p[5], [f64::NEG_INFINITY, f64::INFINITY]);
+        assert_eq!(p[0], [-170f64.to_radians(), 170f64.to_radians()]);
+        let a = l.acceleration.unwrap();
+        assert_eq!(a[0], 20.0);
+        assert!(a[1..].iter().all(|x| *x == f64::INFINITY));
+        assert_eq!(l.jerk.unwrap()[0], 400.0);
+        // Infinite limits survive the TOML round trip.
+        let back = OpwRobot::from_toml_str(&imp.robot.to_toml(), "x").unwrap();
+        assert_eq!(back, imp.robot);
+    }
+
+    #[test]
+    fn base_and_tip_options() {
+        // The flange link (z along the base z, not joint 6): not an OPW flange frame.
+        let imp = import_urdf(KR6, "kr6.urdf", None, Some("flange")).unwrap();
+        assert!(imp.residual.tip.1 > 1.0, "{:?}", imp.residual);
+        assert_eq!(imp.tip_link, "flange");
+        let e = import_urdf(KR6, "kr6.urdf", Some("link_1"), None)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("has 5 revolute joints"), "{e}");
+        let e = import_urdf(KR6, "kr6.urdf", Some("nope"), None)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("no link named \"nope\""), "{e}");
+        let e = import_urdf(KR6, "kr6.urdf", None, Some("base_link"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("has 0 revolute joints"), "{e}");
+    }
+}

@@ -541,6 +541,14 @@ fn import_urdf_example_is_an_exact_opw_arm() {
     );
     // The TOML reads back, and round-trips through to_toml exactly.
     let robot = hmd::files::OpwRobot::from_file(out).unwrap();
+    // Without --out the same TOML goes to stdout and the report to stderr.
+    let (code, toml_out, report) = hmd(&["import-urdf", "examples/kuka_kr6_r700_sixx.urdf"]);
+    assert_eq!(code, 0);
+    assert_eq!(toml_out, std::fs::read_to_string(out).unwrap());
+    assert!(
+        report.contains("Distance from an exact OPW arm"),
+        "{report}"
+    );
     let again = hmd::files::OpwRobot::from_toml_str(&robot.to_toml(), "again").unwrap();
     assert_eq!(again, robot);
     assert_eq!(robot.name, "kuka_kr6_r700_sixx");
