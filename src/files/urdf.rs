@@ -46,7 +46,7 @@ impl FitResidual {
         self.joints
             .iter()
             .map(|j| j.0)
-            .fold(self.tip.0.max(self.fk.0), f64::max)
+            .fold(nan_max(self.tip.0, self.fk.0), nan_max)
     }
 
     /// The largest angle (rad) of the joint lines, the tip and the FK comparison.
@@ -54,7 +54,7 @@ impl FitResidual {
         self.joints
             .iter()
             .map(|j| j.1)
-            .fold(self.tip.1.max(self.fk.1), f64::max)
+            .fold(nan_max(self.tip.1, self.fk.1), nan_max)
     }
 
     /// Where the largest distance and the largest angle of the joint lines and the
@@ -83,7 +83,9 @@ impl FitResidual {
         self.joints
             .iter()
             .chain([&self.tip])
-            .fold((0.0f64, 0.0f64), |m, x| (m.0.max(x.0), m.1.max(x.1)))
+            .fold((0.0f64, 0.0f64), |m, x| {
+                (nan_max(m.0, x.0), nan_max(m.1, x.1))
+            })
     }
 
     /// Within [`URDF_EXACT_TOL`] (an exact OPW arm up to rounding).
@@ -105,6 +107,15 @@ pub struct UrdfImport {
     pub joint_names: [String; 6],
     /// How far the URDF is from the fitted arm.
     pub residual: FitResidual,
+}
+
+/// The larger of two numbers, NaN if either is (a NaN residual must not pass).
+fn nan_max(a: f64, b: f64) -> f64 {
+    if a.is_nan() || b.is_nan() {
+        f64::NAN
+    } else {
+        a.max(b)
+    }
 }
 
 /// Parameters, offsets and sign corrections of a fit.
@@ -518,7 +529,7 @@ pub fn import_urdf(
             rng.uniform(lo, hi)
         });
         let d = pose_difference(&arm_fk(&arm, &q), &chain_fk(&chain, &q));
-        fk = (fk.0.max(d.0), fk.1.max(d.1));
+        fk = (nan_max(fk.0, d.0), nan_max(fk.1, d.1));
     }
     let residual = FitResidual {
         joints,
