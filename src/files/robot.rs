@@ -14,6 +14,8 @@ struct RobotRaw {
     description: Option<String>,
     #[serde(default)]
     joint: Vec<Spanned<JointRaw>>,
+    /// Only to say that an OPW robot file is not a 3C chain.
+    opw: Option<Spanned<toml::Value>>,
 }
 
 #[derive(Deserialize)]
@@ -44,6 +46,15 @@ impl Robot {
     /// (for errors about the axis conditions), from the one parse.
     fn parse(text: &str, source_name: &str) -> Result<(Robot, [(usize, usize); 3]), FileError> {
         let raw: RobotRaw = toml::from_str(text).map_err(|e| toml_error(source_name, text, e))?;
+        if let Some(o) = &raw.opw {
+            return Err(FileError::quantity(
+                source_name,
+                "opw",
+                "this is an OPW arm ([opw] table), not a 3C chain: this command reads 3C chains \
+                 only (OPW arms: hmd solve, fk, check)",
+            )
+            .at(Some(line_column(text, o.span().start))));
+        }
         let name = raw.name.ok_or_else(|| {
             FileError::quantity(source_name, "name", "missing (give name = \"...\")")
                 .at(Some((1, 1)))
@@ -302,6 +313,15 @@ moment = [1.0, -1.0, 0.0]
         assert!(err(&two).contains("joint: a 3C chain needs exactly 3 [[joint]] tables"));
         let t = ARM.replacen("name = \"paper_arm\"\n", "", 1);
         assert!(err(&t).contains("arm.toml:1:1: name: missing"));
+    }
+
+    #[test]
+    fn an_opw_file_is_not_a_chain() {
+        let e = err("name = \"x\"\n\n[opw]\nunit = \"m\"\n");
+        assert!(
+            e.starts_with("arm.toml:3:1: opw: this is an OPW arm ([opw] table), not a 3C chain"),
+            "{e}"
+        );
     }
 
     #[test]
