@@ -1,0 +1,88 @@
+"""Type stubs of the hmd package (closed-form IK of 3C chains on the hyper-state)."""
+
+from typing import List, Optional, Sequence, Tuple, Union
+
+import numpy as np
+import numpy.typing as npt
+
+ArrayLike = npt.ArrayLike
+F64Array = npt.NDArray[np.float64]
+U32Array = npt.NDArray[np.uint32]
+
+REACHABLE: int
+"""Status bit 0: the Main Theorem's (21) holds, c^2 <= a^2 + b^2 on real parts."""
+REGULAR: int
+"""Status bit 1: d (Eq. 29) is not ~0, the branches are distinct."""
+NONDEGENERATE: int
+"""Status bit 2: (22) holds, R u3 != +-u1, so alpha1 and alpha3 are unique."""
+FINITE: int
+"""Status bit 3: every output coefficient is finite."""
+VALID: int
+"""All four bits: the branch is valid."""
+MAX_ORDER: int
+"""The largest supported order (10); K = order + 1 coefficients."""
+
+class Line:
+    """A line of space (unit dual vector direction + eps0 moment), a joint axis.
+
+    Give the direction and either the moment about the origin (p x direction for a point
+    p on the line) or a point on the line; with neither, the line passes through the
+    origin. A non-unit direction is normalized (the moment divided by the same length).
+    Raises ValueError for a zero or non-finite direction, a non-finite moment or point,
+    a moment not orthogonal to the direction, or both moment and point given.
+    """
+
+    def __init__(
+        self,
+        direction: ArrayLike,
+        moment: Optional[ArrayLike] = None,
+        point: Optional[ArrayLike] = None,
+    ) -> None: ...
+    @property
+    def direction(self) -> Tuple[float, float, float]:
+        """The unit direction."""
+    @property
+    def moment(self) -> Tuple[float, float, float]:
+        """The moment about the origin."""
+    def closest_point(self) -> Tuple[float, float, float]:
+        """The point of the line closest to the origin."""
+    def __eq__(self, other: object) -> bool: ...
+
+class Chain3C:
+    """A chain of three cylindrical joints given by their lines, base to tip (Eq. 17).
+
+    Raises ValueError when consecutive axes are parallel, or for anything but 3 lines.
+    """
+
+    def __init__(self, lines: Sequence[Line]) -> None: ...
+    @property
+    def lines(self) -> List[Line]:
+        """The joint lines, base to tip."""
+    def ik(
+        self, targets: ArrayLike, order: Optional[int] = None, check: bool = True
+    ) -> Tuple[F64Array, U32Array]:
+        """Closed-form inverse kinematics on the hyper-state, both branches.
+
+        targets: [..., 3, 3, 2, K] (row, column, re/du, Taylor coefficient).
+        order: solve up to this order (0 to 10) from the first order + 1 coefficients;
+            default K - 1.
+        check: validate each finite target (orthogonal, proper), ValueError otherwise.
+            NaN/inf targets are never an error: their status lacks FINITE.
+
+        Returns (joints [..., 2, 3, 2, K], status [..., 2] uint32); branch 0 is the
+        paper's primary solution; valid(status) masks the valid branches.
+        """
+    def fk(self, joints: ArrayLike) -> F64Array:
+        """Forward kinematics: joints [..., 3, 2, K] to the target [..., 3, 3, 2, K]."""
+
+def hyper_state_from_pose_derivatives(poses: ArrayLike) -> F64Array:
+    """Targets [..., 3, 3, 2, K] from pose derivatives [..., K, 4, 4] (g, g', g'', ...)."""
+
+def pose_derivatives_from_hyper_state(target: ArrayLike) -> F64Array:
+    """Pose derivatives [..., K, 4, 4] from valid targets [..., 3, 3, 2, K]."""
+
+def paper_example() -> Tuple[List[Line], F64Array]:
+    """The paper's lines (Fig. 1, u2's moment corrected) and order-3 target [3, 3, 2, 4]."""
+
+def valid(status: Union[U32Array, ArrayLike]) -> npt.NDArray[np.bool_]:
+    """Mask of the branches with every status bit set."""
