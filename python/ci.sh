@@ -1,0 +1,42 @@
+#!/usr/bin/env bash
+# Builds the hmd wheel with maturin in a fresh virtual environment (maturin, numpy and
+# pytest from the package index), installs it and runs the pytest suite. Exits non-zero
+# on any failure. Usage: bash python/ci.sh   (from anywhere; PYTHON=python3.X to choose)
+set -euo pipefail
+
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+py="${PYTHON:-python3}"
+venv="${HMD_CI_VENV:-$here/target/ci-venv}"
+
+if ! command -v "$py" >/dev/null 2>&1; then
+    echo "python/ci.sh: $py not found" >&2
+    exit 1
+fi
+# A fresh Debian has python3 without venv/ensurepip (package python3-venv).
+if ! "$py" -c 'import venv, ensurepip' >/dev/null 2>&1; then
+    if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then
+        echo "python/ci.sh: installing python3-venv"
+        apt-get update -qq
+        DEBIAN_FRONTEND=noninteractive apt-get install -y -qq python3-venv >/dev/null
+    else
+        echo "python/ci.sh: $py has no venv/ensurepip; install python3-venv" >&2
+        exit 1
+    fi
+fi
+
+echo "python/ci.sh: virtual environment $venv ($("$py" --version))"
+rm -rf "$venv"
+"$py" -m venv "$venv"
+vpy="$venv/bin/python"
+"$vpy" -m pip install --quiet --disable-pip-version-check maturin numpy pytest
+
+echo "python/ci.sh: maturin build --release"
+rm -rf "$here/target/wheels-ci"
+(cd "$here" && "$venv/bin/maturin" build --release --quiet --out "$here/target/wheels-ci")
+wheel=$(ls "$here"/target/wheels-ci/hmd-*.whl)
+"$vpy" -m pip install --quiet --disable-pip-version-check --force-reinstall --no-deps "$wheel"
+
+# Run from tests/ so that the source folder python/hmd cannot shadow the installed wheel.
+cd "$here/tests"
+"$vpy" -c 'import hmd, sys; print("python/ci.sh: testing", hmd.__file__); sys.exit("hmd/ source folder imported instead of the wheel" if "site-packages" not in hmd.__file__ else 0)'
+"$vpy" -m pytest -q -p no:cacheprovider .
