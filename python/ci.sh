@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Builds the hmd wheel with maturin in a fresh virtual environment (maturin, numpy and
-# pytest from the package index), installs it and runs the pytest suite. Exits non-zero
+# Builds the hmd wheel with maturin in a fresh virtual environment (maturin, numpy,
+# pytest and mypy from the package index), installs it, checks the type stubs against
+# the compiled module (mypy stubtest) and runs the pytest suite. Exits non-zero
 # on any failure. Usage: bash python/ci.sh   (from anywhere; PYTHON=python3.X to choose)
 set -euo pipefail
 
@@ -28,7 +29,7 @@ echo "python/ci.sh: virtual environment $venv ($("$py" --version))"
 rm -rf "$venv"
 "$py" -m venv "$venv"
 vpy="$venv/bin/python"
-"$vpy" -m pip install --quiet --disable-pip-version-check maturin numpy pytest
+"$vpy" -m pip install --quiet --disable-pip-version-check maturin numpy pytest mypy
 
 echo "python/ci.sh: maturin build --release"
 rm -rf "$here/target/wheels-ci"
@@ -39,4 +40,6 @@ wheel=$(ls "$here"/target/wheels-ci/hmd-*.whl)
 # Run from tests/ so that the source folder python/hmd cannot shadow the installed wheel.
 cd "$here/tests"
 "$vpy" -c 'import hmd, sys; print("python/ci.sh: testing", hmd.__file__); sys.exit("hmd/ source folder imported instead of the wheel" if "site-packages" not in hmd.__file__ else 0)'
+# The type stubs (hmd/__init__.pyi) match the compiled module.
+"$vpy" -m mypy.stubtest hmd
 "$vpy" -m pytest -q -p no:cacheprovider .

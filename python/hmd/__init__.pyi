@@ -1,13 +1,30 @@
 """Type stubs of the hmd package (closed-form IK of 3C chains on the hyper-state)."""
 
-from typing import List, Optional, Sequence, Tuple, Union
+from typing import List, Optional, Sequence, Tuple, Union, final
 
 import numpy as np
 import numpy.typing as npt
 
-ArrayLike = npt.ArrayLike
-F64Array = npt.NDArray[np.float64]
-U32Array = npt.NDArray[np.uint32]
+from typing_extensions import TypeAlias
+
+_ArrayLike: TypeAlias = npt.ArrayLike
+_F64Array: TypeAlias = npt.NDArray[np.float64]
+_U32Array: TypeAlias = npt.NDArray[np.uint32]
+
+__all__ = [
+    "Line",
+    "Chain3C",
+    "hyper_state_from_pose_derivatives",
+    "pose_derivatives_from_hyper_state",
+    "paper_example",
+    "valid",
+    "REACHABLE",
+    "REGULAR",
+    "NONDEGENERATE",
+    "FINITE",
+    "VALID",
+    "MAX_ORDER",
+]
 
 REACHABLE: int
 """Status bit 0: the Main Theorem's (21) holds, c^2 <= a^2 + b^2 on real parts."""
@@ -22,6 +39,7 @@ VALID: int
 MAX_ORDER: int
 """The largest supported order (10); K = order + 1 coefficients."""
 
+@final
 class Line:
     """A line of space (unit dual vector direction + eps0 moment), a joint axis.
 
@@ -32,12 +50,12 @@ class Line:
     a moment not orthogonal to the direction, or both moment and point given.
     """
 
-    def __init__(
-        self,
-        direction: ArrayLike,
-        moment: Optional[ArrayLike] = None,
-        point: Optional[ArrayLike] = None,
-    ) -> None: ...
+    def __new__(
+        cls,
+        direction: _ArrayLike,
+        moment: Optional[_ArrayLike] = None,
+        point: Optional[_ArrayLike] = None,
+    ) -> "Line": ...
     @property
     def direction(self) -> Tuple[float, float, float]:
         """The unit direction."""
@@ -46,21 +64,22 @@ class Line:
         """The moment about the origin."""
     def closest_point(self) -> Tuple[float, float, float]:
         """The point of the line closest to the origin."""
-    def __eq__(self, other: object) -> bool: ...
+    def __eq__(self, other: object, /) -> bool: ...
 
+@final
 class Chain3C:
     """A chain of three cylindrical joints given by their lines, base to tip (Eq. 17).
 
     Raises ValueError when consecutive axes are parallel, or for anything but 3 lines.
     """
 
-    def __init__(self, lines: Sequence[Line]) -> None: ...
+    def __new__(cls, lines: Sequence[Line]) -> "Chain3C": ...
     @property
     def lines(self) -> List[Line]:
         """The joint lines, base to tip."""
     def ik(
-        self, targets: ArrayLike, order: Optional[int] = None, check: bool = True
-    ) -> Tuple[F64Array, U32Array]:
+        self, targets: _ArrayLike, order: Optional[int] = None, check: bool = True
+    ) -> Tuple[_F64Array, _U32Array]:
         """Closed-form inverse kinematics on the hyper-state, both branches.
 
         targets: [..., 3, 3, 2, K] (row, column, re/du, Taylor coefficient).
@@ -72,17 +91,17 @@ class Chain3C:
         Returns (joints [..., 2, 3, 2, K], status [..., 2] uint32); branch 0 is the
         paper's primary solution; valid(status) masks the valid branches.
         """
-    def fk(self, joints: ArrayLike) -> F64Array:
+    def fk(self, joints: _ArrayLike) -> _F64Array:
         """Forward kinematics: joints [..., 3, 2, K] to the target [..., 3, 3, 2, K]."""
 
-def hyper_state_from_pose_derivatives(poses: ArrayLike) -> F64Array:
+def hyper_state_from_pose_derivatives(poses: _ArrayLike) -> _F64Array:
     """Targets [..., 3, 3, 2, K] from pose derivatives [..., K, 4, 4] (g, g', g'', ...)."""
 
-def pose_derivatives_from_hyper_state(target: ArrayLike) -> F64Array:
+def pose_derivatives_from_hyper_state(target: _ArrayLike) -> _F64Array:
     """Pose derivatives [..., K, 4, 4] from valid targets [..., 3, 3, 2, K]."""
 
-def paper_example() -> Tuple[List[Line], F64Array]:
+def paper_example() -> Tuple[List[Line], _F64Array]:
     """The paper's lines (Fig. 1, u2's moment corrected) and order-3 target [3, 3, 2, 4]."""
 
-def valid(status: Union[U32Array, ArrayLike]) -> npt.NDArray[np.bool_]:
+def valid(status: Union[_U32Array, _ArrayLike]) -> npt.NDArray[np.bool_]:
     """Mask of the branches with every status bit set."""
