@@ -91,6 +91,9 @@ class Chain3C:
         Returns (joints [..., 2, 3, 2, K], status [..., 2] uint32); branch 0 is the
         paper's primary solution; valid(status) masks the valid branches.
         """
+    def conditioning(self, targets: _ArrayLike) -> _F64Array:
+        """[..., 2]: d / sqrt(a^2 + b^2) (0 at singular targets) and |u1 x R u3| (0 at
+        degenerate targets), from each target's pose; NaN for non-finite targets."""
     def fk(self, joints: _ArrayLike) -> _F64Array:
         """Forward kinematics: joints [..., 3, 2, K] to the target [..., 3, 3, 2, K]."""
 

@@ -474,6 +474,49 @@ impl PyChain {
         PyTuple::new(py, [joints.into_any(), status.into_any()])
     }
 
+    /// How well conditioned the inverse is at each target, from its pose (real parts).
+    ///
+    /// targets: [..., 3, 3, 2, K] as for ik; the pose (eps^0 coefficients) must be
+    ///     orthogonal and proper (else ValueError); a target with a non-finite
+    ///     coefficient gets NaN.
+    ///
+    /// Returns float64 [..., 2]: [..., 0] = d / sqrt(a^2 + b^2) (Eq. 25-29), 0 at a singular
+    /// target where the branches coincide; [..., 1] = |u1 x R u3| (22), 0 at a degenerate
+    /// target. Both in [0, 1]; near 0 the higher-order coefficients lose accuracy roughly
+    /// by a factor 1 / value per order.
+    fn conditioning<'py>(
+        &self,
+        py: Python<'py>,
+        targets: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let arr = f64_array(targets, "targets")?;
+        let (batch, kin) = split_shape(
+            "targets",
+            arr.shape(),
+            &[Some(3), Some(3), Some(2), None],
+            "(..., 3, 3, 2, K) (row, column, re/du, coefficient)",
+        )?;
+        check_k("targets", kin)?;
+        let n: usize = batch.iter().product();
+        let ro = arr.readonly();
+        let data = c_order_data(&ro);
+        let chain = self.inner;
+        let (out, res) = py.detach(|| {
+            let mut out = vec![0.0; n * 2];
+            let res = conditioning_many(&chain, &data, kin, &mut out);
+            (out, res)
+        });
+        if let Err((i, e)) = res {
+            return Err(value_error(format!(
+                "{}: {e}",
+                batch_index("targets", &batch, i)
+            )));
+        }
+        let mut shape = batch;
+        shape.push(2);
+        PyArray1::from_vec(py, out).reshape(shape)
+    }
+
     /// Forward kinematics on the hyper-state (Eq. 17).
     ///
     /// joints: float64 array [..., 3, 2, K] (joint, re = angle / du = translation,
@@ -506,6 +549,27 @@ impl PyChain {
         shape.extend_from_slice(&[3, 3, 2, k]);
         PyArray1::from_vec(py, out).reshape(shape)
     }
+}
+
+/// Conditioning of each target (the pose, eps^0 coefficients): `[regular, nondegenerate]`,
+/// NaN for a target with a non-finite coefficient.
+fn conditioning_many(
+    chain: &Chain3C<f64>,
+    targets: &[f64],
+    kin: usize,
+    out: &mut [f64],
+) -> Result<(), (usize, TargetError)> {
+    for (i, o) in out.chunks_exact_mut(2).enumerate() {
+        let t = &targets[i * 18 * kin..(i + 1) * 18 * kin];
+        if !t.iter().all(|x| x.is_finite()) {
+            o.fill(f64::NAN);
+            continue;
+        }
+        let pose = HyperState::<1>::from_tensor(read_tensor::<1>(t, kin)).map_err(|e| (i, e))?;
+        let c = chain.conditioning(&pose);
+        o.copy_from_slice(&[c.regular, c.nondegenerate]);
+    }
+    Ok(())
 }
 
 /// Hyper-states from pose derivatives (Eq. 3-6).

@@ -211,6 +211,20 @@ def test_unreachable_target_is_a_status(paper):
     assert found, "no unreachable rotation about z for the paper's chain"
 
 
+def test_conditioning_errors_and_nan(paper):
+    chain, target = paper
+    batch = np.stack([target, target])
+    batch[1, 0, 0, 1, 2] = np.nan
+    c = chain.conditioning(batch)
+    assert c.shape == (2, 2) and np.isnan(c[1]).all() and np.all((c[0] > 0) & (c[0] <= 1))
+    bad = batch[:1].copy()
+    bad[0, 0, 0, 0, 0] = 2.0
+    with pytest.raises(ValueError, match=r"^targets\[0\]: target is not orthogonal"):
+        chain.conditioning(bad)
+    with pytest.raises(ValueError, match="targets must have shape"):
+        chain.conditioning(np.zeros((3, 3, 4)))
+
+
 # ---- fk, conversions, valid ----------------------------------------------------------
 
 def test_fk_errors(paper):

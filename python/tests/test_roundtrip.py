@@ -33,6 +33,8 @@ def test_fk_then_ik_recovers_the_joints(order):
         assert joints.shape == (4, 2, 3, 2, k) and status.shape == (4, 2)
         d, nondeg = conditioning(chain, target[:, :, :, 0, 0])
         m = np.minimum(d, nondeg)
+        # Chain3C.conditioning agrees with this independent computation.
+        np.testing.assert_allclose(chain.conditioning(target), np.stack([d, nondeg], -1), rtol=0, atol=1e-12)
         # Every branch is valid away from the singular / degenerate sets themselves.
         assert np.all(hmd.valid(status) | (m[:, None] < 1e-4)), (status, m)
         tol = np.where(m >= 0.035 * k, TOL, 10 * TOL * (0.035 * k / m) ** (2 * k))
