@@ -1,23 +1,16 @@
 //! Emits kernels with the codegen library at build time:
 //! - C headers (paper arm order 3 with constant axes, order 2 with runtime axes) written to
-//!   OUT_DIR by `codegen::write_c_header`, compiled with `cc` (C99, -Wall -Wextra
+//!   OUT_DIR by `hmd_codegen::write_c_header`, compiled with `cc` (C99, -Wall -Wextra
 //!   -Wpedantic -Werror) behind non-inline wrappers and linked into this crate;
 //! - Rust kernels for orders 0..=6, constant and runtime axes, `include!`d by src/lib.rs.
 
-use codegen::{rust_source, write_c_header, write_if_changed, Axes, KernelSpec};
+use hmd_codegen::{rust_source, write_c_header, write_if_changed, Axes, KernelSpec};
 use hmd_runtime::Line;
 use std::path::PathBuf;
 
 fn paper_lines() -> [Line<f64>; 3] {
-    let text = include_str!("../examples/paper_example.json");
-    let v: serde_json::Value = serde_json::from_str(text).expect("paper_example.json parses");
-    let vec3 = |x: &serde_json::Value| -> [f64; 3] {
-        core::array::from_fn(|i| x[i].as_f64().expect("number"))
-    };
-    core::array::from_fn(|i| {
-        let a = &v["axes"][i];
-        Line::new(vec3(&a["direction"]), vec3(&a["moment"])).expect("unit line")
-    })
+    let p = hmd_test_kit::paper::example();
+    core::array::from_fn(|i| Line::new(p.directions[i], p.moments[i]).expect("unit line"))
 }
 
 fn main() {

@@ -2,8 +2,8 @@
 //! line at -O2 -fno-math-errno contain no conditional jump and no call to an allocator.
 
 mod common;
-use codegen::{c_header, emit_c_fn, Axes, ScalarType, Tracer};
 use common::*;
+use hmd_codegen::{c_header, emit_c_fn, Axes, ScalarType, Tracer};
 use hmd_runtime::Real;
 use std::path::PathBuf;
 use std::process::Command;
@@ -50,39 +50,14 @@ fn disassemble(dir: &std::path::Path, name: &str, source: &str) -> String {
 
 /// Asserts no conditional jump and no allocator reference; returns (instructions, calls).
 fn check_straight_line(what: &str, asm: &str) -> (usize, Vec<String>) {
-    let mut instructions = 0;
-    let mut calls = Vec::new();
-    for line in asm.lines() {
-        let fields: Vec<&str> = line.split('\t').collect();
-        if fields.len() >= 3 {
-            instructions += 1;
-            let mnemonic = fields[2].split_whitespace().next().unwrap_or("");
-            assert!(
-                !(mnemonic.starts_with('j') && mnemonic != "jmp"),
-                "{what}: conditional jump: {line}"
-            );
-            assert!(
-                !mnemonic.starts_with("loop"),
-                "{what}: loop instruction: {line}"
-            );
-        }
-        for f in ["malloc", "calloc", "realloc", "free"] {
-            assert!(
-                !line.contains(&format!("<{f}")) && !line.contains(&format!(" {f}-")),
-                "{what}: reference to {f}: {line}"
-            );
-        }
-        if line.contains("R_X86_64_PLT32") {
-            if let Some(sym) = line.split_whitespace().last() {
-                calls.push(sym.split('-').next().unwrap().to_string());
-            }
-        }
-    }
+    let d = hmd_test_kit::straight_line::disassembly_violations(asm);
+    assert!(d.violations.is_empty(), "{what}: {:#?}", d.violations);
     assert!(
-        instructions > 50,
-        "{what}: the disassembly looks empty ({instructions} instructions)"
+        d.instructions > 50,
+        "{what}: the disassembly looks empty ({} instructions)",
+        d.instructions
     );
-    (instructions, calls)
+    (d.instructions, d.calls)
 }
 
 #[test]
@@ -169,15 +144,15 @@ fn comparisons_finite_and_select_compile_branch_free() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
-fn f64_(x: f64) -> codegen::Sym {
-    codegen::Sym::from_f64(x)
+fn f64_(x: f64) -> hmd_codegen::Sym {
+    hmd_codegen::Sym::from_f64(x)
 }
 
 #[test]
 fn generated_rust_has_no_branches_and_no_allocation() {
     let dir = tmp_dir("rust-objdump");
     for (tag, axes) in [("c", Axes::Constant(paper_lines())), ("r", Axes::Runtime)] {
-        let src = codegen::rust_source(&spec(2, axes)).unwrap();
+        let src = hmd_codegen::rust_source(&spec(2, axes)).unwrap();
         let rs = dir.join(format!("k{tag}.rs"));
         let obj = dir.join(format!("k{tag}.o"));
         std::fs::write(&rs, src).unwrap();
