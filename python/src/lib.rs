@@ -8,7 +8,8 @@
 //!   status `[..., 2]` (`uint32`, DESIGN.md bits);
 //! - pose derivatives: `[..., K, 4, 4]` (`g, g', g'', ...`, homogeneous matrices).
 //!
-//! Every loop runs over flat contiguous `f64` buffers with the GIL released.
+//! Every loop runs over flat contiguous `f64` buffers with the GIL released (taken back
+//! every [`CHUNK`] targets to check for Ctrl-C).
 
 #![warn(missing_docs)]
 
@@ -268,6 +269,30 @@ fn poses_from_hyper_many<const K: usize>(
     Ok(())
 }
 
+/// Targets per stretch without the GIL: between stretches the GIL is taken back to check
+/// for signals, so that Ctrl-C interrupts a long batch with KeyboardInterrupt.
+const CHUNK: usize = 1 << 14;
+
+/// Runs `f` over `0..n` in stretches of [`CHUNK`] with the GIL released; stops at the
+/// first error of `f` (returned inside `Ok`) or at a pending signal (`Err`).
+fn chunked<E: Send>(
+    py: Python<'_>,
+    n: usize,
+    mut f: impl FnMut(std::ops::Range<usize>) -> Result<(), E> + Send,
+) -> PyResult<Result<(), E>> {
+    let mut start = 0;
+    while start < n {
+        let end = (start + CHUNK).min(n);
+        let r = py.detach(|| f(start..end));
+        if r.is_err() {
+            return Ok(r);
+        }
+        py.check_signals()?;
+        start = end;
+    }
+    Ok(Ok(()))
+}
+
 /// A `[f64; 3]` from a sequence of three real numbers.
 fn vec3(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<[f64; 3]> {
     let arr = f64_array(obj, name)?;
@@ -450,15 +475,22 @@ impl PyChain {
         let ro = arr.readonly();
         let data = c_order_data(&ro);
         let chain = self.inner;
-        let (joints, status, res) = py.detach(|| {
-            let mut joints = vec![0.0; n * 12 * k];
-            let mut status = vec![0u32; n * 2];
-            let res = with_k!(
+        let mut joints = vec![0.0; n * 12 * k];
+        let mut status = vec![0u32; n * 2];
+        let res = chunked(py, n, |r| {
+            with_k!(
                 k,
-                ik_many(&chain, &data, kin, check, &mut joints, &mut status)
-            );
-            (joints, status, res)
-        });
+                ik_many(
+                    &chain,
+                    &data[r.start * 18 * kin..r.end * 18 * kin],
+                    kin,
+                    check,
+                    &mut joints[r.start * 12 * k..r.end * 12 * k],
+                    &mut status[r.start * 2..r.end * 2],
+                )
+            )
+            .map_err(|(i, e)| (r.start + i, e))
+        })?;
         if let Err((i, e)) = res {
             return Err(value_error(format!(
                 "{}: {e} (pass check=False to solve unvalidated targets)",
@@ -501,11 +533,16 @@ impl PyChain {
         let ro = arr.readonly();
         let data = c_order_data(&ro);
         let chain = self.inner;
-        let (out, res) = py.detach(|| {
-            let mut out = vec![0.0; n * 2];
-            let res = conditioning_many(&chain, &data, kin, &mut out);
-            (out, res)
-        });
+        let mut out = vec![0.0; n * 2];
+        let res = chunked(py, n, |r| {
+            conditioning_many(
+                &chain,
+                &data[r.start * 18 * kin..r.end * 18 * kin],
+                kin,
+                &mut out[r.start * 2..r.end * 2],
+            )
+            .map_err(|(i, e)| (r.start + i, e))
+        })?;
         if let Err((i, e)) = res {
             return Err(value_error(format!(
                 "{}: {e}",
@@ -540,11 +577,19 @@ impl PyChain {
         let ro = arr.readonly();
         let data = c_order_data(&ro);
         let chain = self.inner;
-        let out = py.detach(|| {
-            let mut out = vec![0.0; n * 18 * k];
-            with_k!(k, fk_many(&chain, &data, &mut out));
-            out
-        });
+        let mut out = vec![0.0; n * 18 * k];
+        let done: Result<(), ()> = chunked(py, n, |r| {
+            with_k!(
+                k,
+                fk_many(
+                    &chain,
+                    &data[r.start * 6 * k..r.end * 6 * k],
+                    &mut out[r.start * 18 * k..r.end * 18 * k],
+                )
+            );
+            Ok(())
+        })?;
+        debug_assert!(done.is_ok());
         let mut shape = batch;
         shape.extend_from_slice(&[3, 3, 2, k]);
         PyArray1::from_vec(py, out).reshape(shape)
@@ -600,11 +645,17 @@ fn hyper_state_from_pose_derivatives<'py>(
     let n: usize = batch.iter().product();
     let ro = arr.readonly();
     let data = c_order_data(&ro);
-    let (out, res) = py.detach(|| {
-        let mut out = vec![0.0; n * 18 * k];
-        let res = with_k!(k, hyper_from_poses_many(&data, &mut out));
-        (out, res)
-    });
+    let mut out = vec![0.0; n * 18 * k];
+    let res = chunked(py, n, |r| {
+        with_k!(
+            k,
+            hyper_from_poses_many(
+                &data[r.start * 16 * k..r.end * 16 * k],
+                &mut out[r.start * 18 * k..r.end * 18 * k],
+            )
+        )
+        .map_err(|(i, e)| (r.start + i, e))
+    })?;
     if let Err((i, e)) = res {
         return Err(value_error(format!(
             "{}: {e}",
@@ -638,11 +689,17 @@ fn pose_derivatives_from_hyper_state<'py>(
     let n: usize = batch.iter().product();
     let ro = arr.readonly();
     let data = c_order_data(&ro);
-    let (out, res) = py.detach(|| {
-        let mut out = vec![0.0; n * 16 * k];
-        let res = with_k!(k, poses_from_hyper_many(&data, &mut out));
-        (out, res)
-    });
+    let mut out = vec![0.0; n * 16 * k];
+    let res = chunked(py, n, |r| {
+        with_k!(
+            k,
+            poses_from_hyper_many(
+                &data[r.start * 18 * k..r.end * 18 * k],
+                &mut out[r.start * 16 * k..r.end * 16 * k],
+            )
+        )
+        .map_err(|(i, e)| (r.start + i, e))
+    })?;
     if let Err((i, e)) = res {
         return Err(value_error(format!(
             "{}: {e}",

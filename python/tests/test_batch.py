@@ -66,3 +66,27 @@ def test_gil_is_released_during_ik():
     lo, hi = start + 0.25 * (end - start), end - 0.25 * (end - start)
     inside = sum(lo < t < hi for t in ticks)
     assert inside > 100, f"main thread ran {inside} times during {end - start:.3f} s of ik"
+
+
+def test_ctrl_c_interrupts_a_long_batch():
+    # The GIL is taken back every 2^14 targets to check for signals: a KeyboardInterrupt
+    # during a batch of 6 such stretches stops it after about one.
+    import _thread
+
+    rng = np.random.default_rng(10)
+    chain = random_chain(rng)
+    targets = chain.fk(random_joints(rng, 4, n=6 * 2**14))
+    t0 = time.perf_counter()
+    chain.ik(targets)
+    full = time.perf_counter() - t0
+    timer = threading.Timer(0.01, _thread.interrupt_main)
+    t0 = time.perf_counter()
+    timer.start()
+    try:
+        chain.ik(targets)
+        raise AssertionError("ik finished without KeyboardInterrupt")
+    except KeyboardInterrupt:
+        interrupted = time.perf_counter() - t0
+    finally:
+        timer.join()
+    assert interrupted < 0.75 * full, (interrupted, full)
