@@ -73,6 +73,15 @@ fn f64_array<'py>(obj: &Bound<'py, PyAny>, name: &str) -> PyResult<Bound<'py, Py
     Ok(arr.cast_into::<PyArrayDyn<f64>>()?)
 }
 
+/// A shared borrow of the array (numpy's borrow checking), an error instead of a panic
+/// when Rust code elsewhere holds it mutably.
+fn readonly<'py>(
+    arr: &Bound<'py, PyArrayDyn<f64>>,
+) -> PyResult<numpy::PyReadonlyArrayDyn<'py, f64>> {
+    arr.try_readonly()
+        .map_err(|e| value_error(format!("cannot read the array: {e}")))
+}
+
 /// The array's data in C order: borrowed when contiguous, else copied once.
 fn c_order_data<'a>(arr: &'a numpy::PyReadonlyArrayDyn<'_, f64>) -> Cow<'a, [f64]> {
     // `as_slice` also accepts Fortran-contiguous arrays, whose memory order is not C order.
@@ -296,7 +305,7 @@ fn chunked<E: Send>(
 /// A `[f64; 3]` from a sequence of three real numbers.
 fn vec3(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<[f64; 3]> {
     let arr = f64_array(obj, name)?;
-    let ro = arr.readonly();
+    let ro = readonly(&arr)?;
     let data = c_order_data(&ro);
     if arr.shape() != [3] {
         return Err(value_error(format!(
@@ -472,7 +481,7 @@ impl PyChain {
             }
         };
         let n: usize = batch.iter().product();
-        let ro = arr.readonly();
+        let ro = readonly(&arr)?;
         let data = c_order_data(&ro);
         let chain = self.inner;
         let mut joints = vec![0.0; n * 12 * k];
@@ -530,7 +539,7 @@ impl PyChain {
         )?;
         check_k("targets", kin)?;
         let n: usize = batch.iter().product();
-        let ro = arr.readonly();
+        let ro = readonly(&arr)?;
         let data = c_order_data(&ro);
         let chain = self.inner;
         let mut out = vec![0.0; n * 2];
@@ -574,7 +583,7 @@ impl PyChain {
         )?;
         check_k("joints", k)?;
         let n: usize = batch.iter().product();
-        let ro = arr.readonly();
+        let ro = readonly(&arr)?;
         let data = c_order_data(&ro);
         let chain = self.inner;
         let mut out = vec![0.0; n * 18 * k];
@@ -643,7 +652,7 @@ fn hyper_state_from_pose_derivatives<'py>(
     };
     check_k("poses", k)?;
     let n: usize = batch.iter().product();
-    let ro = arr.readonly();
+    let ro = readonly(&arr)?;
     let data = c_order_data(&ro);
     let mut out = vec![0.0; n * 18 * k];
     let res = chunked(py, n, |r| {
@@ -687,7 +696,7 @@ fn pose_derivatives_from_hyper_state<'py>(
     )?;
     check_k("target", k)?;
     let n: usize = batch.iter().product();
-    let ro = arr.readonly();
+    let ro = readonly(&arr)?;
     let data = c_order_data(&ro);
     let mut out = vec![0.0; n * 16 * k];
     let res = chunked(py, n, |r| {
@@ -769,7 +778,7 @@ fn _ik_loop_seconds(
     )?;
     check_k("targets", k)?;
     let n: usize = batch.iter().product();
-    let ro = targets.readonly();
+    let ro = readonly(targets)?;
     let data = c_order_data(&ro);
     let chain = chain.inner;
     let best = py.detach(|| {
