@@ -128,10 +128,13 @@ def main():
           f"Python {platform.python_version()}, NumPy {np.__version__}, {platform.machine()}")
 
     us = 1e6 / n
-    t_py = best_of(lambda: chain.ik(targets), args.repeats) * us
-    t_py_nc = best_of(lambda: chain.ik(targets, check=False), args.repeats) * us
-    t_rs = _hmd._ik_loop_seconds(chain, targets, args.repeats, True) * 1e6
-    t_rs_nc = _hmd._ik_loop_seconds(chain, targets, args.repeats, False) * 1e6
+    # The Python call and the Rust loop alternate, so that load changes hit both alike.
+    t_py = t_py_nc = t_rs = t_rs_nc = math.inf
+    for _ in range(args.repeats):
+        t_py = min(t_py, best_of(lambda: chain.ik(targets), 1) * us)
+        t_rs = min(t_rs, _hmd._ik_loop_seconds(chain, targets, 1, True) * 1e6)
+        t_py_nc = min(t_py_nc, best_of(lambda: chain.ik(targets, check=False), 1) * us)
+        t_rs_nc = min(t_rs_nc, _hmd._ik_loop_seconds(chain, targets, 1, False) * 1e6)
     m = min(args.single, n)
     one = [targets[i] for i in range(m)]
     t_single = best_of(lambda: [chain.ik(t) for t in one], max(1, args.repeats // 2)) * 1e6 / m
