@@ -137,7 +137,7 @@ def test_non_contiguous_inputs(paper):
     assert not strided.flags.c_contiguous
     fortran = np.asfortranarray(target)
     batch = np.stack([target, target * np.nan, target])[::-1]
-    assert not batch.flags.c_contiguous or batch.strides[0] < 0
+    assert batch.strides[0] < 0 and not batch.flags.c_contiguous
     readonly = target.copy()
     readonly.flags.writeable = False
     for t in (strided, fortran, readonly):
@@ -196,8 +196,8 @@ def test_improper_target_is_an_error(paper):
 
 def test_unreachable_target_is_a_status(paper):
     chain, _ = paper
-    # The identity pose moved far along u1 x u2 ... any pose the chain cannot reach:
-    # search rotations about z until one violates c^2 <= a^2 + b^2 (Eq. 21).
+    # A pose the chain cannot reach: rotations about z (at the origin) until one
+    # violates c^2 <= a^2 + b^2 (Eq. 21); its branches are flagged, not raised.
     found = False
     for th in np.linspace(0, np.pi, 181):
         t = np.zeros((3, 3, 2, 1))
