@@ -61,7 +61,7 @@ impl fmt::Display for ChainError {
     }
 }
 
-impl std::error::Error for ChainError {}
+impl core::error::Error for ChainError {}
 
 /// The raw output of the inverse kernel: both branches and their status as scalars.
 #[repr(C)]

@@ -266,57 +266,105 @@ impl<const K: usize> Mul<Hmd<f64, K>> for f64 {
 
 assign_ops!(Hmd);
 
-/// A coefficient in the paper's print style: 9 decimals, trailing zeros dropped.
-fn coefficient(x: f64) -> String {
-    let s = format!("{:.9}", x);
-    let s = if s.contains('.') {
-        s.trim_end_matches('0').trim_end_matches('.').to_string()
-    } else {
-        s
-    };
-    if s == "-0" {
-        "0".to_string()
-    } else {
-        s
+/// A stack buffer for one formatted coefficient (no allocation): `{:.9}` of any finite
+/// `f64` is at most 1 + 309 + 1 + 9 = 320 bytes; `inf` and `NaN` are shorter.
+struct CoefficientText {
+    bytes: [u8; 328],
+    len: usize,
+}
+
+impl fmt::Write for CoefficientText {
+    fn write_str(&mut self, s: &str) -> fmt::Result {
+        let end = self.len + s.len();
+        let dst = self.bytes.get_mut(self.len..end).ok_or(fmt::Error)?;
+        dst.copy_from_slice(s.as_bytes());
+        self.len = end;
+        Ok(())
     }
 }
 
-/// A multidual number in the paper's print style: `3.141592654 + 6*eps - 1*eps^2`.
-fn series(c: &[f64]) -> Option<String> {
-    let mut out = String::new();
-    for (k, &x) in c.iter().enumerate() {
-        let v = coefficient(x);
-        if v == "0" {
-            continue;
-        }
-        let (neg, mag) = match v.strip_prefix('-') {
-            Some(m) => (true, m.to_string()),
-            None => (false, v),
-        };
-        let term = match k {
-            0 => mag,
-            1 => format!("{mag}*eps"),
-            _ => format!("{mag}*eps^{k}"),
-        };
-        if out.is_empty() {
-            if neg {
-                out.push('-');
-            }
-        } else {
-            out.push_str(if neg { " - " } else { " + " });
-        }
-        out.push_str(&term);
+impl CoefficientText {
+    /// The text written so far (whole `str`s only, so always UTF-8).
+    fn as_str(&self) -> &str {
+        core::str::from_utf8(&self.bytes[..self.len]).unwrap_or("")
     }
-    (!out.is_empty()).then_some(out)
+}
+
+/// A coefficient in the paper's print style: 9 decimals, trailing zeros dropped, `-0`
+/// printed as `0`. Calls `with` on the text (kept on the stack).
+fn with_coefficient<R>(x: f64, with: impl FnOnce(&str) -> R) -> Result<R, fmt::Error> {
+    let mut text = CoefficientText {
+        bytes: [0; 328],
+        len: 0,
+    };
+    fmt::write(&mut text, format_args!("{:.9}", x))?;
+    let s = text.as_str();
+    let s = if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.')
+    } else {
+        s
+    };
+    Ok(with(if s == "-0" { "0" } else { s }))
+}
+
+/// Whether every coefficient prints as `0` (the series prints nothing).
+fn series_is_zero(c: &[f64]) -> Result<bool, fmt::Error> {
+    for &x in c {
+        if !with_coefficient(x, |v| v == "0")? {
+            return Ok(false);
+        }
+    }
+    Ok(true)
+}
+
+/// Writes a multidual number in the paper's print style: `3.141592654 + 6*eps - 1*eps^2`
+/// (nothing for a series whose coefficients all print as `0`).
+fn write_series(c: &[f64], f: &mut fmt::Formatter<'_>) -> fmt::Result {
+    let mut first = true;
+    for (k, &x) in c.iter().enumerate() {
+        with_coefficient(x, |v| {
+            if v == "0" {
+                return Ok(());
+            }
+            let (neg, mag) = match v.strip_prefix('-') {
+                Some(m) => (true, m),
+                None => (false, v),
+            };
+            if first {
+                if neg {
+                    f.write_str("-")?;
+                }
+            } else {
+                f.write_str(if neg { " - " } else { " + " })?;
+            }
+            first = false;
+            match k {
+                0 => f.write_str(mag),
+                1 => write!(f, "{mag}*eps"),
+                _ => write!(f, "{mag}*eps^{k}"),
+            }
+        })??;
+    }
+    Ok(())
 }
 
 /// Formats as the paper prints (Fig. 1, 2): `(3.141592654 + 6*eps) + eps0*(-1 - 12*eps)`.
 fn paper_style(re: &[f64], du: &[f64], f: &mut fmt::Formatter<'_>) -> fmt::Result {
-    match (series(re), series(du)) {
-        (None, None) => write!(f, "0"),
-        (Some(r), None) => write!(f, "{r}"),
-        (None, Some(d)) => write!(f, "eps0*({d})"),
-        (Some(r), Some(d)) => write!(f, "({r}) + eps0*({d})"),
+    match (series_is_zero(re)?, series_is_zero(du)?) {
+        (true, true) => f.write_str("0"),
+        (false, true) => write_series(re, f),
+        (true, false) => {
+            f.write_str("eps0*(")?;
+            write_series(du, f)?;
+            f.write_str(")")
+        }
+        (false, false) => {
+            f.write_str("(")?;
+            write_series(re, f)?;
+            f.write_str(") + eps0*(")?;
+            write_series(du, f)?;
+            f.write_str(")")
+        }
     }
 }
 
@@ -336,9 +384,10 @@ impl<const K: usize> fmt::Display for Hmd<f32, K> {
 
 impl<const K: usize> fmt::Display for Multidual<f64, K> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match series(&self.c) {
-            Some(s) => write!(f, "{s}"),
-            None => write!(f, "0"),
+        if series_is_zero(&self.c)? {
+            f.write_str("0")
+        } else {
+            write_series(&self.c, f)
         }
     }
 }
@@ -346,6 +395,7 @@ impl<const K: usize> fmt::Display for Multidual<f64, K> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::string::ToString;
 
     #[test]
     fn prints_like_the_paper() {

@@ -80,7 +80,7 @@ impl fmt::Display for TargetError {
     }
 }
 
-impl std::error::Error for TargetError {}
+impl core::error::Error for TargetError {}
 
 impl<T: Real, const K: usize> DualTensor<T, K> {
     /// The orthogonal HMD tensor `(I + eps0 rho x) R` (Eq. 5, 13) from multidual rotation

@@ -36,9 +36,32 @@
 //! Every algorithm is generic over [`Real`], so the same code runs over `f64`, `f32` and
 //! the symbolic scalar of the `hmd-codegen` crate, which traces it into straight-line kernels.
 //! Nothing here allocates: numbers, vectors and tensors are fixed-size arrays.
+//!
+//! # Without the standard library
+//!
+//! The crate is `#![no_std]`; its default feature `std` links the standard library and
+//! takes the float functions of [`Real`] for `f64` and `f32` (`sqrt`, `sin`, `cos`,
+//! `atan2`, `exp`, `ln`, `abs`) from std's inherent methods. With
+//! `default-features = false` it needs only `core` and takes them from the
+//! [`libm`](https://docs.rs/libm) crate (nalgebra likewise, through its `libm` feature),
+//! for firmware and other targets without std:
+//!
+//! ```toml
+//! hmd-runtime = { version = "0.1", default-features = false }
+//! ```
+//!
+//! The API is the same in both builds; nothing in it allocates, and the error types
+//! implement `core::error::Error` in both. The results can differ in the last unit in
+//! the last place between the two builds, because libm's functions are not the platform's
+//! (std's). Status bits, tolerances and the printed form (`Display`) are the same.
 
+#![no_std]
 #![warn(missing_docs)]
 #![forbid(unsafe_code)]
+
+// The library itself uses only `core`; unit tests are std binaries either way.
+#[cfg(any(feature = "std", test))]
+extern crate std;
 
 mod axes;
 mod chain;

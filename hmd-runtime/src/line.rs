@@ -52,7 +52,7 @@ impl fmt::Display for LineError {
     }
 }
 
-impl std::error::Error for LineError {}
+impl core::error::Error for LineError {}
 
 /// Euclidean length, scaled so that huge (or tiny) finite coordinates do not overflow.
 fn norm(v: [f64; 3]) -> f64 {

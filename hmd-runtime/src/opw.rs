@@ -4,6 +4,7 @@
 //!
 //! Conventions, branch slots and status rules: see [`OpwArm`].
 
+use crate::real::f64_fns;
 use crate::{residual, DualTensor, Hmd, HyperState, LengthError, Line, Multidual, Real, Status};
 use core::f64::consts::PI;
 use core::fmt;
@@ -24,7 +25,10 @@ pub const OPW_LENGTH_TOL: f64 = 1e-9;
 /// The smallest conditioning measure `m` (REGULAR, NONDEGENERATE) accepted at order
 /// `n`: `(OPW_ERROR_GAIN eps / OPW_ACCURACY)^(1 / (n + 1))`.
 pub fn opw_min_conditioning(order: usize) -> f64 {
-    (OPW_ERROR_GAIN * f64::EPSILON / OPW_ACCURACY).powf(1.0 / (order as f64 + 1.0))
+    f64_fns::powf(
+        OPW_ERROR_GAIN * f64::EPSILON / OPW_ACCURACY,
+        1.0 / (order as f64 + 1.0),
+    )
 }
 
 /// The seven lengths of an OPW arm (Brandstötter et al. 2014, Fig. 2).
@@ -138,7 +142,7 @@ impl fmt::Display for OpwError {
     }
 }
 
-impl std::error::Error for OpwError {}
+impl core::error::Error for OpwError {}
 
 /// An OPW arm: lengths, joint offsets and sign corrections. Joint values relate to the
 /// model angles of the paper by `q = sign * joint - offset`.
@@ -362,7 +366,7 @@ impl fmt::Display for OpwIkError {
     }
 }
 
-impl std::error::Error for OpwIkError {}
+impl core::error::Error for OpwIkError {}
 
 /// All 8 branches of the OPW inverse, in the fixed slots of [`OpwArm`].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -688,12 +692,12 @@ impl OpwArm<f64> {
             }
         }
         // Every value is finite here, so the comparisons below are total.
-        let total: f64 = named.iter().map(|(_, x)| x.abs()).sum();
+        let total: f64 = named.iter().map(|(_, x)| f64_fns::abs(*x)).sum();
         let min = OPW_LENGTH_TOL * total;
         if p.c2 <= min {
             return Err(OpwError::NonPositiveC2 { c2: p.c2, min });
         }
-        if p.a2.hypot(p.c3) <= min {
+        if f64_fns::hypot(p.a2, p.c3) <= min {
             return Err(OpwError::ZeroForearm {
                 a2: p.a2,
                 c3: p.c3,
@@ -701,7 +705,7 @@ impl OpwArm<f64> {
             });
         }
         let offsets = offsets.map(|o| {
-            let w = o.rem_euclid(2.0 * PI);
+            let w = f64_fns::rem_euclid(o, 2.0 * PI);
             if w > PI {
                 w - 2.0 * PI
             } else {

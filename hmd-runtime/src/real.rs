@@ -67,8 +67,132 @@ pub trait Real:
     }
 }
 
+/// The float functions `Real` needs for `f64` and `f32`: std's inherent methods with the
+/// `std` feature, the `libm` crate without it (the two may differ in the last unit in the
+/// last place; the crate's documentation says so).
+macro_rules! float_fns {
+    ($t:ty, $sqrt:ident, $sin:ident, $cos:ident, $atan2:ident, $exp:ident, $ln:ident, $abs:ident, $hypot:ident, $pow:ident) => {
+        #[cfg(feature = "std")]
+        #[inline(always)]
+        pub(crate) fn sqrt(x: $t) -> $t {
+            <$t>::sqrt(x)
+        }
+        #[cfg(not(feature = "std"))]
+        #[inline(always)]
+        pub(crate) fn sqrt(x: $t) -> $t {
+            libm::$sqrt(x)
+        }
+        #[cfg(feature = "std")]
+        #[inline(always)]
+        pub(crate) fn sin(x: $t) -> $t {
+            <$t>::sin(x)
+        }
+        #[cfg(not(feature = "std"))]
+        #[inline(always)]
+        pub(crate) fn sin(x: $t) -> $t {
+            libm::$sin(x)
+        }
+        #[cfg(feature = "std")]
+        #[inline(always)]
+        pub(crate) fn cos(x: $t) -> $t {
+            <$t>::cos(x)
+        }
+        #[cfg(not(feature = "std"))]
+        #[inline(always)]
+        pub(crate) fn cos(x: $t) -> $t {
+            libm::$cos(x)
+        }
+        #[cfg(feature = "std")]
+        #[inline(always)]
+        pub(crate) fn atan2(y: $t, x: $t) -> $t {
+            <$t>::atan2(y, x)
+        }
+        #[cfg(not(feature = "std"))]
+        #[inline(always)]
+        pub(crate) fn atan2(y: $t, x: $t) -> $t {
+            libm::$atan2(y, x)
+        }
+        #[cfg(feature = "std")]
+        #[inline(always)]
+        pub(crate) fn exp(x: $t) -> $t {
+            <$t>::exp(x)
+        }
+        #[cfg(not(feature = "std"))]
+        #[inline(always)]
+        pub(crate) fn exp(x: $t) -> $t {
+            libm::$exp(x)
+        }
+        #[cfg(feature = "std")]
+        #[inline(always)]
+        pub(crate) fn ln(x: $t) -> $t {
+            <$t>::ln(x)
+        }
+        #[cfg(not(feature = "std"))]
+        #[inline(always)]
+        pub(crate) fn ln(x: $t) -> $t {
+            libm::$ln(x)
+        }
+        #[cfg(feature = "std")]
+        #[inline(always)]
+        pub(crate) fn abs(x: $t) -> $t {
+            <$t>::abs(x)
+        }
+        #[cfg(not(feature = "std"))]
+        #[inline(always)]
+        pub(crate) fn abs(x: $t) -> $t {
+            libm::$abs(x)
+        }
+        #[cfg(feature = "std")]
+        #[inline(always)]
+        #[allow(dead_code)] // used for f64 only
+        pub(crate) fn hypot(x: $t, y: $t) -> $t {
+            <$t>::hypot(x, y)
+        }
+        #[cfg(not(feature = "std"))]
+        #[inline(always)]
+        #[allow(dead_code)] // used for f64 only
+        pub(crate) fn hypot(x: $t, y: $t) -> $t {
+            libm::$hypot(x, y)
+        }
+        #[cfg(feature = "std")]
+        #[inline(always)]
+        #[allow(dead_code)] // used for f64 only
+        pub(crate) fn powf(x: $t, y: $t) -> $t {
+            <$t>::powf(x, y)
+        }
+        #[cfg(not(feature = "std"))]
+        #[inline(always)]
+        #[allow(dead_code)] // used for f64 only
+        pub(crate) fn powf(x: $t, y: $t) -> $t {
+            libm::$pow(x, y)
+        }
+        /// Euclidean remainder, `x mod m` in `[0, |m|)`: std's `rem_euclid`, written out
+        /// (the same operations) because core lacks it.
+        #[inline(always)]
+        #[allow(dead_code)] // used for f64 only
+        pub(crate) fn rem_euclid(x: $t, m: $t) -> $t {
+            let r = x % m;
+            if r < 0.0 {
+                r + abs(m)
+            } else {
+                r
+            }
+        }
+    };
+}
+
+/// `f64` functions (std or libm, see `float_fns`).
+pub(crate) mod f64_fns {
+    float_fns!(f64, sqrt, sin, cos, atan2, exp, log, fabs, hypot, pow);
+}
+
+/// `f32` functions (std or libm, see `float_fns`).
+pub(crate) mod f32_fns {
+    float_fns!(f32, sqrtf, sinf, cosf, atan2f, expf, logf, fabsf, hypotf, powf);
+}
+
 macro_rules! impl_real_for_float {
-    ($t:ty) => {
+    ($t:ty, $m:ident) => {
         impl Real for $t {
             #[inline(always)]
             fn from_f64(x: f64) -> Self {
@@ -76,27 +200,28 @@ macro_rules! impl_real_for_float {
             }
             #[inline(always)]
             fn sqrt(self) -> Self {
-                <$t>::sqrt(self)
+                $m::sqrt(self)
             }
             #[inline(always)]
             fn sin_cos(self) -> (Self, Self) {
-                <$t>::sin_cos(self)
+                // std's `sin_cos` is `(sin, cos)`; the same here with either backend.
+                ($m::sin(self), $m::cos(self))
             }
             #[inline(always)]
             fn atan2(self, x: Self) -> Self {
-                <$t>::atan2(self, x)
+                $m::atan2(self, x)
             }
             #[inline(always)]
             fn exp(self) -> Self {
-                <$t>::exp(self)
+                $m::exp(self)
             }
             #[inline(always)]
             fn ln(self) -> Self {
-                <$t>::ln(self)
+                $m::ln(self)
             }
             #[inline(always)]
             fn abs(self) -> Self {
-                <$t>::abs(self)
+                $m::abs(self)
             }
             #[inline(always)]
             fn max(self, other: Self) -> Self {
@@ -128,18 +253,18 @@ macro_rules! impl_real_for_float {
             }
             #[inline(always)]
             fn sin(self) -> Self {
-                <$t>::sin(self)
+                $m::sin(self)
             }
             #[inline(always)]
             fn cos(self) -> Self {
-                <$t>::cos(self)
+                $m::cos(self)
             }
         }
     };
 }
 
-impl_real_for_float!(f64);
-impl_real_for_float!(f32);
+impl_real_for_float!(f64, f64_fns);
+impl_real_for_float!(f32, f32_fns);
 
 #[cfg(test)]
 mod tests {

@@ -53,16 +53,19 @@ impl fmt::Display for Status {
             (Status::NONDEGENERATE, "NONDEGENERATE"),
             (Status::FINITE, "FINITE"),
         ];
-        let set: Vec<&str> = names
-            .iter()
-            .filter(|(b, _)| self.contains(*b))
-            .map(|(_, n)| *n)
-            .collect();
-        if set.is_empty() {
-            write!(f, "{:#06b} (none)", self.0)
-        } else {
-            write!(f, "{:#06b} ({})", self.0, set.join(" | "))
+        // Written straight into the formatter (no allocation, no_std).
+        write!(f, "{:#06b} (", self.0)?;
+        let mut set = names.iter().filter(|(b, _)| self.contains(*b)).map(|(_, n)| *n);
+        match set.next() {
+            None => f.write_str("none")?,
+            Some(first) => {
+                f.write_str(first)?;
+                for name in set {
+                    write!(f, " | {name}")?;
+                }
+            }
         }
+        f.write_str(")")
     }
 }
 
@@ -93,7 +96,7 @@ impl fmt::Display for IkError {
     }
 }
 
-impl std::error::Error for IkError {}
+impl core::error::Error for IkError {}
 
 /// A flat buffer of the wrong length.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -130,4 +133,4 @@ impl fmt::Display for LengthError {
     }
 }
 
-impl std::error::Error for LengthError {}
+impl core::error::Error for LengthError {}
