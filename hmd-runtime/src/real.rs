@@ -285,4 +285,99 @@ mod tests {
         assert_eq!(Real::select(0.0f64, 1.0, 2.0), 2.0);
         assert_eq!(Real::select(-3.0f64, 1.0, 2.0), 1.0);
     }
+
+    /// Distance in units in the last place between two finite f64 of the same sign.
+    fn ulps(a: f64, b: f64) -> u64 {
+        assert!(a.is_finite() && b.is_finite(), "{a} {b}");
+        if a == b {
+            return 0;
+        }
+        assert_eq!(a.is_sign_negative(), b.is_sign_negative(), "{a} {b}");
+        a.to_bits().abs_diff(b.to_bits())
+    }
+
+    fn ulps32(a: f32, b: f32) -> u32 {
+        assert!(a.is_finite() && b.is_finite(), "{a} {b}");
+        if a == b {
+            return 0;
+        }
+        assert_eq!(a.is_sign_negative(), b.is_sign_negative(), "{a} {b}");
+        a.to_bits().abs_diff(b.to_bits())
+    }
+
+    /// The float functions of the build in use (std's, or libm's without `std`) at points
+    /// whose values are core's constants, to 2 ulp: the arguments pi/6, pi/3, pi/4 are
+    /// rounded, which moves the true value by up to about 1 ulp, and a value just below
+    /// 0.5 counts its (half as large) ulps.
+    #[test]
+    fn float_functions_at_known_points() {
+        use core::f64::consts as c;
+        let checks: [(f64, f64); 14] = [
+            (Real::sqrt(2.0f64), c::SQRT_2),
+            (Real::sqrt(0.25f64), 0.5),
+            (Real::sin(c::FRAC_PI_6), 0.5),
+            (Real::cos(c::FRAC_PI_3), 0.5),
+            (Real::sin_cos(c::FRAC_PI_4).0, c::FRAC_1_SQRT_2),
+            (Real::sin_cos(c::FRAC_PI_4).1, c::FRAC_1_SQRT_2),
+            (Real::atan2(1.0f64, -1.0), 3.0 * c::FRAC_PI_4),
+            (Real::atan2(-1.0f64, 0.0), -c::FRAC_PI_2),
+            (Real::exp(1.0f64), c::E),
+            (Real::ln(10.0f64), c::LN_10),
+            (Real::abs(-3.5f64), 3.5),
+            (f64_fns::hypot(3.0, 4.0), 5.0),
+            (f64_fns::powf(2.0, 0.5), c::SQRT_2),
+            (f64_fns::rem_euclid(-1.0, c::TAU), c::TAU - 1.0),
+        ];
+        for (i, (got, want)) in checks.into_iter().enumerate() {
+            assert!(ulps(got, want) <= 2, "check {i}: {got:e} vs {want:e}");
+        }
+        assert_eq!(f64_fns::rem_euclid(7.0, 2.0), 1.0);
+        assert_eq!(f64_fns::rem_euclid(-7.0, -2.0), 1.0);
+        use core::f32::consts as c32;
+        let checks32: [(f32, f32); 6] = [
+            (Real::sqrt(2.0f32), c32::SQRT_2),
+            (Real::sin(c32::FRAC_PI_6), 0.5),
+            (Real::cos(c32::FRAC_PI_3), 0.5),
+            (Real::atan2(1.0f32, -1.0), 3.0 * c32::FRAC_PI_4),
+            (Real::exp(1.0f32), c32::E),
+            (Real::ln(10.0f32), c32::LN_10),
+        ];
+        for (i, (got, want)) in checks32.into_iter().enumerate() {
+            assert!(ulps32(got, want) <= 2, "f32 check {i}: {got:e} vs {want:e}");
+        }
+    }
+
+    /// With `std` on, the build's functions are std's and libm is still linked (nalgebra
+    /// needs it): the two agree to 1 ulp over a sample (sqrt exactly, both are correctly
+    /// rounded), which is the difference the crate documents between its two builds.
+    #[cfg(feature = "std")]
+    #[test]
+    fn std_and_libm_agree_to_one_ulp() {
+        let mut rng = hmd_test_kit::Rng::new(7);
+        let mut worst = [0u64; 7];
+        for _ in 0..20_000 {
+            let x = rng.uniform(-50.0, 50.0);
+            let y = rng.uniform(-50.0, 50.0);
+            let p = rng.uniform(1e-6, 1e6);
+            let e = rng.uniform(-700.0, 700.0);
+            let pairs = [
+                (f64::sqrt(p), libm::sqrt(p)),
+                (f64::sin(x), libm::sin(x)),
+                (f64::cos(x), libm::cos(x)),
+                (f64::atan2(y, x), libm::atan2(y, x)),
+                (f64::exp(e), libm::exp(e)),
+                (f64::ln(p), libm::log(p)),
+                (f64::hypot(x, y), libm::hypot(x, y)),
+            ];
+            for (w, (a, b)) in worst.iter_mut().zip(pairs) {
+                *w = (*w).max(ulps(a, b));
+            }
+            let (x32, p32) = (x as f32, p as f32);
+            assert!(ulps32(f32::sin(x32), libm::sinf(x32)) <= 1, "sinf({x32})");
+            assert!(ulps32(f32::cos(x32), libm::cosf(x32)) <= 1, "cosf({x32})");
+            assert!(ulps32(f32::sqrt(p32), libm::sqrtf(p32)) == 0, "sqrtf({p32})");
+        }
+        assert_eq!(worst[0], 0, "sqrt differs: {worst:?}");
+        assert!(worst.iter().all(|&w| w <= 1), "[sqrt, sin, cos, atan2, exp, ln, hypot]: {worst:?} ulp");
+    }
 }
