@@ -375,9 +375,15 @@ mod tests {
             let (x32, p32) = (x as f32, p as f32);
             assert!(ulps32(f32::sin(x32), libm::sinf(x32)) <= 1, "sinf({x32})");
             assert!(ulps32(f32::cos(x32), libm::cosf(x32)) <= 1, "cosf({x32})");
-            assert!(ulps32(f32::sqrt(p32), libm::sqrtf(p32)) == 0, "sqrtf({p32})");
+            assert!(
+                ulps32(f32::sqrt(p32), libm::sqrtf(p32)) == 0,
+                "sqrtf({p32})"
+            );
         }
         assert_eq!(worst[0], 0, "sqrt differs: {worst:?}");
-        assert!(worst.iter().all(|&w| w <= 1), "[sqrt, sin, cos, atan2, exp, ln, hypot]: {worst:?} ulp");
+        assert!(
+            worst.iter().all(|&w| w <= 1),
+            "[sqrt, sin, cos, atan2, exp, ln, hypot]: {worst:?} ulp"
+        );
     }
 }

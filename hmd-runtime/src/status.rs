@@ -55,7 +55,10 @@ impl fmt::Display for Status {
         ];
         // Written straight into the formatter (no allocation, no_std).
         write!(f, "{:#06b} (", self.0)?;
-        let mut set = names.iter().filter(|(b, _)| self.contains(*b)).map(|(_, n)| *n);
+        let mut set = names
+            .iter()
+            .filter(|(b, _)| self.contains(*b))
+            .map(|(_, n)| *n);
         match set.next() {
             None => f.write_str("none")?,
             Some(first) => {

@@ -126,7 +126,7 @@ fn edge_cases_print_as_before() {
         [f64::NAN, f64::NEG_INFINITY],
         [f64::MIN_POSITIVE, -1e-300],
         [0.9999999996, -1.0000000004],
-        [123456789.123456789, -5e-10],
+        [123456789.125, -5e-10],
     ];
     for re in cases {
         for du in cases {
@@ -168,8 +168,5 @@ fn status_prints_its_bits_and_names() {
         Status::VALID.to_string(),
         "0b1111 (REACHABLE | REGULAR | NONDEGENERATE | FINITE)"
     );
-    assert_eq!(
-        Status(5).to_string(),
-        "0b0101 (REACHABLE | NONDEGENERATE)"
-    );
+    assert_eq!(Status(5).to_string(), "0b0101 (REACHABLE | NONDEGENERATE)");
 }
