@@ -51,7 +51,8 @@
 //! ```
 //!
 //! The API is the same in both builds; nothing in it allocates, and the error types
-//! implement `core::error::Error` in both. The results can differ in the last unit in
+//! implement `core::error::Error` in both. The re-exported [`nalgebra`] has its `libm` and
+//! `macros` features, and `std` with this crate's. The results can differ in the last unit in
 //! the last place between the two builds, because libm's functions are not the platform's
 //! (std's). Status bits, tolerances and the printed form (`Display`) are the same.
 
