@@ -11,6 +11,8 @@ struct BranchJson {
     status: u32,
     valid: bool,
     fk_residual: f64,
+    /// Estimated relative error of the least accurate coefficient (null when not finite).
+    error_estimate: Option<f64>,
     joints: Vec<HmdJson>,
 }
 
@@ -40,6 +42,7 @@ fn solve_k<const K: usize>(robot: &Robot, target: &TargetFile, json: bool) -> Cl
                     status: b.status.0,
                     valid: b.status.is_valid(),
                     fk_residual: b.fk_residual,
+                    error_estimate: b.error_estimate.is_finite().then_some(b.error_estimate),
                     joints: b.joints.iter().map(HmdJson::from_hmd).collect(),
                 })
                 .collect(),
@@ -69,6 +72,10 @@ fn solve_k<const K: usize>(robot: &Robot, target: &TargetFile, json: bool) -> Cl
         s.push_str(&format!(
             "  forward-kinematics residual: {:.3e}\n",
             branch.fk_residual
+        ));
+        s.push_str(&format!(
+            "  estimated relative error (least accurate coefficient): {:.3e}\n",
+            branch.error_estimate
         ));
         s.push_str(&fig2_form(&branch.joints));
         s.push_str(&derivative_table(&branch.joints, &|_, _, _| false));

@@ -20,6 +20,7 @@ struct Tracked {
     source: usize,
     status: Status,
     fk_residual: f64,
+    error_estimate: f64,
     joints: [Hmd<f64, K>; 3],
 }
 
@@ -59,6 +60,7 @@ fn track(prev: Option<&[Tracked; 2]>, cand: &[Branch<K>; 2], dt: f64) -> [Tracke
         source: perm[b],
         status: cand[perm[b]].status,
         fk_residual: cand[perm[b]].fk_residual,
+        error_estimate: cand[perm[b]].error_estimate,
         joints: cand[perm[b]].joints,
     });
     if let Some(p) = prev {
@@ -123,7 +125,11 @@ pub fn run(robot_path: &Path, path_path: &Path, samples: usize, out: &Path) -> C
     // CSV.
     let mut csv = String::from("t");
     for b in 0..2 {
-        write!(csv, ",b{b}_source,b{b}_status,b{b}_fk_residual").ok();
+        write!(
+            csv,
+            ",b{b}_source,b{b}_status,b{b}_fk_residual,b{b}_error_estimate"
+        )
+        .ok();
         for j in 1..=3 {
             for base in ["alpha", "d"] {
                 for suffix in ["", "_dot", "_ddot", "_dddot"] {
@@ -138,10 +144,11 @@ pub fn run(robot_path: &Path, path_path: &Path, samples: usize, out: &Path) -> C
         for b in tr {
             write!(
                 csv,
-                ",{},{},{}",
+                ",{},{},{},{}",
                 b.source,
                 b.status.0,
-                number(b.fk_residual)
+                number(b.fk_residual),
+                number(b.error_estimate)
             )
             .ok();
             for q in &b.joints {
@@ -241,6 +248,7 @@ mod tests {
             joints: [0, 1, 2].map(|j| Hmd::from_coefficients([a[j], da[j], 0.0, 0.0], [0.0; 4])),
             status: Status::VALID,
             fk_residual: 0.0,
+            error_estimate: 0.0,
         }
     }
 

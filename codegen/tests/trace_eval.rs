@@ -148,3 +148,36 @@ fn ir_matches_runtime_orders_7_to_10() {
     }
     assert!(ik_kernel(&spec(11, Axes::Runtime)).is_err());
 }
+
+#[test]
+fn ik_error_kernel_matches_the_runtime_estimate() {
+    use hmd_codegen::{abi::KernelKind, kernel};
+    use hmd_runtime::{Chain3C, DualTensor};
+    let mut rng = Rng::new(0xe7707);
+    let lines = random_lines(&mut rng);
+    let chain = Chain3C::new(lines).unwrap();
+    for axes in [Axes::Constant(lines), Axes::Runtime] {
+        let k = kernel(KernelKind::IkError, &spec(3, axes)).unwrap();
+        let a = axes_flat(&lines);
+        for _ in 0..5 {
+            let joints = random_joints(&mut rng, 4);
+            let target = runtime_fk(&lines, 3, &joints);
+            let mut inputs: Vec<&[f64]> = if axes == Axes::Runtime {
+                vec![&a]
+            } else {
+                vec![]
+            };
+            inputs.push(&target);
+            let got = k.eval(&inputs).unwrap();
+            let tensor = DualTensor::<f64, 4>::from_flat(&target).unwrap();
+            let want = chain.inverse_raw(&tensor).error;
+            for b in 0..2 {
+                let (g, w) = (got[0][b], want[b]);
+                assert!(
+                    g == w || (g - w).abs() <= 1e-12 * w.abs() || (g.is_nan() && w.is_nan()),
+                    "branch {b}: kernel {g:e}, runtime {w:e}"
+                );
+            }
+        }
+    }
+}

@@ -12,6 +12,16 @@ pub const REGULAR_TOL: f64 = 1e-12;
 /// NONDEGENERATE is set when `|u1 x R u3|^2 > NONDEGENERATE_TOL` on real parts (Eq. 22).
 pub const NONDEGENERATE_TOL: f64 = 1e-12;
 
+/// A branch is valid only if every output coefficient is estimated to be within
+/// `VALID_TOL * max(1, |x|)` of the exact solution for the given target.
+pub const VALID_TOL: f64 = 1e-9;
+/// Gain of the angle-coefficient error bound of [`Chain3C::inverse_raw`], fitted to a
+/// double-double sweep (3 times the largest error / bound ratio seen, 15.8). In the 10^5
+/// sweep of scripts/status_sweep no accepted branch is off by more than [`VALID_TOL`].
+pub const ERROR_GAIN_ANGLE: f64 = 48.0;
+/// Gain of the translation-coefficient error bound (3 times the largest ratio seen, 196).
+pub const ERROR_GAIN_TRANSLATION: f64 = 600.0;
+
 /// A spatial chain of three cylindrical (screw) joints given by constant lines in the
 /// base frame at the zero configuration; the kinematic map is the product of screw
 /// exponentials `exp(alpha1 u1 x) exp(alpha2 u2 x) exp(alpha3 u3 x)` (Eq. 17).
@@ -71,6 +81,10 @@ pub struct RawSolution<T, const K: usize> {
     pub joints: [[Hmd<T, K>; 3]; 2],
     /// Status bits of each branch as a scalar `sum bit_i 2^i` (DESIGN.md table).
     pub status: [T; 2],
+    /// Estimated relative error of each branch's least accurate coefficient:
+    /// `max |x - x_exact| / max(1, |x|)` over every output coefficient (see
+    /// [`Chain3C::inverse_raw`]); infinite or NaN where the branch is singular.
+    pub error: [T; 2],
 }
 
 impl<const K: usize> RawSolution<f64, K> {
@@ -102,8 +116,12 @@ impl Conditioning {
 pub struct Branch<const K: usize> {
     /// Joint values base to tip: `re` the angle alpha(t), `du` the translation d(t).
     pub joints: [Hmd<f64, K>; 3],
-    /// Which conditions hold (DESIGN.md status bits).
+    /// Which conditions hold (DESIGN.md status bits; REGULAR and NONDEGENERATE are
+    /// order-aware: a valid branch is accurate to [`VALID_TOL`]).
     pub status: Status,
+    /// Estimated relative error of the least accurate coefficient (`RawSolution::error`),
+    /// `max |x - x_exact| / max(1, |x|)`; infinite or NaN where the branch is singular.
+    pub error_estimate: f64,
     /// Largest absolute difference, over all coefficients, between the forward kinematics
     /// of `joints` and the target (infinite if either is not finite).
     pub fk_residual: f64,
@@ -150,6 +168,18 @@ impl<T: Real> Chain3C<T> {
 
     /// The closed-form inverse (Algorithm 1), branch-free: both branches are always
     /// computed and the status bits are arithmetic results.
+    ///
+    /// Error estimate (`RawSolution::error`), fitted to and checked against a
+    /// double-double reference (tests/status_sweep.rs): with `m1 = d / sqrt(a^2 + b^2)`,
+    /// `g = |u1 x R u3|` on real parts (see [`Chain3C::conditioning`]) and the target's
+    /// growth of the target's coefficients `P_0 = 1`,
+    /// `P_k = max(P_(k-1), max_(i=1..k) A_i P_(k-i))` (`A_i` the largest `|coefficient i|`
+    /// of the target; `P_k = sigma^k` for a target with time scale sigma), coefficient `k`
+    /// of an angle is off by at most `ERROR_GAIN_ANGLE eps P_k / (m1^(k+1) g)` and of a
+    /// translation by `ERROR_GAIN_TRANSLATION eps P_k / (m1^(k+2) g)`; the estimate is the largest
+    /// of these divided by `max(1, |coefficient|)`. A branch whose estimate exceeds
+    /// [`VALID_TOL`] loses REGULAR (if `m1 <= g`) or NONDEGENERATE (if `g < m1`), so a
+    /// valid branch (status 15) is accurate to `VALID_TOL` relative to `max(1, |x|)`.
     pub fn inverse_raw<const K: usize>(&self, target: &DualTensor<T, K>) -> RawSolution<T, K> {
         let [l1, l2, l3] = self.lines;
         // Constants of the chain, in order-0 HMD arithmetic.
@@ -185,9 +215,6 @@ impl<T: Real> Chain3C<T> {
         ];
         let nondegenerate =
             T::from_f64(NONDEGENERATE_TOL).lt_flag(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]);
-        let shared = reachable
-            + regular * T::from_f64(Status::REGULAR.0 as f64)
-            + nondegenerate * T::from_f64(Status::NONDEGENERATE.0 as f64);
 
         let u1xw1 = l1.cross(&w1);
         let u3xw3 = l3.cross(&w3);
@@ -197,14 +224,21 @@ impl<T: Real> Chain3C<T> {
         //   v3 = R2^T u1 = u1 + s (u1 x u2) + v u2 x (u2 x u1).
         // The arguments of (34) and (37) are then affine in s and v, with coefficients
         // that depend on the chain and the target only, shared by both branches:
-        //   (34) <u1, v1, w1> = -v1 . (u1 x w1),  (u1 x v1) . (u1 x w1);
-        //   (37) <u3, w3, v3> =  v3 . (u3 x w3),  (u3 x v3) . (u3 x w3).
+        //   (34) <u1, v1, w1> = -(u1 x v1) . z1,  (u1 x v1) . (u1 x w1);
+        //   (37) <u3, w3, v3> =  (u3 x v3) . z3,  (u3 x v3) . (u3 x w3),
+        // with z1 = u1 x (u1 x w1) = -(w1 projected off u1), z3 likewise (the ordinates
+        // by u . (p x q) = -p . (u x q), equal to -v1 . (u1 x w1) and v3 . (u3 x w3) in exact
+        // arithmetic). Near R u3 = +-u1 both factors are O(|u1 x R u3|) with rounding-size
+        // errors, so the ordinate's error is O(eps |u1 x R u3|), not O(eps): alpha1 and
+        // alpha3 lose eps / |u1 x R u3| (the problem's own conditioning), not its square.
         let p1 = u2.cross(&u3);
         let v1_terms = [u3, p1, u2.cross(&p1)];
         let v3_terms = [u1, u1.cross(&u2), u2.cross(&u2.cross(&u1))];
-        let y1 = v1_terms.map(|e| -u1xw1.dot_constant(&e));
+        let z1 = l1.cross(&u1xw1);
+        let z3 = l3.cross(&u3xw3);
+        let y1 = v1_terms.map(|e| -z1.dot_constant(&u1.cross(&e)));
         let x1 = v1_terms.map(|e| u1xw1.dot_constant(&u1.cross(&e)));
-        let y3 = v3_terms.map(|e| u3xw3.dot_constant(&e));
+        let y3 = v3_terms.map(|e| z3.dot_constant(&u3.cross(&e)));
         let x3 = v3_terms.map(|e| u3xw3.dot_constant(&u3.cross(&e)));
         let affine = |f: &[Hmd<T, K>; 3], s: &Hmd<T, K>, v: &Hmd<T, K>| {
             f[0] + f[1].mul_hmd(s) + f[2].mul_hmd(v)
@@ -227,14 +261,70 @@ impl<T: Real> Chain3C<T> {
                     sum += j.re.c[k] + j.du.c[k];
                 }
             }
-            let status = shared + sum.finite_flag() * T::from_f64(Status::FINITE.0 as f64);
-            (joints, status)
+            (joints, sum.finite_flag())
         };
-        let (j0, s0) = branch(cb + da, ca - db);
-        let (j1, s1) = branch(cb - da, ca + db);
+        let (j0, f0) = branch(cb + da, ca - db);
+        let (j1, f1) = branch(cb - da, ca + db);
+        // Error estimate (see `inverse_raw`'s docs): conditioning m1 = d / sqrt(a^2 + b^2)
+        // (Eq. 29), g = |u1 x R u3| (22), and the time scale sigma of the target.
+        let m1 = (dd.re.c[0] / rr).sqrt();
+        let g = (x[0] * x[0] + x[1] * x[1] + x[2] * x[2]).sqrt();
+        // Growth of the target's coefficients without roots (no ln/exp in kernels): the
+        // majorant P_0 = 1, P_k = max(P_(k-1), max_(i=1..k) A_i P_(k-i)) with A_i the
+        // largest |coefficient i| of the target; P_k = sigma^k when A_i = sigma^i.
+        let mut amax = [T::zero(); K];
+        for (k, ak) in amax.iter_mut().enumerate().skip(1) {
+            for h in target.0.iter().flatten() {
+                *ak = ak.max(h.re.c[k].abs()).max(h.du.c[k].abs());
+            }
+        }
+        let mut growth = [T::one(); K];
+        for k in 1..K {
+            let mut pk = growth[k - 1];
+            for i in 1..=k {
+                pk = pk.max(amax[i] * growth[k - i]);
+            }
+            growth[k] = pk;
+        }
+        let eps_g = T::from_f64(f64::EPSILON) / g;
+        let estimate = |j: &[Hmd<T, K>; 3]| {
+            // p = 1 / m1^(k+1): the angle bound at k is gain P_k p, the translation's
+            // gain P_k p / m1.
+            let mut p = T::one() / m1;
+            let mut worst = T::zero();
+            for (k, gk) in growth.iter().enumerate() {
+                let (bre, bdu) = (
+                    p * *gk * T::from_f64(ERROR_GAIN_ANGLE),
+                    p * *gk / m1 * T::from_f64(ERROR_GAIN_TRANSLATION),
+                );
+                for h in j {
+                    worst = worst.max(bre / h.re.c[k].abs().max(T::one()));
+                    worst = worst.max(bdu / h.du.c[k].abs().max(T::one()));
+                }
+                p /= m1;
+            }
+            worst * eps_g
+        };
+        let (e0, e1) = (estimate(&j0), estimate(&j1));
+        // Order-aware REGULAR / NONDEGENERATE: an inaccurate branch loses the bit of the
+        // set it is nearer to (REGULAR when m1 <= g, NONDEGENERATE when g < m1).
+        let tol = T::from_f64(VALID_TOL);
+        let near_degenerate = g.lt_flag(m1);
+        let bits = |e: T, fin: T| {
+            let accurate = e.le_flag(tol);
+            let inaccurate = T::one() - accurate;
+            let reg = regular * (accurate + inaccurate * near_degenerate);
+            let nondeg = nondegenerate * (accurate + inaccurate * (T::one() - near_degenerate));
+            reachable
+                + reg * T::from_f64(Status::REGULAR.0 as f64)
+                + nondeg * T::from_f64(Status::NONDEGENERATE.0 as f64)
+                + fin * T::from_f64(Status::FINITE.0 as f64)
+        };
+        let (s0, s1) = (bits(e0, f0), bits(e1, f1));
         RawSolution {
             joints: [j0, j1],
             status: [s0, s1],
+            error: [e0, e1],
         }
     }
 }
@@ -314,6 +404,7 @@ impl Chain3C<f64> {
             Branch {
                 joints,
                 status: Status(status[i]),
+                error_estimate: raw.error[i],
                 fk_residual: residual(&self.forward_tensor(&joints), target.tensor()),
             }
         };

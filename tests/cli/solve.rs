@@ -116,11 +116,12 @@ fn fk_then_solve_round_trip_on_the_skew_arm() {
 
 #[test]
 fn solve_pose_derivatives_target() {
-    // A target given as g, g', g'' (order 2), built here from FK of chosen joints.
+    // A target given as g, g', g'' (order 2), built here from FK of chosen joints (alpha2 = 0.7:
+    // well conditioned; at 1.3 the skew arm is near d = 0 and the status says not valid).
     let chain = skew_chain();
     let joints = [
         Hmd::<f64, 3>::from_coefficients([0.2, 0.3, -0.1], [0.01, 0.02, 0.0]),
-        Hmd::from_coefficients([1.3, -0.2, 0.05], [0.0, 0.01, -0.01]),
+        Hmd::from_coefficients([0.7, -0.2, 0.05], [0.0, 0.01, -0.01]),
         Hmd::from_coefficients([-0.5, 0.4, 0.1], [0.03, 0.0, 0.02]),
     ];
     let state = chain.forward(&joints);

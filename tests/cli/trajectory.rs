@@ -118,7 +118,7 @@ fn check_csv(
     duration: f64,
 ) {
     let n = csv.rows.len();
-    assert_eq!(csv.header.len(), 1 + 2 * (3 + 3 * 8));
+    assert_eq!(csv.header.len(), 1 + 2 * (4 + 3 * 8));
     let t = csv.col("t");
     assert_eq!(t[0], 0.0);
     assert_eq!(t[n - 1], duration);

@@ -101,3 +101,29 @@ fn flat_kernel_reproduces_fig2() {
         }
     }
 }
+
+#[test]
+fn the_macro_reports_the_runtimes_error_estimate() {
+    let p = paper::example();
+    let chain = hmd_runtime::Chain3C::new(core::array::from_fn(|i| {
+        hmd_runtime::Line::new(p.directions[i], p.moments[i]).unwrap()
+    }))
+    .unwrap();
+    let state = hmd_runtime::HyperState::from_tensor(target()).unwrap();
+    let runtime = chain.inverse(&state);
+    let generated = PaperArm::ik(&target());
+    for b in 0..2 {
+        let (g, r) = (
+            generated.branches[b].error_estimate,
+            runtime.branches[b].error_estimate,
+        );
+        assert!(
+            g.is_finite() && g <= hmd_runtime::VALID_TOL,
+            "branch {b}: {g:e}"
+        );
+        assert!(
+            (g - r).abs() <= 1e-12 * r.abs(),
+            "branch {b}: {g:e} vs {r:e}"
+        );
+    }
+}
