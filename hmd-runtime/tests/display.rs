@@ -2,12 +2,18 @@
 //! became `no_std`. These tests compare them with the earlier allocating implementation,
 //! kept here verbatim as the reference (it builds `String`s, which a test binary may),
 //! over random coefficients and the edge cases (-0, rounding to zero, carries, huge values,
-//! infinities, NaN), and check the status words' printed form against its definition.
+//! infinities, NaN), check the status words' printed form against its definition, and
+//! that printing allocates nothing (counting global allocator of the test kit).
 
 mod common;
 
 use common::Rng;
+use core::fmt::Write;
 use hmd_runtime::{Hmd, Multidual, Status};
+use hmd_test_kit::{allocations, allocator_is_counting, CountingAllocator};
+
+#[global_allocator]
+static GLOBAL: CountingAllocator = CountingAllocator;
 
 // ---------------------------------------------------------------------------------------
 // The reference: the String-based printer the crate had before it became no_std.
@@ -169,4 +175,51 @@ fn status_prints_its_bits_and_names() {
         "0b1111 (REACHABLE | REGULAR | NONDEGENERATE | FINITE)"
     );
     assert_eq!(Status(5).to_string(), "0b0101 (REACHABLE | NONDEGENERATE)");
+}
+
+/// A fixed-capacity text buffer on the stack (so that writing into it cannot allocate).
+struct StackText {
+    bytes: [u8; 4096],
+    len: usize,
+}
+
+impl Write for StackText {
+    fn write_str(&mut self, s: &str) -> core::fmt::Result {
+        let end = self.len + s.len();
+        self.bytes
+            .get_mut(self.len..end)
+            .ok_or(core::fmt::Error)?
+            .copy_from_slice(s.as_bytes());
+        self.len = end;
+        Ok(())
+    }
+}
+
+#[test]
+fn printing_does_not_allocate() {
+    assert!(allocator_is_counting());
+    let h = Hmd::<f64, 4>::from_coefficients(
+        [core::f64::consts::PI, 6.0, -1.0, f64::MAX],
+        [-1.0, -12.0, 4.828427125, f64::NAN],
+    );
+    let h32 = Hmd::<f32, 3>::from_coefficients([0.5, -0.0, 3.0], [1.0, 2.0, -4e-10]);
+    let m = Multidual::<f64, 4> {
+        c: [0.0, -2.5, 1e-300, 7.0],
+    };
+    let mut out = StackText {
+        bytes: [0; 4096],
+        len: 0,
+    };
+    let n = allocations(|| {
+        write!(out, "{h}|{h32}|{m}|{}|{}", Status::VALID, Status(0)).unwrap();
+    });
+    assert_eq!(n, 0, "printing allocated {n} times");
+    let text = core::str::from_utf8(&out.bytes[..out.len]).unwrap();
+    let want = format!(
+        "{}|{}|{}|0b1111 (REACHABLE | REGULAR | NONDEGENERATE | FINITE)|0b0000 (none)",
+        reference_hmd(&h.re.c, &h.du.c),
+        reference_hmd(&h32.re.c.map(f64::from), &h32.du.c.map(f64::from)),
+        reference_multidual(&m.c)
+    );
+    assert_eq!(text, want);
 }
