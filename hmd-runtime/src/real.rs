@@ -380,6 +380,7 @@ mod tests {
                 "sqrtf({p32})"
             );
         }
+        std::eprintln!("std vs libm, largest ulp difference [sqrt, sin, cos, atan2, exp, ln, hypot]: {worst:?}");
         assert_eq!(worst[0], 0, "sqrt differs: {worst:?}");
         assert!(
             worst.iter().all(|&w| w <= 1),
