@@ -60,7 +60,10 @@
 //! implement `core::error::Error` in both. The re-exported [`nalgebra`] has its `libm` and
 //! `macros` features, and `std` with this crate's. The results can differ in the last unit in
 //! the last place between the two builds, because libm's functions are not the platform's
-//! (std's). Status bits, tolerances and the printed form (`Display`) are the same.
+//! (std's): a function value by up to 1 ulp (measured on x86_64, `sqrt` identical), which
+//! the IK's conditioning may amplify like any rounding error. The tolerance constants and
+//! the printed form (`Display`) are the same; `opw_min_conditioning` is a `powf` and may
+//! differ by an ulp too.
 
 #![no_std]
 #![warn(missing_docs)]
