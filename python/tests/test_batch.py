@@ -22,7 +22,8 @@ def test_ik_batch_equals_one_by_one():
         np.testing.assert_array_equal(joints[i], j1)
         np.testing.assert_array_equal(status[i], s1)
     assert not hmd.valid(status[1, 2]).any()
-    assert hmd.valid(np.delete(status.reshape(12, 2), 6, axis=0)).all()
+    others = np.delete(status.reshape(12, 2), 6, axis=0)
+    assert np.all(others & (hmd.REACHABLE | hmd.FINITE) == hmd.REACHABLE | hmd.FINITE)
 
 
 def test_fk_and_conversions_batch_equal_one_by_one():
