@@ -48,7 +48,7 @@ def test_fk_then_ik_recovers_the_joints(order):
         carried = valid[np.arange(4), carrier]
         assert np.all(err[np.arange(4), carrier][carried] <= TOL), (err, status, m)
         accepted += int(np.sum(carried))
-        # Far from the singular and degenerate sets at low order, the carrier is valid.
-        if order <= 1:
-            assert np.all(carried | (m < 0.05)), (status, m)
-    assert accepted >= 1, f"order {order}: no valid branch in {CASES} cases"
+    # The rule's rejections grow with the order (README's status table: about 1 % of
+    # random branches at order 0, 25 % at order 3, 90 % at order 10).
+    least = CASES * 3 // 4 if order == 0 else CASES // 2 if order <= 3 else 1
+    assert accepted >= least, f"order {order}: {accepted} of {CASES} carriers valid"
