@@ -47,6 +47,29 @@
 //!
 //! `reference_ci` runs 2,000 poses per arm; `reference_10k` (ignored) 10^4 per arm:
 //! `cargo test -p hmd-runtime --test opw_reference -- --ignored --nocapture`.
+//!
+//! # Measured (`reference_10k`, rs-opw-kinematics 3.0.0)
+//!
+//! | arm | poses | ours valid = matched | rs-opw solutions | max diff | rejected by ours (singular / wrist) | largest diff of a rejected branch |
+//! |---|---|---|---|---|---|---|
+//! | KUKA KR6 R700 sixx | 10^4 | 75,344 | 75,388 | 5.4e-12 | 44 (16 / 28) | 2.9e-12 |
+//! | ABB IRB 2400/10 | 10^4 | 74,190 | 74,208 | 1.3e-11 | 18 (0 / 18) | 7.3e-12 |
+//! | Fanuc R-2000iB/200R | 10^4 | 65,046 | 65,052 | 9.8e-12 | 6 (0 / 6) | 3.4e-10 |
+//! | Stäubli TX40 | 10^4 | 79,794 | 80,000 | 7.3e-12 | 206 (128 / 78) | 4.6e-7 |
+//!
+//! No valid branch of ours without an rs-opw solution within 1e-9, no rs-opw solution
+//! away from every branch of ours. rs-opw returned 8 or 4 solutions on every pose (4
+//! exactly where our back-shoulder branches are unreachable: 1153, 1448, 3737 and 0
+//! poses), never a NaN or an extra wrist-pole solution (no random pose came within
+//! 1e-6 of `sin q5 = 0`). The rejected ones are solutions rs-opw returns where our
+//! order-0 conditioning is below `opw_min_conditioning(0)` = 1.1e-5: our branch is there
+//! and agrees to 1e-11 or better except at the worst conditioned (TX40 arm measure
+//! 8e-10: 4.6e-7 apart, both solvers' error there being of order eps / m). The TX40
+//! has many: with `a1 = 0` and `c2 = sqrt(a2^2 + c3^2)` a folded elbow puts the wrist
+//! centre on the joint-1 axis, the shoulder and elbow factors of the arm measure vanish
+//! together (like `2 cos^2(q3 / 2) |sin phi|`, phi the direction of the wrist centre
+//! seen from joint 2), which puts about 0.18% of uniform joint samples below the
+//! threshold on all 8 branches: 16 of the 10^4 poses (the 128 REGULAR rejections).
 
 mod common;
 mod opw_common;
@@ -345,7 +368,7 @@ fn run(poses: usize, seed: u64) {
         assert_eq!(t.theirs_near_valid, 0, "{what}");
         // Only rs-opw solutions at a singularity our order-0 rule refuses may be unmatched
         // (conditioning below opw_min_conditioning(0) = 1.1e-5): a small fraction of
-        // random poses, largest on the TX40 (about 0.3%; see the report in the module docs).
+        // random poses, largest on the TX40 (0.26%; see Measured in the module docs).
         assert_eq!(
             t.theirs_rejected_by_ours,
             t.rejected_singular + t.rejected_degenerate,
