@@ -37,7 +37,10 @@
 //! # What is compared
 //!
 //! On each pose (forward kinematics of joints uniform in (-pi, pi), rs-opw's forward
-//! map): every branch of ours marked valid (all status bits; valid implies finite) must
+//! map), the 8 branches of `OpwArm::inverse` (taken from `inverse_kernel`, the same
+//! joints and status without the forward-kinematics residuals; the two are checked equal,
+//! and the residual of each valid branch below 1e-12, on the first 200 poses per arm):
+//! every branch of ours marked valid (all status bits; valid implies finite) must
 //! be within 1e-9 rad (max over the six joints, modulo 2 pi) of some solution of rs-opw,
 //! and every solution of rs-opw (all finite) must be within 1e-9 of some valid branch of
 //! ours: equal as sets. The solutions of rs-opw that match no valid branch of ours are
@@ -89,6 +92,9 @@ const TOL: f64 = 1e-9;
 /// A solution of rs-opw this close to a branch of ours that our status rejected is
 /// that branch (rs-opw's own acceptance is 1e-6 in pose).
 const NEAR: f64 = 1e-6;
+
+/// Poses per arm on which `OpwArm::inverse` is checked equal to `inverse_kernel`.
+const SAME_AS_INVERSE: usize = 200;
 
 /// One shipped arm: our table entry, rs-opw's built-in parameters, our robot file.
 struct Shipped {
@@ -274,11 +280,22 @@ fn sweep(s: &Shipped, ours: &OpwArm<f64>, poses: usize, seed: u64) -> Tally {
         let pose = theirs.forward(&j);
         let target = HyperState::<1>::from_homogeneous(&homogeneous(&pose))
             .unwrap_or_else(|e| panic!("{} case {case}: target {e}", s.ours.name));
-        let sol = ours.inverse(&target);
-        let branches: Vec<([f64; 6], Status)> = sol
-            .branches
-            .iter()
-            .map(|b| (b.joints.map(|q| q.re.c[0]), b.status))
+        // `OpwArm::inverse` is `inverse_kernel` plus the forward-kinematics residual of
+        // each branch, which costs 45 times the solve in a debug build: the sweep uses the
+        // kernel and checks on the first poses that `inverse` gives the same branches.
+        let (joints, bits) = ours.inverse_kernel(target.tensor());
+        if case < SAME_AS_INVERSE {
+            let sol = ours.inverse(&target);
+            for (slot, b) in sol.branches.iter().enumerate() {
+                assert_eq!(b.status.0, bits[slot], "{} case {case}", s.ours.name);
+                assert_eq!(b.joints, joints[slot], "{} case {case}", s.ours.name);
+                if b.status.is_valid() {
+                    assert!(b.fk_residual < 1e-12, "{} case {case}", s.ours.name);
+                }
+            }
+        }
+        let branches: Vec<([f64; 6], Status)> = (0..8)
+            .map(|slot| (joints[slot].map(|q| q.re.c[0]), Status(bits[slot])))
             .collect();
         let refs = theirs.inverse(&pose);
         t.poses += 1;
