@@ -20,7 +20,7 @@
 //!   `try_forward` and `wrist_to_joints`, our `OpwArm` docs). The built-in values are
 //!   used unchanged: no sign flip or offset shift is needed between the two.
 //! - Poses: rs-opw's `Pose` is a glam translation `DVec3` and unit quaternion `DQuat`
-//!   (version 3 has no nalgebra; version 1 used `nalgebra::Isometry3`). Its inverse turns
+//!   (3.0.0 depends on glam 0.32 and not on nalgebra at all). Its inverse turns
 //!   the quaternion into a matrix with `DMat3::from_quat`; we do the same and hand the
 //!   4 x 4 matrix `[[R, p], [0, 1]]` to `HyperState::from_homogeneous`, so both solvers see
 //!   bit-identical rotation matrices. The pose is the flange (no tool, no base), `c4`
