@@ -25,6 +25,7 @@ fn main() {
         name: "paper_arm".into(),
         order,
         axes,
+        scalar: hmd_codegen::ScalarType::F64,
     };
 
     write_c_header(

@@ -45,6 +45,7 @@ fn main() {
                 name: name.into(),
                 order,
                 axes: Axes::Constant(*chain.lines()),
+                scalar: hmd_codegen::ScalarType::F64,
             };
             let c = op_counts(&spec).expect("kernels generate");
             let a = c.ik_after;

@@ -16,6 +16,7 @@ fn spec(robot: &Robot, order: usize, runtime_axes: bool) -> KernelSpec {
         } else {
             Axes::Constant(robot.lines)
         },
+        scalar: hmd_codegen::ScalarType::F64,
     }
 }
 

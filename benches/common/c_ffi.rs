@@ -71,6 +71,7 @@ pub fn spec(chain: ChainId, order: usize) -> KernelSpec {
         name: chain.name().to_string(),
         order,
         axes: Axes::Constant(lines),
+        scalar: hmd_codegen::ScalarType::F64,
     }
 }
 

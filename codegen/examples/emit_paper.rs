@@ -17,6 +17,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         name: "paper_arm".into(),
         order,
         axes,
+        scalar: hmd_codegen::ScalarType::F64,
     };
     print!("{}", c_header(&spec, "paper")?);
     Ok(())

@@ -19,6 +19,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         name: "paper_arm".into(),
         order,
         axes,
+        scalar: hmd_codegen::ScalarType::F64,
     };
     print!("{}", rust_source(&spec)?);
     Ok(())

@@ -16,6 +16,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 name: "paper_arm".into(),
                 order,
                 axes,
+                scalar: hmd_codegen::ScalarType::F64,
             };
             let t = Instant::now();
             let h = c_header(&spec, "paper")?;

@@ -169,6 +169,7 @@ impl AbiParam {
 pub fn c_scalar(t: ScalarType) -> &'static str {
     match t {
         ScalarType::F64 => "double",
+        ScalarType::F32 => "float",
         ScalarType::U32 => "uint32_t",
     }
 }
@@ -177,6 +178,7 @@ pub fn c_scalar(t: ScalarType) -> &'static str {
 pub fn rust_scalar(t: ScalarType) -> TokenStream {
     match t {
         ScalarType::F64 => quote!(f64),
+        ScalarType::F32 => quote!(f32),
         ScalarType::U32 => quote!(u32),
     }
 }
@@ -230,7 +232,13 @@ impl KernelKind {
         }
     }
 
-    /// The signature of this kind at `k` coefficients for `axes`.
+    /// [`KernelKind::signature`] with the floating-point buffers in `real` (`F32`:
+    /// `float` / `f32` buffers, same layouts).
+    pub fn signature_for(self, k: usize, axes: &Axes, real: ScalarType) -> Signature {
+        self.signature(k, axes).with_real(real)
+    }
+
+    /// The signature of this kind at `k` coefficients for `axes` (`f64` buffers).
     pub fn signature(self, k: usize, axes: &Axes) -> Signature {
         let runtime = *axes == Axes::Runtime;
         match self {
@@ -382,6 +390,19 @@ impl Signature {
             ],
             doc: "Axis conditions of the Main Theorem for runtime axes: `flags[0]` is `AXES_VALID` when the lines are unit lines and u2 is parallel to neither u1 nor u3 (call it once per calibration).",
         }
+    }
+
+    /// The same signature with every floating-point parameter in `real` (`F64` or
+    /// `F32`; integer parameters are kept).
+    pub fn with_real(mut self, real: ScalarType) -> Signature {
+        if real.is_float() {
+            for p in &mut self.params {
+                if p.scalar.is_float() {
+                    p.scalar = real;
+                }
+            }
+        }
+        self
     }
 
     /// The kind described.

@@ -3,7 +3,7 @@
 //! branch-free straight-line code.
 
 use crate::abi::{c_scalar, AbiParam, KernelKind, Signature};
-use crate::ir::{fill, Counts, Id, Node, Spelling};
+use crate::ir::{c_f32, fill, Counts, Id, Node, Spelling};
 use crate::kernels::kernel;
 use crate::sym::{Kernel, Param, ScalarType, Store};
 use crate::writer::Writer;
@@ -150,8 +150,25 @@ pub(crate) fn check_params(kernel: &Kernel) -> Result<(), CodegenError> {
     Ok(())
 }
 
-/// Exact round-trip C literal of a double.
-fn literal(x: f64) -> String {
+/// Exact round-trip C literal of a constant in `real`: a double, or for `F32` the
+/// constant (folded in double) rounded once to float, with the `F` suffix.
+fn literal(x: f64, real: ScalarType) -> String {
+    if real == ScalarType::F32 {
+        let f = x as f32;
+        return if f.is_nan() {
+            "NAN".into()
+        } else if f.is_infinite() {
+            if f > 0.0 { "HUGE_VALF" } else { "(-HUGE_VALF)" }.into()
+        } else {
+            // `{:?}` of an f32 is the shortest string that round-trips to it.
+            let s = format!("{f:?}F");
+            if f.is_sign_negative() {
+                format!("({s})")
+            } else {
+                s
+            }
+        };
+    }
     if x.is_nan() {
         "NAN".into()
     } else if x.is_infinite() {
@@ -170,7 +187,7 @@ fn literal(x: f64) -> String {
 /// Operand text of a node: a temporary, an input element or a literal.
 fn operand(kernel: &Kernel, temps: &[u32], id: Id) -> String {
     match kernel.graph().node(id) {
-        Node::Const(b) => literal(f64::from_bits(b)),
+        Node::Const(b) => literal(f64::from_bits(b), kernel.real()),
         Node::Input(n) => kernel.graph().inputs()[n as usize].to_string(),
         _ => format!("t{}", temps[id.index()]),
     }
@@ -188,7 +205,8 @@ pub(crate) fn counts_line(before: &Counts, after: &Counts) -> [String; 2] {
 /// `restrict` spelled `restrict_macro` (e.g. a macro expanding to `restrict` or
 /// `__restrict`, or an empty string). Needs `<math.h>` and `<stdint.h>`; if the kernel
 /// uses a select, a helper `static inline double name_select(double, double, double)` is
-/// emitted before it.
+/// emitted before it. A kernel traced for `F32` ([`crate::Tracer::new_for`]) is written
+/// in `float` (inputs, temporaries, `sqrtf`..., `F` literals).
 pub fn emit_c_fn(
     kernel: &Kernel,
     name: &str,
@@ -208,12 +226,13 @@ fn c_params(kernel: &Kernel, restrict: &str) -> String {
     } else {
         format!("{restrict} ")
     };
+    let real = c_scalar(kernel.real());
     let params: Vec<String> = kernel
         .params()
         .iter()
         .map(|p| match p {
-            Param::InputArray { name, .. } => format!("const double *{r}{name}"),
-            Param::InputScalar { name } => format!("double {name}"),
+            Param::InputArray { name, .. } => format!("const {real} *{r}{name}"),
+            Param::InputScalar { name } => format!("{real} {name}"),
             Param::Output { name, ty, .. } => format!("{} *{r}{name}", c_scalar(*ty)),
         })
         .collect();
@@ -241,6 +260,15 @@ fn write_fn(
         .iter()
         .any(|&id| matches!(g.node(id), Node::Select(..)));
     let select_fn = format!("{name}_select");
+    let f32 = kernel.real() == ScalarType::F32;
+    let real = c_scalar(kernel.real());
+    let spell = |t: &str| -> String {
+        if f32 {
+            c_f32(t)
+        } else {
+            t.to_string()
+        }
+    };
     let lead = |s: &str| {
         [attrs, s]
             .iter()
@@ -251,14 +279,21 @@ fn write_fn(
     };
     if uses_select {
         w.line("/* a where c != 0, else b: a bit mask, not a branch (union punning is defined in C99 and supported by C++ compilers). */");
+        let (word, zero) = if f32 {
+            ("uint32_t", "0.0F")
+        } else {
+            ("uint64_t", "0.0")
+        };
         w.line(&format!(
-            "{} double {select_fn}(double c, double a, double b)",
+            "{} {real} {select_fn}({real} c, {real} a, {real} b)",
             lead("static inline")
         ));
         w.line("{");
         w.push_indent(4);
-        w.line("union { double d; uint64_t u; } x, y, r;");
-        w.line("const uint64_t m = (uint64_t)0 - (uint64_t)(c != 0.0);");
+        w.line(&format!("union {{ {real} d; {word} u; }} x, y, r;"));
+        w.line(&format!(
+            "const {word} m = ({word})0 - ({word})(c != {zero});"
+        ));
         w.line("x.d = a;");
         w.line("y.d = b;");
         w.line("r.u = (x.u & m) | (y.u & ~m);");
@@ -321,18 +356,18 @@ fn write_fn(
         let t = temps[id.index()];
         let ops: Vec<String> = node.args().map(|a| operand(kernel, &temps, a)).collect();
         let expr = match info.c {
-            Spelling::Value(f) => fill(f, &ops),
+            Spelling::Value(f) => fill(&spell(f), &ops),
             // Comparisons go through an int so compilers emit setcc, not a branch.
             Spelling::Flag(f) => {
-                w.line(&format!("const int c{t} = {};", fill(f, &ops)));
+                w.line(&format!("const int c{t} = {};", fill(&spell(f), &ops)));
                 if !as_double[id.index()] {
                     continue;
                 }
-                format!("(double)c{t}")
+                format!("({real})c{t}")
             }
             Spelling::Select => fill(&format!("{select_fn}($0, $1, $2)"), &ops),
         };
-        w.line(&format!("const double t{t} = {expr};"));
+        w.line(&format!("const {real} t{t} = {expr};"));
     }
     let outputs = kernel.params().iter().filter_map(|p| match p {
         Param::Output { name, ty, .. } => Some((name, ty)),
@@ -344,7 +379,8 @@ fn write_fn(
                 Store::Value(v) => {
                     let x = operand(kernel, &temps, *v);
                     match ty {
-                        ScalarType::F64 => x,
+                        ScalarType::F64 | ScalarType::F32 if *ty == kernel.real() => x,
+                        ScalarType::F64 | ScalarType::F32 => format!("({}){x}", c_scalar(*ty)),
                         ScalarType::U32 => format!("(uint32_t){x}"),
                     }
                 }
@@ -395,7 +431,7 @@ pub(crate) fn header(spec: &KernelSpec, prefix: &str) -> Result<String, CodegenE
     let kinds = KernelKind::for_axes(&spec.axes);
     let sigs: Vec<Signature> = kinds
         .iter()
-        .map(|kind| kind.signature(k, &spec.axes))
+        .map(|kind| kind.signature_for(k, &spec.axes, spec.scalar))
         .collect();
     let kernels = kinds
         .iter()

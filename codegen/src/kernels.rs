@@ -1,7 +1,7 @@
 //! Tracing the runtime's generic `Chain3C` inverse and forward kinematics.
 
 use crate::abi::{AbiParam, KernelKind, Role, Signature};
-use crate::sym::{Kernel, Sym, Tracer};
+use crate::sym::{Kernel, ScalarType, Sym, Tracer};
 use crate::{with_order, Axes, CodegenError, KernelSpec, WithOrder};
 use hmd_runtime::{Chain3C, DualTensor, Hmd, Line, Real};
 
@@ -31,7 +31,13 @@ pub(crate) fn trace(
     sig: &Signature,
     f: impl FnOnce(&mut Inputs) -> Vec<Vec<Sym>>,
 ) -> Result<Kernel, CodegenError> {
-    let mut t = Tracer::new()?;
+    let real = sig
+        .params()
+        .iter()
+        .map(|p| p.scalar())
+        .find(|s| s.is_float())
+        .unwrap_or(ScalarType::F64);
+    let mut t = Tracer::new_for(real)?;
     let (ins, outs): (Vec<&AbiParam>, Vec<&AbiParam>) =
         sig.params().iter().partition(|p| p.role() == Role::Input);
     debug_assert!(
@@ -110,12 +116,12 @@ fn offset(sig: &Signature, name: &str, index: &[usize]) -> usize {
         .unwrap_or_else(|| panic!("{name}{index:?} is in the ABI of {:?}", sig.kind()))
 }
 
-struct Ik<'a>(&'a Axes);
+struct Ik<'a>(&'a Axes, ScalarType);
 
 impl WithOrder for Ik<'_> {
     type Output = Result<Kernel, CodegenError>;
     fn call<const K: usize>(self) -> Self::Output {
-        let sig = KernelKind::Ik.signature(K, self.0);
+        let sig = KernelKind::Ik.signature_for(K, self.0, self.1);
         trace(&sig, |inputs| {
             let chain = chain(self.0, inputs);
             let flat = &inputs.next();
@@ -134,12 +140,12 @@ impl WithOrder for Ik<'_> {
     }
 }
 
-struct IkError<'a>(&'a Axes);
+struct IkError<'a>(&'a Axes, ScalarType);
 
 impl WithOrder for IkError<'_> {
     type Output = Result<Kernel, CodegenError>;
     fn call<const K: usize>(self) -> Self::Output {
-        let sig = KernelKind::IkError.signature(K, self.0);
+        let sig = KernelKind::IkError.signature_for(K, self.0, self.1);
         trace(&sig, |inputs| {
             let chain = chain(self.0, inputs);
             let flat = &inputs.next();
@@ -151,12 +157,12 @@ impl WithOrder for IkError<'_> {
     }
 }
 
-struct Fk<'a>(&'a Axes);
+struct Fk<'a>(&'a Axes, ScalarType);
 
 impl WithOrder for Fk<'_> {
     type Output = Result<Kernel, CodegenError>;
     fn call<const K: usize>(self) -> Self::Output {
-        let sig = KernelKind::Fk.signature(K, self.0);
+        let sig = KernelKind::Fk.signature_for(K, self.0, self.1);
         trace(&sig, |inputs| {
             let chain = chain(self.0, inputs);
             let flat = &inputs.next();
@@ -175,14 +181,14 @@ impl WithOrder for Fk<'_> {
 /// [`Signature::ik`] (`[axes,] target, joints, status`).
 pub fn ik_kernel(spec: &KernelSpec) -> Result<Kernel, CodegenError> {
     spec.validate()?;
-    with_order(spec.order, Ik(&spec.axes))?
+    with_order(spec.order, Ik(&spec.axes, spec.scalar))?
 }
 
 /// Traces `Chain3C::<Sym>::forward_tensor::<K>` for `spec`: the parameters of
 /// [`Signature::fk`] (`[axes,] joints, target`).
 pub fn fk_kernel(spec: &KernelSpec) -> Result<Kernel, CodegenError> {
     spec.validate()?;
-    with_order(spec.order, Fk(&spec.axes))?
+    with_order(spec.order, Fk(&spec.axes, spec.scalar))?
 }
 
 /// The kernel of `kind` for `spec`.
@@ -190,10 +196,10 @@ pub fn kernel(kind: KernelKind, spec: &KernelSpec) -> Result<Kernel, CodegenErro
     match kind {
         KernelKind::Ik => ik_kernel(spec),
         KernelKind::Fk => fk_kernel(spec),
-        KernelKind::CheckAxes => check_axes_kernel(),
+        KernelKind::CheckAxes => check_axes_kernel_for(spec.scalar),
         KernelKind::IkError => {
             spec.validate()?;
-            with_order(spec.order, IkError(&spec.axes))?
+            with_order(spec.order, IkError(&spec.axes, spec.scalar))?
         }
     }
 }
@@ -201,7 +207,12 @@ pub fn kernel(kind: KernelKind, spec: &KernelSpec) -> Result<Kernel, CodegenErro
 /// Traces the runtime's [`hmd_runtime::axes_flags`] (the axis conditions of
 /// `Chain3C::new`, branch-free): parameters `axes` (18 doubles) and `flags` (one `u32` word).
 pub fn check_axes_kernel() -> Result<Kernel, CodegenError> {
-    trace(&Signature::check_axes(), |inputs| {
+    check_axes_kernel_for(ScalarType::F64)
+}
+
+/// [`check_axes_kernel`] reading `axes` in `real` (`F64` or `F32`).
+pub fn check_axes_kernel_for(real: ScalarType) -> Result<Kernel, CodegenError> {
+    trace(&Signature::check_axes().with_real(real), |inputs| {
         let a = inputs.next();
         let mut flat = [Sym::from_f64(0.0); 18];
         flat.copy_from_slice(&a);

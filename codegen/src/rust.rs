@@ -2,7 +2,7 @@
 
 use crate::abi::{rust_scalar, KernelKind, Signature};
 use crate::c::{check_ident, check_params, counts_line};
-use crate::ir::{fill, Id, Node, Spelling};
+use crate::ir::{fill, rust_f32, Id, Node, Spelling};
 use crate::kernels::kernel;
 use crate::sym::{Kernel, Param, ScalarType, Store};
 use crate::{banner, CodegenError, KernelSpec};
@@ -19,8 +19,26 @@ fn tokens(text: &str) -> TokenStream {
         .unwrap_or_else(|e| panic!("operation spelling `{text}` is not Rust: {e}"))
 }
 
-/// Exact round-trip Rust expression of a constant.
-fn literal(x: f64) -> TokenStream {
+/// Exact round-trip Rust expression of a constant in `real` (for `F32`: rounded once
+/// from the double the graph folded, `f32`-suffixed).
+fn literal(x: f64, real: ScalarType) -> TokenStream {
+    if real == ScalarType::F32 {
+        let f = x as f32;
+        return if f.is_nan() {
+            quote!(f32::NAN)
+        } else if f == f32::INFINITY {
+            quote!(f32::INFINITY)
+        } else if f == f32::NEG_INFINITY {
+            quote!(f32::NEG_INFINITY)
+        } else {
+            let lit = Literal::f32_suffixed(f.abs());
+            if f.is_sign_negative() {
+                quote!((-#lit))
+            } else {
+                quote!(#lit)
+            }
+        };
+    }
     if x.is_nan() {
         quote!(f64::NAN)
     } else if x == f64::INFINITY {
@@ -40,7 +58,7 @@ fn literal(x: f64) -> TokenStream {
 
 fn operand(kernel: &Kernel, temps: &[u32], id: Id) -> TokenStream {
     match kernel.graph().node(id) {
-        Node::Const(b) => literal(f64::from_bits(b)),
+        Node::Const(b) => literal(f64::from_bits(b), kernel.real()),
         Node::Input(n) => {
             let inp = &kernel.graph().inputs()[n as usize];
             let a = ident(&inp.array);
@@ -86,6 +104,15 @@ pub fn emit_rust_body(kernel: &Kernel) -> Result<TokenStream, CodegenError> {
         }
     }
     let temps = kernel.temp_numbers();
+    let f32 = kernel.real() == ScalarType::F32;
+    let real = rust_scalar(kernel.real());
+    let spell = |t: &str| -> String {
+        if f32 {
+            rust_f32(t)
+        } else {
+            t.to_string()
+        }
+    };
     let mut temp_names = Vec::new();
     let mut masks = Vec::new();
     for &id in &schedule {
@@ -100,20 +127,21 @@ pub fn emit_rust_body(kernel: &Kernel) -> Result<TokenStream, CodegenError> {
             .map(|a| operand(kernel, &temps, a).to_string())
             .collect();
         let expr = match info.rust {
-            Spelling::Value(f) => tokens(&fill(f, &ops)),
+            Spelling::Value(f) => tokens(&fill(&spell(f), &ops)),
             Spelling::Flag(f) => {
-                let test = tokens(&fill(f, &ops));
-                quote!(((#test) as u8) as f64)
+                let test = tokens(&fill(&spell(f), &ops));
+                quote!(((#test) as u8) as #real)
             }
             Spelling::Select => {
                 let m = ident(&format!("m{n}"));
                 masks.push(m.clone());
                 let c = tokens(&ops[0]);
-                stmts.push(quote!(#m = ((#c != 0.0) as u64).wrapping_neg();));
+                let word = if f32 { quote!(u32) } else { quote!(u64) };
+                stmts.push(quote!(#m = ((#c != 0.0) as #word).wrapping_neg();));
                 tokens(&fill(
-                    &format!(
+                    &spell(&format!(
                         "f64::from_bits((f64::to_bits($1) & {m}) | (f64::to_bits($2) & !{m}))"
-                    ),
+                    )),
                     &ops,
                 ))
             }
@@ -130,9 +158,13 @@ pub fn emit_rust_body(kernel: &Kernel) -> Result<TokenStream, CodegenError> {
         for (i, s) in stores.iter().enumerate() {
             let i = Literal::usize_unsuffixed(i);
             stmts.push(match (s, ty) {
-                (Store::Value(v), ScalarType::F64) => {
+                (Store::Value(v), ScalarType::F64 | ScalarType::F32) if *ty == kernel.real() => {
                     let x = operand(kernel, &temps, *v);
                     quote!(#a[#i] = #x;)
+                }
+                (Store::Value(v), ScalarType::F64 | ScalarType::F32) => {
+                    let (x, t) = (operand(kernel, &temps, *v), rust_scalar(*ty));
+                    quote!(#a[#i] = (#x) as #t;)
                 }
                 (Store::Value(v), ScalarType::U32) => {
                     let x = operand(kernel, &temps, *v);
@@ -153,7 +185,8 @@ pub fn emit_rust_body(kernel: &Kernel) -> Result<TokenStream, CodegenError> {
     // each assigned exactly once): one `let` per temporary would nest one debug-info scope
     // per statement, which overflows LLVM's stack on large kernels in debug builds.
     let mut decls = Vec::new();
-    for (names, ty) in [(&temp_names, quote!(f64)), (&masks, quote!(u64))] {
+    let word = if f32 { quote!(u32) } else { quote!(u64) };
+    for (names, ty) in [(&temp_names, real.clone()), (&masks, word)] {
         for chunk in names.chunks(DECL_CHUNK) {
             let tys = chunk.iter().map(|_| ty.clone());
             decls.push(if chunk.len() == 1 {
@@ -183,17 +216,18 @@ fn fn_tokens(
 ) -> Result<TokenStream, CodegenError> {
     check_ident(name, "a function name")?;
     let body = emit_rust_body(kernel)?;
+    let real = rust_scalar(kernel.real());
     let params: Vec<TokenStream> = kernel
         .params()
         .iter()
         .map(|p| match p {
             Param::InputArray { name, len } => {
                 let (n, l) = (ident(name), Literal::usize_unsuffixed(*len));
-                quote!(#n: &[f64; #l])
+                quote!(#n: &[#real; #l])
             }
             Param::InputScalar { name } => {
                 let n = ident(name);
-                quote!(#n: f64)
+                quote!(#n: #real)
             }
             Param::Output { name, ty, values } => {
                 let (n, l, t) = (
@@ -249,7 +283,7 @@ pub(crate) fn c_bindings(spec: &KernelSpec, prefix: &str) -> Result<String, Code
     spec.validate()?;
     let (mut decls, mut wrappers) = (Vec::new(), Vec::new());
     for &kind in KernelKind::for_axes(&spec.axes) {
-        let sig: Signature = kind.signature(spec.k(), &spec.axes);
+        let sig: Signature = kind.signature_for(spec.k(), &spec.axes, spec.scalar);
         let (d, w) = sig.rust_ffi(&format!("{prefix}_{}", kind.c_suffix()));
         decls.push(d);
         wrappers.push(w);

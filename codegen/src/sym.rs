@@ -14,6 +14,8 @@ use std::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Sub, SubAssi
 
 thread_local! {
     static GRAPH: RefCell<Option<Graph>> = const { RefCell::new(None) };
+    /// The floating-point format of the kernel being traced (`Real::epsilon` of `Sym`).
+    static REAL: std::cell::Cell<ScalarType> = const { std::cell::Cell::new(ScalarType::F64) };
 }
 
 fn with_graph<R>(f: impl FnOnce(&mut Graph) -> R) -> R {
@@ -128,6 +130,14 @@ impl Real for Sym {
     fn cos(self) -> Self {
         Sym::op(Node::Cos(self.0))
     }
+    /// The epsilon of the format the active tracer emits ([`Tracer::new_for`]), so the
+    /// traced status tolerances are those of the emitted arithmetic.
+    fn epsilon() -> f64 {
+        match REAL.with(|r| r.get()) {
+            ScalarType::F32 => f32::EPSILON as f64,
+            _ => f64::EPSILON,
+        }
+    }
 }
 
 /// Scalar type of a kernel parameter.
@@ -135,9 +145,30 @@ impl Real for Sym {
 pub enum ScalarType {
     /// `f64` / `double`.
     F64,
+    /// `f32` / `float`: single precision kernels (constants folded in `f64` and rounded
+    /// once to `f32` at emission).
+    F32,
     /// `u32` / `uint32_t`: the traced value is converted (`as u32`, `(uint32_t)`); meant
     /// for status words, small non-negative integers.
     U32,
+}
+
+impl ScalarType {
+    /// Whether this is a floating-point type (`F64` or `F32`).
+    pub fn is_float(self) -> bool {
+        matches!(self, ScalarType::F64 | ScalarType::F32)
+    }
+
+    /// The type from its Rust (`f64`, `f32`, `u32`) or C (`double`, `float`, `uint32_t`)
+    /// name.
+    pub fn parse(name: &str) -> Option<ScalarType> {
+        match name {
+            "f64" | "double" => Some(ScalarType::F64),
+            "f32" | "float" => Some(ScalarType::F32),
+            "u32" | "uint32_t" => Some(ScalarType::U32),
+            _ => None,
+        }
+    }
 }
 
 /// One parameter of a traced kernel, in signature order.
@@ -183,6 +214,7 @@ impl Param {
 pub struct Kernel {
     graph: Graph,
     params: Vec<Param>,
+    real: ScalarType,
 }
 
 /// One element of an output as the emitters write it: a value, or a `u32` word built with
@@ -206,6 +238,12 @@ impl Kernel {
         &self.params
     }
 
+    /// The floating-point type of the emitted arithmetic, inputs and temporaries (`F64`
+    /// or `F32`, from [`Tracer::new_for`]).
+    pub fn real(&self) -> ScalarType {
+        self.real
+    }
+
     /// What the emitters store in each element of each output parameter (in parameter
     /// order): `U32` outputs that are sums of flags become [`Store::Word`]s.
     pub(crate) fn stores(&self) -> Vec<Vec<Store>> {
@@ -219,7 +257,7 @@ impl Kernel {
                             ScalarType::U32 => {
                                 self.graph.bit_word(v).map_or(Store::Value(v), Store::Word)
                             }
-                            ScalarType::F64 => Store::Value(v),
+                            ScalarType::F64 | ScalarType::F32 => Store::Value(v),
                         })
                         .collect(),
                 ),
@@ -357,6 +395,7 @@ impl Kernel {
 pub struct Tracer {
     params: Vec<Param>,
     active: bool,
+    real: ScalarType,
 }
 
 /// A tracer is already active on this thread (tracers do not nest).
@@ -365,17 +404,33 @@ pub struct Tracer {
 pub struct TracerBusy;
 
 impl Tracer {
-    /// Installs a fresh graph on this thread; fails if a tracer is already active.
+    /// Installs a fresh graph on this thread; fails if a tracer is already active. The
+    /// kernel computes in `f64` ([`Tracer::new_for`] chooses).
     pub fn new() -> Result<Tracer, TracerBusy> {
+        Tracer::new_for(ScalarType::F64)
+    }
+
+    /// [`Tracer::new`] for a kernel computing in `real` (`F64` or `F32`; `U32` is taken
+    /// as `F64`): `Sym`'s `Real::epsilon` is that format's while the tracer is active, so
+    /// the runtime's precision-dependent tolerances are traced for it. The graph still
+    /// folds constants in `f64`; the emitters round each constant once to `real`.
+    pub fn new_for(real: ScalarType) -> Result<Tracer, TracerBusy> {
+        let real = if real == ScalarType::F32 {
+            ScalarType::F32
+        } else {
+            ScalarType::F64
+        };
         GRAPH.with(|g| {
             let mut g = g.borrow_mut();
             if g.is_some() {
                 return Err(TracerBusy);
             }
             *g = Some(Graph::new());
+            REAL.with(|r| r.set(real));
             Ok(Tracer {
                 params: Vec::new(),
                 active: true,
+                real,
             })
         })
     }
@@ -432,9 +487,11 @@ impl Tracer {
     pub fn finish(mut self) -> Kernel {
         self.active = false;
         let graph = GRAPH.with(|g| g.borrow_mut().take()).unwrap_or_default();
+        REAL.with(|r| r.set(ScalarType::F64));
         Kernel {
             graph,
             params: std::mem::take(&mut self.params),
+            real: self.real,
         }
     }
 }
@@ -443,6 +500,7 @@ impl Drop for Tracer {
     fn drop(&mut self) {
         if self.active {
             GRAPH.with(|g| g.borrow_mut().take());
+            REAL.with(|r| r.set(ScalarType::F64));
         }
     }
 }

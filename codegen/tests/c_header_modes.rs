@@ -317,6 +317,7 @@ fn hostile_robot_names_stay_in_the_comment() {
             name: name.into(),
             order: 0,
             axes: Axes::Runtime,
+            scalar: hmd_codegen::ScalarType::F64,
         };
         let h = c_header(&s, "k").unwrap();
         let banner: Vec<&str> = h.lines().take_while(|l| *l != " */").collect();

@@ -146,6 +146,7 @@ fn errors_say_what_is_wrong() {
         name: "bad".into(),
         order: 1,
         axes: Axes::Constant([l[0], l[0], l[2]]),
+        scalar: hmd_codegen::ScalarType::F64,
     };
     let e = c_header(&parallel, "p").unwrap_err().to_string();
     assert!(e.contains("parallel") && e.contains("bad"), "{e}");

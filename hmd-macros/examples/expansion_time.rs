@@ -29,6 +29,7 @@ fn main() {
                 name: "PaperArm".into(),
                 order,
                 axes,
+                scalar: hmd_codegen::ScalarType::F64,
             };
             let runs = if order == 3 { 5 } else { 1 };
             let mut best = f64::INFINITY;

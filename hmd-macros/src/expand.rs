@@ -23,6 +23,15 @@ fn f64_lit(x: f64) -> TokenStream {
     }
 }
 
+fn f32_lit(x: f64) -> TokenStream {
+    let l = Literal::f32_suffixed((x as f32).abs());
+    if x.is_sign_negative() {
+        quote!((-#l))
+    } else {
+        quote!(#l)
+    }
+}
+
 /// `#[chain3c(...)]` on a struct: the struct plus an `impl` with the IK and FK kernels.
 pub fn chain3c(attr: TokenStream, item: TokenStream) -> TokenStream {
     let mut errors = Errors::default();
@@ -75,6 +84,7 @@ pub fn chain3c(attr: TokenStream, item: TokenStream) -> TokenStream {
         name: item.ident.to_string(),
         order: order.value,
         axes,
+        scalar: attr.scalar,
     };
     let kernels = match hmd_codegen::rust_kernels(&spec) {
         Ok(k) => k,
@@ -91,11 +101,15 @@ pub fn chain3c(attr: TokenStream, item: TokenStream) -> TokenStream {
 /// The `impl` block and hidden kernel module of a chain.
 fn chain_impl(name: &syn::Ident, spec: &KernelSpec, kernels: &TokenStream) -> TokenStream {
     let k = spec.k();
+    let f32 = spec.scalar == ScalarType::F32;
+    // The scalar of every float buffer and runtime type (`scalar = f32` in the attribute).
+    let s = if f32 { quote!(f32) } else { quote!(f64) };
+    let num = |x: f64| if f32 { f32_lit(x) } else { f64_lit(x) };
     let (kk, order) = (lit(k), lit(spec.order));
     // Buffer lengths and the flat signatures come from the kernel ABI descriptions.
-    let ik_sig = KernelKind::Ik.signature(k, &spec.axes);
-    let fk_sig = KernelKind::Fk.signature(k, &spec.axes);
-    let err_sig = KernelKind::IkError.signature(k, &spec.axes);
+    let ik_sig = KernelKind::Ik.signature_for(k, &spec.axes, spec.scalar);
+    let fk_sig = KernelKind::Fk.signature_for(k, &spec.axes, spec.scalar);
+    let err_sig = KernelKind::IkError.signature_for(k, &spec.axes, spec.scalar);
     let len = |sig: &Signature, name: &str| lit(sig.param(name).map_or(0, |p| p.len()));
     let (target_len, joints_len, fk_len) = (
         len(&ik_sig, "target"),
@@ -109,13 +123,13 @@ fn chain_impl(name: &syn::Ident, spec: &KernelSpec, kernels: &TokenStream) -> To
     let error_len = len(&err_sig, "error");
     let module = format_ident!("__hmd_chain3c_{}", name);
     let rt = quote!(::hmd_runtime);
-    let hmd = quote!(#rt::Hmd<f64, #kk>);
-    let tensor = quote!(#rt::DualTensor<f64, #kk>);
+    let hmd = quote!(#rt::Hmd<#s, #kk>);
+    let tensor = quote!(#rt::DualTensor<#s, #kk>);
     let runtime = matches!(spec.axes, Axes::Runtime);
     // The extra leading argument of runtime-axes kernels, typed and flat.
     let (axes_param, axes_arg, axes_flat_arg, lines_expr) = if runtime {
         (
-            quote!(lines: &[#rt::Line<f64>; 3],),
+            quote!(lines: &[#rt::Line<#s>; 3],),
             quote!(lines,),
             quote!(&Self::axes_flat(lines),),
             quote!(*lines),
@@ -126,8 +140,8 @@ fn chain_impl(name: &syn::Ident, spec: &KernelSpec, kernels: &TokenStream) -> To
     let constants = match &spec.axes {
         Axes::Constant(lines) => {
             let line_values = lines.iter().map(|l| {
-                let d: Vec<TokenStream> = l.direction().iter().map(|&x| f64_lit(x)).collect();
-                let m: Vec<TokenStream> = l.moment().iter().map(|&x| f64_lit(x)).collect();
+                let d: Vec<TokenStream> = l.direction().iter().map(|&x| num(x)).collect();
+                let m: Vec<TokenStream> = l.moment().iter().map(|&x| num(x)).collect();
                 quote!(#rt::Line::new_unchecked([#(#d),*], [#(#m),*]))
             });
             let rows = lines.iter().map(|l| {
@@ -135,17 +149,17 @@ fn chain_impl(name: &syn::Ident, spec: &KernelSpec, kernels: &TokenStream) -> To
                     .direction()
                     .iter()
                     .chain(&l.moment())
-                    .map(|&x| f64_lit(x))
+                    .map(|&x| num(x))
                     .collect();
                 quote!([#(#v),*])
             });
             quote! {
                 /// The joint lines validated at compile time, base to tip:
                 /// `[direction[3], moment[3]]` with unit direction (Eq. 16).
-                pub const AXES: [[f64; 6]; 3] = [#(#rows),*];
+                pub const AXES: [[#s; 6]; 3] = [#(#rows),*];
 
                 /// The joint lines as runtime lines (validated at compile time).
-                pub fn lines() -> [#rt::Line<f64>; 3] {
+                pub fn lines() -> [#rt::Line<#s>; 3] {
                     [#(#line_values),*]
                 }
             }
@@ -160,7 +174,7 @@ fn chain_impl(name: &syn::Ident, spec: &KernelSpec, kernels: &TokenStream) -> To
                 /// The flat form `[direction[3], moment[3]]` x 3 of runtime lines (validate
                 /// them first, e.g. with `hmd_runtime::Chain3C::new`: the kernels do not
                 /// check the Main Theorem's axis conditions).
-                pub fn axes_flat(lines: &[#rt::Line<f64>; 3]) -> [f64; 18] {
+                pub fn axes_flat(lines: &[#rt::Line<#s>; 3]) -> [#s; 18] {
                     [#(#axes_reads),*]
                 }
 
@@ -168,12 +182,12 @@ fn chain_impl(name: &syn::Ident, spec: &KernelSpec, kernels: &TokenStream) -> To
                 /// `check_axes_flat`): `flags[0] = 7` (1 unit lines, 2 u2 not parallel to
                 /// u1, 4 u2 not parallel to u3) when they hold, as `Chain3C::new` checks.
                 #[inline]
-                pub fn check_axes_flat(axes: &[f64; 18], flags: &mut [u32; 1]) {
+                pub fn check_axes_flat(axes: &[#s; 18], flags: &mut [u32; 1]) {
                     #module::check_axes_flat(axes, flags)
                 }
 
                 /// Whether `lines` satisfy the axis conditions the kernels assume.
-                pub fn axes_valid(lines: &[#rt::Line<f64>; 3]) -> bool {
+                pub fn axes_valid(lines: &[#rt::Line<#s>; 3]) -> bool {
                     let mut flags = [0u32; 1];
                     Self::check_axes_flat(&Self::axes_flat(lines), &mut flags);
                     flags[0] == 7
@@ -210,6 +224,41 @@ fn chain_impl(name: &syn::Ident, spec: &KernelSpec, kernels: &TokenStream) -> To
     let (ik_b0, ik_b1) = (&ik_joints[0..3], &ik_joints[3..6]);
     let target_out = format_ident!("target");
     let fk_result = build(&target_out, &Ty::Tensor, k, &mut 0);
+    let ik_fn = if f32 {
+        // `Solution` and `Branch` are f64 types of the runtime: at f32 use `ik_raw` and
+        // `ik_error_flat`.
+        quote!()
+    } else {
+        quote! {
+            /// Inverse kinematics on the runtime's types, like `Chain3C::inverse`: both
+            /// branches with status and forward-kinematics residual (by the generated FK).
+            pub fn ik(#axes_param target: &#tensor) -> #rt::Solution<#kk> {
+                let (joints, status) = Self::ik_raw(#axes_arg target);
+                let flat: [f64; #target_len] = [#(#target_reads),*];
+                let mut error = [0.0 as f64; #error_len];
+                Self::ik_error_flat(#axes_flat_arg &flat, &mut error);
+                let fk0 = Self::fk(#axes_arg &joints[0]);
+                let fk1 = Self::fk(#axes_arg &joints[1]);
+                #rt::Solution {
+                    branches: [
+                        #rt::Branch {
+                            joints: joints[0],
+                            status: status[0],
+                            fk_residual: #rt::residual(&fk0, target),
+                            error_estimate: error[0],
+                        },
+                        #rt::Branch {
+                            joints: joints[1],
+                            status: status[1],
+                            fk_residual: #rt::residual(&fk1, target),
+                            error_estimate: error[1],
+                        },
+                    ],
+                }
+            }
+
+        }
+    };
     quote! {
         #[doc(hidden)]
         #[allow(non_snake_case, clippy::all)]
@@ -254,8 +303,8 @@ fn chain_impl(name: &syn::Ident, spec: &KernelSpec, kernels: &TokenStream) -> To
             /// Inverse kinematics on the runtime's types: both branches (branch 0 the
             /// primary solution) with their status words.
             pub fn ik_raw(#axes_param target: &#tensor) -> ([[#hmd; 3]; 2], [#rt::Status; 2]) {
-                let flat: [f64; #target_len] = [#(#target_reads),*];
-                let mut joints = [0.0f64; #joints_len];
+                let flat: [#s; #target_len] = [#(#target_reads),*];
+                let mut joints = [0.0 as #s; #joints_len];
                 let mut status = [0u32; #status_len];
                 Self::ik_flat(#axes_flat_arg &flat, &mut joints, &mut status);
                 (
@@ -264,43 +313,18 @@ fn chain_impl(name: &syn::Ident, spec: &KernelSpec, kernels: &TokenStream) -> To
                 )
             }
 
-            /// Inverse kinematics on the runtime's types, like `Chain3C::inverse`: both
-            /// branches with status and forward-kinematics residual (by the generated FK).
-            pub fn ik(#axes_param target: &#tensor) -> #rt::Solution<#kk> {
-                let (joints, status) = Self::ik_raw(#axes_arg target);
-                let flat: [f64; #target_len] = [#(#target_reads),*];
-                let mut error = [0.0f64; #error_len];
-                Self::ik_error_flat(#axes_flat_arg &flat, &mut error);
-                let fk0 = Self::fk(#axes_arg &joints[0]);
-                let fk1 = Self::fk(#axes_arg &joints[1]);
-                #rt::Solution {
-                    branches: [
-                        #rt::Branch {
-                            joints: joints[0],
-                            status: status[0],
-                            fk_residual: #rt::residual(&fk0, target),
-                            error_estimate: error[0],
-                        },
-                        #rt::Branch {
-                            joints: joints[1],
-                            status: status[1],
-                            fk_residual: #rt::residual(&fk1, target),
-                            error_estimate: error[1],
-                        },
-                    ],
-                }
-            }
+            #ik_fn
 
             /// Forward kinematics on the runtime's types: the tip's HMD tensor (Eq. 17).
             pub fn fk(#axes_param joints: &[#hmd; 3]) -> #tensor {
-                let flat: [f64; #fk_len] = [#(#fk_reads),*];
-                let mut target = [0.0f64; #target_len];
+                let flat: [#s; #fk_len] = [#(#fk_reads),*];
+                let mut target = [0.0 as #s; #target_len];
                 Self::fk_flat(#axes_flat_arg &flat, &mut target);
                 #fk_result
             }
 
             /// The chain as a runtime `Chain3C` (for comparison with the generic kernel).
-            pub fn chain(#axes_param) -> #rt::Chain3C<f64> {
+            pub fn chain(#axes_param) -> #rt::Chain3C<#s> {
                 #rt::Chain3C::new_unchecked(#lines_expr)
             }
         }
@@ -382,7 +406,7 @@ fn build(out: &syn::Ident, ty: &Ty, k: usize, offset: &mut usize) -> TokenStream
     let hmd = |take: &mut dyn FnMut(usize) -> Vec<TokenStream>| {
         let re = take(k);
         let du = take(k);
-        quote!(::hmd_runtime::Hmd::<f64, #kk> {
+        quote!(::hmd_runtime::Hmd::<_, #kk> {
             re: ::hmd_runtime::Multidual { c: [#(#re),*] },
             du: ::hmd_runtime::Multidual { c: [#(#du),*] },
         })
@@ -395,7 +419,7 @@ fn build(out: &syn::Ident, ty: &Ty, k: usize, offset: &mut usize) -> TokenStream
         Ty::Hmd => hmd(&mut take),
         Ty::Vector => {
             let c: Vec<TokenStream> = (0..3).map(|_| hmd(&mut take)).collect();
-            quote!(::hmd_runtime::DualVector::<f64, #kk> { 0: [#(#c),*] })
+            quote!(::hmd_runtime::DualVector::<_, #kk> { 0: [#(#c),*] })
         }
         Ty::Tensor => {
             let rows: Vec<TokenStream> = (0..3)
@@ -404,7 +428,7 @@ fn build(out: &syn::Ident, ty: &Ty, k: usize, offset: &mut usize) -> TokenStream
                     quote!([#(#c),*])
                 })
                 .collect();
-            quote!(::hmd_runtime::DualTensor::<f64, #kk> { 0: [#(#rows),*] })
+            quote!(::hmd_runtime::DualTensor::<_, #kk> { 0: [#(#rows),*] })
         }
         Ty::Line | Ty::Tuple(_) => unreachable!("kernels do not return lines; tuples above"),
     }

@@ -62,6 +62,8 @@ pub struct ChainAttr {
     pub joints: Vec<Option<JointAttr>>,
     /// Constant or run-time axes.
     pub axes: AxesKind,
+    /// The kernels' floating-point type: `scalar = f64` (default) or `scalar = f32`.
+    pub scalar: hmd_codegen::ScalarType,
 }
 
 /// The parsed `#[kernel(...)]` attribute.
@@ -333,10 +335,33 @@ pub fn chain_attr(tokens: TokenStream, errors: &mut Errors) -> Option<ChainAttr>
     let mut joints = Vec::new();
     let mut joint_spans = Vec::new();
     let mut axes_invalid = false;
+    let mut scalar: Option<hmd_codegen::ScalarType> = None;
     for item in &items {
         let Some(k) = key(item, errors) else { continue };
         match k.as_str() {
             "order" => order_key.take(item, errors),
+            "scalar" => {
+                if scalar.is_some() {
+                    errors.spanned(item.path(), "duplicate key `scalar`");
+                    continue;
+                }
+                let Some(e) = value(item, errors, "scalar = f32") else {
+                    continue;
+                };
+                match ungroup(e) {
+                    Expr::Path(p) if p.path.is_ident("f64") => {
+                        scalar = Some(hmd_codegen::ScalarType::F64)
+                    }
+                    Expr::Path(p) if p.path.is_ident("f32") => {
+                        scalar = Some(hmd_codegen::ScalarType::F32)
+                    }
+                    _ => errors.spanned(
+                        e,
+                        "expected `scalar = f64` (the default) or `scalar = f32` \
+                         (single-precision kernels)",
+                    ),
+                }
+            }
             "axes" => {
                 if axes.is_some() {
                     errors.spanned(item.path(), "duplicate key `axes`");
@@ -367,7 +392,9 @@ pub fn chain_attr(tokens: TokenStream, errors: &mut Errors) -> Option<ChainAttr>
             }
             _ => errors.spanned(
                 item.path(),
-                format!("unknown key `{k}`; expected `order`, `joint(...)` or `axes`"),
+                format!(
+                    "unknown key `{k}`; expected `order`, `joint(...)`, `axes` or `scalar`"
+                ),
             ),
         }
     }
@@ -415,6 +442,7 @@ pub fn chain_attr(tokens: TokenStream, errors: &mut Errors) -> Option<ChainAttr>
         order: order_key.value,
         joints,
         axes: axes_kind,
+        scalar: scalar.unwrap_or(hmd_codegen::ScalarType::F64),
     })
 }
 

@@ -8,6 +8,9 @@ use crate::{Line, Real};
 
 /// Tolerance on `| |u| - 1 |` and `|u . m|` of each joint line of a chain.
 pub const UNIT_LINE_TOL: f64 = 1e-9;
+/// [`UNIT_LINE_TOL`] of the branch-free [`axes_flags`] in single precision (`f32`, or a
+/// kernel traced for `float`): axes rounded to f32 are unit only to about 1e-7.
+pub const UNIT_LINE_TOL_F32: f64 = 1e-5;
 /// Axis condition of the Main Theorem: `|Re(u2 x u1)|` and `|Re(u2 x u3)|` must exceed this.
 pub const AXIS_PARALLEL_TOL: f64 = 1e-9;
 
@@ -71,7 +74,11 @@ impl<T: Real> AxisMeasures<T> {
     /// The conditions as branch-free flags: [`AXES_UNIT`] + [`AXES_U1_U2`] +
     /// [`AXES_U2_U3`] as a scalar. A NaN measure fails its condition.
     pub fn flags(&self) -> T {
-        let tol = T::from_f64(UNIT_LINE_TOL);
+        let tol = T::from_f64(if T::epsilon() <= f64::EPSILON {
+            UNIT_LINE_TOL
+        } else {
+            UNIT_LINE_TOL_F32
+        });
         let unit = self.unit_error[0].le_flag(tol)
             * self.unit_error[1].le_flag(tol)
             * self.unit_error[2].le_flag(tol);

@@ -15,6 +15,21 @@ pub const NONDEGENERATE_TOL: f64 = 1e-12;
 /// A branch is valid only if every output coefficient is estimated to be within
 /// `VALID_TOL * max(1, |x|)` of the exact solution for the given target.
 pub const VALID_TOL: f64 = 1e-9;
+/// [`VALID_TOL`] of a computation in single precision (`f32`, or a kernel traced for
+/// `float`): the same bound relative to `max(1, |x|)`, scaled to f32's epsilon (a
+/// 1e-9 bound is below f32's own rounding of the outputs, 6e-8).
+pub const VALID_TOL_F32: f64 = 1e-4;
+
+/// The validity tolerance of a computation whose machine epsilon is `eps`
+/// ([`Real::epsilon`]): [`VALID_TOL`] for double precision, [`VALID_TOL_F32`] for any
+/// coarser format.
+pub fn valid_tol(eps: f64) -> f64 {
+    if eps <= f64::EPSILON {
+        VALID_TOL
+    } else {
+        VALID_TOL_F32
+    }
+}
 /// Gain of the angle-coefficient error bound of [`Chain3C::inverse_raw`], fitted to a
 /// double-double sweep (3 times the largest error / bound ratio seen, 15.8). In the 10^5
 /// sweep of scripts/status_sweep no accepted branch is off by more than [`VALID_TOL`].
@@ -180,6 +195,12 @@ impl<T: Real> Chain3C<T> {
     /// of these divided by `max(1, |coefficient|)`. A branch whose estimate exceeds
     /// [`VALID_TOL`] loses REGULAR (if `m1 <= g`) or NONDEGENERATE (if `g < m1`), so a
     /// valid branch (status 15) is accurate to `VALID_TOL` relative to `max(1, |x|)`.
+    ///
+    /// Precision: `eps` is `T::epsilon()` ([`Real::epsilon`]) and the tolerance
+    /// [`valid_tol`]`(eps)`, so over `f32` (or a kernel traced for `float`) the bound uses
+    /// f32's epsilon and a valid branch is accurate to [`VALID_TOL_F32`]. The fixed
+    /// tolerances on real parts (REACHABLE_TOL, ...) are not scaled: below f32's
+    /// rounding they only make the f32 tests stricter.
     pub fn inverse_raw<const K: usize>(&self, target: &DualTensor<T, K>) -> RawSolution<T, K> {
         let [l1, l2, l3] = self.lines;
         // Constants of the chain, in order-0 HMD arithmetic.
@@ -286,7 +307,7 @@ impl<T: Real> Chain3C<T> {
             }
             growth[k] = pk;
         }
-        let eps_g = T::from_f64(f64::EPSILON) / g;
+        let eps_g = T::from_f64(T::epsilon()) / g;
         let estimate = |j: &[Hmd<T, K>; 3]| {
             // p = 1 / m1^(k+1): the angle bound at k is gain P_k p, the translation's
             // gain P_k p / m1.
@@ -308,7 +329,7 @@ impl<T: Real> Chain3C<T> {
         let (e0, e1) = (estimate(&j0), estimate(&j1));
         // Order-aware REGULAR / NONDEGENERATE: an inaccurate branch loses the bit of the
         // set it is nearer to (REGULAR when m1 <= g, NONDEGENERATE when g < m1).
-        let tol = T::from_f64(VALID_TOL);
+        let tol = T::from_f64(valid_tol(T::epsilon()));
         let near_degenerate = g.lt_flag(m1);
         let bits = |e: T, fin: T| {
             let accurate = e.le_flag(tol);

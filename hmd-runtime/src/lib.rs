@@ -59,11 +59,12 @@ mod tensor;
 
 pub use axes::{
     axes_flags, AxisMeasures, AXES_U1_U2, AXES_U2_U3, AXES_UNIT, AXES_VALID, AXIS_PARALLEL_TOL,
-    UNIT_LINE_TOL,
+    UNIT_LINE_TOL, UNIT_LINE_TOL_F32,
 };
 pub use chain::{
     residual, Branch, Chain3C, ChainError, Conditioning, RawSolution, Solution, ERROR_GAIN_ANGLE,
     ERROR_GAIN_TRANSLATION, NONDEGENERATE_TOL, REACHABLE_TOL, REGULAR_TOL, VALID_TOL,
+    VALID_TOL_F32, valid_tol,
 };
 pub use hmd::Hmd;
 pub use hyper_state::{HyperState, Invariants, TargetError, ORTHOGONALITY_TOL};

@@ -65,6 +65,12 @@ pub trait Real:
     fn cos(self) -> Self {
         self.sin_cos().1
     }
+    /// Machine epsilon of the floating-point format this domain computes in (for a
+    /// symbolic scalar: the format of the kernel being traced). The IK's error estimate
+    /// and validity tolerance scale with it (see `Chain3C::inverse_raw`).
+    fn epsilon() -> f64 {
+        f64::EPSILON
+    }
 }
 
 macro_rules! impl_real_for_float {
@@ -133,6 +139,10 @@ macro_rules! impl_real_for_float {
             #[inline(always)]
             fn cos(self) -> Self {
                 <$t>::cos(self)
+            }
+            #[inline(always)]
+            fn epsilon() -> f64 {
+                <$t>::EPSILON as f64
             }
         }
     };

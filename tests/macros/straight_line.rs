@@ -44,6 +44,7 @@ fn constant_axes_kernels_are_straight_line() {
         name: "PaperArm".into(),
         order: 3,
         axes: Axes::Constant(paper_lines()),
+        scalar: hmd_codegen::ScalarType::F64,
     });
 }
 
@@ -53,6 +54,7 @@ fn runtime_axes_kernels_are_straight_line() {
         name: "Calibrated".into(),
         order: 3,
         axes: Axes::Runtime,
+        scalar: hmd_codegen::ScalarType::F64,
     });
 }
 

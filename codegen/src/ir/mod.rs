@@ -18,7 +18,7 @@
 mod ops;
 
 pub(crate) use ops::fill;
-pub use ops::{Node, OpInfo, Spelling, OPS};
+pub use ops::{c_f32, rust_f32, Node, OpInfo, Spelling, OPS};
 use std::collections::HashMap;
 use std::fmt;
 

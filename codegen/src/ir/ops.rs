@@ -193,3 +193,77 @@ pub fn fill(template: &str, operands: &[String]) -> String {
     }
     out
 }
+
+/// The C functions of the table and their single-precision names (C99 `<math.h>`).
+const C_F32_FUNCTIONS: &[(&str, &str)] = &[
+    ("sqrt(", "sqrtf("),
+    ("sin(", "sinf("),
+    ("cos(", "cosf("),
+    ("atan2(", "atan2f("),
+    ("exp(", "expf("),
+    ("log(", "logf("),
+    ("fabs(", "fabsf("),
+    ("fmax(", "fmaxf("),
+    ("fmin(", "fminf("),
+];
+
+/// A C spelling of the table for single precision (`float` operands): the `f`-suffixed
+/// functions and `FLT_MAX` as the finiteness bound. Every function name of the table is
+/// listed (a test checks that none is left in double precision).
+pub fn c_f32(template: &str) -> String {
+    let mut out = String::with_capacity(template.len() + 4);
+    let mut rest = template;
+    'outer: while !rest.is_empty() {
+        // A function name starts at the beginning or after a non-identifier character.
+        let at_word = out
+            .chars()
+            .last()
+            .is_none_or(|c| !(c.is_ascii_alphanumeric() || c == '_'));
+        if at_word {
+            for (d, f) in C_F32_FUNCTIONS {
+                if let Some(r) = rest.strip_prefix(d) {
+                    out.push_str(f);
+                    rest = r;
+                    continue 'outer;
+                }
+            }
+        }
+        let c = rest.chars().next().expect("non-empty");
+        out.push(c);
+        rest = &rest[c.len_utf8()..];
+    }
+    out.replace("1.7976931348623157e308", "3.40282347e+38F")
+}
+
+/// A Rust spelling of the table for `f32` operands (`f64::sqrt` -> `f32::sqrt`, `f64::MAX`
+/// -> `f32::MAX`).
+pub fn rust_f32(template: &str) -> String {
+    template.replace("f64::", "f32::")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn f32_spellings_leave_no_double_function() {
+        for op in OPS {
+            for s in [op.c, op.rust] {
+                let (Spelling::Value(t) | Spelling::Flag(t)) = s else {
+                    continue;
+                };
+                let c = c_f32(t);
+                for (d, _) in C_F32_FUNCTIONS {
+                    assert!(!c.contains(d), "{c} keeps {d}");
+                }
+                assert!(!c.contains("e308"), "{c}");
+                assert!(!rust_f32(t).contains("f64"), "{}", rust_f32(t));
+            }
+        }
+        assert_eq!(c_f32("atan2($0, $1)"), "atan2f($0, $1)");
+        assert_eq!(
+            c_f32("fabs($0) <= 1.7976931348623157e308"),
+            "fabsf($0) <= 3.40282347e+38F"
+        );
+    }
+}

@@ -126,6 +126,7 @@ pub fn spec(order: usize, axes: Axes) -> KernelSpec {
         name: "paper_arm".into(),
         order,
         axes,
+        scalar: hmd_codegen::ScalarType::F64,
     }
 }
 
