@@ -3,11 +3,15 @@
 use crate::output::{print, CliResult};
 use hmd::files::Robot;
 use hmd_codegen::{
-    c_header, op_count_table, op_counts, rust_source, Axes, CodegenError, KernelSpec,
+    c_header, op_count_table, op_counts, rust_source, Axes, CodegenError, KernelSpec, ScalarType,
 };
 use std::path::Path;
 
 fn spec(robot: &Robot, order: usize, runtime_axes: bool) -> KernelSpec {
+    spec_for(robot, order, runtime_axes, ScalarType::F64)
+}
+
+fn spec_for(robot: &Robot, order: usize, runtime_axes: bool, scalar: ScalarType) -> KernelSpec {
     KernelSpec {
         name: robot.name.clone(),
         order,
@@ -16,7 +20,7 @@ fn spec(robot: &Robot, order: usize, runtime_axes: bool) -> KernelSpec {
         } else {
             Axes::Constant(robot.lines)
         },
-        scalar: hmd_codegen::ScalarType::F64,
+        scalar,
     }
 }
 
@@ -31,16 +35,23 @@ fn write_or_print(text: &str, out: Option<&Path>) -> CliResult {
     Ok(0)
 }
 
-/// `hmd emit-c`.
+/// The `--scalar` value (`double`/`f64`, `float`/`f32`; clap checks the spelling).
+fn scalar(name: &str) -> Result<ScalarType, String> {
+    ScalarType::parse(name)
+        .filter(|s| s.is_float())
+        .ok_or_else(|| format!("--scalar {name}: expected double/f64 or float/f32"))
+}
+
+/// `hmd emit-c`; `axes` is (`--runtime-axes`, `--scalar`).
 pub fn emit_c(
     robot: &Path,
     order: usize,
     prefix: Option<&str>,
-    runtime_axes: bool,
+    axes: (bool, &str),
     out: Option<&Path>,
 ) -> CliResult {
     let robot = Robot::from_file(robot)?;
-    let spec = spec(&robot, order, runtime_axes);
+    let spec = spec_for(&robot, order, axes.0, scalar(axes.1)?);
     // The robot name is the default prefix when it is a valid identifier; it is never
     // mangled silently into one.
     let header = match prefix {
@@ -57,10 +68,10 @@ pub fn emit_c(
     write_or_print(&header, out)
 }
 
-/// `hmd emit-rust`.
-pub fn emit_rust(robot: &Path, order: usize, runtime_axes: bool, out: Option<&Path>) -> CliResult {
+/// `hmd emit-rust`; `axes` is (`--runtime-axes`, `--scalar`).
+pub fn emit_rust(robot: &Path, order: usize, axes: (bool, &str), out: Option<&Path>) -> CliResult {
     let robot = Robot::from_file(robot)?;
-    let source = rust_source(&spec(&robot, order, runtime_axes))?;
+    let source = rust_source(&spec_for(&robot, order, axes.0, scalar(axes.1)?))?;
     write_or_print(&source, out)
 }
 

@@ -136,6 +136,10 @@ ARM_ORDER, ARM_TARGET_LEN, ... macros. Without --out the header goes to stdout."
         /// Read the joint lines at run time (an extra `axes[18]` input) instead of folding them in.
         #[arg(long)]
         runtime_axes: bool,
+        /// Floating-point type of the buffers and arithmetic: `double`, or `float` for a
+        /// single-precision FPU (sqrtf/sinf/..., F literals, f32 status tolerances).
+        #[arg(long, default_value = "double", value_parser = ["double", "float"])]
+        scalar: String,
         /// Output file (default: stdout).
         #[arg(long, value_name = "FILE.h")]
         out: Option<PathBuf>,
@@ -160,6 +164,9 @@ source goes to stdout."
         /// Read the joint lines at run time instead of folding them in.
         #[arg(long)]
         runtime_axes: bool,
+        /// Floating-point type of the kernels: `f64`, or `f32` (single precision).
+        #[arg(long, default_value = "f64", value_parser = ["f64", "f32"])]
+        scalar: String,
         /// Output file (default: stdout).
         #[arg(long, value_name = "FILE.rs")]
         out: Option<PathBuf>,
@@ -272,20 +279,22 @@ fn main() -> ExitCode {
             order,
             prefix,
             runtime_axes,
+            scalar,
             out,
         } => emit::emit_c(
             &robot,
             order,
             prefix.as_deref(),
-            runtime_axes,
+            (runtime_axes, &scalar),
             out.as_deref(),
         ),
         Command::EmitRust {
             robot,
             order,
             runtime_axes,
+            scalar,
             out,
-        } => emit::emit_rust(&robot, order, runtime_axes, out.as_deref()),
+        } => emit::emit_rust(&robot, order, (runtime_axes, &scalar), out.as_deref()),
         Command::Stats { robot, order } => emit::stats(&robot, order),
         Command::Trajectory {
             robot,
