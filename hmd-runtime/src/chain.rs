@@ -16,9 +16,12 @@ pub const NONDEGENERATE_TOL: f64 = 1e-12;
 /// `VALID_TOL * max(1, |x|)` of the exact solution for the given target.
 pub const VALID_TOL: f64 = 1e-9;
 /// [`VALID_TOL`] of a computation in single precision (`f32`, or a kernel traced for
-/// `float`): the same bound relative to `max(1, |x|)`, scaled to f32's epsilon (a
-/// 1e-9 bound is below f32's own rounding of the outputs, 6e-8).
-pub const VALID_TOL_F32: f64 = 1e-4;
+/// `float`): every coefficient within `1e-3 * max(1, |x|)` of the exact solution. The
+/// error bound of a perfectly conditioned target is already
+/// `ERROR_GAIN_TRANSLATION * f32::EPSILON = 7e-5`, so a tighter tolerance would reject
+/// nearly every target; 1e-3 leaves a factor 14 for conditioning at order 0 (README.md,
+/// "Single precision", has the measured errors and valid fractions per order).
+pub const VALID_TOL_F32: f64 = 1e-3;
 
 /// The validity tolerance of a computation whose machine epsilon is `eps`
 /// ([`Real::epsilon`]): [`VALID_TOL`] for double precision, [`VALID_TOL_F32`] for any
