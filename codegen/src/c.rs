@@ -531,6 +531,9 @@ pub(crate) fn header(spec: &KernelSpec, prefix: &str) -> Result<String, CodegenE
     let mut defs: Vec<(String, String)> = vec![
         ("ORDER".into(), spec.order.to_string()),
         ("K".into(), k.to_string()),
+        // The element type of the floating-point buffers (`double`, or `float` for
+        // `--scalar float`), for code that declares them.
+        ("SCALAR".into(), c_scalar(spec.scalar).to_string()),
     ];
     for (_, p) in &buffers {
         defs.push((p.len_macro(), p.len().to_string()));

@@ -12,6 +12,10 @@
  *
  * Output, one line per tick: tick t branch status alpha1' d1' alpha2' d2' alpha3' d3'
  * (branch -1 and nan rates when neither branch is valid).
+ *
+ * The buffers have the header's element type ARM_SCALAR: double, or float for a header
+ * emitted with `--scalar float` (`make float`: -Os, single precision, as on a
+ * Cortex-M4F); the trajectory is synthesized in double and rounded once.
  */
 #include <stdio.h>
 #include <math.h>
@@ -23,8 +27,10 @@
 #define TWO_PI 6.283185307179586
 #define RATE_HZ 1000.0
 
+typedef ARM_SCALAR real;
+
 /* Taylor coefficients c[0..K) of a0 + a1 sin(w t) at time t (c[k] = k-th derivative / k!). */
-static void sine_series(double a0, double a1, double w, double t, double *c)
+static void sine_series(double a0, double a1, double w, double t, real *c)
 {
     double f = 1.0;
     int k;
@@ -32,19 +38,20 @@ static void sine_series(double a0, double a1, double w, double t, double *c)
         /* k-th derivative of sin(w t) is w^k sin(w t + k pi / 2). */
         double d = a1 * pow(w, (double)k) * sin(w * t + k * 1.5707963267948966);
         if (k > 0) f *= (double)k;
-        c[k] = (k == 0 ? a0 : 0.0) + d / f;
+        c[k] = (real)((k == 0 ? a0 : 0.0) + d / f);
     }
 }
 
 /* Squared distance of branch b's joint positions to the measured ones (angles mod 2 pi). */
-static double distance(const double *joints, int b, const double *measured)
+static double distance(const real *joints, int b, const real *measured)
 {
     double s = 0.0;
     int j;
     for (j = 0; j < 3; j++) {
-        const double *h = &joints[ARM_IK_JOINT_AT(b, j, 0, 0)];
-        const double *m = &measured[ARM_FK_JOINT_AT(j, 0, 0)];
-        const double da = remainder(h[0] - m[0], TWO_PI), dd = h[ARM_K] - m[ARM_K];
+        const real *h = &joints[ARM_IK_JOINT_AT(b, j, 0, 0)];
+        const real *m = &measured[ARM_FK_JOINT_AT(j, 0, 0)];
+        const double da = remainder((double)h[0] - (double)m[0], TWO_PI);
+        const double dd = (double)h[ARM_K] - (double)m[ARM_K];
         s += da * da + dd * dd;
     }
     return s;
@@ -52,7 +59,7 @@ static double distance(const double *joints, int b, const double *measured)
 
 int main(void)
 {
-    static double motion[ARM_FK_JOINTS_LEN], target[ARM_TARGET_LEN], joints[ARM_JOINTS_LEN];
+    static real motion[ARM_FK_JOINTS_LEN], target[ARM_TARGET_LEN], joints[ARM_JOINTS_LEN];
     uint32_t status[ARM_STATUS_LEN];
     int tick, j;
     for (tick = 0; tick < TICKS; tick++) {
@@ -75,8 +82,8 @@ int main(void)
             printf("%d %.17g %d %u", tick, t, b, (unsigned)status[b < 0 ? 0 : b]);
             for (j = 0; j < 3; j++) {
                 if (b >= 0) {
-                    const double *h = &joints[ARM_IK_JOINT_AT(b, j, 0, 0)];
-                    printf(" %.17g %.17g", h[1], h[ARM_K + 1]);  /* c[1] * 1! = first derivative */
+                    const real *h = &joints[ARM_IK_JOINT_AT(b, j, 0, 0)];
+                    printf(" %.17g %.17g", (double)h[1], (double)h[ARM_K + 1]);  /* c[1] * 1! = first derivative */
                 } else {
                     printf(" nan nan");
                 }
