@@ -62,9 +62,15 @@ fn f32_headers_compile_as_strict_c99_and_cpp17() {
         (3, Axes::Constant(paper_lines())),
     ] {
         let h = c_header(&f32_spec(order, axes), "k").unwrap();
-        assert!(!h.contains("double") || h.matches("double").count() == 1, "{h}");
+        assert!(
+            !h.contains("double") || h.matches("double").count() == 1,
+            "{h}"
+        );
         assert!(h.contains("sqrtf(") && h.contains("atan2f(") && h.contains("const float t"));
-        assert!(!h.contains("sqrt(") && !h.contains(" atan2("), "a double function");
+        assert!(
+            !h.contains("sqrt(") && !h.contains(" atan2("),
+            "a double function"
+        );
         std::fs::write(dir.join("kernel.h"), &h).unwrap();
         for mode in ["K_IMPLEMENTATION", "K_STATIC_INLINE"] {
             let src = format!("#define {mode}\n#include \"kernel.h\"\nint k_unused;\n");
@@ -276,7 +282,11 @@ fn f32_c_kernels_are_accurate_where_valid() {
             // The f32 bound (f32 eps, VALID_TOL_F32) is far stricter in conditioning than
             // the f64 one, so the reference is itself valid, i.e. accurate to VALID_TOL.
             assert!(o.f64_valid, "order {order} case {i}: f32 valid, f64 not");
-            assert!(o.f32_estimate <= VALID_TOL_F32, "estimate {}", o.f32_estimate);
+            assert!(
+                o.f32_estimate <= VALID_TOL_F32,
+                "estimate {}",
+                o.f32_estimate
+            );
             let worst = o.rel.iter().cloned().fold(0.0, f64::max);
             assert!(
                 worst <= VALID_TOL_F32 - VALID_TOL,
@@ -285,7 +295,10 @@ fn f32_c_kernels_are_accurate_where_valid() {
             );
         }
         // Most random targets of a random chain are well conditioned at low order.
-        eprintln!("order {order} runtime {runtime}: {valid} of {} valid", res.len());
+        eprintln!(
+            "order {order} runtime {runtime}: {valid} of {} valid",
+            res.len()
+        );
         assert!(
             valid * 4 >= res.len(),
             "order {order}: only {valid} of {} branches valid in f32",

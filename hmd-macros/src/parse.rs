@@ -392,9 +392,7 @@ pub fn chain_attr(tokens: TokenStream, errors: &mut Errors) -> Option<ChainAttr>
             }
             _ => errors.spanned(
                 item.path(),
-                format!(
-                    "unknown key `{k}`; expected `order`, `joint(...)`, `axes` or `scalar`"
-                ),
+                format!("unknown key `{k}`; expected `order`, `joint(...)`, `axes` or `scalar`"),
             ),
         }
     }

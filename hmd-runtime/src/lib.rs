@@ -62,9 +62,9 @@ pub use axes::{
     UNIT_LINE_TOL, UNIT_LINE_TOL_F32,
 };
 pub use chain::{
-    residual, Branch, Chain3C, ChainError, Conditioning, RawSolution, Solution, ERROR_GAIN_ANGLE,
-    ERROR_GAIN_TRANSLATION, NONDEGENERATE_TOL, REACHABLE_TOL, REGULAR_TOL, VALID_TOL,
-    VALID_TOL_F32, valid_tol,
+    residual, valid_tol, Branch, Chain3C, ChainError, Conditioning, RawSolution, Solution,
+    ERROR_GAIN_ANGLE, ERROR_GAIN_TRANSLATION, NONDEGENERATE_TOL, REACHABLE_TOL, REGULAR_TOL,
+    VALID_TOL, VALID_TOL_F32,
 };
 pub use hmd::Hmd;
 pub use hyper_state::{HyperState, Invariants, TargetError, ORTHOGONALITY_TOL};

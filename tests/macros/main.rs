@@ -2,6 +2,7 @@
 //! suites (one link instead of four). The allocation test keeps its own binary (it installs
 //! a global allocator), and so does the trybuild UI suite (tests/compiletest.rs).
 
+mod f32;
 mod kernel_fn;
 mod kernels;
 mod paper;

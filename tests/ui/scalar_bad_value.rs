@@ -1,0 +1,11 @@
+// `scalar` takes f64 or f32.
+#[hmd_macros::chain3c(
+    order = 1,
+    scalar = f16,
+    joint(direction = [1.0, 0.0, 0.0], moment = [0.0, 0.0, 1.0]),
+    joint(direction = [0.0, 1.0, 0.0], point = [0.0, 0.0, 0.5]),
+    joint(direction = [0.0, 0.0, 1.0], moment = [0.0, 0.0, 0.0]),
+)]
+pub struct Arm;
+
+fn main() {}
