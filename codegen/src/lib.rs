@@ -362,6 +362,14 @@ pub fn rust_kernels(spec: &KernelSpec) -> Result<proc_macro2::TokenStream, Codeg
     rust::kernels(spec)
 }
 
+/// [`rust_kernels`] calling `sqrt`, `sin`, `cos`, `atan2`, `exp`, `ln` through the
+/// `hmd_runtime::Real` trait instead of the std-only inherent float methods, so that the
+/// code builds in a `#![no_std]` crate that depends on `hmd-runtime` (what `#[chain3c]`
+/// emits; the same machine code, the trait's methods are `#[inline(always)]`).
+pub fn rust_kernels_no_std(spec: &KernelSpec) -> Result<proc_macro2::TokenStream, CodegenError> {
+    rust::kernels_with(spec, true)
+}
+
 /// Rust bindings of the C header [`c_header`]`(spec, prefix)` compiled in implementation
 /// mode: a module `sys` with the `extern "C"` declarations and, beside it, one safe
 /// wrapper per kernel (`prefix_ik`, ...) whose array types fix the buffer lengths, printed

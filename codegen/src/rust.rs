@@ -84,6 +84,28 @@ fn operand(kernel: &Kernel, temps: &[u32], id: Id) -> TokenStream {
 /// should allow `unused_parens`, `clippy::all` and `clippy::pedantic`, as [`emit_rust_fn`]
 /// does.
 pub fn emit_rust_body(kernel: &Kernel) -> Result<TokenStream, CodegenError> {
+    body(kernel, false)
+}
+
+/// The elementary functions that `core` lacks (std-only inherent methods), called through
+/// `hmd_runtime::Real` when the kernel must build in a `no_std` crate.
+const STD_ONLY: &[&str] = &["sqrt", "sin", "cos", "atan2", "exp", "ln"];
+
+/// `f64::sqrt(` -> `<f64 as ::hmd_runtime::Real>::sqrt(` (likewise f32) for [`STD_ONLY`].
+fn via_runtime(text: &str) -> String {
+    let mut s = text.to_string();
+    for t in ["f64", "f32"] {
+        for f in STD_ONLY {
+            s = s.replace(
+                &format!("{t}::{f}("),
+                &format!("<{t} as ::hmd_runtime::Real>::{f}("),
+            );
+        }
+    }
+    s
+}
+
+fn body(kernel: &Kernel, runtime_math: bool) -> Result<TokenStream, CodegenError> {
     check_params(kernel)?;
     let g = kernel.graph();
     let schedule = kernel.schedule();
@@ -107,10 +129,11 @@ pub fn emit_rust_body(kernel: &Kernel) -> Result<TokenStream, CodegenError> {
     let f32 = kernel.real() == ScalarType::F32;
     let real = rust_scalar(kernel.real());
     let spell = |t: &str| -> String {
-        if f32 {
-            rust_f32(t)
+        let t = if f32 { rust_f32(t) } else { t.to_string() };
+        if runtime_math {
+            via_runtime(&t)
         } else {
-            t.to_string()
+            t
         }
     };
     let mut temp_names = Vec::new();
@@ -205,7 +228,7 @@ const DECL_CHUNK: usize = 256;
 /// A complete `fn name(params) { .. }` (no visibility; prepend `pub` tokens as needed) with
 /// the operation counts as doc lines and lints of straight-line code allowed.
 pub fn emit_rust_fn(kernel: &Kernel, name: &str) -> Result<TokenStream, CodegenError> {
-    fn_tokens(kernel, name, TokenStream::new(), TokenStream::new())
+    fn_tokens(kernel, name, TokenStream::new(), TokenStream::new(), false)
 }
 
 fn fn_tokens(
@@ -213,9 +236,10 @@ fn fn_tokens(
     name: &str,
     vis: TokenStream,
     doc: TokenStream,
+    runtime_math: bool,
 ) -> Result<TokenStream, CodegenError> {
     check_ident(name, "a function name")?;
-    let body = emit_rust_body(kernel)?;
+    let body = body(kernel, runtime_math)?;
     let real = rust_scalar(kernel.real());
     let params: Vec<TokenStream> = kernel
         .params()
@@ -253,9 +277,20 @@ fn fn_tokens(
     })
 }
 
-fn kernel_tokens(kernel: &Kernel, name: &str, doc: &str) -> Result<TokenStream, CodegenError> {
+fn kernel_tokens(
+    kernel: &Kernel,
+    name: &str,
+    doc: &str,
+    runtime_math: bool,
+) -> Result<TokenStream, CodegenError> {
     let doc = format!(" {doc}");
-    fn_tokens(kernel, name, quote!(pub), quote!(#[doc = #doc] #[doc = ""]))
+    fn_tokens(
+        kernel,
+        name,
+        quote!(pub),
+        quote!(#[doc = #doc] #[doc = ""]),
+        runtime_math,
+    )
 }
 
 /// The Rust doc line of a kernel kind.
@@ -269,11 +304,25 @@ fn rust_doc(kind: KernelKind) -> &'static str {
 }
 
 pub(crate) fn kernels(spec: &KernelSpec) -> Result<TokenStream, CodegenError> {
+    kernels_with(spec, false)
+}
+
+/// The kernels of `spec`; with `runtime_math` the std-only functions go through
+/// `hmd_runtime::Real` (the code then builds in `no_std` crates that depend on the runtime).
+pub(crate) fn kernels_with(
+    spec: &KernelSpec,
+    runtime_math: bool,
+) -> Result<TokenStream, CodegenError> {
     spec.validate()?;
     let mut out = TokenStream::new();
     for &kind in KernelKind::for_axes(&spec.axes) {
         let k = kernel(kind, spec)?;
-        out.extend(kernel_tokens(&k, kind.rust_name(), rust_doc(kind))?);
+        out.extend(kernel_tokens(
+            &k,
+            kind.rust_name(),
+            rust_doc(kind),
+            runtime_math,
+        )?);
     }
     Ok(out)
 }

@@ -86,7 +86,7 @@ pub fn chain3c(attr: TokenStream, item: TokenStream) -> TokenStream {
         axes,
         scalar: attr.scalar,
     };
-    let kernels = match hmd_codegen::rust_kernels(&spec) {
+    let kernels = match hmd_codegen::rust_kernels_no_std(&spec) {
         Ok(k) => k,
         Err(e) => {
             let e = syn::Error::new(Span::call_site(), format!("hmd codegen failed: {e}"))
