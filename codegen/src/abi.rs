@@ -351,7 +351,7 @@ impl Signature {
             axes: vec![ax("branch", 2)],
             macro_name: "ERROR",
             at_macro: None,
-            doc: "per branch, the estimated relative error of its least accurate coefficient (valid branches: at most 1e-9; inf or NaN where singular)",
+            doc: "per branch, the estimated relative error of its least accurate coefficient (valid branches: at most 1e-9, 1e-3 for float kernels; inf or NaN where singular)",
         });
         Signature {
             kind: KernelKind::IkError,

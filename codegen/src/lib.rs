@@ -25,6 +25,18 @@
 //! with constant axes the other bits may differ (a NaN multiplied by an axis' zero no
 //! longer reaches them). `finite(x)` is never rewritten unless `x` is a constant.
 //!
+//! # Single precision
+//!
+//! [`KernelSpec::scalar`] `=` [`ScalarType::F32`] emits the same kernels in `float` /
+//! `f32`: the same layouts with `float` buffers, `sqrtf`, `sinf`, `cosf`, `atan2f`,
+//! `fabsf`, `fmaxf`, `fminf`, `F`-suffixed literals, `f32` temporaries in Rust. The
+//! tracer runs with `Sym`'s `Real::epsilon` set to f32's ([`Tracer::new_for`]), so the
+//! status bits are decided with f32's epsilon and `hmd_runtime::VALID_TOL_F32`. Constant
+//! folding is done in double (the IR holds `f64` constants) and each constant is rounded
+//! once to float at emission, so a folded constant is the correctly rounded float of the
+//! double result, which may differ in the last bit from evaluating the same expression in
+//! float arithmetic. `Kernel::eval` interprets in double.
+//!
 //! # Order dispatch
 //!
 //! The order n is a runtime value of the generator, but the runtime's algorithms take the

@@ -299,7 +299,7 @@ fn rust_doc(kind: KernelKind) -> &'static str {
         KernelKind::Ik => "Inverse kinematics: both branches (2 x 3 joints x 2K) and their status words.",
         KernelKind::Fk => "Forward kinematics: the target tensor (9 x 2K, row major) of the joints (3 x 2K).",
         KernelKind::CheckAxes => "Axis conditions of the Main Theorem: `flags[0] = 7` (unit lines 1, u2 not parallel to u1 2, nor to u3 4) when valid.",
-        KernelKind::IkError => "Error estimate of the inverse kinematics (2 branches): the relative error bound the status bits are decided on; at most 1e-9 on a valid branch.",
+        KernelKind::IkError => "Error estimate of the inverse kinematics (2 branches): the relative error bound the status bits are decided on; at most 1e-9 on a valid branch (1e-3 for f32 kernels).",
     }
 }
 

@@ -86,6 +86,16 @@ use proc_macro::TokenStream;
 ///   to it, and the Main Theorem's `u2 x u1 != 0`, `u2 x u3 != 0`.
 /// - `axes = runtime` (instead of the joints): the lines are an argument of every
 ///   kernel, for a calibrated robot. `axes = constant` is the default.
+/// - `scalar = f32` (default `scalar = f64`): single-precision kernels for an FPU
+///   without double precision. Every `f64` below becomes `f32` (flat buffers,
+///   `Hmd<f32, K>`, `DualTensor<f32, K>`, `Line<f32>`, `AXES`, `chain()`), the arithmetic
+///   is `f32`, constants are folded in `f64` and rounded once, and the status uses f32's
+///   epsilon and `hmd_runtime::VALID_TOL_F32` (a valid branch is accurate to 1e-3
+///   relative). `ik()` (its `Solution` is an `f64` type) is not generated: use `ik_raw`
+///   and `ik_error_flat`.
+///
+/// The kernels call `sqrt`, `sin`, `cos` and `atan2` through `hmd_runtime::Real`, so they
+/// build in a `#![no_std]` crate (examples/embedded-f32).
 ///
 /// # Generated items (K = order + 1)
 ///

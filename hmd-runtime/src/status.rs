@@ -11,7 +11,9 @@ use core::fmt;
 /// (15) means accurate: every coefficient within `VALID_TOL * max(1, |x|)` of the exact
 /// solution for the given target (checked against double-double in
 /// tests/status_sweep.rs); the bound is conservative, so some accurate branches of
-/// high order near the singular or degenerate set are reported invalid.
+/// high order near the singular or degenerate set are reported invalid. In single
+/// precision (`Chain3C<f32>`, or a kernel emitted for `float`) the estimate uses f32's
+/// epsilon and the tolerance is `VALID_TOL_F32` (1e-3) instead.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct Status(pub u32);
 
