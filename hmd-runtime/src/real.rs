@@ -170,4 +170,12 @@ mod tests {
         assert_eq!(Real::select(0.0f64, 1.0, 2.0), 2.0);
         assert_eq!(Real::select(-3.0f64, 1.0, 2.0), 1.0);
     }
+
+    #[test]
+    fn epsilon_is_the_formats() {
+        assert_eq!(<f64 as Real>::epsilon(), 2f64.powi(-52));
+        assert_eq!(<f32 as Real>::epsilon(), 2f64.powi(-23));
+        assert_eq!(crate::valid_tol(<f64 as Real>::epsilon()), crate::VALID_TOL);
+        assert_eq!(crate::valid_tol(<f32 as Real>::epsilon()), crate::VALID_TOL_F32);
+    }
 }
