@@ -176,6 +176,9 @@ mod tests {
         assert_eq!(<f64 as Real>::epsilon(), 2f64.powi(-52));
         assert_eq!(<f32 as Real>::epsilon(), 2f64.powi(-23));
         assert_eq!(crate::valid_tol(<f64 as Real>::epsilon()), crate::VALID_TOL);
-        assert_eq!(crate::valid_tol(<f32 as Real>::epsilon()), crate::VALID_TOL_F32);
+        assert_eq!(
+            crate::valid_tol(<f32 as Real>::epsilon()),
+            crate::VALID_TOL_F32
+        );
     }
 }

@@ -145,12 +145,11 @@ mod tests {
             let step = step(&target, &measured).expect("the motion stays valid");
             for j in 0..3 {
                 let want = [joints[j].re.c[1], joints[j].du.c[1]];
-                for p in 0..2 {
+                for (p, w) in want.iter().enumerate() {
                     let got = f64::from(step.rates[2 * j + p]);
                     assert!(
-                        (got - want[p]).abs() <= VALID_TOL_F32 * want[p].abs().max(1.0),
-                        "t {t} joint {j} part {p}: {got} vs {}",
-                        want[p]
+                        (got - w).abs() <= VALID_TOL_F32 * w.abs().max(1.0),
+                        "t {t} joint {j} part {p}: {got} vs {w}"
                     );
                 }
                 let d = f64::from(wrap(step.positions[2 * j] - measured[j]));
