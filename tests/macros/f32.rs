@@ -89,7 +89,8 @@ fn f32_macro_types_and_constants() {
     let _: fn(&[f32; 72], &mut [f32; 48], &mut [u32; 2]) = PaperArm32::ik_flat;
     let _: fn(&[f32; 24], &mut [f32; 72]) = PaperArm32::fk_flat;
     let _: fn(&[f32; 72], &mut [f32; 2]) = PaperArm32::ik_error_flat;
-    let _: fn(&[f32; 18], &[f32; 54], &mut [f32; 36], &mut [u32; 2]) = Calibrated32::ik_flat;
+    type RuntimeIk = fn(&[f32; 18], &[f32; 54], &mut [f32; 36], &mut [u32; 2]);
+    let _: RuntimeIk = Calibrated32::ik_flat;
     let _: Chain3C<f32> = PaperArm32::chain();
 }
 
