@@ -128,3 +128,47 @@ fn emit_c_rejects_a_robot_name_that_is_no_prefix() {
         &h[..400]
     );
 }
+
+#[test]
+fn emit_single_precision() {
+    let (code, h, err) = hmd(&[
+        "emit-c",
+        "--robot",
+        "examples/paper_arm.toml",
+        "--order",
+        "1",
+        "--prefix",
+        "arm",
+        "--scalar",
+        "float",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(h.contains("#define ARM_SCALAR float"));
+    assert!(h.contains("const float *ARM_RESTRICT target"));
+    assert!(h.contains("sqrtf(") && h.contains("atan2f("));
+    assert!(!h.contains("sqrt(") && !h.contains("const double"));
+    let (code, r, err) = hmd(&[
+        "emit-rust",
+        "--robot",
+        "examples/paper_arm.toml",
+        "--order",
+        "1",
+        "--scalar",
+        "f32",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(r.contains("target: &[f32; 36]") && r.contains("f32::sqrt("));
+    assert!(!r.contains("f64"), "an f64 in the f32 kernels");
+    // Not a floating-point type the kernels support: clap names the choices.
+    let (code, _, err) = hmd(&[
+        "emit-c",
+        "--robot",
+        "examples/paper_arm.toml",
+        "--order",
+        "1",
+        "--scalar",
+        "half",
+    ]);
+    assert_ne!(code, 0);
+    assert!(err.contains("double") && err.contains("float"), "{err}");
+}
