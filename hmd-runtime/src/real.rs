@@ -65,6 +65,12 @@ pub trait Real:
     fn cos(self) -> Self {
         self.sin_cos().1
     }
+    /// Machine epsilon of the floating-point format this domain computes in (for a
+    /// symbolic scalar: the format of the kernel being traced). The IK's error estimate
+    /// and validity tolerance scale with it (see `Chain3C::inverse_raw`).
+    fn epsilon() -> f64 {
+        f64::EPSILON
+    }
 }
 
 /// The float functions `Real` needs for `f64` and `f32`: std's inherent methods with the
@@ -259,6 +265,10 @@ macro_rules! impl_real_for_float {
             fn cos(self) -> Self {
                 $m::cos(self)
             }
+            #[inline(always)]
+            fn epsilon() -> f64 {
+                <$t>::EPSILON as f64
+            }
         }
     };
 }
@@ -385,6 +395,18 @@ mod tests {
         assert!(
             worst.iter().all(|&w| w <= 1),
             "[sqrt, sin, cos, atan2, exp, ln, hypot]: {worst:?} ulp"
+
+        );
+    }
+
+    #[test]
+    fn epsilon_is_the_formats() {
+        assert_eq!(<f64 as Real>::epsilon(), 2f64.powi(-52));
+        assert_eq!(<f32 as Real>::epsilon(), 2f64.powi(-23));
+        assert_eq!(crate::valid_tol(<f64 as Real>::epsilon()), crate::VALID_TOL);
+        assert_eq!(
+            crate::valid_tol(<f32 as Real>::epsilon()),
+            crate::VALID_TOL_F32
         );
     }
 }
