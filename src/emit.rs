@@ -1,6 +1,6 @@
 //! `hmd emit-c`, `hmd emit-rust`, `hmd stats`: the code generator of this crate.
 
-use crate::output::{print, CliResult};
+use crate::output::{print, write_atomic, CliResult, UsageError};
 use hmd::files::Robot;
 use hmd_codegen::{
     c_header, op_count_table, op_counts, rust_source, Axes, CodegenError, KernelSpec,
@@ -19,15 +19,33 @@ fn spec(robot: &Robot, order: usize, runtime_axes: bool) -> KernelSpec {
     }
 }
 
-fn write_or_print(text: &str, out: Option<&Path>) -> CliResult {
+fn write_or_print(text: &str, out: Option<&Path>, input: &Path) -> CliResult {
     match out {
-        Some(p) => {
-            std::fs::write(p, text).map_err(|e| format!("cannot write {}: {e}", p.display()))?;
-            eprintln!("hmd: wrote {}", p.display());
+        Some(p) if p != Path::new("-") => {
+            write_atomic(p, text.as_bytes(), &[input])?;
+            eprintln!("hmd: wrote {}", crate::escape(&p.display().to_string()));
         }
-        None => print(text)?,
+        _ => print(text)?,
     }
     Ok(0)
+}
+
+/// Why `prefix` cannot name the C kernels, beyond codegen's identifier check: C reserves
+/// identifiers that begin with `_` at file scope and C++ any with `__`; and the macros
+/// and include guard are the prefix in upper case, so `arm` and `ARM` would collide.
+fn prefix_problem(prefix: &str) -> Option<&'static str> {
+    if prefix.starts_with('_') {
+        Some("C reserves identifiers that begin with `_` at file scope")
+    } else if prefix.contains("__") {
+        Some("C++ reserves identifiers that contain `__`")
+    } else if prefix.chars().any(|c| c.is_ascii_uppercase()) {
+        Some(
+            "it must be lower case: the macros and include guard are the prefix in upper \
+             case (`arm` and `ARM` would share them)",
+        )
+    } else {
+        None
+    }
 }
 
 /// `hmd emit-c`.
@@ -38,12 +56,24 @@ pub fn emit_c(
     runtime_axes: bool,
     out: Option<&Path>,
 ) -> CliResult {
+    let input = robot;
     let robot = Robot::from_file(robot)?;
     let spec = spec(&robot, order, runtime_axes);
+    if let Some(p) = prefix {
+        if let Some(why) = prefix_problem(p) {
+            return Err(UsageError(format!("--prefix {}: {why}", crate::escape(p))).into());
+        }
+    } else if let Some(why) = prefix_problem(&robot.name) {
+        return Err(format!(
+            "the robot name `{}` cannot be the C prefix ({why}): choose one with --prefix NAME",
+            crate::escape(&robot.name)
+        )
+        .into());
+    }
     // The robot name is the default prefix when it is a valid identifier; it is never
     // mangled silently into one.
     let header = match prefix {
-        Some(p) => c_header(&spec, p)?,
+        Some(p) => c_header(&spec, p).map_err(|e| UsageError(format!("--prefix: {e}")))?,
         None => c_header(&spec, &robot.name).map_err(|e| match e {
             CodegenError::Name { name, reason } if name == robot.name => format!(
                 "the robot name `{name}` cannot be the C prefix ({reason}): choose one with \
@@ -53,14 +83,15 @@ pub fn emit_c(
             e => Box::<dyn std::error::Error>::from(e),
         })?,
     };
-    write_or_print(&header, out)
+    write_or_print(&header, out, input)
 }
 
 /// `hmd emit-rust`.
 pub fn emit_rust(robot: &Path, order: usize, runtime_axes: bool, out: Option<&Path>) -> CliResult {
+    let input = robot;
     let robot = Robot::from_file(robot)?;
     let source = rust_source(&spec(&robot, order, runtime_axes))?;
-    write_or_print(&source, out)
+    write_or_print(&source, out, input)
 }
 
 /// `hmd stats`.

@@ -80,18 +80,20 @@ pub fn run(
     angle_tolerance: f64,
 ) -> CliResult {
     if !(tolerance >= 0.0 && angle_tolerance >= 0.0) {
-        return Err("--tolerance and --angle-tolerance must be non-negative".into());
+        return Err(crate::output::UsageError(
+            "--tolerance and --angle-tolerance must be non-negative".into(),
+        )
+        .into());
     }
     let file = urdf.display().to_string();
-    let text =
-        std::fs::read_to_string(urdf).map_err(|e| format!("{file}: cannot read the file: {e}"))?;
+    let text = hmd::files::read_file(urdf)?;
     let imp = import_urdf(&text, &file, base, tip)?;
     let r = &imp.residual;
     let text_report = report(&imp, &file);
     // The report goes to stdout when the TOML goes to a file, else to stderr.
     match out {
-        Some(_) => print(&text_report)?,
-        None => eprint!("{text_report}"),
+        Some(p) if p != Path::new("-") => print(&text_report)?,
+        _ => eprint!("{text_report}"),
     }
     let (d, a) = (r.max_distance(), r.max_angle());
     let (wd, wa) = r.worst();
@@ -127,12 +129,11 @@ pub fn run(
         return Err("internal error: the imported robot file does not read back exactly".into());
     }
     match out {
-        Some(p) => {
-            std::fs::write(p, &toml)
-                .map_err(|e| format!("{}: cannot write the file: {e}", p.display()))?;
-            print(&format!("Wrote {}\n", p.display()))?;
+        Some(p) if p != Path::new("-") => {
+            crate::output::write_atomic(p, toml.as_bytes(), &[urdf])?;
+            print(&format!("Wrote {}\n", crate::escape(&p.display().to_string())))?;
         }
-        None => print(&toml)?,
+        _ => print(&toml)?,
     }
     Ok(0)
 }

@@ -1,7 +1,10 @@
 //! `hmd solve`, `hmd fk`, `hmd check` (3C chains here, OPW arms in `kin_opw`).
 
 use crate::kin_opw;
-use crate::output::{derivative_table, fig2_form, print, vec3, with_k, CliResult};
+use crate::output::{
+    accepted, derivative_table, fig2_form, print, tensor_scale, vec3, with_k, CliResult,
+    FK_RESIDUAL_GATE,
+};
 use hmd::files::{HmdJson, JointsFile, Robot, RobotFile, TargetFile};
 use hmd_runtime::{Chain3C, Hmd, HyperState, AXIS_PARALLEL_TOL};
 use serde::Serialize;
@@ -31,7 +34,11 @@ fn solve_k<const K: usize>(robot: &Robot, target: &TargetFile, json: bool) -> Cl
     let chain = chain(robot)?;
     let state: HyperState<K> = target.hyper_state::<K>()?;
     let solution = chain.inverse(&state);
-    let any_valid = solution.valid().next().is_some();
+    let scale = tensor_scale(state.tensor());
+    let valid = solution
+        .branches
+        .map(|b| accepted(b.status.is_valid(), b.fk_residual, scale));
+    let any_valid = valid.iter().any(|v| *v);
     let code = if any_valid { 0 } else { 2 };
     if json {
         let out = SolveJson {
@@ -39,9 +46,10 @@ fn solve_k<const K: usize>(robot: &Robot, target: &TargetFile, json: bool) -> Cl
             branches: solution
                 .branches
                 .iter()
-                .map(|b| BranchJson {
+                .zip(valid)
+                .map(|(b, valid)| BranchJson {
                     status: b.status.0,
-                    valid: b.status.is_valid(),
+                    valid,
                     fk_residual: b.fk_residual,
                     error_estimate: b.error_estimate.is_finite().then_some(b.error_estimate),
                     joints: b.joints.iter().map(HmdJson::from_hmd).collect(),
@@ -66,7 +74,8 @@ fn solve_k<const K: usize>(robot: &Robot, target: &TargetFile, json: bool) -> Cl
             "  status: {}{}\n",
             branch.status,
             match branch.status.check() {
-                Ok(()) => ", valid".to_string(),
+                Ok(()) if valid[b] => ", valid".to_string(),
+                Ok(()) => residual_rejection(branch.fk_residual, scale),
                 Err(e) => format!(", NOT valid: {e}"),
             }
         ));
@@ -88,6 +97,16 @@ fn solve_k<const K: usize>(robot: &Robot, target: &TargetFile, json: bool) -> Cl
         eprintln!("hmd: no valid branch for this target (see the status lines)");
     }
     Ok(code)
+}
+
+/// The status line's words for a branch whose status bits are set but whose
+/// forward-kinematics residual exceeds the gate.
+pub fn residual_rejection(fk_residual: f64, scale: f64) -> String {
+    format!(
+        ", NOT valid: the forward-kinematics residual {fk_residual:.3e} exceeds \
+         {FK_RESIDUAL_GATE:e} max(1, largest target coefficient {})",
+        hmd::files::short_number(scale)
+    )
 }
 
 /// `hmd solve`.
@@ -229,8 +248,7 @@ fn norm(a: [f64; 3]) -> f64 {
 
 /// `hmd check`.
 pub fn check(robot_path: &Path) -> CliResult {
-    let text = std::fs::read_to_string(robot_path)
-        .map_err(|e| format!("{}: cannot read the file: {e}", robot_path.display()))?;
+    let text = hmd::files::read_file(robot_path)?;
     let name = robot_path.display().to_string();
     if RobotFile::is_opw_toml(&text, &name)? {
         let robot = hmd::files::OpwRobot::from_toml_str(&text, &name)?;
@@ -299,6 +317,6 @@ pub fn check(robot_path: &Path) -> CliResult {
         Ok(0)
     } else {
         eprintln!("hmd: error: {name}: the Main Theorem's axis conditions fail");
-        Ok(1)
+        Ok(crate::output::EXIT_BAD_INPUT)
     }
 }

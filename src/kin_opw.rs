@@ -208,7 +208,13 @@ pub fn solve_k<const K: usize>(robot: &OpwRobot, target: &TargetFile, json: bool
     let arm = robot.arm()?;
     let state: HyperState<K> = target.hyper_state::<K>()?;
     let solution = arm.inverse(&state);
-    let any_valid = solution.valid().next().is_some();
+    let scale = crate::output::tensor_scale(state.tensor());
+    let valid: Vec<bool> = solution
+        .branches
+        .iter()
+        .map(|b| crate::output::accepted(b.status.is_valid(), b.fk_residual, scale))
+        .collect();
+    let any_valid = valid.iter().any(|v| *v);
     let code = if any_valid { 0 } else { 2 };
     if json {
         let out = SolveJson {
@@ -221,7 +227,7 @@ pub fn solve_k<const K: usize>(robot: &OpwRobot, target: &TargetFile, json: bool
                     slot,
                     configuration: slot_name(slot),
                     status: b.status.0,
-                    valid: b.status.is_valid(),
+                    valid: valid[slot],
                     fk_residual: b.fk_residual,
                     joints: b.joints.iter().map(HmdJson::from_hmd).collect(),
                     limits: branch_limits(b, robot),
@@ -243,7 +249,8 @@ pub fn solve_k<const K: usize>(robot: &OpwRobot, target: &TargetFile, json: bool
             "  status: {}{}\n",
             b.status,
             match b.check() {
-                Ok(()) => ", valid".to_string(),
+                Ok(()) if valid[slot] => ", valid".to_string(),
+                Ok(()) => crate::kin::residual_rejection(b.fk_residual, scale),
                 Err(e) => format!(", NOT valid: {e}"),
             }
         ));

@@ -16,6 +16,9 @@ mod output;
 mod plot;
 mod trajectory;
 
+pub(crate) use hmd::files::escape_control as escape;
+use output::{exit_code, EXIT_USAGE};
+
 /// Closed-form inverse kinematics of 3C serial chains and OPW arms (6R industrial robots
 /// with a spherical wrist) on the hyper-state (pose, velocity, acceleration, jerk, ...),
 /// with hyper-multidual numbers.
@@ -26,7 +29,12 @@ mod trajectory;
     after_help = "Start with the paper's example:\n  hmd demo\n\n\
 File formats (robot TOML, target/joints JSON, path TOML): see examples/ and `hmd <command> --help`.\n\
 OPW arms (solve, fk, check): examples/kuka_kr6_r700_sixx.toml, abb_irb2400_10.toml, \
-fanuc_r2000ib_200r.toml, staubli_tx40.toml; from a URDF: `hmd import-urdf`."
+fanuc_r2000ib_200r.toml, staubli_tx40.toml; from a URDF: `hmd import-urdf`.\n\n\
+Input files are read up to 16 MiB; every number in them is at most 1e100 in magnitude. \
+--out FILE is written atomically (a temporary file, then a rename), never over an input \
+file of the command; --out - is stdout.\n\n\
+Exit status: 0 success; 2 no valid branch (solve) or a trajectory sample without one; \
+64 usage error (command line); 65 bad input file; 1 an output could not be written."
 )]
 struct Cli {
     #[command(subcommand)]
@@ -59,7 +67,9 @@ wrist flip\") and \"limits\": null, or for a valid branch of a robot with [limit
 {\"within\": bool, \"violations\": [{\"joint\", \"quantity\", \"value\", \"lower\", \"upper\"}], \
 \"not_checked\": [..], \"position_turns\": [k x6]}; \"joints\" has 6 entries (du zero). Derivative \
 k of a joint is k! times its coefficient k; position limits are checked modulo 2 pi.\n\
-Exit status: 0 if at least one branch is valid, 2 if none is, 1 on an input error."
+Exit status: 0 if at least one branch is valid, 2 if none is, 65 on an input error, 64 on a \
+usage error. A branch is valid when every status bit is set and its forward-kinematics \
+residual is at most 1e-6 max(1, largest target coefficient)."
     )]
     Solve {
         /// Robot TOML file.
@@ -106,7 +116,7 @@ sign_corrections = [-1, 1, 1, -1, 1, -1]          # optional\n  [limits]        
 # optional, each key optional (rad, s)\n  position = [[lo, hi] x6]\n  velocity = [v x6]\n  \
 acceleration = [a x6]\n  jerk = [j x6]\n\n\
 Exit status: 0 when |u2 x u1| and |u2 x u3| exceed the tolerance (3C) or the OPW parameters are \
-valid, 1 otherwise."
+valid, 65 otherwise (or on any other input error)."
     )]
     Check {
         /// Robot TOML file.
@@ -128,8 +138,8 @@ ARM_ORDER, ARM_TARGET_LEN, ... macros. Without --out the header goes to stdout."
         #[arg(long, value_name = "ROBOT.toml")]
         robot: PathBuf,
         /// Order n (0 to 10): the number of time derivatives carried.
-        #[arg(long)]
-        order: usize,
+        #[arg(long, value_parser = clap::value_parser!(u64).range(0..=10))]
+        order: u64,
         /// Prefix of the C names (a C identifier); default: the robot's name.
         #[arg(long)]
         prefix: Option<String>,
@@ -155,8 +165,8 @@ source goes to stdout."
         #[arg(long, value_name = "ROBOT.toml")]
         robot: PathBuf,
         /// Order n (0 to 10).
-        #[arg(long)]
-        order: usize,
+        #[arg(long, value_parser = clap::value_parser!(u64).range(0..=10))]
+        order: u64,
         /// Read the joint lines at run time instead of folding them in.
         #[arg(long)]
         runtime_axes: bool,
@@ -177,8 +187,8 @@ for orders 0 to 4."
         #[arg(long, value_name = "ROBOT.toml")]
         robot: PathBuf,
         /// Order n (0 to 10); without it, a table over orders 0 to 4.
-        #[arg(long)]
-        order: Option<usize>,
+        #[arg(long, value_parser = clap::value_parser!(u64).range(0..=10))]
+        order: Option<u64>,
     },
 
     /// Order-3 IK along a smooth end-effector path: CSV and SVG plots.
@@ -208,9 +218,10 @@ The pose is g(t) = S1(s(t)) ... Sm(s(t)) g0, s the time law from 0 to 1.")]
         #[arg(long, value_name = "PATH.toml")]
         path: PathBuf,
         /// Number of samples over the duration (2 to 100000).
-        #[arg(long, default_value_t = 201)]
-        samples: usize,
-        /// Output directory (created if missing).
+        #[arg(long, default_value_t = 201, value_parser = clap::value_parser!(u64).range(2..=100_000))]
+        samples: u64,
+        /// Output directory (created if missing; removed again if the command fails and
+        /// created it); `-` writes only the CSV, to stdout.
         #[arg(long, value_name = "DIR")]
         out: PathBuf,
     },
@@ -253,7 +264,14 @@ velocity; acceleration and jerk from URDF 1.2) are copied into [limits]."
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            let code = if e.use_stderr() { EXIT_USAGE } else { 0 };
+            let _ = e.print();
+            return ExitCode::from(code);
+        }
+    };
     let result = match cli.command {
         Command::Demo => demo::run(),
         Command::Solve {
@@ -275,7 +293,7 @@ fn main() -> ExitCode {
             out,
         } => emit::emit_c(
             &robot,
-            order,
+            order as usize,
             prefix.as_deref(),
             runtime_axes,
             out.as_deref(),
@@ -285,14 +303,14 @@ fn main() -> ExitCode {
             order,
             runtime_axes,
             out,
-        } => emit::emit_rust(&robot, order, runtime_axes, out.as_deref()),
-        Command::Stats { robot, order } => emit::stats(&robot, order),
+        } => emit::emit_rust(&robot, order as usize, runtime_axes, out.as_deref()),
+        Command::Stats { robot, order } => emit::stats(&robot, order.map(|n| n as usize)),
         Command::Trajectory {
             robot,
             path,
             samples,
             out,
-        } => trajectory::run(&robot, &path, samples, &out),
+        } => trajectory::run(&robot, &path, samples as usize, &out),
         Command::ImportUrdf {
             urdf,
             out,
@@ -312,8 +330,8 @@ fn main() -> ExitCode {
     match result {
         Ok(code) => ExitCode::from(code),
         Err(e) => {
-            eprintln!("hmd: error: {e}");
-            ExitCode::from(1)
+            eprintln!("hmd: error: {}", escape(&e.to_string()));
+            ExitCode::from(exit_code(e.as_ref()))
         }
     }
 }

@@ -2,6 +2,7 @@
 
 use hmd_runtime::Hmd;
 use std::io::Write;
+use std::path::Path;
 
 /// What a command returns: its exit code, or an error printed to stderr (exit 1).
 pub type CliResult = Result<u8, Box<dyn std::error::Error>>;
@@ -134,4 +135,132 @@ pub fn angle_distance(a: f64, b: f64) -> f64 {
     let tau = std::f64::consts::TAU;
     let d = (a - b).rem_euclid(tau);
     d.min(tau - d)
+}
+
+/// Exit status: at least one valid branch (or the command's work done).
+pub const EXIT_OK: u8 = 0;
+/// Exit status: an output could not be written (disk full, permissions).
+pub const EXIT_FAILURE: u8 = 1;
+/// Exit status: no valid branch (solve), or some trajectory sample without one.
+pub const EXIT_NO_VALID_BRANCH: u8 = 2;
+/// Exit status: a command-line usage error (unknown option, `--order 11`, an output that
+/// would overwrite an input), as sysexits' EX_USAGE.
+pub const EXIT_USAGE: u8 = 64;
+/// Exit status: a bad input file (syntax, a wrong quantity, axis conditions), as EX_DATAERR.
+pub const EXIT_BAD_INPUT: u8 = 65;
+
+/// An error of the command line (exit [`EXIT_USAGE`]).
+#[derive(Debug)]
+pub struct UsageError(pub String);
+
+impl std::fmt::Display for UsageError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for UsageError {}
+
+/// An output that could not be written (exit [`EXIT_FAILURE`]).
+#[derive(Debug)]
+pub struct OutputError(pub String);
+
+impl std::fmt::Display for OutputError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for OutputError {}
+
+/// The exit status of an error: usage, output, else bad input.
+pub fn exit_code(e: &(dyn std::error::Error + 'static)) -> u8 {
+    if e.is::<UsageError>() {
+        EXIT_USAGE
+    } else if e.is::<OutputError>() {
+        EXIT_FAILURE
+    } else {
+        EXIT_BAD_INPUT
+    }
+}
+
+/// The largest forward-kinematics residual a branch reported valid may have, relative to
+/// `max(1, largest target coefficient)`: a second gate beside the order-aware status bits,
+/// so a branch whose forward kinematics misses the target is never printed as valid (F3).
+pub const FK_RESIDUAL_GATE: f64 = 1e-6;
+
+/// Whether a branch is reported valid: every status bit set and the forward-kinematics
+/// residual within [`FK_RESIDUAL_GATE`] of the target's scale.
+pub fn accepted(status_valid: bool, fk_residual: f64, target_scale: f64) -> bool {
+    status_valid && fk_residual <= FK_RESIDUAL_GATE * target_scale.max(1.0)
+}
+
+/// The largest coefficient magnitude of a tensor (its scale for [`accepted`]).
+pub fn tensor_scale<const K: usize>(t: &hmd_runtime::DualTensor<f64, K>) -> f64 {
+    t.0.iter()
+        .flatten()
+        .flat_map(|h| h.re.c.iter().chain(h.du.c.iter()))
+        .fold(0.0f64, |m, x| m.max(x.abs()))
+}
+
+/// True when two paths name the same existing file (same canonical path).
+fn same_file(a: &Path, b: &Path) -> bool {
+    match (a.canonicalize(), b.canonicalize()) {
+        (Ok(x), Ok(y)) => x == y,
+        _ => false,
+    }
+}
+
+/// Refuses an output path that names one of the command's input files.
+pub fn refuse_inputs(out: &Path, inputs: &[&Path]) -> Result<(), UsageError> {
+    for i in inputs {
+        if same_file(out, i) {
+            return Err(UsageError(format!(
+                "refusing to write {}: it is the input file {} of this command",
+                crate::escape(&out.display().to_string()),
+                crate::escape(&i.display().to_string())
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// Writes `text` to `out` atomically: a temporary file in the same directory, then a
+/// rename, so a failure (a full disk) never leaves a truncated file; `-` is stdout.
+/// Refuses to overwrite any of `inputs`.
+pub fn write_atomic(out: &Path, text: &[u8], inputs: &[&Path]) -> Result<(), Box<dyn std::error::Error>> {
+    if out == Path::new("-") {
+        let mut o = std::io::stdout().lock();
+        return match o.write_all(text).and_then(|_| o.flush()) {
+            Ok(()) => Ok(()),
+            Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+            Err(e) => Err(OutputError(format!("cannot write to stdout: {e}")).into()),
+        };
+    }
+    refuse_inputs(out, inputs)?;
+    let shown = crate::escape(&out.display().to_string());
+    let fail = |e: std::io::Error| OutputError(format!("cannot write {shown}: {e}"));
+    let dir = match out.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => std::path::PathBuf::from("."),
+    };
+    let file_name = out
+        .file_name()
+        .ok_or_else(|| OutputError(format!("cannot write {shown}: not a file name")))?;
+    let tmp = dir.join(format!(
+        ".{}.hmd-tmp-{}",
+        file_name.to_string_lossy(),
+        std::process::id()
+    ));
+    let result = (|| {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(text)?;
+        f.sync_all()?;
+        std::fs::rename(&tmp, out)
+    })();
+    if let Err(e) = result {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(fail(e).into());
+    }
+    Ok(())
 }

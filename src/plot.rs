@@ -53,10 +53,17 @@ const PALETTE: [RGBColor; 3] = [
     RGBColor(20, 150, 60),
 ];
 
-/// Draws `panels` stacked vertically into an SVG file.
-pub fn plot(path: &Path, title: &str, panels: &[Panel]) -> Result<(), String> {
+/// Draws `panels` stacked vertically into SVG text (written atomically by the caller).
+pub fn plot(path: &Path, title: &str, panels: &[Panel]) -> Result<String, String> {
+    let mut svg = String::new();
+    draw(&mut svg, path, title, panels)?;
+    Ok(svg)
+}
+
+fn draw(svg: &mut String, path: &Path, title: &str, panels: &[Panel]) -> Result<(), String> {
     let e = |e: &dyn std::fmt::Display| format!("cannot draw {}: {e}", path.display());
-    let root = SVGBackend::new(path, (1000, 420 * panels.len().max(1) as u32)).into_drawing_area();
+    let root =
+        SVGBackend::with_string(svg, (1000, 420 * panels.len().max(1) as u32)).into_drawing_area();
     root.fill(&WHITE).map_err(|x| e(&x))?;
     let root = root.titled(title, ("sans-serif", 22)).map_err(|x| e(&x))?;
     let areas = root.split_evenly((panels.len().max(1), 1));

@@ -1,6 +1,9 @@
 //! `hmd trajectory`: order-3 IK along a path, branch tracking, CSV and SVG plots.
 
-use crate::output::{angle_distance, derivative_name, print, unit, CliResult};
+use crate::output::{
+    accepted, angle_distance, derivative_name, print, refuse_inputs, tensor_scale, unit,
+    write_atomic, CliResult, UsageError, EXIT_NO_VALID_BRANCH, EXIT_OK,
+};
 use crate::plot::{plot, Panel, Series};
 use hmd::files::path::PathSpec;
 use hmd::files::Robot;
@@ -19,6 +22,8 @@ struct Tracked {
     /// Which branch of the IK (0 primary, 1 secondary) this sample's values come from.
     source: usize,
     status: Status,
+    /// Reported valid: every status bit and the forward-kinematics residual gate.
+    valid: bool,
     fk_residual: f64,
     error_estimate: f64,
     joints: [Hmd<f64, K>; 3],
@@ -43,7 +48,12 @@ fn cost(prev: &Tracked, cand: &[Hmd<f64, K>; 3], dt: f64) -> f64 {
 /// The IK branches of a sample, matched to the tracked branches of the previous sample
 /// (nearest neighbour of the first-order prediction, angles modulo 2 pi) and with their
 /// angles unwrapped to the multiple of 2 pi nearest the previous sample.
-fn track(prev: Option<&[Tracked; 2]>, cand: &[Branch<K>; 2], dt: f64) -> [Tracked; 2] {
+fn track(
+    prev: Option<&[Tracked; 2]>,
+    cand: &[Branch<K>; 2],
+    dt: f64,
+    scale: f64,
+) -> [Tracked; 2] {
     let perm = match prev {
         None => [0, 1],
         Some(p) => {
@@ -59,6 +69,11 @@ fn track(prev: Option<&[Tracked; 2]>, cand: &[Branch<K>; 2], dt: f64) -> [Tracke
     let mut tracked = [0, 1].map(|b| Tracked {
         source: perm[b],
         status: cand[perm[b]].status,
+        valid: accepted(
+            cand[perm[b]].status.is_valid(),
+            cand[perm[b]].fk_residual,
+            scale,
+        ),
         fk_residual: cand[perm[b]].fk_residual,
         error_estimate: cand[perm[b]].error_estimate,
         joints: cand[perm[b]].joints,
@@ -85,41 +100,99 @@ fn number(x: f64) -> String {
     }
 }
 
-/// Runs the command.
+/// Runs the command; removes the output directory again on failure when it created it.
 pub fn run(robot_path: &Path, path_path: &Path, samples: usize, out: &Path) -> CliResult {
+    if !(2..=MAX_SAMPLES).contains(&samples) {
+        return Err(UsageError(format!(
+            "--samples must be between 2 and {MAX_SAMPLES}, got {samples}"
+        ))
+        .into());
+    }
     let robot = Robot::from_file(robot_path)?;
     let chain = robot.chain()?;
     let spec = PathSpec::from_file(path_path)?;
-    if !(2..=MAX_SAMPLES).contains(&samples) {
-        return Err(format!("--samples must be between 2 and {MAX_SAMPLES}, got {samples}").into());
+    let to_stdout = out == Path::new("-");
+    let inputs = [robot_path, path_path];
+    if !to_stdout {
+        refuse_inputs(out, &inputs)?;
     }
-    std::fs::create_dir_all(out)
-        .map_err(|e| format!("cannot create the directory {}: {e}", out.display()))?;
+    let created = !to_stdout && !out.exists();
+    let result = write_all(
+        &robot, &chain, &spec, robot_path, path_path, samples, out, to_stdout, &inputs,
+    );
+    if result.is_err() && created {
+        // Only what this command wrote: the directory goes only if it is empty then.
+        for f in FILES {
+            let _ = std::fs::remove_file(out.join(f));
+        }
+        let _ = std::fs::remove_dir(out);
+    }
+    result
+}
 
+/// The files written into the output directory.
+const FILES: [&str; 5] = [
+    "trajectory.csv",
+    "position.svg",
+    "velocity.svg",
+    "acceleration.svg",
+    "jerk.svg",
+];
+
+#[allow(clippy::too_many_arguments)]
+fn write_all(
+    robot: &Robot,
+    chain: &hmd_runtime::Chain3C<f64>,
+    spec: &PathSpec,
+    robot_path: &Path,
+    path_path: &Path,
+    samples: usize,
+    out: &Path,
+    to_stdout: bool,
+    inputs: &[&Path],
+) -> CliResult {
+    let _ = robot_path;
     let dt = spec.duration / (samples - 1) as f64;
     let mut rows: Vec<(f64, [Tracked; 2])> = Vec::with_capacity(samples);
     let mut swaps = 0usize;
-    let mut invalid = Vec::new();
+    let mut some_invalid = Vec::new();
+    let mut none_valid = Vec::new();
     for i in 0..samples {
         let t = if i + 1 == samples {
             spec.duration
         } else {
             i as f64 * dt
         };
-        let state = spec
-            .hyper_state::<K>(&chain, t)
-            .map_err(|e| format!("{}: the path's pose at t = {t}: {e}", path_path.display()))?;
+        let state = spec.hyper_state::<K>(chain, t).map_err(|e| {
+            format!(
+                "{}: the path's pose at t = {}: {e}",
+                crate::escape(&path_path.display().to_string()),
+                hmd::files::short_number(t)
+            )
+        })?;
         let sol = chain.inverse(&state);
-        let tracked = track(rows.last().map(|(_, p)| p), &sol.branches, dt);
+        let scale = tensor_scale(state.tensor());
+        let tracked = track(rows.last().map(|(_, p)| p), &sol.branches, dt, scale);
         if let Some((_, p)) = rows.last() {
             if p[0].source != tracked[0].source {
                 swaps += 1;
             }
         }
-        if tracked.iter().any(|b| !b.status.is_valid()) {
-            invalid.push(t);
+        if tracked.iter().any(|b| !b.valid) {
+            some_invalid.push(t);
+        }
+        if tracked.iter().all(|b| !b.valid) {
+            none_valid.push(t);
         }
         rows.push((t, tracked));
+    }
+    if !to_stdout {
+        std::fs::create_dir_all(out).map_err(|e| {
+            crate::output::OutputError(format!(
+                "cannot create the directory {}: {e}",
+                crate::escape(&out.display().to_string())
+            ))
+        })?;
     }
 
     // CSV.
@@ -162,8 +235,11 @@ pub fn run(robot_path: &Path, path_path: &Path, samples: usize, out: &Path) -> C
         csv.push('\n');
     }
     let csv_path = out.join("trajectory.csv");
-    std::fs::write(&csv_path, csv)
-        .map_err(|e| format!("cannot write {}: {e}", csv_path.display()))?;
+    if to_stdout {
+        print(&csv)?;
+    } else {
+        write_atomic(&csv_path, csv.as_bytes(), inputs)?;
+    }
 
     // Plots: one file per derivative order, angles above translations.
     let files = ["position", "velocity", "acceleration", "jerk"];
@@ -202,25 +278,42 @@ pub fn run(robot_path: &Path, path_path: &Path, samples: usize, out: &Path) -> C
             robot.name,
             path_path.display()
         );
-        plot(&file, &title, &panels)?;
+        if !to_stdout {
+            let svg = plot(&file, &title, &panels)?;
+            write_atomic(&file, svg.as_bytes(), inputs)?;
+        }
     }
 
-    let worst = rows
+    let valid_residuals: Vec<f64> = rows
         .iter()
         .flat_map(|(_, tr)| tr.iter())
-        .filter(|b| b.status.is_valid())
+        .filter(|b| b.valid)
         .map(|b| b.fk_residual)
-        .fold(0.0f64, f64::max);
-    let mut s = format!(
-        "{} samples over {} s: wrote {}, and position.svg, velocity.svg, acceleration.svg, jerk.svg in {}\n",
-        samples,
-        spec.duration,
-        csv_path.display(),
-        out.display()
-    );
+        .collect();
+    let mut s = if to_stdout {
+        String::new()
+    } else {
+        format!(
+            "{} samples over {} s: wrote {}, and position.svg, velocity.svg, acceleration.svg, jerk.svg in {}\n",
+            samples,
+            hmd::files::short_number(spec.duration),
+            crate::escape(&csv_path.display().to_string()),
+            crate::escape(&out.display().to_string())
+        )
+    };
+    match valid_residuals.iter().copied().reduce(f64::max) {
+        Some(worst) => writeln!(
+            s,
+            "largest forward-kinematics residual of a valid branch: {worst:.3e}"
+        )
+        .ok(),
+        None => writeln!(s, "no sample has a valid branch").ok(),
+    };
     writeln!(
         s,
-        "largest forward-kinematics residual of a valid branch: {worst:.3e}"
+        "samples with an invalid branch: {} of {samples}; samples with no valid branch: {} of {samples}",
+        some_invalid.len(),
+        none_valid.len()
     )
     .ok();
     writeln!(
@@ -228,15 +321,28 @@ pub fn run(robot_path: &Path, path_path: &Path, samples: usize, out: &Path) -> C
         "branch tracking: the IK's branch labels swapped at {swaps} sample(s); columns b0/b1 follow continuity (b*_source names the IK branch)"
     )
     .ok();
-    print(&s)?;
-    if !invalid.is_empty() {
+    // With the CSV on stdout, the summary goes to stderr.
+    if to_stdout {
+        eprint!("{s}");
+    } else {
+        print(&s)?;
+    }
+    if !some_invalid.is_empty() {
         eprintln!(
             "hmd: warning: {} sample(s) have an invalid branch (see the b*_status columns), first at t = {}",
-            invalid.len(),
-            invalid[0]
+            some_invalid.len(),
+            hmd::files::short_number(some_invalid[0])
         );
     }
-    Ok(0)
+    if !none_valid.is_empty() {
+        eprintln!(
+            "hmd: {} sample(s) have no valid branch, first at t = {} (exit status {EXIT_NO_VALID_BRANCH})",
+            none_valid.len(),
+            hmd::files::short_number(none_valid[0])
+        );
+        return Ok(EXIT_NO_VALID_BRANCH);
+    }
+    Ok(EXIT_OK)
 }
 
 #[cfg(test)]
@@ -257,13 +363,13 @@ mod tests {
         let dt = 0.01;
         let b0 = branch([3.1, 0.5, -1.0], [2.0, 0.0, 0.0]);
         let b1 = branch([-1.0, 0.2, 2.0], [0.0, 0.0, 0.0]);
-        let first = track(None, &[b0, b1], dt);
+        let first = track(None, &[b0, b1], dt, 1.0);
         assert_eq!(first.map(|t| t.source), [0, 1]);
         // Next sample: the IK returns them in the other order, and joint 1 of the first
         // branch has crossed pi (3.1 + 2 dt = 3.12, then 3.16 - 2 pi after wrapping).
         let n0 = branch([3.16 - TAU, 0.5, -1.0], [2.0, 0.0, 0.0]);
         let n1 = branch([-1.0, 0.2, 2.0], [0.0, 0.0, 0.0]);
-        let next = track(Some(&first), &[n1, n0], dt);
+        let next = track(Some(&first), &[n1, n0], dt, 1.0);
         assert_eq!(next.map(|t| t.source), [1, 0]);
         assert!(
             (next[0].joints[0].re.c[0] - 3.16).abs() < 1e-12,
@@ -276,8 +382,8 @@ mod tests {
     fn non_finite_candidates_keep_the_labels() {
         let b = branch([0.0; 3], [0.0; 3]);
         let bad = branch([f64::NAN; 3], [0.0; 3]);
-        let first = track(None, &[b, b], 0.1);
-        let next = track(Some(&first), &[bad, bad], 0.1);
+        let first = track(None, &[b, b], 0.1, 1.0);
+        let next = track(Some(&first), &[bad, bad], 0.1, 1.0);
         assert_eq!(next.map(|t| t.source), [0, 1]);
         assert_eq!(number(1e-20), "1e-20");
         assert_eq!(number(0.25), "0.25");

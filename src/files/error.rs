@@ -52,7 +52,7 @@ pub struct FileError {
 
 impl fmt::Display for FileError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}", self.file)?;
+        write!(f, "{}", escape_control(&self.file))?;
         if let Some((line, column)) = self.position {
             write!(f, ":{line}:{column}")?;
         }
@@ -134,14 +134,106 @@ pub(crate) fn line_column(text: &str, offset: usize) -> (usize, usize) {
     (line, before[line_start..].chars().count() + 1)
 }
 
-pub(crate) fn read_file(path: &Path) -> Result<String, FileError> {
-    std::fs::read_to_string(path).map_err(|e| {
-        FileError::new(
-            &path.display().to_string(),
-            None,
-            FileErrorKind::Io(e.to_string()),
-        )
+/// The largest input file read, in bytes (16 MiB): `/dev/zero` or a huge file fails fast
+/// with a clear error instead of filling the memory.
+pub const MAX_FILE_BYTES: u64 = 16 << 20;
+
+/// The largest magnitude of any number in hmd's input files (robot, OPW, target, joints,
+/// path): beyond it products of two values (moments, orthogonality tests, forward
+/// kinematics) could overflow `f64`.
+pub const MAX_MAGNITUDE: f64 = 1e100;
+
+/// Reads a text input file of at most [`MAX_FILE_BYTES`] bytes (`take(limit + 1)`, so a
+/// device or pipe without end is never read past the limit).
+pub fn read_file(path: &Path) -> Result<String, FileError> {
+    use std::io::Read;
+    let name = path.display().to_string();
+    let io = |m: String| FileError::new(&name, None, FileErrorKind::Io(m));
+    let f = std::fs::File::open(path).map_err(|e| io(e.to_string()))?;
+    let mut bytes = Vec::new();
+    f.take(MAX_FILE_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|e| io(e.to_string()))?;
+    if bytes.len() as u64 > MAX_FILE_BYTES {
+        return Err(io(format!(
+            "larger than {} MiB, the limit for input files",
+            MAX_FILE_BYTES >> 20
+        )));
+    }
+    String::from_utf8(bytes).map_err(|e| {
+        io(format!(
+            "not UTF-8 text (invalid byte at offset {})",
+            e.utf8_error().valid_up_to()
+        ))
     })
+}
+
+/// A number for a message: the shortest round-trip form, in exponent form when very
+/// large or small (never a 300-digit decimal).
+pub fn short_number(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() || (1e-4..1e15).contains(&x.abs()) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
+}
+
+/// `Some(message)` when `x` is not finite or beyond [`MAX_MAGNITUDE`].
+pub(crate) fn magnitude_problem(x: f64) -> Option<String> {
+    if !x.is_finite() {
+        Some(format!("is {} (not finite)", short_number(x)))
+    } else if x.abs() > MAX_MAGNITUDE {
+        Some(format!(
+            "is {}, beyond the limit {} on the magnitude of every number in hmd's files",
+            short_number(x),
+            short_number(MAX_MAGNITUDE)
+        ))
+    } else {
+        None
+    }
+}
+
+/// Escapes control characters (`\n`, `\u{1b}`, ...) so a message never carries them raw.
+pub fn escape_control(s: &str) -> String {
+    let mut out = String::with_capacity(s.len());
+    for c in s.chars() {
+        if c.is_control() {
+            out.extend(c.escape_default());
+        } else {
+            out.push(c);
+        }
+    }
+    out
+}
+
+/// A parser message without the names of this crate's internal types: serde's
+/// `expected struct TargetRaw` becomes `expected a table` (TOML) or `an object` (JSON).
+fn public_message(message: &str, format: &str) -> String {
+    let noun = if format == "TOML" {
+        "a table"
+    } else {
+        "an object"
+    };
+    let mut out = String::new();
+    let mut rest = message;
+    while let Some(i) = rest.find("struct ") {
+        out.push_str(&rest[..i]);
+        let after = &rest[i + "struct ".len()..];
+        let end = after
+            .find(|c: char| !(c.is_alphanumeric() || c == '_'))
+            .unwrap_or(after.len());
+        if end == 0 {
+            out.push_str("struct ");
+        } else {
+            out.push_str(noun);
+        }
+        rest = &after[end..];
+    }
+    out.push_str(rest);
+    for internal in ["Spanned", "HmdJson"] {
+        out = out.replace(internal, "value");
+    }
+    escape_control(&out)
 }
 
 pub(crate) fn toml_error(file: &str, text: &str, e: toml::de::Error) -> FileError {
@@ -151,7 +243,7 @@ pub(crate) fn toml_error(file: &str, text: &str, e: toml::de::Error) -> FileErro
         position,
         FileErrorKind::Syntax {
             format: "TOML",
-            message: e.message().trim().to_string(),
+            message: public_message(e.message().trim(), "TOML"),
         },
     )
 }
@@ -160,7 +252,7 @@ pub(crate) fn json_error(file: &str, e: serde_json::Error) -> FileError {
     let position = (e.line() > 0).then(|| (e.line(), e.column()));
     let full = e.to_string();
     let suffix = format!(" at line {} column {}", e.line(), e.column());
-    let message = full.strip_suffix(&suffix).unwrap_or(&full).to_string();
+    let message = public_message(full.strip_suffix(&suffix).unwrap_or(&full), "JSON");
     FileError::new(
         file,
         position,
@@ -177,13 +269,15 @@ pub(crate) fn vec3(
     text: &str,
     make: &dyn Fn(String) -> FileError,
 ) -> Result<[f64; 3], FileError> {
-    let pos = Some(line_column(text, v.span().start));
+    let pos = || Some(line_column(text, v.span().start));
     let x = v.get_ref();
     if x.len() != 3 {
-        return Err(make(format!("needs 3 components, found {}", x.len())).at(pos));
+        return Err(make(format!("needs 3 components, found {}", x.len())).at(pos()));
     }
-    if let Some(i) = x.iter().position(|c| !c.is_finite()) {
-        return Err(make(format!("component {} is {} (not finite)", i + 1, x[i])).at(pos));
+    for (i, c) in x.iter().enumerate() {
+        if let Some(m) = magnitude_problem(*c) {
+            return Err(make(format!("component {} {m}", i + 1)).at(pos()));
+        }
     }
     Ok([x[0], x[1], x[2]])
 }
@@ -198,16 +292,18 @@ pub(crate) fn spanned_line(
     text: &str,
     make: &dyn Fn(&str, String) -> FileError,
 ) -> Result<Line<f64>, FileError> {
-    let table_pos = Some(line_column(text, table_start));
+    // Positions are computed only for an error: each costs a scan of the text, and a
+    // file with many tables would otherwise be read quadratically (F2).
+    let table_pos = || Some(line_column(text, table_start));
     let direction = direction.ok_or_else(|| {
         make(
             "direction",
             "missing (give direction = [x, y, z])".to_string(),
         )
-        .at(table_pos)
+        .at(table_pos())
     })?;
     let u = vec3(direction, text, &|m| make("direction", m))?;
-    let dir_pos = Some(line_column(text, direction.span().start));
+    let dir_pos = || Some(line_column(text, direction.span().start));
     let (line, quantity, pos) = match (moment, point) {
         (Some(_), Some(p)) => {
             return Err(make(
@@ -222,21 +318,22 @@ pub(crate) fn spanned_line(
                 "missing (give moment = [x, y, z] or point = [x, y, z], a point on the line)"
                     .to_string(),
             )
-            .at(table_pos))
+            .at(table_pos()))
         }
         (Some(m), None) => {
             let mv = vec3(m, text, &|msg| make("moment", msg))?;
-            let pos = Some(line_column(text, m.span().start));
-            (Line::new(u, mv), "moment", pos)
+            (Line::new(u, mv), "moment", m.span().start)
         }
         (None, Some(p)) => {
             let pv = vec3(p, text, &|msg| make("point", msg))?;
-            let pos = Some(line_column(text, p.span().start));
-            (Line::through_point(u, pv), "point", pos)
+            (Line::through_point(u, pv), "point", p.span().start)
         }
     };
-    line.map_err(|e| match e {
-        LineError::ZeroDirection { .. } => make("direction", e.to_string()).at(dir_pos),
+    let offset = pos;
+    line.map_err(|e| {
+        let pos = Some(line_column(text, offset));
+        match e {
+        LineError::ZeroDirection { .. } => make("direction", e.to_string()).at(dir_pos()),
         LineError::NotFinite { .. } if quantity == "point" => make(
             "point",
             "the moment point x direction is not finite (values too large)".to_string(),
@@ -244,6 +341,7 @@ pub(crate) fn spanned_line(
         .at(pos),
         LineError::NotFinite { quantity } => make(quantity, e.to_string()).at(pos),
         LineError::NotOrthogonal { .. } => make(quantity, e.to_string()).at(pos),
+        }
     })
 }
 

@@ -43,8 +43,10 @@ impl HmdJson {
             ));
         }
         for (part, v) in [("re", &self.re), ("du", &self.du)] {
-            if let Some(k) = v.iter().position(|x| !x.is_finite()) {
-                return Err(format!("{part}[{k}] is not finite"));
+            for (k, x) in v.iter().enumerate() {
+                if let Some(m) = super::error::magnitude_problem(*x) {
+                    return Err(format!("{part}[{k}] {m}"));
+                }
             }
         }
         let order = self.re.len() - 1;

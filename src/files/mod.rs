@@ -15,7 +15,9 @@ mod robot;
 mod target;
 mod urdf;
 
-pub use error::{FileError, FileErrorKind};
+pub use error::{
+    escape_control, read_file, short_number, FileError, FileErrorKind, MAX_FILE_BYTES, MAX_MAGNITUDE,
+};
 pub use hmd_json::HmdJson;
 pub use joints::JointsFile;
 pub use opw::{JointLimits, OpwRobot, RobotFile};

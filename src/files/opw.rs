@@ -22,7 +22,9 @@
 //! jerk = [...]                      # |joint'''| x 6
 //! ```
 
-use super::error::{line_column, read_file, toml_error, FileError};
+use super::error::{
+    line_column, magnitude_problem, read_file, short_number, toml_error, FileError,
+};
 use super::robot::Robot;
 use hmd_runtime::{OpwArm, OpwError, OpwParameter, OpwParameters};
 use serde::Deserialize;
@@ -261,26 +263,21 @@ impl OpwRobot {
                 .at(table_pos)
             })?;
             pos[i] = at(v.span().start);
-            if !v.get_ref().is_finite() {
-                return Err(FileError::quantity(
-                    file,
-                    format!("opw.{key}"),
-                    format!("{} is not finite", v.get_ref()),
-                )
-                .at(pos[i]));
+            if let Some(m) = magnitude_problem(*v.get_ref()) {
+                return Err(FileError::quantity(file, format!("opw.{key}"), m).at(pos[i]));
             }
             len[i] = v.get_ref() * scale;
         }
         let offsets = match &o.offsets {
             None => [0.0; 6],
             Some(v) => six(v, text, file, "opw.offsets", &|x| {
-                (!x.is_finite()).then(|| format!("{x} is not finite (offsets are in rad)"))
+                magnitude_problem(x).map(|m| format!("{m} (offsets are in rad)"))
             })?,
         };
         let signs = match &o.sign_corrections {
             None => [1.0; 6],
             Some(v) => six(v, text, file, "opw.sign_corrections", &|x| {
-                (x != 1.0 && x != -1.0).then(|| format!("{x} must be 1 or -1"))
+                (x != 1.0 && x != -1.0).then(|| format!("{} must be 1 or -1", short_number(x)))
             })?,
         };
         let sign_corrections = signs.map(|s| if s > 0.0 { 1i8 } else { -1 });
@@ -419,7 +416,8 @@ fn parse_limits(l: &LimitsRaw, text: &str, file: &str) -> Result<JointLimits, Fi
                 if r[0].is_nan() || r[1].is_nan() || r[0] > r[1] {
                     return bad(format!(
                         "[{}, {}] is not an interval (lower <= upper, rad)",
-                        r[0], r[1]
+                        short_number(r[0]),
+                        short_number(r[1])
                     ));
                 }
                 out[i] = [r[0], r[1]];
@@ -431,7 +429,7 @@ fn parse_limits(l: &LimitsRaw, text: &str, file: &str) -> Result<JointLimits, Fi
         v.as_ref()
             .map(|v| {
                 six(v, text, file, q, &|x| {
-                    (x.is_nan() || x <= 0.0).then(|| format!("{x} must be positive"))
+                    (x.is_nan() || x <= 0.0).then(|| format!("{} must be positive", short_number(x)))
                 })
             })
             .transpose()

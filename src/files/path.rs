@@ -22,13 +22,18 @@
 //! configuration, in the base frame, as for the targets of `hmd solve`.
 
 use super::error::{
-    line_column, read_file, spanned_line, toml_error, vec3, FileError, FileErrorKind,
+    line_column, magnitude_problem, read_file, short_number, spanned_line, toml_error, vec3,
+    FileError, FileErrorKind,
 };
 use hmd_runtime::nalgebra::{Matrix3, Rotation3, Unit, Vector3};
 use hmd_runtime::{Chain3C, DualTensor, Hmd, HyperState, Line, Multidual, TargetError};
 use serde::Deserialize;
 use std::path::Path;
 use toml::Spanned;
+
+/// The largest number of `[[screw]]` tables of a path file (each sample of a trajectory
+/// multiplies all of them).
+pub const MAX_SCREWS: usize = 1000;
 
 /// The time law `s(tau)`, `tau = t / duration`, rising from `s(0) = 0` to `s(1) = 1`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -170,13 +175,17 @@ impl PathSpec {
             )
         })?;
         let d = *duration.get_ref();
-        if !(d.is_finite() && d > 0.0) {
+        if !(d.is_finite() && d > 0.0) || magnitude_problem(d).is_some() {
             return Err(q(
                 file,
                 text,
                 duration.span().start,
                 "duration",
-                format!("must be a positive finite number of seconds, found {d}"),
+                format!(
+                    "must be a positive finite number of seconds (at most {}), found {}",
+                    short_number(super::error::MAX_MAGNITUDE),
+                    short_number(d)
+                ),
             ));
         }
         let time_law = match &raw.time_law {
@@ -210,7 +219,19 @@ impl PathSpec {
                 "missing: give at least one [[screw]] table (direction, point or moment, angle, distance)",
             ));
         }
-        let mut screws = Vec::new();
+        if raw.screw.len() > MAX_SCREWS {
+            return Err(q(
+                file,
+                text,
+                raw.screw[MAX_SCREWS].span().start,
+                "screw",
+                format!(
+                    "{} [[screw]] tables: at most {MAX_SCREWS} are accepted",
+                    raw.screw.len()
+                ),
+            ));
+        }
+        let mut screws = Vec::with_capacity(raw.screw.len());
         for (i, s) in raw.screw.iter().enumerate() {
             let r = s.get_ref();
             let name = format!("screw {}", i + 1);
@@ -231,14 +252,10 @@ impl PathSpec {
             )?;
             let scalar = |v: &Option<Spanned<f64>>, what: &str| match v {
                 None => Ok(0.0),
-                Some(x) if x.get_ref().is_finite() => Ok(*x.get_ref()),
-                Some(x) => Err(q(
-                    file,
-                    text,
-                    x.span().start,
-                    &format!("{name}: {what}"),
-                    format!("is {} (not finite)", x.get_ref()),
-                )),
+                Some(x) => match magnitude_problem(*x.get_ref()) {
+                    None => Ok(*x.get_ref()),
+                    Some(m) => Err(q(file, text, x.span().start, &format!("{name}: {what}"), m)),
+                },
             };
             let angle = scalar(&r.angle, "angle")?;
             let distance = scalar(&r.distance, "distance")?;
@@ -324,13 +341,13 @@ fn parse_start(s: &Spanned<StartRaw>, text: &str, file: &str) -> Result<StartPos
                 "needs 3 pairs [alpha, d], base to tip",
             ));
         }
-        if v.iter().flatten().any(|x| !x.is_finite()) {
+        if let Some(m) = v.iter().flatten().find_map(|x| magnitude_problem(*x)) {
             return Err(q(
                 file,
                 text,
                 j.span().start,
                 "start: joints",
-                "has a value that is not finite",
+                format!("a value {m}"),
             ));
         }
         return Ok(StartPose::Joints([0, 1, 2].map(|i| [v[i][0], v[i][1]])));
@@ -380,8 +397,9 @@ fn parse_start(s: &Spanned<StartRaw>, text: &str, file: &str) -> Result<StartPos
                     pos,
                     "start: rotation",
                     format!(
-                        "is not a rotation matrix: |R R^T - I| = {err:e}, det R = {}",
-                        m.determinant()
+                        "is not a rotation matrix: |R R^T - I| = {}, det R = {}",
+                        short_number(err),
+                        short_number(m.determinant())
                     ),
                 ));
             }
@@ -390,13 +408,16 @@ fn parse_start(s: &Spanned<StartRaw>, text: &str, file: &str) -> Result<StartPos
         (None, Some(aa)) => {
             let v = aa.get_ref();
             let pos = aa.span().start;
-            if v.len() != 4 || v.iter().any(|x| !x.is_finite()) {
+            if v.len() != 4 || v.iter().any(|x| magnitude_problem(*x).is_some()) {
                 return Err(q(
                     file,
                     text,
                     pos,
                     "start: axis_angle",
-                    "needs 4 finite numbers [x, y, z, angle]",
+                    format!(
+                        "needs 4 finite numbers [x, y, z, angle] of magnitude at most {}",
+                        short_number(super::error::MAX_MAGNITUDE)
+                    ),
                 ));
             }
             let axis = Vector3::new(v[0], v[1], v[2]);

@@ -9,7 +9,8 @@ use std::path::Path;
 
 /// The largest coefficient magnitude a target may have (beyond it the orthogonality test
 /// of `HyperState::from_tensor` cannot be evaluated in `f64`).
-pub const MAX_TARGET_COEFFICIENT: f64 = 1e100;
+/// It is [`MAX_MAGNITUDE`](super::MAX_MAGNITUDE), the one limit of every input file.
+pub const MAX_TARGET_COEFFICIENT: f64 = super::error::MAX_MAGNITUDE;
 
 /// The two forms of a target file.
 #[derive(Clone, Debug, PartialEq)]
