@@ -310,7 +310,7 @@ pub fn check(robot: &OpwRobot, name: &str) -> CliResult {
             s.push_str(&format!("FAIL: {e}\n"));
             print(&s)?;
             eprintln!("hmd: error: {name}: {e}");
-            return Ok(1);
+            return Ok(crate::output::EXIT_BAD_INPUT);
         }
     };
     s.push_str("Joint lines at model angles 0 (unit direction + eps0 moment):\n");

@@ -37,7 +37,7 @@ fn check_fails_on_parallel_axes() {
     .unwrap();
     let p = p.to_str().unwrap();
     let (code, out, err) = hmd(&["check", "--robot", p]);
-    assert_eq!(code, 1);
+    assert_eq!(code, 65);
     assert!(out.contains("|u2 x u1| = 0.000000000  FAIL"), "{out}");
     assert!(err.contains(p), "{err}");
     // The other commands refuse the robot, naming the joints and the file position.
@@ -48,7 +48,7 @@ fn check_fails_on_parallel_axes() {
         "--target",
         "examples/paper_target.json",
     ]);
-    assert_eq!(code, 1);
+    assert_eq!(code, 65);
     assert!(
         err.contains(&format!("{p}:6:")) && err.contains("joint 2 is parallel to joint 1"),
         "{err}"

@@ -76,8 +76,9 @@ fn emit_errors() {
         "--prefix",
         "arm",
     ]);
-    assert_eq!(code, 1);
-    assert!(err.contains("order 11"), "{err}");
+    // A usage error (exit 64, clap's range check), distinct from bad input (65).
+    assert_eq!(code, 64);
+    assert!(err.contains("11") && err.contains("--order"), "{err}");
     let (code, _, err) = hmd(&[
         "emit-c",
         "--robot",
@@ -87,7 +88,7 @@ fn emit_errors() {
         "--prefix",
         "3bad name",
     ]);
-    assert_eq!(code, 1);
+    assert_eq!(code, 64);
     assert!(err.contains("3bad name"), "{err}");
     let (code, _, err) = hmd(&[
         "emit-rust",
@@ -98,6 +99,7 @@ fn emit_errors() {
         "--out",
         "/nonexistent/dir/k.rs",
     ]);
+    // An output that cannot be written: exit 1.
     assert_eq!(code, 1);
     assert!(err.contains("/nonexistent/dir/k.rs"), "{err}");
 }

@@ -295,7 +295,7 @@ fn fk_takes_six_joints_and_matches_the_published_arm() {
         "--joints",
         &three,
     ]);
-    assert_eq!(code, 1);
+    assert_eq!(code, 65);
     assert!(
         err.contains("joints: an OPW arm needs 6 joints, the file has 3"),
         "{err}"
@@ -310,7 +310,7 @@ fn fk_takes_six_joints_and_matches_the_published_arm() {
         "--joints",
         &du,
     ]);
-    assert_eq!(code, 1);
+    assert_eq!(code, 65);
     assert!(err.contains("joint 3: du: du[0] = 0.1"), "{err}");
 }
 
@@ -438,7 +438,7 @@ fn bad_opw_tables_give_file_line_column() {
             ],
         ] {
             let (code, _, err) = hmd(cmd);
-            assert_eq!(code, 1, "{err}");
+            assert_eq!(code, 65, "{err}");
             let want = format!("{f}:{line}:{col}: ");
             assert!(
                 err.contains(&want) && err.contains(msg),
@@ -454,7 +454,7 @@ fn bad_opw_tables_give_file_line_column() {
         "--order",
         "1",
     ]);
-    assert_eq!(code, 1);
+    assert_eq!(code, 65);
     assert!(
         err.contains("opw: this is an OPW arm ([opw] table), not a 3C chain"),
         "{err}"
@@ -648,7 +648,7 @@ fn import_urdf_miscalibrated_copy_warns_with_the_size() {
     assert!(dp > 1e-6 || dr > 1e-6, "{dp} {dr}");
     // With a tighter tolerance it is rejected.
     let (code, _, err) = hmd(&["import-urdf", &f, "--out", out, "--angle-tolerance", "1e-5"]);
-    assert_eq!(code, 1);
+    assert_eq!(code, 65);
     assert!(err.contains("not an OPW arm within the tolerance"), "{err}");
 }
 
@@ -698,7 +698,7 @@ fn import_urdf_rejects_non_opw_arms() {
         let f = write(&dir, &format!("bad{i}.urdf"), urdf);
         let out = dir.join(format!("bad{i}.toml"));
         let (code, _, err) = import(&f, out.to_str().unwrap());
-        assert_eq!(code, 1, "case {i}: {err}");
+        assert_eq!(code, 65, "case {i}: {err}");
         assert!(err.contains(msg), "case {i}: {err}");
         assert!(!out.exists(), "case {i}: no file on rejection");
     }

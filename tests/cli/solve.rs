@@ -200,7 +200,7 @@ fn input_errors_name_file_and_place() {
         "--target",
         "examples/paper_target.json",
     ]);
-    assert_eq!(code, 1);
+    assert_eq!(code, 65);
     assert!(
         err.contains(&format!("{bad}:")) && err.contains("joint 2: moment"),
         "{err}"
@@ -211,7 +211,7 @@ fn input_errors_name_file_and_place() {
         &arm.replace("name = \"paper_arm\"", "name = paper_arm"),
     );
     let (code, _, err) = hmd(&["check", "--robot", &syn]);
-    assert_eq!(code, 1);
+    assert_eq!(code, 65);
     assert!(
         err.contains(&format!("{syn}:4:8: TOML syntax error")),
         "{err}"
@@ -225,7 +225,7 @@ fn input_errors_name_file_and_place() {
         "--target",
         &tj,
     ]);
-    assert_eq!(code, 1);
+    assert_eq!(code, 65);
     assert!(
         err.contains(&format!("{tj}:1:")) && err.contains("JSON syntax error"),
         "{err}"
@@ -236,7 +236,7 @@ fn input_errors_name_file_and_place() {
         r#"{"joints": [{"re": [0, 1], "du": [0, 0]}, {"re": [0, 1], "du": [0, 0]}, {"re": [0], "du": [0]}]}"#,
     );
     let (code, _, err) = hmd(&["fk", "--robot", "examples/paper_arm.toml", "--joints", &jj]);
-    assert_eq!(code, 1);
+    assert_eq!(code, 65);
     assert!(err.contains(&format!("{jj}: joint 3:")), "{err}");
     // Order 11 is out of range.
     let z = vec![0.0; 12];
@@ -252,7 +252,7 @@ fn input_errors_name_file_and_place() {
         "--target",
         &t11,
     ]);
-    assert_eq!(code, 1);
+    assert_eq!(code, 65);
     assert!(
         err.contains("order 11") && err.contains("target[0][0]"),
         "{err}"
@@ -274,7 +274,7 @@ fn input_errors_name_file_and_place() {
         "--target",
         &skew,
     ]);
-    assert_eq!(code, 1);
+    assert_eq!(code, 65);
     assert!(
         err.contains(&format!("{skew}: target: target is not orthogonal")),
         "{err}"
@@ -287,7 +287,7 @@ fn input_errors_name_file_and_place() {
         "--joints",
         "/nonexistent/j.json",
     ]);
-    assert_eq!(code, 1);
+    assert_eq!(code, 65);
     assert!(
         err.contains("/nonexistent/j.json: cannot read the file"),
         "{err}"
@@ -330,10 +330,10 @@ fn no_panic_on_garbage() {
             let (code, _, err) = hmd(&args);
             // hmd() asserts there is no panic; the exit code says what happened.
             assert!(
-                code == 0 || code == 1 || code == 2,
+                code == 0 || code == 65 || code == 2,
                 "{args:?}: {code} {err}"
             );
-            if code == 1 {
+            if code == 65 {
                 assert!(err.starts_with("hmd: error: "), "{err}");
             }
         }

@@ -283,7 +283,7 @@ fn trajectory_input_errors() {
         "--out",
         o,
     ]);
-    assert_eq!(code, 1);
+    assert_eq!(code, 64);
     assert!(err.contains("--samples"), "{err}");
     let bad = dir.join("bad.toml");
     std::fs::write(
@@ -301,7 +301,7 @@ fn trajectory_input_errors() {
         "--out",
         o,
     ]);
-    assert_eq!(code, 1);
+    assert_eq!(code, 65);
     assert!(
         err.contains(&format!("{b}:4:9: screw 1: point: needs 3 components")),
         "{err}"
