@@ -533,7 +533,7 @@ velocity = [6.2, 5.2, 6.2, 6.6, 6.7, 10.7]
         assert!(e.starts_with("arm.toml:5:6: opw.a2/c3:"), "{e}");
         let e = err(&KUKA.replacen("c1 = 400", "c1 = nan", 1));
         assert!(
-            e.starts_with("arm.toml:7:6: opw.c1: NaN is not finite"),
+            e.starts_with("arm.toml:7:6: opw.c1: is NaN (not finite)"),
             "{e}"
         );
         let e = err(&KUKA.replacen("a1 = 25", "a1 = \"25\"", 1));
@@ -553,7 +553,7 @@ velocity = [6.2, 5.2, 6.2, 6.6, 6.7, 10.7]
         );
         let e = err(&KUKA.replacen("-1.5707963267948966, 0, 0, 0, 0]", "inf, 0, 0, 0, 0]", 1));
         assert!(
-            e.starts_with("arm.toml:11:11: opw.offsets: joint 2: inf is not finite"),
+            e.starts_with("arm.toml:11:11: opw.offsets: joint 2: is inf (not finite) (offsets are in rad)"),
             "{e}"
         );
     }

@@ -145,12 +145,12 @@ impl TargetFile {
                             "needs a 4 x 4 matrix given as 4 rows of 4 numbers",
                         ));
                     }
-                    if m.iter().flatten().any(|x| !x.is_finite()) {
-                        return Err(FileError::quantity(
-                            file,
-                            q,
-                            "has a value that is not finite",
-                        ));
+                    if let Some(e) = m
+                        .iter()
+                        .flatten()
+                        .find_map(|x| super::error::magnitude_problem(*x))
+                    {
+                        return Err(FileError::quantity(file, q, format!("a value {e}")));
                     }
                     mats.push(Matrix4::from_fn(|i, j| m[i][j]));
                 }
@@ -310,14 +310,10 @@ mod tests {
             e2.contains("t.json: target: target is not orthogonal"),
             "{e2}"
         );
-        let huge = TargetFile::from_json_str(
-            &TARGET.replacen("[1, 0], \"du\"", "[1e300, 0], \"du\"", 1),
-            "t.json",
-        )
-        .unwrap();
-        let e2 = huge.hyper_state::<2>().unwrap_err().to_string();
+        // The one magnitude limit of every input file, already when reading.
+        let e2 = terr(&TARGET.replacen("[1, 0], \"du\"", "[1e300, 0], \"du\"", 1));
         assert!(
-            e2.contains("t.json: target: a coefficient of magnitude 1e300"),
+            e2.contains("t.json: target[0][0]: re[0] is 1e300, beyond the limit 1e100"),
             "{e2}"
         );
         let e = terr(&TARGET.replacen("\"re\": [1, 0]", "\"re\": [1, 0], \"rx\": 1", 1));
