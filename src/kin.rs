@@ -316,7 +316,13 @@ pub fn check(robot_path: &Path) -> CliResult {
     if pass {
         Ok(0)
     } else {
-        eprintln!("hmd: error: {name}: the Main Theorem's axis conditions fail");
+        match &chain_result {
+            Err(e) => eprintln!("hmd: error: {}: {e}", crate::escape(&name)),
+            Ok(_) => eprintln!(
+                "hmd: error: {}: the Main Theorem's axis conditions fail",
+                crate::escape(&name)
+            ),
+        }
         Ok(crate::output::EXIT_BAD_INPUT)
     }
 }

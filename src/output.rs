@@ -203,12 +203,22 @@ pub fn tensor_scale<const K: usize>(t: &hmd_runtime::DualTensor<f64, K>) -> f64 
         .fold(0.0f64, |m, x| m.max(x.abs()))
 }
 
-/// True when two paths name the same existing file (same canonical path).
+/// True when two paths name the same existing file: the same canonical path or (Unix)
+/// the same device and inode, so a hard link or another spelling is caught too.
 fn same_file(a: &Path, b: &Path) -> bool {
-    match (a.canonicalize(), b.canonicalize()) {
-        (Ok(x), Ok(y)) => x == y,
-        _ => false,
+    if let (Ok(x), Ok(y)) = (a.canonicalize(), b.canonicalize()) {
+        if x == y {
+            return true;
+        }
     }
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt;
+        if let (Ok(x), Ok(y)) = (std::fs::metadata(a), std::fs::metadata(b)) {
+            return x.dev() == y.dev() && x.ino() == y.ino();
+        }
+    }
+    false
 }
 
 /// Refuses an output path that names one of the command's input files.
