@@ -51,8 +51,19 @@ pub struct FileError {
 }
 
 impl fmt::Display for FileError {
+    /// The file, position and message, with control characters escaped (a message from
+    /// a parser may quote them raw).
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}", escape_control(&self.file))?;
+        let mut s = String::new();
+        self.write_raw(&mut s)?;
+        f.write_str(&escape_control(&s))
+    }
+}
+
+impl FileError {
+    fn write_raw(&self, f: &mut String) -> fmt::Result {
+        use std::fmt::Write as _;
+        write!(f, "{}", self.file)?;
         if let Some((line, column)) = self.position {
             write!(f, ":{line}:{column}")?;
         }

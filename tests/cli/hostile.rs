@@ -7,7 +7,6 @@ use std::time::{Duration, Instant};
 
 const ARM: &str = "examples/paper_arm.toml";
 const TARGET: &str = "examples/paper_target.json";
-const JOINTS: &str = "examples/paper_joints.json";
 const PATH: &str = "examples/paper_screw_path.toml";
 const URDF: &str = "examples/kuka_kr6_r700_sixx.urdf";
 

@@ -6,6 +6,7 @@ mod common;
 mod check;
 mod demo;
 mod emit;
+mod fuzz;
 mod hostile;
 mod opw;
 mod solve;
