@@ -9,5 +9,6 @@ mod emit;
 mod fuzz;
 mod hostile;
 mod opw;
+mod sanitize;
 mod solve;
 mod trajectory;
