@@ -131,7 +131,10 @@ pub fn run(
     match out {
         Some(p) if p != Path::new("-") => {
             crate::output::write_atomic(p, toml.as_bytes(), &[urdf])?;
-            print(&format!("Wrote {}\n", crate::escape(&p.display().to_string())))?;
+            print(&format!(
+                "Wrote {}\n",
+                crate::escape(&p.display().to_string())
+            ))?;
         }
         _ => print(&toml)?,
     }

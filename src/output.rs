@@ -238,7 +238,11 @@ pub fn refuse_inputs(out: &Path, inputs: &[&Path]) -> Result<(), UsageError> {
 /// Writes `text` to `out` atomically: a temporary file in the same directory, then a
 /// rename, so a failure (a full disk) never leaves a truncated file; `-` is stdout.
 /// Refuses to overwrite any of `inputs`.
-pub fn write_atomic(out: &Path, text: &[u8], inputs: &[&Path]) -> Result<(), Box<dyn std::error::Error>> {
+pub fn write_atomic(
+    out: &Path,
+    text: &[u8],
+    inputs: &[&Path],
+) -> Result<(), Box<dyn std::error::Error>> {
     if out == Path::new("-") {
         let mut o = std::io::stdout().lock();
         return match o.write_all(text).and_then(|_| o.flush()) {
@@ -273,4 +277,43 @@ pub fn write_atomic(out: &Path, text: &[u8], inputs: &[&Path]) -> Result<(), Box
         return Err(fail(e).into());
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_residual_gate_rejects_what_f3_found() {
+        // F3's branches: status bits set, residuals 5.7e3 and 2.1e10 on unit-sized targets.
+        assert!(!accepted(true, 5.7e3, 1.0));
+        assert!(!accepted(true, 2.1e10, 10.0));
+        assert!(!accepted(true, f64::NAN, 1.0));
+        assert!(!accepted(true, f64::INFINITY, 1.0));
+        assert!(!accepted(false, 0.0, 1.0));
+        assert!(accepted(true, 1e-12, 1.0));
+        // Relative to the target's scale above 1.
+        assert!(accepted(true, 5e-4, 1e3));
+        assert!(!accepted(true, 2e-3, 1e3));
+    }
+
+    #[test]
+    fn exit_codes_by_error_kind() {
+        let usage: Box<dyn std::error::Error> = UsageError("x".into()).into();
+        let output: Box<dyn std::error::Error> = OutputError("x".into()).into();
+        let other: Box<dyn std::error::Error> = "bad file".into();
+        assert_eq!(exit_code(usage.as_ref()), EXIT_USAGE);
+        assert_eq!(exit_code(output.as_ref()), EXIT_FAILURE);
+        assert_eq!(exit_code(other.as_ref()), EXIT_BAD_INPUT);
+        let codes = [
+            EXIT_OK,
+            EXIT_FAILURE,
+            EXIT_NO_VALID_BRANCH,
+            EXIT_USAGE,
+            EXIT_BAD_INPUT,
+        ];
+        for (i, a) in codes.iter().enumerate() {
+            assert!(codes[i + 1..].iter().all(|b| a != b), "distinct");
+        }
+    }
 }

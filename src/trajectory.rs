@@ -48,12 +48,7 @@ fn cost(prev: &Tracked, cand: &[Hmd<f64, K>; 3], dt: f64) -> f64 {
 /// The IK branches of a sample, matched to the tracked branches of the previous sample
 /// (nearest neighbour of the first-order prediction, angles modulo 2 pi) and with their
 /// angles unwrapped to the multiple of 2 pi nearest the previous sample.
-fn track(
-    prev: Option<&[Tracked; 2]>,
-    cand: &[Branch<K>; 2],
-    dt: f64,
-    scale: f64,
-) -> [Tracked; 2] {
+fn track(prev: Option<&[Tracked; 2]>, cand: &[Branch<K>; 2], dt: f64, scale: f64) -> [Tracked; 2] {
     let perm = match prev {
         None => [0, 1],
         Some(p) => {

@@ -344,14 +344,14 @@ pub(crate) fn spanned_line(
     line.map_err(|e| {
         let pos = Some(line_column(text, offset));
         match e {
-        LineError::ZeroDirection { .. } => make("direction", e.to_string()).at(dir_pos()),
-        LineError::NotFinite { .. } if quantity == "point" => make(
-            "point",
-            "the moment point x direction is not finite (values too large)".to_string(),
-        )
-        .at(pos),
-        LineError::NotFinite { quantity } => make(quantity, e.to_string()).at(pos),
-        LineError::NotOrthogonal { .. } => make(quantity, e.to_string()).at(pos),
+            LineError::ZeroDirection { .. } => make("direction", e.to_string()).at(dir_pos()),
+            LineError::NotFinite { .. } if quantity == "point" => make(
+                "point",
+                "the moment point x direction is not finite (values too large)".to_string(),
+            )
+            .at(pos),
+            LineError::NotFinite { quantity } => make(quantity, e.to_string()).at(pos),
+            LineError::NotOrthogonal { .. } => make(quantity, e.to_string()).at(pos),
         }
     })
 }
@@ -365,5 +365,27 @@ mod tests {
         assert_eq!(line_column("ab\ncd", 0), (1, 1));
         assert_eq!(line_column("ab\ncd", 4), (2, 2));
         assert_eq!(line_column("ab", 99), (1, 3));
+    }
+
+    #[test]
+    fn messages_are_short_public_and_escaped() {
+        assert_eq!(short_number(1.5e300), "1.5e300");
+        assert_eq!(short_number(0.25), "0.25");
+        assert_eq!(short_number(f64::NAN), "NaN");
+        assert_eq!(
+            public_message("invalid type: map, expected struct TargetRaw", "JSON"),
+            "invalid type: map, expected an object"
+        );
+        assert_eq!(
+            public_message("expected struct HmdJson\u{1b}", "TOML"),
+            "expected a table\\u{1b}"
+        );
+        assert_eq!(escape_control("a\nb\u{7}"), "a\\nb\\u{7}");
+        assert!(magnitude_problem(1e100).is_none());
+        assert!(magnitude_problem(1.0000001e100)
+            .unwrap()
+            .contains("beyond the limit 1e100"));
+        let e = FileError::quantity("f\u{0}.toml", "URDF", "bad \u{0} token");
+        assert_eq!(e.to_string(), "f\\u{0}.toml: URDF: bad \\u{0} token");
     }
 }

@@ -16,7 +16,8 @@ mod target;
 mod urdf;
 
 pub use error::{
-    escape_control, read_file, short_number, FileError, FileErrorKind, MAX_FILE_BYTES, MAX_MAGNITUDE,
+    escape_control, read_file, short_number, FileError, FileErrorKind, MAX_FILE_BYTES,
+    MAX_MAGNITUDE,
 };
 pub use hmd_json::HmdJson;
 pub use joints::JointsFile;

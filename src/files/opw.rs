@@ -429,7 +429,8 @@ fn parse_limits(l: &LimitsRaw, text: &str, file: &str) -> Result<JointLimits, Fi
         v.as_ref()
             .map(|v| {
                 six(v, text, file, q, &|x| {
-                    (x.is_nan() || x <= 0.0).then(|| format!("{} must be positive", short_number(x)))
+                    (x.is_nan() || x <= 0.0)
+                        .then(|| format!("{} must be positive", short_number(x)))
                 })
             })
             .transpose()
@@ -553,7 +554,9 @@ velocity = [6.2, 5.2, 6.2, 6.6, 6.7, 10.7]
         );
         let e = err(&KUKA.replacen("-1.5707963267948966, 0, 0, 0, 0]", "inf, 0, 0, 0, 0]", 1));
         assert!(
-            e.starts_with("arm.toml:11:11: opw.offsets: joint 2: is inf (not finite) (offsets are in rad)"),
+            e.starts_with(
+                "arm.toml:11:11: opw.offsets: joint 2: is inf (not finite) (offsets are in rad)"
+            ),
             "{e}"
         );
     }

@@ -85,12 +85,15 @@ fn toml_value() -> impl Strategy<Value = String> {
 }
 
 fn table(keys: &'static [&'static str]) -> impl Strategy<Value = String> {
-    prop::collection::vec((prop::sample::select(keys.to_vec()), toml_value()), 0..keys.len() + 2)
-        .prop_map(|kv| {
-            kv.into_iter()
-                .map(|(k, v)| format!("{k} = {v}\n"))
-                .collect::<String>()
-        })
+    prop::collection::vec(
+        (prop::sample::select(keys.to_vec()), toml_value()),
+        0..keys.len() + 2,
+    )
+    .prop_map(|kv| {
+        kv.into_iter()
+            .map(|(k, v)| format!("{k} = {v}\n"))
+            .collect::<String>()
+    })
 }
 
 /// Cuts the text at a random character, or inserts a random character, or leaves it.
@@ -115,7 +118,16 @@ fn edit() -> impl Strategy<Value = (u8, usize, char)> {
 
 const JOINT_KEYS: &[&str] = &["direction", "moment", "point", "axis"];
 const OPW_KEYS: &[&str] = &[
-    "unit", "a1", "a2", "b", "c1", "c2", "c3", "c4", "offsets", "sign_corrections",
+    "unit",
+    "a1",
+    "a2",
+    "b",
+    "c1",
+    "c2",
+    "c3",
+    "c4",
+    "offsets",
+    "sign_corrections",
 ];
 const LIMIT_KEYS: &[&str] = &["position", "velocity", "acceleration", "jerk"];
 
@@ -148,7 +160,10 @@ fn robot_text() -> impl Strategy<Value = String> {
 /// A well-formed 3C robot: valid more often than random tables are.
 fn arm_text() -> impl Strategy<Value = String> {
     (
-        prop::collection::vec((numbers(false, 3..4), numbers(false, 3..4), any::<bool>()), 3),
+        prop::collection::vec(
+            (numbers(false, 3..4), numbers(false, 3..4), any::<bool>()),
+            3,
+        ),
         edit(),
     )
         .prop_map(|(joints, how)| {
@@ -194,15 +209,20 @@ fn json_hmd() -> impl Strategy<Value = String> {
 }
 
 fn target_text() -> impl Strategy<Value = String> {
-    let tensor = prop::collection::vec(prop::collection::vec(json_hmd(), 0..5), 0..5).prop_map(
-        |rows| {
-            let rows: Vec<String> = rows.into_iter().map(|r| format!("[{}]", r.join(", "))).collect();
+    let tensor =
+        prop::collection::vec(prop::collection::vec(json_hmd(), 0..5), 0..5).prop_map(|rows| {
+            let rows: Vec<String> = rows
+                .into_iter()
+                .map(|r| format!("[{}]", r.join(", ")))
+                .collect();
             format!("\"target\": [{}]", rows.join(", "))
-        },
-    );
+        });
     let poses = prop::collection::vec(prop::collection::vec(numbers(true, 3..6), 3..6), 0..13)
         .prop_map(|g| {
-            let g: Vec<String> = g.into_iter().map(|m| format!("[{}]", m.join(", "))).collect();
+            let g: Vec<String> = g
+                .into_iter()
+                .map(|m| format!("[{}]", m.join(", ")))
+                .collect();
             format!("\"pose_derivatives\": [{}]", g.join(", "))
         });
     (
@@ -236,7 +256,10 @@ fn pose_target_text() -> impl Strategy<Value = String> {
                 )
             })
             .collect();
-        mutate(format!("{{\"pose_derivatives\": [{}]}}", mats.join(", ")), how)
+        mutate(
+            format!("{{\"pose_derivatives\": [{}]}}", mats.join(", ")),
+            how,
+        )
     })
 }
 
@@ -285,7 +308,9 @@ fn fuzz_joints_files() {
         edit(),
     )
         .prop_map(|(j, order, how)| {
-            let order = order.map(|o| format!(", \"order\": {o}")).unwrap_or_default();
+            let order = order
+                .map(|o| format!(", \"order\": {o}"))
+                .unwrap_or_default();
             mutate(format!("{{\"joints\": [{}]{order}}}", j.join(", ")), how)
         });
     runner()
@@ -363,8 +388,9 @@ fn fuzz_path_files() {
 
 #[test]
 fn fuzz_urdf_import() {
-    let kr6 = std::fs::read_to_string(crate::common::root().join("examples/kuka_kr6_r700_sixx.urdf"))
-        .unwrap();
+    let kr6 =
+        std::fs::read_to_string(crate::common::root().join("examples/kuka_kr6_r700_sixx.urdf"))
+            .unwrap();
     // Random values in the attributes of the real file's joints, or random structure.
     let attrs = ["xyz=\"", "rpy=\"", "lower=\"", "upper=\"", "velocity=\""];
     let text = prop_oneof![

@@ -106,7 +106,10 @@ fn screw_tables_are_capped_and_read_in_linear_time() {
     let spec = hmd::files::path::PathSpec::from_file(&p).unwrap();
     assert_eq!(spec.screws.len(), 1000);
     let took = start.elapsed();
-    assert!(took < Duration::from_secs(5), "1000 screws read in {took:?}");
+    assert!(
+        took < Duration::from_secs(5),
+        "1000 screws read in {took:?}"
+    );
     let (code, out, err) = hmd(&[
         "trajectory",
         "--robot",
@@ -231,9 +234,16 @@ fn outputs_never_overwrite_inputs_and_dash_is_stdout() {
     assert_eq!(code, 0, "{err}");
     assert!(out.starts_with("t,b0_source,"), "{out}");
     assert_eq!(out.lines().count(), 8);
-    assert!(err.contains("samples with no valid branch: 0 of 7"), "{err}");
+    assert!(
+        err.contains("samples with no valid branch: 0 of 7"),
+        "{err}"
+    );
     assert!(!work.join("-").exists(), "no file named -");
-    assert_eq!(std::fs::read_dir(&work).unwrap().count(), 0, "nothing written");
+    assert_eq!(
+        std::fs::read_dir(&work).unwrap().count(),
+        0,
+        "nothing written"
+    );
 }
 
 /// F7: usage errors exit 64, bad input 65, no valid branch 2; documented in --help and
@@ -377,7 +387,14 @@ fn solve_never_calls_a_branch_valid_whose_forward_kinematics_misses() {
         let jf = dir.join(format!("j{case}.json"));
         std::fs::write(&jf, serde_json::json!({ "joints": joints }).to_string()).unwrap();
         let tf = dir.join(format!("t{case}.json"));
-        let (code, out, err) = hmd(&["fk", "--robot", ARM, "--joints", jf.to_str().unwrap(), "--json"]);
+        let (code, out, err) = hmd(&[
+            "fk",
+            "--robot",
+            ARM,
+            "--joints",
+            jf.to_str().unwrap(),
+            "--json",
+        ]);
         assert_eq!(code, 0, "{err}");
         std::fs::write(&tf, &out).unwrap();
         let target: serde_json::Value = serde_json::from_str(&out).unwrap();
@@ -396,10 +413,20 @@ fn solve_never_calls_a_branch_valid_whose_forward_kinematics_misses() {
                     .collect::<Vec<_>>()
             })
             .fold(0.0f64, f64::max);
-        let (code, out, err) = hmd(&["solve", "--robot", ARM, "--target", tf.to_str().unwrap(), "--json"]);
+        let (code, out, err) = hmd(&[
+            "solve",
+            "--robot",
+            ARM,
+            "--target",
+            tf.to_str().unwrap(),
+            "--json",
+        ]);
         if code == 65 {
             // The target was refused (e.g. not orthogonal enough after rounding): fine.
-            assert!(err.contains("t") && err.starts_with("hmd: error: "), "{err}");
+            assert!(
+                err.contains("t") && err.starts_with("hmd: error: "),
+                "{err}"
+            );
             continue;
         }
         let v: serde_json::Value = serde_json::from_str(&out).unwrap();
@@ -408,7 +435,10 @@ fn solve_never_calls_a_branch_valid_whose_forward_kinematics_misses() {
             if b["valid"] == true {
                 any = true;
                 let r = b["fk_residual"].as_f64().unwrap();
-                assert!(r <= 1e-6 * largest.max(1.0), "case {case}: valid with residual {r}");
+                assert!(
+                    r <= 1e-6 * largest.max(1.0),
+                    "case {case}: valid with residual {r}"
+                );
             }
         }
         assert_eq!(code, if any { 0 } else { 2 }, "{out}");
@@ -505,7 +535,10 @@ fn messages_limits_prefixes_and_directories() {
         ("c.json", "{\"joints\": 3}"),
         ("d.toml", "name = 3\n"),
         ("e.toml", "[[joint]]\ndirection = 3\n"),
-        ("f.toml", "name = \"a\u{1b}[31m\"\n[opw]\nunit = \"m\u{7}\"\n"),
+        (
+            "f.toml",
+            "name = \"a\u{1b}[31m\"\n[opw]\nunit = \"m\u{7}\"\n",
+        ),
         ("g\u{1b}[2J.toml", "oops"),
     ] {
         let p = w(name, text);
@@ -528,13 +561,13 @@ fn messages_limits_prefixes_and_directories() {
 
     // F10/F11: reserved and colliding C prefixes.
     for prefix in ["_", "__arm", "_Arm", "a__b", "ARM", "Arm"] {
-        let (code, _, err) = hmd(&[
-            "emit-c", "--robot", ARM, "--order", "0", "--prefix", prefix,
-        ]);
+        let (code, _, err) = hmd(&["emit-c", "--robot", ARM, "--order", "0", "--prefix", prefix]);
         assert_eq!(code, 64, "{prefix}: {err}");
         assert!(err.contains("--prefix"), "{err}");
     }
-    let (code, out, _) = hmd(&["emit-c", "--robot", ARM, "--order", "0", "--prefix", "arm_2"]);
+    let (code, out, _) = hmd(&[
+        "emit-c", "--robot", ARM, "--order", "0", "--prefix", "arm_2",
+    ]);
     assert_eq!(code, 0);
     assert!(out.contains("ARM_2_HMD_H"));
 

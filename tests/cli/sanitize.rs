@@ -98,7 +98,10 @@ pub fn run_driver(dir: &Path, order: usize, runtime_axes: bool, cases: u32) -> (
 fn generated_c_is_clean_under_address_and_undefined_sanitizers() {
     let dir = scratch("sanitize");
     if !sanitizers_work(&dir) {
-        eprintln!("note: {} has no ASan/UBSan runtime here: sanitizer test skipped", cc());
+        eprintln!(
+            "note: {} has no ASan/UBSan runtime here: sanitizer test skipped",
+            cc()
+        );
         return;
     }
     for order in [0, 2] {
@@ -107,7 +110,10 @@ fn generated_c_is_clean_under_address_and_undefined_sanitizers() {
             assert_eq!(cases, 3000);
             assert!(valid > 0, "some reachable targets solve");
             if runtime_axes {
-                assert_eq!(nonfinite_valid, 0, "order {order}: a NaN/inf target reported valid");
+                assert_eq!(
+                    nonfinite_valid, 0,
+                    "order {order}: a NaN/inf target reported valid"
+                );
             } else if nonfinite_valid > 0 {
                 // Known (issue 10 report): constant folding drops target entries that meet
                 // a zero axis coefficient, with their NaN; see scripts/sanitize.
@@ -149,7 +155,11 @@ fn c_controller_example_is_clean_under_valgrind() {
         .arg(&exe)
         .output()
         .expect("make runs");
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let out = Command::new("valgrind")
         .args([
             "--error-exitcode=99",
