@@ -93,7 +93,7 @@ impl Robot {
             let (u, m) = (lines[i].direction(), lines[i].moment());
             let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
             let unit_error = (dot(u, u).sqrt() - 1.0).abs().max(dot(u, m).abs());
-            if !(unit_error <= UNIT_LINE_TOL) {
+            if unit_error.is_nan() || unit_error > UNIT_LINE_TOL {
                 let (quantity, at) = match (&r.moment, &r.point) {
                     (Some(m), _) => ("moment", m.span().start),
                     (_, Some(p)) => ("point", p.span().start),
