@@ -22,6 +22,8 @@
 mod check;
 mod errors;
 mod expand;
+#[cfg(test)]
+mod fuzz;
 mod interp;
 mod parse;
 #[cfg(test)]
