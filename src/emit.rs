@@ -53,7 +53,6 @@ fn prefix_problem(prefix: &str) -> Option<&'static str> {
     }
 }
 
-
 /// The `--scalar` value (`double`/`f64`, `float`/`f32`; clap checks the spelling).
 fn scalar(name: &str) -> Result<ScalarType, String> {
     ScalarType::parse(name)

@@ -312,7 +312,12 @@ fn main() -> ExitCode {
             runtime_axes,
             scalar,
             out,
-        } => emit::emit_rust(&robot, order as usize, (runtime_axes, &scalar), out.as_deref()),
+        } => emit::emit_rust(
+            &robot,
+            order as usize,
+            (runtime_axes, &scalar),
+            out.as_deref(),
+        ),
         Command::Stats { robot, order } => emit::stats(&robot, order.map(|n| n as usize)),
         Command::Trajectory {
             robot,

@@ -272,6 +272,14 @@ impl<T: Real> Chain3C<T> {
         let ca = c.mul_dual(a0.re.c[0], a0.du.c[0]);
         let da = d.mul_dual(a0.re.c[0], a0.du.c[0]);
         let db = d.mul_dual(b0.re.c[0], b0.du.c[0]);
+        // Every target coefficient enters FINITE, also those that meet only zeros of
+        // constant axes (which the compiled kernels fold away and would never read).
+        let mut target_sum = T::zero();
+        for h in target.0.iter().flatten() {
+            for k in 0..K {
+                target_sum += h.re.c[k] + h.du.c[k];
+            }
+        }
         let branch = |y: Hmd<T, K>, x: Hmd<T, K>| {
             let alpha2 = y.atan2(&x); // (28)
             let (s, cos) = alpha2.sin_cos(); // (31)
@@ -279,7 +287,7 @@ impl<T: Real> Chain3C<T> {
             let alpha1 = affine(&y1, &s, &v).atan2(&affine(&x1, &s, &v)); // (32)-(34)
             let alpha3 = affine(&y3, &s, &v).atan2(&affine(&x3, &s, &v)); // (35)-(37)
             let joints = [alpha1, alpha2, alpha3];
-            let mut sum = T::zero();
+            let mut sum = target_sum;
             for j in &joints {
                 for k in 0..K {
                     sum += j.re.c[k] + j.du.c[k];

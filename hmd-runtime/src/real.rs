@@ -395,7 +395,6 @@ mod tests {
         assert!(
             worst.iter().all(|&w| w <= 1),
             "[sqrt, sin, cos, atan2, exp, ln, hypot]: {worst:?} ulp"
-
         );
     }
 

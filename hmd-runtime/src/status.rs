@@ -27,7 +27,8 @@ impl Status {
     /// (order-aware) the branch is accurate to `VALID_TOL` or its inaccuracy is blamed on
     /// REGULAR.
     pub const NONDEGENERATE: Status = Status(4);
-    /// Bit 3: every output coefficient is finite.
+    /// Bit 3: every output coefficient is finite, and so is every target coefficient
+    /// (also one the compiled kernels' constant axes would otherwise never read).
     pub const FINITE: Status = Status(8);
     /// All four bits: the branch is valid, i.e. accurate to `VALID_TOL`.
     pub const VALID: Status = Status(15);

@@ -109,19 +109,11 @@ fn generated_c_is_clean_under_address_and_undefined_sanitizers() {
             let (cases, valid, nonfinite_valid) = run_driver(&dir, order, runtime_axes, 3000);
             assert_eq!(cases, 3000);
             assert!(valid > 0, "some reachable targets solve");
-            if runtime_axes {
-                assert_eq!(
-                    nonfinite_valid, 0,
-                    "order {order}: a NaN/inf target reported valid"
-                );
-            } else if nonfinite_valid > 0 {
-                // Known (issue 10 report): constant folding drops target entries that meet
-                // a zero axis coefficient, with their NaN; see scripts/sanitize.
-                eprintln!(
-                    "note: order {order}, constant axes: {nonfinite_valid} branches valid for a \
-                     target with a non-finite entry the kernel does not read"
-                );
-            }
+            // FINITE covers every target coefficient, also those constant axes fold away.
+            assert_eq!(
+                nonfinite_valid, 0,
+                "order {order}, runtime axes {runtime_axes}: a NaN/inf target reported valid"
+            );
         }
     }
 }
