@@ -4,15 +4,8 @@
 //! Reference: the generating joints of targets made by forward kinematics.
 
 mod common;
-use common::{cross, dot, norm, Rng};
+use common::{cross, degenerate_alpha2, norm, rotate, Rng};
 use hmd_runtime::{Chain3C, Hmd, Line};
-
-fn rotate(u: [f64; 3], angle: f64, v: [f64; 3]) -> [f64; 3] {
-    let (s, c) = angle.sin_cos();
-    let x = cross(u, v);
-    let uv = dot(u, v);
-    [0, 1, 2].map(|i| v[i] * c + x[i] * s + u[i] * uv * (1.0 - c))
-}
 
 fn angle_diff(a: f64, b: f64) -> f64 {
     use core::f64::consts::{PI, TAU};
@@ -36,27 +29,11 @@ fn order_0_angles_lose_only_the_conditioning() {
         let lines = [0, 1, 2].map(|i| Line::through_point(u[i], rng.point(1.0)).unwrap());
         let chain = Chain3C::new(lines).unwrap();
         let u = chain.lines().map(|l| l.direction());
-        let g = |a: f64| norm(cross(u[0], rotate(u[1], a, u[2])));
-        let mut best = 0.0;
-        for i in 0..720 {
-            let a = -core::f64::consts::PI + i as f64 * core::f64::consts::TAU / 720.0;
-            if g(a) < g(best) {
-                best = a;
-            }
-        }
-        let (mut lo, mut hi) = (best - 0.01, best + 0.01);
-        for _ in 0..100 {
-            let (x1, x2) = (lo + 0.382 * (hi - lo), lo + 0.618 * (hi - lo));
-            if g(x1) < g(x2) {
-                hi = x2;
-            } else {
-                lo = x1;
-            }
-        }
+        let degenerate = degenerate_alpha2(u);
         let m = rng.uniform(1e-6f64.ln(), 1e-2f64.ln()).exp();
         let truth = [
             rng.uniform(-3.0, 3.0),
-            0.5 * (lo + hi) + m,
+            degenerate + m,
             rng.uniform(-3.0, 3.0),
         ];
         let joints = truth.map(|a| Hmd::<f64, 1>::from_dual(a, 0.0));

@@ -9,7 +9,7 @@
 mod common;
 mod dd;
 
-use common::{cross, dot, norm, Rng};
+use common::{cross, degenerate_alpha2, dot, norm, rotate, Rng};
 use dd::Dd;
 use hmd_runtime::{Chain3C, DualTensor, Hmd, Line, Status, VALID_TOL};
 
@@ -25,14 +25,6 @@ fn normal(rng: &mut Rng) -> f64 {
 
 fn normal_point(rng: &mut Rng) -> [f64; 3] {
     [0, 1, 2].map(|_| normal(rng))
-}
-
-/// `v` rotated by `angle` about the unit vector `u` (Rodrigues, independent of the crate).
-fn rotate(u: [f64; 3], angle: f64, v: [f64; 3]) -> [f64; 3] {
-    let (s, c) = angle.sin_cos();
-    let x = cross(u, v);
-    let uv = dot(u, v);
-    [0, 1, 2].map(|i| v[i] * c + x[i] * s + u[i] * uv * (1.0 - c))
 }
 
 /// Which kind of target a case is.
@@ -118,24 +110,8 @@ fn case<const K: usize>(rng: &mut Rng, kind: Kind) -> (Chain3C<f64>, [Hmd<f64, K
             Kind::NearDegenerate => {
                 // The alpha2 in [-pi, pi) that makes |u1 x R2 u3| smallest, found on real
                 // parts by a scan and golden-section refinement, then offset by m.
-                let g = |a: f64| norm(cross(u[0], rotate(u[1], a, u[2])));
-                let mut best = 0.0;
-                for i in 0..720 {
-                    let a = -core::f64::consts::PI + i as f64 * core::f64::consts::TAU / 720.0;
-                    if g(a) < g(best) {
-                        best = a;
-                    }
-                }
-                let (mut lo, mut hi) = (best - 0.01, best + 0.01);
-                for _ in 0..100 {
-                    let (x1, x2) = (lo + 0.382 * (hi - lo), lo + 0.618 * (hi - lo));
-                    if g(x1) < g(x2) {
-                        hi = x2;
-                    } else {
-                        lo = x1;
-                    }
-                }
-                joints[1].re.c[0] = 0.5 * (lo + hi) + m;
+                let degenerate = degenerate_alpha2(u);
+                joints[1].re.c[0] = degenerate + m;
             }
         }
         return (chain, joints);

@@ -98,3 +98,34 @@ pub fn scale<const K: usize>(xs: &[Hmd<f64, K>]) -> f64 {
     }
     s
 }
+
+/// `v` rotated by `angle` about the unit vector `u` (Rodrigues, independent of the crate).
+pub fn rotate(u: [f64; 3], angle: f64, v: [f64; 3]) -> [f64; 3] {
+    let (s, c) = angle.sin_cos();
+    let x = cross(u, v);
+    let uv = dot(u, v);
+    [0, 1, 2].map(|i| v[i] * c + x[i] * s + u[i] * uv * (1.0 - c))
+}
+
+/// The alpha2 in [-pi, pi) that makes `|u1 x R2 u3|` smallest for directions `u` (the
+/// degenerate set, Eq. 22), by a scan and golden-section refinement on real parts.
+pub fn degenerate_alpha2(u: [[f64; 3]; 3]) -> f64 {
+    let g = |a: f64| norm(cross(u[0], rotate(u[1], a, u[2])));
+    let mut best = 0.0;
+    for i in 0..720 {
+        let a = -core::f64::consts::PI + i as f64 * core::f64::consts::TAU / 720.0;
+        if g(a) < g(best) {
+            best = a;
+        }
+    }
+    let (mut lo, mut hi) = (best - 0.01, best + 0.01);
+    for _ in 0..100 {
+        let (x1, x2) = (lo + 0.382 * (hi - lo), lo + 0.618 * (hi - lo));
+        if g(x1) < g(x2) {
+            hi = x2;
+        } else {
+            lo = x1;
+        }
+    }
+    0.5 * (lo + hi)
+}
