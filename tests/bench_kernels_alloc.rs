@@ -210,3 +210,70 @@ macro_rules! unrolled_checks {
 fn unrolled_kernels_do_not_allocate_and_agree() {
     unrolled_checks!(O0 => 1, O1 => 2, O2 => 3, O3 => 4, O4 => 5, O6 => 7, O8 => 9);
 }
+
+/// The sequential batch entry points allocate nothing per call: the runtime's
+/// `inverse_many` / `forward_many`, the macro's `ik_many` / `fk_many` (constant and runtime
+/// axes) and the C `P_ik_many` through FFI; their items equal the single calls.
+#[test]
+fn batch_kernels_do_not_allocate() {
+    use unrolled::{paper, runtime_axes};
+    const N: usize = 9;
+    let id = ChainId::Paper;
+    let chain = fixtures::chain(id);
+    let js: Vec<[hmd_runtime::Hmd<f64, 4>; 3]> = (0..N)
+        .map(|i| fixtures::joints_at::<4>(id, i as f64 * 0.1))
+        .collect();
+    let states: Vec<hmd_runtime::HyperState<4>> = js.iter().map(|j| chain.forward(j)).collect();
+    let mut sols = vec![hmd_runtime::Solution::placeholder(); N];
+    let n = allocations(10, || chain.inverse_many(&states, &mut sols).unwrap());
+    assert_eq!(n, 0, "Chain3C::inverse_many");
+    assert_eq!(sols[N - 1], chain.inverse(&states[N - 1]));
+    let mut tensors = vec![hmd_runtime::DualTensor::zero(); N];
+    let n = allocations(10, || chain.forward_many(&js, &mut tensors).unwrap());
+    assert_eq!(n, 0, "Chain3C::forward_many");
+
+    let flat: Vec<[f64; 72]> = tensors
+        .iter()
+        .map(|t| fixtures::flat(t).try_into().unwrap())
+        .collect();
+    let jflat: Vec<[f64; 24]> = js
+        .iter()
+        .map(|j| {
+            j.iter()
+                .flat_map(|h| h.re.c.into_iter().chain(h.du.c))
+                .collect::<Vec<_>>()
+                .try_into()
+                .unwrap()
+        })
+        .collect();
+    let (mut joints, mut status) = (vec![[0.0; 48]; N], vec![[0u32; 2]; N]);
+    let n = allocations(10, || {
+        paper::O3::ik_many(&flat, &mut joints, &mut status).unwrap()
+    });
+    assert_eq!(n, 0, "chain3c ik_many");
+    let (mut one, mut s) = ([0.0; 48], [0u32; 2]);
+    paper::O3::ik_flat(&flat[N - 1], &mut one, &mut s);
+    assert_eq!(
+        (one, s),
+        (joints[N - 1], status[N - 1]),
+        "ik_many item = ik_flat"
+    );
+    let mut out = vec![[0.0; 72]; N];
+    let n = allocations(10, || paper::O3::fk_many(&jflat, &mut out).unwrap());
+    assert_eq!(n, 0, "chain3c fk_many");
+    let a18 = axes18(id);
+    let n = allocations(10, || {
+        runtime_axes::O3::ik_many(&a18, &flat, &mut joints, &mut status).unwrap()
+    });
+    assert_eq!(n, 0, "chain3c runtime-axes ik_many");
+
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("hmd_c_kernels");
+    let k = common::c_ffi::build(&dir, &[(id, 3)])[0];
+    let cflat: Vec<f64> = flat.iter().flatten().copied().collect();
+    let (mut cj, mut cs) = (vec![0.0; N * 48], vec![0u32; N * 2]);
+    let n = allocations(10, || k.ik_many(&cflat, &mut cj, &mut cs));
+    assert_eq!(n, 0, "C P_ik_many");
+    let (mut one, mut s) = ([0.0; 48], [0u32; 2]);
+    k.ik(&cflat[(N - 1) * 72..], &mut one, &mut s);
+    assert_eq!(s[..], cs[2 * (N - 1)..], "C batch status = single call");
+}

@@ -15,6 +15,8 @@ use std::path::{Path, PathBuf};
 pub type IkFn = unsafe extern "C" fn(*const f64, *mut f64, *mut u32);
 /// `void P_fk(const double *joints, double *target)`.
 pub type FkFn = unsafe extern "C" fn(*const f64, *mut f64);
+/// `void P_ik_many(size_t n, const double *targets, double *joints, uint32_t *status)`.
+pub type IkManyFn = unsafe extern "C" fn(usize, *const f64, *mut f64, *mut u32);
 
 #[link(name = "dl")]
 extern "C" {
@@ -35,6 +37,8 @@ pub struct CKernel {
     pub ik: IkFn,
     /// The forward kinematics.
     pub fk: FkFn,
+    /// The batch inverse.
+    pub ik_many: IkManyFn,
     /// Buffer lengths from the ABI (target, ik joints, fk joints), computed when loaded so
     /// that a call allocates nothing.
     lens: [usize; 3],
@@ -48,6 +52,23 @@ impl CKernel {
         // SAFETY: the generated function reads and writes the buffers of its ABI signature;
         // the lengths are checked above and the buffers do not alias.
         unsafe { (self.ik)(target.as_ptr(), joints.as_mut_ptr(), status.as_mut_ptr()) }
+    }
+
+    /// Safe call of the batch inverse on `n` items back to back.
+    pub fn ik_many(&self, targets: &[f64], joints: &mut [f64], status: &mut [u32]) {
+        let n = status.len() / 2;
+        assert_eq!(status.len(), 2 * n, "status length");
+        assert_eq!(targets.len(), n * self.lens[0], "targets length");
+        assert_eq!(joints.len(), n * self.lens[1], "joints length");
+        // SAFETY: n items of the ABI's buffer lengths each, checked above; no aliasing.
+        unsafe {
+            (self.ik_many)(
+                n,
+                targets.as_ptr(),
+                joints.as_mut_ptr(),
+                status.as_mut_ptr(),
+            )
+        }
     }
 
     /// Safe call of the forward kinematics.
@@ -155,6 +176,7 @@ fn load(so: &Path, chain: ChainId, order: usize) -> CKernel {
         let name = |kind: &str| CString::new(format!("{}_{kind}", prefix(chain, order))).unwrap();
         let ik = sym(&name("ik"));
         let fk = sym(&name("fk"));
+        let ik_many = sym(&name("ik_many"));
         let (ik_sig, fk_sig) = (
             Signature::ik(order + 1, false),
             Signature::fk(order + 1, false),
@@ -169,6 +191,7 @@ fn load(so: &Path, chain: ChainId, order: usize) -> CKernel {
             ],
             ik: std::mem::transmute::<*mut c_void, IkFn>(ik),
             fk: std::mem::transmute::<*mut c_void, FkFn>(fk),
+            ik_many: std::mem::transmute::<*mut c_void, IkManyFn>(ik_many),
         }
     }
 }

@@ -14,8 +14,8 @@ pub mod ffi {
     pub mod rt2 {
         include!(concat!(env!("OUT_DIR"), "/rt2_ffi.rs"));
     }
-    pub use paper3::{paper3_fk, paper3_ik};
-    pub use rt2::{rt2_check_axes, rt2_fk, rt2_ik};
+    pub use paper3::{paper3_fk, paper3_fk_many, paper3_ik, paper3_ik_many};
+    pub use rt2::{rt2_check_axes, rt2_fk, rt2_fk_many, rt2_ik, rt2_ik_many};
 }
 
 macro_rules! generated {

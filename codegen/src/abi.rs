@@ -165,6 +165,52 @@ impl AbiParam {
     }
 }
 
+impl AbiParam {
+    /// Whether a batch call passes this buffer once, shared by every item (the runtime
+    /// `axes`), rather than once per item back to back.
+    pub fn shared_in_batch(&self) -> bool {
+        self.name == "axes"
+    }
+
+    /// The name of the buffer in a batch call (`targets` for `target`; the others keep
+    /// their name).
+    pub fn batch_name(&self) -> &'static str {
+        match self.name {
+            "target" => "targets",
+            n => n,
+        }
+    }
+
+    /// The C parameter of a batch call: `const double *R targets` (per-item buffers hold
+    /// `n x len` elements back to back; shared ones are as in the single call).
+    pub fn c_batch_param(&self, restrict: &str) -> String {
+        let single = self.c_param(restrict);
+        let from = format!(
+            "*{}",
+            if restrict.is_empty() {
+                String::new()
+            } else {
+                format!("{restrict} ")
+            }
+        );
+        let (head, _) = single.rsplit_once(&from).expect("a pointer parameter");
+        format!("{head}{from}{}", self.batch_name())
+    }
+
+    /// The Rust parameter type of a batch call: `&[[f64; N]]` or `&mut [[u32; N]]` for a
+    /// per-item buffer, the single-call type for a shared one.
+    pub fn rust_batch_type(&self) -> TokenStream {
+        if self.shared_in_batch() {
+            return self.rust_type();
+        }
+        let (t, n) = (self.rust_scalar(), Literal::usize_unsuffixed(self.len()));
+        match self.role {
+            Role::Input => quote!(&[[#t; #n]]),
+            Role::Output => quote!(&mut [[#t; #n]]),
+        }
+    }
+}
+
 /// The C spelling of a scalar type.
 pub fn c_scalar(t: ScalarType) -> &'static str {
     match t {
@@ -431,6 +477,143 @@ impl Signature {
         p.join(", ")
     }
 
+    /// Whether the kind has a batch entry point (`P_ik_many`, `ik_many`): every kind
+    /// but the once-per-calibration `check_axes`.
+    pub fn has_batch(&self) -> bool {
+        self.kind != KernelKind::CheckAxes
+    }
+
+    /// The batch C parameter list: `size_t n` then the parameters in signature order,
+    /// shared ones (`axes`) as in the single call, per-item ones under their batch name
+    /// holding `n` single-call buffers back to back.
+    pub fn c_batch_params(&self, restrict: &str) -> String {
+        let mut p = vec!["size_t n".to_string()];
+        p.extend(self.params.iter().map(|p| p.c_batch_param(restrict)));
+        p.join(", ")
+    }
+
+    /// The per-item parameters of a batch call, in signature order.
+    pub fn batched(&self) -> impl Iterator<Item = &AbiParam> {
+        self.params.iter().filter(|p| !p.shared_in_batch())
+    }
+
+    /// The first per-item input (`targets` of the IK, `joints` of the FK): the buffer whose
+    /// length is the batch size `n` that the others must match.
+    pub fn batch_leader(&self) -> &AbiParam {
+        self.batched()
+            .find(|p| p.role == Role::Input)
+            .expect("a batched kernel reads a per-item input")
+    }
+
+    /// The Rust batch parameter list `targets: &[[f64; 72]], joints: &mut [[f64; 48]], ...`.
+    pub fn rust_batch_params(&self) -> TokenStream {
+        let p = self.params.iter().map(|p| {
+            let (n, t) = (ident(p.batch_name()), p.rust_batch_type());
+            quote!(#n: #t)
+        });
+        quote!(#(#p),*)
+    }
+
+    /// The Rust argument list of a batch call (`targets, joints, ...`).
+    pub fn rust_batch_args(&self) -> TokenStream {
+        let p = self.params.iter().map(|p| ident(p.batch_name()));
+        quote!(#(#p),*)
+    }
+
+    /// `::hmd_runtime::BatchLengthError::check(..)?;` for every per-item buffer after the
+    /// leader: its length must equal the leader's.
+    pub fn rust_batch_checks(&self) -> TokenStream {
+        let lead = self.batch_leader();
+        let (ln, lname) = (ident(lead.batch_name()), lead.batch_name());
+        let checks = self.batched().filter(|p| p.name != lead.name).map(|p| {
+            let (n, name) = (ident(p.batch_name()), p.batch_name());
+            quote!(::hmd_runtime::BatchLengthError::check(#name, #n.len(), #lname, #ln.len())?;)
+        });
+        quote!(#(#checks)*)
+    }
+
+    /// The body of a sequential batch loop calling the single-call function `single`
+    /// (an expression path) on each item: `for (..) in a.iter().zip(..) { single(..) }`.
+    pub fn rust_batch_loop(&self, single: TokenStream) -> TokenStream {
+        let mut items = self.batched();
+        let first = items.next().expect("a batched buffer");
+        let iter = |p: &AbiParam| {
+            let n = ident(p.batch_name());
+            match p.role {
+                Role::Input => quote!(#n.iter()),
+                Role::Output => quote!(#n.iter_mut()),
+            }
+        };
+        let mut chain = iter(first);
+        let mut pat = {
+            let n = ident(first.name);
+            quote!(#n)
+        };
+        for p in items {
+            let (it, n) = (iter(p), ident(p.name));
+            chain = quote!(#chain.zip(#it));
+            pat = quote!((#pat, #n));
+        }
+        let args = self.params.iter().map(|p| {
+            if p.shared_in_batch() {
+                ident(p.batch_name())
+            } else {
+                ident(p.name)
+            }
+        });
+        quote! {
+            for #pat in #chain {
+                #single(#(#args),*);
+            }
+        }
+    }
+
+    /// The body of a parallel batch: the checked buffers cut into `threads` chunks (0:
+    /// `std::thread::available_parallelism`), each run by `seq` (an expression path to the
+    /// sequential batch function over the same parameters) on a scoped thread; one thread
+    /// or one chunk runs on the caller's thread.
+    pub fn rust_batch_par(&self, seq: TokenStream) -> TokenStream {
+        let lead = ident(self.batch_leader().batch_name());
+        let mut items = self.batched();
+        let first = items.next().expect("a batched buffer");
+        let chunks = |p: &AbiParam| {
+            let n = ident(p.batch_name());
+            match p.role {
+                Role::Input => quote!(#n.chunks(chunk)),
+                Role::Output => quote!(#n.chunks_mut(chunk)),
+            }
+        };
+        let mut chain = chunks(first);
+        let mut pat = {
+            let n = ident(first.batch_name());
+            quote!(#n)
+        };
+        for p in items {
+            let (it, n) = (chunks(p), ident(p.batch_name()));
+            chain = quote!(#chain.zip(#it));
+            pat = quote!((#pat, #n));
+        }
+        let args = self.rust_batch_args();
+        quote! {
+            let n = #lead.len();
+            let threads = if threads == 0 {
+                ::hmd_runtime::__thread::available_parallelism().map_or(1, |t| t.get())
+            } else {
+                threads
+            };
+            if threads <= 1 || n <= 1 {
+                return #seq(#args);
+            }
+            let chunk = n.div_ceil(threads);
+            ::hmd_runtime::__thread::scope(|s| {
+                for #pat in #chain {
+                    s.spawn(move || #seq(#args));
+                }
+            });
+            Ok(())
+        }
+    }
+
     /// The Rust parameter list `target: &[f64; 72], joints: &mut [f64; 48], ...`.
     pub fn rust_params(&self) -> TokenStream {
         let p = self.params.iter().map(|p| {
@@ -475,6 +658,51 @@ impl Signature {
                 // The arrays have the lengths of the C function's buffers and, being
                 // distinct borrows, do not overlap (the C parameters are restrict).
                 unsafe { sys::#f(#(#ptrs),*) }
+            }
+        };
+        (decl, wrapper)
+    }
+}
+
+impl Signature {
+    /// Rust bindings of the C batch function `c_name` (`P_ik_many`): the `extern "C"`
+    /// declaration and a safe wrapper over slices of single-call arrays, lengths checked
+    /// ([`hmd_runtime::BatchLengthError`]) before the call.
+    pub(crate) fn rust_ffi_batch(&self, c_name: &str) -> (TokenStream, TokenStream) {
+        let f = ident(c_name);
+        let raw = self.params.iter().map(|p| {
+            let (n, t) = (ident(p.batch_name()), p.rust_pointer());
+            quote!(#n: #t)
+        });
+        let raw_doc = format!(" `{c_name}` of the C header (raw pointers; use the safe wrapper).");
+        let decl = quote!(#[doc = #raw_doc] pub fn #f(n: usize, #(#raw),*););
+        let params = self.rust_batch_params();
+        let checks = self.rust_batch_checks();
+        let lead = ident(self.batch_leader().batch_name());
+        let ptrs = self.params.iter().map(|p| {
+            let n = ident(p.batch_name());
+            match (p.role, p.shared_in_batch()) {
+                (Role::Input, true) => quote!(#n.as_ptr()),
+                (Role::Output, true) => quote!(#n.as_mut_ptr()),
+                (Role::Input, false) => quote!(#n.as_ptr().cast()),
+                (Role::Output, false) => quote!(#n.as_mut_ptr().cast()),
+            }
+        });
+        let doc = format!(
+            " Batch: {} (C `{c_name}`; every per-item slice as long as `{}`, else the error names it)",
+            self.doc,
+            self.batch_leader().batch_name()
+        );
+        let wrapper = quote! {
+            #[doc = #doc]
+            pub fn #f(#params) -> ::core::result::Result<(), ::hmd_runtime::BatchLengthError> {
+                #checks
+                // SAFETY: every per-item slice holds `n` arrays of the single call's length
+                // back to back (contiguous, checked above), the shared buffers have their
+                // fixed lengths, and distinct borrows do not overlap (the C parameters are
+                // restrict).
+                unsafe { sys::#f(#lead.len(), #(#ptrs),*) }
+                Ok(())
             }
         };
         (decl, wrapper)

@@ -504,6 +504,7 @@ pub(crate) fn header(spec: &KernelSpec, prefix: &str) -> Result<String, CodegenE
     w.line(&format!("#define {guard}"));
     w.blank();
     w.line("#include <math.h>");
+    w.line("#include <stddef.h>");
     w.line("#include <stdint.h>");
     w.blank();
     let rm = format!("{up}_RESTRICT");
@@ -527,6 +528,20 @@ pub(crate) fn header(spec: &KernelSpec, prefix: &str) -> Result<String, CodegenE
     w.line("#else");
     w.line(&format!("#define {linkage}"));
     w.line("#endif");
+    let always = format!("{up}_ALWAYS_INLINE");
+    w.line(&format!(
+        "/* {always}: the single-call body is inlined into every entry point (and so compiled for each instruction set of {up}_DISPATCH). */"
+    ));
+    w.line(&format!("#ifndef {always}"));
+    w.line("#if defined(__GNUC__) || defined(__clang__)");
+    w.line(&format!("#define {always} __attribute__((always_inline))"));
+    w.line("#else");
+    w.line(&format!("#define {always}"));
+    w.line("#endif");
+    w.line("#endif");
+    for l in dispatch_macro(&up) {
+        w.line(&l);
+    }
     w.blank();
     let mut defs: Vec<(String, String)> = vec![
         ("ORDER".into(), spec.order.to_string()),
@@ -574,6 +589,14 @@ pub(crate) fn header(spec: &KernelSpec, prefix: &str) -> Result<String, CodegenE
             sig.kind().c_suffix(),
             sig.c_params(&rm)
         ));
+        if sig.has_batch() {
+            w.line(&format!("/* {} */", batch_doc(sig, &up)));
+            w.line(&format!(
+                "{func} {linkage} void {prefix}_{}_many({});",
+                sig.kind().c_suffix(),
+                sig.c_batch_params(&rm)
+            ));
+        }
         w.blank();
     }
     w.line("#ifdef __cplusplus");
@@ -604,9 +627,60 @@ pub(crate) fn header(spec: &KernelSpec, prefix: &str) -> Result<String, CodegenE
             sig.c_params(&rm),
             "{name} as the ABI states"
         );
-        w.line(&format!("/* {} */", sig.doc()));
-        write_fn(&mut w, kernel, &name, &rm, &func, &linkage);
+        let body = format!("{name}_body");
+        w.line(&format!(
+            "/* The straight-line body of {name} (inlined into {name}{}). */",
+            if sig.has_batch() {
+                format!(" and {name}_many")
+            } else {
+                String::new()
+            }
+        ));
+        write_fn(
+            &mut w,
+            kernel,
+            &body,
+            &rm,
+            &func,
+            &format!("static inline {always}"),
+        );
         w.blank();
+        let dispatch = format!("{up}_DISPATCH");
+        let args: Vec<&str> = sig.params().iter().map(|p| p.name()).collect();
+        w.line(&format!("/* {} */", sig.doc()));
+        w.line(&format!(
+            "{func} {linkage} {dispatch} void {name}({})",
+            sig.c_params(&rm)
+        ));
+        w.line("{");
+        w.line(&format!("    {body}({});", args.join(", ")));
+        w.line("}");
+        w.blank();
+        if sig.has_batch() {
+            let args: Vec<String> = sig
+                .params()
+                .iter()
+                .map(|p| {
+                    if p.shared_in_batch() {
+                        p.name().to_string()
+                    } else {
+                        format!("{} + i * {}", p.batch_name(), up_len(&up, p))
+                    }
+                })
+                .collect();
+            w.line(&format!("/* {} */", batch_doc(sig, &up)));
+            w.line(&format!(
+                "{func} {linkage} {dispatch} void {name}_many({})",
+                sig.c_batch_params(&rm)
+            ));
+            w.line("{");
+            w.line("    size_t i;");
+            w.line("    for (i = 0; i < n; ++i) {");
+            w.line(&format!("        {body}({});", args.join(", ")));
+            w.line("    }");
+            w.line("}");
+            w.blank();
+        }
     }
     w.line("#ifdef __cplusplus");
     w.line("}");
@@ -621,4 +695,46 @@ pub(crate) fn header(spec: &KernelSpec, prefix: &str) -> Result<String, CodegenE
 /// `P_NAME_LEN` of a buffer.
 fn up_len(up: &str, p: &AbiParam) -> String {
     format!("{up}_{}", p.len_macro())
+}
+
+/// The comment of a batch entry point.
+fn batch_doc(sig: &Signature, up: &str) -> String {
+    let per: Vec<String> = sig
+        .batched()
+        .map(|p| format!("{} n x {}", p.batch_name(), up_len(up, p)))
+        .collect();
+    format!(
+        "Batch of {}: n items (any n, 0 included) back to back, {}{}; item i as the single call on the i-th buffers (the same body, so the same results).",
+        sig.kind().c_suffix(),
+        per.join(", "),
+        if sig.params().iter().any(|p| p.shared_in_batch()) {
+            "; axes shared by all"
+        } else {
+            ""
+        }
+    )
+}
+
+/// The `P_DISPATCH` macro: run-time selection of the instruction set by GCC/Clang
+/// `target_clones` (an ifunc resolved once, at load time, from cpuid) on x86-64 ELF
+/// targets: x86-64-v4 (AVX-512), x86-64-v3 (AVX2, FMA, BMI), baseline; empty elsewhere,
+/// under `P_NO_DISPATCH`, or when the user defines `P_DISPATCH` first.
+fn dispatch_macro(up: &str) -> Vec<String> {
+    let d = format!("{up}_DISPATCH");
+    vec![
+        format!("/* {d}: each entry point is compiled for x86-64-v4 (AVX-512), x86-64-v3 (AVX2 + FMA)"),
+        " * and the baseline, the copy chosen once at load time from cpuid (GCC/Clang target_clones, an".into(),
+        format!(" * ifunc), on x86-64 ELF targets with GCC >= 12 or Clang >= 14. Define {up}_NO_DISPATCH (or {d}"),
+        " * itself, e.g. empty) before the first inclusion for plain code. In GNU C modes (GCC's default".into(),
+        " * -ffp-contract=fast) the FMA copies contract a*b+c, so their results may differ from the".into(),
+        " * baseline's in the last bits; ISO modes (-std=c99) and -ffp-contract=off keep them equal. */".into(),
+        format!("#ifndef {d}"),
+        format!("#if !defined({up}_NO_DISPATCH) && defined(__x86_64__) && defined(__ELF__) && !defined(__CUDACC__) && \\"),
+        "    ((defined(__clang__) && __clang_major__ >= 14) || (!defined(__clang__) && defined(__GNUC__) && __GNUC__ >= 12))".into(),
+        format!("#define {d} __attribute__((target_clones(\"arch=x86-64-v4\", \"arch=x86-64-v3\", \"default\")))"),
+        "#else".into(),
+        format!("#define {d}"),
+        "#endif".into(),
+        "#endif".into(),
+    ]
 }

@@ -78,6 +78,29 @@
 //! `-ffinite-math-only` (`__FAST_MATH__`, a non-zero `__FINITE_MATH_ONLY__`): those remove
 //! the finiteness test, and a NaN target would report valid.
 //!
+//! Batch entry points (every kind but `check_axes`), described once by
+//! [`abi::Signature::c_batch_params`]: `size_t n` first, then the single call's buffers,
+//! each holding `n` items back to back (`targets`: `n x P_TARGET_LEN`, ...), the runtime
+//! `axes` once, shared; any `n`, 0 included:
+//! ```c
+//! P_FUNC P_LINKAGE void P_ik_many(size_t n, const double *P_RESTRICT targets, double *P_RESTRICT joints, uint32_t *P_RESTRICT status);
+//! P_FUNC P_LINKAGE void P_fk_many(size_t n, const double *P_RESTRICT joints, double *P_RESTRICT targets);
+//! P_FUNC P_LINKAGE void P_ik_error_many(size_t n, const double *P_RESTRICT targets, double *P_RESTRICT error);
+//! ```
+//! Each is a loop over the straight-line body `P_ik_body` (`static inline`, forced inline
+//! with `P_ALWAYS_INLINE` on GCC/Clang), which the single call `P_ik` also inlines.
+//!
+//! Run-time dispatch: `P_DISPATCH` precedes every entry point's definition; on x86-64 ELF
+//! targets with GCC >= 12 or Clang >= 14 it is `target_clones("arch=x86-64-v4",
+//! "arch=x86-64-v3", "default")`: three copies (AVX-512, AVX2 + FMA, baseline) behind an
+//! ifunc resolved once from cpuid; elsewhere, under `P_NO_DISPATCH`, or if the user defines
+//! `P_DISPATCH` first, plain code. In GNU C and C++ modes (`-ffp-contract=fast`, GCC's
+//! default there) the FMA copies contract `a*b+c`: results may differ from the baseline's
+//! in the last bits (tests/c_batch.rs: status words identical, valid branches within 1e-10
+//! relative, observed about 1e-12), and a batch item from its single call likewise; in ISO
+//! modes (`-std=c99`) or with `-ffp-contract=off` every copy, batch and single call, is
+//! bit-identical.
+//!
 //! Macros: `#define P_ORDER n`, `P_K`, the lengths `P_TARGET_LEN`, `P_JOINTS_LEN`,
 //! `P_STATUS_LEN`, `P_FK_JOINTS_LEN` (and `P_AXES_LEN`, `P_AXES_FLAGS_LEN` for runtime
 //! axes), the offsets `P_TARGET_AT(row, col, part, k)`, `P_IK_JOINT_AT(branch, joint, part,
@@ -95,7 +118,18 @@
 //! pub fn ik_flat(target: &[f64; 18K], joints: &mut [f64; 12K], status: &mut [u32; 2])
 //! pub fn fk_flat(joints: &[f64; 6K], target: &mut [f64; 18K])
 //! // Axes::Runtime: `axes: &[f64; 18]` first.
+//! // Batches (the lengths checked: hmd_runtime::BatchLengthError names the buffer):
+//! pub fn ik_many(targets: &[[f64; 18K]], joints: &mut [[f64; 12K]], status: &mut [[u32; 2]]) -> Result<(), BatchLengthError>
+//! pub fn ik_many_par(threads: usize, targets: .., joints: .., status: ..) -> Result<(), BatchLengthError>
+//! // fk_many, ik_error_many and their _par likewise.
 //! ```
+//! The batch functions refer to `::hmd_runtime::BatchLengthError`, so the emitted source
+//! needs `hmd-runtime` as a dependency. `_par` runs `_many` on `std::thread::scope` threads
+//! over contiguous chunks (threads 0: the available parallelism): the kernel allocates
+//! nothing, the spawns allocate the threads' stacks. No Rust run-time dispatch is emitted:
+//! rustc never contracts `a*b+c` into FMA, so a `#[target_feature(enable = "avx2,fma")]`
+//! copy of scalar straight-line code is expected to change little (not measured), and
+//! calling it needs `unsafe`.
 //!
 //! # Tracing arbitrary functions (for `hmd-macros`)
 //!

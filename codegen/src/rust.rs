@@ -323,8 +323,57 @@ pub(crate) fn kernels_with(
             rust_doc(kind),
             runtime_math,
         )?);
+        let sig = kind.signature_for(spec.k(), &spec.axes, spec.scalar);
+        if sig.has_batch() {
+            let single = ident(kind.rust_name());
+            out.extend(batch_tokens(&sig, kind.c_suffix(), quote!(#single)));
+        }
     }
     Ok(out)
+}
+
+/// `pub fn {base}_many(..)` and `pub fn {base}_many_par(threads, ..)` of a kind whose
+/// single call is `single`: the lengths checked, then a loop over the items (sequential:
+/// nothing allocated) or scoped threads over chunks.
+fn batch_tokens(sig: &Signature, base: &str, single: TokenStream) -> TokenStream {
+    let (many, par) = (
+        ident(&format!("{base}_many")),
+        ident(&format!("{base}_many_par")),
+    );
+    let params = sig.rust_batch_params();
+    let checks = sig.rust_batch_checks();
+    let body = sig.rust_batch_loop(single);
+    let par_body = sig.rust_batch_par(quote!(#many));
+    let lead = sig.batch_leader().batch_name();
+    let doc = format!(
+        " Batch of `{base}`: item `i` of every per-item buffer as one single call (the same \
+         code, so the same results); any number of items, each buffer as long as \
+         `{lead}` (else the error names the buffer). Allocates nothing."
+    );
+    let par_doc = format!(
+        " `{base}_many` on `threads` scoped threads (0: `std::thread::available_parallelism`), \
+         one contiguous chunk each; one thread or item runs on the caller's thread. The \
+         kernel allocates nothing; spawning allocates the threads' stacks, so use it for \
+         large batches."
+    );
+    let seq = quote! {
+        #[doc = #doc]
+        pub fn #many(#params) -> ::core::result::Result<(), ::hmd_runtime::BatchLengthError> {
+            #checks
+            #body
+            Ok(())
+        }
+    };
+    let par = quote! {
+        #[doc = #par_doc]
+        pub fn #par(threads: usize, #params) -> ::core::result::Result<(), ::hmd_runtime::BatchLengthError> {
+            #checks
+            #par_body
+        }
+    };
+    // The thread-parallel variant exists when hmd-runtime is built with `std` (the
+    // default), also in a `no_std` crate: it reaches the threads through the runtime.
+    quote!(#seq ::hmd_runtime::__if_std! { #par })
 }
 
 pub(crate) fn c_bindings(spec: &KernelSpec, prefix: &str) -> Result<String, CodegenError> {
@@ -336,6 +385,11 @@ pub(crate) fn c_bindings(spec: &KernelSpec, prefix: &str) -> Result<String, Code
         let (d, w) = sig.rust_ffi(&format!("{prefix}_{}", kind.c_suffix()));
         decls.push(d);
         wrappers.push(w);
+        if sig.has_batch() {
+            let (d, w) = sig.rust_ffi_batch(&format!("{prefix}_{}_many", kind.c_suffix()));
+            decls.push(d);
+            wrappers.push(w);
+        }
     }
     let tokens = quote! {
         /// The C functions (header compiled with the implementation macro defined).

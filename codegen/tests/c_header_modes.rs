@@ -70,7 +70,14 @@ fn every_mode_compiles_as_strict_c99_and_cpp17() {
                     .arg("-o")
                     .arg(dir.join("cpp.o")));
                 let syms = run(Command::new("nm").arg(dir.join("c.o")));
-                let defined = syms.lines().any(|l| l.ends_with(" T k_ik"));
+                // External linkage: a plain symbol, or an ifunc with the dispatch.
+                let defined = syms
+                    .lines()
+                    .any(|l| l.ends_with(" T k_ik") || l.ends_with(" i k_ik"));
+                let batch = syms
+                    .lines()
+                    .any(|l| l.ends_with(" T k_ik_many") || l.ends_with(" i k_ik_many"));
+                assert_eq!(defined, batch, "{tag} {mode:?}: k_ik_many beside k_ik");
                 assert_eq!(
                     defined,
                     mode.contains("IMPLEMENTATION"),

@@ -89,7 +89,16 @@ fn paper_kernels_have_no_branches_and_no_allocation() {
              __attribute__((noinline)) void ik_out_of_line({ik_args}) {{ {ik_call}; }}\n\
              __attribute__((noinline)) void fk_out_of_line({fk_args}) {{ {fk_call}; }}\n"
         );
-        let asm = disassemble(&dir, &format!("w_{tag}"), &src);
+        let whole = disassemble(&dir, &format!("w_{tag}"), &src);
+        // The single-call kernels, each instruction-set copy of them (the ifunc resolvers
+        // that pick one test cpuid); the batch entry points in the same object loop over
+        // the items by design.
+        let asm = hmd_test_kit::straight_line::functions(&whole, |s| {
+            (s.starts_with("k_ik") || s.starts_with("k_fk"))
+                && !s.contains("_many")
+                && !s.contains("resolver")
+        });
+        assert!(asm.contains("<k_ik") && asm.contains("<k_fk"), "{whole}");
         let (n, calls) = check_straight_line(tag, &asm);
         // Calls may go only to libm's elementary functions (or the kernels themselves).
         for c in &calls {
@@ -103,7 +112,11 @@ fn paper_kernels_have_no_branches_and_no_allocation() {
             calls.iter().any(|c| c == "atan2"),
             "{tag}: atan2 calls expected"
         );
-        eprintln!("{tag}: {n} instructions, calls {calls:?}");
+        let distinct: std::collections::BTreeSet<&String> = calls.iter().collect();
+        eprintln!(
+            "{tag}: {n} instructions, {} calls to {distinct:?}",
+            calls.len()
+        );
     }
     std::fs::remove_dir_all(&dir).ok();
 }
@@ -148,6 +161,27 @@ fn f64_(x: f64) -> hmd_codegen::Sym {
     hmd_codegen::Sym::from_f64(x)
 }
 
+/// The folder of this test's dependencies and the newest `hmd_runtime` rlib in it (the
+/// emitted Rust names `::hmd_runtime` for its batch length errors).
+fn runtime_rlib() -> (PathBuf, PathBuf) {
+    let deps = std::env::current_exe()
+        .unwrap()
+        .parent()
+        .unwrap()
+        .to_path_buf();
+    let rlib = std::fs::read_dir(&deps)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| {
+            let n = e.file_name().to_string_lossy().into_owned();
+            n.starts_with("libhmd_runtime-") && n.ends_with(".rlib")
+        })
+        .max_by_key(|e| e.metadata().and_then(|m| m.modified()).ok())
+        .expect("hmd-runtime's rlib beside the test binary")
+        .path();
+    (deps, rlib)
+}
+
 #[test]
 fn generated_rust_has_no_branches_and_no_allocation() {
     let dir = tmp_dir("rust-objdump");
@@ -156,6 +190,7 @@ fn generated_rust_has_no_branches_and_no_allocation() {
         let rs = dir.join(format!("k{tag}.rs"));
         let obj = dir.join(format!("k{tag}.o"));
         std::fs::write(&rs, src).unwrap();
+        let (deps, runtime) = runtime_rlib();
         let out = Command::new("rustc")
             .args([
                 "--edition",
@@ -167,6 +202,10 @@ fn generated_rust_has_no_branches_and_no_allocation() {
                 "-o",
             ])
             .arg(&obj)
+            .arg("-L")
+            .arg(format!("dependency={}", deps.display()))
+            .arg("--extern")
+            .arg(format!("hmd_runtime={}", runtime.display()))
             .arg(&rs)
             .output()
             .expect("rustc runs");
@@ -180,7 +219,13 @@ fn generated_rust_has_no_branches_and_no_allocation() {
             .arg(&obj)
             .output()
             .expect("objdump runs");
-        let asm = String::from_utf8(out.stdout).unwrap();
+        let whole = String::from_utf8(out.stdout).unwrap();
+        // The single-call kernels; the batch entry points loop over the items by design.
+        let asm = hmd_test_kit::straight_line::functions(&whole, |s| s.contains("_flat"));
+        assert!(
+            whole.contains("ik_many"),
+            "{tag}: the batch entry point is emitted"
+        );
         let (n, _) = check_straight_line(tag, &asm);
         for line in asm.lines().filter(|l| l.contains("R_X86_64_")) {
             assert!(

@@ -84,9 +84,17 @@ fn chain3c_expansion_is_straight_line() {
         violations(body, true, &mut v);
         assert!(v.is_empty(), "{name}: {v:?}");
     }
-    // The whole expansion (typed wrappers included): no control flow, heap, closures.
+    // The sequential batches: one loop over the single call, nothing else.
+    for name in ["ik_many", "fk_many", "ik_error_many"] {
+        let f = find_fn(&file.items, name).expect("batch present");
+        let mut v = Vec::new();
+        violations(f.block.to_token_stream(), false, &mut v);
+        assert_eq!(v, ["`for`"], "{name}: only the loop");
+    }
+    // The whole expansion (typed wrappers included) but the batches: no control flow,
+    // heap, closures.
     let mut v = Vec::new();
-    violations(tokens.clone(), false, &mut v);
+    violations(without_batches(&file), false, &mut v);
     assert!(v.is_empty(), "expansion: {v:?}");
     let text = tokens.to_string();
     assert!(text.contains("pub const ORDER : usize = 3"));
@@ -108,9 +116,43 @@ fn runtime_axes_expansion_takes_the_lines() {
         "{text}"
     );
     assert!(text.contains("lines : & [:: hmd_runtime :: Line < f64 > ; 3]"));
+    assert!(text.contains("pub fn ik_many (axes : & [f64 ; 18] , targets : & [[f64 ; 36]]"));
+    let file: syn::File = syn::parse2(tokens).expect("expansion parses");
     let mut v = Vec::new();
-    violations(tokens, false, &mut v);
+    violations(without_batches(&file), false, &mut v);
     assert!(v.is_empty(), "{v:?}");
+}
+
+/// The expansion without the batch functions (`*_many`, `*_many_par`: a loop, and scoped
+/// threads).
+fn without_batches(file: &syn::File) -> TokenStream {
+    fn keep(name: &syn::Ident) -> bool {
+        let n = name.to_string();
+        !(n.ends_with("_many") || n.ends_with("_many_par"))
+    }
+    let mut file = file.clone();
+    let mut removed = 0;
+    for item in &mut file.items {
+        match item {
+            syn::Item::Mod(m) => {
+                if let Some((_, items)) = &mut m.content {
+                    let before = items.len();
+                    items.retain(|i| !matches!(i, syn::Item::Fn(f) if !keep(&f.sig.ident)));
+                    removed += before - items.len();
+                }
+            }
+            syn::Item::Impl(im) => {
+                let before = im.items.len();
+                im.items
+                    .retain(|i| !matches!(i, syn::ImplItem::Fn(f) if !keep(&f.sig.ident)));
+                removed += before - im.items.len();
+            }
+            _ => {}
+        }
+    }
+    // 3 kinds x (many, many_par) in the kernel module and in the impl.
+    assert_eq!(removed, 12, "batch functions found");
+    file.to_token_stream()
 }
 
 #[test]

@@ -2,7 +2,7 @@
 //! hyper-state (Algorithm 1, Eq. 23-37).
 
 use crate::axes::{AxisMeasures, AXIS_PARALLEL_TOL};
-use crate::{DualTensor, Hmd, HyperState, Line, Real, Status};
+use crate::{BatchLengthError, DualTensor, Hmd, HyperState, Line, Real, Status};
 use core::fmt;
 
 /// REACHABLE is set when `c^2 <= (a^2 + b^2) (1 + REACHABLE_TOL)` on real parts (Eq. 21).
@@ -443,6 +443,110 @@ impl Chain3C<f64> {
         Solution {
             branches: [branch(0), branch(1)],
         }
+    }
+}
+
+impl<const K: usize> Solution<K> {
+    /// A placeholder to fill a batch's output buffer before [`Chain3C::inverse_many`]:
+    /// zero joints, no status bit set (invalid), infinite error and residual.
+    pub fn placeholder() -> Self {
+        let b = Branch {
+            joints: [Hmd::zero(); 3],
+            status: Status(0),
+            error_estimate: f64::INFINITY,
+            fk_residual: f64::INFINITY,
+        };
+        Solution { branches: [b, b] }
+    }
+}
+
+/// Batch entry points: one call for `n` items, `out[i]` the single call's result for item
+/// `i` (the same code, so bit-identical), lengths checked first; nothing allocated.
+impl Chain3C<f64> {
+    /// [`Chain3C::inverse`] of every target: `out[i] = self.inverse(&targets[i])`.
+    pub fn inverse_many<const K: usize>(
+        &self,
+        targets: &[HyperState<K>],
+        out: &mut [Solution<K>],
+    ) -> Result<(), BatchLengthError> {
+        BatchLengthError::check("out", out.len(), "targets", targets.len())?;
+        for (t, o) in targets.iter().zip(out.iter_mut()) {
+            *o = self.inverse(t);
+        }
+        Ok(())
+    }
+
+    /// [`Chain3C::forward_tensor`] of every joint triple: `out[i]` the tip tensor of
+    /// `joints[i]`.
+    pub fn forward_many<const K: usize>(
+        &self,
+        joints: &[[Hmd<f64, K>; 3]],
+        out: &mut [DualTensor<f64, K>],
+    ) -> Result<(), BatchLengthError> {
+        BatchLengthError::check("out", out.len(), "joints", joints.len())?;
+        for (j, o) in joints.iter().zip(out.iter_mut()) {
+            *o = self.forward_tensor(j);
+        }
+        Ok(())
+    }
+
+    /// [`Chain3C::inverse_many`] on `threads` scoped threads (0: the available
+    /// parallelism), each solving one contiguous chunk; the kernel allocates nothing, but
+    /// spawning the threads allocates their stacks (use it for large batches: a spawn costs
+    /// microseconds). One thread or at most one target runs on the caller's thread.
+    #[cfg(feature = "std")]
+    pub fn inverse_many_par<const K: usize>(
+        &self,
+        threads: usize,
+        targets: &[HyperState<K>],
+        out: &mut [Solution<K>],
+    ) -> Result<(), BatchLengthError> {
+        BatchLengthError::check("out", out.len(), "targets", targets.len())?;
+        let threads = par_threads(threads);
+        if threads <= 1 || targets.len() <= 1 {
+            return self.inverse_many(targets, out);
+        }
+        let chunk = targets.len().div_ceil(threads);
+        std::thread::scope(|s| {
+            for (t, o) in targets.chunks(chunk).zip(out.chunks_mut(chunk)) {
+                s.spawn(move || self.inverse_many(t, o));
+            }
+        });
+        Ok(())
+    }
+
+    /// [`Chain3C::forward_many`] on `threads` scoped threads (0: the available
+    /// parallelism), as [`Chain3C::inverse_many_par`].
+    #[cfg(feature = "std")]
+    pub fn forward_many_par<const K: usize>(
+        &self,
+        threads: usize,
+        joints: &[[Hmd<f64, K>; 3]],
+        out: &mut [DualTensor<f64, K>],
+    ) -> Result<(), BatchLengthError> {
+        BatchLengthError::check("out", out.len(), "joints", joints.len())?;
+        let threads = par_threads(threads);
+        if threads <= 1 || joints.len() <= 1 {
+            return self.forward_many(joints, out);
+        }
+        let chunk = joints.len().div_ceil(threads);
+        std::thread::scope(|s| {
+            for (j, o) in joints.chunks(chunk).zip(out.chunks_mut(chunk)) {
+                s.spawn(move || self.forward_many(j, o));
+            }
+        });
+        Ok(())
+    }
+}
+
+/// The number of threads of a parallel batch: `threads`, or the available parallelism
+/// when 0.
+#[cfg(feature = "std")]
+pub(crate) fn par_threads(threads: usize) -> usize {
+    if threads == 0 {
+        std::thread::available_parallelism().map_or(1, |t| t.get())
+    } else {
+        threads
     }
 }
 

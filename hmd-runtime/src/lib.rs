@@ -104,7 +104,7 @@ pub use opw::{
     OPW_REACHABLE_TOL,
 };
 pub use real::Real;
-pub use status::{IkError, LengthError, Status};
+pub use status::{BatchLengthError, IkError, LengthError, Status};
 pub use tensor::{DualTensor, DualVector};
 
 /// The largest supported number of coefficients in the generators (order 10).
@@ -116,4 +116,28 @@ pub(crate) fn hmd_from_flat<T: Real, const K: usize>(flat: &[T]) -> Hmd<T, K> {
     h.re.c.copy_from_slice(&flat[..K]);
     h.du.c.copy_from_slice(&flat[K..2 * K]);
     h
+}
+
+/// `std::thread`, for the thread-parallel batch entry points of generated kernels (which
+/// may sit in a `no_std` crate).
+#[cfg(feature = "std")]
+#[doc(hidden)]
+pub use std::thread as __thread;
+
+/// Expands to its tokens when hmd-runtime has the `std` feature, to nothing without it: the
+/// generated kernels wrap their thread-parallel batch entry points (`ik_many_par`) in it, so
+/// that the same generated code builds in `no_std` crates.
+#[cfg(feature = "std")]
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __if_std {
+    ($($t:tt)*) => { $($t)* };
+}
+
+/// Expands to its tokens when hmd-runtime has the `std` feature, to nothing without it.
+#[cfg(not(feature = "std"))]
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __if_std {
+    ($($t:tt)*) => {};
 }

@@ -4,8 +4,13 @@
 //!
 //! Conventions, branch slots and status rules: see [`OpwArm`].
 
+#[cfg(feature = "std")]
+use crate::chain::par_threads;
 use crate::real::f64_fns;
-use crate::{residual, DualTensor, Hmd, HyperState, LengthError, Line, Multidual, Real, Status};
+use crate::{
+    residual, BatchLengthError, DualTensor, Hmd, HyperState, LengthError, Line, Multidual, Real,
+    Status,
+};
 use core::f64::consts::PI;
 use core::fmt;
 
@@ -376,6 +381,17 @@ pub struct OpwSolution<const K: usize> {
 }
 
 impl<const K: usize> OpwSolution<K> {
+    /// A placeholder to fill a batch's output buffer before [`OpwArm::inverse_many`]: zero
+    /// joints, no status bit set (invalid), infinite residual.
+    pub fn placeholder() -> Self {
+        let b = OpwBranch {
+            joints: [Hmd::zero(); 6],
+            status: Status(0),
+            fk_residual: f64::INFINITY,
+        };
+        OpwSolution { branches: [b; 8] }
+    }
+
     /// The branches with every status bit set.
     pub fn valid(&self) -> impl Iterator<Item = &OpwBranch<K>> {
         self.branches.iter().filter(|b| b.status.is_valid())
@@ -758,5 +774,42 @@ impl OpwArm<f64> {
                 }
             }),
         }
+    }
+
+    /// [`OpwArm::inverse`] of every target: `out[i] = self.inverse(&targets[i])` (the
+    /// same code, so the same results), lengths checked first; nothing allocated.
+    pub fn inverse_many<const K: usize>(
+        &self,
+        targets: &[HyperState<K>],
+        out: &mut [OpwSolution<K>],
+    ) -> Result<(), BatchLengthError> {
+        BatchLengthError::check("out", out.len(), "targets", targets.len())?;
+        for (t, o) in targets.iter().zip(out.iter_mut()) {
+            *o = self.inverse(t);
+        }
+        Ok(())
+    }
+
+    /// [`OpwArm::inverse_many`] on `threads` scoped threads (0: the available
+    /// parallelism), one contiguous chunk each; spawning allocates the threads' stacks.
+    #[cfg(feature = "std")]
+    pub fn inverse_many_par<const K: usize>(
+        &self,
+        threads: usize,
+        targets: &[HyperState<K>],
+        out: &mut [OpwSolution<K>],
+    ) -> Result<(), BatchLengthError> {
+        BatchLengthError::check("out", out.len(), "targets", targets.len())?;
+        let threads = par_threads(threads);
+        if threads <= 1 || targets.len() <= 1 {
+            return self.inverse_many(targets, out);
+        }
+        let chunk = targets.len().div_ceil(threads);
+        std::thread::scope(|s| {
+            for (t, o) in targets.chunks(chunk).zip(out.chunks_mut(chunk)) {
+                s.spawn(move || self.inverse_many(t, o));
+            }
+        });
+        Ok(())
     }
 }

@@ -159,3 +159,50 @@ impl fmt::Display for LengthError {
 }
 
 impl core::error::Error for LengthError {}
+
+/// A batch call whose buffers do not hold the same number of items: every per-item buffer
+/// needs one entry per entry of the leading input (`targets` of an IK, `joints` of an FK).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct BatchLengthError {
+    /// The buffer of the wrong length (`joints`, `status`, `out`, ...).
+    pub buffer: &'static str,
+    /// Its number of entries.
+    pub found: usize,
+    /// The leading input it must match (`targets`, `joints`).
+    pub leader: &'static str,
+    /// The leading input's number of entries, the batch size.
+    pub expected: usize,
+}
+
+impl BatchLengthError {
+    /// `Ok` when `found == expected`, else the error naming both buffers.
+    pub fn check(
+        buffer: &'static str,
+        found: usize,
+        leader: &'static str,
+        expected: usize,
+    ) -> Result<(), Self> {
+        if found == expected {
+            Ok(())
+        } else {
+            Err(BatchLengthError {
+                buffer,
+                found,
+                leader,
+                expected,
+            })
+        }
+    }
+}
+
+impl fmt::Display for BatchLengthError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "batch length mismatch: `{}` has {} entries, but `{}` has {} (one entry per item is needed)",
+            self.buffer, self.found, self.leader, self.expected
+        )
+    }
+}
+
+impl core::error::Error for BatchLengthError {}

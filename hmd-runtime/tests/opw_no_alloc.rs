@@ -56,6 +56,20 @@ fn check<const K: usize>() {
     for (what, count) in n {
         assert_eq!(count, 0, "K = {K}: {what} allocated {count} times");
     }
+    // The batch: nothing allocated, every item the single call's solution.
+    let targets = vec![target; 5];
+    let mut out = vec![hmd_runtime::OpwSolution::placeholder(); 5];
+    let count = allocations(|| arm.inverse_many(black_box(&targets), &mut out).unwrap());
+    assert_eq!(count, 0, "K = {K}: inverse_many allocated {count} times");
+    assert!(
+        out.iter().all(|o| *o == arm.inverse(&target)),
+        "K = {K}: batch = single"
+    );
+    let mut par = vec![hmd_runtime::OpwSolution::placeholder(); 5];
+    arm.inverse_many_par(2, &targets, &mut par).unwrap();
+    assert_eq!(par, out, "K = {K}: inverse_many_par = inverse_many");
+    let e = arm.inverse_many(&targets, &mut par[..4]).unwrap_err();
+    assert_eq!((e.buffer, e.found, e.expected), ("out", 4, 5));
     // The calls did real work: the generating configuration is among the valid branches.
     assert!(arm.inverse(&target).valid().count() >= 1);
 }

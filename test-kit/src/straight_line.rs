@@ -153,6 +153,31 @@ pub fn disassembly_violations(asm: &str) -> Disassembly {
     d
 }
 
+/// The part of `objdump -d` output that belongs to the functions whose symbol satisfies
+/// `keep` (each function's block runs from its `<symbol>:` line to the next blank line):
+/// to scan the single-call kernels of an object that also holds batch loops.
+pub fn functions(asm: &str, keep: impl Fn(&str) -> bool) -> String {
+    let mut out = String::new();
+    let mut on = false;
+    for line in asm.lines() {
+        if let Some(sym) = line
+            .trim_end()
+            .strip_suffix(">:")
+            .and_then(|l| l.split_once(" <"))
+            .map(|(_, s)| s)
+        {
+            on = keep(sym);
+        } else if line.trim().is_empty() {
+            on = false;
+        }
+        if on {
+            out.push_str(line);
+            out.push('\n');
+        }
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -184,5 +209,16 @@ mod tests {
         assert_eq!(d.violations.len(), 2, "{:?}", d.violations);
         let clean = disassembly_violations("  0:\tc3\tret\n  1:\teb 00\tjmp 3 <g>\n");
         assert!(clean.violations.is_empty());
+        let two = format!("0000000000000000 <f>:\n{asm}\n0000000000000020 <g>:\n  20:\tc3\tret\n");
+        assert_eq!(
+            functions(&two, |s| s == "g"),
+            "0000000000000020 <g>:\n  20:\tc3\tret\n"
+        );
+        assert_eq!(
+            disassembly_violations(&functions(&two, |s| s == "f"))
+                .violations
+                .len(),
+            2
+        );
     }
 }

@@ -1,6 +1,7 @@
 //! The expansion is straight-line: the tokens `hmd_codegen::rust_kernels` produces for the
 //! order-3 paper arm (exactly what `#[chain3c]` puts into its hidden module) contain no
-//! branch, loop, heap type, macro, and no call other than scalar math.
+//! branch, loop, heap type, macro, and no call other than scalar math in its single-call
+//! kernels (the `_many` batch entry points beside them loop over the items by design).
 
 use hmd_codegen::{Axes, KernelSpec};
 use hmd_runtime::Line;
@@ -33,8 +34,24 @@ fn assert_straight_line(spec: &KernelSpec) {
     );
     assert!(text.contains("joints : & mut [f64 ; 48]"));
     assert!(text.contains("status : & mut [u32 ; 2]"));
+    let file: syn::File = syn::parse2(tokens).expect("the kernels parse as Rust");
     let mut violations = Vec::new();
-    check(tokens, &mut violations);
+    let (mut single, mut batch) = (0, 0);
+    for item in &file.items {
+        if let syn::Item::Fn(f) = item {
+            let name = f.sig.ident.to_string();
+            if name.ends_with("_flat") {
+                single += 1;
+                check(quote::ToTokens::to_token_stream(&f.block), &mut violations);
+            } else if name.ends_with("_many") {
+                batch += 1;
+            }
+        }
+    }
+    assert!(
+        single >= 3 && batch >= 3,
+        "{single} single-call, {batch} batch kernels"
+    );
     assert!(violations.is_empty(), "not straight-line: {violations:?}");
 }
 

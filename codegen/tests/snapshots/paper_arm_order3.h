@@ -36,6 +36,7 @@
 #define PAPER_ARM_HMD_H
 
 #include <math.h>
+#include <stddef.h>
 #include <stdint.h>
 
 #ifndef PAPER_ARM_RESTRICT
@@ -55,6 +56,28 @@
 #define PAPER_ARM_LINKAGE static inline
 #else
 #define PAPER_ARM_LINKAGE
+#endif
+/* PAPER_ARM_ALWAYS_INLINE: the single-call body is inlined into every entry point (and so compiled for each instruction set of PAPER_ARM_DISPATCH). */
+#ifndef PAPER_ARM_ALWAYS_INLINE
+#if defined(__GNUC__) || defined(__clang__)
+#define PAPER_ARM_ALWAYS_INLINE __attribute__((always_inline))
+#else
+#define PAPER_ARM_ALWAYS_INLINE
+#endif
+#endif
+/* PAPER_ARM_DISPATCH: each entry point is compiled for x86-64-v4 (AVX-512), x86-64-v3 (AVX2 + FMA)
+ * and the baseline, the copy chosen once at load time from cpuid (GCC/Clang target_clones, an
+ * ifunc), on x86-64 ELF targets with GCC >= 12 or Clang >= 14. Define PAPER_ARM_NO_DISPATCH (or PAPER_ARM_DISPATCH
+ * itself, e.g. empty) before the first inclusion for plain code. In GNU C modes (GCC's default
+ * -ffp-contract=fast) the FMA copies contract a*b+c, so their results may differ from the
+ * baseline's in the last bits; ISO modes (-std=c99) and -ffp-contract=off keep them equal. */
+#ifndef PAPER_ARM_DISPATCH
+#if !defined(PAPER_ARM_NO_DISPATCH) && defined(__x86_64__) && defined(__ELF__) && !defined(__CUDACC__) && \
+    ((defined(__clang__) && __clang_major__ >= 14) || (!defined(__clang__) && defined(__GNUC__) && __GNUC__ >= 12))
+#define PAPER_ARM_DISPATCH __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
+#else
+#define PAPER_ARM_DISPATCH
+#endif
 #endif
 
 #define PAPER_ARM_ORDER 3
@@ -80,12 +103,18 @@ extern "C" {
 
 /* Inverse kinematics: both branches of every joint's hyper-state and their status. */
 PAPER_ARM_FUNC PAPER_ARM_LINKAGE void paper_arm_ik(const double *PAPER_ARM_RESTRICT target, double *PAPER_ARM_RESTRICT joints, uint32_t *PAPER_ARM_RESTRICT status);
+/* Batch of ik: n items (any n, 0 included) back to back, targets n x PAPER_ARM_TARGET_LEN, joints n x PAPER_ARM_JOINTS_LEN, status n x PAPER_ARM_STATUS_LEN; item i as the single call on the i-th buffers (the same body, so the same results). */
+PAPER_ARM_FUNC PAPER_ARM_LINKAGE void paper_arm_ik_many(size_t n, const double *PAPER_ARM_RESTRICT targets, double *PAPER_ARM_RESTRICT joints, uint32_t *PAPER_ARM_RESTRICT status);
 
 /* Forward kinematics: the target tensor of the joints' hyper-states. */
 PAPER_ARM_FUNC PAPER_ARM_LINKAGE void paper_arm_fk(const double *PAPER_ARM_RESTRICT joints, double *PAPER_ARM_RESTRICT target);
+/* Batch of fk: n items (any n, 0 included) back to back, joints n x PAPER_ARM_FK_JOINTS_LEN, targets n x PAPER_ARM_TARGET_LEN; item i as the single call on the i-th buffers (the same body, so the same results). */
+PAPER_ARM_FUNC PAPER_ARM_LINKAGE void paper_arm_fk_many(size_t n, const double *PAPER_ARM_RESTRICT joints, double *PAPER_ARM_RESTRICT targets);
 
 /* Error estimate of the inverse kinematics: per branch, the relative error bound its status bits are decided on. */
 PAPER_ARM_FUNC PAPER_ARM_LINKAGE void paper_arm_ik_error(const double *PAPER_ARM_RESTRICT target, double *PAPER_ARM_RESTRICT error);
+/* Batch of ik_error: n items (any n, 0 included) back to back, targets n x PAPER_ARM_TARGET_LEN, error n x PAPER_ARM_ERROR_LEN; item i as the single call on the i-th buffers (the same body, so the same results). */
+PAPER_ARM_FUNC PAPER_ARM_LINKAGE void paper_arm_ik_error_many(size_t n, const double *PAPER_ARM_RESTRICT targets, double *PAPER_ARM_RESTRICT error);
 
 #ifdef __cplusplus
 }
@@ -103,10 +132,10 @@ PAPER_ARM_FUNC PAPER_ARM_LINKAGE void paper_arm_ik_error(const double *PAPER_ARM
 extern "C" {
 #endif
 
-/* Inverse kinematics: both branches of every joint's hyper-state and their status. */
+/* The straight-line body of paper_arm_ik (inlined into paper_arm_ik and paper_arm_ik_many). */
 /* operations emitted: total 3052: add 931, sub 386, mul 1389, div 64, neg 2, sqrt 3, sin 2, cos 2, atan2 6, abs 102, minmax 157, cmp 8 */
 /* operations traced before optimization: total 5107: add 1707, sub 394, mul 2606, div 82, neg 38, sqrt 3, sin 2, cos 2, atan2 6, abs 102, minmax 157, cmp 8 */
-PAPER_ARM_FUNC PAPER_ARM_LINKAGE void paper_arm_ik(const double *PAPER_ARM_RESTRICT target, double *PAPER_ARM_RESTRICT joints, uint32_t *PAPER_ARM_RESTRICT status)
+PAPER_ARM_FUNC static inline PAPER_ARM_ALWAYS_INLINE void paper_arm_ik_body(const double *PAPER_ARM_RESTRICT target, double *PAPER_ARM_RESTRICT joints, uint32_t *PAPER_ARM_RESTRICT status)
 {
     const double t0 = 0.7071067811865476 * target[4];
     const double t1 = 0.7071067811865476 * target[5];
@@ -3220,10 +3249,25 @@ PAPER_ARM_FUNC PAPER_ARM_LINKAGE void paper_arm_ik(const double *PAPER_ARM_RESTR
     status[1] = (uint32_t)t3051;
 }
 
-/* Forward kinematics: the target tensor of the joints' hyper-states. */
+/* Inverse kinematics: both branches of every joint's hyper-state and their status. */
+PAPER_ARM_FUNC PAPER_ARM_LINKAGE PAPER_ARM_DISPATCH void paper_arm_ik(const double *PAPER_ARM_RESTRICT target, double *PAPER_ARM_RESTRICT joints, uint32_t *PAPER_ARM_RESTRICT status)
+{
+    paper_arm_ik_body(target, joints, status);
+}
+
+/* Batch of ik: n items (any n, 0 included) back to back, targets n x PAPER_ARM_TARGET_LEN, joints n x PAPER_ARM_JOINTS_LEN, status n x PAPER_ARM_STATUS_LEN; item i as the single call on the i-th buffers (the same body, so the same results). */
+PAPER_ARM_FUNC PAPER_ARM_LINKAGE PAPER_ARM_DISPATCH void paper_arm_ik_many(size_t n, const double *PAPER_ARM_RESTRICT targets, double *PAPER_ARM_RESTRICT joints, uint32_t *PAPER_ARM_RESTRICT status)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        paper_arm_ik_body(targets + i * PAPER_ARM_TARGET_LEN, joints + i * PAPER_ARM_JOINTS_LEN, status + i * PAPER_ARM_STATUS_LEN);
+    }
+}
+
+/* The straight-line body of paper_arm_fk (inlined into paper_arm_fk and paper_arm_fk_many). */
 /* operations emitted: total 2222: add 721, sub 404, mul 1091, sin 3, cos 3 */
 /* operations traced before optimization: total 4890: add 2178, sub 24, mul 2643, neg 39, sin 3, cos 3 */
-PAPER_ARM_FUNC PAPER_ARM_LINKAGE void paper_arm_fk(const double *PAPER_ARM_RESTRICT joints, double *PAPER_ARM_RESTRICT target)
+PAPER_ARM_FUNC static inline PAPER_ARM_ALWAYS_INLINE void paper_arm_fk_body(const double *PAPER_ARM_RESTRICT joints, double *PAPER_ARM_RESTRICT target)
 {
     const double t0 = sin(joints[0]);
     const double t1 = cos(joints[0]);
@@ -5521,10 +5565,25 @@ PAPER_ARM_FUNC PAPER_ARM_LINKAGE void paper_arm_fk(const double *PAPER_ARM_RESTR
     target[71] = t2221;
 }
 
-/* Error estimate of the inverse kinematics: per branch, the relative error bound its status bits are decided on. */
+/* Forward kinematics: the target tensor of the joints' hyper-states. */
+PAPER_ARM_FUNC PAPER_ARM_LINKAGE PAPER_ARM_DISPATCH void paper_arm_fk(const double *PAPER_ARM_RESTRICT joints, double *PAPER_ARM_RESTRICT target)
+{
+    paper_arm_fk_body(joints, target);
+}
+
+/* Batch of fk: n items (any n, 0 included) back to back, joints n x PAPER_ARM_FK_JOINTS_LEN, targets n x PAPER_ARM_TARGET_LEN; item i as the single call on the i-th buffers (the same body, so the same results). */
+PAPER_ARM_FUNC PAPER_ARM_LINKAGE PAPER_ARM_DISPATCH void paper_arm_fk_many(size_t n, const double *PAPER_ARM_RESTRICT joints, double *PAPER_ARM_RESTRICT targets)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        paper_arm_fk_body(joints + i * PAPER_ARM_FK_JOINTS_LEN, targets + i * PAPER_ARM_TARGET_LEN);
+    }
+}
+
+/* The straight-line body of paper_arm_ik_error (inlined into paper_arm_ik_error and paper_arm_ik_error_many). */
 /* operations emitted: total 2897: add 803, sub 382, mul 1375, div 64, neg 1, sqrt 3, sin 2, cos 2, atan2 6, abs 102, minmax 157 */
 /* operations traced before optimization: total 5107: add 1707, sub 394, mul 2606, div 82, neg 38, sqrt 3, sin 2, cos 2, atan2 6, abs 102, minmax 157, cmp 8 */
-PAPER_ARM_FUNC PAPER_ARM_LINKAGE void paper_arm_ik_error(const double *PAPER_ARM_RESTRICT target, double *PAPER_ARM_RESTRICT error)
+PAPER_ARM_FUNC static inline PAPER_ARM_ALWAYS_INLINE void paper_arm_ik_error_body(const double *PAPER_ARM_RESTRICT target, double *PAPER_ARM_RESTRICT error)
 {
     const double t0 = 0.7071067811865476 * target[4];
     const double t1 = 0.7071067811865476 * target[5];
@@ -8425,6 +8484,21 @@ PAPER_ARM_FUNC PAPER_ARM_LINKAGE void paper_arm_ik_error(const double *PAPER_ARM
     const double t2896 = t2684 * t2895;
     error[0] = t2799;
     error[1] = t2896;
+}
+
+/* Error estimate of the inverse kinematics: per branch, the relative error bound its status bits are decided on. */
+PAPER_ARM_FUNC PAPER_ARM_LINKAGE PAPER_ARM_DISPATCH void paper_arm_ik_error(const double *PAPER_ARM_RESTRICT target, double *PAPER_ARM_RESTRICT error)
+{
+    paper_arm_ik_error_body(target, error);
+}
+
+/* Batch of ik_error: n items (any n, 0 included) back to back, targets n x PAPER_ARM_TARGET_LEN, error n x PAPER_ARM_ERROR_LEN; item i as the single call on the i-th buffers (the same body, so the same results). */
+PAPER_ARM_FUNC PAPER_ARM_LINKAGE PAPER_ARM_DISPATCH void paper_arm_ik_error_many(size_t n, const double *PAPER_ARM_RESTRICT targets, double *PAPER_ARM_RESTRICT error)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        paper_arm_ik_error_body(targets + i * PAPER_ARM_TARGET_LEN, error + i * PAPER_ARM_ERROR_LEN);
+    }
 }
 
 #ifdef __cplusplus

@@ -1,0 +1,136 @@
+//! Batch against single call, per target, at n = 1024 targets along the fixtures' joint
+//! path, for two chains at orders 0, 1, 2, 3, 4, 6, 8:
+//!
+//! - `rust_single`: the `chain3c` macro's `ik_flat` called n times;
+//! - `rust_many`: its `ik_many` on the n targets;
+//! - `c_single`, `c_many`: codegen's C `P_ik` n times and `P_ik_many` once (the header
+//!   compiled at `-O2` by the cc crate's compiler, default flags: the run-time dispatch
+//!   `P_DISPATCH` picks the AVX-512 / AVX2+FMA copy the CPU has);
+//! - at n = 65536, order 3: `rust_many` against `rust_many_par` (all available threads).
+//!
+//! Ids: `batch_<chain>/<variant>/<order>` (throughput in targets), `batch_par/<variant>/3`.
+
+use criterion::{black_box, criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use std::time::Duration;
+
+mod common;
+// The runtime-axes kernels are not timed here.
+#[allow(dead_code)]
+#[path = "common/unrolled.rs"]
+mod unrolled;
+use common::c_ffi::CKernel;
+use common::fixtures::{self, ChainId};
+
+/// The benchmarked orders.
+const ORDERS: [usize; 7] = [0, 1, 2, 3, 4, 6, 8];
+/// Targets per batch.
+const N: usize = 1024;
+/// Targets of the parallel comparison.
+const N_PAR: usize = 65536;
+
+/// `n` flat targets (9 x 2K) along the fixtures' joint path.
+fn targets<const K: usize>(id: ChainId, n: usize) -> Vec<Vec<f64>> {
+    let chain = fixtures::chain(id);
+    (0..n)
+        .map(|i| {
+            fixtures::flat(&chain.forward_tensor(&fixtures::joints_at::<K>(id, i as f64 * 1e-3)))
+        })
+        .collect()
+}
+
+/// The targets as arrays of the kernels' length `L = 18 K`.
+fn arrays<const L: usize>(t: Vec<Vec<f64>>) -> Vec<[f64; L]> {
+    t.into_iter()
+        .map(|t| t.try_into().expect("9 x 2K values"))
+        .collect()
+}
+
+fn c_kernels() -> Vec<CKernel> {
+    let which: Vec<(ChainId, usize)> = ChainId::ALL
+        .iter()
+        .flat_map(|&id| ORDERS.map(|o| (id, o)))
+        .collect();
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("hmd_c_kernels");
+    common::c_ffi::build(&dir, &which)
+}
+
+macro_rules! chain_batch {
+    ($c:ident, $ck:ident, $id:expr, $m:ident; $($o:ident => $k:literal),*) => {{
+        let mut g = $c.benchmark_group(format!("batch_{}", $id.name()));
+        g.throughput(Throughput::Elements(N as u64));
+        $(
+            {
+                use unrolled::$m::$o as R;
+                let order = $k - 1;
+                let ts: Vec<[f64; 18 * $k]> = arrays(targets::<$k>($id, N));
+                let mut joints = vec![[0.0f64; 12 * $k]; N];
+                let mut status = vec![[0u32; 2]; N];
+                g.bench_with_input(BenchmarkId::new("rust_single", order), &ts, |b, ts| {
+                    b.iter(|| {
+                        for ((t, j), s) in ts.iter().zip(&mut joints).zip(&mut status) {
+                            R::ik_flat(black_box(t), j, s);
+                        }
+                    })
+                });
+                g.bench_with_input(BenchmarkId::new("rust_many", order), &ts, |b, ts| {
+                    b.iter(|| R::ik_many(black_box(ts), &mut joints, &mut status).unwrap())
+                });
+                let k = $ck
+                    .iter()
+                    .find(|k| k.chain == $id && k.order == order)
+                    .expect("C kernel built");
+                let flat: Vec<f64> = ts.iter().flatten().copied().collect();
+                let mut jf = vec![0.0f64; N * 12 * $k];
+                let mut sf = vec![0u32; N * 2];
+                g.bench_with_input(BenchmarkId::new("c_single", order), &ts, |b, ts| {
+                    b.iter(|| {
+                        for (i, t) in ts.iter().enumerate() {
+                            let (j, s) = (&mut jf[i * 12 * $k..(i + 1) * 12 * $k], &mut sf[2 * i..2 * i + 2]);
+                            k.ik(black_box(t), j, s.try_into().unwrap());
+                        }
+                    })
+                });
+                g.bench_with_input(BenchmarkId::new("c_many", order), &flat, |b, flat| {
+                    b.iter(|| k.ik_many(black_box(flat), &mut jf, &mut sf))
+                });
+            }
+        )*
+        g.finish();
+    }};
+}
+
+fn batch(c: &mut Criterion) {
+    let ck = c_kernels();
+    chain_batch!(c, ck, ChainId::Paper, paper;
+        O0 => 1, O1 => 2, O2 => 3, O3 => 4, O4 => 5, O6 => 7, O8 => 9);
+    chain_batch!(c, ck, ChainId::Generic, generic_lines;
+        O0 => 1, O1 => 2, O2 => 3, O3 => 4, O4 => 5, O6 => 7, O8 => 9);
+
+    use unrolled::paper::O3 as R;
+    let ts: Vec<[f64; 72]> = arrays(targets::<4>(ChainId::Paper, N_PAR));
+    let mut joints = vec![[0.0f64; 48]; N_PAR];
+    let mut status = vec![[0u32; 2]; N_PAR];
+    let mut g = c.benchmark_group("batch_par");
+    g.throughput(Throughput::Elements(N_PAR as u64));
+    g.bench_function(BenchmarkId::new("rust_many", 3), |b| {
+        b.iter(|| R::ik_many(black_box(&ts), &mut joints, &mut status).unwrap())
+    });
+    g.bench_function(BenchmarkId::new("rust_many_par", 3), |b| {
+        b.iter(|| R::ik_many_par(0, black_box(&ts), &mut joints, &mut status).unwrap())
+    });
+    g.finish();
+}
+
+fn config() -> Criterion {
+    Criterion::default()
+        .sample_size(20)
+        .warm_up_time(Duration::from_millis(500))
+        .measurement_time(Duration::from_millis(1500))
+}
+
+criterion_group! {
+    name = benches;
+    config = config();
+    targets = batch
+}
+criterion_main!(benches);

@@ -1,0 +1,188 @@
+//! The batch entry points of the generated kernels: Rust `ik_many` / `fk_many` /
+//! `ik_error_many` (and `_par`) of every generated module, and the C `P_ik_many` /
+//! `P_fk_many` through the bindings. Every batch item is bit-identical to the single
+//! call (the same code; the C headers here are compiled as ISO C99, no contraction) for
+//! n = 0, 1, 7, 8, 9 (around the lane counts 2, 4, 8) and 1000; mismatched lengths are
+//! errors naming the buffer; the sequential batches allocate nothing (counting allocator).
+
+use codegen_build_test::ffi;
+use hmd_runtime::BatchLengthError;
+use hmd_test_kit::{CountingAllocator, Rng};
+
+#[global_allocator]
+static ALLOC: CountingAllocator = CountingAllocator;
+
+const NS: [usize; 6] = [0, 1, 7, 8, 9, 1000];
+
+fn bits(x: &[f64]) -> Vec<u64> {
+    x.iter().map(|v| v.to_bits()).collect()
+}
+
+fn paper_axes() -> [f64; 18] {
+    let p = hmd_test_kit::paper::example();
+    let mut a = [0.0; 18];
+    for i in 0..3 {
+        let l = hmd_runtime::Line::new(p.directions[i], p.moments[i]).unwrap();
+        a[6 * i..6 * i + 3].copy_from_slice(&l.direction());
+        a[6 * i + 3..6 * i + 6].copy_from_slice(&l.moment());
+    }
+    a
+}
+
+/// Random joint hyper-states in [-1.5, 1.5].
+fn random<const L: usize>(rng: &mut Rng, n: usize) -> Vec<[f64; L]> {
+    (0..n)
+        .map(|_| core::array::from_fn(|_| rng.uniform(-1.5, 1.5)))
+        .collect()
+}
+
+macro_rules! check_rust {
+    ($($m:ident, $k:literal, $rt:tt);* $(;)?) => {$({
+        use codegen_build_test::$m as g;
+        const K: usize = $k;
+        let mut rng = Rng::new(7 + K as u64);
+        let axes = paper_axes();
+        let _ = &axes; // unused by the constant-axes modules
+        for n in NS {
+            let fj: Vec<[f64; 6 * K]> = random(&mut rng, n);
+            let mut t = vec![[0.0; 18 * K]; n];
+            let mut j = vec![[0.0; 12 * K]; n];
+            let mut s = vec![[0u32; 2]; n];
+            let mut e = vec![[0.0; 2]; n];
+            let (mut t2, mut j2, mut s2, mut e2) = (t.clone(), j.clone(), s.clone(), e.clone());
+            check_rust!(@calls $rt, g, axes, fj, t, j, s, e, t2, j2, s2, e2, n);
+            for i in 0..n {
+                let (mut one_t, mut one_j, mut one_s, mut one_e) =
+                    ([0.0; 18 * K], [0.0; 12 * K], [0u32; 2], [0.0; 2]);
+                check_rust!(@single $rt, g, axes, fj[i], one_t, one_j, t[i], one_s, one_e);
+                let what = format!("{} n = {n} item {i}", stringify!($m));
+                assert_eq!(bits(&one_t), bits(&t[i]), "fk {what}");
+                assert_eq!(bits(&one_j), bits(&j[i]), "ik {what}");
+                assert_eq!(one_s, s[i], "status {what}");
+                assert_eq!(bits(&one_e), bits(&e[i]), "ik_error {what}");
+                // The parallel variant (3 threads) computed the same.
+                assert_eq!(bits(&t2[i]), bits(&t[i]), "fk_many_par {what}");
+                assert_eq!(bits(&j2[i]), bits(&j[i]), "ik_many_par {what}");
+                assert_eq!(s2[i], s[i], "ik_many_par status {what}");
+                assert_eq!(bits(&e2[i]), bits(&e[i]), "ik_error_many_par {what}");
+            }
+        }
+        // Lengths: each mismatched buffer is named, nothing is written.
+        let fj: Vec<[f64; 6 * K]> = random(&mut rng, 4);
+        let mut t = vec![[0.0; 18 * K]; 3];
+        let mut j = vec![[0.0; 12 * K]; 4];
+        let mut s = vec![[0u32; 2]; 5];
+        check_rust!(@lengths $rt, g, axes, fj, t, j, s);
+    })*};
+    (@calls c, $g:ident, $a:ident, $fj:ident, $t:ident, $j:ident, $s:ident, $e:ident, $t2:ident, $j2:ident, $s2:ident, $e2:ident, $n:ident) => {
+        let calls = hmd_test_kit::allocations(|| {
+            $g::fk_many(&$fj, &mut $t).unwrap();
+            $g::ik_many(&$t, &mut $j, &mut $s).unwrap();
+            $g::ik_error_many(&$t, &mut $e).unwrap();
+        });
+        assert_eq!(calls, 0, "sequential batches allocate nothing (n = {})", $n);
+        $g::fk_many_par(3, &$fj, &mut $t2).unwrap();
+        $g::ik_many_par(3, &$t, &mut $j2, &mut $s2).unwrap();
+        $g::ik_error_many_par(3, &$t, &mut $e2).unwrap();
+    };
+    (@calls r, $g:ident, $a:ident, $fj:ident, $t:ident, $j:ident, $s:ident, $e:ident, $t2:ident, $j2:ident, $s2:ident, $e2:ident, $n:ident) => {
+        let calls = hmd_test_kit::allocations(|| {
+            $g::fk_many(&$a, &$fj, &mut $t).unwrap();
+            $g::ik_many(&$a, &$t, &mut $j, &mut $s).unwrap();
+            $g::ik_error_many(&$a, &$t, &mut $e).unwrap();
+        });
+        assert_eq!(calls, 0, "sequential batches allocate nothing (n = {})", $n);
+        $g::fk_many_par(3, &$a, &$fj, &mut $t2).unwrap();
+        $g::ik_many_par(3, &$a, &$t, &mut $j2, &mut $s2).unwrap();
+        $g::ik_error_many_par(3, &$a, &$t, &mut $e2).unwrap();
+    };
+    (@single c, $g:ident, $a:ident, $fj:expr, $ot:ident, $oj:ident, $t:expr, $os:ident, $oe:ident) => {
+        $g::fk_flat(&$fj, &mut $ot);
+        $g::ik_flat(&$t, &mut $oj, &mut $os);
+        $g::ik_error_flat(&$t, &mut $oe);
+    };
+    (@single r, $g:ident, $a:ident, $fj:expr, $ot:ident, $oj:ident, $t:expr, $os:ident, $oe:ident) => {
+        $g::fk_flat(&$a, &$fj, &mut $ot);
+        $g::ik_flat(&$a, &$t, &mut $oj, &mut $os);
+        $g::ik_error_flat(&$a, &$t, &mut $oe);
+    };
+    (@lengths c, $g:ident, $a:ident, $fj:ident, $t:ident, $j:ident, $s:ident) => {
+        let e = $g::fk_many(&$fj, &mut $t).unwrap_err();
+        assert_eq!(e, BatchLengthError { buffer: "targets", found: 3, leader: "joints", expected: 4 });
+        assert_eq!(e.to_string(), "batch length mismatch: `targets` has 3 entries, but `joints` has 4 (one entry per item is needed)");
+        assert!($t.iter().flatten().all(|&x| x == 0.0), "nothing written");
+        let mut t4 = vec![[0.0; 18 * K]; 4];
+        let e = $g::ik_many(&t4, &mut $j, &mut $s).unwrap_err();
+        assert_eq!((e.buffer, e.found, e.expected), ("status", 5, 4));
+        let e = $g::ik_many_par(2, &$j[..0].iter().map(|_| [0.0; 18 * K]).collect::<Vec<_>>(), &mut $j, &mut $s[..0]).unwrap_err();
+        assert_eq!((e.buffer, e.found, e.expected), ("joints", 4, 0));
+        let e = $g::fk_many_par(2, &$fj, &mut t4[..1]).unwrap_err();
+        assert_eq!((e.buffer, e.found, e.leader), ("targets", 1, "joints"));
+    };
+    (@lengths r, $g:ident, $a:ident, $fj:ident, $t:ident, $j:ident, $s:ident) => {
+        let e = $g::fk_many(&$a, &$fj, &mut $t).unwrap_err();
+        assert_eq!(e, BatchLengthError { buffer: "targets", found: 3, leader: "joints", expected: 4 });
+        let t4 = vec![[0.0; 18 * K]; 4];
+        let e = $g::ik_many(&$a, &t4, &mut $j, &mut $s).unwrap_err();
+        assert_eq!((e.buffer, e.found, e.expected), ("status", 5, 4));
+    };
+}
+
+#[test]
+fn rust_batches_equal_single_calls() {
+    check_rust!(
+        o0c, 1, c; o0r, 1, r; o1c, 2, c; o1r, 2, r; o2c, 3, c; o2r, 3, r;
+        o3c, 4, c; o3r, 4, r; o4c, 5, c; o4r, 5, r; o5c, 6, c; o5r, 6, r;
+        o6c, 7, c; o6r, 7, r;
+    );
+}
+
+#[test]
+fn c_batches_equal_single_calls() {
+    let mut rng = Rng::new(99);
+    let axes = paper_axes();
+    for n in NS {
+        // paper3: order 3, constant axes.
+        const K: usize = 4;
+        let fj: Vec<[f64; 6 * K]> = random(&mut rng, n);
+        let mut t = vec![[0.0; 18 * K]; n];
+        let mut j = vec![[0.0; 12 * K]; n];
+        let mut s = vec![[0u32; 2]; n];
+        let calls = hmd_test_kit::allocations(|| {
+            ffi::paper3_fk_many(&fj, &mut t).unwrap();
+            ffi::paper3_ik_many(&t, &mut j, &mut s).unwrap();
+        });
+        assert_eq!(calls, 0, "C batch wrappers allocate nothing");
+        for i in 0..n {
+            let (mut ot, mut oj, mut os) = ([0.0; 18 * K], [0.0; 12 * K], [0u32; 2]);
+            ffi::paper3_fk(&fj[i], &mut ot);
+            ffi::paper3_ik(&t[i], &mut oj, &mut os);
+            assert_eq!(bits(&ot), bits(&t[i]), "paper3 fk n = {n} item {i}");
+            assert_eq!(bits(&oj), bits(&j[i]), "paper3 ik n = {n} item {i}");
+            assert_eq!(os, s[i], "paper3 status n = {n} item {i}");
+        }
+        // rt2: order 2, runtime axes.
+        const K2: usize = 3;
+        let fj: Vec<[f64; 6 * K2]> = random(&mut rng, n);
+        let mut t = vec![[0.0; 18 * K2]; n];
+        let mut j = vec![[0.0; 12 * K2]; n];
+        let mut s = vec![[0u32; 2]; n];
+        ffi::rt2_fk_many(&axes, &fj, &mut t).unwrap();
+        ffi::rt2_ik_many(&axes, &t, &mut j, &mut s).unwrap();
+        for i in 0..n {
+            let (mut ot, mut oj, mut os) = ([0.0; 18 * K2], [0.0; 12 * K2], [0u32; 2]);
+            ffi::rt2_fk(&axes, &fj[i], &mut ot);
+            ffi::rt2_ik(&axes, &t[i], &mut oj, &mut os);
+            assert_eq!(bits(&ot), bits(&t[i]), "rt2 fk n = {n} item {i}");
+            assert_eq!(bits(&oj), bits(&j[i]), "rt2 ik n = {n} item {i}");
+            assert_eq!(os, s[i], "rt2 status n = {n} item {i}");
+        }
+    }
+    let t = vec![[0.0; 72]; 2];
+    let (mut j, mut s) = (vec![[0.0; 48]; 2], vec![[0u32; 2]; 1]);
+    let e = ffi::paper3_ik_many(&t, &mut j, &mut s).unwrap_err();
+    assert_eq!(
+        (e.buffer, e.found, e.leader, e.expected),
+        ("status", 1, "targets", 2)
+    );
+}
