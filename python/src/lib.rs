@@ -19,9 +19,9 @@ use std::time::Instant;
 use hmd_runtime::nalgebra::Matrix4;
 use hmd_runtime::{Chain3C, DualTensor, Hmd, HyperState, Line, Status, TargetError, MAX_ORDER};
 use numpy::{PyArray1, PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
-use pyo3::exceptions::PyValueError;
+use pyo3::exceptions::{PyFileNotFoundError, PyOSError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::PyTuple;
+use pyo3::types::{PyTuple, PyType};
 
 /// Calls `$f::<K>($args)` with the literal `K = $k` for `$k` in `1..=MAX_ORDER + 1`.
 macro_rules! with_k {
@@ -42,6 +42,8 @@ macro_rules! with_k {
         }
     };
 }
+
+mod opw;
 
 fn value_error(msg: impl Into<String>) -> PyErr {
     PyValueError::new_err(msg.into())
@@ -168,6 +170,41 @@ fn check_k(name: &str, k: usize) -> PyResult<()> {
         )));
     }
     Ok(())
+}
+
+/// The batch shape, the number of coefficients `kin` of `targets [..., 3, 3, 2, kin]` and
+/// the number `k` to solve for (`order + 1`, default `kin`), or why they do not fit.
+fn target_order(
+    arr: &Bound<'_, PyArrayDyn<f64>>,
+    order: Option<i64>,
+) -> PyResult<(Vec<usize>, usize, usize)> {
+    let (batch, kin) = split_shape(
+        "targets",
+        arr.shape(),
+        &[Some(3), Some(3), Some(2), None],
+        "(..., 3, 3, 2, K) (row, column, re/du, coefficient)",
+    )?;
+    let k = match order {
+        None => {
+            check_k("targets", kin)?;
+            kin
+        }
+        Some(o) if o < 0 || o > MAX_ORDER as i64 => {
+            return Err(value_error(format!(
+                "order {o} is not supported: orders 0 to {MAX_ORDER}"
+            )))
+        }
+        Some(o) => {
+            let k = o as usize + 1;
+            if k > kin {
+                return Err(value_error(format!(
+                    "order {o} needs {k} coefficients in the last axis of targets, got {kin}"
+                )));
+            }
+            k
+        }
+    };
+    Ok((batch, kin, k))
 }
 
 /// The HMD number at `flat[0..2 kin]`, laid out `[re[0..kin], du[0..kin]]`, truncated to K.
@@ -374,6 +411,15 @@ impl PyLine {
         (p[0], p[1], p[2])
     }
 
+    /// Pickling: the stored direction and moment, restored exactly.
+    fn __reduce__<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> PyResult<(Bound<'py, PyAny>, ((f64, f64, f64), (f64, f64, f64)))> {
+        let f = py.import("hmd._hmd")?.getattr("_line_from_state")?;
+        Ok((f, (self.direction(), self.moment())))
+    }
+
     fn __repr__(&self) -> String {
         let (d, m) = (self.inner.direction(), self.inner.moment());
         let f = |v: [f64; 3]| format!("({:?}, {:?}, {:?})", v[0], v[1], v[2]);
@@ -386,7 +432,8 @@ impl PyLine {
 ///
 /// Raises ValueError when consecutive axes are parallel (the Main Theorem needs
 /// Re(u2 x u1) != 0 and Re(u2 x u3) != 0).
-#[pyclass(name = "Chain3C", module = "hmd", frozen)]
+#[pyclass(name = "Chain3C", module = "hmd", frozen, eq)]
+#[derive(PartialEq)]
 struct PyChain {
     inner: Chain3C<f64>,
 }
@@ -417,6 +464,11 @@ impl PyChain {
             .iter()
             .map(|&inner| PyLine { inner })
             .collect()
+    }
+
+    /// Pickling: `Chain3C(lines)`, the lines restored exactly.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyType>, (Vec<PyLine>,))> {
+        Ok((slf.get_type(), (slf.get().lines(),)))
     }
 
     fn __repr__(&self) -> String {
@@ -454,32 +506,7 @@ impl PyChain {
         check: bool,
     ) -> PyResult<Bound<'py, PyTuple>> {
         let arr = f64_array(targets, "targets")?;
-        let (batch, kin) = split_shape(
-            "targets",
-            arr.shape(),
-            &[Some(3), Some(3), Some(2), None],
-            "(..., 3, 3, 2, K) (row, column, re/du, coefficient)",
-        )?;
-        let k = match order {
-            None => {
-                check_k("targets", kin)?;
-                kin
-            }
-            Some(o) if o < 0 || o > MAX_ORDER as i64 => {
-                return Err(value_error(format!(
-                    "order {o} is not supported: orders 0 to {MAX_ORDER}"
-                )))
-            }
-            Some(o) => {
-                let k = o as usize + 1;
-                if k > kin {
-                    return Err(value_error(format!(
-                        "order {o} needs {k} coefficients in the last axis of targets, got {kin}"
-                    )));
-                }
-                k
-            }
-        };
+        let (batch, kin, k) = target_order(&arr, order)?;
         let n: usize = batch.iter().product();
         let ro = readonly(&arr)?;
         let data = c_order_data(&ro);
@@ -759,6 +786,62 @@ fn paper_example<'py>(py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
     )
 }
 
+/// Unpickles a Line: the direction and moment as stored (validated as by `Line`, kept bit
+/// for bit when they already are a unit line, which re-normalizing could move by an ulp).
+#[pyfunction]
+fn _line_from_state(direction: [f64; 3], moment: [f64; 3]) -> PyResult<PyLine> {
+    let checked = Line::new(direction, moment).map_err(|e| value_error(e.to_string()))?;
+    let close = |a: [f64; 3], b: [f64; 3]| {
+        (0..3).all(|i| (a[i] - b[i]).abs() <= 1e-15 * b[i].abs().max(1.0))
+    };
+    let inner = if close(checked.direction(), direction) && close(checked.moment(), moment) {
+        Line::new_unchecked(direction, moment)
+    } else {
+        checked
+    };
+    Ok(PyLine { inner })
+}
+
+/// Reads a robot TOML file (DESIGN.md's format, the one the `hmd` command reads): a 3C
+/// chain (three `[[joint]]` tables) or an OPW arm (an `[opw]` table).
+///
+/// path: str or os.PathLike.
+///
+/// Returns a Chain3C or an OpwArm (lengths in metres). Raises FileNotFoundError (an
+/// OSError) for a missing file, OSError when it cannot be read, and ValueError for
+/// anything wrong inside it, with the message of the `hmd` command naming the file,
+/// line and column (`robot.toml:7:6: opw.c2: ...`).
+#[pyfunction]
+fn load_robot<'py>(py: Python<'py>, path: std::path::PathBuf) -> PyResult<Bound<'py, PyAny>> {
+    use hmd::files::{FileErrorKind, RobotFile};
+    let file = py.detach(|| RobotFile::from_file(&path));
+    let robot = file.map_err(|e| match e.kind {
+        FileErrorKind::Io(_) => {
+            let missing =
+                std::fs::metadata(&path).is_err_and(|m| m.kind() == std::io::ErrorKind::NotFound);
+            if missing {
+                PyFileNotFoundError::new_err(e.to_string())
+            } else {
+                PyOSError::new_err(e.to_string())
+            }
+        }
+        _ => value_error(e.to_string()),
+    })?;
+    match robot {
+        RobotFile::Chain3C(r) => {
+            let inner = r
+                .chain()
+                .map_err(|e| value_error(format!("{}: {e}", path.display())))?;
+            Ok(Bound::new(py, PyChain { inner })?.into_any())
+        }
+        RobotFile::Opw(r) => {
+            let inner = opw::checked_arm(r.parameters, r.offsets, r.sign_corrections)
+                .map_err(|e| value_error(format!("{}: {e}", path.display())))?;
+            Ok(Bound::new(py, opw::PyOpwArm { inner })?.into_any())
+        }
+    }
+}
+
 /// Benchmark helper: seconds per target of the IK loop inside Rust (the loop `ik` runs,
 /// without the binding's conversions), best of `repeats` runs over `targets`.
 #[pyfunction]
@@ -803,6 +886,10 @@ fn _ik_loop_seconds(
 fn _hmd(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyLine>()?;
     m.add_class::<PyChain>()?;
+    m.add_class::<opw::PyOpwArm>()?;
+    m.add_function(wrap_pyfunction!(load_robot, m)?)?;
+    m.add_function(wrap_pyfunction!(_line_from_state, m)?)?;
+    m.add_function(wrap_pyfunction!(opw::_opw_arm_from_state, m)?)?;
     m.add_function(wrap_pyfunction!(hyper_state_from_pose_derivatives, m)?)?;
     m.add_function(wrap_pyfunction!(pose_derivatives_from_hyper_state, m)?)?;
     m.add_function(wrap_pyfunction!(paper_example, m)?)?;
