@@ -1,9 +1,11 @@
-"""Closed-form inverse kinematics of 3C chains on the hyper-state.
+"""Closed-form inverse kinematics on the hyper-state: 3C chains and OPW 6R arms.
 
 The hyper-state of a motion is its pose and time derivatives (velocity, acceleration,
 jerk, ...) at one instant, as a 3 x 3 tensor of hyper-multidual (HMD) numbers. ``hmd``
-solves the inverse kinematics of a chain of three cylindrical joints for all of them at
-once (both branches, status flags per branch), over NumPy arrays of any batch shape.
+solves the inverse kinematics of a chain of three cylindrical joints (``Chain3C``, both
+branches) and of industrial 6R arms with an ortho-parallel basis and a spherical wrist
+(``OpwArm``, all 8 branches) for all of them at once, with status flags per branch,
+over NumPy arrays of any batch shape. ``load_robot`` reads either from a robot TOML.
 
 Array layouts (K = order + 1 Taylor coefficients: entry k is the k-th time derivative
 divided by k!):
@@ -14,6 +16,9 @@ divided by k!):
 - ``Chain3C.ik`` returns joints ``[..., 2, 3, 2, K]`` (branch 0 is the paper's primary
   solution) and status ``[..., 2]`` (uint32 bit flags REACHABLE, REGULAR, NONDEGENERATE,
   FINITE; VALID = all four);
+- ``OpwArm.ik`` returns joints ``[..., 8, 6, 2, K]`` (branch slot 4 * shoulder +
+  2 * elbow + wrist, joint, re = angle / du = 0, coefficient) and status ``[..., 8]``;
+  ``OpwArm.fk`` takes joints ``[..., 6, 2, K]``;
 - pose derivatives: ``[..., K, 4, 4]`` (g, g', g'', ... as homogeneous matrices).
 
 Example (the paper's Fig. 2)::
@@ -36,7 +41,9 @@ from ._hmd import (
     VALID,
     Chain3C,
     Line,
+    OpwArm,
     hyper_state_from_pose_derivatives,
+    load_robot,
     paper_example,
     pose_derivatives_from_hyper_state,
 )
@@ -44,6 +51,8 @@ from ._hmd import (
 __all__ = [
     "Line",
     "Chain3C",
+    "OpwArm",
+    "load_robot",
     "hyper_state_from_pose_derivatives",
     "pose_derivatives_from_hyper_state",
     "paper_example",
@@ -60,12 +69,12 @@ __all__ = [
 def valid(status):
     """Boolean mask of the valid branches: every status bit set (``status & VALID == VALID``).
 
-    ``status`` is the uint32 status array returned by ``Chain3C.ik`` (any shape); the mask
-    has the same shape. Raises ValueError for a non-integer array.
+    ``status`` is the uint32 status array returned by ``Chain3C.ik`` or ``OpwArm.ik`` (any
+    shape); the mask has the same shape. Raises ValueError for a non-integer array.
     """
     s = _np.asarray(status)
     if s.dtype.kind not in "iu":
         raise ValueError(
-            f"status must be an integer array (the uint32 status of Chain3C.ik), got dtype {s.dtype}"
+            f"status must be an integer array (the uint32 status of ik), got dtype {s.dtype}"
         )
     return (s & VALID) == VALID

@@ -1,6 +1,7 @@
-"""Type stubs of the hmd package (closed-form IK of 3C chains on the hyper-state)."""
+"""Type stubs of the hmd package (closed-form IK of 3C chains and OPW arms on the hyper-state)."""
 
-from typing import List, Optional, Sequence, Tuple, Union, final
+import os
+from typing import Any, List, Optional, Sequence, Tuple, Union, final
 
 import numpy as np
 import numpy.typing as npt
@@ -14,6 +15,8 @@ _U32Array: TypeAlias = npt.NDArray[np.uint32]
 __all__ = [
     "Line",
     "Chain3C",
+    "OpwArm",
+    "load_robot",
     "hyper_state_from_pose_derivatives",
     "pose_derivatives_from_hyper_state",
     "paper_example",
@@ -65,6 +68,7 @@ class Line:
     def closest_point(self) -> Tuple[float, float, float]:
         """The point of the line closest to the origin."""
     def __eq__(self, other: object, /) -> bool: ...
+    def __reduce__(self) -> Tuple[Any, Tuple[Any, ...]]: ...
 
 @final
 class Chain3C:
@@ -96,6 +100,84 @@ class Chain3C:
         degenerate targets), from each target's pose; NaN for non-finite targets."""
     def fk(self, joints: _ArrayLike) -> _F64Array:
         """Forward kinematics: joints [..., 3, 2, K] to the target [..., 3, 3, 2, K]."""
+    def __eq__(self, other: object, /) -> bool: ...
+    def __reduce__(self) -> Tuple[Any, Tuple[Any, ...]]: ...
+
+@final
+class OpwArm:
+    """A 6R arm with an ortho-parallel basis and a spherical wrist (OPW class).
+
+    a1, a2, b, c1, c2, c3, c4: the seven lengths (any unit; robot files use metres).
+    offsets: 6 joint offsets in rad (default 0), wrapped into (-pi, pi].
+    sign_corrections: 6 values +1 or -1 (default +1). Model angle q = sign * joint - offset.
+    Raises ValueError (hmd-runtime's message) for a non-finite value, c2 <= 0, a zero
+    forearm sqrt(a2^2 + c3^2) or a sign correction other than +1 or -1.
+    """
+
+    def __new__(
+        cls,
+        a1: float,
+        a2: float,
+        b: float,
+        c1: float,
+        c2: float,
+        c3: float,
+        c4: float,
+        offsets: Optional[_ArrayLike] = None,
+        sign_corrections: Optional[_ArrayLike] = None,
+    ) -> "OpwArm": ...
+    @property
+    def a1(self) -> float:
+        """Offset of joint 2 from joint 1 along x."""
+    @property
+    def a2(self) -> float:
+        """Offset of the wrist centre from joint 3 along x."""
+    @property
+    def b(self) -> float:
+        """Lateral offset along y."""
+    @property
+    def c1(self) -> float:
+        """Height of joint 2 above the base."""
+    @property
+    def c2(self) -> float:
+        """Length from joint 2 to joint 3."""
+    @property
+    def c3(self) -> float:
+        """Length from joint 3 to the wrist centre along z."""
+    @property
+    def c4(self) -> float:
+        """Length from the wrist centre to the flange."""
+    @property
+    def offsets(self) -> List[float]:
+        """The joint offsets in rad, wrapped into (-pi, pi]."""
+    @property
+    def sign_corrections(self) -> List[int]:
+        """The sign corrections, +1 or -1 per joint."""
+    def joint_lines(self) -> List[Line]:
+        """The six joint lines at the zero configuration, base to tip."""
+    def ik(
+        self, targets: _ArrayLike, order: Optional[int] = None, check: bool = True
+    ) -> Tuple[_F64Array, _U32Array]:
+        """Closed-form inverse kinematics on the hyper-state, all 8 branches.
+
+        targets: [..., 3, 3, 2, K] (row, column, re/du, Taylor coefficient).
+        order: solve up to this order (0 to 10) from the first order + 1 coefficients.
+        check: validate each finite target (orthogonal, proper), ValueError otherwise.
+
+        Returns (joints [..., 8, 6, 2, K] with du = 0, status [..., 8] uint32); slot =
+        4 * shoulder + 2 * elbow + wrist (0 front / elbow up / no flip).
+        """
+    def fk(self, joints: _ArrayLike) -> _F64Array:
+        """Forward kinematics: joints [..., 6, 2, K] to the target [..., 3, 3, 2, K]."""
+    def conditioning(self, targets: _ArrayLike) -> _F64Array:
+        """[..., 8, 2]: per slot the arm measure (0 at shoulder/elbow singularities) and
+        |sin q5| (0 at the wrist singularity), from each target's pose."""
+    def __eq__(self, other: object, /) -> bool: ...
+    def __reduce__(self) -> Tuple[Any, Tuple[Any, ...]]: ...
+
+def load_robot(path: Union[str, "os.PathLike[str]"]) -> Union[Chain3C, OpwArm]:
+    """A Chain3C or an OpwArm from a robot TOML file (ValueError naming file:line:column,
+    FileNotFoundError / OSError when it cannot be read)."""
 
 def hyper_state_from_pose_derivatives(poses: _ArrayLike) -> _F64Array:
     """Targets [..., 3, 3, 2, K] from pose derivatives [..., K, 4, 4] (g, g', g'', ...)."""
