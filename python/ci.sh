@@ -1,8 +1,11 @@
 #!/usr/bin/env bash
 # Builds the hmd wheel with maturin in a fresh virtual environment (maturin, numpy,
 # pytest and mypy from the package index), installs it, checks the type stubs against
-# the compiled module (mypy stubtest) and runs the pytest suite. Exits non-zero
-# on any failure. Usage: bash python/ci.sh   (from anywhere; PYTHON=python3.X to choose)
+# the compiled module (mypy stubtest) and runs the pytest suite; then builds the source
+# distribution (maturin sdist), installs it with pip into a second fresh virtual
+# environment and runs the pytest suite against that install. Exits non-zero on any
+# failure. Usage: bash python/ci.sh   (from anywhere; PYTHON=python3.X to choose;
+# HMD_CI_SDIST=0 skips the source-distribution part)
 set -euo pipefail
 
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
@@ -43,3 +46,22 @@ cd "$here/tests"
 # The type stubs (hmd/__init__.pyi) match the compiled module.
 "$vpy" -m mypy.stubtest hmd
 "$vpy" -m pytest -q -p no:cacheprovider .
+
+if [ "${HMD_CI_SDIST:-1}" = 0 ]; then
+    exit 0
+fi
+# The source distribution builds and installs on its own: pip unpacks it in a temporary
+# folder and builds it there with maturin (fetched by pip's build isolation). Reusing
+# the target folder spares recompiling the registry crates; hmd-runtime, the root
+# package hmd (hmd::files) and the extension are compiled again from the sdist's copies.
+echo "python/ci.sh: maturin sdist, pip install into a fresh virtual environment"
+rm -rf "$here/target/sdist-ci"
+(cd "$here" && "$venv/bin/maturin" sdist --out "$here/target/sdist-ci")
+sdist=$(ls "$here"/target/sdist-ci/hmd-*.tar.gz)
+svenv="$venv-sdist"
+rm -rf "$svenv"
+"$py" -m venv "$svenv"
+CARGO_TARGET_DIR="$here/target" "$svenv/bin/python" -m pip install --quiet \
+    --disable-pip-version-check "$sdist" pytest
+"$svenv/bin/python" -c 'import hmd, sys; print("python/ci.sh: testing", hmd.__file__); sys.exit("hmd/ source folder imported instead of the sdist install" if "site-packages" not in hmd.__file__ else 0)'
+"$svenv/bin/python" -m pytest -q -p no:cacheprovider .

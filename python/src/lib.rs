@@ -45,6 +45,9 @@ macro_rules! with_k {
 
 mod opw;
 
+/// A 3-vector as a Python tuple.
+type Vec3 = (f64, f64, f64);
+
 fn value_error(msg: impl Into<String>) -> PyErr {
     PyValueError::new_err(msg.into())
 }
@@ -412,10 +415,7 @@ impl PyLine {
     }
 
     /// Pickling: the stored direction and moment, restored exactly.
-    fn __reduce__<'py>(
-        &self,
-        py: Python<'py>,
-    ) -> PyResult<(Bound<'py, PyAny>, ((f64, f64, f64), (f64, f64, f64)))> {
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, (Vec3, Vec3))> {
         let f = py.import("hmd._hmd")?.getattr("_line_from_state")?;
         Ok((f, (self.direction(), self.moment())))
     }

@@ -49,6 +49,9 @@ fn signs6(obj: &Bound<'_, PyAny>) -> PyResult<[i8; 6]> {
     Ok(out)
 }
 
+/// The pickled state of an OpwArm: lengths a1..c4, offsets, sign corrections.
+type OpwState = ([f64; 7], [f64; 6], [i32; 6]);
+
 /// `OpwArm::new` with its error as a ValueError.
 pub(crate) fn checked_arm(
     params: OpwParameters<f64>,
@@ -230,11 +233,7 @@ impl PyOpwArm {
     }
 
     /// Pickling: the stored lengths, offsets and sign corrections, restored exactly.
-    #[allow(clippy::type_complexity)]
-    fn __reduce__<'py>(
-        &self,
-        py: Python<'py>,
-    ) -> PyResult<(Bound<'py, PyAny>, ([f64; 7], [f64; 6], [i32; 6]))> {
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, OpwState)> {
         let f = py.import("hmd._hmd")?.getattr("_opw_arm_from_state")?;
         let p = self.inner.parameters();
         Ok((
