@@ -1,5 +1,5 @@
-"""The README's Python snippet runs and prints the numbers the README shows (which are
-Fig. 2 and Table 1 of the paper)."""
+"""The README's Python snippets run and print the numbers the README shows: Fig. 2 and
+Table 1 of the paper; for the OPW arm, the input joint jets of examples/ recovered."""
 
 import contextlib
 import io
@@ -7,6 +7,7 @@ import pathlib
 import re
 
 import numpy as np
+import pytest
 
 README = pathlib.Path(__file__).resolve().parents[1] / "README.md"
 NUMBER = re.compile(r"-?\d+\.?\d*(?:e[+-]?\d+)?|True|False")
@@ -20,13 +21,15 @@ def tokens(text):
     return NUMBER.findall(text)
 
 
-def test_readme_snippet_prints_what_the_readme_shows():
-    code, shown = blocks("python")[0], blocks("text")[0]
+@pytest.mark.parametrize("block", [0, 1])
+def test_readme_snippet_prints_what_the_readme_shows(block, monkeypatch):
+    code, shown = blocks("python")[block], blocks("text")[block]
+    monkeypatch.chdir(README.parents[1])  # the repository root: examples/ paths
     out = io.StringIO()
     with contextlib.redirect_stdout(out), np.printoptions():
         exec(compile(code, str(README), "exec"), {})
     got, want = tokens(out.getvalue()), tokens(shown)
-    assert len(got) == len(want) > 10, (out.getvalue(), shown)
+    assert len(got) == len(want) >= 10, (out.getvalue(), shown)
     for g, w in zip(got, want):
         if w in ("True", "False"):
             assert g == w

@@ -3,6 +3,7 @@ root package's hmd::files, the parser of the hmd command), compared with the fil
 values read here with tomllib; errors name the file, line and column."""
 
 import math
+import re
 import numpy as np
 import pytest
 
@@ -49,7 +50,7 @@ def test_load_robot_matches_the_file(path):
 @pytest.mark.parametrize("path", OTHERS, ids=lambda p: p.name)
 def test_other_tomls_are_value_errors_with_position(path):
     # The trajectory path files of examples/ are not robots.
-    with pytest.raises(ValueError, match=rf"^{path}:\d+:\d+: "):
+    with pytest.raises(ValueError, match=rf"^{re.escape(str(path))}:\d+:\d+: "):
         hmd.load_robot(path)
 
 
