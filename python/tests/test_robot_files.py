@@ -4,6 +4,7 @@ values read here with tomllib; errors name the file, line and column."""
 
 import math
 import re
+
 import numpy as np
 import pytest
 
