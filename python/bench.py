@@ -6,13 +6,17 @@
 - against a pure NumPy approach: a vectorized closed-form order-0 IK (dual numbers,
   Algorithm 1 at order 0, written here) at t - h, t, t + h and central differences for
   the joint velocity and acceleration; its accuracy is reported next to the HMD order-2
-  solution's.
+  solution's;
 
-Usage: python bench.py [--n 100000] [--order 3] [--repeats 5]
+and of OpwArm.ik (all 8 branches) for the same number of targets of an OPW arm
+(default the KUKA KR6 R700 sixx of examples/), called once on the whole batch.
+
+Usage: python bench.py [--n 100000] [--order 3] [--repeats 5] [--opw ROBOT.toml]
 """
 
 import argparse
 import math
+import pathlib
 import platform
 import time
 
@@ -114,6 +118,8 @@ def main():
     ap.add_argument("--order", type=int, default=3)
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--single", type=int, default=20_000, help="targets for the one-call-per-target timing")
+    ap.add_argument("--opw", default=str(pathlib.Path(__file__).resolve().parent.parent / "examples" / "kuka_kr6_r700_sixx.toml"),
+                    help="OPW robot TOML for the OpwArm.ik timing")
     args = ap.parse_args()
     n, k = args.n, args.order + 1
     rng = np.random.default_rng(1)
@@ -181,6 +187,17 @@ def main():
     print(f"                                       {t_np:8.3f} us/target  (h = {h:g}; error median {e_fd[0]:.1e}, 99% {e_fd[1]:.1e})")
     print(f"  chain.ik, order 2 (same rates, exact)  {t_py2:6.3f} us/target  (error median {e_hmd[0]:.1e}, 99% {e_hmd[1]:.1e})")
     print(f"  hmd order 2 is {t_np / t_py2:.1f}x faster than the NumPy finite differences")
+
+    # An OPW arm, all 8 branches: joint jets (du = 0), their targets by forward kinematics.
+    arm = hmd.load_robot(args.opw)
+    qo = rng.uniform(-1, 1, size=(n, 6, 2, k))
+    qo[:, :, 1] = 0.0
+    qo[:, :, 0, 0] *= math.pi
+    to = np.ascontiguousarray(arm.fk(qo))
+    t_opw = best_of(lambda: arm.ik(to), args.repeats) * us
+    t_opw_nc = best_of(lambda: arm.ik(to, check=False), args.repeats) * us
+    print(f"  OpwArm.ik(batch), 8 branches ({pathlib.Path(args.opw).stem})")
+    print(f"                                       {t_opw:8.3f} us/target  (check=False: {t_opw_nc:.3f})")
 
 
 if __name__ == "__main__":
