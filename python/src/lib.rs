@@ -1,11 +1,14 @@
-//! Python bindings of `hmd-runtime`: lines, 3C chains, and the closed-form inverse and
-//! forward kinematics on the hyper-state over NumPy arrays of any batch shape.
+//! Python bindings of `hmd-runtime`: lines, 3C chains, OPW arms ([`opw`]), and the
+//! closed-form inverse and forward kinematics on the hyper-state over NumPy arrays of any
+//! batch shape; robot files through the root package's `hmd::files` (`load_robot`).
 //!
 //! Array layouts (DESIGN.md), K = order + 1 Taylor coefficients:
 //! - a target (dual tensor): `[..., 3, 3, 2, K]` (row, column, re/du, coefficient);
 //! - joints of one branch: `[..., 3, 2, K]` (joint, re = angle / du = translation, coefficient);
 //! - IK output: joints `[..., 2, 3, 2, K]` (branch 0 the paper's primary solution) and
 //!   status `[..., 2]` (`uint32`, DESIGN.md bits);
+//! - OPW arms: joints `[..., 6, 2, K]`, IK output joints `[..., 8, 6, 2, K]` and status
+//!   `[..., 8]` (branch slots of `hmd_runtime::OpwArm`);
 //! - pose derivatives: `[..., K, 4, 4]` (`g, g', g'', ...`, homogeneous matrices).
 //!
 //! Every loop runs over flat contiguous `f64` buffers with the GIL released (taken back
