@@ -186,7 +186,7 @@ def test_gil_is_released_during_ik():
 
     arm = hmd.load_robot(EXAMPLES / "kuka_kr6_r700_sixx.toml")
     rng = np.random.default_rng(9)
-    targets = np.concatenate([arm.fk(random_opw_joints(rng, 4, 1000))] * 20)
+    targets = np.concatenate([arm.fk(random_opw_joints(rng, 9, 1000))] * 20)  # 2e4 order-8 targets
     window = {}
 
     def work():
