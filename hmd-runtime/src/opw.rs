@@ -721,6 +721,10 @@ impl OpwArm<f64> {
             });
         }
         let offsets = offsets.map(|o| {
+            // In range: kept exactly (wrapping -0.1 would move it by an ulp of 2 pi).
+            if o > -PI && o <= PI {
+                return o;
+            }
             let w = f64_fns::rem_euclid(o, 2.0 * PI);
             if w > PI {
                 w - 2.0 * PI

@@ -645,3 +645,19 @@ fn flat_angle_layout() {
     let e = raw.angles_to_flat(&mut [0.0; 95]).unwrap_err();
     assert_eq!((e.expected, e.found), (96, 95));
 }
+
+/// Offsets already in (-pi, pi] are kept bit for bit; others are wrapped into it.
+#[test]
+fn offsets_in_range_are_kept_exactly() {
+    let good = published()[0].p;
+    let offsets = [-0.1, PI, -PI, 4.0, -4.0, 7.0];
+    let a = OpwArm::new(good, offsets, [1; 6]).unwrap();
+    let o = a.offsets();
+    assert_eq!((o[0], o[1]), (-0.1, PI));
+    // -pi and the out-of-range values are wrapped: the same angle, in (-pi, pi].
+    for (w, x) in o.iter().zip(offsets).skip(2) {
+        assert!(*w > -PI && *w <= PI, "{x} -> {w}");
+        let turns = (x - w) / (2.0 * PI);
+        assert!((turns - turns.round()).abs() < 1e-12, "{x} -> {w}");
+    }
+}
