@@ -152,7 +152,7 @@ pub(crate) fn check_params(kernel: &Kernel) -> Result<(), CodegenError> {
 
 /// Exact round-trip C literal of a constant in `real`: a double, or for `F32` the
 /// constant (folded in double) rounded once to float, with the `F` suffix.
-fn literal(x: f64, real: ScalarType) -> String {
+pub(crate) fn literal(x: f64, real: ScalarType) -> String {
     if real == ScalarType::F32 {
         let f = x as f32;
         return if f.is_nan() {
@@ -243,6 +243,39 @@ fn c_params(kernel: &Kernel, restrict: &str) -> String {
     }
 }
 
+/// Which parameters the kernel reads (outputs: false).
+pub(crate) fn c_params_used(kernel: &Kernel) -> Vec<bool> {
+    let g = kernel.graph();
+    let mut u = vec![false; kernel.params().len()];
+    for &id in &kernel.schedule() {
+        if let Node::Input(n) = g.node(id) {
+            let arr = &g.inputs()[n as usize].array;
+            if let Some(i) = kernel.params().iter().position(|p| p.name() == arr) {
+                u[i] = true;
+            }
+        }
+    }
+    u
+}
+
+/// Which nodes are read as numbers, by an operation or a value store (a flag read only by
+/// status words stays an integer).
+pub(crate) fn doubles_read(kernel: &Kernel) -> Vec<bool> {
+    let g = kernel.graph();
+    let mut as_double = vec![false; g.len()];
+    for &id in &kernel.schedule() {
+        for a in g.node(id).args() {
+            as_double[a.index()] = true;
+        }
+    }
+    for s in kernel.stores().iter().flatten() {
+        if let Store::Value(v) = s {
+            as_double[v.index()] = true;
+        }
+    }
+    as_double
+}
+
 /// Writes the definition of `name`: `attrs` (e.g. `P_FUNC`, may be empty) and `linkage`
 /// (e.g. `static inline`, may be empty) before `void`.
 fn write_fn(
@@ -318,35 +351,12 @@ fn write_fn(
     w.line("{");
     w.push_indent(4);
     // Unused inputs would trip -Wunused-parameter.
-    let used: Vec<bool> = {
-        let mut u = vec![false; kernel.params().len()];
-        for &id in &schedule {
-            if let Node::Input(n) = g.node(id) {
-                let arr = &g.inputs()[n as usize].array;
-                if let Some(i) = kernel.params().iter().position(|p| p.name() == arr) {
-                    u[i] = true;
-                }
-            }
-        }
-        u
-    };
-    for (p, u) in kernel.params().iter().zip(&used) {
-        if !u && !matches!(p, Param::Output { .. }) {
+    for (p, used) in kernel.params().iter().zip(c_params_used(kernel)) {
+        if !used && !matches!(p, Param::Output { .. }) {
             w.line(&format!("(void){};", p.name()));
         }
     }
-    // Which nodes are read as doubles (a flag read only by status words stays an int).
-    let mut as_double = vec![false; g.len()];
-    for &id in &schedule {
-        for a in g.node(id).args() {
-            as_double[a.index()] = true;
-        }
-    }
-    for s in stores.iter().flatten() {
-        if let Store::Value(v) = s {
-            as_double[v.index()] = true;
-        }
-    }
+    let as_double = doubles_read(kernel);
     let temps = kernel.temp_numbers();
     for &id in &schedule {
         let node = g.node(id);
@@ -542,6 +552,9 @@ pub(crate) fn header(spec: &KernelSpec, prefix: &str) -> Result<String, CodegenE
     for l in dispatch_macro(&up) {
         w.line(&l);
     }
+    for l in crate::c_lanes::lanes_macro(&up) {
+        w.line(&l);
+    }
     w.blank();
     let mut defs: Vec<(String, String)> = vec![
         ("ORDER".into(), spec.order.to_string()),
@@ -620,6 +633,12 @@ pub(crate) fn header(spec: &KernelSpec, prefix: &str) -> Result<String, CodegenE
     w.line("extern \"C\" {");
     w.line("#endif");
     w.blank();
+    w.line(&format!("#if {up}_LANES"));
+    for (width, _) in crate::c_lanes::WIDTHS {
+        crate::c_lanes::write_helpers(&mut w, &up, spec.scalar, width);
+    }
+    w.line("#endif");
+    w.blank();
     for (sig, kernel) in sigs.iter().zip(&kernels) {
         let name = format!("{prefix}_{}", sig.kind().c_suffix());
         debug_assert_eq!(
@@ -668,16 +687,69 @@ pub(crate) fn header(spec: &KernelSpec, prefix: &str) -> Result<String, CodegenE
                     }
                 })
                 .collect();
+            let lanes = crate::c_lanes::has_lanes(kernel);
+            if lanes {
+                w.line(&format!("#if {up}_LANES"));
+                for (width, target) in crate::c_lanes::WIDTHS {
+                    let (lanes_fn, block_fn) = (
+                        format!("{name}_lanes{width}"),
+                        format!("{name}_block{width}"),
+                    );
+                    w.line(&format!(
+                        "/* The body of {name} on {width} items at once (vector lanes). */"
+                    ));
+                    crate::c_lanes::write_lanes_fn(
+                        &mut w, kernel, sig, &lanes_fn, &up, &func, width,
+                    );
+                    w.blank();
+                    w.line(&format!(
+                        "/* m items (1 to {width}) of {name}_many's buffers through {lanes_fn}. */"
+                    ));
+                    crate::c_lanes::write_block_fn(
+                        &mut w, sig, &block_fn, &lanes_fn, &up, &func, &rm, width, target,
+                    );
+                    w.blank();
+                }
+                w.line("#endif");
+                w.blank();
+            }
             w.line(&format!("/* {} */", batch_doc(sig, &up)));
+            // With lanes the batch dispatches by width itself; without, it loops over the
+            // (dispatched) single call.
             w.line(&format!(
-                "{func} {linkage} {dispatch} void {name}_many({})",
+                "{func} {linkage} void {name}_many({})",
                 sig.c_batch_params(&rm)
             ));
             w.line("{");
             w.line("    size_t i;");
+            let loop_over = |w: &mut Writer, width: usize, indent: &str| {
+                w.line(&format!("{indent}for (i = 0; i < n; i += {width}) {{"));
+                w.line(&format!(
+                    "{indent}    {name}_block{width}(n - i < {width} ? n - i : {width}, {});",
+                    args.join(", ")
+                ));
+                w.line(&format!("{indent}}}"));
+            };
+            if lanes {
+                w.line(&format!("#if {up}_LANES && {up}_LANES_X86"));
+                w.line("    if (__builtin_cpu_supports(\"avx512f\") && __builtin_cpu_supports(\"avx512dq\") &&");
+                w.line("        __builtin_cpu_supports(\"avx512vl\") && __builtin_cpu_supports(\"avx512bw\")) {");
+                loop_over(&mut w, 8, "        ");
+                w.line("    } else if (__builtin_cpu_supports(\"avx2\") && __builtin_cpu_supports(\"fma\")) {");
+                loop_over(&mut w, 4, "        ");
+                w.line("    } else {");
+                loop_over(&mut w, 2, "        ");
+                w.line("    }");
+                w.line(&format!("#elif {up}_LANES"));
+                loop_over(&mut w, 2, "    ");
+                w.line("#else");
+            }
             w.line("    for (i = 0; i < n; ++i) {");
-            w.line(&format!("        {body}({});", args.join(", ")));
+            w.line(&format!("        {name}({});", args.join(", ")));
             w.line("    }");
+            if lanes {
+                w.line("#endif");
+            }
             w.line("}");
             w.blank();
         }

@@ -159,6 +159,7 @@
 
 pub mod abi;
 mod c;
+mod c_lanes;
 pub mod ir;
 mod kernels;
 mod rust;

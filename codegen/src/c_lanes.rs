@@ -1,0 +1,437 @@
+//! The lanes form of the C batch entry points: the straight-line body of a kernel run on
+//! several items at once in GCC/Clang vector-extension types (8, 4 or 2 lanes, see
+//! [`WIDTHS`]), the items transposed in blocks (array of structures to lanes and back).
+//!
+//! Every operation keeps the single call's semantics lane by lane, so a batch item equals
+//! the single call: `+ - * /`, negation, comparisons, `fabs`, `fmax`/`fmin` (NaN operands
+//! as C's) and the bit-mask select are vector operations; `sqrt`, `sin`, `cos`, `atan2`,
+//! `exp`, `log` call the C library once per lane (they are a few dozen of the thousands of
+//! operations of a kernel). Each `P_DISPATCH` copy lowers the vectors to its widest
+//! registers: one AVX-512 register per value, two AVX2 or four SSE2 ones.
+
+use crate::abi::{c_scalar, AbiParam, Role, Signature};
+use crate::c::{c_params_used, doubles_read, literal};
+use crate::ir::{c_f32, fill, Id, Node, Spelling};
+use crate::sym::{Kernel, Param, ScalarType, Store};
+use crate::writer::Writer;
+
+/// Whether `kernel` has a lanes form: its outputs are of its own real type or status words,
+/// and it reads arrays only.
+pub(crate) fn has_lanes(kernel: &Kernel) -> bool {
+    kernel.params().iter().all(|p| match p {
+        Param::InputArray { .. } => true,
+        Param::InputScalar { .. } => false,
+        Param::Output { ty, .. } => *ty == kernel.real() || *ty == ScalarType::U32,
+    })
+}
+
+/// The `P_LANES` switch and the `P_TARGET_V4` / `P_TARGET_V3` attributes of the widths.
+pub(crate) fn lanes_macro(up: &str) -> Vec<String> {
+    let l = format!("{up}_LANES");
+    vec![
+        format!("/* {l}: the batch entry points run the body on several items at once in GCC/Clang vector"),
+        " * types, the items transposed in blocks: on x86-64, 8 lanes compiled for x86-64-v4 (AVX-512) when".into(),
+        " * the CPU has it (checked on each call, __builtin_cpu_supports), else 4 lanes for x86-64-v3 (AVX2".into(),
+        " * + FMA), else 2 (SSE2); elsewhere 2 lanes (NEON). Define {up}_NO_LANES (or {l} as 0) for a loop".into(),
+        " * over the single call. Either way item i equals the single call on it to a few ulps (the vector".into(),
+        " * sin, cos and atan2 are the kernel's own, within 2 ulps of glibc's; status words identical". into(),
+        " * except where a rounding difference crosses a threshold). */".into(),
+        format!("#ifndef {l}"),
+        format!("#if !defined({up}_NO_LANES) && !defined(__CUDACC__) && \\"),
+        "    (defined(__clang__) || (defined(__GNUC__) && __GNUC__ >= 9))".into(),
+        format!("#define {l} 1"),
+        "#else".into(),
+        format!("#define {l} 0"),
+        "#endif".into(),
+        "#endif".into(),
+        format!("#if {l} && defined(__x86_64__) && !defined({up}_NO_DISPATCH) && \\"),
+        "    ((defined(__clang__) && __clang_major__ >= 14) || (!defined(__clang__) && __GNUC__ >= 12))".into(),
+        format!("#define {up}_LANES_X86 1"),
+        format!("#define {up}_TARGET_V4 __attribute__((target(\"arch=x86-64-v4\")))"),
+        format!("#define {up}_TARGET_V3 __attribute__((target(\"arch=x86-64-v3\")))"),
+        "#else".into(),
+        format!("#define {up}_LANES_X86 0"),
+        format!("#define {up}_TARGET_V4"),
+        format!("#define {up}_TARGET_V3"),
+        "#endif".into(),
+    ]
+}
+
+/// The widths written (lanes per vector) and the instruction set each is compiled for:
+/// `P_TARGET_V4` (AVX-512) for 8, `P_TARGET_V3` (AVX2 + FMA) for 4, the baseline for 2.
+pub(crate) const WIDTHS: [(usize, &str); 3] = [(8, "TARGET_V4"), (4, "TARGET_V3"), (2, "")];
+
+/// The name prefix of width `width`'s types and helpers (`P8` for `P_`).
+pub(crate) fn width_prefix(up: &str, width: usize) -> String {
+    format!("{up}{width}")
+}
+
+/// The vector types and helpers of one width, written once per header inside `#if P_LANES`.
+pub(crate) fn write_helpers(w: &mut Writer, up: &str, real: ScalarType, width: usize) {
+    let f32 = real == ScalarType::F32;
+    let (s, m, bytes) = if f32 {
+        ("float", "int32_t", 4 * width)
+    } else {
+        ("double", "int64_t", 8 * width)
+    };
+    let wp = width_prefix(up, width);
+    let (v, mk) = (format!("{wp}_v"), format!("{wp}_m"));
+    w.line(&format!(
+        "/* {width} lanes of {s} and their masks (-1 true, 0 false; flags 1 or 0). */"
+    ));
+    w.line(&format!(
+        "typedef {s} {v} __attribute__((vector_size({bytes})));"
+    ));
+    w.line(&format!(
+        "typedef {m} {mk} __attribute__((vector_size({bytes})));"
+    ));
+    // Macros, not functions: no vector crosses a call (GCC warns, -Wpsabi, that passing
+    // 64-byte vectors by value depends on the instruction set), and operands are pure.
+    let all = vec!["(x)"; width].join(", ");
+    w.line(&format!("#define {wp}_vsplat(x) (({v}){{{all}}})"));
+    w.line(&format!("#define {wp}_msplat(x) (({mk}){{{all}}})"));
+    w.line(&format!(
+        "#define {wp}_vsel(c, a, b) (({v})((({mk})(a) & (c)) | (({mk})(b) & ~(c))))"
+    ));
+    w.line(&format!(
+        "#define {wp}_vabs(a) (({v})(({mk})(a) & ~({mk}){wp}_vsplat(-0.0{})))",
+        if f32 { "F" } else { "" }
+    ));
+    if !f32 {
+        let text = VECTOR_MATH_F64
+            .replace("W_N", &width.to_string())
+            .replace("W_", &format!("{wp}_"))
+            .replace("P_", &format!("{up}_"));
+        for line in text.lines() {
+            w.line(line);
+        }
+    }
+    // C's fmax/fmin: a NaN operand yields the other one.
+    w.line(&format!(
+        "#define {wp}_vmax(a, b) {wp}_vsel(({mk})((a) != (a)), (b), {wp}_vsel(({mk})((b) > (a)), (b), (a)))"
+    ));
+    w.line(&format!(
+        "#define {wp}_vmin(a, b) {wp}_vsel(({mk})((a) != (a)), (b), {wp}_vsel(({mk})((b) < (a)), (b), (a)))"
+    ));
+    w.blank();
+}
+
+/// The vector spelling of an operation, `$i` the operands (vectors).
+fn vector_spelling(node: &Node, wp: &str, f32: bool) -> Option<String> {
+    Some(match node {
+        Node::Add(..) => "$0 + $1".into(),
+        Node::Sub(..) => "$0 - $1".into(),
+        Node::Mul(..) => "$0 * $1".into(),
+        Node::Div(..) => "$0 / $1".into(),
+        Node::Neg(..) => "-$0".into(),
+        // Per lane (`LANEWISE`: the caller writes a loop over the lanes).
+        Node::Sqrt(..) => "LANEWISE sqrt($0[l])".into(),
+        Node::Sin(..) if !f32 => format!("CALL {wp}_vsincos(&T, &unused, &a0)"),
+        Node::Cos(..) if !f32 => format!("CALL {wp}_vsincos(&unused, &T, &a0)"),
+        Node::Atan2(..) if !f32 => format!("CALL {wp}_vatan2(&T, &a0, &a1)"),
+        Node::Sin(..) => "LANEWISE sin($0[l])".into(),
+        Node::Cos(..) => "LANEWISE cos($0[l])".into(),
+        Node::Atan2(..) => "LANEWISE atan2($0[l], $1[l])".into(),
+        Node::Exp(..) => "LANEWISE exp($0[l])".into(),
+        Node::Ln(..) => "LANEWISE log($0[l])".into(),
+        Node::Abs(..) => format!("{wp}_vabs($0)"),
+        Node::Max(..) => format!("{wp}_vmax($0, $1)"),
+        Node::Min(..) => format!("{wp}_vmin($0, $1)"),
+        // Comparisons give -1 (true) or 0 in the mask type; negated: the flag, 1 or 0.
+        Node::Lt(..) => format!("-({wp}_m)($0 < $1)"),
+        Node::Le(..) => format!("-({wp}_m)($0 <= $1)"),
+        Node::Select(..) => format!("{wp}_vsel(({wp}_m)($0 != {wp}_vsplat(0)), $1, $2)"),
+        // The scalar spelling's bound, in the kernel's precision (BOUND set by the caller).
+        Node::Finite(..) => format!("-({wp}_m)({wp}_vabs($0) <= {wp}_vsplat(BOUND))"),
+        Node::Const(_) | Node::Input(_) => return None,
+    })
+}
+
+/// Branch-free vector `sin`, `cos` and `atan2` in double precision (`P_` stands for the
+/// prefix): fdlibm's kernels on a three-part Cody-Waite reduction by pi/2, exact for
+/// |x| < 2^20 pi/2 (other lanes, and NaN or infinite ones, call libm), and Cephes'
+/// rational `atan` (|t| <= 0.66, else pi/4 + atan((t - 1) / (t + 1))) with the quadrant fixed by
+/// masks. Accuracy against glibc: `codegen/tests/c_lanes_math.rs`.
+const VECTOR_MATH_F64: &str = r#"static inline P_ALWAYS_INLINE void W_vsincos(W_v *s, W_v *c, const W_v *xp)
+{
+    const W_v x = *xp;
+    const W_v shift = W_vsplat(6755399441055744.0);
+    const W_v kd = (x * W_vsplat(6.36619772367581382433e-01) + shift) - shift;
+    const W_v r = ((x - kd * W_vsplat(1.57079632673412561417e+00)) - kd * W_vsplat(6.07710050630396597660e-11)) - kd * W_vsplat(2.02226624871116645580e-21);
+    const W_v z = r * r;
+    const W_v ps = W_vsplat(8.33333333332248946124e-03) + z * (W_vsplat(-1.98412698298579493134e-04) + z * (W_vsplat(2.75573137070700676789e-06) + z * (W_vsplat(-2.50507602534068634195e-08) + z * W_vsplat(1.58969099521155010221e-10))));
+    const W_v sr = r + (z * r) * (W_vsplat(-1.66666666666666324348e-01) + z * ps);
+    const W_v pc = z * (W_vsplat(4.16666666666666019037e-02) + z * (W_vsplat(-1.38888888888741095749e-03) + z * (W_vsplat(2.48015872894767294178e-05) + z * (W_vsplat(-2.75573143513906633035e-07) + z * (W_vsplat(2.08757232129817482790e-09) + z * W_vsplat(-1.13596475577881948265e-11))))));
+    const W_v hz = W_vsplat(0.5) * z;
+    const W_v w = W_vsplat(1.0) - hz;
+    const W_v cr = w + (((W_vsplat(1.0) - w) - hz) + z * pc);
+    const W_m q = __builtin_convertvector(kd, W_m);
+    const W_m one = W_msplat(1);
+    const W_m odd = -(q & one);
+    const W_m sign_bit = (W_m)W_vsplat(-0.0);
+    const W_m s_neg = -((q >> one) & one) & sign_bit;
+    const W_m c_neg = -(((q + one) >> one) & one) & sign_bit;
+    W_v so = (W_v)((W_m)W_vsel(odd, cr, sr) ^ s_neg);
+    W_v co = (W_v)((W_m)W_vsel(odd, sr, cr) ^ c_neg);
+    const W_m big = ~(W_m)(W_vabs(x) <= W_vsplat(1647099.0));
+    int l;
+    for (l = 0; l < W_N; ++l) {
+        if (big[l]) {
+            so[l] = sin(x[l]);
+            co[l] = cos(x[l]);
+        }
+    }
+    *s = so;
+    *c = co;
+}
+
+static inline P_ALWAYS_INLINE void W_vatan2(W_v *out, const W_v *yp, const W_v *xp)
+{
+    const W_v y = *yp, x = *xp;
+    const W_v ax = W_vabs(x), ay = W_vabs(y);
+    const W_m swap = (W_m)(ay > ax);
+    const W_v num = W_vsel(swap, ax, ay), den = W_vsel(swap, ay, ax);
+    /* 0/0 -> 0 (atan2 of zeros), inf/inf -> 1 (pi/4). */
+    W_v t = num / den;
+    t = W_vsel((W_m)(den == W_vsplat(0.0)), W_vsplat(0.0), t);
+    t = W_vsel((W_m)(num == W_vsplat(HUGE_VAL)), W_vsplat(1.0), t);
+    /* t in [0, 1]: above tan(pi/8), atan(t) = pi/4 + atan((t - 1) / (t + 1)). */
+    const W_m hi = (W_m)(t > W_vsplat(0.66));
+    const W_v u = W_vsel(hi, (t - W_vsplat(1.0)) / (t + W_vsplat(1.0)), t);
+    const W_v z = u * u;
+    const W_v pn = (((W_vsplat(-8.750608600031904122785e-01) * z + W_vsplat(-1.615753718733365076637e+01)) * z + W_vsplat(-7.500855792314704667340e+01)) * z + W_vsplat(-1.228866684490136173410e+02)) * z + W_vsplat(-6.485021904942025371773e+01);
+    const W_v pd = ((((z + W_vsplat(2.485846490142306297962e+01)) * z + W_vsplat(1.650270098316988542046e+02)) * z + W_vsplat(4.328810604912902668951e+02)) * z + W_vsplat(4.853903996359136964868e+02)) * z + W_vsplat(1.945506571482613964425e+02);
+    const W_v at = u + u * (z * pn / pd);
+    W_v a = W_vsel(hi, W_vsplat(7.85398163397448278999e-01) + (at + W_vsplat(3.061616997868382943065e-17)), at);
+    /* Undo the swap, then the quadrant of x, then the sign of y. */
+    a = W_vsel(swap, (W_vsplat(1.57079632679489655800e+00) - a) + W_vsplat(6.123233995736765886130e-17), a);
+    const W_m xneg = (W_m)(x < W_vsplat(0.0)) | ((W_m)(x == W_vsplat(0.0)) & ((W_m)x >> W_msplat(63)));
+    a = W_vsel(xneg, (W_vsplat(3.14159265358979311600e+00) - a) + W_vsplat(1.224646799147353177226e-16), a);
+    a = (W_v)((W_m)a | ((W_m)y & (W_m)W_vsplat(-0.0)));
+    /* NaN in, NaN out. */
+    *out = W_vsel((W_m)((x != x) | (y != y)), x + y, a);
+}
+"#;
+
+/// Writes `name(...)`: the body of `kernel` on vectors. Per-item inputs are arrays of
+/// vectors (`const P_v *target`, element e of every lane in `target[e]`), shared ones
+/// (runtime axes) the single call's scalars; outputs are arrays of vectors (status words
+/// as mask-type vectors).
+pub(crate) fn write_lanes_fn(
+    w: &mut Writer,
+    kernel: &Kernel,
+    sig: &Signature,
+    name: &str,
+    up: &str,
+    func: &str,
+    width: usize,
+) {
+    let g = kernel.graph();
+    let real = kernel.real();
+    let f32 = real == ScalarType::F32;
+    let wp = width_prefix(up, width);
+    let (v, mk) = (format!("{wp}_v"), format!("{wp}_m"));
+    let bound = if f32 {
+        "3.40282347e+38F"
+    } else {
+        "1.7976931348623157e308"
+    };
+    let shared: Vec<&str> = sig
+        .params()
+        .iter()
+        .filter(|p| p.shared_in_batch())
+        .map(AbiParam::name)
+        .collect();
+    let params: Vec<String> = kernel
+        .params()
+        .iter()
+        .map(|p| match p {
+            Param::InputArray { name, .. } if shared.contains(&name.as_str()) => {
+                format!("const {} *{name}", c_scalar(real))
+            }
+            Param::InputArray { name, .. } => format!("const {v} *{name}"),
+            Param::InputScalar { name } => format!("{} {name}", c_scalar(real)),
+            Param::Output { name, ty, .. } if *ty == ScalarType::U32 => {
+                format!("{mk} *{name}")
+            }
+            Param::Output { name, .. } => format!("{v} *{name}"),
+        })
+        .collect();
+    w.line(&format!(
+        "{func} static inline {up}_ALWAYS_INLINE void {name}({})",
+        params.join(", ")
+    ));
+    w.line("{");
+    w.push_indent(4);
+    w.line("int l;");
+    w.line("(void)l;");
+    for (p, used) in kernel.params().iter().zip(c_params_used(kernel)) {
+        if !used && !matches!(p, Param::Output { .. }) {
+            w.line(&format!("(void){};", p.name()));
+        }
+    }
+    let temps = kernel.temp_numbers();
+    let operand = |id: Id| -> String {
+        match g.node(id) {
+            Node::Const(b) => format!("{wp}_vsplat({})", literal(f64::from_bits(b), real)),
+            Node::Input(n) => {
+                let inp = &g.inputs()[n as usize];
+                if shared.contains(&inp.array.as_str()) {
+                    format!("{wp}_vsplat({inp})")
+                } else {
+                    inp.to_string()
+                }
+            }
+            _ => format!("t{}", temps[id.index()]),
+        }
+    };
+    let as_double = doubles_read(kernel);
+    for &id in &kernel.schedule() {
+        let node = g.node(id);
+        let (Some(info), Some(spelling)) = (node.info(), vector_spelling(&node, &wp, f32)) else {
+            continue;
+        };
+        let t = temps[id.index()];
+        let ops: Vec<String> = node.args().map(operand).collect();
+        let expr = fill(&spelling.replace("BOUND", bound), &ops);
+        let expr = if f32 { c_f32(&expr) } else { expr };
+        match info.c {
+            Spelling::Flag(_) => {
+                w.line(&format!("const {mk} c{t} = {expr};"));
+                if as_double[id.index()] {
+                    w.line(&format!(
+                        "const {v} t{t} = __builtin_convertvector(c{t}, {v});"
+                    ));
+                }
+            }
+            Spelling::Value(_) | Spelling::Select => {
+                if let Some(call) = spelling.strip_prefix("CALL ") {
+                    // Operands copied into locals, whose addresses the helper takes.
+                    let locals: Vec<String> = ops
+                        .iter()
+                        .enumerate()
+                        .map(|(i, o)| format!("const {v} a{i} = {o};"))
+                        .collect();
+                    w.line(&format!("{v} t{t};"));
+                    w.line(&format!(
+                        "{{ {v} unused; {} {}; (void)unused; }}",
+                        locals.join(" "),
+                        call.replace("&T", &format!("&t{t}"))
+                    ));
+                } else if let Some(call) = expr.strip_prefix("LANEWISE ") {
+                    w.line(&format!("{v} t{t};"));
+                    w.line(&format!("for (l = 0; l < {width}; ++l) t{t}[l] = {call};"));
+                } else {
+                    w.line(&format!("const {v} t{t} = {expr};"));
+                }
+            }
+        }
+    }
+    let outputs = kernel.params().iter().filter_map(|p| match p {
+        Param::Output { name, ty, .. } => Some((name, ty)),
+        _ => None,
+    });
+    for ((name, ty), stores) in outputs.zip(kernel.stores()) {
+        for (i, s) in stores.iter().enumerate() {
+            let x = match s {
+                Store::Value(x) if *ty == ScalarType::U32 => {
+                    format!("__builtin_convertvector({}, {mk})", operand(*x))
+                }
+                Store::Value(x) => operand(*x),
+                Store::Word(word) => word.render(
+                    |f| format!("c{}", temps[f.index()]),
+                    |n| format!("{wp}_msplat({n})"),
+                ),
+            };
+            w.line(&format!("{name}[{i}] = {x};"));
+        }
+    }
+    w.pop_indent();
+    w.line("}");
+}
+
+/// Writes the block function `name(...)`: `m` items (1 to `width`) of the batch
+/// buffers, transposed into lanes (the last item repeated in unused lanes), `lanes` run,
+/// the first `m` lanes transposed back.
+pub(crate) fn write_block_fn(
+    w: &mut Writer,
+    sig: &Signature,
+    name: &str,
+    lanes: &str,
+    up: &str,
+    func: &str,
+    restrict: &str,
+    width: usize,
+    target: &str,
+) {
+    let wp = width_prefix(up, width);
+    let (v, mk) = (format!("{wp}_v"), format!("{wp}_m"));
+    let target = if target.is_empty() {
+        String::new()
+    } else {
+        format!(" {up}_{target}")
+    };
+    // Not inlined: each width is compiled for its own instruction set.
+    w.line(&format!(
+        "{func} static{target} void {name}(size_t m, {})",
+        sig.params()
+            .iter()
+            .map(|p| p.c_batch_param(restrict))
+            .collect::<Vec<_>>()
+            .join(", ")
+    ));
+    w.line("{");
+    w.push_indent(4);
+    w.line("size_t l, e;");
+    for p in sig.batched() {
+        let ty = if p.scalar() == ScalarType::U32 {
+            &mk
+        } else {
+            &v
+        };
+        w.line(&format!("{ty} {}_l[{}];", p.name(), p.len()));
+    }
+    for p in sig.batched().filter(|p| p.role() == Role::Input) {
+        w.line(&format!("for (e = 0; e < {}; ++e) {{", p.len()));
+        w.line(&format!("    for (l = 0; l < {width}; ++l) {{"));
+        w.line(&format!(
+            "        {}_l[e][l] = {}[(l < m ? l : m - 1) * {} + e];",
+            p.name(),
+            p.batch_name(),
+            p.len()
+        ));
+        w.line("    }");
+        w.line("}");
+    }
+    let args: Vec<String> = sig
+        .params()
+        .iter()
+        .map(|p| {
+            if p.shared_in_batch() {
+                p.name().to_string()
+            } else {
+                format!("{}_l", p.name())
+            }
+        })
+        .collect();
+    w.line(&format!("{lanes}({});", args.join(", ")));
+    for p in sig.batched().filter(|p| p.role() == Role::Output) {
+        let cast = if p.scalar() == ScalarType::U32 {
+            "(uint32_t)"
+        } else {
+            ""
+        };
+        w.line("for (l = 0; l < m; ++l) {");
+        w.line(&format!("    for (e = 0; e < {}; ++e) {{", p.len()));
+        w.line(&format!(
+            "        {}[l * {} + e] = {cast}{}_l[e][l];",
+            p.batch_name(),
+            p.len(),
+            p.name()
+        ));
+        w.line("    }");
+        w.line("}");
+    }
+    w.pop_indent();
+    w.line("}");
+}
