@@ -110,7 +110,7 @@ pub fn emit_rust(robot: &Path, order: usize, axes: (bool, &str), out: Option<&Pa
 pub fn stats(robot: &Path, order: Option<usize>) -> CliResult {
     let robot = Robot::from_file(robot)?;
     let text = match order {
-        None => op_count_table(&robot.name, robot.lines, 0..=4)?,
+        None => op_count_table(&crate::escape(&robot.name), robot.lines, 0..=4)?,
         Some(n) => {
             let c = op_counts(&spec(&robot, n, false))?;
             let r = op_counts(&spec(&robot, n, true))?;
@@ -122,7 +122,7 @@ pub fn stats(robot: &Path, order: Option<usize>) -> CliResult {
                  fk, traced generic code:        {}\n\
                  fk, emitted (constant axes):    {}\n\
                  fk, emitted (runtime axes):     {}\n",
-                robot.name,
+                crate::escape(&robot.name),
                 n + 1,
                 c.ik_before,
                 c.ik_after,

@@ -5,6 +5,13 @@ use crate::output::{print, CliResult};
 use hmd::files::{import_urdf, FileError, OpwRobot, UrdfImport, URDF_FK_SAMPLES};
 use std::path::Path;
 
+/// The joint names, control characters escaped, joined by `, `.
+fn joint_names(imp: &UrdfImport) -> String {
+    let names: Vec<String> = imp.joint_names.iter().map(|n| crate::escape(n)).collect();
+    names.join(", ")
+}
+
+/// `file` is shown as given (control characters escaped by the caller).
 fn report(imp: &UrdfImport, file: &str) -> String {
     let r = &imp.residual;
     let p = &imp.robot.parameters;
@@ -13,7 +20,7 @@ fn report(imp: &UrdfImport, file: &str) -> String {
         imp.robot.name,
         imp.base_link,
         imp.tip_link,
-        imp.joint_names.join(", ")
+        joint_names(imp)
     );
     s.push_str(&format!(
         "OPW fit [m]: a1 = {:.9}, a2 = {:.9}, b = {:.9}, c1 = {:.9}, c2 = {:.9}, c3 = {:.9}, c4 = {:.9}\n",
@@ -30,12 +37,14 @@ fn report(imp: &UrdfImport, file: &str) -> String {
         s.push_str(&format!(
             "  joint {} ({}): {d:.3e} m, {a:.3e} rad\n",
             k + 1,
-            imp.joint_names[k]
+            crate::escape(&imp.joint_names[k])
         ));
     }
     s.push_str(&format!(
         "  flange ({}): {:.3e} m, {:.3e} rad\n",
-        imp.tip_link, r.tip.0, r.tip.1
+        crate::escape(&imp.tip_link),
+        r.tip.0,
+        r.tip.1
     ));
     s.push_str(&format!(
         "Forward kinematics, fitted arm vs the URDF's transforms, {URDF_FK_SAMPLES} random joint sets: \
@@ -59,7 +68,7 @@ fn toml_of(imp: &UrdfImport, file: &str) -> String {
          # flange, and forward kinematics at {URDF_FK_SAMPLES} random joint sets).\n",
         imp.base_link,
         imp.tip_link,
-        imp.joint_names.join(", "),
+        joint_names(imp),
         r.max_distance(),
         r.max_angle()
     );
@@ -85,9 +94,10 @@ pub fn run(
         )
         .into());
     }
-    let file = urdf.display().to_string();
+    let raw_file = urdf.display().to_string();
     let text = hmd::files::read_file(urdf)?;
-    let imp = import_urdf(&text, &file, base, tip)?;
+    let imp = import_urdf(&text, &raw_file, base, tip)?;
+    let file = crate::escape(&raw_file);
     let r = &imp.residual;
     let text_report = report(&imp, &file);
     // The report goes to stdout when the TOML goes to a file, else to stderr.

@@ -61,8 +61,8 @@ fn solve_k<const K: usize>(robot: &Robot, target: &TargetFile, json: bool) -> Cl
     }
     let mut s = format!(
         "robot {}, target {} (order {})\n\n",
-        robot.name,
-        target.file,
+        crate::escape(&robot.name),
+        crate::escape(&target.file),
         K - 1
     );
     for (b, branch) in solution.branches.iter().enumerate() {
@@ -183,8 +183,8 @@ fn fk_k<const K: usize>(robot: &RobotFile, joints: &JointsFile, json: bool) -> C
     }
     let mut s = format!(
         "robot {}, joints {} (order {})\n\n",
-        robot.name(),
-        joints.file,
+        crate::escape(robot.name()),
+        crate::escape(&joints.file),
         K - 1
     );
     s.push_str("Joints (alpha + eps0 d, Taylor coefficients):\n");
@@ -256,7 +256,11 @@ pub fn check(robot_path: &Path) -> CliResult {
     }
     let robot = Robot::parse_lines(&text, &name)?;
     let l = robot.lines;
-    let mut s = format!("robot {} ({name})\n", robot.name);
+    let mut s = format!(
+        "robot {} ({})\n",
+        crate::escape(&robot.name),
+        crate::escape(&name)
+    );
     s.push_str("Joint lines (unit direction + eps0 moment), each valid:\n");
     for (i, line) in l.iter().enumerate() {
         s.push_str(&format!(

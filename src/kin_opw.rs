@@ -239,8 +239,8 @@ pub fn solve_k<const K: usize>(robot: &OpwRobot, target: &TargetFile, json: bool
     }
     let mut s = format!(
         "robot {} (OPW arm), target {} (order {})\n\n",
-        robot.name,
-        target.file,
+        crate::escape(&robot.name),
+        crate::escape(&target.file),
         K - 1
     );
     for (slot, b) in solution.branches.iter().enumerate() {
@@ -292,8 +292,9 @@ pub fn fk_state<const K: usize>(
 pub fn check(robot: &OpwRobot, name: &str) -> CliResult {
     let p = &robot.parameters;
     let mut s = format!(
-        "robot {} ({name}): OPW arm (6R, spherical wrist)\n",
-        robot.name
+        "robot {} ({}): OPW arm (6R, spherical wrist)\n",
+        crate::escape(&robot.name),
+        crate::escape(name)
     );
     s.push_str(&format!(
         "Lengths [m]: a1 = {}, a2 = {}, b = {}, c1 = {}, c2 = {}, c3 = {}, c4 = {}\n",
@@ -309,7 +310,7 @@ pub fn check(robot: &OpwRobot, name: &str) -> CliResult {
         Err(e) => {
             s.push_str(&format!("FAIL: {e}\n"));
             print(&s)?;
-            eprintln!("hmd: error: {name}: {e}");
+            eprintln!("hmd: error: {}: {e}", crate::escape(name));
             return Ok(crate::output::EXIT_BAD_INPUT);
         }
     };

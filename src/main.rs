@@ -15,6 +15,7 @@ mod kin_opw;
 mod output;
 mod plot;
 mod trajectory;
+mod trajectory_opw;
 
 pub(crate) use hmd::files::escape_control as escape;
 use output::{exit_code, EXIT_USAGE};
@@ -34,7 +35,7 @@ Input files are read up to 16 MiB; every number in them is at most 1e100 in magn
 --out FILE is written atomically (a temporary file, then a rename), never over an input \
 file of the command; --out - is stdout.\n\n\
 Exit status: 0 success; 2 no valid branch (solve) or a trajectory sample without one; \
-64 usage error (command line); 65 bad input file; 1 an output could not be written."
+3 a joint limit exceeded along an OPW trajectory (every sample valid); 64 usage error (command line); 65 bad input file; 1 an output could not be written."
 )]
 struct Cli {
     #[command(subcommand)]
@@ -198,13 +199,26 @@ for orders 0 to 4."
         order: Option<u64>,
     },
 
-    /// Order-3 IK along a smooth end-effector path: CSV and SVG plots.
+    /// Order-3 IK along a smooth end-effector path: CSV and SVG plots (3C chains, OPW arms).
     #[command(after_help = "Example:\n  \
-hmd trajectory --robot examples/paper_arm.toml --path examples/paper_screw_path.toml --samples 201 --out traj\n\n\
-Writes DIR/trajectory.csv (time, and per branch its status, forward-kinematics residual and, per \
-joint, alpha, alpha', alpha'', alpha''', d, d', d'', d''') and DIR/position.svg, velocity.svg, \
-acceleration.svg, jerk.svg. Branches are followed by nearest-neighbour matching of joint values \
-(angles modulo 2 pi) and angles are unwrapped, so the curves do not jump.\n\n\
+hmd trajectory --robot examples/paper_arm.toml --path examples/paper_screw_path.toml --samples 201 --out traj\n  \
+hmd trajectory --robot examples/kuka_kr6_r700_sixx.toml --path examples/kuka_kr6_path.toml --out kr6\n\n\
+3C chains: writes DIR/trajectory.csv (t, and per branch b0, b1: source (the IK branch), status, \
+valid, fk_residual, error_estimate and, per joint, alpha, alpha', alpha'', alpha''', d, d', d'', \
+d''') and DIR/position.svg, velocity.svg, acceleration.svg, jerk.svg, and error.svg (log10 of each \
+branch's estimated relative error, with the validity tolerance 1e-9 dashed). valid is 1 when every \
+status bit is set (status 15) and the forward-kinematics residual is at most 1e-6 max(1, largest \
+target coefficient), as for `hmd solve`; else 0. Branches are followed by nearest-neighbour \
+matching of joint values (angles modulo 2 pi) and angles are unwrapped, so the curves do not jump.\n\n\
+OPW arms (robot file with [opw]; the path starts from joints = [q1, .., q6] or a pose): one branch \
+slot is followed for the whole path (--branch, default the slot through the start joints, else \
+the first slot valid at t = 0); a configuration changes only through a singularity, where the \
+slot's samples are not valid. trajectory.csv: t, slot, status, valid, fk_residual, \
+arm_conditioning, wrist_conditioning, theta1 .. theta6 with _dot, _ddot, _dddot (rad, s), and \
+theta<j>_<position|velocity|acceleration|jerk>_exceeded, 1 where a valid sample is beyond the \
+robot file's [limits] (position modulo 2 pi, as `hmd solve`). Plots: position.svg .. jerk.svg \
+with the limits dashed and the samples beyond them marked, and limits.svg (|theta^(k)| / limit). \
+Exit status 2 if a sample is not valid, else 3 if a limit is exceeded, else 0.\n\n\
 A path file (see examples/paper_screw_path.toml):\n  \
 duration = 2.0                  # seconds\n  \
 time_law = \"minimum_jerk\"       # linear | cubic | quintic = minimum_jerk | septic\n  \
@@ -231,6 +245,11 @@ The pose is g(t) = S1(s(t)) ... Sm(s(t)) g0, s the time law from 0 to 1.")]
         /// created it); `-` writes only the CSV, to stdout.
         #[arg(long, value_name = "DIR")]
         out: PathBuf,
+        /// OPW arms: the branch slot to follow (0 to 7, slot = 4 shoulder + 2 elbow +
+        /// wrist); default: the slot through the path's start joints, else the first
+        /// slot valid at t = 0.
+        #[arg(long, value_name = "SLOT", value_parser = clap::value_parser!(u64).range(0..=7))]
+        branch: Option<u64>,
     },
 
     /// Import a URDF as an OPW robot file: fit the seven lengths, offsets and signs.
@@ -324,7 +343,14 @@ fn main() -> ExitCode {
             path,
             samples,
             out,
-        } => trajectory::run(&robot, &path, samples as usize, &out),
+            branch,
+        } => trajectory::run(
+            &robot,
+            &path,
+            samples as usize,
+            &out,
+            branch.map(|b| b as usize),
+        ),
         Command::ImportUrdf {
             urdf,
             out,

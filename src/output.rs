@@ -143,6 +143,9 @@ pub const EXIT_OK: u8 = 0;
 pub const EXIT_FAILURE: u8 = 1;
 /// Exit status: no valid branch (solve), or some trajectory sample without one.
 pub const EXIT_NO_VALID_BRANCH: u8 = 2;
+/// Exit status: `hmd trajectory` on an OPW arm: every sample valid, but a joint limit of
+/// the robot file (position, velocity, acceleration or jerk) exceeded somewhere.
+pub const EXIT_LIMITS_EXCEEDED: u8 = 3;
 /// Exit status: a command-line usage error (unknown option, `--order 11`, an output that
 /// would overwrite an input), as sysexits' EX_USAGE.
 pub const EXIT_USAGE: u8 = 64;
@@ -309,6 +312,7 @@ mod tests {
             EXIT_OK,
             EXIT_FAILURE,
             EXIT_NO_VALID_BRANCH,
+            EXIT_LIMITS_EXCEEDED,
             EXIT_USAGE,
             EXIT_BAD_INPUT,
         ];

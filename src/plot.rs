@@ -3,16 +3,42 @@
 use plotters::prelude::*;
 use std::path::Path;
 
-/// A line of a panel: `(t, y)` points; non-finite values break the line.
+/// How a series is drawn.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Kind {
+    /// A solid line (a joint's curve).
+    Line,
+    /// A dashed line (a limit or a tolerance).
+    Dashed,
+    /// A filled circle at each point (samples where a limit is exceeded).
+    Marks,
+}
+
+/// A series of a panel: `(t, y)` points; non-finite values break a line.
 pub struct Series {
-    /// Legend text.
+    /// Legend text (empty: no legend entry).
     pub name: String,
     /// Palette index (the joint).
     pub color: usize,
     /// Drawn lighter and thinner (the second branch).
     pub light: bool,
+    /// Line, dashed line or marks.
+    pub kind: Kind,
     /// The points.
     pub points: Vec<(f64, f64)>,
+}
+
+impl Series {
+    /// A solid line.
+    pub fn line(name: String, color: usize, light: bool, points: Vec<(f64, f64)>) -> Series {
+        Series {
+            name,
+            color,
+            light,
+            kind: Kind::Line,
+            points,
+        }
+    }
 }
 
 /// One panel: a y axis and its series.
@@ -47,11 +73,26 @@ fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
-const PALETTE: [RGBColor; 3] = [
+/// Joint colours (the first three are those of the 3C plots); [`LIMIT_COLOR`] beyond.
+const PALETTE: [RGBColor; 6] = [
     RGBColor(200, 30, 30),
     RGBColor(30, 90, 200),
     RGBColor(20, 150, 60),
+    RGBColor(150, 60, 190),
+    RGBColor(230, 140, 0),
+    RGBColor(0, 160, 170),
 ];
+
+/// The palette index of black: tolerances and lines shared by every joint.
+pub const BLACK_INDEX: usize = usize::MAX;
+
+fn colour(index: usize) -> RGBColor {
+    if index == BLACK_INDEX {
+        RGBColor(0, 0, 0)
+    } else {
+        PALETTE[index % PALETTE.len()]
+    }
+}
 
 /// Draws `panels` stacked vertically into SVG text (written atomically by the caller).
 pub fn plot(path: &Path, title: &str, panels: &[Panel]) -> Result<String, String> {
@@ -95,12 +136,30 @@ fn draw(svg: &mut String, path: &Path, title: &str, panels: &[Panel]) -> Result<
             .draw()
             .map_err(|x| e(&x))?;
         for s in &panel.series {
-            let base = PALETTE[s.color % PALETTE.len()];
+            let base = colour(s.color);
             let style = if s.light {
                 ShapeStyle::from(base.mix(0.45)).stroke_width(1)
             } else {
                 ShapeStyle::from(base).stroke_width(2)
             };
+            if s.kind == Kind::Marks {
+                let marks: Vec<(f64, f64)> = s
+                    .points
+                    .iter()
+                    .copied()
+                    .filter(|(x, y)| plottable(*x) && plottable(*y))
+                    .collect();
+                if marks.is_empty() {
+                    continue;
+                }
+                let filled = ShapeStyle::from(base).filled();
+                chart
+                    .draw_series(marks.into_iter().map(|p| Circle::new(p, 4, filled)))
+                    .map_err(|x| e(&x))?
+                    .label(s.name.as_str())
+                    .legend(move |(x, y)| Circle::new((x + 10, y), 4, filled));
+                continue;
+            }
             // Split at values not drawn so an invalid sample leaves a gap.
             let mut segments: Vec<Vec<(f64, f64)>> = vec![Vec::new()];
             for &(x, y) in &s.points {
@@ -112,11 +171,15 @@ fn draw(svg: &mut String, path: &Path, title: &str, panels: &[Panel]) -> Result<
                     segments.push(Vec::new());
                 }
             }
-            let mut labelled = false;
+            // A series without a name (the second line of a pair) gets no legend entry.
+            let mut labelled = s.name.is_empty();
             for seg in segments.into_iter().filter(|s| !s.is_empty()) {
-                let drawn = chart
-                    .draw_series(LineSeries::new(seg, style))
-                    .map_err(|x| e(&x))?;
+                let drawn = if s.kind == Kind::Dashed {
+                    chart.draw_series(DashedLineSeries::new(seg, 8, 5, style))
+                } else {
+                    chart.draw_series(LineSeries::new(seg, style))
+                }
+                .map_err(|x| e(&x))?;
                 if !labelled {
                     drawn
                         .label(s.name.as_str())

@@ -4,9 +4,9 @@ use crate::output::{
     accepted, angle_distance, derivative_name, print, refuse_inputs, tensor_scale, unit,
     write_atomic, CliResult, UsageError, EXIT_NO_VALID_BRANCH, EXIT_OK,
 };
-use crate::plot::{plot, Panel, Series};
+use crate::plot::{plot, Kind, Panel, Series};
 use hmd::files::path::PathSpec;
-use hmd::files::Robot;
+use hmd::files::{Robot, RobotFile};
 use hmd_runtime::{Branch, Hmd, Status};
 use std::f64::consts::TAU;
 use std::fmt::Write as _;
@@ -87,7 +87,7 @@ fn track(prev: Option<&[Tracked; 2]>, cand: &[Branch<K>; 2], dt: f64, scale: f64
 }
 
 /// A CSV number: shortest round-trip form, in exponent form when very small or large.
-fn number(x: f64) -> String {
+pub(crate) fn number(x: f64) -> String {
     if x == 0.0 || !x.is_finite() || (1e-4..1e15).contains(&x.abs()) {
         format!("{x}")
     } else {
@@ -95,26 +95,82 @@ fn number(x: f64) -> String {
     }
 }
 
+/// The robot of a trajectory with its kinematics.
+enum Kinematics<'a> {
+    Chain3C(&'a Robot, hmd_runtime::Chain3C<f64>),
+    Opw(&'a hmd::files::OpwRobot, hmd_runtime::OpwArm<f64>),
+}
+
+/// Sample `i` of `samples` over `[0, duration]` (the last exactly at `duration`).
+pub(crate) fn sample_time(i: usize, samples: usize, duration: f64) -> f64 {
+    if i + 1 == samples {
+        duration
+    } else {
+        i as f64 * duration / (samples - 1) as f64
+    }
+}
+
 /// Runs the command; removes the output directory again on failure when it created it.
-pub fn run(robot_path: &Path, path_path: &Path, samples: usize, out: &Path) -> CliResult {
+/// `branch`: the OPW branch slot to follow (`--branch`; OPW arms only).
+pub fn run(
+    robot_path: &Path,
+    path_path: &Path,
+    samples: usize,
+    out: &Path,
+    branch: Option<usize>,
+) -> CliResult {
     if !(2..=MAX_SAMPLES).contains(&samples) {
         return Err(UsageError(format!(
             "--samples must be between 2 and {MAX_SAMPLES}, got {samples}"
         ))
         .into());
     }
-    let robot = Robot::from_file(robot_path)?;
-    let chain = robot.chain()?;
+    let robot = RobotFile::from_file(robot_path)?;
     let spec = PathSpec::from_file(path_path)?;
+    let start_error = |e: String| -> Box<dyn std::error::Error> {
+        format!("{}: {e}", crate::escape(&path_path.display().to_string())).into()
+    };
+    let kinematics = match &robot {
+        RobotFile::Chain3C(r) => {
+            if branch.is_some() {
+                return Err(UsageError(
+                    "--branch selects an OPW arm's branch slot; a 3C chain's two branches \
+                     are both followed"
+                        .to_string(),
+                )
+                .into());
+            }
+            let chain = r.chain()?;
+            spec.check_start(&chain).map_err(start_error)?;
+            Kinematics::Chain3C(r, chain)
+        }
+        RobotFile::Opw(r) => {
+            let arm = r.arm()?;
+            spec.check_start(&arm).map_err(start_error)?;
+            Kinematics::Opw(r, arm)
+        }
+    };
     let to_stdout = out == Path::new("-");
     let inputs = [robot_path, path_path];
     if !to_stdout {
         refuse_inputs(out, &inputs)?;
     }
     let created = !to_stdout && !out.exists();
-    let result = write_all(
-        &robot, &chain, &spec, robot_path, path_path, samples, out, to_stdout, &inputs,
-    );
+    let result = match kinematics {
+        Kinematics::Chain3C(r, chain) => write_all(
+            r, &chain, &spec, robot_path, path_path, samples, out, to_stdout, &inputs,
+        ),
+        Kinematics::Opw(r, arm) => crate::trajectory_opw::write_all(
+            r,
+            &arm,
+            &spec,
+            path_path,
+            samples,
+            (out, to_stdout),
+            &inputs,
+            branch,
+        ),
+    };
     if result.is_err() && created {
         // Only what this command wrote: the directory goes only if it is empty then.
         for f in FILES {
@@ -125,14 +181,55 @@ pub fn run(robot_path: &Path, path_path: &Path, samples: usize, out: &Path) -> C
     result
 }
 
-/// The files written into the output directory.
-const FILES: [&str; 5] = [
+/// The files written into the output directory (3C chains; OPW arms write the first
+/// five and `limits.svg`).
+pub(crate) const FILES: [&str; 7] = [
     "trajectory.csv",
     "position.svg",
     "velocity.svg",
     "acceleration.svg",
     "jerk.svg",
+    "error.svg",
+    "limits.svg",
 ];
+
+/// The lower end of the error plot: estimates below it (or zero) are drawn at it.
+const ERROR_FLOOR: f64 = 1e-20;
+
+/// The error plot: log10 of each branch's estimated relative error over time, and the
+/// validity tolerance (`VALID_TOL`) as a dashed line. Non-finite estimates (a singular
+/// branch) leave a gap.
+fn error_panel(rows: &[(f64, [Tracked; 2])], duration: f64) -> Panel {
+    let mut series: Vec<Series> = (0..2)
+        .map(|b| {
+            Series::line(
+                format!("log10 estimated error (branch {b})"),
+                b,
+                false,
+                rows.iter()
+                    .map(|(t, tr)| (*t, tr[b].error_estimate.max(ERROR_FLOOR).log10()))
+                    .collect(),
+            )
+        })
+        .collect();
+    series.push(Series {
+        name: format!(
+            "validity tolerance {:e} (a branch above it is not valid)",
+            hmd_runtime::VALID_TOL
+        ),
+        color: crate::plot::BLACK_INDEX,
+        light: false,
+        kind: Kind::Dashed,
+        points: vec![
+            (0.0, hmd_runtime::VALID_TOL.log10()),
+            (duration, hmd_runtime::VALID_TOL.log10()),
+        ],
+    });
+    Panel {
+        y_label: "log10 estimated relative error".to_string(),
+        series,
+    }
+}
 
 #[allow(clippy::too_many_arguments)]
 fn write_all(
@@ -195,7 +292,7 @@ fn write_all(
     for b in 0..2 {
         write!(
             csv,
-            ",b{b}_source,b{b}_status,b{b}_fk_residual,b{b}_error_estimate"
+            ",b{b}_source,b{b}_status,b{b}_valid,b{b}_fk_residual,b{b}_error_estimate"
         )
         .ok();
         for j in 1..=3 {
@@ -212,9 +309,10 @@ fn write_all(
         for b in tr {
             write!(
                 csv,
-                ",{},{},{},{}",
+                ",{},{},{},{},{}",
                 b.source,
                 b.status.0,
+                u8::from(b.valid),
                 number(b.fk_residual),
                 number(b.error_estimate)
             )
@@ -251,15 +349,15 @@ fn write_all(
                             (*t, if is_d { d[k] } else { a[k] })
                         })
                         .collect();
-                    series.push(Series {
-                        name: format!(
+                    series.push(Series::line(
+                        format!(
                             "{} (branch {b})",
                             derivative_name(&format!("{base}{}", j + 1), k)
                         ),
-                        color: j,
-                        light: b == 1,
+                        j,
+                        b == 1,
                         points,
-                    });
+                    ));
                 }
             }
             panels.push(Panel {
@@ -270,13 +368,23 @@ fn write_all(
         let file = out.join(format!("{name}.svg"));
         let title = format!(
             "{}: joint {name} along {} (order-3 hyper-state IK)",
-            robot.name,
-            path_path.display()
+            crate::escape(&robot.name),
+            crate::escape(&path_path.display().to_string())
         );
         if !to_stdout {
             let svg = plot(&file, &title, &panels)?;
             write_atomic(&file, svg.as_bytes(), inputs)?;
         }
+    }
+    if !to_stdout {
+        let file = out.join("error.svg");
+        let title = format!(
+            "{}: estimated error of each branch along {} (log10)",
+            crate::escape(&robot.name),
+            crate::escape(&path_path.display().to_string())
+        );
+        let svg = plot(&file, &title, &[error_panel(&rows, spec.duration)])?;
+        write_atomic(&file, svg.as_bytes(), inputs)?;
     }
 
     let valid_residuals: Vec<f64> = rows
@@ -289,7 +397,7 @@ fn write_all(
         String::new()
     } else {
         format!(
-            "{} samples over {} s: wrote {}, and position.svg, velocity.svg, acceleration.svg, jerk.svg in {}\n",
+            "{} samples over {} s: wrote {}, and position.svg, velocity.svg, acceleration.svg, jerk.svg, error.svg in {}\n",
             samples,
             hmd::files::short_number(spec.duration),
             crate::escape(&csv_path.display().to_string()),

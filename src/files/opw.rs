@@ -96,6 +96,15 @@ impl JointLimits {
             _ => None,
         }
     }
+
+    /// The allowed interval of derivative `k` of each joint (0 the position), if given:
+    /// `[-bound, bound]` for the derivatives.
+    pub fn bounds(&self, k: usize) -> Option<[[f64; 2]; 6]> {
+        match k {
+            0 => self.position,
+            _ => self.derivative(k).map(|b| b.map(|x| [-x, x])),
+        }
+    }
 }
 
 /// An OPW robot: name, the seven lengths in metres, offsets, sign corrections, limits.

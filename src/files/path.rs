@@ -6,6 +6,7 @@
 //! time_law = "minimum_jerk"      # linear | cubic | quintic (= minimum_jerk) | septic
 //! [start]                        # optional; default: the home pose (identity)
 //! joints = [[0.3, 0.0], [-1.2, 0.1], [0.8, 0.0]]   # [alpha, d] per joint: g0 = FK
+//! # or, for an OPW arm: joints = [q1, q2, q3, q4, q5, q6] (rad, joint values as `hmd fk`)
 //! # or: position = [x, y, z] and rotation = [[..], [..], [..]] (rows) or
 //! #     axis_angle = [x, y, z, angle]; each optional (zero, identity)
 //! [[screw]]                      # one or more, applied together
@@ -26,7 +27,7 @@ use super::error::{
     FileError, FileErrorKind,
 };
 use hmd_runtime::nalgebra::{Matrix3, Rotation3, Unit, Vector3};
-use hmd_runtime::{Chain3C, DualTensor, Hmd, HyperState, Line, Multidual, TargetError};
+use hmd_runtime::{Chain3C, DualTensor, Hmd, HyperState, Line, Multidual, OpwArm, TargetError};
 use serde::Deserialize;
 use std::path::Path;
 use toml::Spanned;
@@ -83,8 +84,11 @@ impl TimeLaw {
 /// Where the path starts.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum StartPose {
-    /// The forward kinematics of these joint values `[alpha, d]`, base to tip.
+    /// The forward kinematics of these joint values `[alpha, d]`, base to tip (3C chain).
     Joints([[f64; 2]; 3]),
+    /// The forward kinematics of these six joint angles (an OPW arm; rad, joint values
+    /// with sign corrections and offsets as in `hmd fk`).
+    Angles([f64; 6]),
     /// An explicit pose: rotation (rows) and position.
     Pose {
         /// Rotation matrix, rows.
@@ -133,7 +137,7 @@ struct PathRaw {
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct StartRaw {
-    joints: Option<Spanned<Vec<Vec<f64>>>>,
+    joints: Option<Spanned<toml::Value>>,
     position: Option<Spanned<Vec<f64>>>,
     rotation: Option<Spanned<Vec<Vec<f64>>>>,
     axis_angle: Option<Spanned<Vec<f64>>>,
@@ -280,21 +284,51 @@ impl PathSpec {
         Self::from_toml_str(&text, &path.display().to_string())
     }
 
-    /// The constant start pose `g0` as an HMD tensor of order `K - 1`.
-    pub fn start_tensor<const K: usize>(&self, chain: &Chain3C<f64>) -> DualTensor<f64, K> {
+    /// `Err(message)` when the start joints do not fit `robot` (3 pairs for a 3C chain,
+    /// 6 angles for an OPW arm); a start pose fits every robot.
+    pub fn check_start<R: StartKinematics>(&self, _robot: &R) -> Result<(), String> {
+        match (self.start, R::START_JOINTS) {
+            (StartPose::Pose { .. }, _) | (StartPose::Joints(_), 3) | (StartPose::Angles(_), 6) => {
+                Ok(())
+            }
+            (StartPose::Joints(_), _) => Err(format!(
+                "start: joints: 3 pairs [alpha, d] are for a 3C chain; this robot needs {} \
+                 joint angles [q1, ..] (rad)",
+                R::START_JOINTS
+            )),
+            (StartPose::Angles(_), _) => Err(
+                "start: joints: 6 angles are for an OPW arm; this robot (a 3C chain) needs 3 \
+                 pairs [alpha, d]"
+                    .to_string(),
+            ),
+        }
+    }
+
+    /// The constant start pose `g0` as an HMD tensor of order `K - 1`; NaN where the
+    /// start joints do not fit the robot (see [`PathSpec::check_start`]), so that the
+    /// hyper-state is refused as not finite.
+    pub fn start_tensor<const K: usize, R: StartKinematics>(
+        &self,
+        robot: &R,
+    ) -> DualTensor<f64, K> {
         match self.start {
-            StartPose::Joints(j) => chain.forward_tensor(&j.map(|[a, d]| Hmd::from_dual(a, d))),
             StartPose::Pose { rotation, position } => DualTensor::from_rotation_translation(
                 &rotation.map(|row| row.map(Multidual::constant)),
                 &position.map(Multidual::constant),
             ),
+            start => robot.start_tensor(&start).unwrap_or_else(|| {
+                DualTensor::from_rotation_translation(
+                    &[[Multidual::constant(f64::NAN); 3]; 3],
+                    &[Multidual::constant(f64::NAN); 3],
+                )
+            }),
         }
     }
 
     /// The pose `g(t)` as an HMD tensor, `t` written in HMD arithmetic (`t0 + eps`).
     pub fn pose_tensor<const K: usize>(
         &self,
-        chain: &Chain3C<f64>,
+        robot: &impl StartKinematics,
         t: Hmd<f64, K>,
     ) -> DualTensor<f64, K> {
         let tau = t.scale(1.0 / self.duration);
@@ -303,18 +337,81 @@ impl PathSpec {
         for sc in &self.screws {
             g = g.mul_tensor(&sc.line.screw(&s.mul_dual(sc.angle, sc.distance)));
         }
-        g.mul_tensor(&self.start_tensor(chain))
+        g.mul_tensor(&self.start_tensor(robot))
     }
 
     /// The hyper-state at time `t0` by automatic differentiation (the differential
     /// transform of [`HyperState::from_time_function`]).
     pub fn hyper_state<const K: usize>(
         &self,
-        chain: &Chain3C<f64>,
+        robot: &impl StartKinematics,
         t0: f64,
     ) -> Result<HyperState<K>, TargetError> {
-        HyperState::from_time_function(t0, |t| self.pose_tensor(chain, t))
+        HyperState::from_time_function(t0, |t| self.pose_tensor(robot, t))
     }
+}
+
+/// A robot whose forward kinematics places a path's start joints ([`StartPose`]).
+pub trait StartKinematics {
+    /// How many joints a start needs: 3 (`[alpha, d]` pairs) or 6 (angles).
+    const START_JOINTS: usize;
+    /// The forward kinematics of the start joints, constant (order `K - 1`); `None` when
+    /// the start is not of this robot's kind.
+    fn start_tensor<const K: usize>(&self, start: &StartPose) -> Option<DualTensor<f64, K>>;
+}
+
+impl StartKinematics for Chain3C<f64> {
+    const START_JOINTS: usize = 3;
+    fn start_tensor<const K: usize>(&self, start: &StartPose) -> Option<DualTensor<f64, K>> {
+        match start {
+            StartPose::Joints(j) => {
+                Some(self.forward_tensor(&j.map(|[a, d]| Hmd::from_dual(a, d))))
+            }
+            _ => None,
+        }
+    }
+}
+
+impl StartKinematics for OpwArm<f64> {
+    const START_JOINTS: usize = 6;
+    fn start_tensor<const K: usize>(&self, start: &StartPose) -> Option<DualTensor<f64, K>> {
+        match start {
+            StartPose::Angles(q) => Some(self.forward_tensor(&q.map(|a| Hmd::from_dual(a, 0.0)))),
+            _ => None,
+        }
+    }
+}
+
+/// A TOML number (integer or float) as `f64`.
+fn toml_number(v: &toml::Value) -> Option<f64> {
+    match v {
+        toml::Value::Float(x) => Some(*x),
+        toml::Value::Integer(i) => Some(*i as f64),
+        _ => None,
+    }
+}
+
+/// `joints = [[alpha, d] x3]` (3C) or `[q x6]` (OPW).
+fn parse_start_joints(v: &toml::Value) -> Option<StartPose> {
+    let a = v.as_array()?;
+    if a.len() == 6 {
+        let q: Vec<f64> = a.iter().map(toml_number).collect::<Option<_>>()?;
+        return Some(StartPose::Angles([q[0], q[1], q[2], q[3], q[4], q[5]]));
+    }
+    if a.len() != 3 {
+        return None;
+    }
+    let mut pairs = [[0.0; 2]; 3];
+    for (p, x) in pairs.iter_mut().zip(a) {
+        let pair = x.as_array()?;
+        if pair.len() != 2 {
+            return None;
+        }
+        for (c, y) in p.iter_mut().zip(pair) {
+            *c = toml_number(y)?;
+        }
+    }
+    Some(StartPose::Joints(pairs))
 }
 
 fn parse_start(s: &Spanned<StartRaw>, text: &str, file: &str) -> Result<StartPose, FileError> {
@@ -330,18 +427,22 @@ fn parse_start(s: &Spanned<StartRaw>, text: &str, file: &str) -> Result<StartPos
                 "give either joints or a pose (position, rotation or axis_angle), not both",
             ));
         }
-        let v = j.get_ref();
-        let bad = v.len() != 3 || v.iter().any(|p| p.len() != 2);
-        if bad {
+        let Some(start) = parse_start_joints(j.get_ref()) else {
             return Err(q(
                 file,
                 text,
                 j.span().start,
                 "start: joints",
-                "needs 3 pairs [alpha, d], base to tip",
+                "needs 3 pairs [alpha, d], base to tip (a 3C chain), or 6 numbers, the joint \
+                 angles in rad (an OPW arm)",
             ));
-        }
-        if let Some(m) = v.iter().flatten().find_map(|x| magnitude_problem(*x)) {
+        };
+        let values: Vec<f64> = match start {
+            StartPose::Joints(p) => p.iter().flatten().copied().collect(),
+            StartPose::Angles(a) => a.to_vec(),
+            StartPose::Pose { .. } => vec![],
+        };
+        if let Some(m) = values.iter().find_map(|x| magnitude_problem(*x)) {
             return Err(q(
                 file,
                 text,
@@ -350,7 +451,7 @@ fn parse_start(s: &Spanned<StartRaw>, text: &str, file: &str) -> Result<StartPos
                 format!("a value {m}"),
             ));
         }
-        return Ok(StartPose::Joints([0, 1, 2].map(|i| [v[i][0], v[i][1]])));
+        return Ok(start);
     }
     let position = match &r.position {
         None => [0.0; 3],

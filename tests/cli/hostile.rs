@@ -589,3 +589,134 @@ fn messages_limits_prefixes_and_directories() {
     assert_eq!(code, 65, "{err}");
     assert!(!out.exists(), "no directory left behind");
 }
+
+/// Issue 10 F14, headings too: a robot name, joint names and file names with control
+/// characters are printed escaped in every heading of every command (stdout and stderr),
+/// and in the SVG titles of a trajectory.
+#[test]
+fn headings_escape_control_characters_in_names() {
+    let dir = scratch("hostile_headings");
+    let evil = "x\u{1b}[31m\ry\u{7}";
+    let escaped = "x\\u{1b}[31m\\ry\\u{7}";
+    let w = |name: &str, text: &str| {
+        let p = dir.join(name);
+        std::fs::write(&p, text).unwrap();
+        p.to_str().unwrap().to_string()
+    };
+    // TOML's \u escapes: the names hold the raw control characters once parsed.
+    let toml_name = |file: &str, from: &str| {
+        let text = std::fs::read_to_string(root().join(file)).unwrap();
+        let esc: String = evil
+            .chars()
+            .map(|c| {
+                if c.is_control() {
+                    format!("\\u{:04X}", c as u32)
+                } else {
+                    c.to_string()
+                }
+            })
+            .collect();
+        text.replacen(from, &format!("name = \"{esc}\""), 1)
+    };
+    let arm = w(
+        &format!("arm{evil}.toml"),
+        &toml_name(ARM, "name = \"paper_arm\""),
+    );
+    let kr6 = w(
+        &format!("kr6{evil}.toml"),
+        &toml_name(
+            "examples/kuka_kr6_r700_sixx.toml",
+            "name = \"kuka_kr6_r700_sixx\"",
+        ),
+    );
+    let target = w(
+        &format!("t{evil}.json"),
+        &std::fs::read_to_string(root().join(TARGET)).unwrap(),
+    );
+    let joints = w(
+        &format!("j{evil}.json"),
+        &std::fs::read_to_string(root().join("examples/paper_joints.json")).unwrap(),
+    );
+    let joints6 = w(
+        &format!("j6{evil}.json"),
+        &std::fs::read_to_string(root().join("examples/kuka_kr6_joints.json")).unwrap(),
+    );
+    let urdf = w(
+        &format!("r{evil}.urdf"),
+        &std::fs::read_to_string(root().join(URDF))
+            .unwrap()
+            .replacen(
+                "<robot name=\"kuka_kr6_r700_sixx\">",
+                "<robot name=\"kr&#13;6\">",
+                1,
+            )
+            .replace("joint_a1", "joint&#9;a1"),
+    );
+    let traj = dir.join(format!("traj{evil}"));
+    let traj6 = dir.join(format!("traj6{evil}"));
+    let (traj, traj6) = (traj.to_str().unwrap(), traj6.to_str().unwrap());
+    let toml_out = dir.join(format!("o{evil}.toml"));
+    let runs: Vec<Vec<&str>> = vec![
+        vec!["check", "--robot", &arm],
+        vec!["check", "--robot", &kr6],
+        vec!["solve", "--robot", &arm, "--target", &target],
+        vec!["solve", "--robot", &kr6, "--target", &target],
+        vec!["fk", "--robot", &arm, "--joints", &joints],
+        vec!["fk", "--robot", &kr6, "--joints", &joints6],
+        vec!["stats", "--robot", &arm, "--order", "1"],
+        vec!["stats", "--robot", &arm],
+        vec!["emit-c", "--robot", &arm, "--order", "0"],
+        vec![
+            "trajectory",
+            "--robot",
+            &arm,
+            "--path",
+            PATH,
+            "--samples",
+            "5",
+            "--out",
+            traj,
+        ],
+        vec![
+            "trajectory",
+            "--robot",
+            &kr6,
+            "--path",
+            "examples/kuka_kr6_path.toml",
+            "--samples",
+            "5",
+            "--out",
+            traj6,
+        ],
+        vec!["import-urdf", &urdf],
+        vec!["import-urdf", &urdf, "--out", toml_out.to_str().unwrap()],
+    ];
+    for args in &runs {
+        let (code, out, err) = hmd(args);
+        assert!(code != 1 && code != 101, "{args:?}: {code} {err}");
+        for (stream, text) in [("stdout", &out), ("stderr", &err)] {
+            assert!(
+                !text.chars().any(|c| c.is_control() && c != '\n'),
+                "{args:?}: raw control character on {stream}: {text:?}"
+            );
+        }
+        let both = format!("{out}{err}");
+        assert!(
+            both.contains(escaped) || both.contains("\\r") || both.contains("\\t"),
+            "{args:?}: the name is shown escaped: {both}"
+        );
+    }
+    for d in [traj, traj6] {
+        for f in std::fs::read_dir(d).unwrap() {
+            let p = f.unwrap().path();
+            if p.extension().is_some_and(|e| e == "svg") {
+                let svg = std::fs::read_to_string(&p).unwrap();
+                assert!(
+                    !svg.contains('\u{1b}') && !svg.contains('\u{7}') && !svg.contains('\r'),
+                    "{}",
+                    p.display()
+                );
+            }
+        }
+    }
+}

@@ -11,7 +11,7 @@ use std::f64::consts::{FRAC_PI_2, PI};
 
 /// The shipped robot files and their published parameters (rs-opw-kinematics,
 /// parameters_robots.rs), in metres.
-fn shipped() -> Vec<(&'static str, OpwArm<f64>)> {
+pub(crate) fn shipped() -> Vec<(&'static str, OpwArm<f64>)> {
     let p = |a1, a2, b, c1, c2, c3, c4| OpwParameters {
         a1,
         a2,

@@ -118,7 +118,7 @@ fn check_csv(
     duration: f64,
 ) {
     let n = csv.rows.len();
-    assert_eq!(csv.header.len(), 1 + 2 * (4 + 3 * 8));
+    assert_eq!(csv.header.len(), 1 + 2 * (5 + 3 * 8));
     let t = csv.col("t");
     assert_eq!(t[0], 0.0);
     assert_eq!(t[n - 1], duration);
@@ -129,6 +129,15 @@ fn check_csv(
             csv.col(&format!("b{b}_status")).iter().all(|s| *s == 15.0),
             "branch {b} valid throughout"
         );
+        assert!(
+            csv.col(&format!("b{b}_valid")).iter().all(|s| *s == 1.0),
+            "branch {b}: the valid column"
+        );
+        // The estimate is below the validity tolerance where the branch is valid.
+        assert!(csv
+            .col(&format!("b{b}_error_estimate"))
+            .iter()
+            .all(|e| *e <= 1e-9));
         assert!(csv
             .col(&format!("b{b}_fk_residual"))
             .iter()
@@ -203,6 +212,15 @@ fn paper_path_csv_matches_fk_and_finite_differences() {
         );
         assert!(svg.contains("alpha1") && svg.contains("branch 1"));
     }
+    // error.svg: both branches' log10 error and the tolerance, dashed (many segments).
+    let svg = std::fs::read_to_string(dir.join("error.svg")).unwrap();
+    assert!(
+        svg.contains("log10 estimated error (branch 0)"),
+        "error.svg"
+    );
+    assert!(svg.contains("log10 estimated error (branch 1)"));
+    assert!(svg.contains("validity tolerance 1e-9"));
+    assert!(svg.matches("<polyline").count() > 10, "a dashed line");
 }
 
 #[test]
@@ -306,4 +324,398 @@ fn trajectory_input_errors() {
         err.contains(&format!("{b}:4:9: screw 1: point: needs 3 components")),
         "{err}"
     );
+}
+
+// ---- OPW arms ----
+
+/// The KUKA KR 6 R700 sixx built from its published parameters (tests/cli/opw.rs), not
+/// from the robot file.
+fn kuka() -> hmd_runtime::OpwArm<f64> {
+    crate::opw::shipped()
+        .into_iter()
+        .find(|(f, _)| f.contains("kuka"))
+        .unwrap()
+        .1
+}
+
+/// examples/kuka_kr6_path.toml's start joints.
+const KUKA_START: [f64; 6] = [0.3, -1.2, 0.7, 0.2, 0.9, -1.1];
+
+/// examples/kuka_kr6_path.toml at time t, with nalgebra: a turn of 0.8 s about the base z
+/// axis after a shift of -0.1118 s along (0.894, 0, -0.447), s minimum jerk over 2 s,
+/// applied to the forward kinematics of the start joints (order 0).
+fn kuka_path_pose(t: f64) -> Matrix4<f64> {
+    let s = quintic(t / 2.0);
+    let start = kuka().forward(&KUKA_START.map(Hmd::<f64, 1>::constant));
+    screw([0.0, 0.0, 1.0], [0.0; 3], 0.8 * s, 0.0)
+        * screw(
+            [0.894427190999916, 0.0, -0.447213595499958],
+            [0.0; 3],
+            0.0,
+            -0.1118033988749895 * s,
+        )
+        * start.pose_derivatives()[0]
+}
+
+/// The order-0 IK of a pose with hmd-runtime (the angles of `slot`), or None if invalid.
+fn order0(arm: &hmd_runtime::OpwArm<f64>, pose: &Matrix4<f64>, slot: usize) -> Option<[f64; 6]> {
+    let state = HyperState::<1>::from_homogeneous(pose).unwrap();
+    let b = arm.inverse(&state).branches[slot];
+    b.status.is_valid().then(|| b.joints.map(|j| j.re.c[0]))
+}
+
+fn run_opw(
+    robot: &str,
+    path: &str,
+    samples: usize,
+    name: &str,
+    extra: &[&str],
+) -> (i32, String, String, std::path::PathBuf) {
+    let dir = scratch(name);
+    let mut args = vec!["trajectory", "--robot", robot, "--path", path, "--samples"];
+    let n = samples.to_string();
+    args.push(&n);
+    args.extend_from_slice(&["--out", dir.to_str().unwrap()]);
+    args.extend_from_slice(extra);
+    let (code, out, err) = hmd(&args);
+    (code, out, err, dir)
+}
+
+const OPW_SUFFIX: [&str; 4] = ["", "_dot", "_ddot", "_dddot"];
+
+/// The joint jets of a row (order 3).
+fn opw_row(csv: &Csv, i: usize) -> [Hmd<f64, 4>; 6] {
+    let ix = csv.index();
+    core::array::from_fn(|j| {
+        let c = OPW_SUFFIX.map(|s| csv.rows[i][ix[&format!("theta{}{s}", j + 1)]]);
+        Hmd::from_derivatives(c, [0.0; 4])
+    })
+}
+
+#[test]
+fn opw_path_fk_equals_the_path_and_rates_match_order_0_solves() {
+    let n = 81;
+    let (code, out, err, dir) = run_opw(
+        "examples/kuka_kr6_r700_sixx.toml",
+        "examples/kuka_kr6_path.toml",
+        n,
+        "opw_path",
+        &[],
+    );
+    assert_eq!(code, 0, "{out}\n{err}");
+    assert!(
+        out.contains("followed branch: slot 0 (shoulder front, elbow up, no wrist flip)"),
+        "{out}"
+    );
+    assert!(
+        out.contains("samples where the followed branch is not valid: 0 of 81"),
+        "{out}"
+    );
+    assert!(out.contains("velocity limits: within"), "{out}");
+    let csv = Csv::read(&dir.join("trajectory.csv"));
+    assert_eq!(csv.rows.len(), n);
+    assert_eq!(csv.header.len(), 7 + 6 * 4 + 6 * 4);
+    let t = csv.col("t");
+    let arm = kuka();
+    assert!(csv.col("valid").iter().all(|v| *v == 1.0));
+    assert!(csv.col("slot").iter().all(|v| *v == 0.0));
+    // Starts at the start joints exactly (unwrapped to them).
+    let first = opw_row(&csv, 0);
+    for j in 0..6 {
+        assert!(
+            (first[j].re.c[0] - KUKA_START[j]).abs() < 1e-12,
+            "joint {}",
+            j + 1
+        );
+    }
+    let (h, h2) = (1e-5, 1e-4);
+    for (i, &ti) in t.iter().enumerate() {
+        let q = opw_row(&csv, i);
+        // FK of the result (order 3) against the pose and its central differences.
+        let g = arm.forward(&q).pose_derivatives();
+        let p = |x: f64| kuka_path_pose(x);
+        assert!((g[0] - p(ti)).abs().max() < 1e-12, "t = {}: pose", ti);
+        let dg = (p(ti + h) - p(ti - h)) / (2.0 * h);
+        assert!((g[1] - dg).abs().max() < 1e-8, "t = {}: pose velocity", ti);
+        let ddg = (p(ti + h2) - 2.0 * p(ti) + p(ti - h2)) / (h2 * h2);
+        assert!(
+            (g[2] - ddg).abs().max() < 1e-5,
+            "t = {}: pose acceleration",
+            ti
+        );
+        // Joint rates against central differences of order-0 solves of the same slot.
+        let (a, b, c) = (
+            order0(&arm, &p(ti - h), 0).unwrap(),
+            order0(&arm, &p(ti + h), 0).unwrap(),
+            order0(&arm, &p(ti), 0).unwrap(),
+        );
+        let (a2, b2) = (
+            order0(&arm, &p(ti - h2), 0).unwrap(),
+            order0(&arm, &p(ti + h2), 0).unwrap(),
+        );
+        let wrap = |x: f64| x - std::f64::consts::TAU * (x / std::f64::consts::TAU).round();
+        for j in 0..6 {
+            assert!(angle_distance(c[j], q[j].re.c[0]) < 1e-12);
+            let v = wrap(b[j] - a[j]) / (2.0 * h);
+            let d = q[j].re.derivatives();
+            assert!(
+                (v - d[1]).abs() < 1e-7,
+                "t = {}: theta{}' fd {v} vs {}",
+                ti,
+                j + 1,
+                d[1]
+            );
+            let acc = (wrap(b2[j] - c[j]) - wrap(c[j] - a2[j])) / (h2 * h2);
+            assert!(
+                (acc - d[2]).abs() < 1e-4,
+                "t = {}: theta{}'' fd {acc} vs {}",
+                ti,
+                j + 1,
+                d[2]
+            );
+        }
+    }
+    for f in ["position", "velocity", "acceleration", "jerk", "limits"] {
+        let svg = std::fs::read_to_string(dir.join(format!("{f}.svg"))).unwrap();
+        assert!(
+            svg.contains("<polyline") && svg.contains("theta6"),
+            "{f}.svg"
+        );
+    }
+    let svg = std::fs::read_to_string(dir.join("velocity.svg")).unwrap();
+    assert!(
+        svg.contains("theta1&apos; limits") || svg.contains("theta1' limits"),
+        "limits drawn"
+    );
+    assert!(!svg.contains("<circle"), "no sample beyond a limit");
+}
+
+#[test]
+fn opw_limits_exceeded_where_a_tiny_limit_forces_it() {
+    let dir = scratch("opw_limits_in");
+    let text = std::fs::read_to_string(root().join("examples/kuka_kr6_r700_sixx.toml")).unwrap();
+    let v = text.lines().find(|l| l.starts_with("velocity = ")).unwrap();
+    // Joint 1 at most 0.5 rad/s (it reaches about 0.67), the others unlimited in practice;
+    // a jerk limit of 1e6 that is never reached.
+    let robot = dir.join("kr6_slow.toml");
+    std::fs::write(
+        &robot,
+        text.replace(
+            v,
+            "velocity = [0.5, 100, 100, 100, 100, 100]\njerk = [1e6, 1e6, 1e6, 1e6, 1e6, 1e6]",
+        ),
+    )
+    .unwrap();
+    let n = 81;
+    let (code, out, err, out_dir) = run_opw(
+        robot.to_str().unwrap(),
+        "examples/kuka_kr6_path.toml",
+        n,
+        "opw_limits",
+        &[],
+    );
+    assert_eq!(code, 3, "{out}\n{err}");
+    assert!(err.contains("exit status 3"), "{err}");
+    let csv = Csv::read(&out_dir.join("trajectory.csv"));
+    let t = csv.col("t");
+    let flags = csv.col("theta1_velocity_exceeded");
+    let arm = kuka();
+    let h = 1e-5;
+    let mut over = 0;
+    for i in 0..n {
+        // The reference: central differences of order-0 solves.
+        let a = order0(&arm, &kuka_path_pose(t[i] - h), 0).unwrap();
+        let b = order0(&arm, &kuka_path_pose(t[i] + h), 0).unwrap();
+        let v = ((b[0] - a[0]) / (2.0 * h)).abs();
+        if v > 0.5 + 1e-6 {
+            assert_eq!(flags[i], 1.0, "t = {}: |theta1'| = {v}", t[i]);
+            over += 1;
+        } else if v < 0.5 - 1e-6 {
+            assert_eq!(flags[i], 0.0, "t = {}: |theta1'| = {v}", t[i]);
+        }
+    }
+    assert!(over > 5 && over < n - 5, "{over} samples over the limit");
+    assert_eq!(flags.iter().filter(|f| **f == 1.0).count(), over);
+    for j in 2..=6 {
+        assert!(csv
+            .col(&format!("theta{j}_velocity_exceeded"))
+            .iter()
+            .all(|f| *f == 0.0));
+    }
+    for j in 1..=6 {
+        assert!(csv
+            .col(&format!("theta{j}_jerk_exceeded"))
+            .iter()
+            .all(|f| *f == 0.0));
+        assert!(csv
+            .col(&format!("theta{j}_acceleration_exceeded"))
+            .iter()
+            .all(|f| *f == 0.0));
+    }
+    assert!(
+        out.contains(&format!(
+            "velocity limits: EXCEEDED at {over} of {n} samples: joint 1 at {over} (first t = "
+        )),
+        "{out}"
+    );
+    assert!(out.contains("jerk limits: within"), "{out}");
+    assert!(out.contains("acceleration limits: none given"), "{out}");
+    let svg = std::fs::read_to_string(out_dir.join("velocity.svg")).unwrap();
+    assert_eq!(
+        svg.matches("<circle").count(),
+        over + 1,
+        "one mark per sample, and the legend's"
+    );
+    let svg = std::fs::read_to_string(out_dir.join("limits.svg")).unwrap();
+    assert!(
+        svg.contains("velocity limit") && svg.contains("jerk limit") && svg.contains("<circle")
+    );
+}
+
+#[test]
+fn opw_path_out_of_reach_is_not_valid_and_exits_2() {
+    let dir = scratch("opw_reach_in");
+    let text = std::fs::read_to_string(root().join("examples/kuka_kr6_path.toml")).unwrap();
+    // Away from the base instead: the elbow stretches out before t = 2.
+    let path = dir.join("far.toml");
+    std::fs::write(
+        &path,
+        text.replace("distance = -0.1118", "distance = 0.1118"),
+    )
+    .unwrap();
+    let (code, out, err, out_dir) = run_opw(
+        "examples/kuka_kr6_r700_sixx.toml",
+        path.to_str().unwrap(),
+        41,
+        "opw_reach",
+        &["--branch", "0"],
+    );
+    assert_eq!(code, 2, "{out}\n{err}");
+    assert!(
+        out.contains("slot 0 (shoulder front, elbow up, no wrist flip), given with --branch"),
+        "{out}"
+    );
+    let csv = Csv::read(&out_dir.join("trajectory.csv"));
+    let (status, valid, res) = (csv.col("status"), csv.col("valid"), csv.col("fk_residual"));
+    let arm = kuka();
+    let t = csv.col("t");
+    let mut invalid = 0;
+    for i in 0..t.len() {
+        // valid is 1 exactly when every status bit is set and the FK residual is small.
+        assert_eq!(
+            valid[i] == 1.0,
+            status[i] == 15.0 && res[i] <= 1e-6,
+            "t = {}",
+            t[i]
+        );
+        // Independently: the order-0 IK of the pose has a valid slot 0 where valid is 1.
+        if valid[i] == 1.0 {
+            assert!(order0(&arm, &kuka_path_pose_far(t[i]), 0).is_some());
+        } else {
+            invalid += 1;
+        }
+    }
+    assert!(invalid > 0 && valid[0] == 1.0);
+    assert!(
+        out.contains(&format!(
+            "samples where the followed branch is not valid: {invalid} of 41"
+        )),
+        "{out}"
+    );
+    // No flag on a sample that is not valid.
+    for (i, v) in valid.iter().enumerate() {
+        if *v == 0.0 {
+            assert!(csv
+                .index()
+                .iter()
+                .filter(|(h, _)| h.ends_with("_exceeded"))
+                .all(|(_, c)| csv.rows[i][*c] == 0.0));
+        }
+    }
+}
+
+/// The path of `opw_path_out_of_reach_is_not_valid_and_exits_2`.
+fn kuka_path_pose_far(t: f64) -> Matrix4<f64> {
+    let s = quintic(t / 2.0);
+    let start = kuka().forward(&KUKA_START.map(Hmd::<f64, 1>::constant));
+    screw([0.0, 0.0, 1.0], [0.0; 3], 0.8 * s, 0.0)
+        * screw(
+            [0.894427190999916, 0.0, -0.447213595499958],
+            [0.0; 3],
+            0.0,
+            0.1118033988749895 * s,
+        )
+        * start.pose_derivatives()[0]
+}
+
+#[test]
+fn opw_other_slot_and_start_errors() {
+    // --branch 3 (shoulder front, elbow down, wrist flip): FK still the path.
+    let (code, out, err, dir) = run_opw(
+        "examples/kuka_kr6_r700_sixx.toml",
+        "examples/kuka_kr6_path.toml",
+        21,
+        "opw_slot3",
+        &["--branch", "3"],
+    );
+    assert_eq!(code, 0, "{out}\n{err}");
+    assert!(
+        out.contains("slot 3 (shoulder front, elbow down, wrist flip)"),
+        "{out}"
+    );
+    let csv = Csv::read(&dir.join("trajectory.csv"));
+    assert!(csv.col("slot").iter().all(|s| *s == 3.0));
+    let t = csv.col("t");
+    let arm = kuka();
+    for (i, &ti) in t.iter().enumerate() {
+        assert_eq!(csv.col("valid")[i], 1.0);
+        let g = arm.forward(&opw_row(&csv, i)).pose_derivatives();
+        assert!((g[0] - kuka_path_pose(ti)).abs().max() < 1e-12);
+        let other = opw_row(&csv, i);
+        let c = order0(&arm, &kuka_path_pose(ti), 3).unwrap();
+        for j in 0..6 {
+            assert!(angle_distance(c[j], other[j].re.c[0]) < 1e-12);
+        }
+    }
+    // A 3C path start on an OPW arm, and an OPW start on a 3C chain: errors naming the file.
+    let (code, _, err, _) = run_opw(
+        "examples/kuka_kr6_r700_sixx.toml",
+        "examples/paper_screw_path.toml",
+        5,
+        "opw_wrong_start",
+        &[],
+    );
+    assert_eq!(code, 65, "{err}");
+    assert!(
+        err.contains("examples/paper_screw_path.toml: start: joints: 3 pairs"),
+        "{err}"
+    );
+    let (code, _, err, _) = run_opw(
+        "examples/paper_arm.toml",
+        "examples/kuka_kr6_path.toml",
+        5,
+        "c3_wrong_start",
+        &[],
+    );
+    assert_eq!(code, 65, "{err}");
+    assert!(
+        err.contains("start: joints: 6 angles are for an OPW arm"),
+        "{err}"
+    );
+    let (code, _, err, _) = run_opw(
+        "examples/paper_arm.toml",
+        "examples/paper_screw_path.toml",
+        5,
+        "c3_branch",
+        &["--branch", "1"],
+    );
+    assert_eq!(code, 64, "{err}");
+    let (code, _, _, _) = run_opw(
+        "examples/kuka_kr6_r700_sixx.toml",
+        "examples/kuka_kr6_path.toml",
+        5,
+        "opw_branch8",
+        &["--branch", "8"],
+    );
+    assert_eq!(code, 64);
 }

@@ -1,0 +1,448 @@
+//! `hmd trajectory` on an OPW arm: order-3 IK along the path with hmd-runtime's
+//! `OpwArm`, one branch slot followed, joint limits checked at every sample.
+//!
+//! Branch following is by slot: the slots of `OpwArm` are configurations (shoulder
+//! front/back, elbow up/down, wrist flip), and a configuration does not change along a
+//! smooth path unless the path passes a shoulder, elbow or wrist singularity, where the
+//! status bits of that slot drop and the samples are reported not valid. Angles are
+//! unwrapped to the multiple of 2 pi nearest the previous sample (the first sample: nearest
+//! the start joints when the path starts from joints), so the curves do not jump.
+
+use crate::kin_opw::{check_limits, slot_name};
+use crate::output::{
+    accepted, angle_distance, derivative_name, print, tensor_scale, unit, write_atomic, CliResult,
+    OutputError, EXIT_LIMITS_EXCEEDED, EXIT_NO_VALID_BRANCH, EXIT_OK,
+};
+use crate::plot::{plot, Kind, Panel, Series, BLACK_INDEX};
+use crate::trajectory::{number, sample_time};
+use hmd::files::path::{PathSpec, StartPose};
+use hmd::files::{short_number, OpwRobot};
+use hmd_runtime::{Hmd, OpwArm, OpwConditioning, OpwSolution, Status};
+use std::f64::consts::TAU;
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// Order 3: position, velocity, acceleration, jerk.
+const K: usize = 4;
+
+/// The quantities checked against the robot file's `[limits]`, by derivative order.
+const QUANTITIES: [&str; 4] = ["position", "velocity", "acceleration", "jerk"];
+
+/// The plot files (one per derivative order) written beside `trajectory.csv`.
+const PLOTS: [&str; 4] = ["position", "velocity", "acceleration", "jerk"];
+
+/// One sample of the followed branch.
+struct Sample {
+    t: f64,
+    status: Status,
+    /// Every status bit set and the forward-kinematics residual gate passed.
+    valid: bool,
+    fk_residual: f64,
+    conditioning: OpwConditioning,
+    /// Angles unwrapped along the path.
+    joints: [Hmd<f64, K>; 6],
+    /// `exceeded[k][j]`: joint `j`'s derivative `k` (0 the position) is beyond its limit
+    /// (checked on valid samples only).
+    exceeded: [[bool; 6]; 4],
+}
+
+/// The slot followed and why.
+fn choose_slot(
+    first: &OpwSolution<K>,
+    valid: &[bool; 8],
+    start: &StartPose,
+    requested: Option<usize>,
+) -> (usize, String) {
+    if let Some(s) = requested {
+        return (s, "given with --branch".to_string());
+    }
+    if let StartPose::Angles(q) = start {
+        let distance = |slot: usize| {
+            first.branches[slot]
+                .joints
+                .iter()
+                .zip(q)
+                .map(|(j, a)| angle_distance(j.re.c[0], *a))
+                .fold(
+                    0.0f64,
+                    |m, d| if d.is_nan() { f64::INFINITY } else { m.max(d) },
+                )
+        };
+        let best = (0..8)
+            .min_by(|a, b| distance(*a).total_cmp(&distance(*b)))
+            .unwrap_or(0);
+        return (
+            best,
+            format!(
+                "the branch through the path's start joints (largest angle difference {:.1e} rad)",
+                distance(best)
+            ),
+        );
+    }
+    match (0..8).find(|s| valid[*s]) {
+        Some(s) => (s, "the first slot valid at t = 0".to_string()),
+        None => (0, "no slot is valid at t = 0; slot 0 followed".to_string()),
+    }
+}
+
+/// Shifts each angle by the multiple of 2 pi that brings it nearest `reference`.
+fn unwrap_to(joints: &mut [Hmd<f64, K>; 6], reference: &[f64; 6]) {
+    for (q, r) in joints.iter_mut().zip(reference) {
+        let shift = ((r - q.re.c[0]) / TAU).round();
+        if shift.is_finite() {
+            q.re.c[0] += TAU * shift;
+        }
+    }
+}
+
+/// Runs `hmd trajectory` for an OPW arm; `out` is (directory, CSV to stdout).
+#[allow(clippy::too_many_arguments)]
+pub fn write_all(
+    robot: &OpwRobot,
+    arm: &OpwArm<f64>,
+    spec: &PathSpec,
+    path_path: &Path,
+    samples: usize,
+    out: (&Path, bool),
+    inputs: &[&Path],
+    requested: Option<usize>,
+) -> CliResult {
+    let (out, to_stdout) = out;
+    let shown_path = crate::escape(&path_path.display().to_string());
+    let mut rows: Vec<Sample> = Vec::with_capacity(samples);
+    let mut slot = 0;
+    let mut why = String::new();
+    for i in 0..samples {
+        let t = sample_time(i, samples, spec.duration);
+        let state = spec.hyper_state::<K>(arm, t).map_err(|e| {
+            format!(
+                "{shown_path}: the path's pose at t = {}: {e}",
+                short_number(t)
+            )
+        })?;
+        let sol = arm.inverse(&state);
+        let scale = tensor_scale(state.tensor());
+        let valid: [bool; 8] = core::array::from_fn(|s| {
+            accepted(
+                sol.branches[s].status.is_valid(),
+                sol.branches[s].fk_residual,
+                scale,
+            )
+        });
+        if i == 0 {
+            (slot, why) = choose_slot(&sol, &valid, &spec.start, requested);
+        }
+        let b = &sol.branches[slot];
+        let mut joints = b.joints;
+        let reference = match (rows.last(), &spec.start) {
+            (Some(p), _) => Some(p.joints.map(|j| j.re.c[0])),
+            (None, StartPose::Angles(q)) => Some(*q),
+            (None, _) => None,
+        };
+        if let Some(r) = reference {
+            unwrap_to(&mut joints, &r);
+        }
+        let mut exceeded = [[false; 6]; 4];
+        if valid[slot] {
+            for v in check_limits(&joints, &robot.limits).violations {
+                if let Some(k) = QUANTITIES.iter().position(|q| *q == v.quantity) {
+                    exceeded[k][v.joint - 1] = true;
+                }
+            }
+        }
+        rows.push(Sample {
+            t,
+            status: b.status,
+            valid: valid[slot],
+            fk_residual: b.fk_residual,
+            conditioning: arm.conditioning(&state)[slot],
+            joints,
+            exceeded,
+        });
+    }
+    if !to_stdout {
+        std::fs::create_dir_all(out).map_err(|e| {
+            OutputError(format!(
+                "cannot create the directory {}: {e}",
+                crate::escape(&out.display().to_string())
+            ))
+        })?;
+    }
+
+    // CSV.
+    let suffixes = ["", "_dot", "_ddot", "_dddot"];
+    let mut csv =
+        String::from("t,slot,status,valid,fk_residual,arm_conditioning,wrist_conditioning");
+    for j in 1..=6 {
+        for s in suffixes {
+            write!(csv, ",theta{j}{s}").ok();
+        }
+    }
+    for j in 1..=6 {
+        for q in QUANTITIES {
+            write!(csv, ",theta{j}_{q}_exceeded").ok();
+        }
+    }
+    csv.push('\n');
+    for r in &rows {
+        write!(
+            csv,
+            "{},{slot},{},{},{},{},{}",
+            number(r.t),
+            r.status.0,
+            u8::from(r.valid),
+            number(r.fk_residual),
+            number(r.conditioning.arm),
+            number(r.conditioning.wrist)
+        )
+        .ok();
+        for q in &r.joints {
+            for v in q.re.derivatives() {
+                csv.push(',');
+                csv.push_str(&number(v));
+            }
+        }
+        for j in 0..6 {
+            for k in 0..4 {
+                write!(csv, ",{}", u8::from(r.exceeded[k][j])).ok();
+            }
+        }
+        csv.push('\n');
+    }
+    let csv_path = out.join("trajectory.csv");
+    if to_stdout {
+        print(&csv)?;
+    } else {
+        write_atomic(&csv_path, csv.as_bytes(), inputs)?;
+    }
+
+    // Plots.
+    let name = crate::escape(&robot.name);
+    let configuration = slot_name(slot);
+    let mut written = vec![];
+    for (k, file_name) in PLOTS.iter().enumerate() {
+        let panel = derivative_panel(&rows, k, robot.limits.bounds(k), spec.duration);
+        let file = out.join(format!("{file_name}.svg"));
+        let title =
+            format!("{name}: joint {file_name} along {shown_path}, slot {slot} ({configuration})");
+        if !to_stdout {
+            let svg = plot(&file, &title, &[panel])?;
+            write_atomic(&file, svg.as_bytes(), inputs)?;
+            written.push(format!("{file_name}.svg"));
+        }
+    }
+    let ratio_panels: Vec<Panel> = (1..4)
+        .filter_map(|k| {
+            Some(ratio_panel(
+                &rows,
+                k,
+                robot.limits.derivative(k)?,
+                spec.duration,
+            ))
+        })
+        .collect();
+    if !to_stdout && !ratio_panels.is_empty() {
+        let file = out.join("limits.svg");
+        let title = format!("{name}: |joint derivative| / limit along {shown_path}");
+        let svg = plot(&file, &title, &ratio_panels)?;
+        write_atomic(&file, svg.as_bytes(), inputs)?;
+        written.push("limits.svg".to_string());
+    }
+
+    // Summary.
+    let mut s = if to_stdout {
+        String::new()
+    } else {
+        format!(
+            "{samples} samples over {} s: wrote {}, and {} in {}\n",
+            short_number(spec.duration),
+            crate::escape(&csv_path.display().to_string()),
+            written.join(", "),
+            crate::escape(&out.display().to_string())
+        )
+    };
+    writeln!(s, "followed branch: slot {slot} ({configuration}), {why}").ok();
+    let invalid: Vec<f64> = rows.iter().filter(|r| !r.valid).map(|r| r.t).collect();
+    match rows
+        .iter()
+        .filter(|r| r.valid)
+        .map(|r| r.fk_residual)
+        .reduce(f64::max)
+    {
+        Some(w) => writeln!(
+            s,
+            "largest forward-kinematics residual of a valid sample: {w:.3e}"
+        )
+        .ok(),
+        None => writeln!(s, "no sample of the followed branch is valid").ok(),
+    };
+    writeln!(
+        s,
+        "samples where the followed branch is not valid: {} of {samples}",
+        invalid.len()
+    )
+    .ok();
+    let mut any_exceeded = false;
+    for (k, q) in QUANTITIES.iter().enumerate() {
+        if robot.limits.bounds(k).is_none() {
+            writeln!(s, "{q} limits: none given").ok();
+            continue;
+        }
+        let count = rows
+            .iter()
+            .filter(|r| r.exceeded[k].contains(&true))
+            .count();
+        if count == 0 {
+            writeln!(s, "{q} limits: within at every valid sample").ok();
+            continue;
+        }
+        any_exceeded = true;
+        let per_joint: Vec<String> = (0..6)
+            .filter_map(|j| {
+                let n = rows.iter().filter(|r| r.exceeded[k][j]).count();
+                let first = rows.iter().find(|r| r.exceeded[k][j])?.t;
+                Some(format!(
+                    "joint {} at {n} (first t = {})",
+                    j + 1,
+                    short_number(first)
+                ))
+            })
+            .collect();
+        writeln!(
+            s,
+            "{q} limits: EXCEEDED at {count} of {samples} samples: {}",
+            per_joint.join(", ")
+        )
+        .ok();
+    }
+    if to_stdout {
+        eprint!("{s}");
+    } else {
+        print(&s)?;
+    }
+    if !invalid.is_empty() {
+        eprintln!(
+            "hmd: {} sample(s) where the followed branch (slot {slot}) is not valid, first at t = {} \
+             (see the status column; exit status {EXIT_NO_VALID_BRANCH})",
+            invalid.len(),
+            short_number(invalid[0])
+        );
+        return Ok(EXIT_NO_VALID_BRANCH);
+    }
+    if any_exceeded {
+        eprintln!(
+            "hmd: joint limits of the robot file are exceeded (see the *_exceeded columns; exit \
+             status {EXIT_LIMITS_EXCEEDED})"
+        );
+        return Ok(EXIT_LIMITS_EXCEEDED);
+    }
+    Ok(EXIT_OK)
+}
+
+/// A line over the whole duration at `y`.
+fn level(name: String, color: usize, y: f64, duration: f64) -> Series {
+    Series {
+        name,
+        color,
+        light: false,
+        kind: Kind::Dashed,
+        points: vec![(0.0, y), (duration, y)],
+    }
+}
+
+/// Derivative `k` of the six joints (valid samples; invalid ones leave gaps), the limits
+/// as dashed lines and the samples beyond them as marks.
+fn derivative_panel(
+    rows: &[Sample],
+    k: usize,
+    bounds: Option<[[f64; 2]; 6]>,
+    duration: f64,
+) -> Panel {
+    let value = |r: &Sample, j: usize| {
+        if r.valid {
+            r.joints[j].re.derivatives()[k]
+        } else {
+            f64::NAN
+        }
+    };
+    let mut series = Vec::new();
+    for j in 0..6 {
+        let theta = derivative_name(&format!("theta{}", j + 1), k);
+        series.push(Series::line(
+            theta.clone(),
+            j,
+            false,
+            rows.iter().map(|r| (r.t, value(r, j))).collect(),
+        ));
+        if let Some(b) = bounds {
+            // One legend entry for both lines.
+            let mut name = format!("{theta} limits");
+            for y in b[j] {
+                if y.is_finite() {
+                    series.push(level(std::mem::take(&mut name), j, y, duration));
+                }
+            }
+            series.push(Series {
+                name: format!("{theta} beyond its limit"),
+                color: j,
+                light: false,
+                kind: Kind::Marks,
+                points: rows
+                    .iter()
+                    .filter(|r| r.exceeded[k][j])
+                    .map(|r| (r.t, value(r, j)))
+                    .collect(),
+            });
+        }
+    }
+    Panel {
+        y_label: format!("{} [{}]", derivative_name("theta", k), unit("rad", k)),
+        series,
+    }
+}
+
+/// `|theta^(k)| / limit` of each joint, the limit (1) as a dashed line, marks beyond it.
+fn ratio_panel(rows: &[Sample], k: usize, bound: &[f64; 6], duration: f64) -> Panel {
+    let mut series = Vec::new();
+    for (j, limit) in bound.iter().enumerate() {
+        let ratio = |r: &Sample| {
+            if r.valid {
+                r.joints[j].re.derivatives()[k].abs() / limit
+            } else {
+                f64::NAN
+            }
+        };
+        let theta = derivative_name(&format!("theta{}", j + 1), k);
+        series.push(Series::line(
+            format!("|{theta}| / limit"),
+            j,
+            false,
+            rows.iter().map(|r| (r.t, ratio(r))).collect(),
+        ));
+        series.push(Series {
+            name: format!("{theta} beyond its limit"),
+            color: j,
+            light: false,
+            kind: Kind::Marks,
+            points: rows
+                .iter()
+                .filter(|r| r.exceeded[k][j])
+                .map(|r| (r.t, ratio(r)))
+                .collect(),
+        });
+    }
+    series.push(level(
+        format!("{} limit", QUANTITIES[k]),
+        BLACK_INDEX,
+        1.0,
+        duration,
+    ));
+    Panel {
+        y_label: format!(
+            "|{}| / {} limit",
+            derivative_name("theta", k),
+            QUANTITIES[k]
+        ),
+        series,
+    }
+}
