@@ -1,5 +1,6 @@
 //! `hmd solve`, `hmd fk`, `hmd check` (3C chains here, OPW arms in `kin_opw`).
 
+use crate::branches::{print_solution, BranchOut, Layout};
 use crate::kin_opw;
 use crate::output::{
     accepted, derivative_table, fig2_form, print, tensor_scale, vec3, with_k, CliResult,
@@ -10,22 +11,6 @@ use hmd_runtime::{Chain3C, Hmd, HyperState, AXIS_PARALLEL_TOL};
 use serde::Serialize;
 use std::path::Path;
 
-#[derive(Serialize)]
-struct BranchJson {
-    status: u32,
-    valid: bool,
-    fk_residual: f64,
-    /// Estimated relative error of the least accurate coefficient (null when not finite).
-    error_estimate: Option<f64>,
-    joints: Vec<HmdJson>,
-}
-
-#[derive(Serialize)]
-struct SolveJson {
-    order: usize,
-    branches: Vec<BranchJson>,
-}
-
 fn chain(robot: &Robot) -> Result<Chain3C<f64>, Box<dyn std::error::Error>> {
     Ok(robot.chain()?)
 }
@@ -35,68 +20,39 @@ fn solve_k<const K: usize>(robot: &Robot, target: &TargetFile, json: bool) -> Cl
     let state: HyperState<K> = target.hyper_state::<K>()?;
     let solution = chain.inverse(&state);
     let scale = tensor_scale(state.tensor());
-    let valid = solution
+    let branches: Vec<BranchOut<K>> = solution
         .branches
-        .map(|b| accepted(b.status.is_valid(), b.fk_residual, scale));
-    let any_valid = valid.iter().any(|v| *v);
-    let code = if any_valid { 0 } else { 2 };
-    if json {
-        let out = SolveJson {
-            order: K - 1,
-            branches: solution
-                .branches
-                .iter()
-                .zip(valid)
-                .map(|(b, valid)| BranchJson {
-                    status: b.status.0,
-                    valid,
-                    fk_residual: b.fk_residual,
-                    error_estimate: b.error_estimate.is_finite().then_some(b.error_estimate),
-                    joints: b.joints.iter().map(HmdJson::from_hmd).collect(),
-                })
-                .collect(),
-        };
-        print(&(serde_json::to_string_pretty(&out)? + "\n"))?;
-        return Ok(code);
-    }
-    let mut s = format!(
-        "robot {}, target {} (order {})\n\n",
-        crate::escape(&robot.name),
-        crate::escape(&target.file),
-        K - 1
-    );
-    for (b, branch) in solution.branches.iter().enumerate() {
-        s.push_str(&format!(
-            "Branch {b}{}\n",
+        .iter()
+        .map(|b| BranchOut {
+            joints: b.joints.to_vec(),
+            status: b.status,
+            status_error: b.status.check().err().map(|e| e.to_string()),
+            valid: accepted(b.status.is_valid(), b.fk_residual, scale),
+            fk_residual: b.fk_residual,
+            error_estimate: Some(b.error_estimate),
+            limits: None,
+        })
+        .collect();
+    let heading = |b: usize| {
+        format!(
+            "Branch {b}{}",
             if b == 0 { " (primary solution)" } else { "" }
-        ));
-        s.push_str(&format!(
-            "  status: {}{}\n",
-            branch.status,
-            match branch.status.check() {
-                Ok(()) if valid[b] => ", valid".to_string(),
-                Ok(()) => residual_rejection(branch.fk_residual, scale),
-                Err(e) => format!(", NOT valid: {e}"),
-            }
-        ));
-        s.push_str(&format!(
-            "  forward-kinematics residual: {:.3e}\n",
-            branch.fk_residual
-        ));
-        s.push_str(&format!(
-            "  estimated relative error (least accurate coefficient): {:.3e}\n",
-            branch.error_estimate
-        ));
-        s.push_str(&fig2_form(&branch.joints));
-        s.push_str(&derivative_table(&branch.joints, &|_, _, _| false));
-        s.push('\n');
-    }
-    s.push_str("Angles in rad, translations in the robot file's length unit, time in s.\n");
-    print(&s)?;
-    if !any_valid {
-        eprintln!("hmd: no valid branch for this target (see the status lines)");
-    }
-    Ok(code)
+        )
+    };
+    let table = |j: &[Hmd<f64, K>]| match <&[Hmd<f64, K>; 3]>::try_from(j) {
+        Ok(j) => fig2_form(j) + &derivative_table(j, &|_, _, _| false),
+        Err(_) => String::new(),
+    };
+    let layout = Layout {
+        heading: &heading,
+        configuration: None,
+        table: &table,
+        robot: &robot.name,
+        kind: "",
+        target: &target.file,
+        footer: "Angles in rad, translations in the robot file's length unit, time in s.",
+    };
+    print_solution(&branches, scale, &layout, json)
 }
 
 /// The status line's words for a branch whose status bits are set but whose

@@ -1,7 +1,8 @@
 //! `hmd solve`, `hmd fk`, `hmd check` for OPW arms (6R, spherical wrist).
 
+use crate::branches::{print_solution, BranchOut, Layout};
 use crate::output::{derivative_name, print, unit, vec3, CliResult};
-use hmd::files::{HmdJson, JointLimits, JointsFile, OpwRobot, TargetFile};
+use hmd::files::{JointLimits, JointsFile, OpwRobot, TargetFile};
 use hmd_runtime::{Hmd, HyperState, OpwBranch};
 use serde::Serialize;
 use std::f64::consts::TAU;
@@ -110,24 +111,6 @@ pub fn check_limits<const K: usize>(
     r
 }
 
-#[derive(Serialize)]
-struct BranchJson {
-    slot: usize,
-    configuration: String,
-    status: u32,
-    valid: bool,
-    fk_residual: f64,
-    joints: Vec<HmdJson>,
-    /// `null` for an invalid branch or a robot without limits.
-    limits: Option<LimitReport>,
-}
-
-#[derive(Serialize)]
-struct SolveJson {
-    order: usize,
-    branches: Vec<BranchJson>,
-}
-
 /// Table of angle derivatives (`theta^(k) = k! c_k`), one row per joint.
 fn angle_table<const K: usize>(joints: &[Hmd<f64, K>; 6]) -> String {
     let w = 12;
@@ -154,7 +137,8 @@ fn angle_table<const K: usize>(joints: &[Hmd<f64, K>; 6]) -> String {
     s
 }
 
-fn limits_text(r: &LimitReport) -> String {
+/// The text lines of a limit check (`hmd solve`).
+pub fn limits_text(r: &LimitReport) -> String {
     let mut s = String::new();
     if r.within {
         s.push_str("  limits: within the robot file's limits");
@@ -209,70 +193,36 @@ pub fn solve_k<const K: usize>(robot: &OpwRobot, target: &TargetFile, json: bool
     let state: HyperState<K> = target.hyper_state::<K>()?;
     let solution = arm.inverse(&state);
     let scale = crate::output::tensor_scale(state.tensor());
-    let valid: Vec<bool> = solution
+    let branches: Vec<BranchOut<K>> = solution
         .branches
         .iter()
-        .map(|b| crate::output::accepted(b.status.is_valid(), b.fk_residual, scale))
+        .map(|b| BranchOut {
+            joints: b.joints.to_vec(),
+            status: b.status,
+            status_error: b.check().err().map(|e| e.to_string()),
+            valid: crate::output::accepted(b.status.is_valid(), b.fk_residual, scale),
+            fk_residual: b.fk_residual,
+            error_estimate: None,
+            limits: Some(branch_limits(b, robot)),
+        })
         .collect();
-    let any_valid = valid.iter().any(|v| *v);
-    let code = if any_valid { 0 } else { 2 };
-    if json {
-        let out = SolveJson {
-            order: K - 1,
-            branches: solution
-                .branches
-                .iter()
-                .enumerate()
-                .map(|(slot, b)| BranchJson {
-                    slot,
-                    configuration: slot_name(slot),
-                    status: b.status.0,
-                    valid: valid[slot],
-                    fk_residual: b.fk_residual,
-                    joints: b.joints.iter().map(HmdJson::from_hmd).collect(),
-                    limits: branch_limits(b, robot),
-                })
-                .collect(),
-        };
-        print(&(serde_json::to_string_pretty(&out)? + "\n"))?;
-        return Ok(code);
-    }
-    let mut s = format!(
-        "robot {} (OPW arm), target {} (order {})\n\n",
-        crate::escape(&robot.name),
-        crate::escape(&target.file),
-        K - 1
-    );
-    for (slot, b) in solution.branches.iter().enumerate() {
-        s.push_str(&format!("Branch {slot}: {}\n", slot_name(slot)));
-        s.push_str(&format!(
-            "  status: {}{}\n",
-            b.status,
-            match b.check() {
-                Ok(()) if valid[slot] => ", valid".to_string(),
-                Ok(()) => crate::kin::residual_rejection(b.fk_residual, scale),
-                Err(e) => format!(", NOT valid: {e}"),
-            }
-        ));
-        s.push_str(&format!(
-            "  forward-kinematics residual: {:.3e}\n",
-            b.fk_residual
-        ));
-        s.push_str(&angle_table(&b.joints));
-        if let Some(r) = branch_limits(b, robot) {
-            s.push_str(&limits_text(&r));
-        }
-        s.push('\n');
-    }
-    s.push_str(
-        "Joint values in rad (sign corrections and offsets applied), derivatives k! c_k in \
-         rad/s^k.\n",
-    );
-    print(&s)?;
-    if !any_valid {
-        eprintln!("hmd: no valid branch for this target (see the status lines)");
-    }
-    Ok(code)
+    let heading = |slot: usize| format!("Branch {slot}: {}", slot_name(slot));
+    let table = |j: &[Hmd<f64, K>]| match <&[Hmd<f64, K>; 6]>::try_from(j) {
+        Ok(j) => angle_table(j),
+        Err(_) => String::new(),
+    };
+    let layout = Layout {
+        heading: &heading,
+        configuration: Some(&slot_name),
+        table: &table,
+        robot: &robot.name,
+        kind: " (OPW arm)",
+        target: &target.file,
+        footer:
+            "Joint values in rad (sign corrections and offsets applied), derivatives k! c_k in \
+                 rad/s^k.",
+    };
+    print_solution(&branches, scale, &layout, json)
 }
 
 /// Joints and the forward kinematics' hyper-state.

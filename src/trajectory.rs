@@ -2,7 +2,7 @@
 
 use crate::output::{
     accepted, angle_distance, derivative_name, print, refuse_inputs, tensor_scale, unit,
-    write_atomic, CliResult, UsageError, EXIT_NO_VALID_BRANCH, EXIT_OK,
+    write_atomic, CliResult, OutputError, UsageError, EXIT_NO_VALID_BRANCH, EXIT_OK,
 };
 use crate::plot::{plot, Kind, Panel, Series};
 use hmd::files::path::PathSpec;
@@ -92,6 +92,74 @@ pub(crate) fn number(x: f64) -> String {
         format!("{x}")
     } else {
         format!("{x:e}")
+    }
+}
+
+/// Creates the output directory (unless the CSV goes to stdout).
+pub(crate) fn create_out_dir(out: &Path, to_stdout: bool) -> Result<(), OutputError> {
+    if to_stdout {
+        return Ok(());
+    }
+    std::fs::create_dir_all(out).map_err(|e| {
+        OutputError(format!(
+            "cannot create the directory {}: {e}",
+            crate::escape(&out.display().to_string())
+        ))
+    })
+}
+
+/// The summary's first lines: the files written (none with the CSV on stdout), and the
+/// largest forward-kinematics residual of the valid samples (`what` names them, `none`
+/// says that there are none).
+pub(crate) fn summary_head(
+    (samples, duration): (usize, f64),
+    (out, to_stdout): (&Path, bool),
+    plots: &[&str],
+    valid_residuals: impl Iterator<Item = f64>,
+    (what, none): (&str, &str),
+) -> String {
+    let mut s = if to_stdout {
+        String::new()
+    } else {
+        format!(
+            "{samples} samples over {} s: wrote {}, and {} in {}\n",
+            hmd::files::short_number(duration),
+            crate::escape(&out.join("trajectory.csv").display().to_string()),
+            plots.join(", "),
+            crate::escape(&out.display().to_string())
+        )
+    };
+    match valid_residuals.reduce(f64::max) {
+        Some(worst) => writeln!(
+            s,
+            "largest forward-kinematics residual of a valid {what}: {worst:.3e}"
+        )
+        .ok(),
+        None => writeln!(s, "{none}").ok(),
+    };
+    s
+}
+
+/// Writes `DIR/trajectory.csv` atomically, or the CSV to stdout.
+pub(crate) fn write_csv(
+    csv: &str,
+    (out, to_stdout): (&Path, bool),
+    inputs: &[&Path],
+) -> Result<(), Box<dyn std::error::Error>> {
+    if to_stdout {
+        print(csv)
+    } else {
+        write_atomic(&out.join("trajectory.csv"), csv.as_bytes(), inputs)
+    }
+}
+
+/// Prints the summary: to stdout, or to stderr when the CSV went to stdout.
+pub(crate) fn print_summary(s: &str, to_stdout: bool) -> Result<(), Box<dyn std::error::Error>> {
+    if to_stdout {
+        eprint!("{s}");
+        Ok(())
+    } else {
+        print(s)
     }
 }
 
@@ -278,14 +346,7 @@ fn write_all(
         }
         rows.push((t, tracked));
     }
-    if !to_stdout {
-        std::fs::create_dir_all(out).map_err(|e| {
-            crate::output::OutputError(format!(
-                "cannot create the directory {}: {e}",
-                crate::escape(&out.display().to_string())
-            ))
-        })?;
-    }
+    create_out_dir(out, to_stdout)?;
 
     // CSV.
     let mut csv = String::from("t");
@@ -327,12 +388,7 @@ fn write_all(
         }
         csv.push('\n');
     }
-    let csv_path = out.join("trajectory.csv");
-    if to_stdout {
-        print(&csv)?;
-    } else {
-        write_atomic(&csv_path, csv.as_bytes(), inputs)?;
-    }
+    write_csv(&csv, (out, to_stdout), inputs)?;
 
     // Plots: one file per derivative order, angles above translations.
     let files = ["position", "velocity", "acceleration", "jerk"];
@@ -387,31 +443,16 @@ fn write_all(
         write_atomic(&file, svg.as_bytes(), inputs)?;
     }
 
-    let valid_residuals: Vec<f64> = rows
-        .iter()
-        .flat_map(|(_, tr)| tr.iter())
-        .filter(|b| b.valid)
-        .map(|b| b.fk_residual)
-        .collect();
-    let mut s = if to_stdout {
-        String::new()
-    } else {
-        format!(
-            "{} samples over {} s: wrote {}, and position.svg, velocity.svg, acceleration.svg, jerk.svg, error.svg in {}\n",
-            samples,
-            hmd::files::short_number(spec.duration),
-            crate::escape(&csv_path.display().to_string()),
-            crate::escape(&out.display().to_string())
-        )
-    };
-    match valid_residuals.iter().copied().reduce(f64::max) {
-        Some(worst) => writeln!(
-            s,
-            "largest forward-kinematics residual of a valid branch: {worst:.3e}"
-        )
-        .ok(),
-        None => writeln!(s, "no sample has a valid branch").ok(),
-    };
+    let mut s = summary_head(
+        (samples, spec.duration),
+        (out, to_stdout),
+        &FILES[1..6],
+        rows.iter()
+            .flat_map(|(_, tr)| tr.iter())
+            .filter(|b| b.valid)
+            .map(|b| b.fk_residual),
+        ("branch", "no sample has a valid branch"),
+    );
     writeln!(
         s,
         "samples with an invalid branch: {} of {samples}; samples with no valid branch: {} of {samples}",
@@ -424,12 +465,7 @@ fn write_all(
         "branch tracking: the IK's branch labels swapped at {swaps} sample(s); columns b0/b1 follow continuity (b*_source names the IK branch)"
     )
     .ok();
-    // With the CSV on stdout, the summary goes to stderr.
-    if to_stdout {
-        eprint!("{s}");
-    } else {
-        print(&s)?;
-    }
+    print_summary(&s, to_stdout)?;
     if !some_invalid.is_empty() {
         eprintln!(
             "hmd: warning: {} sample(s) have an invalid branch (see the b*_status columns), first at t = {}",

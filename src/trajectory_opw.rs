@@ -10,11 +10,13 @@
 
 use crate::kin_opw::{check_limits, slot_name};
 use crate::output::{
-    accepted, angle_distance, derivative_name, print, tensor_scale, unit, write_atomic, CliResult,
-    OutputError, EXIT_LIMITS_EXCEEDED, EXIT_NO_VALID_BRANCH, EXIT_OK,
+    accepted, angle_distance, derivative_name, tensor_scale, unit, write_atomic, CliResult,
+    EXIT_LIMITS_EXCEEDED, EXIT_NO_VALID_BRANCH, EXIT_OK,
 };
 use crate::plot::{plot, Kind, Panel, Series, BLACK_INDEX};
-use crate::trajectory::{number, sample_time};
+use crate::trajectory::{
+    create_out_dir, number, print_summary, sample_time, summary_head, write_csv,
+};
 use hmd::files::path::{PathSpec, StartPose};
 use hmd::files::{short_number, OpwRobot};
 use hmd_runtime::{Hmd, OpwArm, OpwConditioning, OpwSolution, Status};
@@ -160,14 +162,7 @@ pub fn write_all(
             exceeded,
         });
     }
-    if !to_stdout {
-        std::fs::create_dir_all(out).map_err(|e| {
-            OutputError(format!(
-                "cannot create the directory {}: {e}",
-                crate::escape(&out.display().to_string())
-            ))
-        })?;
-    }
+    create_out_dir(out, to_stdout)?;
 
     // CSV.
     let suffixes = ["", "_dot", "_ddot", "_dddot"];
@@ -209,12 +204,7 @@ pub fn write_all(
         }
         csv.push('\n');
     }
-    let csv_path = out.join("trajectory.csv");
-    if to_stdout {
-        print(&csv)?;
-    } else {
-        write_atomic(&csv_path, csv.as_bytes(), inputs)?;
-    }
+    write_csv(&csv, (out, to_stdout), inputs)?;
 
     // Plots.
     let name = crate::escape(&robot.name);
@@ -250,32 +240,16 @@ pub fn write_all(
     }
 
     // Summary.
-    let mut s = if to_stdout {
-        String::new()
-    } else {
-        format!(
-            "{samples} samples over {} s: wrote {}, and {} in {}\n",
-            short_number(spec.duration),
-            crate::escape(&csv_path.display().to_string()),
-            written.join(", "),
-            crate::escape(&out.display().to_string())
-        )
-    };
+    let written: Vec<&str> = written.iter().map(String::as_str).collect();
+    let mut s = summary_head(
+        (samples, spec.duration),
+        (out, to_stdout),
+        &written,
+        rows.iter().filter(|r| r.valid).map(|r| r.fk_residual),
+        ("sample", "no sample of the followed branch is valid"),
+    );
     writeln!(s, "followed branch: slot {slot} ({configuration}), {why}").ok();
     let invalid: Vec<f64> = rows.iter().filter(|r| !r.valid).map(|r| r.t).collect();
-    match rows
-        .iter()
-        .filter(|r| r.valid)
-        .map(|r| r.fk_residual)
-        .reduce(f64::max)
-    {
-        Some(w) => writeln!(
-            s,
-            "largest forward-kinematics residual of a valid sample: {w:.3e}"
-        )
-        .ok(),
-        None => writeln!(s, "no sample of the followed branch is valid").ok(),
-    };
     writeln!(
         s,
         "samples where the followed branch is not valid: {} of {samples}",
@@ -315,11 +289,7 @@ pub fn write_all(
         )
         .ok();
     }
-    if to_stdout {
-        eprint!("{s}");
-    } else {
-        print(&s)?;
-    }
+    print_summary(&s, to_stdout)?;
     if !invalid.is_empty() {
         eprintln!(
             "hmd: {} sample(s) where the followed branch (slot {slot}) is not valid, first at t = {} \
@@ -350,30 +320,51 @@ fn level(name: String, color: usize, y: f64, duration: f64) -> Series {
     }
 }
 
-/// Derivative `k` of the six joints (valid samples; invalid ones leave gaps), the limits
-/// as dashed lines and the samples beyond them as marks.
+/// Joint `j`'s curve `f` over the valid samples (invalid ones leave gaps), and marks on
+/// it where its derivative `k` is beyond the limit (none without a limit).
+fn curve_and_marks(
+    rows: &[Sample],
+    (k, j): (usize, usize),
+    name: String,
+    f: &dyn Fn(&Hmd<f64, K>) -> f64,
+) -> [Series; 2] {
+    let value = |r: &Sample| if r.valid { f(&r.joints[j]) } else { f64::NAN };
+    let theta = derivative_name(&format!("theta{}", j + 1), k);
+    [
+        Series::line(
+            name,
+            j,
+            false,
+            rows.iter().map(|r| (r.t, value(r))).collect(),
+        ),
+        Series {
+            name: format!("{theta} beyond its limit"),
+            color: j,
+            light: false,
+            kind: Kind::Marks,
+            points: rows
+                .iter()
+                .filter(|r| r.exceeded[k][j])
+                .map(|r| (r.t, value(r)))
+                .collect(),
+        },
+    ]
+}
+
+/// Derivative `k` of the six joints, the limits as dashed lines and the samples beyond
+/// them as marks.
 fn derivative_panel(
     rows: &[Sample],
     k: usize,
     bounds: Option<[[f64; 2]; 6]>,
     duration: f64,
 ) -> Panel {
-    let value = |r: &Sample, j: usize| {
-        if r.valid {
-            r.joints[j].re.derivatives()[k]
-        } else {
-            f64::NAN
-        }
-    };
     let mut series = Vec::new();
     for j in 0..6 {
         let theta = derivative_name(&format!("theta{}", j + 1), k);
-        series.push(Series::line(
-            theta.clone(),
-            j,
-            false,
-            rows.iter().map(|r| (r.t, value(r, j))).collect(),
-        ));
+        series.extend(curve_and_marks(rows, (k, j), theta.clone(), &|q| {
+            q.re.derivatives()[k]
+        }));
         if let Some(b) = bounds {
             // One legend entry for both lines.
             let mut name = format!("{theta} limits");
@@ -382,17 +373,6 @@ fn derivative_panel(
                     series.push(level(std::mem::take(&mut name), j, y, duration));
                 }
             }
-            series.push(Series {
-                name: format!("{theta} beyond its limit"),
-                color: j,
-                light: false,
-                kind: Kind::Marks,
-                points: rows
-                    .iter()
-                    .filter(|r| r.exceeded[k][j])
-                    .map(|r| (r.t, value(r, j)))
-                    .collect(),
-            });
         }
     }
     Panel {
@@ -405,31 +385,13 @@ fn derivative_panel(
 fn ratio_panel(rows: &[Sample], k: usize, bound: &[f64; 6], duration: f64) -> Panel {
     let mut series = Vec::new();
     for (j, limit) in bound.iter().enumerate() {
-        let ratio = |r: &Sample| {
-            if r.valid {
-                r.joints[j].re.derivatives()[k].abs() / limit
-            } else {
-                f64::NAN
-            }
-        };
         let theta = derivative_name(&format!("theta{}", j + 1), k);
-        series.push(Series::line(
+        series.extend(curve_and_marks(
+            rows,
+            (k, j),
             format!("|{theta}| / limit"),
-            j,
-            false,
-            rows.iter().map(|r| (r.t, ratio(r))).collect(),
+            &|q| q.re.derivatives()[k].abs() / limit,
         ));
-        series.push(Series {
-            name: format!("{theta} beyond its limit"),
-            color: j,
-            light: false,
-            kind: Kind::Marks,
-            points: rows
-                .iter()
-                .filter(|r| r.exceeded[k][j])
-                .map(|r| (r.t, ratio(r)))
-                .collect(),
-        });
     }
     series.push(level(
         format!("{} limit", QUANTITIES[k]),

@@ -345,15 +345,16 @@ const KUKA_START: [f64; 6] = [0.3, -1.2, 0.7, 0.2, 0.9, -1.1];
 /// axis after a shift of -0.1118 s along (0.894, 0, -0.447), s minimum jerk over 2 s,
 /// applied to the forward kinematics of the start joints (order 0).
 fn kuka_path_pose(t: f64) -> Matrix4<f64> {
+    kuka_shifted_path(t, -0.1118033988749895)
+}
+
+/// The same path with the shift `distance` instead.
+fn kuka_shifted_path(t: f64, distance: f64) -> Matrix4<f64> {
     let s = quintic(t / 2.0);
     let start = kuka().forward(&KUKA_START.map(Hmd::<f64, 1>::constant));
+    let along = [0.894427190999916, 0.0, -0.447213595499958];
     screw([0.0, 0.0, 1.0], [0.0; 3], 0.8 * s, 0.0)
-        * screw(
-            [0.894427190999916, 0.0, -0.447213595499958],
-            [0.0; 3],
-            0.0,
-            -0.1118033988749895 * s,
-        )
+        * screw(along, [0.0; 3], 0.0, distance * s)
         * start.pose_derivatives()[0]
 }
 
@@ -379,6 +380,28 @@ fn run_opw(
     args.extend_from_slice(extra);
     let (code, out, err) = hmd(&args);
     (code, out, err, dir)
+}
+
+/// The KUKA along `path` with `--branch slot`: exit status `want`, the slot named in the
+/// summary; (stdout, CSV).
+fn run_slot(path: &str, samples: usize, name: &str, slot: usize, want: i32) -> (String, Csv) {
+    let s = slot.to_string();
+    let robot = "examples/kuka_kr6_r700_sixx.toml";
+    let (code, out, err, dir) = run_opw(robot, path, samples, name, &["--branch", &s]);
+    assert_eq!(code, want, "{out}\n{err}");
+    let configuration = [
+        "shoulder front, elbow up, no wrist flip",
+        "",
+        "",
+        "shoulder front, elbow down, wrist flip",
+    ][slot];
+    assert!(
+        out.contains(&format!(
+            "slot {slot} ({configuration}), given with --branch"
+        )),
+        "{out}"
+    );
+    (out, Csv::read(&dir.join("trajectory.csv")))
 }
 
 const OPW_SUFFIX: [&str; 4] = ["", "_dot", "_ddot", "_dddot"];
@@ -583,19 +606,7 @@ fn opw_path_out_of_reach_is_not_valid_and_exits_2() {
         text.replace("distance = -0.1118", "distance = 0.1118"),
     )
     .unwrap();
-    let (code, out, err, out_dir) = run_opw(
-        "examples/kuka_kr6_r700_sixx.toml",
-        path.to_str().unwrap(),
-        41,
-        "opw_reach",
-        &["--branch", "0"],
-    );
-    assert_eq!(code, 2, "{out}\n{err}");
-    assert!(
-        out.contains("slot 0 (shoulder front, elbow up, no wrist flip), given with --branch"),
-        "{out}"
-    );
-    let csv = Csv::read(&out_dir.join("trajectory.csv"));
+    let (out, csv) = run_slot(path.to_str().unwrap(), 41, "opw_reach", 0, 2);
     let (status, valid, res) = (csv.col("status"), csv.col("valid"), csv.col("fk_residual"));
     let arm = kuka();
     let t = csv.col("t");
@@ -610,7 +621,7 @@ fn opw_path_out_of_reach_is_not_valid_and_exits_2() {
         );
         // Independently: the order-0 IK of the pose has a valid slot 0 where valid is 1.
         if valid[i] == 1.0 {
-            assert!(order0(&arm, &kuka_path_pose_far(t[i]), 0).is_some());
+            assert!(order0(&arm, &kuka_shifted_path(t[i], 0.1118033988749895), 0).is_some());
         } else {
             invalid += 1;
         }
@@ -634,36 +645,10 @@ fn opw_path_out_of_reach_is_not_valid_and_exits_2() {
     }
 }
 
-/// The path of `opw_path_out_of_reach_is_not_valid_and_exits_2`.
-fn kuka_path_pose_far(t: f64) -> Matrix4<f64> {
-    let s = quintic(t / 2.0);
-    let start = kuka().forward(&KUKA_START.map(Hmd::<f64, 1>::constant));
-    screw([0.0, 0.0, 1.0], [0.0; 3], 0.8 * s, 0.0)
-        * screw(
-            [0.894427190999916, 0.0, -0.447213595499958],
-            [0.0; 3],
-            0.0,
-            0.1118033988749895 * s,
-        )
-        * start.pose_derivatives()[0]
-}
-
 #[test]
 fn opw_other_slot_and_start_errors() {
     // --branch 3 (shoulder front, elbow down, wrist flip): FK still the path.
-    let (code, out, err, dir) = run_opw(
-        "examples/kuka_kr6_r700_sixx.toml",
-        "examples/kuka_kr6_path.toml",
-        21,
-        "opw_slot3",
-        &["--branch", "3"],
-    );
-    assert_eq!(code, 0, "{out}\n{err}");
-    assert!(
-        out.contains("slot 3 (shoulder front, elbow down, wrist flip)"),
-        "{out}"
-    );
-    let csv = Csv::read(&dir.join("trajectory.csv"));
+    let (_, csv) = run_slot("examples/kuka_kr6_path.toml", 21, "opw_slot3", 3, 0);
     assert!(csv.col("slot").iter().all(|s| *s == 3.0));
     let t = csv.col("t");
     let arm = kuka();
@@ -677,45 +662,44 @@ fn opw_other_slot_and_start_errors() {
             assert!(angle_distance(c[j], other[j].re.c[0]) < 1e-12);
         }
     }
-    // A 3C path start on an OPW arm, and an OPW start on a 3C chain: errors naming the file.
-    let (code, _, err, _) = run_opw(
+    // A 3C path start on an OPW arm, an OPW start on a 3C chain (errors naming the file),
+    // --branch on a 3C chain and out of range (usage errors).
+    let (kr6, arm) = (
         "examples/kuka_kr6_r700_sixx.toml",
-        "examples/paper_screw_path.toml",
-        5,
-        "opw_wrong_start",
-        &[],
-    );
-    assert_eq!(code, 65, "{err}");
-    assert!(
-        err.contains("examples/paper_screw_path.toml: start: joints: 3 pairs"),
-        "{err}"
-    );
-    let (code, _, err, _) = run_opw(
         "examples/paper_arm.toml",
+    );
+    let (kr6_path, arm_path) = (
         "examples/kuka_kr6_path.toml",
-        5,
-        "c3_wrong_start",
-        &[],
-    );
-    assert_eq!(code, 65, "{err}");
-    assert!(
-        err.contains("start: joints: 6 angles are for an OPW arm"),
-        "{err}"
-    );
-    let (code, _, err, _) = run_opw(
-        "examples/paper_arm.toml",
         "examples/paper_screw_path.toml",
-        5,
-        "c3_branch",
-        &["--branch", "1"],
     );
-    assert_eq!(code, 64, "{err}");
-    let (code, _, _, _) = run_opw(
-        "examples/kuka_kr6_r700_sixx.toml",
-        "examples/kuka_kr6_path.toml",
-        5,
-        "opw_branch8",
-        &["--branch", "8"],
-    );
-    assert_eq!(code, 64);
+    let cases: [(&str, &str, &[&str], i32, &str); 4] = [
+        (
+            kr6,
+            arm_path,
+            &[],
+            65,
+            "examples/paper_screw_path.toml: start: joints: 3 pairs",
+        ),
+        (
+            arm,
+            kr6_path,
+            &[],
+            65,
+            "start: joints: 6 angles are for an OPW arm",
+        ),
+        (
+            arm,
+            arm_path,
+            &["--branch", "1"],
+            64,
+            "--branch selects an OPW arm",
+        ),
+        (kr6, kr6_path, &["--branch", "8"], 64, "--branch"),
+    ];
+    for (i, (robot, path, extra, want, message)) in cases.into_iter().enumerate() {
+        let (code, _, err, dir) = run_opw(robot, path, 5, &format!("opw_errors_{i}"), extra);
+        assert_eq!(code, want, "{robot} {path} {extra:?}: {err}");
+        assert!(err.contains(message), "{err}");
+        assert!(!dir.join("trajectory.csv").exists());
+    }
 }
