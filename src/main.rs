@@ -30,7 +30,7 @@ use output::{exit_code, EXIT_USAGE};
     version,
     after_help = "Start with the paper's example:\n  hmd demo\n\n\
 File formats (robot TOML, target/joints JSON, path TOML): see examples/ and `hmd <command> --help`.\n\
-OPW arms (solve, fk, check): examples/kuka_kr6_r700_sixx.toml, abb_irb2400_10.toml, \
+OPW arms (solve, fk, check, trajectory): examples/kuka_kr6_r700_sixx.toml, abb_irb2400_10.toml, \
 fanuc_r2000ib_200r.toml, staubli_tx40.toml; from a URDF: `hmd import-urdf`.\n\n\
 Input files are read up to 16 MiB; every number in them is at most 1e100 in magnitude. \
 --out FILE is written atomically (a temporary file, then a rename), never over an input \
