@@ -218,7 +218,7 @@ slot's samples are not valid. trajectory.csv: t, slot, status, valid, fk_residua
 arm_conditioning, wrist_conditioning, theta1 .. theta6 with _dot, _ddot, _dddot (rad, s), and \
 theta<j>_<position|velocity|acceleration|jerk>_exceeded, 1 where a valid sample is beyond the \
 robot file's [limits] (position modulo 2 pi, as `hmd solve`). Plots: position.svg .. jerk.svg \
-with the limits dashed and the samples beyond them marked, and limits.svg (|theta^(k)| / limit). \
+with the limits dashed (those within 3x the curves) and the samples beyond them marked, and limits.svg (|theta^(k)| / limit). \
 Exit status 2 if a sample is not valid, else 3 if a limit is exceeded, else 0.\n\n\
 A path file (see examples/paper_screw_path.toml):\n  \
 duration = 2.0                  # seconds\n  \

@@ -47,6 +47,8 @@ pub struct Panel {
     pub y_label: String,
     /// The lines.
     pub series: Vec<Series>,
+    /// The legend in the lower left corner instead of the upper right.
+    pub legend_lower_left: bool,
 }
 
 /// Values drawn: finite and below 1e15 in magnitude (beyond, the axis arithmetic of the
@@ -106,7 +108,11 @@ fn draw(svg: &mut String, path: &Path, title: &str, panels: &[Panel]) -> Result<
     let root =
         SVGBackend::with_string(svg, (1000, 420 * panels.len().max(1) as u32)).into_drawing_area();
     root.fill(&WHITE).map_err(|x| e(&x))?;
-    let root = root.titled(title, ("sans-serif", 22)).map_err(|x| e(&x))?;
+    // A long title gets a smaller font so that it fits the 1000 pixels.
+    let size = (1780.0 / title.chars().count().max(1) as f64).clamp(11.0, 22.0);
+    let root = root
+        .titled(title, ("sans-serif", size))
+        .map_err(|x| e(&x))?;
     let areas = root.split_evenly((panels.len().max(1), 1));
     for (area, panel) in areas.iter().zip(panels) {
         let (x0, x1) = range(
@@ -193,7 +199,11 @@ fn draw(svg: &mut String, path: &Path, title: &str, panels: &[Panel]) -> Result<
             .background_style(WHITE.mix(0.85))
             .border_style(BLACK)
             .label_font(("sans-serif", 13))
-            .position(SeriesLabelPosition::UpperRight)
+            .position(if panel.legend_lower_left {
+                SeriesLabelPosition::LowerLeft
+            } else {
+                SeriesLabelPosition::UpperRight
+            })
             .draw()
             .map_err(|x| e(&x))?;
     }

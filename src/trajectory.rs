@@ -296,6 +296,8 @@ fn error_panel(rows: &[(f64, [Tracked; 2])], duration: f64) -> Panel {
     Panel {
         y_label: "log10 estimated relative error".to_string(),
         series,
+        // Below the tolerance line, where the estimates of a valid branch are.
+        legend_lower_left: true,
     }
 }
 
@@ -419,6 +421,7 @@ fn write_all(
             panels.push(Panel {
                 y_label: format!("{} [{}]", derivative_name(base, k), unit(u, k)),
                 series,
+                legend_lower_left: false,
             });
         }
         let file = out.join(format!("{name}.svg"));

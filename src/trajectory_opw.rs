@@ -30,6 +30,9 @@ const K: usize = 4;
 /// The quantities checked against the robot file's `[limits]`, by derivative order.
 const QUANTITIES: [&str; 4] = ["position", "velocity", "acceleration", "jerk"];
 
+/// A limit line is drawn when it is within this factor of the largest |value| plotted.
+const LIMIT_SPAN: f64 = 3.0;
+
 /// The plot files (one per derivative order) written beside `trajectory.csv`.
 const PLOTS: [&str; 4] = ["position", "velocity", "acceleration", "jerk"];
 
@@ -211,10 +214,11 @@ pub fn write_all(
     let configuration = slot_name(slot);
     let mut written = vec![];
     for (k, file_name) in PLOTS.iter().enumerate() {
-        let panel = derivative_panel(&rows, k, robot.limits.bounds(k), spec.duration);
+        let (panel, note) = derivative_panel(&rows, k, robot.limits.bounds(k), spec.duration);
         let file = out.join(format!("{file_name}.svg"));
-        let title =
-            format!("{name}: joint {file_name} along {shown_path}, slot {slot} ({configuration})");
+        let title = format!(
+            "{name}: joint {file_name} along {shown_path}, slot {slot} ({configuration}){note}"
+        );
         if !to_stdout {
             let svg = plot(&file, &title, &[panel])?;
             write_atomic(&file, svg.as_bytes(), inputs)?;
@@ -352,14 +356,25 @@ fn curve_and_marks(
 }
 
 /// Derivative `k` of the six joints, the limits as dashed lines and the samples beyond
-/// them as marks.
+/// them as marks; and a note for the title when limits far beyond the curves are left
+/// out.
 fn derivative_panel(
     rows: &[Sample],
     k: usize,
     bounds: Option<[[f64; 2]; 6]>,
     duration: f64,
-) -> Panel {
+) -> (Panel, String) {
+    // The largest |value| over the joints and valid samples: limits beyond
+    // LIMIT_SPAN times it are not drawn (they would flatten the curves; limits.svg
+    // shows every ratio).
+    let scale = rows
+        .iter()
+        .filter(|r| r.valid)
+        .flat_map(|r| r.joints.iter().map(|q| q.re.derivatives()[k].abs()))
+        .filter(|v| v.is_finite())
+        .fold(0.0f64, f64::max);
     let mut series = Vec::new();
+    let mut hidden = false;
     for j in 0..6 {
         let theta = derivative_name(&format!("theta{}", j + 1), k);
         series.extend(curve_and_marks(rows, (k, j), theta.clone(), &|q| {
@@ -369,16 +384,28 @@ fn derivative_panel(
             // One legend entry for both lines.
             let mut name = format!("{theta} limits");
             for y in b[j] {
-                if y.is_finite() {
-                    series.push(level(std::mem::take(&mut name), j, y, duration));
+                if !y.is_finite() {
+                    continue;
                 }
+                if y.abs() > LIMIT_SPAN * scale.max(1e-3) {
+                    hidden = true;
+                    continue;
+                }
+                series.push(level(std::mem::take(&mut name), j, y, duration));
             }
         }
     }
-    Panel {
+    let note = if hidden {
+        format!(" (limits beyond {LIMIT_SPAN}x the curves not drawn: see limits.svg)")
+    } else {
+        String::new()
+    };
+    let panel = Panel {
         y_label: format!("{} [{}]", derivative_name("theta", k), unit("rad", k)),
         series,
-    }
+        legend_lower_left: false,
+    };
+    (panel, note)
 }
 
 /// `|theta^(k)| / limit` of each joint, the limit (1) as a dashed line, marks beyond it.
@@ -406,5 +433,6 @@ fn ratio_panel(rows: &[Sample], k: usize, bound: &[f64; 6], duration: f64) -> Pa
             QUANTITIES[k]
         ),
         series,
+        legend_lower_left: false,
     }
 }

@@ -505,12 +505,15 @@ fn opw_path_fk_equals_the_path_and_rates_match_order_0_solves() {
             "{f}.svg"
         );
     }
+    // The KR6's velocity limits (6 to 11 rad/s) are far beyond this path's rates (below
+    // 0.7 rad/s): not drawn, said in the title; its joint-1 position limits (+-2.97 rad)
+    // are drawn, joint 6's (+-6.1 rad) are not.
     let svg = std::fs::read_to_string(dir.join("velocity.svg")).unwrap();
-    assert!(
-        svg.contains("theta1&apos; limits") || svg.contains("theta1' limits"),
-        "limits drawn"
-    );
+    assert!(svg.contains("limits beyond 3x the curves not drawn: see limits.svg"));
+    assert!(!svg.contains("limits</text>"), "no limit line");
     assert!(!svg.contains("<circle"), "no sample beyond a limit");
+    let svg = std::fs::read_to_string(dir.join("position.svg")).unwrap();
+    assert!(svg.contains("theta1 limits") && !svg.contains("theta6 limits"));
 }
 
 #[test]
@@ -584,6 +587,9 @@ fn opw_limits_exceeded_where_a_tiny_limit_forces_it() {
     assert!(out.contains("jerk limits: within"), "{out}");
     assert!(out.contains("acceleration limits: none given"), "{out}");
     let svg = std::fs::read_to_string(out_dir.join("velocity.svg")).unwrap();
+    // Joint 1's limit (0.5) is drawn, the others (100) are not.
+    assert!(svg.contains("theta1&apos; limits") || svg.contains("theta1' limits"));
+    assert!(!svg.contains("theta2&apos; limits") && !svg.contains("theta2' limits"));
     assert_eq!(
         svg.matches("<circle").count(),
         over + 1,
