@@ -436,3 +436,70 @@ fn ratio_panel(rows: &[Sample], k: usize, bound: &[f64; 6], duration: f64) -> Pa
         legend_lower_left: false,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use hmd_runtime::{OpwBranch, OpwSolution};
+
+    fn solution(angles: [[f64; 6]; 8], valid: [bool; 8]) -> OpwSolution<K> {
+        OpwSolution {
+            branches: core::array::from_fn(|s| OpwBranch {
+                joints: angles[s].map(|a| Hmd::from_coefficients([a, 0.0, 0.0, 0.0], [0.0; K])),
+                status: if valid[s] { Status::VALID } else { Status(0) },
+                fk_residual: 0.0,
+            }),
+        }
+    }
+
+    #[test]
+    fn the_slot_through_the_start_joints_is_followed() {
+        let mut angles = [[0.0; 6]; 8];
+        for (s, a) in angles.iter_mut().enumerate() {
+            *a = [s as f64 * 0.3; 6];
+        }
+        // Slot 5's angles, given 2 pi away on joint 1: still slot 5.
+        let mut start = angles[5];
+        start[0] += TAU;
+        let sol = solution(angles, [true; 8]);
+        let (slot, why) = choose_slot(&sol, &[true; 8], &StartPose::Angles(start), None);
+        assert_eq!(slot, 5, "{why}");
+        assert!(why.contains("start joints"));
+        // --branch wins; a pose start takes the first valid slot.
+        assert_eq!(
+            choose_slot(&sol, &[true; 8], &StartPose::Angles(start), Some(2)).0,
+            2
+        );
+        let pose = StartPose::Pose {
+            rotation: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+            position: [0.0; 3],
+        };
+        let mut valid = [false; 8];
+        valid[3] = true;
+        valid[6] = true;
+        assert_eq!(choose_slot(&sol, &valid, &pose, None).0, 3);
+        let (slot, why) = choose_slot(&sol, &[false; 8], &pose, None);
+        assert_eq!(slot, 0);
+        assert!(why.contains("no slot is valid"), "{why}");
+        // NaN angles are never nearest.
+        angles[0] = [f64::NAN; 6];
+        let sol = solution(angles, [true; 8]);
+        let (slot, _) = choose_slot(&sol, &[true; 8], &StartPose::Angles([0.0; 6]), None);
+        assert_eq!(slot, 1);
+    }
+
+    #[test]
+    fn unwrapping_shifts_by_whole_turns_only() {
+        let mut j = [0.1, -3.1, 3.1, 0.0, f64::NAN, 1.0]
+            .map(|a| Hmd::from_coefficients([a, 0.5, 0.0, 0.0], [0.0; K]));
+        unwrap_to(&mut j, &[0.1 + TAU, 3.1, -3.1, -0.2, 0.0, 1.0]);
+        let got = j.map(|q| q.re.c[0]);
+        assert!((got[0] - (0.1 + TAU)).abs() < 1e-12);
+        assert!((got[1] - (-3.1 + TAU)).abs() < 1e-12);
+        assert!((got[2] - (3.1 - TAU)).abs() < 1e-12);
+        assert_eq!(got[3], 0.0);
+        assert!(got[4].is_nan());
+        assert_eq!(got[5], 1.0);
+        assert!(j.iter().all(|q| q.re.c[1] == 0.5), "rates untouched");
+    }
+}

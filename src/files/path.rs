@@ -602,6 +602,54 @@ distance = 0.25
     }
 
     #[test]
+    fn six_start_angles_are_an_opw_start() {
+        let t = PATH.replace(
+            "position = [0.1, 0.2, 0.3]\naxis_angle = [0.0, 0.0, 1.0, 0.5]",
+            "joints = [0.3, -1.2, 0.7, 0, 1, -1.1]",
+        );
+        let p = PathSpec::from_toml_str(&t, "p.toml").unwrap();
+        assert_eq!(p.start, StartPose::Angles([0.3, -1.2, 0.7, 0.0, 1.0, -1.1]));
+        let c = chain();
+        assert!(p
+            .check_start(&c)
+            .unwrap_err()
+            .contains("6 angles are for an OPW arm"));
+        // On a chain the start is not finite, so the hyper-state is refused, not wrong.
+        assert!(p.hyper_state::<2>(&c, 0.5).is_err());
+        let arm = OpwArm::new(
+            hmd_runtime::OpwParameters {
+                a1: 0.025,
+                a2: -0.035,
+                b: 0.0,
+                c1: 0.4,
+                c2: 0.315,
+                c3: 0.365,
+                c4: 0.08,
+            },
+            [0.0; 6],
+            [1; 6],
+        )
+        .unwrap();
+        assert!(p.check_start(&arm).is_ok());
+        // At t = 0 the pose is the arm's forward kinematics of the start angles.
+        let h = p.hyper_state::<1>(&arm, 0.0).unwrap();
+        let q = [0.3, -1.2, 0.7, 0.0, 1.0, -1.1].map(Hmd::<f64, 1>::constant);
+        let g = arm.forward(&q).pose_derivatives()[0];
+        assert!((h.pose_derivatives()[0] - g).abs().max() < 1e-15);
+        // Three pairs do not fit an OPW arm.
+        let p3 = PathSpec::from_toml_str(
+            &PATH.replace(
+                "position = [0.1, 0.2, 0.3]\naxis_angle = [0.0, 0.0, 1.0, 0.5]",
+                "joints = [[0, 0], [0, 0], [0, 0]]",
+            ),
+            "p.toml",
+        )
+        .unwrap();
+        assert!(p3.check_start(&arm).unwrap_err().contains("3 pairs"));
+        assert!(p3.check_start(&c).is_ok());
+    }
+
+    #[test]
     fn path_errors_name_quantity_and_line() {
         let e = |t: &str| {
             PathSpec::from_toml_str(t, "p.toml")
@@ -641,6 +689,16 @@ distance = 0.25
         assert!(s.contains("screw: missing"), "{s}");
         let s = e(&PATH.replace("position = [0.1, 0.2, 0.3]", "joints = [[0, 0], [0, 0]]"));
         assert!(s.contains("start"), "{s}");
+        let s = e(&PATH.replace(
+            "position = [0.1, 0.2, 0.3]\naxis_angle = [0.0, 0.0, 1.0, 0.5]",
+            "joints = [1, 2, 3, 4, 5]",
+        ));
+        assert!(s.contains("or 6 numbers, the joint angles"), "{s}");
+        let s = e(&PATH.replace(
+            "position = [0.1, 0.2, 0.3]\naxis_angle = [0.0, 0.0, 1.0, 0.5]",
+            "joints = [1, 2, 3, 4, 5, 1e300]",
+        ));
+        assert!(s.contains("start: joints: a value is 1e300, beyond"), "{s}");
         let s = e(&PATH.replace("duration = 2", "duration = 2\nspeed = 3"));
         assert!(s.starts_with("p.toml:2:") && s.contains("speed"), "{s}");
     }

@@ -335,18 +335,16 @@ fn trajectory_summary_counts_samples_without_a_valid_branch() {
     );
     assert!(!stdout.contains("0.000e0"), "{stdout}");
     assert!(err.contains("9 sample(s) have no valid branch"), "{err}");
-    // The CSV agrees: no branch has every status bit set.
+    // The CSV agrees: no branch has every status bit set, and the valid column is 0.
     let csv = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
     let head: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
-    let cols: Vec<usize> = ["b0_status", "b1_status"]
-        .iter()
-        .map(|n| head.iter().position(|h| h == n).unwrap())
-        .collect();
+    let col = |n: &str| head.iter().position(|h| *h == n).unwrap();
     for line in csv.lines().skip(1) {
         let v: Vec<&str> = line.split(',').collect();
-        for &c in &cols {
-            let s: u32 = v[c].parse().unwrap();
+        for b in ["b0", "b1"] {
+            let s: u32 = v[col(&format!("{b}_status"))].parse().unwrap();
             assert_ne!(s, hmd_runtime::Status::VALID.0, "{line}");
+            assert_eq!(v[col(&format!("{b}_valid"))], "0", "{line}");
         }
     }
 }
