@@ -476,8 +476,19 @@ fn opw_path_fk_equals_the_path_and_rates_match_order_0_solves() {
             order0(&arm, &p(ti - h2), 0).unwrap(),
             order0(&arm, &p(ti + h2), 0).unwrap(),
         );
+        // Jerk: five order-0 solves, (q(2h) - 2 q(h) + 2 q(-h) - q(-2h)) / (2 h^3).
+        let h3 = 2e-3;
+        let s3 = [-2.0, -1.0, 1.0, 2.0].map(|s| order0(&arm, &p(ti + s * h3), 0).unwrap());
         let wrap = |x: f64| x - std::f64::consts::TAU * (x / std::f64::consts::TAU).round();
         for j in 0..6 {
+            let jerk = (wrap(s3[3][j] - s3[0][j]) - 2.0 * wrap(s3[2][j] - s3[1][j]))
+                / (2.0 * h3 * h3 * h3);
+            let d3 = q[j].re.derivatives()[3];
+            assert!(
+                (jerk - d3).abs() < 1e-4 * d3.abs().max(1.0),
+                "t = {ti}: theta{}''' fd {jerk} vs {d3}",
+                j + 1
+            );
             assert!(angle_distance(c[j], q[j].re.c[0]) < 1e-12);
             let v = wrap(b[j] - a[j]) / (2.0 * h);
             let d = q[j].re.derivatives();
