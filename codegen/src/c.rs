@@ -690,7 +690,7 @@ pub(crate) fn header(spec: &KernelSpec, prefix: &str) -> Result<String, CodegenE
             let lanes = crate::c_lanes::has_lanes(kernel);
             if lanes {
                 w.line(&format!("#if {up}_LANES"));
-                for (width, target) in crate::c_lanes::WIDTHS {
+                for (width, _) in crate::c_lanes::WIDTHS {
                     let (lanes_fn, block_fn) = (
                         format!("{name}_lanes{width}"),
                         format!("{name}_block{width}"),
@@ -706,7 +706,7 @@ pub(crate) fn header(spec: &KernelSpec, prefix: &str) -> Result<String, CodegenE
                         "/* m items (1 to {width}) of {name}_many's buffers through {lanes_fn}. */"
                     ));
                     crate::c_lanes::write_block_fn(
-                        &mut w, sig, &block_fn, &lanes_fn, &up, &func, &rm, width, target,
+                        &mut w, sig, &block_fn, &lanes_fn, &up, &func, &rm, width,
                     );
                     w.blank();
                 }
@@ -732,10 +732,15 @@ pub(crate) fn header(spec: &KernelSpec, prefix: &str) -> Result<String, CodegenE
             };
             if lanes {
                 w.line(&format!("#if {up}_LANES && {up}_LANES_X86"));
-                w.line("    if (__builtin_cpu_supports(\"avx512f\") && __builtin_cpu_supports(\"avx512dq\") &&");
-                w.line("        __builtin_cpu_supports(\"avx512vl\") && __builtin_cpu_supports(\"avx512bw\")) {");
+                w.line(&format!(
+                    "    const int width = {up}_LANES_WIDTH ? {up}_LANES_WIDTH :"
+                ));
+                w.line("        (__builtin_cpu_supports(\"avx512f\") && __builtin_cpu_supports(\"avx512dq\") &&");
+                w.line("         __builtin_cpu_supports(\"avx512vl\") && __builtin_cpu_supports(\"avx512bw\")) ? 8 :");
+                w.line("        (__builtin_cpu_supports(\"avx2\") && __builtin_cpu_supports(\"fma\")) ? 4 : 2;");
+                w.line("    if (width == 8) {");
                 loop_over(&mut w, 8, "        ");
-                w.line("    } else if (__builtin_cpu_supports(\"avx2\") && __builtin_cpu_supports(\"fma\")) {");
+                w.line("    } else if (width == 4) {");
                 loop_over(&mut w, 4, "        ");
                 w.line("    } else {");
                 loop_over(&mut w, 2, "        ");

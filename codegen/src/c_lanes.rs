@@ -44,13 +44,23 @@ pub(crate) fn lanes_macro(up: &str) -> Vec<String> {
         format!("#define {l} 0"),
         "#endif".into(),
         "#endif".into(),
+        format!("#ifndef {up}_LANES_X86"),
         format!("#if {l} && defined(__x86_64__) && !defined({up}_NO_DISPATCH) && \\"),
         "    ((defined(__clang__) && __clang_major__ >= 14) || (!defined(__clang__) && __GNUC__ >= 12))".into(),
         format!("#define {up}_LANES_X86 1"),
+        "#else".into(),
+        format!("#define {up}_LANES_X86 0"),
+        "#endif".into(),
+        "#endif".into(),
+        format!("/* {up}_LANES_WIDTH: 8, 4 or 2 forces that width on x86-64 (for tests; 8 needs AVX-512, 4 AVX2"),
+        " * and FMA); 0, the default, chooses by the CPU. */".into(),
+        format!("#ifndef {up}_LANES_WIDTH"),
+        format!("#define {up}_LANES_WIDTH 0"),
+        "#endif".into(),
+        format!("#if {up}_LANES_X86"),
         format!("#define {up}_TARGET_V4 __attribute__((target(\"arch=x86-64-v4\")))"),
         format!("#define {up}_TARGET_V3 __attribute__((target(\"arch=x86-64-v3\")))"),
         "#else".into(),
-        format!("#define {up}_LANES_X86 0"),
         format!("#define {up}_TARGET_V4"),
         format!("#define {up}_TARGET_V3"),
         "#endif".into(),
@@ -60,6 +70,17 @@ pub(crate) fn lanes_macro(up: &str) -> Vec<String> {
 /// The widths written (lanes per vector) and the instruction set each is compiled for:
 /// `P_TARGET_V4` (AVX-512) for 8, `P_TARGET_V3` (AVX2 + FMA) for 4, the baseline for 2.
 pub(crate) const WIDTHS: [(usize, &str); 3] = [(8, "TARGET_V4"), (4, "TARGET_V3"), (2, "")];
+
+/// The target attribute macro of a width (`P_TARGET_V4`), or nothing for the baseline.
+/// Every function of a width carries it: GCC lowers vector operations per function, before
+/// inlining, so an inlined helper without it would be lowered for the baseline.
+fn target_attr(up: &str, width: usize) -> String {
+    WIDTHS
+        .iter()
+        .find(|(w, _)| *w == width)
+        .filter(|(_, t)| !t.is_empty())
+        .map_or(String::new(), |(_, t)| format!("{up}_{t}"))
+}
 
 /// The name prefix of width `width`'s types and helpers (`P8` for `P_`).
 pub(crate) fn width_prefix(up: &str, width: usize) -> String {
@@ -88,8 +109,14 @@ pub(crate) fn write_helpers(w: &mut Writer, up: &str, real: ScalarType, width: u
     // Macros, not functions: no vector crosses a call (GCC warns, -Wpsabi, that passing
     // 64-byte vectors by value depends on the instruction set), and operands are pure.
     let all = vec!["(x)"; width].join(", ");
+    // C's compound literal; C++ (which forbids those) initializes by braces.
+    w.line("#ifdef __cplusplus");
+    w.line(&format!("#define {wp}_vsplat(x) ({v}{{{all}}})"));
+    w.line(&format!("#define {wp}_msplat(x) ({mk}{{{all}}})"));
+    w.line("#else");
     w.line(&format!("#define {wp}_vsplat(x) (({v}){{{all}}})"));
     w.line(&format!("#define {wp}_msplat(x) (({mk}){{{all}}})"));
+    w.line("#endif");
     w.line(&format!(
         "#define {wp}_vsel(c, a, b) (({v})((({mk})(a) & (c)) | (({mk})(b) & ~(c))))"
     ));
@@ -100,6 +127,7 @@ pub(crate) fn write_helpers(w: &mut Writer, up: &str, real: ScalarType, width: u
     if !f32 {
         let text = VECTOR_MATH_F64
             .replace("W_N", &width.to_string())
+            .replace("W_TARGET", &target_attr(up, width))
             .replace("W_", &format!("{wp}_"))
             .replace("P_", &format!("{up}_"));
         for line in text.lines() {
@@ -152,7 +180,7 @@ fn vector_spelling(node: &Node, wp: &str, f32: bool) -> Option<String> {
 /// |x| < 2^20 pi/2 (other lanes, and NaN or infinite ones, call libm), and Cephes'
 /// rational `atan` (|t| <= 0.66, else pi/4 + atan((t - 1) / (t + 1))) with the quadrant fixed by
 /// masks. Accuracy against glibc: `codegen/tests/c_lanes_math.rs`.
-const VECTOR_MATH_F64: &str = r#"static inline P_ALWAYS_INLINE void W_vsincos(W_v *s, W_v *c, const W_v *xp)
+const VECTOR_MATH_F64: &str = r#"static inline P_ALWAYS_INLINE W_TARGET void W_vsincos(W_v *s, W_v *c, const W_v *xp)
 {
     const W_v x = *xp;
     const W_v shift = W_vsplat(6755399441055744.0);
@@ -172,6 +200,7 @@ const VECTOR_MATH_F64: &str = r#"static inline P_ALWAYS_INLINE void W_vsincos(W_
     const W_m s_neg = -((q >> one) & one) & sign_bit;
     const W_m c_neg = -(((q + one) >> one) & one) & sign_bit;
     W_v so = (W_v)((W_m)W_vsel(odd, cr, sr) ^ s_neg);
+    so = W_vsel((W_m)(x == W_vsplat(0.0)), x, so); /* sin(-0) = -0 */
     W_v co = (W_v)((W_m)W_vsel(odd, sr, cr) ^ c_neg);
     const W_m big = ~(W_m)(W_vabs(x) <= W_vsplat(1647099.0));
     int l;
@@ -185,7 +214,7 @@ const VECTOR_MATH_F64: &str = r#"static inline P_ALWAYS_INLINE void W_vsincos(W_
     *c = co;
 }
 
-static inline P_ALWAYS_INLINE void W_vatan2(W_v *out, const W_v *yp, const W_v *xp)
+static inline P_ALWAYS_INLINE W_TARGET void W_vatan2(W_v *out, const W_v *yp, const W_v *xp)
 {
     const W_v y = *yp, x = *xp;
     const W_v ax = W_vabs(x), ay = W_vabs(y);
@@ -258,7 +287,8 @@ pub(crate) fn write_lanes_fn(
         })
         .collect();
     w.line(&format!(
-        "{func} static inline {up}_ALWAYS_INLINE void {name}({})",
+        "{func} static inline {up}_ALWAYS_INLINE {} void {name}({})",
+        target_attr(up, width),
         params.join(", ")
     ));
     w.line("{");
@@ -362,18 +392,13 @@ pub(crate) fn write_block_fn(
     func: &str,
     restrict: &str,
     width: usize,
-    target: &str,
 ) {
     let wp = width_prefix(up, width);
     let (v, mk) = (format!("{wp}_v"), format!("{wp}_m"));
-    let target = if target.is_empty() {
-        String::new()
-    } else {
-        format!(" {up}_{target}")
-    };
+    let target = target_attr(up, width);
     // Not inlined: each width is compiled for its own instruction set.
     w.line(&format!(
-        "{func} static{target} void {name}(size_t m, {})",
+        "{func} static {target} void {name}(size_t m, {})",
         sig.params()
             .iter()
             .map(|p| p.c_batch_param(restrict))

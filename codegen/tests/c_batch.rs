@@ -67,7 +67,16 @@ static int check(size_t n, const double *axes) {
     }
     for (i = 0; i < n; i++) {
         k_fk(AX fj + i * K_FK_JOINTS_LEN, one_t);
+#if EXACT
         if (memcmp(one_t, t + i * K_TARGET_LEN, sizeof one_t)) { printf("fk item %u differs\n", (unsigned)i); bad = 1; }
+#else
+        /* The lanes' own sin and cos are within 2 ulps of the C library's. */
+        for (j = 0; j < K_TARGET_LEN; j++) {
+            double x = one_t[j], y = t[i * K_TARGET_LEN + j];
+            double m = fabs(x) > 1.0 ? fabs(x) : 1.0;
+            if (!(fabs(x - y) <= 1e-13 * m)) { printf("fk item %u differs: %a %a\n", (unsigned)i, x, y); bad = 1; }
+        }
+#endif
         k_ik(AX t + i * K_TARGET_LEN, one_j, one_s);
         if (memcmp(one_s, st + i * K_STATUS_LEN, sizeof one_s)) { printf("ik status %u differs\n", (unsigned)i); bad = 1; }
 #if EXACT
@@ -197,6 +206,24 @@ fn hex(s: &str) -> f64 {
     }
 }
 
+/// The lane widths of the C batch and whether this CPU runs each (8: AVX-512 F/DQ/VL/BW,
+/// 4: AVX2 and FMA, 2: SSE2, the x86-64 baseline).
+fn lane_widths() -> [(usize, bool); 3] {
+    #[cfg(target_arch = "x86_64")]
+    {
+        let v4 = is_x86_feature_detected!("avx512f")
+            && is_x86_feature_detected!("avx512dq")
+            && is_x86_feature_detected!("avx512vl")
+            && is_x86_feature_detected!("avx512bw");
+        let v3 = is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma");
+        [(8, v4), (4, v3), (2, true)]
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        [(8, false), (4, false), (2, true)]
+    }
+}
+
 #[test]
 fn batch_equals_single_call_and_dispatch_agrees_with_plain_code() {
     let dir = tmp_dir("run");
@@ -212,14 +239,52 @@ fn batch_equals_single_call_and_dispatch_agrees_with_plain_code() {
         {
             std::fs::write(dir.join("k.h"), c_header(&spec(order, axes), "k").unwrap()).unwrap();
             let what = format!("order {order} {tag}");
-            // Without contraction (ISO C, or -ffp-contract=off) batch and single call are
-            // bit-identical (EXACT=1); GCC's GNU C and C++ modes contract a*b+c into FMA in
-            // the x86-64-v3/v4 copies, differently in the loop and in the single call.
-            let exact = ["-std=c99", "-DK_NO_DISPATCH", "-DEXACT=1"];
+            // Without lanes (P_NO_LANES: a loop over the single call) and without contraction
+            // (ISO C, or -ffp-contract=off) batch and single call are bit-identical
+            // (EXACT=1). The lanes use their own vector sin, cos and atan2 (a few ulps from
+            // the C library's), and GCC's GNU C and C++ modes contract a*b+c into FMA in the
+            // x86-64-v3/v4 code, differently in the lanes and in the single call.
+            let exact = ["-std=c99", "-DK_NO_DISPATCH", "-DK_NO_LANES", "-DEXACT=1"];
             let plain = build_run(&dir, "plain", "gcc", "c", &exact, values);
-            let iso = build_run(&dir, "iso", "gcc", "c", &["-std=c99", "-DEXACT=1"], values);
-            let off = ["-std=gnu99", "-ffp-contract=off", "-DEXACT=1"];
+            let iso = build_run(
+                &dir,
+                "iso",
+                "gcc",
+                "c",
+                &["-std=c99", "-DK_NO_LANES", "-DEXACT=1"],
+                values,
+            );
+            let off = [
+                "-std=gnu99",
+                "-ffp-contract=off",
+                "-DK_NO_LANES",
+                "-DEXACT=1",
+            ];
             let gnu_off = build_run(&dir, "gnuoff", "gcc", "c", &off, values);
+            assert_eq!(plain, gnu_off, "{what}: GNU C without contraction vs plain");
+            // ISO C: no contraction, every copy computes the same operations.
+            assert_eq!(plain, iso, "{what}: ISO C99 dispatched vs plain");
+            // Each lane width this CPU can run, forced, against the plain loop.
+            for (width, ok) in lane_widths() {
+                if !ok {
+                    println!("{what}: {width} lanes not run (the CPU lacks the instruction set)");
+                    continue;
+                }
+                let w = format!("-DK_LANES_WIDTH={width}");
+                let lanes = build_run(
+                    &dir,
+                    &format!("lanes{width}"),
+                    "gcc",
+                    "c",
+                    &["-std=c99", &w, "-DEXACT=0"],
+                    values,
+                );
+                let (n, valid, all) = compare(&plain, &lanes, &what, order + 1);
+                println!(
+                    "{what}: {width} lanes vs plain, {n} coefficients: max rel. diff valid branches {valid:e}, all finite {all:e}"
+                );
+                assert!(valid <= 1e-10, "{what}, {width} lanes: {valid:e}");
+            }
             let gnu = build_run(
                 &dir,
                 "gnu",
@@ -236,14 +301,11 @@ fn batch_equals_single_call_and_dispatch_agrees_with_plain_code() {
                 &["-std=c++17", "-DEXACT=0"],
                 values,
             );
-            assert_eq!(plain, gnu_off, "{what}: GNU C without contraction vs plain");
-            // ISO C: no contraction, every copy computes the same operations.
-            assert_eq!(plain, iso, "{what}: ISO C99 dispatched vs plain");
             let (n, valid, all) = compare(&plain, &gnu, &what, order + 1);
             let (_, valid_cpp, all_cpp) = compare(&plain, &cpp, &what, order + 1);
             assert!(n > 0, "{what}: compared nothing");
             println!(
-                "{what}: {n} coefficients, dispatched GNU C / C++17 vs plain ISO C: max rel. diff valid branches {valid:e} / {valid_cpp:e}, all finite {all:e} / {all_cpp:e}"
+                "{what}: {n} coefficients, dispatched lanes in GNU C / C++17 vs plain ISO C: max rel. diff valid branches {valid:e} / {valid_cpp:e}, all finite {all:e} / {all_cpp:e}"
             );
             // Valid branches are accurate to VALID_TOL (1e-9); contraction moves them by far
             // less (observed about 1e-12 on random joints); the bound tested is VALID_TOL / 10.
@@ -253,10 +315,12 @@ fn batch_equals_single_call_and_dispatch_agrees_with_plain_code() {
             );
         }
     }
-    // P_NO_DISPATCH: plain symbols, no ifunc.
+    // P_NO_DISPATCH: plain symbols, no ifunc; else the single call is an ifunc (the batch
+    // chooses its lane width itself, by __builtin_cpu_supports).
     let syms = run(Command::new("nm").arg(dir.join("plain")));
-    assert!(syms.lines().any(|l| l.ends_with(" T k_ik_many")), "{syms}");
+    assert!(syms.lines().any(|l| l.ends_with(" T k_ik")), "{syms}");
     let syms = run(Command::new("nm").arg(dir.join("iso")));
-    assert!(syms.lines().any(|l| l.ends_with(" i k_ik_many")), "{syms}");
+    assert!(syms.lines().any(|l| l.ends_with(" i k_ik")), "{syms}");
+    assert!(syms.lines().any(|l| l.ends_with(" T k_ik_many")), "{syms}");
     std::fs::remove_dir_all(&dir).ok();
 }
