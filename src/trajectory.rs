@@ -319,6 +319,7 @@ fn write_all(
     let mut swaps = 0usize;
     let mut some_invalid = Vec::new();
     let mut none_valid = Vec::new();
+    let mut states = Vec::with_capacity(samples);
     for i in 0..samples {
         let t = if i + 1 == samples {
             spec.duration
@@ -332,7 +333,14 @@ fn write_all(
                 hmd::files::short_number(t)
             )
         })?;
-        let sol = chain.inverse(&state);
+        states.push((t, state));
+    }
+    // The whole path in one batch (on all cores; the same results as one call per sample).
+    let targets: Vec<_> = states.iter().map(|(_, s)| *s).collect();
+    let mut solutions = vec![hmd_runtime::Solution::placeholder(); samples];
+    chain.inverse_many_par(0, &targets, &mut solutions)?;
+    for ((t, state), sol) in states.iter().zip(&solutions) {
+        let t = *t;
         let scale = tensor_scale(state.tensor());
         let tracked = track(rows.last().map(|(_, p)| p), &sol.branches, dt, scale);
         if let Some((_, p)) = rows.last() {

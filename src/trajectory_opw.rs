@@ -117,6 +117,7 @@ pub fn write_all(
     let mut rows: Vec<Sample> = Vec::with_capacity(samples);
     let mut slot = 0;
     let mut why = String::new();
+    let mut states = Vec::with_capacity(samples);
     for i in 0..samples {
         let t = sample_time(i, samples, spec.duration);
         let state = spec.hyper_state::<K>(arm, t).map_err(|e| {
@@ -125,7 +126,14 @@ pub fn write_all(
                 short_number(t)
             )
         })?;
-        let sol = arm.inverse(&state);
+        states.push((t, state));
+    }
+    // The whole path in one batch (on all cores; the same results as one call per sample).
+    let targets: Vec<_> = states.iter().map(|(_, s)| *s).collect();
+    let mut solutions = vec![hmd_runtime::OpwSolution::placeholder(); samples];
+    arm.inverse_many_par(0, &targets, &mut solutions)?;
+    for (i, ((t, state), sol)) in states.iter().zip(&solutions).enumerate() {
+        let t = *t;
         let scale = tensor_scale(state.tensor());
         let valid: [bool; 8] = core::array::from_fn(|s| {
             accepted(
@@ -135,7 +143,7 @@ pub fn write_all(
             )
         });
         if i == 0 {
-            (slot, why) = choose_slot(&sol, &valid, &spec.start, requested);
+            (slot, why) = choose_slot(sol, &valid, &spec.start, requested);
         }
         let b = &sol.branches[slot];
         let mut joints = b.joints;
@@ -160,7 +168,7 @@ pub fn write_all(
             status: b.status,
             valid: valid[slot],
             fk_residual: b.fk_residual,
-            conditioning: arm.conditioning(&state)[slot],
+            conditioning: arm.conditioning(state)[slot],
             joints,
             exceeded,
         });

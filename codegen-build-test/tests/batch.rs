@@ -137,6 +137,20 @@ fn rust_batches_equal_single_calls() {
     );
 }
 
+/// `|x - y| <= tol * max(1, |x|)` for every coefficient of a branch whose status is 15
+/// (`a` holds `status.len()` branches of equal length).
+fn assert_close(a: &[f64], b: &[f64], status: &[u32], tol: f64, what: &str, n: usize, i: usize) {
+    let per = a.len() / status.len();
+    for (e, (x, y)) in a.iter().zip(b).enumerate() {
+        if status[e / per] == 15 {
+            assert!(
+                (x - y).abs() <= tol * x.abs().max(1.0),
+                "{what} n = {n} item {i} coefficient {e}: {x:e} {y:e}"
+            );
+        }
+    }
+}
+
 #[test]
 fn c_batches_equal_single_calls() {
     let mut rng = Rng::new(99);
@@ -157,9 +171,11 @@ fn c_batches_equal_single_calls() {
             let (mut ot, mut oj, mut os) = ([0.0; 18 * K], [0.0; 12 * K], [0u32; 2]);
             ffi::paper3_fk(&fj[i], &mut ot);
             ffi::paper3_ik(&t[i], &mut oj, &mut os);
-            assert_eq!(bits(&ot), bits(&t[i]), "paper3 fk n = {n} item {i}");
-            assert_eq!(bits(&oj), bits(&j[i]), "paper3 ik n = {n} item {i}");
+            // The C batch runs on vector lanes with its own sin, cos and atan2 (2 ulps
+            // from the C library's): items agree with the single call to rounding.
+            assert_close(&ot, &t[i], &[15, 15], 1e-13, "paper3 fk", n, i);
             assert_eq!(os, s[i], "paper3 status n = {n} item {i}");
+            assert_close(&oj, &j[i], &os, 1e-10, "paper3 ik", n, i);
         }
         // rt2: order 2, runtime axes.
         const K2: usize = 3;
@@ -173,9 +189,11 @@ fn c_batches_equal_single_calls() {
             let (mut ot, mut oj, mut os) = ([0.0; 18 * K2], [0.0; 12 * K2], [0u32; 2]);
             ffi::rt2_fk(&axes, &fj[i], &mut ot);
             ffi::rt2_ik(&axes, &t[i], &mut oj, &mut os);
-            assert_eq!(bits(&ot), bits(&t[i]), "rt2 fk n = {n} item {i}");
-            assert_eq!(bits(&oj), bits(&j[i]), "rt2 ik n = {n} item {i}");
+            // The C batch runs on vector lanes with its own sin, cos and atan2 (2 ulps
+            // from the C library's): items agree with the single call to rounding.
+            assert_close(&ot, &t[i], &[15, 15], 1e-13, "rt2 fk", n, i);
             assert_eq!(os, s[i], "rt2 status n = {n} item {i}");
+            assert_close(&oj, &j[i], &os, 1e-10, "rt2 ik", n, i);
         }
     }
     let t = vec![[0.0; 72]; 2];

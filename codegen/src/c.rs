@@ -691,10 +691,7 @@ pub(crate) fn header(spec: &KernelSpec, prefix: &str) -> Result<String, CodegenE
             if lanes {
                 w.line(&format!("#if {up}_LANES"));
                 for (width, _) in crate::c_lanes::WIDTHS {
-                    let (lanes_fn, block_fn) = (
-                        format!("{name}_lanes{width}"),
-                        format!("{name}_block{width}"),
-                    );
+                    let lanes_fn = format!("{name}_lanes{width}");
                     w.line(&format!(
                         "/* The body of {name} on {width} items at once (vector lanes). */"
                     ));
@@ -705,9 +702,7 @@ pub(crate) fn header(spec: &KernelSpec, prefix: &str) -> Result<String, CodegenE
                     w.line(&format!(
                         "/* m items (1 to {width}) of {name}_many's buffers through {lanes_fn}. */"
                     ));
-                    crate::c_lanes::write_block_fn(
-                        &mut w, sig, &block_fn, &lanes_fn, &up, &func, &rm, width,
-                    );
+                    crate::c_lanes::write_block_fn(&mut w, sig, &name, &up, &func, &rm, width);
                     w.blank();
                 }
                 w.line("#endif");

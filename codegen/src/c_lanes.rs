@@ -380,19 +380,22 @@ pub(crate) fn write_lanes_fn(
     w.line("}");
 }
 
-/// Writes the block function `name(...)`: `m` items (1 to `width`) of the batch
-/// buffers, transposed into lanes (the last item repeated in unused lanes), `lanes` run,
+/// Writes the block function `{base}_block{width}(...)`: `m` items (1 to `width`) of the batch
+/// buffers, transposed into lanes (the last item repeated in unused lanes), `{base}_lanes{width}` run,
 /// the first `m` lanes transposed back.
 pub(crate) fn write_block_fn(
     w: &mut Writer,
     sig: &Signature,
-    name: &str,
-    lanes: &str,
+    base: &str,
     up: &str,
     func: &str,
     restrict: &str,
     width: usize,
 ) {
+    let (name, lanes) = (
+        format!("{base}_block{width}"),
+        format!("{base}_lanes{width}"),
+    );
     let wp = width_prefix(up, width);
     let (v, mk) = (format!("{wp}_v"), format!("{wp}_m"));
     let target = target_attr(up, width);
