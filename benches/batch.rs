@@ -4,8 +4,10 @@
 //! - `rust_single`: the `chain3c` macro's `ik_flat` called n times;
 //! - `rust_many`: its `ik_many` on the n targets;
 //! - `c_single`, `c_many`: codegen's C `P_ik` n times and `P_ik_many` once (the header
-//!   compiled at `-O2` by the cc crate's compiler, default flags: the run-time dispatch
-//!   `P_DISPATCH` picks the AVX-512 / AVX2+FMA copy the CPU has);
+//!   compiled at `-O2` by the cc crate's compiler, default flags: the single call's
+//!   `P_DISPATCH` picks the AVX-512 / AVX2+FMA copy the CPU has, the batch its lane width);
+//! - `c_many_w8`, `c_many_w4`, `c_many_w2`: the batch with its lane width forced (8 lanes
+//!   in AVX-512, 4 in AVX2 + FMA, 2 in SSE2), each width this CPU runs;
 //! - at n = 65536, order 3: `rust_many` against `rust_many_par` (all available threads).
 //!
 //! Ids: `batch_<chain>/<variant>/<order>` (throughput in targets), `batch_par/<variant>/3`.
@@ -54,6 +56,24 @@ fn c_kernels() -> Vec<CKernel> {
     common::c_ffi::build(&dir, &which)
 }
 
+/// The C batch's lane widths and whether this CPU runs each (8: AVX-512, 4: AVX2 + FMA,
+/// 2: the baseline).
+fn lane_widths() -> [(usize, bool); 3] {
+    #[cfg(target_arch = "x86_64")]
+    {
+        let v4 = is_x86_feature_detected!("avx512f")
+            && is_x86_feature_detected!("avx512dq")
+            && is_x86_feature_detected!("avx512vl")
+            && is_x86_feature_detected!("avx512bw");
+        let v3 = is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma");
+        [(8, v4), (4, v3), (2, true)]
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        [(8, false), (4, false), (2, true)]
+    }
+}
+
 macro_rules! chain_batch {
     ($c:ident, $ck:ident, $id:expr, $m:ident; $($o:ident => $k:literal),*) => {{
         let mut g = $c.benchmark_group(format!("batch_{}", $id.name()));
@@ -93,6 +113,16 @@ macro_rules! chain_batch {
                 g.bench_with_input(BenchmarkId::new("c_many", order), &flat, |b, flat| {
                     b.iter(|| k.ik_many(black_box(flat), &mut jf, &mut sf))
                 });
+                // Each lane width the CPU runs, forced.
+                for (width, ok) in lane_widths() {
+                    if ok {
+                        k.set_lanes_width(width as i32);
+                        g.bench_with_input(BenchmarkId::new(format!("c_many_w{width}"), order), &flat, |b, flat| {
+                            b.iter(|| k.ik_many(black_box(flat), &mut jf, &mut sf))
+                        });
+                    }
+                }
+                k.set_lanes_width(0);
             }
         )*
         g.finish();

@@ -39,12 +39,23 @@ pub struct CKernel {
     pub fk: FkFn,
     /// The batch inverse.
     pub ik_many: IkManyFn,
+    /// The library's `P_LANES_WIDTH` (0: chosen by the CPU; 8, 4, 2 forced), an `int` the
+    /// benchmark sets to time each lane width.
+    lanes_width: *mut c_int,
     /// Buffer lengths from the ABI (target, ik joints, fk joints), computed when loaded so
     /// that a call allocates nothing.
     lens: [usize; 3],
 }
 
 impl CKernel {
+    /// Forces the batch's lane width (8 needs AVX-512, 4 AVX2 and FMA; 0: the CPU's).
+    pub fn set_lanes_width(&self, width: c_int) {
+        assert!(matches!(width, 0 | 2 | 4 | 8), "lane width {width}");
+        // SAFETY: a plain `int` of the loaded library, read by its batch entry points,
+        // written here while no batch call runs (the benchmarks are single-threaded).
+        unsafe { *self.lanes_width = width }
+    }
+
     /// Safe call of the inverse on flat buffers of the right length.
     pub fn ik(&self, target: &[f64], joints: &mut [f64], status: &mut [u32; 2]) {
         assert_eq!(target.len(), self.lens[0], "target length");
@@ -141,9 +152,11 @@ fn prefix(chain: ChainId, order: usize) -> String {
 fn source(chain: ChainId, order: usize) -> String {
     let prefix = prefix(chain, order);
     let header = hmd_codegen::c_header(&spec(chain, order), &prefix).expect("C header generates");
+    // P_LANES_WIDTH is read in an expression, so a variable makes it settable at run time.
+    let up = prefix.to_ascii_uppercase();
     format!(
-        "#define {}_IMPLEMENTATION\n{header}",
-        prefix.to_ascii_uppercase()
+        "int {prefix}_lanes_width = 0;\n#define {up}_LANES_WIDTH {prefix}_lanes_width\n\
+         #define {up}_IMPLEMENTATION\n{header}"
     )
 }
 
@@ -177,6 +190,7 @@ fn load(so: &Path, chain: ChainId, order: usize) -> CKernel {
         let ik = sym(&name("ik"));
         let fk = sym(&name("fk"));
         let ik_many = sym(&name("ik_many"));
+        let lanes_width = sym(&name("lanes_width")).cast::<c_int>();
         let (ik_sig, fk_sig) = (
             Signature::ik(order + 1, false),
             Signature::fk(order + 1, false),
@@ -192,6 +206,7 @@ fn load(so: &Path, chain: ChainId, order: usize) -> CKernel {
             ik: std::mem::transmute::<*mut c_void, IkFn>(ik),
             fk: std::mem::transmute::<*mut c_void, FkFn>(fk),
             ik_many: std::mem::transmute::<*mut c_void, IkManyFn>(ik_many),
+            lanes_width,
         }
     }
 }
