@@ -18,7 +18,7 @@
 //! ```
 
 use crate::sym::ScalarType;
-use crate::Axes;
+use crate::{Axes, RobotKind, OPW_PARAMS_LEN};
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::quote;
 
@@ -167,9 +167,9 @@ impl AbiParam {
 
 impl AbiParam {
     /// Whether a batch call passes this buffer once, shared by every item (the runtime
-    /// `axes`), rather than once per item back to back.
+    /// `axes` or OPW `params`), rather than once per item back to back.
     pub fn shared_in_batch(&self) -> bool {
-        self.name == "axes"
+        self.name == "axes" || self.name == "params"
     }
 
     /// The name of the buffer in a batch call (`targets` for `target`; the others keep
@@ -249,6 +249,7 @@ impl KernelKind {
     pub fn for_axes(axes: &Axes) -> &'static [KernelKind] {
         match axes {
             Axes::Constant(_) => &[KernelKind::Ik, KernelKind::Fk, KernelKind::IkError],
+            Axes::Opw(_) | Axes::OpwRuntime => &[KernelKind::Ik, KernelKind::Fk],
             Axes::Runtime => &[
                 KernelKind::Ik,
                 KernelKind::Fk,
@@ -286,7 +287,17 @@ impl KernelKind {
 
     /// The signature of this kind at `k` coefficients for `axes` (`f64` buffers).
     pub fn signature(self, k: usize, axes: &Axes) -> Signature {
-        let runtime = *axes == Axes::Runtime;
+        let runtime = axes.is_runtime();
+        if axes.robot() == RobotKind::Opw {
+            return match self {
+                KernelKind::Ik => Signature::opw_ik(k, runtime),
+                KernelKind::Fk => Signature::opw_fk(k, runtime),
+                // Not kernels of an OPW arm (`for_axes` does not list them): the 3C
+                // signatures, which `kernels::kernel` refuses to trace for an OPW spec.
+                KernelKind::CheckAxes => Signature::check_axes(),
+                KernelKind::IkError => Signature::ik_error(k, runtime),
+            };
+        }
         match self {
             KernelKind::Ik => Signature::ik(k, runtime),
             KernelKind::Fk => Signature::fk(k, runtime),
@@ -323,6 +334,18 @@ fn axes_param() -> AbiParam {
         macro_name: "AXES",
         at_macro: None,
         doc: "the joint lines base to tip, coordinates [direction[3], moment[3]]",
+    }
+}
+
+fn opw_params_param() -> AbiParam {
+    AbiParam {
+        name: "params",
+        role: Role::Input,
+        scalar: ScalarType::F64,
+        axes: vec![ax("parameter", OPW_PARAMS_LEN)],
+        macro_name: "PARAMS",
+        at_macro: None,
+        doc: "the OPW parameters [a1, a2, b, c1, c2, c3, c4, offset[6], sign_correction[6]], offsets in (-pi, pi], signs +1 or -1",
     }
 }
 
@@ -415,6 +438,58 @@ impl Signature {
             kind: KernelKind::Fk,
             params,
             doc: "Forward kinematics: the target tensor of the joints' hyper-states.",
+        }
+    }
+
+    /// `[params,] target -> joints, status`: the inverse of an OPW arm at `k`
+    /// coefficients, all 8 branches in the slots of `hmd_runtime::OpwArm`.
+    pub fn opw_ik(k: usize, runtime_params: bool) -> Signature {
+        let mut params: Vec<AbiParam> =
+            runtime_params.then(opw_params_param).into_iter().collect();
+        params.push(target_param(Role::Input, k));
+        params.push(AbiParam {
+            name: "joints",
+            role: Role::Output,
+            scalar: ScalarType::F64,
+            axes: vec![ax("branch", 8), ax("joint", 6), ax("coefficient", k)],
+            macro_name: "JOINTS",
+            at_macro: Some("IK_JOINT_AT"),
+            doc: "the joint angles' Taylor coefficients of the 8 branches, slot = 4 shoulder + 2 elbow + wrist (hmd_runtime::OpwArm)",
+        });
+        params.push(AbiParam {
+            name: "status",
+            role: Role::Output,
+            scalar: ScalarType::U32,
+            axes: vec![ax("branch", 8)],
+            macro_name: "STATUS",
+            at_macro: None,
+            doc: "one word per branch, bits REACHABLE 1, REGULAR 2, NONDEGENERATE 4, FINITE 8",
+        });
+        Signature {
+            kind: KernelKind::Ik,
+            params,
+            doc: "Inverse kinematics of the OPW arm: the 8 branches' joint angles and their status.",
+        }
+    }
+
+    /// `[params,] joints -> target`: the forward kinematics of an OPW arm.
+    pub fn opw_fk(k: usize, runtime_params: bool) -> Signature {
+        let mut params: Vec<AbiParam> =
+            runtime_params.then(opw_params_param).into_iter().collect();
+        params.push(AbiParam {
+            name: "joints",
+            role: Role::Input,
+            scalar: ScalarType::F64,
+            axes: vec![ax("joint", 6), ax("coefficient", k)],
+            macro_name: "FK_JOINTS",
+            at_macro: Some("FK_JOINT_AT"),
+            doc: "the six joint angles' Taylor coefficients (revolute joints)",
+        });
+        params.push(target_param(Role::Output, k));
+        Signature {
+            kind: KernelKind::Fk,
+            params,
+            doc: "Forward kinematics of the OPW arm: the flange's target tensor of the joint angles.",
         }
     }
 

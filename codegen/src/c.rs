@@ -7,7 +7,7 @@ use crate::ir::{c_f32, fill, Counts, Id, Node, Spelling};
 use crate::kernels::kernel;
 use crate::sym::{Kernel, Param, ScalarType, Store};
 use crate::writer::Writer;
-use crate::{banner, Axes, CodegenError, KernelSpec};
+use crate::{banner, Axes, CodegenError, KernelSpec, RobotKind};
 
 /// C keywords (C99 and C++) that cannot name a parameter or prefix.
 const RESERVED: &[&str] = &[
@@ -452,8 +452,18 @@ pub(crate) fn header(spec: &KernelSpec, prefix: &str) -> Result<String, CodegenE
         w.line(&format!(" * {l}"));
     }
     w.line(" *");
-    w.line(" * Closed-form inverse (ik) and forward (fk) kinematics of a 3C chain on the");
-    w.line(" * hyper-state, straight-line code: no loops, no branches, no allocation.");
+    match spec.axes.robot() {
+        RobotKind::Chain3C => {
+            w.line(" * Closed-form inverse (ik) and forward (fk) kinematics of a 3C chain on the");
+            w.line(" * hyper-state, straight-line code: no loops, no branches, no allocation.");
+        }
+        RobotKind::Opw => {
+            w.line(" * Closed-form inverse (ik, all 8 branches) and forward (fk) kinematics of an OPW");
+            w.line(" * arm (6R, ortho-parallel, spherical wrist) on the hyper-state, straight-line");
+            w.line(" * code: no loops, no branches, no allocation. Branch slot = 4 shoulder (0 front,");
+            w.line(" * 1 back) + 2 elbow (0 up, 1 down) + wrist (0 no flip, 1 flip), as hmd_runtime::OpwArm.");
+        }
+    }
     w.line(" *");
     w.line(" * Use as a single-header library: in exactly one C or C++ file write");
     w.line(&format!(" *     #define {up}_IMPLEMENTATION"));
@@ -491,6 +501,11 @@ pub(crate) fn header(spec: &KernelSpec, prefix: &str) -> Result<String, CodegenE
             p.layout()
         ));
         w.line(&format!(" *     {}.", p.doc()));
+    }
+    if spec.axes == Axes::OpwRuntime {
+        w.line(" *   The params must be those of a valid arm (hmd_runtime::OpwArm::new: c2 > 0,");
+        w.line(" *   sqrt(a2^2 + c3^2) > 0, offsets wrapped into (-pi, pi], signs +1.0 or -1.0): the");
+        w.line(" *   kernels do not check them.");
     }
     if spec.axes == Axes::Runtime {
         w.line(" *   The axes must be unit lines (moments orthogonal to the directions), u2 not");
@@ -707,11 +722,11 @@ fn batch_doc(sig: &Signature, up: &str) -> String {
         "Batch of {}: n items (any n, 0 included) back to back, {}{}; item i as the single call on the i-th buffers (the same body, so the same results).",
         sig.kind().c_suffix(),
         per.join(", "),
-        if sig.params().iter().any(|p| p.shared_in_batch()) {
-            "; axes shared by all"
-        } else {
-            ""
-        }
+        sig.params()
+            .iter()
+            .find(|p| p.shared_in_batch())
+            .map(|p| format!("; {} shared by all", p.name()))
+            .unwrap_or_default()
     )
 }
 

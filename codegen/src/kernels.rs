@@ -1,9 +1,9 @@
-//! Tracing the runtime's generic `Chain3C` inverse and forward kinematics.
+//! Tracing the runtime's generic `Chain3C` and `OpwArm` inverse and forward kinematics.
 
 use crate::abi::{AbiParam, KernelKind, Role, Signature};
 use crate::sym::{Kernel, ScalarType, Sym, Tracer};
-use crate::{with_order, Axes, CodegenError, KernelSpec, WithOrder};
-use hmd_runtime::{Chain3C, DualTensor, Hmd, Line, Real};
+use crate::{checked_opw, with_order, Axes, CodegenError, KernelSpec, RobotKind, WithOrder};
+use hmd_runtime::{Chain3C, DualTensor, Hmd, Line, Multidual, OpwArm, OpwParameters, Real};
 
 /// The input parameters of a signature, declared on the tracer one at a time (in
 /// signature order) when the traced code asks for them, so that constants made before
@@ -85,6 +85,7 @@ fn chain(axes: &Axes, inputs: &mut Inputs) -> Chain3C<Sym> {
                 l.moment().map(Sym::from_f64),
             )
         }),
+        Axes::Opw(_) | Axes::OpwRuntime => unreachable!("an OPW arm is traced by opw_arm"),
         Axes::Runtime => {
             let a = inputs.next();
             [0, 1, 2].map(|i| {
@@ -177,17 +178,115 @@ impl WithOrder for Fk<'_> {
     }
 }
 
+/// The OPW arm over `Sym`: constants (the checked arm), or the next input (`params`).
+fn opw_arm(axes: &Axes, inputs: &mut Inputs) -> OpwArm<Sym> {
+    let v: Vec<Sym> = match axes {
+        Axes::Opw(arm) => {
+            let arm = checked_opw(arm).expect("validated by KernelSpec::validate");
+            crate::opw_params_flat(&arm)
+                .iter()
+                .map(|&x| Sym::from_f64(x))
+                .collect()
+        }
+        _ => inputs.next(),
+    };
+    let params = OpwParameters {
+        a1: v[0],
+        a2: v[1],
+        b: v[2],
+        c1: v[3],
+        c2: v[4],
+        c3: v[5],
+        c4: v[6],
+    };
+    let offsets = core::array::from_fn(|j| v[7 + j]);
+    let signs = core::array::from_fn(|j| v[13 + j]);
+    OpwArm::new_unchecked(params, offsets, signs)
+}
+
+struct OpwIk<'a>(&'a Axes);
+
+impl WithOrder for OpwIk<'_> {
+    type Output = Result<Kernel, CodegenError>;
+    fn call<const K: usize>(self) -> Self::Output {
+        let sig = KernelKind::Ik.signature_for(K, self.0, ScalarType::F64);
+        trace(&sig, |inputs| {
+            let arm = opw_arm(self.0, inputs);
+            let flat = &inputs.next();
+            let target = DualTensor::<Sym, K>([0, 1, 2].map(|i| {
+                [0, 1, 2].map(|j| hmd_from::<K>(flat, offset(&sig, "target", &[i, j, 0, 0])))
+            }));
+            let raw = arm.inverse_raw::<K>(&target);
+            // The angles only: the dual parts are zero (revolute joints).
+            let mut joints = vec![Sym::from_f64(0.0); 48 * K];
+            for (b, branch) in raw.joints.iter().enumerate() {
+                for (j, h) in branch.iter().enumerate() {
+                    let at = offset(&sig, "joints", &[b, j, 0]);
+                    joints[at..at + K].copy_from_slice(&h.re.c);
+                }
+            }
+            vec![joints, raw.status.to_vec()]
+        })
+    }
+}
+
+struct OpwFk<'a>(&'a Axes);
+
+impl WithOrder for OpwFk<'_> {
+    type Output = Result<Kernel, CodegenError>;
+    fn call<const K: usize>(self) -> Self::Output {
+        let sig = KernelKind::Fk.signature_for(K, self.0, ScalarType::F64);
+        trace(&sig, |inputs| {
+            let arm = opw_arm(self.0, inputs);
+            let flat = &inputs.next();
+            let joints: [Hmd<Sym, K>; 6] = core::array::from_fn(|j| {
+                let at = offset(&sig, "joints", &[j, 0]);
+                let mut re = [Sym::from_f64(0.0); K];
+                re.copy_from_slice(&flat[at..at + K]);
+                Hmd::new(Multidual { c: re }, Multidual::zero())
+            });
+            let tensor = arm.forward_tensor::<K>(&joints);
+            let mut target = Vec::with_capacity(18 * K);
+            for h in tensor.0.iter().flatten() {
+                push_hmd(&mut target, h);
+            }
+            vec![target]
+        })
+    }
+}
+
+/// The error for a kernel kind an OPW arm does not have.
+fn not_opw(kind: KernelKind, spec: &KernelSpec) -> CodegenError {
+    CodegenError::Name {
+        name: kind.c_suffix().into(),
+        reason: format!(
+            "robot `{}` is an OPW arm, which has the kernels ik and fk only",
+            spec.name
+        ),
+    }
+}
+
 /// Traces `Chain3C::<Sym>::inverse_raw::<K>` for `spec`: the parameters of
 /// [`Signature::ik`] (`[axes,] target, joints, status`).
+/// For an OPW arm, `OpwArm::<Sym>::inverse_raw::<K>`: the parameters of
+/// [`Signature::opw_ik`] (`[params,] target, joints, status`).
 pub fn ik_kernel(spec: &KernelSpec) -> Result<Kernel, CodegenError> {
     spec.validate()?;
+    if spec.axes.robot() == RobotKind::Opw {
+        return with_order(spec.order, OpwIk(&spec.axes))?;
+    }
     with_order(spec.order, Ik(&spec.axes, spec.scalar))?
 }
 
 /// Traces `Chain3C::<Sym>::forward_tensor::<K>` for `spec`: the parameters of
 /// [`Signature::fk`] (`[axes,] joints, target`).
+/// For an OPW arm, `OpwArm::<Sym>::forward_tensor::<K>`: the parameters of
+/// [`Signature::opw_fk`] (`[params,] joints, target`).
 pub fn fk_kernel(spec: &KernelSpec) -> Result<Kernel, CodegenError> {
     spec.validate()?;
+    if spec.axes.robot() == RobotKind::Opw {
+        return with_order(spec.order, OpwFk(&spec.axes))?;
+    }
     with_order(spec.order, Fk(&spec.axes, spec.scalar))?
 }
 
@@ -196,6 +295,9 @@ pub fn kernel(kind: KernelKind, spec: &KernelSpec) -> Result<Kernel, CodegenErro
     match kind {
         KernelKind::Ik => ik_kernel(spec),
         KernelKind::Fk => fk_kernel(spec),
+        KernelKind::CheckAxes | KernelKind::IkError if spec.axes.robot() == RobotKind::Opw => {
+            Err(not_opw(kind, spec))
+        }
         KernelKind::CheckAxes => check_axes_kernel_for(spec.scalar),
         KernelKind::IkError => {
             spec.validate()?;

@@ -176,14 +176,80 @@ pub use sym::{Kernel, Param, ScalarType, Sym, Tracer, TracerBusy};
 /// Version of the generator, printed in the banners.
 pub const GENERATOR_VERSION: &str = env!("CARGO_PKG_VERSION");
 
-/// The joint lines of the chain.
+/// The robot the kernels are for, and which of its geometry is folded into the code: a
+/// 3C chain's joint lines ([`Axes::Constant`], [`Axes::Runtime`]) or an OPW arm's
+/// parameters ([`Axes::Opw`], [`Axes::OpwRuntime`]). [`Axes::robot`] tells the kind.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Axes {
-    /// Lines fixed at generation time and folded into the code.
+    /// 3C chain: lines fixed at generation time and folded into the code.
     Constant([hmd_runtime::Line<f64>; 3]),
-    /// Lines read at run time from an extra input `axes[18]`
+    /// 3C chain: lines read at run time from an extra input `axes[18]`
     /// (3 lines x `[direction[3], moment[3]]`, base to tip).
     Runtime,
+    /// OPW arm: lengths, offsets and sign corrections fixed at generation time (an arm
+    /// checked by `hmd_runtime::OpwArm::new`) and folded into the code.
+    Opw(hmd_runtime::OpwArm<f64>),
+    /// OPW arm: parameters read at run time from an extra input `params[19]` =
+    /// `[a1, a2, b, c1, c2, c3, c4, offset[6], sign_correction[6]]` (for calibrated arms;
+    /// the caller validates them, e.g. with `hmd_runtime::OpwArm::new`, and passes the
+    /// offsets wrapped into (-pi, pi] and the signs as +1.0 or -1.0: the kernel does not
+    /// check them).
+    OpwRuntime,
+}
+
+/// The kind of robot a kernel is for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RobotKind {
+    /// Three cylindrical joints (the paper's 3C chain): 2 branches of 3 joints.
+    Chain3C,
+    /// A 6R ortho-parallel arm with a spherical wrist: 8 branches of 6 revolute joints.
+    Opw,
+}
+
+/// The number of runtime parameters of an OPW kernel ([`Axes::OpwRuntime`]).
+pub const OPW_PARAMS_LEN: usize = 19;
+
+/// The runtime parameter vector of an OPW arm ([`Axes::OpwRuntime`]'s `params`):
+/// `[a1, a2, b, c1, c2, c3, c4, offset[6], sign_correction[6]]`.
+pub fn opw_params_flat(arm: &hmd_runtime::OpwArm<f64>) -> [f64; OPW_PARAMS_LEN] {
+    let p = arm.parameters();
+    let mut out = [0.0; OPW_PARAMS_LEN];
+    out[..7].copy_from_slice(&[p.a1, p.a2, p.b, p.c1, p.c2, p.c3, p.c4]);
+    out[7..13].copy_from_slice(arm.offsets());
+    out[13..].copy_from_slice(arm.sign_corrections());
+    out
+}
+
+/// `arm` re-checked by `hmd_runtime::OpwArm::new` (an arm made with `new_unchecked` may
+/// hold anything): the arm the kernels fold in, its offsets wrapped into (-pi, pi].
+pub(crate) fn checked_opw(
+    arm: &hmd_runtime::OpwArm<f64>,
+) -> Result<hmd_runtime::OpwArm<f64>, hmd_runtime::OpwError> {
+    let signs = arm.sign_corrections().map(|s| {
+        if s == 1.0 {
+            1
+        } else if s == -1.0 {
+            -1
+        } else {
+            0
+        }
+    });
+    hmd_runtime::OpwArm::new(*arm.parameters(), *arm.offsets(), signs)
+}
+
+impl Axes {
+    /// The robot kind.
+    pub fn robot(&self) -> RobotKind {
+        match self {
+            Axes::Constant(_) | Axes::Runtime => RobotKind::Chain3C,
+            Axes::Opw(_) | Axes::OpwRuntime => RobotKind::Opw,
+        }
+    }
+
+    /// Whether the geometry is an input of the kernels (`axes` or `params`).
+    pub fn is_runtime(&self) -> bool {
+        matches!(self, Axes::Runtime | Axes::OpwRuntime)
+    }
 }
 
 /// What to generate: the robot name (for the banner), the order n and the axes.
@@ -217,6 +283,17 @@ pub enum CodegenError {
         /// What is wrong, from `hmd_runtime::Chain3C::new`.
         source: hmd_runtime::ChainError,
     },
+    /// The constant OPW parameters are not those of a checked arm.
+    #[error("invalid OPW arm `{robot}`: {source}")]
+    Opw {
+        /// Robot name.
+        robot: String,
+        /// What is wrong, from `hmd_runtime::OpwArm::new`.
+        source: hmd_runtime::OpwError,
+    },
+    /// OPW kernels exist in double precision only (their status tolerances are f64's).
+    #[error("OPW kernels are double precision only (scalar {0:?} requested): the status tolerances of hmd_runtime::OpwArm are those of f64")]
+    OpwScalar(ScalarType),
     /// A name (prefix, parameter, function) is not a valid C/Rust identifier or collides.
     #[error("invalid name `{name}`: {reason}")]
     Name {
@@ -275,11 +352,23 @@ impl KernelSpec {
         if !self.scalar.is_float() {
             return Err(CodegenError::Scalar(self.scalar));
         }
-        if let Axes::Constant(lines) = &self.axes {
-            hmd_runtime::Chain3C::new(*lines).map_err(|source| CodegenError::Axes {
-                robot: self.name.clone(),
-                source,
-            })?;
+        match &self.axes {
+            Axes::Constant(lines) => {
+                hmd_runtime::Chain3C::new(*lines).map_err(|source| CodegenError::Axes {
+                    robot: self.name.clone(),
+                    source,
+                })?;
+            }
+            Axes::Opw(arm) => {
+                checked_opw(arm).map_err(|source| CodegenError::Opw {
+                    robot: self.name.clone(),
+                    source,
+                })?;
+            }
+            Axes::Runtime | Axes::OpwRuntime => {}
+        }
+        if self.axes.robot() == RobotKind::Opw && self.scalar != ScalarType::F64 {
+            return Err(CodegenError::OpwScalar(self.scalar));
         }
         Ok(())
     }
@@ -445,6 +534,14 @@ pub fn banner(spec: &KernelSpec) -> Vec<String> {
             s
         }
         Axes::Runtime => "runtime (input axes[18])".to_string(),
+        Axes::Opw(arm) => {
+            let p = arm.parameters();
+            format!(
+                "OPW arm, constant; a1 = {:?}, a2 = {:?}, b = {:?}, c1 = {:?}, c2 = {:?}, c3 = {:?}, c4 = {:?}; offsets {:?}; sign corrections {:?}",
+                p.a1, p.a2, p.b, p.c1, p.c2, p.c3, p.c4, arm.offsets(), arm.sign_corrections()
+            )
+        }
+        Axes::OpwRuntime => format!("OPW arm, runtime parameters (input params[{OPW_PARAMS_LEN}])"),
     };
     vec![
         format!("generated by hmd {GENERATOR_VERSION} (codegen), do not edit"),

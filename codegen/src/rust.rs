@@ -5,7 +5,7 @@ use crate::c::{check_ident, check_params, counts_line};
 use crate::ir::{fill, rust_f32, Id, Node, Spelling};
 use crate::kernels::kernel;
 use crate::sym::{Kernel, Param, ScalarType, Store};
-use crate::{banner, CodegenError, KernelSpec};
+use crate::{banner, CodegenError, KernelSpec, RobotKind};
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::quote;
 
@@ -294,7 +294,12 @@ fn kernel_tokens(
 }
 
 /// The Rust doc line of a kernel kind.
-fn rust_doc(kind: KernelKind) -> &'static str {
+fn rust_doc(kind: KernelKind, robot: RobotKind) -> &'static str {
+    match (robot, kind) {
+        (RobotKind::Opw, KernelKind::Ik) => return "Inverse kinematics of the OPW arm: the 8 branches' joint angles (8 x 6 x K, slot = 4 shoulder + 2 elbow + wrist) and their status words.",
+        (RobotKind::Opw, KernelKind::Fk) => return "Forward kinematics of the OPW arm: the target tensor (9 x 2K, row major) of the joint angles (6 x K).",
+        _ => {}
+    }
     match kind {
         KernelKind::Ik => "Inverse kinematics: both branches (2 x 3 joints x 2K) and their status words.",
         KernelKind::Fk => "Forward kinematics: the target tensor (9 x 2K, row major) of the joints (3 x 2K).",
@@ -320,7 +325,7 @@ pub(crate) fn kernels_with(
         out.extend(kernel_tokens(
             &k,
             kind.rust_name(),
-            rust_doc(kind),
+            rust_doc(kind, spec.axes.robot()),
             runtime_math,
         )?);
         let sig = kind.signature_for(spec.k(), &spec.axes, spec.scalar);

@@ -1,0 +1,509 @@
+//! The emitted OPW kernels (C header compiled with `cc`, and the emitted Rust compiled with
+//! `rustc`) equal the runtime's `OpwArm::inverse` and `forward_tensor` on random reachable
+//! targets (forward kinematics of random joints), orders 0, 1 and 3, constant parameters
+//! (the KUKA KR6 R700 sixx of `examples/kuka_kr6_r700_sixx.toml`, in metres) and runtime
+//! parameters (a second arm with a lateral offset and calibrated offsets): joint
+//! coefficients within a few ulps, status words identical; the batch entry points equal
+//! the single calls. The header also builds as C++17 with -Werror.
+
+use hmd_codegen::{c_header, opw_params_flat, rust_source, Axes, KernelSpec, ScalarType};
+use hmd_runtime::{Hmd, HyperState, OpwArm, OpwParameters};
+use hmd_test_kit::Rng;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+
+/// The KUKA KR6 R700 sixx of `examples/kuka_kr6_r700_sixx.toml`, in metres (the
+/// published values, as in hmd-runtime's tests).
+fn kuka() -> OpwArm<f64> {
+    OpwArm::new(
+        OpwParameters {
+            a1: 0.025,
+            a2: -0.035,
+            b: 0.0,
+            c1: 0.400,
+            c2: 0.315,
+            c3: 0.365,
+            c4: 0.080,
+        },
+        [0.0, -core::f64::consts::FRAC_PI_2, 0.0, 0.0, 0.0, 0.0],
+        [-1, 1, 1, -1, 1, -1],
+    )
+    .unwrap()
+}
+
+/// A calibrated-looking arm: lateral offset b, small offsets, mixed signs.
+fn calibrated() -> OpwArm<f64> {
+    OpwArm::new(
+        OpwParameters {
+            a1: 0.15,
+            a2: -0.11,
+            b: 0.021,
+            c1: 0.615,
+            c2: 0.705,
+            c3: 0.755,
+            c4: 0.085,
+        },
+        [0.002, -1.5688, 0.001, -0.003, 0.0015, 3.1],
+        [1, 1, -1, 1, -1, 1],
+    )
+    .unwrap()
+}
+
+fn tmp_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("hmd-codegen-opw-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn run(cmd: &mut Command) -> String {
+    let out = cmd
+        .output()
+        .unwrap_or_else(|e| panic!("cannot run {cmd:?}: {e}"));
+    assert!(
+        out.status.success(),
+        "{cmd:?} failed:\n{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+fn run_with_input(exe: &Path, input: &str) -> String {
+    let mut child = Command::new(exe)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .spawn()
+        .unwrap();
+    child
+        .stdin
+        .take()
+        .unwrap()
+        .write_all(input.as_bytes())
+        .unwrap();
+    let out = child.wait_with_output().unwrap();
+    assert!(out.status.success(), "{exe:?} failed");
+    String::from_utf8(out.stdout).unwrap()
+}
+
+fn parse(s: &str) -> f64 {
+    match s.trim() {
+        "nan" | "-nan" | "NaN" => f64::NAN,
+        t => t.parse().unwrap_or_else(|_| panic!("bad number {t:?}")),
+    }
+}
+
+/// One test case with its runtime reference.
+struct Case {
+    fk_joints: Vec<f64>,
+    target: Vec<f64>,
+    want_fk: Vec<f64>,
+    want_joints: Vec<f64>,
+    want_status: Vec<u32>,
+}
+
+fn random_joints<const K: usize>(rng: &mut Rng) -> [Hmd<f64, K>; 6] {
+    core::array::from_fn(|_| {
+        let re = core::array::from_fn(|k| {
+            if k == 0 {
+                rng.uniform(-2.8, 2.8)
+            } else {
+                rng.uniform(-1.0, 1.0)
+            }
+        });
+        Hmd::from_coefficients(re, [0.0; K])
+    })
+}
+
+fn flat_tensor<const K: usize>(t: &hmd_runtime::DualTensor<f64, K>) -> Vec<f64> {
+    let mut out = Vec::new();
+    for h in t.0.iter().flatten() {
+        out.extend_from_slice(&h.re.c);
+        out.extend_from_slice(&h.du.c);
+    }
+    out
+}
+
+fn case<const K: usize>(arm: &OpwArm<f64>, rng: &mut Rng) -> Case {
+    let fk = random_joints::<K>(rng);
+    let fk_joints: Vec<f64> = fk.iter().flat_map(|j| j.re.c).collect();
+    let want_fk = flat_tensor(&arm.forward_tensor(&fk));
+    let q = random_joints::<K>(rng);
+    let target: HyperState<K> = arm.forward(&q);
+    let sol = arm.inverse(&target);
+    Case {
+        fk_joints,
+        target: flat_tensor(target.tensor()),
+        want_fk,
+        want_joints: sol
+            .branches
+            .iter()
+            .flat_map(|b| b.joints.iter().flat_map(|j| j.re.c))
+            .collect(),
+        want_status: sol.branches.iter().map(|b| b.status.0).collect(),
+    }
+}
+
+fn cases(arm: &OpwArm<f64>, order: usize, n: usize, seed: u64) -> Vec<Case> {
+    let mut rng = Rng::new(seed);
+    (0..n)
+        .map(|_| match order {
+            0 => case::<1>(arm, &mut rng),
+            1 => case::<2>(arm, &mut rng),
+            3 => case::<4>(arm, &mut rng),
+            _ => unreachable!("orders 0, 1, 3"),
+        })
+        .collect()
+}
+
+fn spec(order: usize, axes: Axes) -> KernelSpec {
+    KernelSpec {
+        name: "kuka_kr6_r700_sixx".into(),
+        order,
+        axes,
+        scalar: ScalarType::F64,
+    }
+}
+
+/// Input text: the number of cases, the 19 parameters, then per case fk joints and target.
+fn input(arm: &OpwArm<f64>, cases: &[Case]) -> String {
+    let mut s = format!("{}\n", cases.len());
+    for x in opw_params_flat(arm) {
+        s.push_str(&format!("{x:?}\n"));
+    }
+    for c in cases {
+        for x in c.fk_joints.iter().chain(&c.target) {
+            s.push_str(&format!("{x:?}\n"));
+        }
+    }
+    s
+}
+
+/// `|a - b| <= ULPS eps max(1, |a|, |b|)` (NaN equals NaN); returns the largest ratio.
+const ULPS: f64 = 4.0;
+
+fn assert_ulps(what: &str, got: &[f64], want: &[f64]) -> f64 {
+    assert_eq!(got.len(), want.len(), "{what}: length");
+    let mut worst: f64 = 0.0;
+    for (i, (&g, &w)) in got.iter().zip(want).enumerate() {
+        if g == w || (g.is_nan() && w.is_nan()) {
+            continue;
+        }
+        let r = (g - w).abs() / (f64::EPSILON * 1f64.max(g.abs()).max(w.abs()));
+        assert!(
+            r <= ULPS,
+            "{what}: element {i}: got {g:e}, want {w:e} ({r:.1} eps)"
+        );
+        worst = worst.max(r);
+    }
+    worst
+}
+
+/// Checks the output text (per case: fk target, ik joints, status; then the batch
+/// outputs of every case) against the references.
+fn check_output(what: &str, text: &str, k: usize, cases: &[Case]) {
+    let mut vals = text.split_whitespace().map(parse);
+    let mut worst: f64 = 0.0;
+    let mut singles = Vec::new();
+    for (n, c) in cases.iter().enumerate() {
+        let w = format!("{what} case {n}");
+        let fk: Vec<f64> = vals.by_ref().take(18 * k).collect();
+        worst = worst.max(assert_ulps(&format!("{w} fk"), &fk, &c.want_fk));
+        let joints: Vec<f64> = vals.by_ref().take(48 * k).collect();
+        worst = worst.max(assert_ulps(&format!("{w} ik"), &joints, &c.want_joints));
+        let status: Vec<u32> = vals.by_ref().take(8).map(|x| x as u32).collect();
+        assert_eq!(status, c.want_status, "{w}: status");
+        singles.push((fk, joints, status));
+    }
+    // Batch: the same numbers as the single calls (the same body).
+    for (n, (fk, joints, status)) in singles.iter().enumerate() {
+        let bfk: Vec<f64> = vals.by_ref().take(18 * k).collect();
+        let bj: Vec<f64> = vals.by_ref().take(48 * k).collect();
+        let bs: Vec<u32> = vals.by_ref().take(8).map(|x| x as u32).collect();
+        assert_ulps(&format!("{what} batch case {n} fk"), &bfk, fk);
+        assert_ulps(&format!("{what} batch case {n} ik"), &bj, joints);
+        assert_eq!(&bs, status, "{what} batch case {n}: status");
+    }
+    assert!(vals.next().is_none(), "{what}: extra output");
+    // Valid branches exist (the targets are reachable by construction; a random one may
+    // still be too near a singularity for the order).
+    let with_valid = cases
+        .iter()
+        .filter(|c| c.want_status.contains(&hmd_runtime::Status::VALID.0))
+        .count();
+    assert!(2 * with_valid >= cases.len(), "{what}: {with_valid} of {} cases have a valid branch", cases.len());
+    eprintln!("{what}: worst difference {worst:.2} eps");
+}
+
+const C_DRIVER: &str = r#"
+#include <stdio.h>
+#define K_IMPLEMENTATION
+#include "kernel.h"
+
+#define MAXN 16
+static double params[19];
+static double fk_joints[MAXN * K_FK_JOINTS_LEN], fk_target[MAXN * K_TARGET_LEN];
+static double target[MAXN * K_TARGET_LEN], joints[MAXN * K_JOINTS_LEN];
+static uint32_t status[MAXN * K_STATUS_LEN];
+
+static double read1(void) {
+    double x = 0.0;
+    if (scanf("%lf", &x) != 1) { fprintf(stderr, "bad input\n"); }
+    return x;
+}
+
+static void print_all(int n) {
+    int c, i;
+    for (c = 0; c < n; c++) {
+        for (i = 0; i < K_TARGET_LEN; i++) printf("%.17g\n", fk_target[c * K_TARGET_LEN + i]);
+        for (i = 0; i < K_JOINTS_LEN; i++) printf("%.17g\n", joints[c * K_JOINTS_LEN + i]);
+        for (i = 0; i < K_STATUS_LEN; i++) printf("%u\n", (unsigned)status[c * K_STATUS_LEN + i]);
+    }
+}
+
+int main(void) {
+    int n = 0, i, c;
+    if (scanf("%d", &n) != 1 || n > MAXN) return 1;
+    for (i = 0; i < 19; i++) params[i] = read1();
+    for (c = 0; c < n; c++) {
+        for (i = 0; i < K_FK_JOINTS_LEN; i++) fk_joints[c * K_FK_JOINTS_LEN + i] = read1();
+        for (i = 0; i < K_TARGET_LEN; i++) target[c * K_TARGET_LEN + i] = read1();
+    }
+    (void)params;
+    for (c = 0; c < n; c++) {
+        CALL_FK(fk_joints + c * K_FK_JOINTS_LEN, fk_target + c * K_TARGET_LEN);
+        CALL_IK(target + c * K_TARGET_LEN, joints + c * K_JOINTS_LEN, status + c * K_STATUS_LEN);
+        /* The offset macros agree with the flat layout. */
+        if (K_IK_JOINT_AT(7, 5, K_K - 1) != K_JOINTS_LEN - 1 || K_FK_JOINT_AT(5, K_K - 1) != K_FK_JOINTS_LEN - 1) return 2;
+    }
+    print_all(n);
+    for (i = 0; i < n * K_TARGET_LEN; i++) fk_target[i] = 0.0;
+    for (i = 0; i < n * K_JOINTS_LEN; i++) joints[i] = 0.0;
+    for (i = 0; i < n * K_STATUS_LEN; i++) status[i] = 0u;
+    CALL_FK_MANY((size_t)n, fk_joints, fk_target);
+    CALL_IK_MANY((size_t)n, target, joints, status);
+    print_all(n);
+    return 0;
+}
+"#;
+
+fn check_c(dir: &Path, arm: &OpwArm<f64>, runtime: bool, order: usize, cases: &[Case]) {
+    let k = order + 1;
+    let axes = if runtime {
+        Axes::OpwRuntime
+    } else {
+        Axes::Opw(*arm)
+    };
+    let header = c_header(&spec(order, axes), "k").unwrap();
+    assert!(header.contains("#define K_JOINTS_LEN ") && header.contains("K_IK_JOINT_AT(branch, joint, k)"));
+    let sub = dir.join(format!("o{order}{}", if runtime { "r" } else { "c" }));
+    std::fs::create_dir_all(&sub).unwrap();
+    std::fs::write(sub.join("kernel.h"), &header).unwrap();
+    std::fs::write(sub.join("main.c"), C_DRIVER).unwrap();
+    let p = if runtime { "params, " } else { "" };
+    let defs = [
+        format!("-DCALL_FK(j,t)=k_fk({p}j,t)"),
+        format!("-DCALL_IK(t,j,s)=k_ik({p}t,j,s)"),
+        format!("-DCALL_FK_MANY(n,j,t)=k_fk_many(n,{p}j,t)"),
+        format!("-DCALL_IK_MANY(n,t,j,s)=k_ik_many(n,{p}t,j,s)"),
+    ];
+    let exe = sub.join("driver");
+    run(Command::new("cc")
+        .args([
+            "-std=c99",
+            "-O2",
+            "-Wall",
+            "-Wextra",
+            "-Wpedantic",
+            "-Werror",
+        ])
+        .args(&defs)
+        .arg("-I")
+        .arg(&sub)
+        .arg(sub.join("main.c"))
+        .arg("-o")
+        .arg(&exe)
+        .arg("-lm"));
+    // As C++17, the kernels taken through extern "C" function pointers.
+    let pp = if runtime { "const double *, " } else { "" };
+    let cpp = format!(
+        "#define K_STATIC_INLINE\n#include \"kernel.h\"\n\
+         extern \"C\" {{ typedef void ik_t({pp}const double *, double *, uint32_t *);\n\
+         typedef void fk_t({pp}const double *, double *);\n\
+         typedef void ik_many_t(size_t, {pp}const double *, double *, uint32_t *); }}\n\
+         ik_t *use_ik() {{ return k_ik; }}\nfk_t *use_fk() {{ return k_fk; }}\n\
+         ik_many_t *use_ik_many() {{ return k_ik_many; }}\n"
+    );
+    std::fs::write(sub.join("use.cpp"), cpp).unwrap();
+    run(Command::new("c++")
+        .args(["-std=c++17", "-Wall", "-Wextra", "-Werror", "-c", "-I"])
+        .arg(&sub)
+        .arg(sub.join("use.cpp"))
+        .arg("-o")
+        .arg(sub.join("use.o")));
+    let text = run_with_input(&exe, &input(arm, cases));
+    check_output(
+        &format!("C order {order} runtime params {runtime}"),
+        &text,
+        k,
+        cases,
+    );
+}
+
+#[test]
+fn c_opw_kernels_equal_the_runtime() {
+    let dir = tmp_dir("c");
+    for order in [0, 1, 3] {
+        let arm = kuka();
+        check_c(&dir, &arm, false, order, &cases(&arm, order, 8, 11 + order as u64));
+        let arm = calibrated();
+        check_c(&dir, &arm, true, order, &cases(&arm, order, 8, 23 + order as u64));
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// The folder of this test's dependencies and the newest `hmd_runtime` rlib in it.
+fn runtime_rlib() -> (PathBuf, PathBuf) {
+    let deps = std::env::current_exe()
+        .unwrap()
+        .parent()
+        .unwrap()
+        .to_path_buf();
+    let rlib = std::fs::read_dir(&deps)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| {
+            let n = e.file_name().to_string_lossy().into_owned();
+            n.starts_with("libhmd_runtime-") && n.ends_with(".rlib")
+        })
+        .max_by_key(|e| e.metadata().and_then(|m| m.modified()).ok())
+        .expect("hmd-runtime's rlib beside the test binary")
+        .path();
+    (deps, rlib)
+}
+
+/// A `main` for the emitted Rust: reads the input of [`input`], prints as the C driver.
+fn rust_main(k: usize, runtime: bool) -> String {
+    let (t, j, fj) = (18 * k, 48 * k, 6 * k);
+    let p = if runtime { "&params, " } else { "" };
+    let pb = if runtime { "&params, " } else { "" };
+    format!(
+        r#"
+fn main() {{
+    use std::io::Read;
+    let mut s = String::new();
+    std::io::stdin().read_to_string(&mut s).unwrap();
+    let mut v = s.split_whitespace();
+    let n: usize = v.next().unwrap().parse().unwrap();
+    let mut v = v.map(|x| x.parse::<f64>().unwrap());
+    let mut params = [0.0f64; 19];
+    for x in params.iter_mut() {{ *x = v.next().unwrap(); }}
+    let _ = &params;
+    let mut fkj = vec![[0.0f64; {fj}]; n];
+    let mut tg = vec![[0.0f64; {t}]; n];
+    for c in 0..n {{
+        for x in fkj[c].iter_mut() {{ *x = v.next().unwrap(); }}
+        for x in tg[c].iter_mut() {{ *x = v.next().unwrap(); }}
+    }}
+    let mut fkt = vec![[0.0f64; {t}]; n];
+    let mut jo = vec![[0.0f64; {j}]; n];
+    let mut st = vec![[0u32; 8]; n];
+    let print = |fkt: &[[f64; {t}]], jo: &[[f64; {j}]], st: &[[u32; 8]]| {{
+        for c in 0..n {{
+            for x in fkt[c].iter() {{ println!("{{x:?}}"); }}
+            for x in jo[c].iter() {{ println!("{{x:?}}"); }}
+            for x in st[c].iter() {{ println!("{{x}}"); }}
+        }}
+    }};
+    for c in 0..n {{
+        fk_flat({p}&fkj[c], &mut fkt[c]);
+        ik_flat({p}&tg[c], &mut jo[c], &mut st[c]);
+    }}
+    print(&fkt, &jo, &st);
+    let mut fkt = vec![[0.0f64; {t}]; n];
+    let mut jo = vec![[0.0f64; {j}]; n];
+    let mut st = vec![[0u32; 8]; n];
+    fk_many({pb}&fkj, &mut fkt).unwrap();
+    ik_many_par(2, {pb}&tg, &mut jo, &mut st).unwrap();
+    print(&fkt, &jo, &st);
+}}
+"#
+    )
+}
+
+#[test]
+fn rust_opw_kernels_equal_the_runtime() {
+    let dir = tmp_dir("rust");
+    let (deps, runtime_lib) = runtime_rlib();
+    for order in [0, 1, 3] {
+        for runtime in [false, true] {
+            let arm = if runtime { calibrated() } else { kuka() };
+            let axes = if runtime {
+                Axes::OpwRuntime
+            } else {
+                Axes::Opw(arm)
+            };
+            let src = rust_source(&spec(order, axes)).unwrap();
+            assert!(src.contains("pub fn ik_flat") && src.contains("pub fn ik_many"));
+            let tag = format!("o{order}{}", if runtime { "r" } else { "c" });
+            let rs = dir.join(format!("{tag}.rs"));
+            let exe = dir.join(&tag);
+            std::fs::write(&rs, format!("{src}\n{}", rust_main(order + 1, runtime))).unwrap();
+            run(Command::new("rustc")
+                .args(["--edition", "2021", "-C", "opt-level=1", "-A", "warnings", "-o"])
+                .arg(&exe)
+                .arg("-L")
+                .arg(format!("dependency={}", deps.display()))
+                .arg("--extern")
+                .arg(format!("hmd_runtime={}", runtime_lib.display()))
+                .arg(&rs));
+            let cases = cases(&arm, order, 6, 101 + order as u64);
+            let text = run_with_input(&exe, &input(&arm, &cases));
+            check_output(
+                &format!("Rust order {order} runtime params {runtime}"),
+                &text,
+                order + 1,
+                &cases,
+            );
+        }
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn opw_specs_are_checked() {
+    use hmd_codegen::CodegenError;
+    let bad = OpwArm::new_unchecked(
+        OpwParameters {
+            c2: -0.1,
+            ..*kuka().parameters()
+        },
+        [0.0; 6],
+        [1.0; 6],
+    );
+    let e = c_header(&spec(1, Axes::Opw(bad)), "k").unwrap_err();
+    assert!(matches!(e, CodegenError::Opw { .. }), "{e}");
+    assert!(e.to_string().contains("c2"), "{e}");
+    let bad_sign = OpwArm::new_unchecked(*kuka().parameters(), [0.0; 6], [1.0, 1.0, 0.5, 1.0, 1.0, 1.0]);
+    let e = c_header(&spec(1, Axes::Opw(bad_sign)), "k").unwrap_err();
+    assert!(e.to_string().contains("sign correction of joint 3"), "{e}");
+    let e = c_header(
+        &KernelSpec {
+            scalar: ScalarType::F32,
+            ..spec(1, Axes::OpwRuntime)
+        },
+        "k",
+    )
+    .unwrap_err();
+    assert!(matches!(e, CodegenError::OpwScalar(_)), "{e}");
+    let e = hmd_codegen::kernel(
+        hmd_codegen::abi::KernelKind::IkError,
+        &spec(1, Axes::Opw(kuka())),
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("ik and fk only"), "{e}");
+    assert!(matches!(
+        c_header(&spec(11, Axes::OpwRuntime), "k"),
+        Err(CodegenError::Order(11))
+    ));
+}
