@@ -122,6 +122,63 @@ fn paper_kernels_have_no_branches_and_no_allocation() {
 }
 
 #[test]
+fn opw_kernels_have_no_branches_and_no_allocation() {
+    let dir = tmp_dir("objdump-opw");
+    for (tag, order, axes) in [
+        ("opw3", 3, Axes::Opw(kuka_opw())),
+        ("opwr1", 1, Axes::OpwRuntime),
+    ] {
+        let header = c_header(&spec(order, axes), "k").unwrap();
+        std::fs::write(dir.join(format!("k_{tag}.h")), &header).unwrap();
+        let (ik_args, fk_args, ik_call, fk_call) = if axes == Axes::OpwRuntime {
+            (
+                "const double *p, const double *t, double *j, uint32_t *s",
+                "const double *p, const double *j, double *t",
+                "k_ik(p, t, j, s)",
+                "k_fk(p, j, t)",
+            )
+        } else {
+            (
+                "const double *t, double *j, uint32_t *s",
+                "const double *j, double *t",
+                "k_ik(t, j, s)",
+                "k_fk(j, t)",
+            )
+        };
+        let src = format!(
+            "#define K_STATIC_INLINE\n#include \"k_{tag}.h\"\n\
+             __attribute__((noinline)) void ik_out_of_line({ik_args}) {{ {ik_call}; }}\n\
+             __attribute__((noinline)) void fk_out_of_line({fk_args}) {{ {fk_call}; }}\n"
+        );
+        let whole = disassemble(&dir, &format!("w_{tag}"), &src);
+        let asm = hmd_test_kit::straight_line::functions(&whole, |s| {
+            (s.starts_with("k_ik") || s.starts_with("k_fk"))
+                && !s.contains("_many")
+                && !s.contains("resolver")
+        });
+        assert!(asm.contains("<k_ik") && asm.contains("<k_fk"), "{whole}");
+        let (n, calls) = check_straight_line(tag, &asm);
+        for c in &calls {
+            let ok = [
+                "sin", "cos", "sincos", "atan2", "sqrt", "fmax", "fmin", "k_ik", "k_fk",
+            ]
+            .contains(&c.as_str());
+            assert!(ok, "{tag}: unexpected call to {c}");
+        }
+        assert!(
+            calls.iter().any(|c| c == "atan2"),
+            "{tag}: atan2 calls expected"
+        );
+        let distinct: std::collections::BTreeSet<&String> = calls.iter().collect();
+        eprintln!(
+            "{tag}: {n} instructions, {} calls to {distinct:?}",
+            calls.len()
+        );
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
 fn comparisons_finite_and_select_compile_branch_free() {
     let mut t = Tracer::new().unwrap();
     let x = t.input_array("x", 3);
@@ -185,7 +242,12 @@ fn runtime_rlib() -> (PathBuf, PathBuf) {
 #[test]
 fn generated_rust_has_no_branches_and_no_allocation() {
     let dir = tmp_dir("rust-objdump");
-    for (tag, axes) in [("c", Axes::Constant(paper_lines())), ("r", Axes::Runtime)] {
+    for (tag, axes) in [
+        ("c", Axes::Constant(paper_lines())),
+        ("r", Axes::Runtime),
+        ("opw", Axes::Opw(kuka_opw())),
+        ("opwr", Axes::OpwRuntime),
+    ] {
         let src = hmd_codegen::rust_source(&spec(2, axes)).unwrap();
         let rs = dir.join(format!("k{tag}.rs"));
         let obj = dir.join(format!("k{tag}.o"));

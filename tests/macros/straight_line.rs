@@ -101,3 +101,65 @@ fn the_checker_catches_branches_loops_allocations_and_calls() {
     );
     assert!(v.is_empty(), "{v:?}");
 }
+
+/// The OPW kernels (constant or runtime parameters) at order 3: literal lengths, every
+/// single-call kernel straight-line, the batch entry points beside them.
+fn assert_opw_straight_line(axes: Axes) {
+    let spec = KernelSpec {
+        name: "Kuka".into(),
+        order: 3,
+        axes,
+        scalar: hmd_codegen::ScalarType::F64,
+    };
+    let tokens = hmd_codegen::rust_kernels(&spec).expect("kernels generate");
+    let text = tokens.to_string();
+    assert!(text.contains("target : & [f64 ; 72]"));
+    assert!(text.contains("joints : & mut [f64 ; 192]"));
+    assert!(text.contains("status : & mut [u32 ; 8]"));
+    assert!(text.contains("joints : & [f64 ; 24]"));
+    if axes == Axes::OpwRuntime {
+        assert!(text.contains("params : & [f64 ; 19]"));
+    }
+    let file: syn::File = syn::parse2(tokens).expect("the kernels parse as Rust");
+    let mut violations = Vec::new();
+    let (mut single, mut batch) = (0, 0);
+    for item in &file.items {
+        if let syn::Item::Fn(f) = item {
+            let name = f.sig.ident.to_string();
+            if name.ends_with("_flat") {
+                single += 1;
+                check(quote::ToTokens::to_token_stream(&f.block), &mut violations);
+            } else if name.ends_with("_many") {
+                batch += 1;
+            }
+        }
+    }
+    assert!(
+        single == 2 && batch == 2,
+        "{single} single-call, {batch} batch kernels"
+    );
+    assert!(violations.is_empty(), "not straight-line: {violations:?}");
+}
+
+fn kuka() -> hmd_runtime::OpwArm<f64> {
+    hmd_runtime::OpwArm::new(
+        hmd_runtime::OpwParameters {
+            a1: 0.025,
+            a2: -0.035,
+            b: 0.0,
+            c1: 0.400,
+            c2: 0.315,
+            c3: 0.365,
+            c4: 0.080,
+        },
+        [0.0, -core::f64::consts::FRAC_PI_2, 0.0, 0.0, 0.0, 0.0],
+        [-1, 1, 1, -1, 1, -1],
+    )
+    .unwrap()
+}
+
+#[test]
+fn opw_kernels_are_straight_line() {
+    assert_opw_straight_line(Axes::Opw(kuka()));
+    assert_opw_straight_line(Axes::OpwRuntime);
+}

@@ -185,3 +185,21 @@ pub fn assert_axes_flags(axes: &[f64; 18], flags: u32) {
         Err(ChainError::ParallelAxes { .. }) => assert_eq!(flags & 7, 3, "{axes:?}: flags {flags}"),
     }
 }
+
+/// The KUKA KR6 R700 sixx of `examples/kuka_kr6_r700_sixx.toml`, in metres.
+pub fn kuka_opw() -> hmd_runtime::OpwArm<f64> {
+    hmd_runtime::OpwArm::new(
+        hmd_runtime::OpwParameters {
+            a1: 0.025,
+            a2: -0.035,
+            b: 0.0,
+            c1: 0.400,
+            c2: 0.315,
+            c3: 0.365,
+            c4: 0.080,
+        },
+        [0.0, -core::f64::consts::FRAC_PI_2, 0.0, 0.0, 0.0, 0.0],
+        [-1, 1, 1, -1, 1, -1],
+    )
+    .expect("the published parameters make an OPW arm")
+}
