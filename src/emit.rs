@@ -1,27 +1,61 @@
 //! `hmd emit-c`, `hmd emit-rust`, `hmd stats`: the code generator of this crate.
 
 use crate::output::{print, write_atomic, CliResult, UsageError};
-use hmd::files::Robot;
+use hmd::files::RobotFile;
 use hmd_codegen::{
-    c_header, op_count_table, op_counts, rust_source, Axes, CodegenError, KernelSpec, ScalarType,
+    c_header, op_count_table_for, op_counts, rust_source, Axes, CodegenError, KernelSpec,
+    ScalarType,
 };
 use std::path::Path;
 
-fn spec(robot: &Robot, order: usize, runtime_axes: bool) -> KernelSpec {
-    spec_for(robot, order, runtime_axes, ScalarType::F64)
+/// The constant geometry of a robot file: a 3C chain's lines or an OPW arm (checked).
+fn constant_axes(robot: &RobotFile) -> Result<Axes, Box<dyn std::error::Error>> {
+    Ok(match robot {
+        RobotFile::Chain3C(r) => Axes::Constant(r.lines),
+        RobotFile::Opw(r) => Axes::Opw(r.arm().map_err(|e| format!("robot `{}`: {e}", crate::escape(&r.name)))?),
+    })
 }
 
-fn spec_for(robot: &Robot, order: usize, runtime_axes: bool, scalar: ScalarType) -> KernelSpec {
-    KernelSpec {
-        name: robot.name.clone(),
+/// The runtime-geometry variant of a robot file's kind (`axes[18]` or OPW `params[19]`).
+fn runtime_axes(robot: &RobotFile) -> Axes {
+    match robot {
+        RobotFile::Chain3C(_) => Axes::Runtime,
+        RobotFile::Opw(_) => Axes::OpwRuntime,
+    }
+}
+
+fn spec(
+    robot: &RobotFile,
+    order: usize,
+    runtime: bool,
+) -> Result<KernelSpec, Box<dyn std::error::Error>> {
+    spec_for(robot, order, runtime, ScalarType::F64)
+}
+
+fn spec_for(
+    robot: &RobotFile,
+    order: usize,
+    runtime: bool,
+    scalar: ScalarType,
+) -> Result<KernelSpec, Box<dyn std::error::Error>> {
+    if matches!(robot, RobotFile::Opw(_)) && scalar != ScalarType::F64 {
+        return Err(UsageError(format!(
+            "--scalar: robot `{}` is an OPW arm, whose kernels are double precision only \
+             (the status tolerances of hmd_runtime::OpwArm are those of f64)",
+            crate::escape(robot.name())
+        ))
+        .into());
+    }
+    Ok(KernelSpec {
+        name: robot.name().to_string(),
         order,
-        axes: if runtime_axes {
-            Axes::Runtime
+        axes: if runtime {
+            runtime_axes(robot)
         } else {
-            Axes::Constant(robot.lines)
+            constant_axes(robot)?
         },
         scalar,
-    }
+    })
 }
 
 fn write_or_print(text: &str, out: Option<&Path>, input: &Path) -> CliResult {
@@ -69,16 +103,16 @@ pub fn emit_c(
     out: Option<&Path>,
 ) -> CliResult {
     let input = robot;
-    let robot = Robot::from_file(robot)?;
-    let spec = spec_for(&robot, order, axes.0, scalar(axes.1)?);
+    let robot = RobotFile::from_file(robot)?;
+    let spec = spec_for(&robot, order, axes.0, scalar(axes.1)?)?;
     if let Some(p) = prefix {
         if let Some(why) = prefix_problem(p) {
             return Err(UsageError(format!("--prefix {}: {why}", crate::escape(p))).into());
         }
-    } else if let Some(why) = prefix_problem(&robot.name) {
+    } else if let Some(why) = prefix_problem(robot.name()) {
         return Err(format!(
             "the robot name `{}` cannot be the C prefix ({why}): choose one with --prefix NAME",
-            crate::escape(&robot.name)
+            crate::escape(robot.name())
         )
         .into());
     }
@@ -86,8 +120,8 @@ pub fn emit_c(
     // mangled silently into one.
     let header = match prefix {
         Some(p) => c_header(&spec, p).map_err(|e| UsageError(format!("--prefix: {e}")))?,
-        None => c_header(&spec, &robot.name).map_err(|e| match e {
-            CodegenError::Name { name, reason } if name == robot.name => format!(
+        None => c_header(&spec, robot.name()).map_err(|e| match e {
+            CodegenError::Name { name, reason } if name == robot.name() => format!(
                 "the robot name `{name}` cannot be the C prefix ({reason}): choose one with \
                  --prefix NAME"
             )
@@ -101,28 +135,32 @@ pub fn emit_c(
 /// `hmd emit-rust`; `axes` is (`--runtime-axes`, `--scalar`).
 pub fn emit_rust(robot: &Path, order: usize, axes: (bool, &str), out: Option<&Path>) -> CliResult {
     let input = robot;
-    let robot = Robot::from_file(robot)?;
-    let source = rust_source(&spec_for(&robot, order, axes.0, scalar(axes.1)?))?;
+    let robot = RobotFile::from_file(robot)?;
+    let source = rust_source(&spec_for(&robot, order, axes.0, scalar(axes.1)?)?)?;
     write_or_print(&source, out, input)
 }
 
 /// `hmd stats`.
 pub fn stats(robot: &Path, order: Option<usize>) -> CliResult {
-    let robot = Robot::from_file(robot)?;
+    let robot = RobotFile::from_file(robot)?;
     let text = match order {
-        None => op_count_table(&robot.name, robot.lines, 0..=4)?,
+        None => op_count_table_for(robot.name(), constant_axes(&robot)?, 0..=4)?,
         Some(n) => {
-            let c = op_counts(&spec(&robot, n, false))?;
-            let r = op_counts(&spec(&robot, n, true))?;
+            let c = op_counts(&spec(&robot, n, false)?)?;
+            let r = op_counts(&spec(&robot, n, true)?)?;
+            let (constant, runtime) = match robot {
+                RobotFile::Chain3C(_) => ("(constant axes):   ", "(runtime axes):    "),
+                RobotFile::Opw(_) => ("(constant params): ", "(runtime params):  "),
+            };
             format!(
                 "Operation counts of the kernels of {} at order {n} (K = {}):\n\
                  ik, traced generic code:        {}\n\
-                 ik, emitted (constant axes):    {}\n\
-                 ik, emitted (runtime axes):     {}\n\
+                 ik, emitted {constant} {}\n\
+                 ik, emitted {runtime} {}\n\
                  fk, traced generic code:        {}\n\
-                 fk, emitted (constant axes):    {}\n\
-                 fk, emitted (runtime axes):     {}\n",
-                robot.name,
+                 fk, emitted {constant} {}\n\
+                 fk, emitted {runtime} {}\n",
+                robot.name(),
                 n + 1,
                 c.ik_before,
                 c.ik_after,

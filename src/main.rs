@@ -131,7 +131,12 @@ valid, 65 otherwise (or on any other input error)."
 hmd emit-c --robot examples/paper_arm.toml --order 3 --prefix arm --out arm_ik.h\n\n\
 Declares void arm_ik(const double *target, double *joints, uint32_t *status) and \
 void arm_fk(const double *joints, double *target) with DESIGN.md's flat layouts, and \
-ARM_ORDER, ARM_TARGET_LEN, ... macros. Without --out the header goes to stdout."
+ARM_ORDER, ARM_TARGET_LEN, ... macros. Without --out the header goes to stdout.\n\n\
+An OPW robot file ([opw] table, e.g. examples/kuka_kr6_r700_sixx.toml) gives the OPW kernels: \
+arm_ik(target, joints, status) with joints 8 branches x 6 joints x K angle coefficients \
+(ARM_IK_JOINT_AT(branch, joint, k)) and 8 status words, arm_fk(joints, target) with joints \
+6 x K; --runtime-axes (alias --runtime-params) reads the OPW parameters at run time \
+(const double *params: a1, a2, b, c1, c2, c3, c4, offsets[6], sign corrections[6])."
     )]
     EmitC {
         /// Robot TOML file.
@@ -143,8 +148,9 @@ ARM_ORDER, ARM_TARGET_LEN, ... macros. Without --out the header goes to stdout."
         /// Prefix of the C names (a C identifier); default: the robot's name.
         #[arg(long)]
         prefix: Option<String>,
-        /// Read the joint lines at run time (an extra `axes[18]` input) instead of folding them in.
-        #[arg(long)]
+        /// Read the joint lines at run time (an extra `axes[18]` input) instead of folding
+        /// them in; for an OPW arm its parameters (an extra `params[19]` input).
+        #[arg(long, visible_alias = "runtime-params")]
         runtime_axes: bool,
         /// Floating-point type of the buffers and arithmetic: `double`, or `float` for a
         /// single-precision FPU (sqrtf/sinf/..., F literals, f32 status tolerances).
@@ -162,7 +168,8 @@ ARM_ORDER, ARM_TARGET_LEN, ... macros. Without --out the header goes to stdout."
 hmd emit-rust --robot examples/paper_arm.toml --order 2 --out arm_kernels.rs\n\n\
 Defines pub fn ik_flat(target: &[f64; 18K], joints: &mut [f64; 12K], status: &mut [u32; 2]) and \
 pub fn fk_flat(joints: &[f64; 6K], target: &mut [f64; 18K]), K = order + 1. Without --out the \
-source goes to stdout."
+source goes to stdout. For an OPW robot file: ik_flat(target: &[f64; 18K], joints: &mut [f64; 48K], \
+status: &mut [u32; 8]) and fk_flat(joints: &[f64; 6K], target: &mut [f64; 18K])."
     )]
     EmitRust {
         /// Robot TOML file.
@@ -171,8 +178,9 @@ source goes to stdout."
         /// Order n (0 to 10).
         #[arg(long, value_parser = clap::value_parser!(u64).range(0..=10))]
         order: u64,
-        /// Read the joint lines at run time instead of folding them in.
-        #[arg(long)]
+        /// Read the joint lines (OPW arm: the parameters) at run time instead of folding
+        /// them in.
+        #[arg(long, visible_alias = "runtime-params")]
         runtime_axes: bool,
         /// Floating-point type of the kernels: `f64`, or `f32` (single precision).
         #[arg(long, default_value = "f64", value_parser = ["f64", "f32"])]
@@ -187,7 +195,7 @@ source goes to stdout."
         after_help = "Example:\n  hmd stats --robot examples/paper_arm.toml --order 3\n  \
 hmd stats --robot examples/skew_arm.toml\n\n\
 With --order: the IK and FK kernels' counts per operation kind. Without: a table of IK counts \
-for orders 0 to 4."
+for orders 0 to 4. 3C chains and OPW arms alike."
     )]
     Stats {
         /// Robot TOML file.

@@ -411,6 +411,27 @@ pub fn op_count_table(
     lines: [hmd_runtime::Line<f64>; 3],
     orders: std::ops::RangeInclusive<usize>,
 ) -> Result<String, CodegenError> {
+    op_count_table_for(name, Axes::Constant(lines), orders)
+}
+
+/// [`op_count_table`] for a constant robot geometry of either kind: a 3C chain's
+/// [`Axes::Constant`] lines or an [`Axes::Opw`] arm (its runtime column is then the
+/// [`Axes::OpwRuntime`] kernel).
+pub fn op_count_table_for(
+    name: &str,
+    axes: Axes,
+    orders: std::ops::RangeInclusive<usize>,
+) -> Result<String, CodegenError> {
+    let (runtime, what, geometry) = match axes.robot() {
+        RobotKind::Chain3C => (Axes::Runtime, "runtime-axes", "constant axes"),
+        RobotKind::Opw => (Axes::OpwRuntime, "runtime-parameters", "constant parameters"),
+    };
+    if axes.is_runtime() {
+        return Err(CodegenError::Name {
+            name: name.to_string(),
+            reason: "an operation count table is for a constant geometry".into(),
+        });
+    }
     let kinds = [
         OpKind::Add,
         OpKind::Sub,
@@ -427,15 +448,15 @@ pub fn op_count_table(
     let mut s = String::new();
     s.push_str(&format!(
         "Operation counts of the `ik` kernel of `{name}`: traced generic code (before) and \
-         emitted straight-line code with constant axes (after); then the total of the \
-         runtime-axes kernel, and the `fk` kernel's totals (constant axes). `cmp` counts \
+         emitted straight-line code with {geometry} (after); then the total of the \
+         {what} kernel, and the `fk` kernel's totals ({geometry}). `cmp` counts \
          comparisons and finiteness tests.\n\n"
     ));
     s.push_str("| order | total before | total after |");
     for k in kinds {
         s.push_str(&format!(" {} |", k.name()));
     }
-    s.push_str(" runtime-axes total | fk total |\n|---|---|---|");
+    s.push_str(&format!(" {what} total | fk total |\n|---|---|---|"));
     for _ in kinds {
         s.push_str("---|");
     }
@@ -444,13 +465,13 @@ pub fn op_count_table(
         let c = op_counts(&KernelSpec {
             name: name.to_string(),
             order,
-            axes: Axes::Constant(lines),
+            axes,
             scalar: ScalarType::F64,
         })?;
         let r = ik_kernel(&KernelSpec {
             name: name.to_string(),
             order,
-            axes: Axes::Runtime,
+            axes: runtime,
             scalar: ScalarType::F64,
         })?;
         let (b, a) = (c.ik_before, c.ik_after);

@@ -198,6 +198,8 @@ fn chain_impl(name: &syn::Ident, spec: &KernelSpec, kernels: &TokenStream) -> To
                 }
             }
         }
+        // `#[chain3c]` builds 3C specs only (`#[opw]` has its own expansion).
+        Axes::Opw(_) | Axes::OpwRuntime => quote!(),
         Axes::Runtime => {
             let mut axes_reads = Vec::new();
             for i in 0..3 {

@@ -174,3 +174,167 @@ fn emit_single_precision() {
     assert_ne!(code, 0);
     assert!(err.contains("double") && err.contains("float"), "{err}");
 }
+
+/// `hmd emit-c` on an OPW robot file (the KUKA KR6 R700 sixx, lengths in mm): the header,
+/// with constant and with runtime parameters, compiles as C99 with -Werror and its
+/// kernels equal `OpwArm::inverse` / `forward_tensor` of the arm the file describes on
+/// targets of random joints (orders 1 and 3), status words identical.
+#[test]
+fn emit_c_for_an_opw_robot_equals_the_runtime() {
+    use hmd::files::OpwRobot;
+    use hmd_runtime::Hmd;
+    let robot = OpwRobot::from_file("examples/kuka_kr6_r700_sixx.toml").unwrap();
+    let arm = robot.arm().unwrap();
+    let dir = scratch("emit_c_opw");
+    let mut rng = hmd_test_kit::Rng::new(7);
+    for (order, runtime) in [(1usize, false), (1, true), (3, false), (3, true)] {
+        let k = order + 1;
+        let tag = format!("o{order}{}", if runtime { "r" } else { "c" });
+        let header = dir.join(format!("{tag}.h"));
+        let mut args = vec![
+            "emit-c".to_string(),
+            "--robot".into(),
+            "examples/kuka_kr6_r700_sixx.toml".into(),
+            "--order".into(),
+            order.to_string(),
+            "--prefix".into(),
+            "kr6".into(),
+            "--out".into(),
+            header.to_str().unwrap().into(),
+        ];
+        if runtime {
+            args.push("--runtime-params".into());
+        }
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        let (code, _, err) = hmd(&args);
+        assert_eq!(code, 0, "{err}");
+        let h = std::fs::read_to_string(&header).unwrap();
+        assert!(h.contains("8 branches") || h.contains("branch(8)"), "{tag}");
+        assert!(h.contains(&format!("#define KR6_JOINTS_LEN {}", 48 * k)), "{tag}");
+        assert!(h.contains("#define KR6_STATUS_LEN 8"), "{tag}");
+        assert_eq!(h.contains("KR6_PARAMS_LEN 19"), runtime, "{tag}");
+        let (p, pdecl) = if runtime { ("params, ", "static double params[19];") } else { ("", "") };
+        let driver = format!(
+            "#include <stdio.h>\n#define KR6_IMPLEMENTATION\n#include \"{tag}.h\"\n{pdecl}\n\
+             int main(void) {{\n  static double target[KR6_TARGET_LEN], joints[KR6_JOINTS_LEN];\n  \
+             uint32_t status[KR6_STATUS_LEN]; int i;\n{}\
+             for (i = 0; i < KR6_TARGET_LEN; i++) if (scanf(\"%lf\", &target[i]) != 1) return 1;\n  \
+             kr6_ik({p}target, joints, status);\n  \
+             for (i = 0; i < KR6_JOINTS_LEN; i++) printf(\"%.17g\\n\", joints[i]);\n  \
+             for (i = 0; i < KR6_STATUS_LEN; i++) printf(\"%u\\n\", (unsigned)status[i]);\n  return 0;\n}}\n",
+            if runtime {
+                "  for (i = 0; i < 19; i++) if (scanf(\"%lf\", &params[i]) != 1) return 1;\n  "
+            } else {
+                "  "
+            }
+        );
+        let c = dir.join(format!("{tag}.c"));
+        let exe = dir.join(&tag);
+        std::fs::write(&c, driver).unwrap();
+        let out = std::process::Command::new("cc")
+            .args(["-std=c99", "-O1", "-Wall", "-Wextra", "-Wpedantic", "-Werror", "-I"])
+            .arg(&dir)
+            .arg(&c)
+            .arg("-o")
+            .arg(&exe)
+            .arg("-lm")
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        for case in 0..3 {
+            macro_rules! reference {
+                ($k:literal) => {{
+                    let q: [Hmd<f64, $k>; 6] = core::array::from_fn(|_| {
+                        let re = core::array::from_fn(|c| if c == 0 { rng.uniform(-2.5, 2.5) } else { rng.uniform(-0.5, 0.5) });
+                        Hmd::from_coefficients(re, [0.0; $k])
+                    });
+                    let target = arm.forward(&q);
+                    let sol = arm.inverse(&target);
+                    let flat: Vec<f64> = target.tensor().0.iter().flatten().flat_map(|h| h.re.c.into_iter().chain(h.du.c)).collect();
+                    let joints: Vec<f64> = sol.branches.iter().flat_map(|b| b.joints.iter().flat_map(|j| j.re.c)).collect();
+                    let status: Vec<u32> = sol.branches.iter().map(|b| b.status.0).collect();
+                    (flat, joints, status)
+                }};
+            }
+            let (target, want, want_status) = if order == 1 { reference!(2) } else { reference!(4) };
+            let mut input = String::new();
+            if runtime {
+                for x in hmd_codegen::opw_params_flat(&arm) {
+                    input.push_str(&format!("{x:?}\n"));
+                }
+            }
+            for x in &target {
+                input.push_str(&format!("{x:?}\n"));
+            }
+            let mut child = std::process::Command::new(&exe)
+                .stdin(std::process::Stdio::piped())
+                .stdout(std::process::Stdio::piped())
+                .spawn()
+                .unwrap();
+            std::io::Write::write_all(&mut child.stdin.take().unwrap(), input.as_bytes()).unwrap();
+            let out = child.wait_with_output().unwrap();
+            assert!(out.status.success());
+            let text = String::from_utf8(out.stdout).unwrap();
+            let vals: Vec<&str> = text.split_whitespace().collect();
+            assert_eq!(vals.len(), 48 * k + 8, "{tag}");
+            for (i, (g, w)) in vals.iter().zip(&want).enumerate() {
+                let g: f64 = if g.contains("nan") { f64::NAN } else { g.parse().unwrap() };
+                let tol = 4.0 * f64::EPSILON * 1f64.max(g.abs()).max(w.abs());
+                let same = g == *w || (g.is_nan() && w.is_nan());
+                assert!(same || (g - w).abs() <= tol, "{tag} case {case} joint value {i}: {g:e} vs {w:e}");
+            }
+            let status: Vec<u32> = vals[48 * k..].iter().map(|s| s.parse().unwrap()).collect();
+            assert_eq!(status, want_status, "{tag} case {case}");
+        }
+    }
+}
+
+#[test]
+fn emit_rust_and_stats_for_an_opw_robot() {
+    let (code, src, err) = hmd(&[
+        "emit-rust",
+        "--robot",
+        "examples/kuka_kr6_r700_sixx.toml",
+        "--order",
+        "2",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(src.contains("kuka_kr6_r700_sixx") && src.contains("OPW arm, constant"));
+    assert!(src.contains("pub fn ik_flat(target: &[f64; 54], joints: &mut [f64; 144], status: &mut [u32; 8])"), "{}", &src[..src.len().min(3000)]);
+    assert!(src.contains("pub fn fk_flat(joints: &[f64; 18], target: &mut [f64; 54])"));
+    assert!(src.contains("pub fn ik_many("));
+    let (code, src, err) = hmd(&[
+        "emit-rust",
+        "--robot",
+        "examples/kuka_kr6_r700_sixx.toml",
+        "--order",
+        "0",
+        "--runtime-params",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(src.contains("params: &[f64; 19]"), "{}", &src[..src.len().min(3000)]);
+    let (code, out, err) = hmd(&["stats", "--robot", "examples/kuka_kr6_r700_sixx.toml"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("runtime-parameters total") && out.contains("| 4 |"), "{out}");
+    let (code, out, err) = hmd(&[
+        "stats",
+        "--robot",
+        "examples/kuka_kr6_r700_sixx.toml",
+        "--order",
+        "3",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("(runtime params)") && out.contains("atan2"), "{out}");
+    // Single precision is refused for OPW arms, saying why.
+    let (code, _, err) = hmd(&[
+        "emit-c",
+        "--robot",
+        "examples/kuka_kr6_r700_sixx.toml",
+        "--order",
+        "1",
+        "--scalar",
+        "float",
+    ]);
+    assert_eq!(code, 64);
+    assert!(err.contains("OPW arm") && err.contains("double precision only"), "{err}");
+}

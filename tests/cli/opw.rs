@@ -429,6 +429,7 @@ fn bad_opw_tables_give_file_line_column() {
         let line = bad.lines().position(|l| l.starts_with(key)).unwrap() + 1;
         for cmd in [
             &["check", "--robot", &f][..],
+            &["emit-c", "--robot", &f, "--order", "1"][..],
             &[
                 "solve",
                 "--robot",
@@ -446,19 +447,18 @@ fn bad_opw_tables_give_file_line_column() {
             );
         }
     }
-    // A command that reads 3C chains only says so.
-    let (code, _, err) = hmd(&[
+    // emit-c reads OPW robot files too (tests/cli/emit.rs checks its kernels).
+    let (code, h, err) = hmd(&[
         "emit-c",
         "--robot",
         "examples/abb_irb2400_10.toml",
         "--order",
         "1",
+        "--prefix",
+        "irb",
     ]);
-    assert_eq!(code, 65);
-    assert!(
-        err.contains("opw: this is an OPW arm ([opw] table), not a 3C chain"),
-        "{err}"
-    );
+    assert_eq!(code, 0, "{err}");
+    assert!(h.contains("OPW arm") && h.contains("#define IRB_STATUS_LEN 8"));
     // check on a good file.
     let (code, out, _) = hmd(&["check", "--robot", "examples/staubli_tx40.toml"]);
     assert_eq!(code, 0);
