@@ -9,7 +9,7 @@ use hmd_codegen::{Axes, KernelSpec, ScalarType, Sym, Tracer, WithOrder};
 use proc_macro2::{Literal, Span, TokenStream};
 use quote::{format_ident, quote};
 
-fn lit(n: usize) -> Literal {
+pub(crate) fn lit(n: usize) -> Literal {
     Literal::usize_unsuffixed(n)
 }
 
@@ -386,7 +386,7 @@ fn rust_type(ty: &Ty, k: usize) -> TokenStream {
 }
 
 /// Expressions reading the scalars of parameter `x` in the flat layout.
-fn reads(x: TokenStream, ty: &Ty, k: usize, out: &mut Vec<TokenStream>) {
+pub(crate) fn reads(x: TokenStream, ty: &Ty, k: usize, out: &mut Vec<TokenStream>) {
     let hmd = |h: TokenStream, out: &mut Vec<TokenStream>| {
         for part in [quote!(re), quote!(du)] {
             for c in 0..k {
@@ -425,7 +425,7 @@ fn reads(x: TokenStream, ty: &Ty, k: usize, out: &mut Vec<TokenStream>) {
 }
 
 /// The expression building a value of type `ty` from `out[*offset..]`.
-fn build(out: &syn::Ident, ty: &Ty, k: usize, offset: &mut usize) -> TokenStream {
+pub(crate) fn build(out: &syn::Ident, ty: &Ty, k: usize, offset: &mut usize) -> TokenStream {
     if let Ty::Tuple(items) = ty {
         let parts: Vec<TokenStream> = items.iter().map(|t| build(out, t, k, offset)).collect();
         return quote!((#(#parts,)*));

@@ -4,6 +4,10 @@
 //! - [`macro@chain3c`]: the inverse and forward kinematics of a 3C chain for a fixed order,
 //!   with the joint axes fixed at compile time (checked against the Main Theorem, errors
 //!   on your tokens) or passed at run time.
+//! - [`macro@opw`]: the inverse (8 branches) and forward kinematics of an OPW arm (6R,
+//!   ortho-parallel basis, spherical wrist) for a fixed order, with the seven lengths,
+//!   offsets and sign corrections fixed at compile time (checked, errors on your tokens)
+//!   or passed at run time.
 //! - [`macro@kernel`]: any function of HMD numbers, dual vectors and dual tensors written
 //!   in a small expression language.
 //!
@@ -25,6 +29,7 @@ mod expand;
 #[cfg(test)]
 mod fuzz;
 mod interp;
+mod opw;
 mod parse;
 #[cfg(test)]
 mod tests;
@@ -144,6 +149,75 @@ use proc_macro::TokenStream;
 #[proc_macro_attribute]
 pub fn chain3c(attr: TokenStream, item: TokenStream) -> TokenStream {
     expand::chain3c(attr.into(), item.into()).into()
+}
+
+/// The IK (all 8 branches) and FK kernels of an OPW arm, unrolled for one order.
+///
+/// ```
+/// use hmd_runtime::{Hmd, Status};
+///
+/// /// The KUKA KR6 R700 sixx (metres), as in `examples/kuka_kr6_r700_sixx.toml`.
+/// #[hmd_macros::opw(
+///     order = 2,
+///     a1 = 0.025, a2 = -0.035, b = 0.0, c1 = 0.400, c2 = 0.315, c3 = 0.365, c4 = 0.080,
+///     offsets = [0.0, -1.5707963267948966, 0.0, 0.0, 0.0, 0.0],
+///     sign_corrections = [-1, 1, 1, -1, 1, -1],
+/// )]
+/// pub struct Kr6;
+///
+/// let q: [Hmd<f64, 3>; 6] = [0.3, -0.5, 0.7, 0.2, 0.9, -1.1]
+///     .map(|a| Hmd::from_coefficients([a, 0.2, -0.05], [0.0; 3]));
+/// let target = Kr6::arm().forward(&q); // the flange's hyper-state
+/// let solution = Kr6::ik(&target);
+/// // Slot 0 (front shoulder, elbow up, no wrist flip) is the generating configuration.
+/// let b = &solution.branches[0];
+/// assert!(b.status.contains(Status::VALID) && b.fk_residual < 1e-12);
+/// assert!((b.joints[4].re.c[1] - 0.2).abs() < 1e-12);
+/// // Flat kernels: target 18K, joints 8 x 6 x K, 8 status words.
+/// let mut joints = [0.0; 144];
+/// let mut status = [0u32; 8];
+/// let flat: Vec<f64> = target.tensor().0.iter().flatten()
+///     .flat_map(|h| h.re.c.into_iter().chain(h.du.c)).collect();
+/// Kr6::ik_flat(flat.as_slice().try_into().unwrap(), &mut joints, &mut status);
+/// assert_eq!(status[0], 15);
+/// ```
+///
+/// # Attribute
+///
+/// - `order = N`, N in 0..=10 (required).
+/// - `a1 = .., a2 = .., b = .., c1 = .., c2 = .., c3 = .., c4 = ..` (all seven required,
+///   number literals in one unit): the lengths of Brandstötter et al. (2014), checked at
+///   compile time with `hmd_runtime::OpwArm::new` (finite, `c2 > 0`,
+///   `sqrt(a2^2 + c3^2) > 0`).
+/// - `offsets = [..]` (6 numbers, rad; default zeros) and `sign_corrections = [..]` (6 of
+///   `1` / `-1`; default all `1`): model angle `q = sign * joint - offset`.
+/// - `params = runtime` (instead of the lengths, offsets and signs): the parameters are
+///   the first argument of every kernel, `&[f64; 19]` flat (see `params_flat`) or
+///   `&OpwArm<f64>` typed, for a calibrated arm; the kernels do not check them (build
+///   the arm with `OpwArm::new`).
+/// - `scalar = f64` only: the OPW status tolerances are those of f64 (no `f32` kernels).
+///
+/// # Generated items (K = order + 1)
+///
+/// On `impl Struct`: `ORDER`, `K`, `TARGET_LEN` (18K), `JOINTS_LEN` (48K), `STATUS_LEN`
+/// (8), `FK_JOINTS_LEN` (6K) and
+///
+/// - `ik_flat(target: &[f64; 18K], joints: &mut [f64; 48K], status: &mut [u32; 8])`:
+///   joints 8 branches x 6 joints x K angle coefficients, branch slot
+///   `4 * shoulder + 2 * elbow + wrist` as `hmd_runtime::OpwArm`; status bits
+///   1 REACHABLE, 2 REGULAR, 4 NONDEGENERATE, 8 FINITE;
+/// - `fk_flat(joints: &[f64; 6K], target: &mut [f64; 18K])`;
+/// - `ik_many`, `fk_many` over slices of those arrays (lengths checked,
+///   `hmd_runtime::BatchLengthError`) and `ik_many_par`, `fk_many_par` (with std);
+/// - `ik_raw(&DualTensor<f64, K>) -> ([[Hmd<f64, K>; 6]; 8], [Status; 8])`,
+///   `ik(&HyperState<K>) -> OpwSolution<K>` (like `OpwArm::inverse`, residuals by the
+///   generated FK), `fk(&[Hmd<f64, K>; 6]) -> DualTensor<f64, K>`;
+/// - constant parameters: `PARAMETERS`, `OFFSETS` (wrapped into (-pi, pi]),
+///   `SIGN_CORRECTIONS`, `arm()`;
+/// - runtime parameters: `PARAMS_LEN` (19), `params_flat(&OpwArm<f64>) -> [f64; 19]`.
+#[proc_macro_attribute]
+pub fn opw(attr: TokenStream, item: TokenStream) -> TokenStream {
+    opw::opw(attr.into(), item.into()).into()
 }
 
 /// A function of HMD numbers expanded into straight-line scalar code.

@@ -73,12 +73,12 @@ pub struct KernelAttr {
 }
 
 /// Splits attribute tokens into `key = value` / `key(...)` entries.
-fn entries(tokens: TokenStream) -> syn::Result<Punctuated<Meta, Token![,]>> {
+pub(crate) fn entries(tokens: TokenStream) -> syn::Result<Punctuated<Meta, Token![,]>> {
     Punctuated::<Meta, Token![,]>::parse_terminated.parse2(tokens)
 }
 
 /// The key of an entry as a string, or an error for a path like `a::b`.
-fn key(meta: &Meta, errors: &mut Errors) -> Option<String> {
+pub(crate) fn key(meta: &Meta, errors: &mut Errors) -> Option<String> {
     match meta.path().get_ident() {
         Some(ident) => Some(ident.to_string()),
         None => {
@@ -89,7 +89,7 @@ fn key(meta: &Meta, errors: &mut Errors) -> Option<String> {
 }
 
 /// `key = value`, or an error on an entry written as `key` or `key(...)`.
-fn value<'a>(meta: &'a Meta, errors: &mut Errors, example: &str) -> Option<&'a Expr> {
+pub(crate) fn value<'a>(meta: &'a Meta, errors: &mut Errors, example: &str) -> Option<&'a Expr> {
     match meta {
         Meta::NameValue(nv) => Some(&nv.value),
         _ => {
@@ -105,7 +105,7 @@ fn value<'a>(meta: &'a Meta, errors: &mut Errors, example: &str) -> Option<&'a E
 }
 
 /// The expression inside invisible groups (from `macro_rules!` fragments).
-fn ungroup(expr: &Expr) -> &Expr {
+pub(crate) fn ungroup(expr: &Expr) -> &Expr {
     match expr {
         Expr::Group(g) => ungroup(&g.expr),
         e => e,
@@ -114,16 +114,16 @@ fn ungroup(expr: &Expr) -> &Expr {
 
 /// The `order = N` key of an attribute, shared by `#[chain3c]` and `#[kernel]`.
 #[derive(Default)]
-struct OrderKey {
+pub(crate) struct OrderKey {
     /// Whether the key was given (even with a bad value).
-    seen: bool,
+    pub(crate) seen: bool,
     /// The order, if given and valid.
-    value: Option<Given<usize>>,
+    pub(crate) value: Option<Given<usize>>,
 }
 
 impl OrderKey {
     /// Reads one `order = N` item; a second one is a duplicate-key error.
-    fn take(&mut self, item: &Meta, errors: &mut Errors) {
+    pub(crate) fn take(&mut self, item: &Meta, errors: &mut Errors) {
         if self.seen {
             errors.spanned(item.path(), "duplicate key `order`");
             return;
@@ -171,7 +171,7 @@ fn order(expr: &Expr, errors: &mut Errors) -> Option<Given<usize>> {
 }
 
 /// A number literal, possibly negated: `1`, `0.5`, `-0.7071067811865476`, `1e-3`.
-fn number(expr: &Expr) -> Option<f64> {
+pub(crate) fn number(expr: &Expr) -> Option<f64> {
     match expr {
         Expr::Lit(l) => match &l.lit {
             Lit::Float(f) => f.base10_parse::<f64>().ok(),

@@ -5,5 +5,6 @@
 mod f32;
 mod kernel_fn;
 mod kernels;
+mod opw;
 mod paper;
 mod straight_line;
