@@ -73,3 +73,50 @@ fn generated_kernels_do_not_allocate() {
         "reachable and finite: {status:?}"
     );
 }
+
+#[hmd_macros::opw(
+    order = 3,
+    a1 = 0.025, a2 = -0.035, b = 0.0, c1 = 0.400, c2 = 0.315, c3 = 0.365, c4 = 0.080,
+    offsets = [0.0, -1.5707963267948966, 0.0, 0.0, 0.0, 0.0],
+    sign_corrections = [-1, 1, 1, -1, 1, -1],
+)]
+pub struct Kr6;
+
+#[hmd_macros::opw(order = 3, params = runtime)]
+pub struct OpwCalibrated;
+
+#[test]
+fn generated_opw_kernels_do_not_allocate() {
+    let q: [Hmd<f64, 4>; 6] = [0.3, -0.5, 0.7, 0.2, 0.9, -1.1]
+        .map(|a| Hmd::from_coefficients([a, 0.2, -0.05, 0.01], [0.0; 4]));
+    let arm = Kr6::arm();
+    let state = arm.forward(&q);
+    let params = OpwCalibrated::params_flat(&arm);
+    let mut flat_q = [0.0; 24];
+    for (j, x) in q.iter().enumerate() {
+        flat_q[4 * j..4 * j + 4].copy_from_slice(&x.re.c);
+    }
+    let mut target = [0.0; 72];
+    let mut joints = [0.0; 192];
+    let mut status = [0u32; 8];
+    let mut many_j = [[0.0; 192]; 2];
+    let mut many_s = [[0u32; 8]; 2];
+    let n = allocations(|| {
+        Kr6::fk_flat(&flat_q, &mut target);
+        Kr6::ik_flat(&target, &mut joints, &mut status);
+        OpwCalibrated::ik_flat(&params, &target, &mut joints, &mut status);
+        let targets = [target; 2];
+        Kr6::ik_many(&targets, &mut many_j, &mut many_s).unwrap();
+        OpwCalibrated::ik_many(&params, &targets, &mut many_j, &mut many_s).unwrap();
+        let t = Kr6::fk(&q);
+        let raw = Kr6::ik_raw(&t);
+        let solution = Kr6::ik(&state);
+        let solution2 = OpwCalibrated::ik(&arm, &state);
+        std::hint::black_box((&target, &joints, &status, &raw, &solution, &solution2, &many_j));
+    });
+    assert_eq!(n, 0, "the generated OPW kernels allocated {n} times");
+    // They ran: the status words are the runtime's for the same target.
+    let tensor = hmd_runtime::DualTensor::<f64, 4>::from_flat(&target).unwrap();
+    assert_eq!(status, arm.inverse_kernel(&tensor).1);
+    assert_eq!(status[0], 15, "the generating configuration is valid: {status:?}");
+}

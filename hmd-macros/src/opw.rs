@@ -28,7 +28,8 @@ const LENGTHS: [(&str, &str); 7] = [
 struct OpwAttr {
     order: Option<Given<usize>>,
     runtime: bool,
-    lengths: [Option<Given<f64>>; 7],
+    /// Each length with the tokens it came from (errors span all of `-0.3`).
+    lengths: [Option<(f64, TokenStream)>; 7],
     offsets: Option<Given<[f64; 6]>>,
     signs: Option<Given<[i8; 6]>>,
 }
@@ -113,7 +114,7 @@ fn parse_attr(tokens: TokenStream, errors: &mut Errors) -> Option<OpwAttr> {
         }
     };
     let mut order_key = OrderKey::default();
-    let mut lengths: [Option<Given<f64>>; 7] = Default::default();
+    let mut lengths: [Option<(f64, TokenStream)>; 7] = Default::default();
     let mut length_seen = [false; 7];
     let mut length_items: Vec<TokenStream> = Vec::new();
     let (mut offsets_seen, mut signs_seen, mut params_seen, mut scalar_seen) =
@@ -131,10 +132,8 @@ fn parse_attr(tokens: TokenStream, errors: &mut Errors) -> Option<OpwAttr> {
             length_items.push(quote::ToTokens::to_token_stream(item));
             let example = format!("{k} = 0.315");
             if let Some(e) = value(item, errors, &example) {
-                lengths[i] = finite(e, &format!("`{k}`"), errors).map(|x| Given {
-                    value: x,
-                    span: e.span(),
-                });
+                lengths[i] = finite(e, &format!("`{k}`"), errors)
+                    .map(|x| (x, quote::ToTokens::to_token_stream(e)));
             }
             continue;
         }
@@ -162,10 +161,12 @@ fn parse_attr(tokens: TokenStream, errors: &mut Errors) -> Option<OpwAttr> {
                             Some(s) if s == 1.0 => Some(1i8),
                             Some(s) if s == -1.0 => Some(-1i8),
                             _ => {
+                                let found = quote::ToTokens::to_token_stream(x).to_string();
                                 errors.spanned(
                                     x,
                                     format!(
-                                        "the sign correction of joint {j} must be `1` or `-1`"
+                                        "the sign correction of joint {j} must be `1` or `-1`, \
+                                         found `{found}`"
                                     ),
                                 );
                                 None
@@ -276,7 +277,7 @@ fn check_arm(attr: &OpwAttr, errors: &mut Errors) -> Option<OpwArm<f64>> {
     let l: Vec<f64> = attr
         .lengths
         .iter()
-        .map(|g| g.as_ref().map(|g| g.value))
+        .map(|g| g.as_ref().map(|g| g.0))
         .collect::<Option<_>>()?;
     let params = OpwParameters {
         a1: l[0],
@@ -289,25 +290,29 @@ fn check_arm(attr: &OpwAttr, errors: &mut Errors) -> Option<OpwArm<f64>> {
     };
     let offsets = attr.offsets.as_ref().map_or([0.0; 6], |o| o.value);
     let signs = attr.signs.as_ref().map_or([1; 6], |s| s.value);
-    let span = |i: usize| attr.lengths[i].as_ref().map_or(Span::call_site(), |g| g.span);
+    let mut at = |i: usize, msg: String| match attr.lengths.get(i).and_then(Option::as_ref) {
+        Some((_, tokens)) => errors.spanned(tokens, msg),
+        None => errors.at(Span::call_site(), msg),
+    };
     match OpwArm::new(params, offsets, signs) {
         Ok(arm) => Some(arm),
         Err(e) => {
             match &e {
-                OpwError::NonPositiveC2 { c2, min } => errors.at(
-                    span(4),
+                OpwError::NonPositiveC2 { c2, min } => at(
+                    4,
                     format!(
-                        "c2 = {c2} must be positive (at least {min:e}): it is the length from \
-                         joint 2 to joint 3"
+                        "c2 = {c2} must be positive (at least {min:.2e}, 1e-9 of the sum of the \
+                         lengths): it is the length from joint 2 to joint 3"
                     ),
                 ),
                 OpwError::ZeroForearm { a2, c3, min } => {
                     for i in [1, 5] {
-                        errors.at(
-                            span(i),
+                        at(
+                            i,
                             format!(
                                 "a2 = {a2}, c3 = {c3}: the distance sqrt(a2^2 + c3^2) from \
-                                 joint 3 to the wrist centre must be positive (at least {min:e})"
+                                 joint 3 to the wrist centre must be positive (at least \
+                                 {min:.2e}, 1e-9 of the sum of the lengths)"
                             ),
                         );
                     }
@@ -322,9 +327,9 @@ fn check_arm(attr: &OpwAttr, errors: &mut Errors) -> Option<OpwArm<f64>> {
                         OpwParameter::C3 => 5,
                         _ => 6,
                     };
-                    errors.at(span(i), e.to_string());
+                    at(i, e.to_string());
                 }
-                OpwError::BadSignCorrection { .. } => errors.at(Span::call_site(), e.to_string()),
+                OpwError::BadSignCorrection { .. } => at(7, e.to_string()),
             }
             None
         }

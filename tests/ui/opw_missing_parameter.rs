@@ -1,0 +1,8 @@
+// An OPW arm needs all seven lengths: c2 is missing.
+#[hmd_macros::opw(
+    order = 2,
+    a1 = 0.025, a2 = -0.035, b = 0.0, c1 = 0.400, c3 = 0.365, c4 = 0.080,
+)]
+pub struct Kr6;
+
+fn main() {}

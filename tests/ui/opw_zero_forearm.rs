@@ -1,0 +1,8 @@
+// a2 = c3 = 0 puts the wrist centre on joint 3.
+#[hmd_macros::opw(
+    order = 2,
+    a1 = 0.025, a2 = 0.0, b = 0.0, c1 = 0.400, c2 = 0.315, c3 = 0, c4 = 0.080,
+)]
+pub struct Kr6;
+
+fn main() {}
