@@ -12,7 +12,10 @@ use std::path::Path;
 fn constant_axes(robot: &RobotFile) -> Result<Axes, Box<dyn std::error::Error>> {
     Ok(match robot {
         RobotFile::Chain3C(r) => Axes::Constant(r.lines),
-        RobotFile::Opw(r) => Axes::Opw(r.arm().map_err(|e| format!("robot `{}`: {e}", crate::escape(&r.name)))?),
+        RobotFile::Opw(r) => Axes::Opw(
+            r.arm()
+                .map_err(|e| format!("robot `{}`: {e}", crate::escape(&r.name)))?,
+        ),
     })
 }
 

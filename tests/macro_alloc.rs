@@ -112,11 +112,16 @@ fn generated_opw_kernels_do_not_allocate() {
         let raw = Kr6::ik_raw(&t);
         let solution = Kr6::ik(&state);
         let solution2 = OpwCalibrated::ik(&arm, &state);
-        std::hint::black_box((&target, &joints, &status, &raw, &solution, &solution2, &many_j));
+        std::hint::black_box((
+            &target, &joints, &status, &raw, &solution, &solution2, &many_j,
+        ));
     });
     assert_eq!(n, 0, "the generated OPW kernels allocated {n} times");
     // They ran: the status words are the runtime's for the same target.
     let tensor = hmd_runtime::DualTensor::<f64, 4>::from_flat(&target).unwrap();
     assert_eq!(status, arm.inverse_kernel(&tensor).1);
-    assert_eq!(status[0], 15, "the generating configuration is valid: {status:?}");
+    assert_eq!(
+        status[0], 15,
+        "the generating configuration is valid: {status:?}"
+    );
 }

@@ -444,8 +444,7 @@ impl Signature {
     /// `[params,] target -> joints, status`: the inverse of an OPW arm at `k`
     /// coefficients, all 8 branches in the slots of `hmd_runtime::OpwArm`.
     pub fn opw_ik(k: usize, runtime_params: bool) -> Signature {
-        let mut params: Vec<AbiParam> =
-            runtime_params.then(opw_params_param).into_iter().collect();
+        let mut params: Vec<AbiParam> = runtime_params.then(opw_params_param).into_iter().collect();
         params.push(target_param(Role::Input, k));
         params.push(AbiParam {
             name: "joints",
@@ -468,14 +467,14 @@ impl Signature {
         Signature {
             kind: KernelKind::Ik,
             params,
-            doc: "Inverse kinematics of the OPW arm: the 8 branches' joint angles and their status.",
+            doc:
+                "Inverse kinematics of the OPW arm: the 8 branches' joint angles and their status.",
         }
     }
 
     /// `[params,] joints -> target`: the forward kinematics of an OPW arm.
     pub fn opw_fk(k: usize, runtime_params: bool) -> Signature {
-        let mut params: Vec<AbiParam> =
-            runtime_params.then(opw_params_param).into_iter().collect();
+        let mut params: Vec<AbiParam> = runtime_params.then(opw_params_param).into_iter().collect();
         params.push(AbiParam {
             name: "joints",
             role: Role::Input,
@@ -489,7 +488,8 @@ impl Signature {
         Signature {
             kind: KernelKind::Fk,
             params,
-            doc: "Forward kinematics of the OPW arm: the flange's target tensor of the joint angles.",
+            doc:
+                "Forward kinematics of the OPW arm: the flange's target tensor of the joint angles.",
         }
     }
 

@@ -458,9 +458,15 @@ pub(crate) fn header(spec: &KernelSpec, prefix: &str) -> Result<String, CodegenE
             w.line(" * hyper-state, straight-line code: no loops, no branches, no allocation.");
         }
         RobotKind::Opw => {
-            w.line(" * Closed-form inverse (ik, all 8 branches) and forward (fk) kinematics of an OPW");
-            w.line(" * arm (6R, ortho-parallel, spherical wrist) on the hyper-state, straight-line");
-            w.line(" * code: no loops, no branches, no allocation. Branch slot = 4 shoulder (0 front,");
+            w.line(
+                " * Closed-form inverse (ik, all 8 branches) and forward (fk) kinematics of an OPW",
+            );
+            w.line(
+                " * arm (6R, ortho-parallel, spherical wrist) on the hyper-state, straight-line",
+            );
+            w.line(
+                " * code: no loops, no branches, no allocation. Branch slot = 4 shoulder (0 front,",
+            );
             w.line(" * 1 back) + 2 elbow (0 up, 1 down) + wrist (0 no flip, 1 flip), as hmd_runtime::OpwArm.");
         }
     }
@@ -504,7 +510,9 @@ pub(crate) fn header(spec: &KernelSpec, prefix: &str) -> Result<String, CodegenE
     }
     if spec.axes == Axes::OpwRuntime {
         w.line(" *   The params must be those of a valid arm (hmd_runtime::OpwArm::new: c2 > 0,");
-        w.line(" *   sqrt(a2^2 + c3^2) > 0, offsets wrapped into (-pi, pi], signs +1.0 or -1.0): the");
+        w.line(
+            " *   sqrt(a2^2 + c3^2) > 0, offsets wrapped into (-pi, pi], signs +1.0 or -1.0): the",
+        );
         w.line(" *   kernels do not check them.");
     }
     if spec.axes == Axes::Runtime {

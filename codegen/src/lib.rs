@@ -131,6 +131,32 @@
 //! copy of scalar straight-line code is expected to change little (not measured), and
 //! calling it needs `unsafe`.
 //!
+//! # Kernels for an OPW arm
+//!
+//! [`Axes::Opw`] (an `hmd_runtime::OpwArm<f64>`, re-checked with `OpwArm::new`: its
+//! lengths, offsets and sign corrections folded into the code) and [`Axes::OpwRuntime`]
+//! (the parameters an extra first input `params[19]` = `[a1, a2, b, c1, c2, c3, c4,
+//! offset[6], sign_correction[6]]`, shared by every item of a batch; see
+//! [`opw_params_flat`]) trace `OpwArm::<Sym>::inverse_raw::<K>` and `forward_tensor::<K>`
+//! ([`Axes::robot`] is [`RobotKind::Opw`]). The kinds are `ik` and `fk` (no `ik_error`,
+//! no `check_axes`: validate runtime parameters with `OpwArm::new`), double precision
+//! only ([`CodegenError::OpwScalar`]: the OPW status tolerances are f64's). Layouts
+//! ([`abi::Signature::opw_ik`], [`abi::Signature::opw_fk`]):
+//! - `target`: as for the 3C chain, 9 x 2K (`P_TARGET_AT(row, col, part, k)`),
+//! - `joints` of `ik`: branch(8) x joint(6) x coefficient(K), the angles only (the dual
+//!   parts of revolute joints are zero), `P_IK_JOINT_AT(branch, joint, k)`, branch slot
+//!   `4 * shoulder + 2 * elbow + wrist` as documented on `hmd_runtime::OpwArm`,
+//! - `status`: branch(8) words, the same bits,
+//! - `joints` of `fk`: joint(6) x coefficient(K), `P_FK_JOINT_AT(joint, k)`.
+//!
+//! ```c
+//! P_FUNC P_LINKAGE void P_ik([const double *P_RESTRICT params,] const double *P_RESTRICT target, double *P_RESTRICT joints, uint32_t *P_RESTRICT status);
+//! P_FUNC P_LINKAGE void P_fk([const double *P_RESTRICT params,] const double *P_RESTRICT joints, double *P_RESTRICT target);
+//! /* and P_ik_many, P_fk_many as for the 3C chain, params shared */
+//! ```
+//! The emitted C and Rust equal `OpwArm::inverse` / `forward_tensor` (tests/opw_kernels.rs
+//! observes equality on random reachable targets at orders 0, 1, 3).
+//!
 //! # Tracing arbitrary functions (for `hmd-macros`)
 //!
 //! ```
@@ -424,7 +450,11 @@ pub fn op_count_table_for(
 ) -> Result<String, CodegenError> {
     let (runtime, what, geometry) = match axes.robot() {
         RobotKind::Chain3C => (Axes::Runtime, "runtime-axes", "constant axes"),
-        RobotKind::Opw => (Axes::OpwRuntime, "runtime-parameters", "constant parameters"),
+        RobotKind::Opw => (
+            Axes::OpwRuntime,
+            "runtime-parameters",
+            "constant parameters",
+        ),
     };
     if axes.is_runtime() {
         return Err(CodegenError::Name {

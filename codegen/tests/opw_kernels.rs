@@ -231,7 +231,11 @@ fn check_output(what: &str, text: &str, k: usize, cases: &[Case]) {
         .iter()
         .filter(|c| c.want_status.contains(&hmd_runtime::Status::VALID.0))
         .count();
-    assert!(2 * with_valid >= cases.len(), "{what}: {with_valid} of {} cases have a valid branch", cases.len());
+    assert!(
+        2 * with_valid >= cases.len(),
+        "{what}: {with_valid} of {} cases have a valid branch",
+        cases.len()
+    );
     eprintln!("{what}: worst difference {worst:.2} eps");
 }
 
@@ -295,7 +299,10 @@ fn check_c(dir: &Path, arm: &OpwArm<f64>, runtime: bool, order: usize, cases: &[
         Axes::Opw(*arm)
     };
     let header = c_header(&spec(order, axes), "k").unwrap();
-    assert!(header.contains("#define K_JOINTS_LEN ") && header.contains("K_IK_JOINT_AT(branch, joint, k)"));
+    assert!(
+        header.contains("#define K_JOINTS_LEN ")
+            && header.contains("K_IK_JOINT_AT(branch, joint, k)")
+    );
     let sub = dir.join(format!("o{order}{}", if runtime { "r" } else { "c" }));
     std::fs::create_dir_all(&sub).unwrap();
     std::fs::write(sub.join("kernel.h"), &header).unwrap();
@@ -355,9 +362,21 @@ fn c_opw_kernels_equal_the_runtime() {
     let dir = tmp_dir("c");
     for order in [0, 1, 3] {
         let arm = kuka();
-        check_c(&dir, &arm, false, order, &cases(&arm, order, 8, 11 + order as u64));
+        check_c(
+            &dir,
+            &arm,
+            false,
+            order,
+            &cases(&arm, order, 8, 11 + order as u64),
+        );
         let arm = calibrated();
-        check_c(&dir, &arm, true, order, &cases(&arm, order, 8, 23 + order as u64));
+        check_c(
+            &dir,
+            &arm,
+            true,
+            order,
+            &cases(&arm, order, 8, 23 + order as u64),
+        );
     }
     std::fs::remove_dir_all(&dir).ok();
 }
@@ -450,7 +469,15 @@ fn rust_opw_kernels_equal_the_runtime() {
             let exe = dir.join(&tag);
             std::fs::write(&rs, format!("{src}\n{}", rust_main(order + 1, runtime))).unwrap();
             run(Command::new("rustc")
-                .args(["--edition", "2021", "-C", "opt-level=1", "-A", "warnings", "-o"])
+                .args([
+                    "--edition",
+                    "2021",
+                    "-C",
+                    "opt-level=1",
+                    "-A",
+                    "warnings",
+                    "-o",
+                ])
                 .arg(&exe)
                 .arg("-L")
                 .arg(format!("dependency={}", deps.display()))
@@ -484,7 +511,11 @@ fn opw_specs_are_checked() {
     let e = c_header(&spec(1, Axes::Opw(bad)), "k").unwrap_err();
     assert!(matches!(e, CodegenError::Opw { .. }), "{e}");
     assert!(e.to_string().contains("c2"), "{e}");
-    let bad_sign = OpwArm::new_unchecked(*kuka().parameters(), [0.0; 6], [1.0, 1.0, 0.5, 1.0, 1.0, 1.0]);
+    let bad_sign = OpwArm::new_unchecked(
+        *kuka().parameters(),
+        [0.0; 6],
+        [1.0, 1.0, 0.5, 1.0, 1.0, 1.0],
+    );
     let e = c_header(&spec(1, Axes::Opw(bad_sign)), "k").unwrap_err();
     assert!(e.to_string().contains("sign correction of joint 3"), "{e}");
     let e = c_header(

@@ -157,9 +157,10 @@ fn parse_attr(tokens: TokenStream, errors: &mut Errors) -> Option<OpwAttr> {
                 let example = "sign_corrections = [1, 1, 1, 1, 1, 1]";
                 if let Some(e) = value(item, errors, example) {
                     signs = six(e, "sign_corrections", example, errors, |x, j, errors| {
-                        match number(ungroup(x)) {
-                            Some(s) if s == 1.0 => Some(1i8),
-                            Some(s) if s == -1.0 => Some(-1i8),
+                        let v = number(ungroup(x));
+                        match v {
+                            _ if v == Some(1.0) => Some(1i8),
+                            _ if v == Some(-1.0) => Some(-1i8),
                             _ => {
                                 let found = quote::ToTokens::to_token_stream(x).to_string();
                                 errors.spanned(
@@ -580,6 +581,8 @@ fn opw_impl(name: &syn::Ident, spec: &KernelSpec, kernels: &TokenStream) -> Toke
             #kernels
         }
 
+        // The folded constants (an offset of -pi/2 as a literal) are not approximations.
+        #[allow(clippy::approx_constant)]
         impl #name {
             /// The order n: the highest time derivative carried.
             pub const ORDER: usize = #order;

@@ -210,10 +210,17 @@ fn emit_c_for_an_opw_robot_equals_the_runtime() {
         assert_eq!(code, 0, "{err}");
         let h = std::fs::read_to_string(&header).unwrap();
         assert!(h.contains("8 branches") || h.contains("branch(8)"), "{tag}");
-        assert!(h.contains(&format!("#define KR6_JOINTS_LEN {}", 48 * k)), "{tag}");
+        assert!(
+            h.contains(&format!("#define KR6_JOINTS_LEN {}", 48 * k)),
+            "{tag}"
+        );
         assert!(h.contains("#define KR6_STATUS_LEN 8"), "{tag}");
         assert_eq!(h.contains("KR6_PARAMS_LEN 19"), runtime, "{tag}");
-        let (p, pdecl) = if runtime { ("params, ", "static double params[19];") } else { ("", "") };
+        let (p, pdecl) = if runtime {
+            ("params, ", "static double params[19];")
+        } else {
+            ("", "")
+        };
         let driver = format!(
             "#include <stdio.h>\n#define KR6_IMPLEMENTATION\n#include \"{tag}.h\"\n{pdecl}\n\
              int main(void) {{\n  static double target[KR6_TARGET_LEN], joints[KR6_JOINTS_LEN];\n  \
@@ -232,7 +239,15 @@ fn emit_c_for_an_opw_robot_equals_the_runtime() {
         let exe = dir.join(&tag);
         std::fs::write(&c, driver).unwrap();
         let out = std::process::Command::new("cc")
-            .args(["-std=c99", "-O1", "-Wall", "-Wextra", "-Wpedantic", "-Werror", "-I"])
+            .args([
+                "-std=c99",
+                "-O1",
+                "-Wall",
+                "-Wextra",
+                "-Wpedantic",
+                "-Werror",
+                "-I",
+            ])
             .arg(&dir)
             .arg(&c)
             .arg("-o")
@@ -240,23 +255,47 @@ fn emit_c_for_an_opw_robot_equals_the_runtime() {
             .arg("-lm")
             .output()
             .unwrap();
-        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
         for case in 0..3 {
             macro_rules! reference {
                 ($k:literal) => {{
                     let q: [Hmd<f64, $k>; 6] = core::array::from_fn(|_| {
-                        let re = core::array::from_fn(|c| if c == 0 { rng.uniform(-2.5, 2.5) } else { rng.uniform(-0.5, 0.5) });
+                        let re = core::array::from_fn(|c| {
+                            if c == 0 {
+                                rng.uniform(-2.5, 2.5)
+                            } else {
+                                rng.uniform(-0.5, 0.5)
+                            }
+                        });
                         Hmd::from_coefficients(re, [0.0; $k])
                     });
                     let target = arm.forward(&q);
                     let sol = arm.inverse(&target);
-                    let flat: Vec<f64> = target.tensor().0.iter().flatten().flat_map(|h| h.re.c.into_iter().chain(h.du.c)).collect();
-                    let joints: Vec<f64> = sol.branches.iter().flat_map(|b| b.joints.iter().flat_map(|j| j.re.c)).collect();
+                    let flat: Vec<f64> = target
+                        .tensor()
+                        .0
+                        .iter()
+                        .flatten()
+                        .flat_map(|h| h.re.c.into_iter().chain(h.du.c))
+                        .collect();
+                    let joints: Vec<f64> = sol
+                        .branches
+                        .iter()
+                        .flat_map(|b| b.joints.iter().flat_map(|j| j.re.c))
+                        .collect();
                     let status: Vec<u32> = sol.branches.iter().map(|b| b.status.0).collect();
                     (flat, joints, status)
                 }};
             }
-            let (target, want, want_status) = if order == 1 { reference!(2) } else { reference!(4) };
+            let (target, want, want_status) = if order == 1 {
+                reference!(2)
+            } else {
+                reference!(4)
+            };
             let mut input = String::new();
             if runtime {
                 for x in hmd_codegen::opw_params_flat(&arm) {
@@ -278,10 +317,17 @@ fn emit_c_for_an_opw_robot_equals_the_runtime() {
             let vals: Vec<&str> = text.split_whitespace().collect();
             assert_eq!(vals.len(), 48 * k + 8, "{tag}");
             for (i, (g, w)) in vals.iter().zip(&want).enumerate() {
-                let g: f64 = if g.contains("nan") { f64::NAN } else { g.parse().unwrap() };
+                let g: f64 = if g.contains("nan") {
+                    f64::NAN
+                } else {
+                    g.parse().unwrap()
+                };
                 let tol = 4.0 * f64::EPSILON * 1f64.max(g.abs()).max(w.abs());
                 let same = g == *w || (g.is_nan() && w.is_nan());
-                assert!(same || (g - w).abs() <= tol, "{tag} case {case} joint value {i}: {g:e} vs {w:e}");
+                assert!(
+                    same || (g - w).abs() <= tol,
+                    "{tag} case {case} joint value {i}: {g:e} vs {w:e}"
+                );
             }
             let status: Vec<u32> = vals[48 * k..].iter().map(|s| s.parse().unwrap()).collect();
             assert_eq!(status, want_status, "{tag} case {case}");
@@ -300,7 +346,13 @@ fn emit_rust_and_stats_for_an_opw_robot() {
     ]);
     assert_eq!(code, 0, "{err}");
     assert!(src.contains("kuka_kr6_r700_sixx") && src.contains("OPW arm, constant"));
-    assert!(src.contains("pub fn ik_flat(target: &[f64; 54], joints: &mut [f64; 144], status: &mut [u32; 8])"), "{}", &src[..src.len().min(3000)]);
+    assert!(
+        src.contains(
+            "pub fn ik_flat(target: &[f64; 54], joints: &mut [f64; 144], status: &mut [u32; 8])"
+        ),
+        "{}",
+        &src[..src.len().min(3000)]
+    );
     assert!(src.contains("pub fn fk_flat(joints: &[f64; 18], target: &mut [f64; 54])"));
     assert!(src.contains("pub fn ik_many("));
     let (code, src, err) = hmd(&[
@@ -312,10 +364,17 @@ fn emit_rust_and_stats_for_an_opw_robot() {
         "--runtime-params",
     ]);
     assert_eq!(code, 0, "{err}");
-    assert!(src.contains("params: &[f64; 19]"), "{}", &src[..src.len().min(3000)]);
+    assert!(
+        src.contains("params: &[f64; 19]"),
+        "{}",
+        &src[..src.len().min(3000)]
+    );
     let (code, out, err) = hmd(&["stats", "--robot", "examples/kuka_kr6_r700_sixx.toml"]);
     assert_eq!(code, 0, "{err}");
-    assert!(out.contains("runtime-parameters total") && out.contains("| 4 |"), "{out}");
+    assert!(
+        out.contains("runtime-parameters total") && out.contains("| 4 |"),
+        "{out}"
+    );
     let (code, out, err) = hmd(&[
         "stats",
         "--robot",
@@ -324,7 +383,10 @@ fn emit_rust_and_stats_for_an_opw_robot() {
         "3",
     ]);
     assert_eq!(code, 0, "{err}");
-    assert!(out.contains("(runtime params)") && out.contains("atan2"), "{out}");
+    assert!(
+        out.contains("(runtime params)") && out.contains("atan2"),
+        "{out}"
+    );
     // Single precision is refused for OPW arms, saying why.
     let (code, _, err) = hmd(&[
         "emit-c",
@@ -336,5 +398,8 @@ fn emit_rust_and_stats_for_an_opw_robot() {
         "float",
     ]);
     assert_eq!(code, 64);
-    assert!(err.contains("OPW arm") && err.contains("double precision only"), "{err}");
+    assert!(
+        err.contains("OPW arm") && err.contains("double precision only"),
+        "{err}"
+    );
 }

@@ -106,7 +106,10 @@ fn check<const K: usize>(
         let want = arm.forward_tensor(&q);
         for (g, w) in t.0.iter().flatten().zip(want.0.iter().flatten()) {
             for c in 0..K {
-                assert!(close(g.re.c[c], w.re.c[c]) && close(g.du.c[c], w.du.c[c]), "{what} case {case}: fk");
+                assert!(
+                    close(g.re.c[c], w.re.c[c]) && close(g.du.c[c], w.du.c[c]),
+                    "{what} case {case}: fk"
+                );
             }
         }
         // IK: the macro's equals OpwArm::inverse, branch by branch.
@@ -117,12 +120,16 @@ fn check<const K: usize>(
             assert_eq!(g.status, w.status, "{what} case {case} slot {slot}: status");
             for (gj, wj) in g.joints.iter().zip(&w.joints) {
                 for c in 0..K {
-                    assert!(close(gj.re.c[c], wj.re.c[c]), "{what} case {case} slot {slot}: {gj:?} vs {wj:?}");
+                    assert!(
+                        close(gj.re.c[c], wj.re.c[c]),
+                        "{what} case {case} slot {slot}: {gj:?} vs {wj:?}"
+                    );
                     assert_eq!(gj.du.c[c], 0.0);
                 }
             }
             assert!(
-                close(g.fk_residual, w.fk_residual) || (g.fk_residual - w.fk_residual).abs() < 1e-15,
+                close(g.fk_residual, w.fk_residual)
+                    || (g.fk_residual - w.fk_residual).abs() < 1e-15,
                 "{what} case {case} slot {slot}: residual {} vs {}",
                 g.fk_residual,
                 w.fk_residual
@@ -132,7 +139,10 @@ fn check<const K: usize>(
         let valid: Vec<_> = got.valid().collect();
         if !valid.is_empty() {
             with_valid += 1;
-            assert!(valid.iter().all(|b| b.fk_residual < 1e-9), "{what} case {case}");
+            assert!(
+                valid.iter().all(|b| b.fk_residual < 1e-9),
+                "{what} case {case}"
+            );
             let back = valid.iter().any(|b| {
                 b.joints.iter().zip(&q).all(|(a, b)| {
                     let d0 = (a.re.c[0] - b.re.c[0]).rem_euclid(core::f64::consts::TAU);
@@ -140,10 +150,16 @@ fn check<const K: usize>(
                         && (1..K).all(|c| (a.re.c[c] - b.re.c[c]).abs() < 1e-9)
                 })
             });
-            assert!(back || valid.len() < 8, "{what} case {case}: q among the valid branches");
+            assert!(
+                back || valid.len() < 8,
+                "{what} case {case}: q among the valid branches"
+            );
         }
     }
-    assert!(2 * with_valid >= n, "{what}: {with_valid} of {n} cases with a valid branch");
+    assert!(
+        2 * with_valid >= n,
+        "{what}: {with_valid} of {n} cases with a valid branch"
+    );
 }
 
 #[test]
@@ -152,7 +168,15 @@ fn macro_ik_and_fk_equal_the_runtime() {
     // The compile-time checked parameters are the published ones.
     assert_eq!(Kr6o3::arm(), arm);
     assert_eq!(Kr6o3::SIGN_CORRECTIONS, [-1, 1, 1, -1, 1, -1]);
-    assert_eq!((Kr6o3::K, Kr6o3::TARGET_LEN, Kr6o3::JOINTS_LEN, Kr6o3::STATUS_LEN), (4, 72, 192, 8));
+    assert_eq!(
+        (
+            Kr6o3::K,
+            Kr6o3::TARGET_LEN,
+            Kr6o3::JOINTS_LEN,
+            Kr6o3::STATUS_LEN
+        ),
+        (4, 72, 192, 8)
+    );
     check::<1>("order 0", &arm, Kr6o0::ik, Kr6o0::fk, 1);
     check::<2>("order 1", &arm, Kr6o1::ik, Kr6o1::fk, 2);
     check::<4>("order 3", &arm, Kr6o3::ik, Kr6o3::fk, 3);
@@ -172,7 +196,10 @@ fn macro_ik_and_fk_equal_the_runtime() {
         let (b, sb) = Kr6o3::ik_raw(target.tensor());
         assert_eq!(sa, sb);
         for (x, y) in a.iter().flatten().zip(b.iter().flatten()) {
-            assert!(x.re.c.iter().zip(&y.re.c).all(|(x, y)| close(*x, *y)), "{x:?} vs {y:?}");
+            assert!(
+                x.re.c.iter().zip(&y.re.c).all(|(x, y)| close(*x, *y)),
+                "{x:?} vs {y:?}"
+            );
         }
     }
 }
@@ -184,7 +211,13 @@ fn macro_batches_equal_single_calls() {
     let targets: Vec<[f64; 72]> = (0..5)
         .map(|_| {
             let t = arm.forward(&joints::<4>(&mut rng));
-            let flat: Vec<f64> = t.tensor().0.iter().flatten().flat_map(|h| h.re.c.into_iter().chain(h.du.c)).collect();
+            let flat: Vec<f64> = t
+                .tensor()
+                .0
+                .iter()
+                .flatten()
+                .flat_map(|h| h.re.c.into_iter().chain(h.du.c))
+                .collect();
             flat.try_into().unwrap()
         })
         .collect();
