@@ -126,9 +126,22 @@ fn runtime_axes_expansion_takes_the_lines() {
 /// The expansion without the batch functions (`*_many`, `*_many_par`: a loop, and scoped
 /// threads).
 fn without_batches(file: &syn::File) -> TokenStream {
+    without_batches_of(file, 3)
+}
+
+/// [`without_batches`] for an expansion with `kinds` batched kernel kinds.
+fn without_batches_of(file: &syn::File, kinds: usize) -> TokenStream {
     fn keep(name: &syn::Ident) -> bool {
         let n = name.to_string();
         !(n.ends_with("_many") || n.ends_with("_many_par"))
+    }
+    // The `_many_par` functions are wrapped in `::hmd_runtime::__if_std! { .. }`.
+    fn if_std(mac: &syn::Macro) -> bool {
+        mac.path
+            .segments
+            .last()
+            .is_some_and(|s| s.ident == "__if_std")
+            && mac.tokens.to_string().contains("_many_par")
     }
     let mut file = file.clone();
     let mut removed = 0;
@@ -137,21 +150,28 @@ fn without_batches(file: &syn::File) -> TokenStream {
             syn::Item::Mod(m) => {
                 if let Some((_, items)) = &mut m.content {
                     let before = items.len();
-                    items.retain(|i| !matches!(i, syn::Item::Fn(f) if !keep(&f.sig.ident)));
+                    items.retain(|i| match i {
+                        syn::Item::Fn(f) => keep(&f.sig.ident),
+                        syn::Item::Macro(m) => !if_std(&m.mac),
+                        _ => true,
+                    });
                     removed += before - items.len();
                 }
             }
             syn::Item::Impl(im) => {
                 let before = im.items.len();
-                im.items
-                    .retain(|i| !matches!(i, syn::ImplItem::Fn(f) if !keep(&f.sig.ident)));
+                im.items.retain(|i| match i {
+                    syn::ImplItem::Fn(f) => keep(&f.sig.ident),
+                    syn::ImplItem::Macro(m) => !if_std(&m.mac),
+                    _ => true,
+                });
                 removed += before - im.items.len();
             }
             _ => {}
         }
     }
-    // 3 kinds x (many, many_par) in the kernel module and in the impl.
-    assert_eq!(removed, 12, "batch functions found");
+    // kinds x (many, many_par) in the kernel module and in the impl.
+    assert_eq!(removed, 4 * kinds, "batch functions found");
     file.to_token_stream()
 }
 
@@ -240,4 +260,69 @@ fn interpreter_over_f64_matches_runtime() {
         panic!("an Hmd")
     };
     assert_eq!(*p, n.powi(3) - Hmd::constant(2.0));
+}
+
+#[test]
+fn opw_expansion_is_straight_line_and_checks_its_arguments() {
+    for attr in [
+        quote!(
+            order = 2,
+            a1 = 0.025,
+            a2 = -0.035,
+            b = 0.0,
+            c1 = 0.400,
+            c2 = 0.315,
+            c3 = 0.365,
+            c4 = 0.080,
+            offsets = [0.0, -1.5707963267948966, 0.0, 0.0, 0.0, 0.0],
+            sign_corrections = [-1, 1, 1, -1, 1, -1],
+        ),
+        quote!(order = 2, params = runtime),
+    ] {
+        let tokens = crate::opw::opw(
+            attr,
+            quote!(
+                pub struct Kr6;
+            ),
+        );
+        let file: syn::File = syn::parse2(tokens.clone()).expect("expansion parses");
+        for name in ["ik_flat", "fk_flat"] {
+            let f = find_fn(&file.items, name).expect("kernel present");
+            let mut v = Vec::new();
+            violations(f.block.to_token_stream(), true, &mut v);
+            assert!(v.is_empty(), "{name}: {v:?}");
+        }
+        let mut v = Vec::new();
+        violations(without_batches_of(&file, 2), false, &mut v);
+        assert!(v.is_empty(), "expansion: {v:?}");
+        let text = tokens.to_string();
+        assert!(
+            text.contains("joints : & mut [f64 ; 144] , status : & mut [u32 ; 8]"),
+            "{text}"
+        );
+    }
+    // Several mistakes at once, each its own error.
+    let tokens = crate::opw::opw(
+        quote!(
+            order = 12,
+            a1 = x,
+            c2 = -1.0,
+            sign_corrections = [1, 1],
+            wrist = 3
+        ),
+        quote!(
+            struct Bad;
+        ),
+    );
+    let text = tokens.to_string();
+    for want in [
+        "order 12 is outside",
+        "`a1` must be a number literal",
+        "`sign_corrections` needs 6 values",
+        "unknown key `wrist`",
+        "missing `a2 = ...`",
+    ] {
+        assert!(text.contains(want), "{want}: {text}");
+    }
+    assert!(!text.contains("fn ik_flat"), "no kernels on errors");
 }
