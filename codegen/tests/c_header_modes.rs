@@ -45,7 +45,12 @@ fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
 #[test]
 fn every_mode_compiles_as_strict_c99_and_cpp17() {
     let dir = tmp_dir("compile");
-    for (tag, axes) in [("c", Axes::Constant(paper_lines())), ("r", Axes::Runtime)] {
+    for (tag, axes) in [
+        ("c", Axes::Constant(paper_lines())),
+        ("r", Axes::Runtime),
+        ("opw", Axes::Opw(kuka_opw())),
+        ("opwr", Axes::OpwRuntime),
+    ] {
         write(&dir, "k.h", &c_header(&spec(1, axes), "k").unwrap());
         for mode in [
             "",

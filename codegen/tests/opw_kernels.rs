@@ -498,6 +498,26 @@ fn rust_opw_kernels_equal_the_runtime() {
 }
 
 #[test]
+fn opw_c_bindings_are_printed_from_the_abi() {
+    let text = hmd_codegen::rust_c_bindings(&spec(2, Axes::OpwRuntime), "kr6").unwrap();
+    let b: String = text.split_whitespace().collect();
+    assert!(
+        b.contains("pubfnkr6_ik(params:*constf64,target:*constf64,joints:*mutf64,status:*mutu32"),
+        "{text}"
+    );
+    assert!(
+        b.contains(
+            "pubfnkr6_ik(params:&[f64;19],target:&[f64;54],joints:&mut[f64;144],status:&mut[u32;8]"
+        ),
+        "{text}"
+    );
+    assert!(
+        b.contains("kr6_ik_many") && b.contains("kr6_fk_many"),
+        "{b}"
+    );
+}
+
+#[test]
 fn opw_specs_are_checked() {
     use hmd_codegen::CodegenError;
     let bad = OpwArm::new_unchecked(
