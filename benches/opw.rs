@@ -27,8 +27,8 @@
 //!   solves), one branch;
 //! - `fd_hmd_m1`: the same with hmd's order-0 kernel (3 solves, all 8 branches).
 //!
-//! The compiled OPW kernels (`#[hmd_macros::opw]` / `hmd emit-rust` / `emit-c`, issue 12
-//! part 3) are not here yet: see `compiled_kernels` below for where they go.
+//! - `hmd_compiled_o0`, `hmd_compiled_o3`: the compiled kernels (`#[hmd_macros::opw]`, the
+//!   code `hmd emit-rust` prints), all 8 branches with status.
 //!
 //! Errors are computed once, before the timing, against the analytic derivatives, and
 //! printed to stdout (criterion cannot print them): largest absolute error over the 64
@@ -462,7 +462,7 @@ fn bench(c: &mut Criterion) {
     g.bench_function("hmd_checked_o3", |b| {
         b.iter(|| ours.inverse(black_box(&next().state3)))
     });
-    compiled_kernels(&mut g);
+    compiled_kernels(&mut g, &ours, &fx);
     g.bench_function("rs_opw_o0", |b| {
         b.iter(|| theirs.inverse(black_box(&next().poses[2])))
     });
@@ -490,12 +490,76 @@ fn bench(c: &mut Criterion) {
     g.finish();
 }
 
-/// The place of the compiled OPW kernels (issue 12 part 3: `#[hmd_macros::opw(order = N,
-/// a1 = .., ..)]`, `hmd emit-rust` / `emit-c` for OPW robots), when they land: add
-/// `opw/hmd_compiled_o0` and `opw/hmd_compiled_o3` here (the KUKA's parameters from
-/// `Parameters::kuka_kr6_r700_sixx()`, targets `Fixture::target0` / `target3` flattened as
-/// 9 x 2K), and their rows in `print_errors` against `Trajectory::derivative`.
-fn compiled_kernels(_g: &mut criterion::BenchmarkGroup<criterion::measurement::WallTime>) {}
+// The compiled kernels of the KUKA KR6 R700 sixx: its published parameters (those of
+// `Parameters::kuka_kr6_r700_sixx()`, checked against the runtime arm before timing).
+#[hmd_macros::opw(
+    order = 0,
+    a1 = 0.025, a2 = -0.035, b = 0.0, c1 = 0.400, c2 = 0.315, c3 = 0.365, c4 = 0.080,
+    offsets = [0.0, -1.5707963267948966, 0.0, 0.0, 0.0, 0.0],
+    sign_corrections = [-1, 1, 1, -1, 1, -1],
+)]
+struct Kr6O0;
+
+#[hmd_macros::opw(
+    order = 3,
+    a1 = 0.025, a2 = -0.035, b = 0.0, c1 = 0.400, c2 = 0.315, c3 = 0.365, c4 = 0.080,
+    offsets = [0.0, -1.5707963267948966, 0.0, 0.0, 0.0, 0.0],
+    sign_corrections = [-1, 1, 1, -1, 1, -1],
+)]
+struct Kr6O3;
+
+/// A tensor in the kernels' target layout (row, column, re/du, coefficient).
+fn flat<const K: usize, const L: usize>(t: &DualTensor<f64, K>) -> [f64; L] {
+    let v: Vec<f64> =
+        t.0.iter()
+            .flatten()
+            .flat_map(|d| d.re.c.into_iter().chain(d.du.c))
+            .collect();
+    v.try_into().expect("9 x 2K values")
+}
+
+/// `opw/hmd_compiled_o0` and `opw/hmd_compiled_o3`: the `#[hmd_macros::opw]` kernels'
+/// `ik_flat` (all 8 branches with status), after checking that they equal the runtime's
+/// `inverse_kernel` on every fixture (the same code traced, so to rounding).
+fn compiled_kernels(
+    g: &mut criterion::BenchmarkGroup<criterion::measurement::WallTime>,
+    ours: &OpwArm<f64>,
+    fx: &[Fixture],
+) {
+    let t0: Vec<[f64; 18]> = fx.iter().map(|f| flat(&f.target0)).collect();
+    let t3: Vec<[f64; 72]> = fx.iter().map(|f| flat(&f.target3)).collect();
+    for (f, t) in fx.iter().zip(&t3) {
+        let (mut j, mut s) = ([0.0; 192], [0u32; 8]);
+        Kr6O3::ik_flat(t, &mut j, &mut s);
+        let (rj, rs) = ours.inverse_kernel(&f.target3);
+        assert_eq!(s, rs, "compiled order-3 status equals the runtime's");
+        for (b, branch) in rj.iter().enumerate() {
+            for (q, h) in branch.iter().enumerate() {
+                for k in 0..4 {
+                    let (x, y) = (j[(b * 6 + q) * 4 + k], h.re.c[k]);
+                    assert!(
+                        (x - y).abs() <= 1e-12 * y.abs().max(1.0) || rs[b] != 15,
+                        "branch {b} joint {q} coefficient {k}: {x} vs {y}"
+                    );
+                }
+            }
+        }
+    }
+    let mut i = 0usize;
+    let (mut j0, mut j3, mut s) = ([0.0; 48], [0.0; 192], [0u32; 8]);
+    g.bench_function("hmd_compiled_o0", |b| {
+        b.iter(|| {
+            i = (i + 1) % N;
+            Kr6O0::ik_flat(black_box(&t0[i]), &mut j0, &mut s)
+        })
+    });
+    g.bench_function("hmd_compiled_o3", |b| {
+        b.iter(|| {
+            i = (i + 1) % N;
+            Kr6O3::ik_flat(black_box(&t3[i]), &mut j3, &mut s)
+        })
+    });
+}
 
 criterion_group!(benches, bench);
 criterion_main!(benches);

@@ -215,14 +215,28 @@ fn check_output(what: &str, text: &str, k: usize, cases: &[Case]) {
         assert_eq!(status, c.want_status, "{w}: status");
         singles.push((fk, joints, status));
     }
-    // Batch: the same numbers as the single calls (the same body).
+    // Batch: the single calls' numbers to rounding. The C batch runs on vector lanes with
+    // its own sin, cos and atan2 (2 ulps from the C library's), so its items agree with the
+    // single call within the bound of codegen/tests/c_batch.rs: 1e-13 relative for the
+    // forward kinematics, 1e-10 on valid branches; status words identical.
     for (n, (fk, joints, status)) in singles.iter().enumerate() {
         let bfk: Vec<f64> = vals.by_ref().take(18 * k).collect();
         let bj: Vec<f64> = vals.by_ref().take(48 * k).collect();
         let bs: Vec<u32> = vals.by_ref().take(8).map(|x| x as u32).collect();
-        assert_ulps(&format!("{what} batch case {n} fk"), &bfk, fk);
-        assert_ulps(&format!("{what} batch case {n} ik"), &bj, joints);
         assert_eq!(&bs, status, "{what} batch case {n}: status");
+        for (i, (b, x)) in bfk.iter().zip(fk).enumerate() {
+            assert!(
+                (b - x).abs() <= 1e-13 * x.abs().max(1.0),
+                "{what} batch case {n} fk {i}: {b:e} vs {x:e}"
+            );
+        }
+        for (i, (b, x)) in bj.iter().zip(joints).enumerate() {
+            let valid = status[i / (6 * k)] == hmd_runtime::Status::VALID.0;
+            assert!(
+                !valid || (b - x).abs() <= 1e-10 * x.abs().max(1.0),
+                "{what} batch case {n} ik {i}: {b:e} vs {x:e}"
+            );
+        }
     }
     assert!(vals.next().is_none(), "{what}: extra output");
     // Valid branches exist (the targets are reachable by construction; a random one may
