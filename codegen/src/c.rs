@@ -713,7 +713,12 @@ pub(crate) fn header(spec: &KernelSpec, prefix: &str) -> Result<String, CodegenE
             let lanes = crate::c_lanes::has_lanes(kernel);
             if lanes {
                 w.line(&format!("#if {up}_LANES"));
-                for (width, _) in crate::c_lanes::WIDTHS {
+                for (width, target) in crate::c_lanes::WIDTHS {
+                    // The AVX-512 and AVX2 widths exist only where the batch dispatches to
+                    // them (unused static functions would trip -Wunused-function).
+                    if !target.is_empty() {
+                        w.line(&format!("#if {up}_LANES_X86"));
+                    }
                     let lanes_fn = format!("{name}_lanes{width}");
                     w.line(&format!(
                         "/* The body of {name} on {width} items at once (vector lanes). */"
@@ -726,6 +731,9 @@ pub(crate) fn header(spec: &KernelSpec, prefix: &str) -> Result<String, CodegenE
                         "/* m items (1 to {width}) of {name}_many's buffers through {lanes_fn}. */"
                     ));
                     crate::c_lanes::write_block_fn(&mut w, sig, &name, &up, &func, &rm, width);
+                    if !target.is_empty() {
+                        w.line("#endif");
+                    }
                     w.blank();
                 }
                 w.line("#endif");

@@ -285,6 +285,21 @@ fn batch_equals_single_call_and_dispatch_agrees_with_plain_code() {
                 );
                 assert!(valid <= 1e-10, "{what}, {width} lanes: {valid:e}");
             }
+            // Without the x86 dispatch (P_NO_DISPATCH, and every other architecture): the
+            // 2-lane body only, with no instruction-set attribute.
+            let lanes2 = build_run(
+                &dir,
+                "lanes2plain",
+                "gcc",
+                "c",
+                &["-std=c99", "-DK_NO_DISPATCH", "-DEXACT=0"],
+                values,
+            );
+            let (_, valid2, _) = compare(&plain, &lanes2, &what, order + 1);
+            assert!(
+                valid2 <= 1e-10,
+                "{what}, 2 lanes without dispatch: {valid2:e}"
+            );
             let gnu = build_run(
                 &dir,
                 "gnu",
