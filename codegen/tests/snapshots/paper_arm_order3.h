@@ -3519,6 +3519,7 @@ PAPER_ARM_FUNC PAPER_ARM_LINKAGE PAPER_ARM_DISPATCH void paper_arm_ik(const doub
 }
 
 #if PAPER_ARM_LANES
+#if PAPER_ARM_LANES_X86
 /* The body of paper_arm_ik on 8 items at once (vector lanes). */
 PAPER_ARM_FUNC static inline PAPER_ARM_ALWAYS_INLINE PAPER_ARM_TARGET_V4 void paper_arm_ik_lanes8(const PAPER_ARM8_v *target, PAPER_ARM8_v *joints, PAPER_ARM8_m *status)
 {
@@ -6673,7 +6674,9 @@ PAPER_ARM_FUNC static PAPER_ARM_TARGET_V4 void paper_arm_ik_block8(size_t m, con
         }
     }
 }
+#endif
 
+#if PAPER_ARM_LANES_X86
 /* The body of paper_arm_ik on 4 items at once (vector lanes). */
 PAPER_ARM_FUNC static inline PAPER_ARM_ALWAYS_INLINE PAPER_ARM_TARGET_V3 void paper_arm_ik_lanes4(const PAPER_ARM4_v *target, PAPER_ARM4_v *joints, PAPER_ARM4_m *status)
 {
@@ -9828,6 +9831,7 @@ PAPER_ARM_FUNC static PAPER_ARM_TARGET_V3 void paper_arm_ik_block4(size_t m, con
         }
     }
 }
+#endif
 
 /* The body of paper_arm_ik on 2 items at once (vector lanes). */
 PAPER_ARM_FUNC static inline PAPER_ARM_ALWAYS_INLINE  void paper_arm_ik_lanes2(const PAPER_ARM2_v *target, PAPER_ARM2_v *joints, PAPER_ARM2_m *status)
@@ -15327,6 +15331,7 @@ PAPER_ARM_FUNC PAPER_ARM_LINKAGE PAPER_ARM_DISPATCH void paper_arm_fk(const doub
 }
 
 #if PAPER_ARM_LANES
+#if PAPER_ARM_LANES_X86
 /* The body of paper_arm_fk on 8 items at once (vector lanes). */
 PAPER_ARM_FUNC static inline PAPER_ARM_ALWAYS_INLINE PAPER_ARM_TARGET_V4 void paper_arm_fk_lanes8(const PAPER_ARM8_v *joints, PAPER_ARM8_v *target)
 {
@@ -17652,7 +17657,9 @@ PAPER_ARM_FUNC static PAPER_ARM_TARGET_V4 void paper_arm_fk_block8(size_t m, con
         }
     }
 }
+#endif
 
+#if PAPER_ARM_LANES_X86
 /* The body of paper_arm_fk on 4 items at once (vector lanes). */
 PAPER_ARM_FUNC static inline PAPER_ARM_ALWAYS_INLINE PAPER_ARM_TARGET_V3 void paper_arm_fk_lanes4(const PAPER_ARM4_v *joints, PAPER_ARM4_v *target)
 {
@@ -19978,6 +19985,7 @@ PAPER_ARM_FUNC static PAPER_ARM_TARGET_V3 void paper_arm_fk_block4(size_t m, con
         }
     }
 }
+#endif
 
 /* The body of paper_arm_fk on 2 items at once (vector lanes). */
 PAPER_ARM_FUNC static inline PAPER_ARM_ALWAYS_INLINE  void paper_arm_fk_lanes2(const PAPER_ARM2_v *joints, PAPER_ARM2_v *target)
@@ -25253,6 +25261,7 @@ PAPER_ARM_FUNC PAPER_ARM_LINKAGE PAPER_ARM_DISPATCH void paper_arm_ik_error(cons
 }
 
 #if PAPER_ARM_LANES
+#if PAPER_ARM_LANES_X86
 /* The body of paper_arm_ik_error on 8 items at once (vector lanes). */
 PAPER_ARM_FUNC static inline PAPER_ARM_ALWAYS_INLINE PAPER_ARM_TARGET_V4 void paper_arm_ik_error_lanes8(const PAPER_ARM8_v *target, PAPER_ARM8_v *error)
 {
@@ -28190,7 +28199,9 @@ PAPER_ARM_FUNC static PAPER_ARM_TARGET_V4 void paper_arm_ik_error_block8(size_t 
         }
     }
 }
+#endif
 
+#if PAPER_ARM_LANES_X86
 /* The body of paper_arm_ik_error on 4 items at once (vector lanes). */
 PAPER_ARM_FUNC static inline PAPER_ARM_ALWAYS_INLINE PAPER_ARM_TARGET_V3 void paper_arm_ik_error_lanes4(const PAPER_ARM4_v *target, PAPER_ARM4_v *error)
 {
@@ -31128,6 +31139,7 @@ PAPER_ARM_FUNC static PAPER_ARM_TARGET_V3 void paper_arm_ik_error_block4(size_t 
         }
     }
 }
+#endif
 
 /* The body of paper_arm_ik_error on 2 items at once (vector lanes). */
 PAPER_ARM_FUNC static inline PAPER_ARM_ALWAYS_INLINE  void paper_arm_ik_error_lanes2(const PAPER_ARM2_v *target, PAPER_ARM2_v *error)
