@@ -85,6 +85,25 @@ int main(int argc, char **argv) {
         }
         k_ik(AXES target, joints, status);
         k_ik_error(AXES target, error);
+        {
+            /* The batch (SIMD lanes) on m = 1..9 copies in exact-size blocks: every lane
+             * width's block transposition and tail under the sanitizers; the status words
+             * equal the single call's. */
+            size_t m = 1 + (size_t)(c % 9), i;
+            double *ts = malloc(m * K_TARGET_LEN * sizeof(double));
+            double *js = malloc(m * K_JOINTS_LEN * sizeof(double));
+            uint32_t *ss = malloc(m * K_STATUS_LEN * sizeof(uint32_t));
+            for (i = 0; i < m; i++) memcpy(ts + i * K_TARGET_LEN, target, K_TARGET_LEN * sizeof(double));
+            k_ik_many(m, AXES ts, js, ss);
+            for (i = 0; i < m * K_STATUS_LEN; i++) {
+                if (ss[i] != status[i % K_STATUS_LEN]) {
+                    fprintf(stderr, "case %ld: batch item %zu status %u, single call %u\n", c,
+                            i / K_STATUS_LEN, ss[i], status[i % K_STATUS_LEN]);
+                    return 1;
+                }
+            }
+            free(ts); free(js); free(ss);
+        }
         for (int b = 0; b < K_STATUS_LEN; b++) {
             if (status[b] == K_VALID) {
                 valid++;
