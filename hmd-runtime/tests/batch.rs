@@ -2,6 +2,8 @@
 //! the single call (the same code: compared with `==` on the whole solution, NaN-free
 //! fixtures), n = 0, 1, 7, 8, 9, 1000, lengths checked with an error naming the buffer.
 
+#![cfg(feature = "std")]
+
 use hmd_runtime::{BatchLengthError, Chain3C, DualTensor, Hmd, HyperState, Line, Solution};
 use hmd_test_kit::Rng;
 

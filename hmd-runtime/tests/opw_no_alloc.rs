@@ -65,10 +65,13 @@ fn check<const K: usize>() {
         out.iter().all(|o| *o == arm.inverse(&target)),
         "K = {K}: batch = single"
     );
-    let mut par = vec![hmd_runtime::OpwSolution::placeholder(); 5];
-    arm.inverse_many_par(2, &targets, &mut par).unwrap();
-    assert_eq!(par, out, "K = {K}: inverse_many_par = inverse_many");
-    let e = arm.inverse_many(&targets, &mut par[..4]).unwrap_err();
+    #[cfg(feature = "std")]
+    {
+        let mut par = vec![hmd_runtime::OpwSolution::placeholder(); 5];
+        arm.inverse_many_par(2, &targets, &mut par).unwrap();
+        assert_eq!(par, out, "K = {K}: inverse_many_par = inverse_many");
+    }
+    let e = arm.inverse_many(&targets, &mut out[..4]).unwrap_err();
     assert_eq!((e.buffer, e.found, e.expected), ("out", 4, 5));
     // The calls did real work: the generating configuration is among the valid branches.
     assert!(arm.inverse(&target).valid().count() >= 1);
