@@ -124,39 +124,7 @@ fn chain_impl(name: &syn::Ident, spec: &KernelSpec, kernels: &TokenStream) -> To
     let module = format_ident!("__hmd_chain3c_{}", name);
     let rt = quote!(::hmd_runtime);
     // Batch wrappers, printed from the same ABI descriptions.
-    let mut batch = Vec::new();
-    for sig in [&ik_sig, &fk_sig, &err_sig] {
-        let base = sig.kind().c_suffix();
-        let (many, par) = (
-            format_ident!("{base}_many"),
-            format_ident!("{base}_many_par"),
-        );
-        let (params, args) = (sig.rust_batch_params(), sig.rust_batch_args());
-        let lead = sig.batch_leader().batch_name();
-        let doc = format!(
-            "Batch of `{base}_flat`: item `i` of every per-item slice as one single call (the \
-             same code, so the same results); every slice as long as `{lead}`, else the error \
-             names the buffer. Allocates nothing."
-        );
-        let par_doc = format!(
-            "`{base}_many` on `threads` scoped threads (0: the available parallelism), one \
-             contiguous chunk each; spawning allocates the threads' stacks (for large batches)."
-        );
-        batch.push(quote! {
-            #[doc = #doc]
-            #[inline]
-            pub fn #many(#params) -> ::core::result::Result<(), #rt::BatchLengthError> {
-                #module::#many(#args)
-            }
-
-            #rt::__if_std! {
-                #[doc = #par_doc]
-                pub fn #par(threads: usize, #params) -> ::core::result::Result<(), #rt::BatchLengthError> {
-                    #module::#par(threads, #args)
-                }
-            }
-        });
-    }
+    let batch = batch_wrappers(&[&ik_sig, &fk_sig, &err_sig], &module);
     let hmd = quote!(#rt::Hmd<#s, #kk>);
     let tensor = quote!(#rt::DualTensor<#s, #kk>);
     let runtime = matches!(spec.axes, Axes::Runtime);
@@ -614,4 +582,45 @@ pub fn kernel(attr: TokenStream, item: TokenStream) -> TokenStream {
 /// On errors: only the errors (the function is not defined).
 fn fallback(_func: &syn::ItemFn, errors: Errors) -> TokenStream {
     errors.to_compile_errors()
+}
+
+/// The safe `{kind}_many` / `{kind}_many_par` wrappers of a macro's type over the hidden
+/// kernel module's batch functions, one pair per signature (shared by `#[chain3c]` and
+/// `#[opw]`).
+pub(crate) fn batch_wrappers(sigs: &[&Signature], module: &proc_macro2::Ident) -> Vec<TokenStream> {
+    let rt = quote!(::hmd_runtime);
+    let mut batch = Vec::new();
+    for sig in sigs {
+        let base = sig.kind().c_suffix();
+        let (many, par) = (
+            format_ident!("{base}_many"),
+            format_ident!("{base}_many_par"),
+        );
+        let (params, args) = (sig.rust_batch_params(), sig.rust_batch_args());
+        let lead = sig.batch_leader().batch_name();
+        let doc = format!(
+            "Batch of `{base}_flat`: item `i` of every per-item slice as one single call (the \
+             same code, so the same results); every slice as long as `{lead}`, else the error \
+             names the buffer. Allocates nothing."
+        );
+        let par_doc = format!(
+            "`{base}_many` on `threads` scoped threads (0: the available parallelism), one \
+             contiguous chunk each; spawning allocates the threads' stacks (for large batches)."
+        );
+        batch.push(quote! {
+            #[doc = #doc]
+            #[inline]
+            pub fn #many(#params) -> ::core::result::Result<(), #rt::BatchLengthError> {
+                #module::#many(#args)
+            }
+
+            #rt::__if_std! {
+                #[doc = #par_doc]
+                pub fn #par(threads: usize, #params) -> ::core::result::Result<(), #rt::BatchLengthError> {
+                    #module::#par(threads, #args)
+                }
+            }
+        });
+    }
+    batch
 }

@@ -427,39 +427,7 @@ fn opw_impl(name: &syn::Ident, spec: &KernelSpec, kernels: &TokenStream) -> Toke
     let (fk_params, fk_args) = (fk_sig.rust_params(), fk_sig.rust_args());
     let module = format_ident!("__hmd_opw_{}", name);
     let rt = quote!(::hmd_runtime);
-    let mut batch = Vec::new();
-    for sig in [&ik_sig, &fk_sig] {
-        let base = sig.kind().c_suffix();
-        let (many, par) = (
-            format_ident!("{base}_many"),
-            format_ident!("{base}_many_par"),
-        );
-        let (params, args) = (sig.rust_batch_params(), sig.rust_batch_args());
-        let lead = sig.batch_leader().batch_name();
-        let doc = format!(
-            "Batch of `{base}_flat`: item `i` of every per-item slice as one single call (the \
-             same code, so the same results); every slice as long as `{lead}`, else the error \
-             names the buffer. Allocates nothing."
-        );
-        let par_doc = format!(
-            "`{base}_many` on `threads` scoped threads (0: the available parallelism), one \
-             contiguous chunk each; spawning allocates the threads' stacks (for large batches)."
-        );
-        batch.push(quote! {
-            #[doc = #doc]
-            #[inline]
-            pub fn #many(#params) -> ::core::result::Result<(), #rt::BatchLengthError> {
-                #module::#many(#args)
-            }
-
-            #rt::__if_std! {
-                #[doc = #par_doc]
-                pub fn #par(threads: usize, #params) -> ::core::result::Result<(), #rt::BatchLengthError> {
-                    #module::#par(threads, #args)
-                }
-            }
-        });
-    }
+    let batch = crate::expand::batch_wrappers(&[&ik_sig, &fk_sig], &module);
     let hmd = quote!(#rt::Hmd<f64, #kk>);
     let tensor = quote!(#rt::DualTensor<f64, #kk>);
     let runtime = spec.axes == Axes::OpwRuntime;

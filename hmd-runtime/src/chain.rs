@@ -502,17 +502,7 @@ impl Chain3C<f64> {
         out: &mut [Solution<K>],
     ) -> Result<(), BatchLengthError> {
         BatchLengthError::check("out", out.len(), "targets", targets.len())?;
-        let threads = par_threads(threads);
-        if threads <= 1 || targets.len() <= 1 {
-            return self.inverse_many(targets, out);
-        }
-        let chunk = targets.len().div_ceil(threads);
-        std::thread::scope(|s| {
-            for (t, o) in targets.chunks(chunk).zip(out.chunks_mut(chunk)) {
-                s.spawn(move || self.inverse_many(t, o));
-            }
-        });
-        Ok(())
+        par_chunks(threads, targets, out, |t, o| self.inverse_many(t, o))
     }
 
     /// [`Chain3C::forward_many`] on `threads` scoped threads (0: the available
@@ -525,29 +515,36 @@ impl Chain3C<f64> {
         out: &mut [DualTensor<f64, K>],
     ) -> Result<(), BatchLengthError> {
         BatchLengthError::check("out", out.len(), "joints", joints.len())?;
-        let threads = par_threads(threads);
-        if threads <= 1 || joints.len() <= 1 {
-            return self.forward_many(joints, out);
-        }
-        let chunk = joints.len().div_ceil(threads);
-        std::thread::scope(|s| {
-            for (j, o) in joints.chunks(chunk).zip(out.chunks_mut(chunk)) {
-                s.spawn(move || self.forward_many(j, o));
-            }
-        });
-        Ok(())
+        par_chunks(threads, joints, out, |j, o| self.forward_many(j, o))
     }
 }
 
-/// The number of threads of a parallel batch: `threads`, or the available parallelism
-/// when 0.
+/// `seq` on `threads` scoped threads (0: the available parallelism), one contiguous chunk
+/// of `items` and the matching chunk of `out` each (their lengths already checked equal);
+/// one thread or at most one item runs on the caller's thread.
 #[cfg(feature = "std")]
-pub(crate) fn par_threads(threads: usize) -> usize {
-    if threads == 0 {
+pub(crate) fn par_chunks<I: Sync, O: Send>(
+    threads: usize,
+    items: &[I],
+    out: &mut [O],
+    seq: impl Fn(&[I], &mut [O]) -> Result<(), BatchLengthError> + Sync,
+) -> Result<(), BatchLengthError> {
+    let threads = if threads == 0 {
         std::thread::available_parallelism().map_or(1, |t| t.get())
     } else {
         threads
+    };
+    if threads <= 1 || items.len() <= 1 {
+        return seq(items, out);
     }
+    let chunk = items.len().div_ceil(threads);
+    let seq = &seq;
+    std::thread::scope(|s| {
+        for (i, o) in items.chunks(chunk).zip(out.chunks_mut(chunk)) {
+            s.spawn(move || seq(i, o));
+        }
+    });
+    Ok(())
 }
 
 /// Largest absolute coefficient difference between two tensors (infinite if not finite).

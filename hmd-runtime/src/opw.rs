@@ -5,7 +5,7 @@
 //! Conventions, branch slots and status rules: see [`OpwArm`].
 
 #[cfg(feature = "std")]
-use crate::chain::par_threads;
+use crate::chain::par_chunks;
 use crate::real::f64_fns;
 use crate::{
     residual, BatchLengthError, DualTensor, Hmd, HyperState, LengthError, Line, Multidual, Real,
@@ -804,16 +804,6 @@ impl OpwArm<f64> {
         out: &mut [OpwSolution<K>],
     ) -> Result<(), BatchLengthError> {
         BatchLengthError::check("out", out.len(), "targets", targets.len())?;
-        let threads = par_threads(threads);
-        if threads <= 1 || targets.len() <= 1 {
-            return self.inverse_many(targets, out);
-        }
-        let chunk = targets.len().div_ceil(threads);
-        std::thread::scope(|s| {
-            for (t, o) in targets.chunks(chunk).zip(out.chunks_mut(chunk)) {
-                s.spawn(move || self.inverse_many(t, o));
-            }
-        });
-        Ok(())
+        par_chunks(threads, targets, out, |t, o| self.inverse_many(t, o))
     }
 }
