@@ -455,6 +455,7 @@ mod tests {
             branches: core::array::from_fn(|s| OpwBranch {
                 joints: angles[s].map(|a| Hmd::from_coefficients([a, 0.0, 0.0, 0.0], [0.0; K])),
                 status: if valid[s] { Status::VALID } else { Status(0) },
+                error_estimate: if valid[s] { 0.0 } else { f64::INFINITY },
                 fk_residual: 0.0,
             }),
         }

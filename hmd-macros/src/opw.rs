@@ -519,6 +519,8 @@ fn opw_impl(name: &syn::Ident, spec: &KernelSpec, kernels: &TokenStream) -> Toke
         quote!(#rt::OpwBranch {
             joints: joints[#b],
             status: status[#b],
+            // The compiled kernels do not output the conditioning: not estimated.
+            error_estimate: f64::NAN,
             fk_residual: #rt::residual(&Self::fk(#arm_arg &joints[#b]), target.tensor()),
         })
     });

@@ -230,6 +230,12 @@ impl core::error::Error for OpwError {}
 /// targets whose Taylor coefficients are of the order of the arm's size (lengths) and
 /// of 1 (angles) in the chosen time unit; a faster motion needs a shorter time unit.
 ///
+/// Error estimate: [`OpwBranch::error_estimate`] is the same rule read as a number, the
+/// bound of the least accurate coefficient `OPW_ERROR_GAIN eps / m^(n+1)` with
+/// `m = min(m_arm, |sin q5| m_arm)` ([`OpwConditioning::error_estimate`]); a REACHABLE,
+/// FINITE branch is valid exactly when it is at most [`OPW_ACCURACY`], so a controller
+/// can watch it grow towards the tolerance before the branch is lost.
+///
 /// # Example
 ///
 /// The KUKA KR6 R700 sixx (metres), joint jets up to jerk, forward then inverse:
@@ -307,6 +313,42 @@ pub struct OpwConditioning {
     pub wrist: f64,
 }
 
+impl OpwConditioning {
+    /// The estimated relative error (relative to `max(1, |value|)`) of the least
+    /// accurate joint coefficient at order `order`, by the order-aware rule of
+    /// [`OpwArm`]: coefficient k of joints 1-3 is within `OPW_ERROR_GAIN eps /
+    /// arm^(k+1)`, of joints 4-6 within `OPW_ERROR_GAIN eps / (arm wrist)^(k+1)`, so the
+    /// worst is `k = order` with `m = min(arm, arm wrist)` (both measures are at most 1
+    /// on reachable targets). Written `OPW_ACCURACY (t / m)^(order + 1)` with
+    /// `t = opw_min_conditioning(order)` (`t^(order+1) = OPW_ERROR_GAIN eps /
+    /// OPW_ACCURACY` up to rounding), it is at most [`OPW_ACCURACY`] exactly when both
+    /// REGULAR (`t < arm`) and NONDEGENERATE (`t < arm wrist`) hold: where a measure
+    /// fails, the estimate is above `OPW_ACCURACY` even when `t / m` rounds to 1. Infinite
+    /// where `m` is 0 or NaN. Reachability and finiteness are not looked at here (see
+    /// [`OpwBranch::error_estimate`]).
+    pub fn error_estimate(&self, order: usize) -> f64 {
+        let m = self.arm.min(self.wrist * self.arm);
+        // `min` ignores a NaN operand: any NaN measure fails the status rule.
+        if self.arm.is_nan() || self.wrist.is_nan() || !(m > 0.0) {
+            return f64::INFINITY;
+        }
+        let t = opw_min_conditioning(order);
+        // Products of factors <= 1 stay <= 1 under rounding (and >= 1 for factors
+        // >= 1), so the comparison with OPW_ACCURACY agrees with `t < m`.
+        let r = t / m;
+        let mut p = 1.0;
+        for _ in 0..=order {
+            p *= r;
+        }
+        let e = OPW_ACCURACY * p;
+        if t < m {
+            e
+        } else {
+            e.max(OPW_ACCURACY.next_up())
+        }
+    }
+}
+
 /// One branch of the OPW inverse: joint hyper-states, status and FK residual.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct OpwBranch<const K: usize> {
@@ -314,6 +356,15 @@ pub struct OpwBranch<const K: usize> {
     pub joints: [Hmd<f64, K>; 6],
     /// Which conditions hold (DESIGN.md status bits).
     pub status: Status,
+    /// Estimated relative error of the branch's least accurate coefficient,
+    /// `max |x - x_exact| / max(1, |x|)` over every joint coefficient, from the
+    /// order-aware rule of the status bits ([`OpwConditioning::error_estimate`]): the
+    /// branch is valid exactly when it is REACHABLE and FINITE and this is at most
+    /// [`OPW_ACCURACY`]. Infinite for an unreachable or non-finite branch (no solution
+    /// there to be near), and where a conditioning measure is 0 or NaN. `NaN` from the
+    /// `#[hmd_macros::opw]` kernels' `ik`: the compiled kernels do not output the
+    /// conditioning (use [`OpwArm::inverse`] for the estimate).
+    pub error_estimate: f64,
     /// Largest absolute coefficient difference between the forward kinematics of
     /// `joints` and the target (infinite if either is not finite).
     pub fk_residual: f64,
@@ -382,11 +433,12 @@ pub struct OpwSolution<const K: usize> {
 
 impl<const K: usize> OpwSolution<K> {
     /// A placeholder to fill a batch's output buffer before [`OpwArm::inverse_many`]: zero
-    /// joints, no status bit set (invalid), infinite residual.
+    /// joints, no status bit set (invalid), infinite error estimate and residual.
     pub fn placeholder() -> Self {
         let b = OpwBranch {
             joints: [Hmd::zero(); 6],
             status: Status(0),
+            error_estimate: f64::INFINITY,
             fk_residual: f64::INFINITY,
         };
         OpwSolution { branches: [b; 8] }
@@ -763,17 +815,28 @@ impl OpwArm<f64> {
         })
     }
 
-    /// The closed-form inverse on a validated hyper-state: all 8 branches with status
-    /// and forward-kinematics residual.
+    /// The closed-form inverse on a validated hyper-state: all 8 branches with status,
+    /// error estimate ([`OpwBranch::error_estimate`]) and forward-kinematics residual.
     pub fn inverse<const K: usize>(&self, target: &HyperState<K>) -> OpwSolution<K> {
-        let raw = self.inverse_raw(target.tensor());
-        let status = raw.status_bits();
+        let s = self.solve(target.tensor());
+        let status = s.raw.status_bits();
         OpwSolution {
             branches: core::array::from_fn(|i| {
-                let joints = raw.joints[i];
+                let joints = s.raw.joints[i];
+                let status = Status(status[i]);
+                let conditioning = OpwConditioning {
+                    arm: s.arm[i],
+                    wrist: s.wrist[i],
+                };
+                let solvable = status.contains(Status::REACHABLE) && status.contains(Status::FINITE);
                 OpwBranch {
                     joints,
-                    status: Status(status[i]),
+                    status,
+                    error_estimate: if solvable {
+                        conditioning.error_estimate(K - 1)
+                    } else {
+                        f64::INFINITY
+                    },
                     fk_residual: residual(&self.forward_tensor(&joints), target.tensor()),
                 }
             }),

@@ -296,6 +296,7 @@ fn approach<const K: usize>(
             let b = hmd_runtime::OpwBranch::<K> {
                 joints: [Hmd::zero(); 6],
                 status,
+                error_estimate: f64::INFINITY,
                 fk_residual: 0.0,
             };
             if bit == Status::NONDEGENERATE && !status.contains(Status::REGULAR) {

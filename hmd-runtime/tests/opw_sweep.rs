@@ -3,7 +3,11 @@
 //! [0, 7]), the generating branch against the generating joints. Per order: the largest
 //! `error * m^(n+1) / eps` seen (what `OPW_ERROR_GAIN` must exceed), false accepts (valid
 //! but error > 1e-9: must be none, asserted) and false rejects (invalid, reachable, error
-//! <= 1e-9). CI runs a bounded sample; the full table:
+//! <= 1e-9). The same sweep checks `OpwBranch::error_estimate`: never below the error
+//! against the generating joints on a reachable, finite branch (asserted), the ratio
+//! error / estimate reported as quantiles (how sharp it is), and on every slot of every
+//! target valid <=> REACHABLE, FINITE and estimate <= OPW_ACCURACY (asserted).
+//! CI runs a bounded sample; the full table:
 //! `HMD_OPW_SWEEP=2000 cargo test -p hmd-runtime --release --test opw_sweep -- --nocapture`.
 
 mod common;
@@ -22,6 +26,23 @@ struct Row {
     false_reject: usize,
     max_gain: f64,
     worst: String,
+    /// Reachable, finite generating branches whose error exceeds the estimate.
+    underestimates: usize,
+    /// error / estimate of the reachable, finite generating branches (all, and those
+    /// with `min(arm, arm wrist) < 0.01`).
+    ratios: Vec<f64>,
+    ratios_near: Vec<f64>,
+    /// Slots where valid and (REACHABLE, FINITE, estimate <= OPW_ACCURACY) disagree, or an
+    /// unreachable / non-finite slot has a finite estimate.
+    inconsistent: usize,
+}
+
+/// `q`-quantile of sorted values.
+fn quantile(v: &[f64], q: f64) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    v[((v.len() - 1) as f64 * q).round() as usize]
 }
 
 fn sweep<const K: usize>(cases: usize, seed: u64) -> Row {
@@ -57,11 +78,43 @@ fn sweep<const K: usize>(cases: usize, seed: u64) -> Row {
             let truth = joint_jets(&r, &q);
             let target = HyperState::from_tensor(arm.forward_tensor(&truth)).unwrap();
             let slot = expected_slot(&r, &q.map(|c| c[0]));
-            let b = arm.inverse(&target).branches[slot];
-            let c = arm.conditioning(&target)[slot];
+            let solution = arm.inverse(&target);
+            let conditioning = arm.conditioning(&target);
+            for (sb, sc) in solution.branches.iter().zip(&conditioning) {
+                let solvable =
+                    sb.status.contains(Status::REACHABLE) && sb.status.contains(Status::FINITE);
+                let consistent = sb.status.is_valid()
+                    == (solvable && sb.error_estimate <= OPW_ACCURACY)
+                    && if solvable {
+                        sb.error_estimate.to_bits() == sc.error_estimate(n).to_bits()
+                    } else {
+                        sb.error_estimate == f64::INFINITY
+                    };
+                if !consistent {
+                    row.inconsistent += 1;
+                    eprintln!("inconsistent: {} order {n}: {sb:?} {sc:?}", r.name);
+                }
+            }
+            let b = solution.branches[slot];
+            let c = conditioning[slot];
             let m = c.arm * c.wrist;
             let err = joint_error(&b.joints, &truth);
             row.cases += 1;
+            if b.status.contains(Status::REACHABLE) && b.status.contains(Status::FINITE) {
+                let ratio = err / b.error_estimate;
+                if !(err <= b.error_estimate) {
+                    row.underestimates += 1;
+                    eprintln!(
+                        "underestimate: {} order {n}: m {m:e} err {err:e} estimate {:e} q {q:?}",
+                        r.name, b.error_estimate
+                    );
+                } else {
+                    row.ratios.push(ratio);
+                    if c.arm.min(m) < 0.01 {
+                        row.ratios_near.push(ratio);
+                    }
+                }
+            }
             if err.is_finite() && m > 0.0 {
                 let g = err * m.powi(n as i32 + 1) / f64::EPSILON;
                 if g > row.max_gain {
@@ -92,7 +145,7 @@ fn no_false_accepts_near_singularities() {
         .ok()
         .and_then(|s| s.parse().ok())
         .unwrap_or(60);
-    let rows = [
+    let mut rows = [
         (0, sweep::<1>(cases, 1)),
         (1, sweep::<2>(cases, 2)),
         (2, sweep::<3>(cases, 3)),
@@ -115,8 +168,36 @@ fn no_false_accepts_near_singularities() {
         );
         println!("    worst: {}", r.worst);
     }
+    println!(
+        "error / error_estimate on reachable finite generating branches: order | branches | \
+         underestimates | quantiles 0.5 0.9 0.99 max | near (m < 0.01): count, 0.5 0.9 max"
+    );
+    for (n, r) in rows.iter_mut() {
+        r.ratios.sort_by(f64::total_cmp);
+        r.ratios_near.sort_by(f64::total_cmp);
+        let (a, b) = (&r.ratios, &r.ratios_near);
+        println!(
+            "{n} | {} | {} | {:.2e} {:.2e} {:.2e} {:.2e} | {}, {:.2e} {:.2e} {:.2e}",
+            a.len() + r.underestimates,
+            r.underestimates,
+            quantile(a, 0.5),
+            quantile(a, 0.9),
+            quantile(a, 0.99),
+            quantile(a, 1.0),
+            b.len(),
+            quantile(b, 0.5),
+            quantile(b, 0.9),
+            quantile(b, 1.0)
+        );
+    }
     for (n, r) in &rows {
         assert_eq!(r.false_accept, 0, "order {n}: {r:?}");
         assert!(r.valid > 0, "order {n}: {r:?}");
+        assert_eq!(r.underestimates, 0, "order {n}: error above the estimate");
+        assert_eq!(r.inconsistent, 0, "order {n}: estimate and status disagree");
+        assert!(
+            r.ratios.len() > r.cases / 2 && !r.ratios_near.is_empty(),
+            "order {n}: the estimate is checked on most cases, near singularities too"
+        );
     }
 }
