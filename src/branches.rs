@@ -20,7 +20,7 @@ pub struct BranchOut<const K: usize> {
     pub valid: bool,
     /// Forward-kinematics residual.
     pub fk_residual: f64,
-    /// `Some` for robot kinds with an error estimate (3C chains): the estimate.
+    /// `Some` for robot kinds with an error estimate (3C chains, OPW arms): the estimate.
     pub error_estimate: Option<f64>,
     /// `Some` for robot kinds with joint limits (OPW arms): the check, `None` for an
     /// invalid branch or a robot file without limits.

@@ -202,7 +202,7 @@ pub fn solve_k<const K: usize>(robot: &OpwRobot, target: &TargetFile, json: bool
             status_error: b.check().err().map(|e| e.to_string()),
             valid: crate::output::accepted(b.status.is_valid(), b.fk_residual, scale),
             fk_residual: b.fk_residual,
-            error_estimate: None,
+            error_estimate: Some(b.error_estimate),
             limits: Some(branch_limits(b, robot)),
         })
         .collect();

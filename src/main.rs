@@ -223,10 +223,11 @@ OPW arms (robot file with [opw]; the path starts from joints = [q1, .., q6] or a
 slot is followed for the whole path (--branch, default the slot through the start joints, else \
 the first slot valid at t = 0); a configuration changes only through a singularity, where the \
 slot's samples are not valid. trajectory.csv: t, slot, status, valid, fk_residual, \
-arm_conditioning, wrist_conditioning, theta1 .. theta6 with _dot, _ddot, _dddot (rad, s), and \
+error_estimate (the followed slot's estimated relative error), arm_conditioning, wrist_conditioning, theta1 .. theta6 with _dot, _ddot, _dddot (rad, s), and \
 theta<j>_<position|velocity|acceleration|jerk>_exceeded, 1 where a valid sample is beyond the \
 robot file's [limits] (position modulo 2 pi, as `hmd solve`). Plots: position.svg .. jerk.svg \
-with the limits dashed (those within 3x the curves) and the samples beyond them marked, and limits.svg (|theta^(k)| / limit). \
+with the limits dashed (those within 3x the curves) and the samples beyond them marked, error.svg \
+(log10 of the followed slot's estimated relative error, the tolerance 1e-9 dashed) and limits.svg (|theta^(k)| / limit). \
 Exit status 2 if a sample is not valid, else 3 if a limit is exceeded, else 0.\n\n\
 A path file (see examples/paper_screw_path.toml):\n  \
 duration = 2.0                  # seconds\n  \

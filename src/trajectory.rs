@@ -249,8 +249,8 @@ pub fn run(
     result
 }
 
-/// The files written into the output directory (3C chains; OPW arms write the first
-/// five and `limits.svg`).
+/// The files written into the output directory (3C chains write the first six; OPW arms
+/// too, and `limits.svg` when the robot file has derivative limits).
 pub(crate) const FILES: [&str; 7] = [
     "trajectory.csv",
     "position.svg",
@@ -264,34 +264,36 @@ pub(crate) const FILES: [&str; 7] = [
 /// The lower end of the error plot: estimates below it (or zero) are drawn at it.
 const ERROR_FLOOR: f64 = 1e-20;
 
-/// The error plot: log10 of each branch's estimated relative error over time, and the
-/// validity tolerance (`VALID_TOL`) as a dashed line. Non-finite estimates (a singular
-/// branch) leave a gap.
-fn error_panel(rows: &[(f64, [Tracked; 2])], duration: f64) -> Panel {
-    let mut series: Vec<Series> = (0..2)
-        .map(|b| {
+/// The error plot: log10 of estimated relative errors over time (`curves`: a legend name
+/// and `(t, estimate)` points each, drawn in colours 0, 1, ...), and the validity
+/// tolerance `tolerance` as a dashed line. Non-finite estimates (a singular branch) leave
+/// a gap; estimates below [`ERROR_FLOOR`] (or zero) are drawn at it.
+pub(crate) fn error_panel(
+    curves: Vec<(String, Vec<(f64, f64)>)>,
+    tolerance: f64,
+    duration: f64,
+) -> Panel {
+    let mut series: Vec<Series> = curves
+        .into_iter()
+        .enumerate()
+        .map(|(b, (name, points))| {
             Series::line(
-                format!("log10 estimated error (branch {b})"),
+                format!("log10 estimated error ({name})"),
                 b,
                 false,
-                rows.iter()
-                    .map(|(t, tr)| (*t, tr[b].error_estimate.max(ERROR_FLOOR).log10()))
+                points
+                    .into_iter()
+                    .map(|(t, e)| (t, e.max(ERROR_FLOOR).log10()))
                     .collect(),
             )
         })
         .collect();
     series.push(Series {
-        name: format!(
-            "validity tolerance {:e} (a branch above it is not valid)",
-            hmd_runtime::VALID_TOL
-        ),
+        name: format!("validity tolerance {tolerance:e} (a branch above it is not valid)"),
         color: crate::plot::BLACK_INDEX,
         light: false,
         kind: Kind::Dashed,
-        points: vec![
-            (0.0, hmd_runtime::VALID_TOL.log10()),
-            (duration, hmd_runtime::VALID_TOL.log10()),
-        ],
+        points: vec![(0.0, tolerance.log10()), (duration, tolerance.log10())],
     });
     Panel {
         y_label: "log10 estimated relative error".to_string(),
@@ -450,7 +452,14 @@ fn write_all(
             crate::escape(&robot.name),
             crate::escape(&path_path.display().to_string())
         );
-        let svg = plot(&file, &title, &[error_panel(&rows, spec.duration)])?;
+        let curves = (0..2)
+            .map(|b| {
+                let points = rows.iter().map(|(t, tr)| (*t, tr[b].error_estimate));
+                (format!("branch {b}"), points.collect())
+            })
+            .collect();
+        let panel = error_panel(curves, hmd_runtime::VALID_TOL, spec.duration);
+        let svg = plot(&file, &title, &[panel])?;
         write_atomic(&file, svg.as_bytes(), inputs)?;
     }
 

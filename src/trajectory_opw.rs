@@ -15,7 +15,7 @@ use crate::output::{
 };
 use crate::plot::{plot, Kind, Panel, Series, BLACK_INDEX};
 use crate::trajectory::{
-    create_out_dir, number, print_summary, sample_time, summary_head, write_csv,
+    create_out_dir, error_panel, number, print_summary, sample_time, summary_head, write_csv,
 };
 use hmd::files::path::{PathSpec, StartPose};
 use hmd::files::{short_number, OpwRobot};
@@ -43,6 +43,8 @@ struct Sample {
     /// Every status bit set and the forward-kinematics residual gate passed.
     valid: bool,
     fk_residual: f64,
+    /// `OpwBranch::error_estimate` of the followed slot.
+    error_estimate: f64,
     conditioning: OpwConditioning,
     /// Angles unwrapped along the path.
     joints: [Hmd<f64, K>; 6],
@@ -168,6 +170,7 @@ pub fn write_all(
             status: b.status,
             valid: valid[slot],
             fk_residual: b.fk_residual,
+            error_estimate: b.error_estimate,
             conditioning: arm.conditioning(state)[slot],
             joints,
             exceeded,
@@ -178,7 +181,7 @@ pub fn write_all(
     // CSV.
     let suffixes = ["", "_dot", "_ddot", "_dddot"];
     let mut csv =
-        String::from("t,slot,status,valid,fk_residual,arm_conditioning,wrist_conditioning");
+        String::from("t,slot,status,valid,fk_residual,error_estimate,arm_conditioning,wrist_conditioning");
     for j in 1..=6 {
         for s in suffixes {
             write!(csv, ",theta{j}{s}").ok();
@@ -193,11 +196,12 @@ pub fn write_all(
     for r in &rows {
         write!(
             csv,
-            "{},{slot},{},{},{},{},{}",
+            "{},{slot},{},{},{},{},{},{}",
             number(r.t),
             r.status.0,
             u8::from(r.valid),
             number(r.fk_residual),
+            number(r.error_estimate),
             number(r.conditioning.arm),
             number(r.conditioning.wrist)
         )
@@ -243,6 +247,21 @@ pub fn write_all(
             ))
         })
         .collect();
+    if !to_stdout {
+        let file = out.join("error.svg");
+        let title = format!(
+            "{name}: estimated error of slot {slot} ({configuration}) along {shown_path} (log10)"
+        );
+        let points = rows.iter().map(|r| (r.t, r.error_estimate)).collect();
+        let panel = error_panel(
+            vec![(format!("slot {slot}"), points)],
+            hmd_runtime::OPW_ACCURACY,
+            spec.duration,
+        );
+        let svg = plot(&file, &title, &[panel])?;
+        write_atomic(&file, svg.as_bytes(), inputs)?;
+        written.push("error.svg".to_string());
+    }
     if !to_stdout && !ratio_panels.is_empty() {
         let file = out.join("limits.svg");
         let title = format!("{name}: |joint derivative| / limit along {shown_path}");

@@ -177,6 +177,94 @@ fn solve_on_shipped_arms_recovers_the_generating_joints() {
     }
 }
 
+/// The largest error of `got` against `truth` relative to `max(1, |value|)`, angles
+/// modulo 2 pi.
+fn relative_error<const K: usize>(got: &[Hmd<f64, K>; 6], truth: &[Hmd<f64, K>; 6]) -> f64 {
+    let mut worst = 0.0f64;
+    for (g, t) in got.iter().zip(truth) {
+        let d0 = (g.re.c[0] - t.re.c[0]).rem_euclid(2.0 * PI);
+        worst = worst.max(d0.min(2.0 * PI - d0) / t.re.c[0].abs().max(1.0));
+        for k in 1..K {
+            worst = worst.max((g.re.c[k] - t.re.c[k]).abs() / t.re.c[k].abs().max(1.0));
+        }
+    }
+    worst
+}
+
+/// `hmd solve --json` on an OPW arm gives every slot an `error_estimate`: a number for a
+/// reachable, finite slot (valid exactly when it is at most 1e-9, and never below the
+/// error of the branch that gives back the generating joints), null where the slot is
+/// out of reach. Near the wrist singularity the estimate rises above 1e-9 and the slot
+/// is not valid.
+#[test]
+fn solve_json_has_the_opw_error_estimate() {
+    let dir = scratch("opw_error_estimate");
+    let (file, arm) = &shipped()[0];
+    let mut rng = Rng(41);
+    // q5 = 0.8 (well conditioned), 1e-3 (at order 3 beyond opw_min_conditioning = 0.058),
+    // and the same target with the translation tripled (out of reach on every slot).
+    for (case, q5) in [(0, 0.8), (1, 1e-3), (2, 0.8)] {
+        let truth = jets::<4>(&mut rng, [0.3, -1.2, 0.7, 0.2, q5, -1.1]);
+        let mut target = arm.forward_tensor(&truth);
+        if case == 2 {
+            for h in target.0.iter_mut().flatten() {
+                h.du = h.du.scale(3.0);
+            }
+        }
+        let t = write(&dir, "t.json", &tensor_json(&target).to_string());
+        let (code, out, err) = hmd(&["solve", "--robot", file, "--target", &t, "--json"]);
+        let v: Value = serde_json::from_str(&out).unwrap_or_else(|e| panic!("{e}: {err}"));
+        let mut nearest = (f64::INFINITY, f64::NAN);
+        let mut numbers = 0;
+        for (slot, b) in v["branches"].as_array().unwrap().iter().enumerate() {
+            let w = format!("case {case} slot {slot}: {b}");
+            let status = b["status"].as_u64().unwrap();
+            // REACHABLE (1) and FINITE (8).
+            let solvable = status & 9 == 9;
+            let e = &b["error_estimate"];
+            assert!(b.get("error_estimate").is_some(), "{w}");
+            if !solvable {
+                assert!(e.is_null(), "{w}");
+                continue;
+            }
+            numbers += 1;
+            let e = e.as_f64().unwrap();
+            assert!(e > 0.0, "{w}");
+            assert_eq!(status == 15, e <= 1e-9, "{w}");
+            if b["valid"] == true {
+                assert!(e <= 1e-9, "{w}");
+            }
+            let q = joints6::<4>(b);
+            let d = distance6(&q, &truth);
+            if d < nearest.0 {
+                nearest = (d, e);
+            }
+            let got = relative_error(&q, &truth);
+            if d < 1e-3 {
+                assert!(got <= e, "{w}: error {got:e} above the estimate");
+            }
+        }
+        match case {
+            0 => {
+                assert_eq!(code, 0, "{err}");
+                assert!(nearest.0 < 1e-9 && nearest.1 <= 1e-9, "{nearest:?}");
+            }
+            1 => {
+                // Not valid: the estimate says why (|sin q5| = 1e-3).
+                assert!(nearest.0 < 1e-3 && nearest.1 > 1e-9, "{nearest:?}");
+            }
+            _ => {
+                assert_eq!(code, 2, "{out}");
+                assert_eq!(numbers, 0, "{out}");
+            }
+        }
+        if case < 2 {
+            // Not every slot reaches this target; the generating one does.
+            assert!(numbers >= 1, "case {case}: {out}");
+        }
+    }
+}
+
 #[test]
 fn slot_names_and_text_output() {
     let dir = scratch("opw_text");
@@ -205,6 +293,12 @@ fn slot_names_and_text_output() {
         assert!(out.contains(&format!("Branch {slot}: {name}\n")), "{out}");
     }
     assert_eq!(out.matches("forward-kinematics residual").count(), 8);
+    assert_eq!(
+        out.matches("estimated relative error (least accurate coefficient): ")
+            .count(),
+        8,
+        "{out}"
+    );
     assert!(out.contains("theta''"), "{out}");
     let (_, js, _) = hmd(&[
         "solve",

@@ -415,6 +415,34 @@ fn opw_row(csv: &Csv, i: usize) -> [Hmd<f64, 4>; 6] {
     })
 }
 
+/// The OPW CSV's `error_estimate` column against the documented rule, recomputed here
+/// from the CSV's conditioning columns: `50 eps / m^4` (order 3) with
+/// `m = min(arm, arm wrist)` where the sample is REACHABLE and FINITE, infinite where it
+/// is not; and consistent with `status` and `valid` (status 15 exactly when the estimate
+/// is at most 1e-9; valid only then).
+fn opw_error_estimate_is_consistent(csv: &Csv) {
+    let (status, valid, e) = (csv.col("status"), csv.col("valid"), csv.col("error_estimate"));
+    let (arm, wrist) = (csv.col("arm_conditioning"), csv.col("wrist_conditioning"));
+    for i in 0..e.len() {
+        let bits = status[i] as u32;
+        if bits & 9 != 9 {
+            assert_eq!(e[i], f64::INFINITY, "row {i}");
+            continue;
+        }
+        let m = arm[i].min(arm[i] * wrist[i]);
+        let rule = 50.0 * f64::EPSILON / m.powi(4);
+        assert!(
+            (e[i] - rule).abs() <= 1e-12 * rule,
+            "row {i}: {} vs {rule}",
+            e[i]
+        );
+        assert_eq!(bits == 15, e[i] <= 1e-9, "row {i}: status {bits}, estimate {}", e[i]);
+        if valid[i] == 1.0 {
+            assert!(e[i] <= 1e-9, "row {i}");
+        }
+    }
+}
+
 #[test]
 fn opw_path_fk_equals_the_path_and_rates_match_order_0_solves() {
     let n = 81;
@@ -437,7 +465,15 @@ fn opw_path_fk_equals_the_path_and_rates_match_order_0_solves() {
     assert!(out.contains("velocity limits: within"), "{out}");
     let csv = Csv::read(&dir.join("trajectory.csv"));
     assert_eq!(csv.rows.len(), n);
-    assert_eq!(csv.header.len(), 7 + 6 * 4 + 6 * 4);
+    assert_eq!(csv.header.len(), 8 + 6 * 4 + 6 * 4);
+    opw_error_estimate_is_consistent(&csv);
+    let svg = std::fs::read_to_string(dir.join("error.svg")).unwrap();
+    assert!(
+        svg.contains("<polyline")
+            && svg.contains("log10 estimated error (slot 0)")
+            && svg.contains("validity tolerance 1e-9"),
+        "error.svg"
+    );
     let t = csv.col("t");
     let arm = kuka();
     assert!(csv.col("valid").iter().all(|v| *v == 1.0));
@@ -625,6 +661,16 @@ fn opw_path_out_of_reach_is_not_valid_and_exits_2() {
     .unwrap();
     let (out, csv) = run_slot(path.to_str().unwrap(), 41, "opw_reach", 0, 2);
     let (status, valid, res) = (csv.col("status"), csv.col("valid"), csv.col("fk_residual"));
+    opw_error_estimate_is_consistent(&csv);
+    // The estimate grows as the elbow stretches out: the last valid sample's is above the
+    // first's, and some sample is not valid because of it (reachable, estimate > 1e-9).
+    let e = csv.col("error_estimate");
+    let last_valid = valid.iter().rposition(|v| *v == 1.0).unwrap();
+    assert!(e[last_valid] > 10.0 * e[0], "{} vs {}", e[last_valid], e[0]);
+    assert!(
+        (0..e.len()).any(|i| status[i] as u32 & 9 == 9 && e[i] > 1e-9 && valid[i] == 0.0),
+        "{e:?}"
+    );
     let arm = kuka();
     let t = csv.col("t");
     let mut invalid = 0;
