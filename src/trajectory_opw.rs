@@ -180,8 +180,9 @@ pub fn write_all(
 
     // CSV.
     let suffixes = ["", "_dot", "_ddot", "_dddot"];
-    let mut csv =
-        String::from("t,slot,status,valid,fk_residual,error_estimate,arm_conditioning,wrist_conditioning");
+    let mut csv = String::from(
+        "t,slot,status,valid,fk_residual,error_estimate,arm_conditioning,wrist_conditioning",
+    );
     for j in 1..=6 {
         for s in suffixes {
             write!(csv, ",theta{j}{s}").ok();

@@ -37,7 +37,8 @@
 //! [`VALID_TOL`] `* max(1, |x|)` of the exact solution for the given target, by an error
 //! bound from the conditioning and the order ([`Branch::error_estimate`],
 //! [`Chain3C::inverse_raw`]); near the singular or degenerate sets high orders are
-//! reported invalid (REGULAR or NONDEGENERATE cleared) rather than wrong.
+//! reported invalid (REGULAR or NONDEGENERATE cleared) rather than wrong. The same holds
+//! for OPW arms ([`OpwArm`], [`OPW_ACCURACY`], [`OpwBranch::error_estimate`]).
 //!
 //! Every algorithm is generic over [`Real`], so the same code runs over `f64`, `f32` and
 //! the symbolic scalar of the `hmd-codegen` crate, which traces it into straight-line kernels.

@@ -329,7 +329,7 @@ impl OpwConditioning {
     pub fn error_estimate(&self, order: usize) -> f64 {
         let m = self.arm.min(self.wrist * self.arm);
         // `min` ignores a NaN operand: any NaN measure fails the status rule.
-        if self.arm.is_nan() || self.wrist.is_nan() || !(m > 0.0) {
+        if self.arm.is_nan() || self.wrist.is_nan() || m.is_nan() || m <= 0.0 {
             return f64::INFINITY;
         }
         let t = opw_min_conditioning(order);
@@ -344,7 +344,8 @@ impl OpwConditioning {
         if t < m {
             e
         } else {
-            e.max(OPW_ACCURACY.next_up())
+            // The next double above OPW_ACCURACY (positive, finite).
+            e.max(f64::from_bits(OPW_ACCURACY.to_bits() + 1))
         }
     }
 }
@@ -828,7 +829,8 @@ impl OpwArm<f64> {
                     arm: s.arm[i],
                     wrist: s.wrist[i],
                 };
-                let solvable = status.contains(Status::REACHABLE) && status.contains(Status::FINITE);
+                let solvable =
+                    status.contains(Status::REACHABLE) && status.contains(Status::FINITE);
                 OpwBranch {
                     joints,
                     status,

@@ -428,7 +428,10 @@ fn bad_targets_do_not_panic() {
     }
     assert_eq!(sol.valid().count(), 0);
     // No solution there: the error estimate is infinite.
-    assert!(sol.branches.iter().all(|b| b.error_estimate == f64::INFINITY));
+    assert!(sol
+        .branches
+        .iter()
+        .all(|b| b.error_estimate == f64::INFINITY));
     let e = sol.branches[0].check().unwrap_err();
     assert_eq!(e, OpwIkError::Unreachable);
     assert!(e.to_string().contains("wrist centre"), "{e}");
@@ -466,22 +469,55 @@ fn bad_targets_do_not_panic() {
 fn error_estimate_is_the_status_rule_as_a_number() {
     let c = |arm: f64, wrist: f64| OpwConditioning { arm, wrist };
     for n in 0..=10 {
-        for (arm, wrist) in [(1.0f64, 1.0f64), (0.5, 0.9), (0.3, 0.01), (1e-3, 0.7), (0.9, 1.0 + 1e-15)] {
+        for (arm, wrist) in [
+            (1.0f64, 1.0f64),
+            (0.5, 0.9),
+            (0.3, 0.01),
+            (1e-3, 0.7),
+            (0.9, 1.0 + 1e-15),
+        ] {
             let m = arm.min(arm * wrist);
             let rule = OPW_ERROR_GAIN * f64::EPSILON / m.powi(n as i32 + 1);
             let e = c(arm, wrist).error_estimate(n);
-            assert!((e - rule).abs() <= 1e-12 * rule, "order {n}: {e:e} vs {rule:e}");
+            assert!(
+                (e - rule).abs() <= 1e-12 * rule,
+                "order {n}: {e:e} vs {rule:e}"
+            );
         }
         let t = opw_min_conditioning(n);
-        for m in [t.next_down(), t, t.next_up(), t * (1.0 + 1e-9), t * (1.0 - 1e-9)] {
+        // The doubles next to t (t > 0), t itself, and t +- a relative 1e-9.
+        for m in [
+            f64::from_bits(t.to_bits() - 1),
+            t,
+            f64::from_bits(t.to_bits() + 1),
+            t * (1.0 + 1e-9),
+            t * (1.0 - 1e-9),
+        ] {
             let e = c(m, 1.0).error_estimate(n);
-            assert_eq!(e <= OPW_ACCURACY, t < m, "order {n}: m {m:e} estimate {e:e}");
+            assert_eq!(
+                e <= OPW_ACCURACY,
+                t < m,
+                "order {n}: m {m:e} estimate {e:e}"
+            );
             let e = c(1.0, m).error_estimate(n);
-            assert_eq!(e <= OPW_ACCURACY, t < m, "order {n}: wrist {m:e} estimate {e:e}");
+            assert_eq!(
+                e <= OPW_ACCURACY,
+                t < m,
+                "order {n}: wrist {m:e} estimate {e:e}"
+            );
         }
-        for (arm, wrist) in [(0.0, 1.0), (1.0, 0.0), (f64::NAN, 1.0), (1.0, f64::NAN), (-0.0, 1.0)]
-        {
-            assert_eq!(c(arm, wrist).error_estimate(n), f64::INFINITY, "{arm} {wrist}");
+        for (arm, wrist) in [
+            (0.0, 1.0),
+            (1.0, 0.0),
+            (f64::NAN, 1.0),
+            (1.0, f64::NAN),
+            (-0.0, 1.0),
+        ] {
+            assert_eq!(
+                c(arm, wrist).error_estimate(n),
+                f64::INFINITY,
+                "{arm} {wrist}"
+            );
         }
     }
 }

@@ -102,7 +102,7 @@ fn sweep<const K: usize>(cases: usize, seed: u64) -> Row {
             row.cases += 1;
             if b.status.contains(Status::REACHABLE) && b.status.contains(Status::FINITE) {
                 let ratio = err / b.error_estimate;
-                if !(err <= b.error_estimate) {
+                if err.is_nan() || err > b.error_estimate {
                     row.underestimates += 1;
                     eprintln!(
                         "underestimate: {} order {n}: m {m:e} err {err:e} estimate {:e} q {q:?}",

@@ -421,7 +421,11 @@ fn opw_row(csv: &Csv, i: usize) -> [Hmd<f64, 4>; 6] {
 /// is not; and consistent with `status` and `valid` (status 15 exactly when the estimate
 /// is at most 1e-9; valid only then).
 fn opw_error_estimate_is_consistent(csv: &Csv) {
-    let (status, valid, e) = (csv.col("status"), csv.col("valid"), csv.col("error_estimate"));
+    let (status, valid, e) = (
+        csv.col("status"),
+        csv.col("valid"),
+        csv.col("error_estimate"),
+    );
     let (arm, wrist) = (csv.col("arm_conditioning"), csv.col("wrist_conditioning"));
     for i in 0..e.len() {
         let bits = status[i] as u32;
@@ -436,7 +440,12 @@ fn opw_error_estimate_is_consistent(csv: &Csv) {
             "row {i}: {} vs {rule}",
             e[i]
         );
-        assert_eq!(bits == 15, e[i] <= 1e-9, "row {i}: status {bits}, estimate {}", e[i]);
+        assert_eq!(
+            bits == 15,
+            e[i] <= 1e-9,
+            "row {i}: status {bits}, estimate {}",
+            e[i]
+        );
         if valid[i] == 1.0 {
             assert!(e[i] <= 1e-9, "row {i}");
         }
