@@ -820,13 +820,17 @@ fn batch_doc(sig: &Signature, up: &str) -> String {
 
 /// The `P_DISPATCH` macro: run-time selection of the instruction set by GCC/Clang
 /// `target_clones` (an ifunc resolved once, at load time, from cpuid) on x86-64 ELF
-/// targets: x86-64-v4 (AVX-512), x86-64-v3 (AVX2, FMA, BMI), baseline; empty elsewhere,
-/// under `P_NO_DISPATCH`, or when the user defines `P_DISPATCH` first.
+/// targets: x86-64-v3 (AVX2, FMA, BMI), baseline; empty elsewhere, under `P_NO_DISPATCH`,
+/// or when the user defines `P_DISPATCH` first. No x86-64-v4 copy: for the scalar body
+/// the AVX-512 copy was slower than the AVX2 one at orders 0-6 (1.06x-1.23x, GCC 12 `-O2`,
+/// paper arm; 5 % faster at order 8), so a CPU with AVX-512 runs the x86-64-v3 copy. The
+/// batch lanes choose their width themselves (8 lanes on AVX-512).
 fn dispatch_macro(up: &str) -> Vec<String> {
     let d = format!("{up}_DISPATCH");
     vec![
-        format!("/* {d}: each entry point is compiled for x86-64-v4 (AVX-512), x86-64-v3 (AVX2 + FMA)"),
-        " * and the baseline, the copy chosen once at load time from cpuid (GCC/Clang target_clones, an".into(),
+        format!("/* {d}: each entry point is compiled for x86-64-v3 (AVX2 + FMA, also chosen on AVX-512 CPUs:"),
+        " * faster than an AVX-512 copy of the scalar body) and the baseline, the copy chosen once at".into(),
+        " * load time from cpuid (GCC/Clang target_clones, an".into(),
         format!(" * ifunc), on x86-64 ELF targets with GCC >= 12 or Clang >= 14. Define {up}_NO_DISPATCH (or {d}"),
         " * itself, e.g. empty) before the first inclusion for plain code. In GNU C modes (GCC's default".into(),
         " * -ffp-contract=fast) the FMA copies contract a*b+c, so their results may differ from the".into(),
@@ -834,7 +838,7 @@ fn dispatch_macro(up: &str) -> Vec<String> {
         format!("#ifndef {d}"),
         format!("#if !defined({up}_NO_DISPATCH) && defined(__x86_64__) && defined(__ELF__) && !defined(__CUDACC__) && \\"),
         "    ((defined(__clang__) && __clang_major__ >= 14) || (!defined(__clang__) && defined(__GNUC__) && __GNUC__ >= 12))".into(),
-        format!("#define {d} __attribute__((target_clones(\"arch=x86-64-v4\", \"arch=x86-64-v3\", \"default\")))"),
+        format!("#define {d} __attribute__((target_clones(\"arch=x86-64-v3\", \"default\")))"),
         "#else".into(),
         format!("#define {d}"),
         "#endif".into(),

@@ -65,8 +65,9 @@
 #define PAPER_ARM_ALWAYS_INLINE
 #endif
 #endif
-/* PAPER_ARM_DISPATCH: each entry point is compiled for x86-64-v4 (AVX-512), x86-64-v3 (AVX2 + FMA)
- * and the baseline, the copy chosen once at load time from cpuid (GCC/Clang target_clones, an
+/* PAPER_ARM_DISPATCH: each entry point is compiled for x86-64-v3 (AVX2 + FMA, also chosen on AVX-512 CPUs:
+ * faster than an AVX-512 copy of the scalar body) and the baseline, the copy chosen once at
+ * load time from cpuid (GCC/Clang target_clones, an
  * ifunc), on x86-64 ELF targets with GCC >= 12 or Clang >= 14. Define PAPER_ARM_NO_DISPATCH (or PAPER_ARM_DISPATCH
  * itself, e.g. empty) before the first inclusion for plain code. In GNU C modes (GCC's default
  * -ffp-contract=fast) the FMA copies contract a*b+c, so their results may differ from the
@@ -74,7 +75,7 @@
 #ifndef PAPER_ARM_DISPATCH
 #if !defined(PAPER_ARM_NO_DISPATCH) && defined(__x86_64__) && defined(__ELF__) && !defined(__CUDACC__) && \
     ((defined(__clang__) && __clang_major__ >= 14) || (!defined(__clang__) && defined(__GNUC__) && __GNUC__ >= 12))
-#define PAPER_ARM_DISPATCH __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
+#define PAPER_ARM_DISPATCH __attribute__((target_clones("arch=x86-64-v3", "default")))
 #else
 #define PAPER_ARM_DISPATCH
 #endif
