@@ -5,12 +5,17 @@
 //! - `rust_many`: its `ik_many` on the n targets;
 //! - `c_single`, `c_many`: codegen's C `P_ik` n times and `P_ik_many` once (the header
 //!   compiled at `-O2` by the cc crate's compiler, default flags: the single call's
-//!   `P_DISPATCH` picks the AVX-512 / AVX2+FMA copy the CPU has, the batch its lane width);
+//!   `P_DISPATCH` picks the AVX2+FMA copy if the CPU has it, the batch its lane width);
 //! - `c_many_w8`, `c_many_w4`, `c_many_w2`: the batch with its lane width forced (8 lanes
 //!   in AVX-512, 4 in AVX2 + FMA, 2 in SSE2), each width this CPU runs;
-//! - at n = 65536, order 3: `rust_many` against `rust_many_par` (all available threads).
+//! - at n = 65536, order 3: `rust_many` against `rust_many_par` (all available threads);
+//! - `single_isa`, paper arm: the C single call `P_ik` n times, its one copy forced to the
+//!   baseline (`base`), x86-64-v3 (`v3`, AVX2 + FMA) and x86-64-v4 (`v4`, AVX-512) by
+//!   `P_DISPATCH` (`P_NO_LANES`: the batch code is not built), each level this CPU runs:
+//!   which copy `target_clones` should offer.
 //!
-//! Ids: `batch_<chain>/<variant>/<order>` (throughput in targets), `batch_par/<variant>/3`.
+//! Ids: `batch_<chain>/<variant>/<order>` (throughput in targets), `batch_par/<variant>/3`,
+//! `single_isa/<level>/<order>`.
 
 use criterion::{black_box, criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use std::time::Duration;
@@ -129,6 +134,63 @@ macro_rules! chain_batch {
     }};
 }
 
+/// The C single call compiled once per x86-64 level (baseline, v3, v4) that this CPU runs.
+fn single_isa(c: &mut Criterion) {
+    let levels = lane_widths();
+    let variants = [
+        ("base", "#define {UP}_NO_DISPATCH", true),
+        (
+            "v3",
+            "#define {UP}_DISPATCH __attribute__((target(\"arch=x86-64-v3\")))",
+            levels[1].1,
+        ),
+        (
+            "v4",
+            "#define {UP}_DISPATCH __attribute__((target(\"arch=x86-64-v4\")))",
+            levels[0].1,
+        ),
+    ];
+    let which: Vec<(ChainId, usize)> = ORDERS.map(|o| (ChainId::Paper, o)).to_vec();
+    let mut g = c.benchmark_group("single_isa");
+    g.throughput(Throughput::Elements(N as u64));
+    for (name, define, runs) in variants {
+        if !runs || !cfg!(target_arch = "x86_64") {
+            continue;
+        }
+        let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("hmd_c_single_isa");
+        let ks =
+            common::c_ffi::build_with(&dir, &which, &format!("{define}\n#define {{UP}}_NO_LANES"));
+        for k in &ks {
+            let kk = k.order + 1;
+            let ts = targets_dyn(ChainId::Paper, k.order, N);
+            let mut jf = vec![0.0f64; 12 * kk];
+            let mut sf = [0u32; 2];
+            g.bench_with_input(BenchmarkId::new(name, k.order), &ts, |b, ts| {
+                b.iter(|| {
+                    for t in ts {
+                        k.ik(black_box(t), &mut jf, &mut sf);
+                    }
+                })
+            });
+        }
+    }
+    g.finish();
+}
+
+/// `targets` for a run-time order (the fixtures are generic over K).
+fn targets_dyn(id: ChainId, order: usize, n: usize) -> Vec<Vec<f64>> {
+    match order {
+        0 => targets::<1>(id, n),
+        1 => targets::<2>(id, n),
+        2 => targets::<3>(id, n),
+        3 => targets::<4>(id, n),
+        4 => targets::<5>(id, n),
+        6 => targets::<7>(id, n),
+        8 => targets::<9>(id, n),
+        _ => unreachable!("ORDERS"),
+    }
+}
+
 fn batch(c: &mut Criterion) {
     let ck = c_kernels();
     chain_batch!(c, ck, ChainId::Paper, paper;
@@ -161,6 +223,6 @@ fn config() -> Criterion {
 criterion_group! {
     name = benches;
     config = config();
-    targets = batch
+    targets = single_isa, batch
 }
 criterion_main!(benches);

@@ -148,14 +148,15 @@ fn prefix(chain: ChainId, order: usize) -> String {
 }
 
 /// The C source of one kernel pair: the header in implementation mode (the functions have
-/// external linkage).
-fn source(chain: ChainId, order: usize) -> String {
+/// external linkage), after `defines` (`{UP}` stands for the prefix in capitals).
+fn source(chain: ChainId, order: usize, defines: &str) -> String {
     let prefix = prefix(chain, order);
+    let defines = defines.replace("{UP}", &prefix.to_ascii_uppercase());
     let header = hmd_codegen::c_header(&spec(chain, order), &prefix).expect("C header generates");
     // P_LANES_WIDTH is read in an expression, so a variable makes it settable at run time.
     let up = prefix.to_ascii_uppercase();
     format!(
-        "int {prefix}_lanes_width = 0;\n#define {up}_LANES_WIDTH {prefix}_lanes_width\n\
+        "{defines}\nint {prefix}_lanes_width = 0;\n#define {up}_LANES_WIDTH {prefix}_lanes_width\n\
          #define {up}_IMPLEMENTATION\n{header}"
     )
 }
@@ -214,11 +215,18 @@ fn load(so: &Path, chain: ChainId, order: usize) -> CKernel {
 /// Generates, compiles (two at a time; unchanged sources are reused) and loads the C
 /// kernels of `which` under `dir`.
 pub fn build(dir: &Path, which: &[(ChainId, usize)]) -> Vec<CKernel> {
+    build_with(dir, which, "")
+}
+
+/// [`build`] with `defines` before each header (`{UP}` stands for its prefix in capitals),
+/// e.g. `#define {UP}_NO_DISPATCH`.
+#[allow(dead_code)] // not every bench uses it
+pub fn build_with(dir: &Path, which: &[(ChainId, usize)], defines: &str) -> Vec<CKernel> {
     std::fs::create_dir_all(dir).expect("create C build dir");
     let jobs: Vec<(ChainId, usize, PathBuf, PathBuf)> = which
         .iter()
         .map(|&(chain, order)| {
-            let src = source(chain, order);
+            let src = source(chain, order, defines);
             let stem = format!("{}_o{order}_{:016x}", chain.name(), hash(&src));
             let c_file = dir.join(format!("{stem}.c"));
             let so = dir.join(format!("lib{stem}.so"));

@@ -822,9 +822,9 @@ fn batch_doc(sig: &Signature, up: &str) -> String {
 /// `target_clones` (an ifunc resolved once, at load time, from cpuid) on x86-64 ELF
 /// targets: x86-64-v3 (AVX2, FMA, BMI), baseline; empty elsewhere, under `P_NO_DISPATCH`,
 /// or when the user defines `P_DISPATCH` first. No x86-64-v4 copy: for the scalar body
-/// the AVX-512 copy was slower than the AVX2 one at orders 0-6 (1.06x-1.23x, GCC 12 `-O2`,
-/// paper arm; 5 % faster at order 8), so a CPU with AVX-512 runs the x86-64-v3 copy. The
-/// batch lanes choose their width themselves (8 lanes on AVX-512).
+/// the AVX-512 copy was 1.13x-1.34x slower than the AVX2 one at every order 0-8 (GCC 12
+/// `-O2`, paper arm, `cargo bench --bench batch -- single_isa`), so a CPU with AVX-512 runs
+/// the x86-64-v3 copy. The batch lanes choose their width themselves (8 lanes on AVX-512).
 fn dispatch_macro(up: &str) -> Vec<String> {
     let d = format!("{up}_DISPATCH");
     vec![

@@ -432,14 +432,15 @@ fn opw_impl(name: &syn::Ident, spec: &KernelSpec, kernels: &TokenStream) -> Toke
     let tensor = quote!(#rt::DualTensor<f64, #kk>);
     let runtime = spec.axes == Axes::OpwRuntime;
     // Typed functions of a runtime-parameter arm take the arm first.
-    let (arm_param, arm_arg, params_arg) = if runtime {
+    let (arm_param, arm_arg, params_arg, arm_value) = if runtime {
         (
             quote!(arm: &#rt::OpwArm<f64>,),
             quote!(arm,),
             quote!(&Self::params_flat(arm),),
+            quote!(arm),
         )
     } else {
-        (quote!(), quote!(), quote!())
+        (quote!(), quote!(), quote!(), quote!(Self::arm()))
     };
     let constants = match &spec.axes {
         Axes::Opw(arm) => {
@@ -519,8 +520,7 @@ fn opw_impl(name: &syn::Ident, spec: &KernelSpec, kernels: &TokenStream) -> Toke
         quote!(#rt::OpwBranch {
             joints: joints[#b],
             status: status[#b],
-            // The compiled kernels do not output the conditioning: not estimated.
-            error_estimate: f64::NAN,
+            error_estimate: estimates[#b],
             fk_residual: #rt::residual(&Self::fk(#arm_arg &joints[#b]), target.tensor()),
         })
     });
@@ -594,9 +594,11 @@ fn opw_impl(name: &syn::Ident, spec: &KernelSpec, kernels: &TokenStream) -> Toke
             }
 
             /// Inverse kinematics on a validated hyper-state, like `OpwArm::inverse`: the 8
-            /// branches with status and forward-kinematics residual (by the generated FK).
+            /// branches with status, error estimate (`OpwArm::error_estimates`: an order-0 solve for the
+            /// conditioning measures) and forward-kinematics residual (by the generated FK).
             pub fn ik(#arm_param target: &#rt::HyperState<#kk>) -> #rt::OpwSolution<#kk> {
                 let (joints, status) = Self::ik_raw(#arm_arg target.tensor());
+                let estimates = #arm_value.error_estimates(target.tensor(), &status);
                 #rt::OpwSolution { branches: [#(#solution),*] }
             }
 

@@ -314,6 +314,17 @@ pub struct OpwConditioning {
 }
 
 impl OpwConditioning {
+    /// [`OpwBranch::error_estimate`] of a branch with these measures and `status` at
+    /// `order`: [`OpwConditioning::error_estimate`] where the branch is REACHABLE and
+    /// FINITE, else infinite.
+    pub fn branch_error_estimate(&self, status: Status, order: usize) -> f64 {
+        if status.contains(Status::REACHABLE) && status.contains(Status::FINITE) {
+            self.error_estimate(order)
+        } else {
+            f64::INFINITY
+        }
+    }
+
     /// The estimated relative error (relative to `max(1, |value|)`) of the least
     /// accurate joint coefficient at order `order`, by the order-aware rule of
     /// [`OpwArm`]: coefficient k of joints 1-3 is within `OPW_ERROR_GAIN eps /
@@ -816,6 +827,32 @@ impl OpwArm<f64> {
         })
     }
 
+    /// The error estimates of the 8 branches of `target` given their `status` words (from
+    /// a compiled kernel, say): the conditioning measures from the target's real parts
+    /// (an order-0 solve, so cheap at any order; the same measures as
+    /// [`OpwArm::inverse`]'s) and [`OpwConditioning::branch_error_estimate`] at order
+    /// `K - 1`.
+    pub fn error_estimates<const K: usize>(
+        &self,
+        target: &DualTensor<f64, K>,
+        status: &[Status; 8],
+    ) -> [f64; 8] {
+        let real: DualTensor<f64, 1> = DualTensor(core::array::from_fn(|i| {
+            core::array::from_fn(|j| {
+                let h = &target.0[i][j];
+                Hmd::new(Multidual { c: [h.re.c[0]] }, Multidual { c: [h.du.c[0]] })
+            })
+        }));
+        let s = self.solve(&real);
+        core::array::from_fn(|i| {
+            OpwConditioning {
+                arm: s.arm[i],
+                wrist: s.wrist[i],
+            }
+            .branch_error_estimate(status[i], K - 1)
+        })
+    }
+
     /// The closed-form inverse on a validated hyper-state: all 8 branches with status,
     /// error estimate ([`OpwBranch::error_estimate`]) and forward-kinematics residual.
     pub fn inverse<const K: usize>(&self, target: &HyperState<K>) -> OpwSolution<K> {
@@ -829,16 +866,10 @@ impl OpwArm<f64> {
                     arm: s.arm[i],
                     wrist: s.wrist[i],
                 };
-                let solvable =
-                    status.contains(Status::REACHABLE) && status.contains(Status::FINITE);
                 OpwBranch {
                     joints,
                     status,
-                    error_estimate: if solvable {
-                        conditioning.error_estimate(K - 1)
-                    } else {
-                        f64::INFINITY
-                    },
+                    error_estimate: conditioning.branch_error_estimate(status, K - 1),
                     fk_residual: residual(&self.forward_tensor(&joints), target.tensor()),
                 }
             }),

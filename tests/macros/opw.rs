@@ -118,6 +118,14 @@ fn check<const K: usize>(
         let want = arm.inverse(&target);
         for (slot, (g, w)) in got.branches.iter().zip(&want.branches).enumerate() {
             assert_eq!(g.status, w.status, "{what} case {case} slot {slot}: status");
+            // The estimate from the order-0 measures equals the runtime's, bit for bit.
+            assert_eq!(
+                g.error_estimate.to_bits(),
+                w.error_estimate.to_bits(),
+                "{what} case {case} slot {slot}: error estimate {} vs {}",
+                g.error_estimate,
+                w.error_estimate
+            );
             for (gj, wj) in g.joints.iter().zip(&w.joints) {
                 for c in 0..K {
                     assert!(
