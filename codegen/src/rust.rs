@@ -277,20 +277,102 @@ fn fn_tokens(
     })
 }
 
+/// The x86-64 levels of the single call's run-time dispatch (`hmd_runtime::x86_level`):
+/// (level, target features). Below the lowest, the code for the target's baseline. Only
+/// x86-64-v3 (AVX2 + FMA, which AVX-512 CPUs have too): measured on the paper arm's order-6
+/// IK (release, AVX-512 CPU), baseline 2.37 us, v3 copy 1.68 us, v4 copy 1.42 us; but
+/// every copy adds about twice the baseline's compile time (order 6: 5.8 s without
+/// dispatch, 17.5 s with v3, 33.8 s with v3 and v4), so one copy is emitted.
+const RUST_LEVELS: [(u8, &str); 1] = [(3, "avx2,fma")];
+
+/// `pub fn name(..)`: with `dispatch`, the body in `__{name}_body` (always inlined), one
+/// `#[target_feature]` copy per [`RUST_LEVELS`] entry on x86-64, and `name` choosing
+/// the copy by `hmd_runtime::x86_level()` (detected once); without, the body in `name`.
+/// The copies compute bit for bit what the baseline code computes (Rust contracts no
+/// `a * b + c` into an FMA, and the math functions are the same calls).
 fn kernel_tokens(
     kernel: &Kernel,
     name: &str,
     doc: &str,
     runtime_math: bool,
+    dispatch: bool,
 ) -> Result<TokenStream, CodegenError> {
     let doc = format!(" {doc}");
-    fn_tokens(
+    if !dispatch {
+        return fn_tokens(
+            kernel,
+            name,
+            quote!(pub),
+            quote!(#[doc = #doc] #[doc = ""]),
+            runtime_math,
+        );
+    }
+    check_ident(name, "a function name")?;
+    let body_name = format!("__{name}_body");
+    // Public but hidden: the tests compare it with the dispatched copy.
+    let mut out = fn_tokens(
         kernel,
-        name,
+        &body_name,
         quote!(pub),
-        quote!(#[doc = #doc] #[doc = ""]),
+        quote!(#[doc(hidden)] #[inline(always)]),
         runtime_math,
-    )
+    )?;
+    let real = rust_scalar(kernel.real());
+    let params: Vec<TokenStream> = kernel
+        .params()
+        .iter()
+        .map(|p| {
+            let n = ident(p.name());
+            match p {
+                Param::InputArray { len, .. } => {
+                    let l = Literal::usize_unsuffixed(*len);
+                    quote!(#n: &[#real; #l])
+                }
+                Param::InputScalar { .. } => quote!(#n: #real),
+                Param::Output { ty, values, .. } => {
+                    let (l, t) = (Literal::usize_unsuffixed(values.len()), rust_scalar(*ty));
+                    quote!(#n: &mut [#t; #l])
+                }
+            }
+        })
+        .collect();
+    let args: Vec<Ident> = kernel.params().iter().map(|p| ident(p.name())).collect();
+    let (body_fn, f) = (ident(&body_name), ident(name));
+    let mut branches = Vec::new();
+    for (level, features) in RUST_LEVELS {
+        let copy = ident(&format!("__{name}_v{level}"));
+        out.extend(quote! {
+            #[cfg(target_arch = "x86_64")]
+            #[target_feature(enable = #features)]
+            fn #copy(#(#params),*) {
+                #body_fn(#(#args),*)
+            }
+        });
+        branches.push(quote! {
+            if level >= #level {
+                unsafe { #copy(#(#args),*) };
+                return;
+            }
+        });
+    }
+    let dispatch_doc = " Dispatched at run time: on x86-64 the copy compiled for AVX2 + FMA when \
+         the CPU has them (`hmd_runtime::x86_level`, detected once; the `unsafe` calls that \
+         copy only then), else the baseline code; both compute the same bits.";
+    out.extend(quote! {
+        #[doc = #doc]
+        #[doc = ""]
+        #[doc = #dispatch_doc]
+        #[allow(unsafe_code, clippy::all)]
+        pub fn #f(#(#params),*) {
+            #[cfg(target_arch = "x86_64")]
+            {
+                let level = ::hmd_runtime::x86_level();
+                #(#branches)*
+            }
+            #body_fn(#(#args),*)
+        }
+    });
+    Ok(out)
 }
 
 /// The Rust doc line of a kernel kind.
@@ -327,6 +409,8 @@ pub(crate) fn kernels_with(
             kind.rust_name(),
             rust_doc(kind, spec.axes.robot()),
             runtime_math,
+            // f64 kernels (f32 ones are for FPU-only embedded targets).
+            kind != KernelKind::CheckAxes && k.real() == ScalarType::F64,
         )?);
         let sig = kind.signature_for(spec.k(), &spec.axes, spec.scalar);
         if sig.has_batch() {

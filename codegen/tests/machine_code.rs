@@ -282,20 +282,39 @@ fn generated_rust_has_no_branches_and_no_allocation() {
             .output()
             .expect("objdump runs");
         let whole = String::from_utf8(out.stdout).unwrap();
-        // The single-call kernels; the batch entry points loop over the items by design.
-        let asm = hmd_test_kit::straight_line::functions(&whole, |s| s.contains("_flat"));
+        // The single-call kernels' AVX2 + FMA copies (`__ik_flat_v3`: the whole body);
+        // the batch entry points loop over the items by design.
+        let asm = hmd_test_kit::straight_line::functions(&whole, |s| s.contains("_flat_v3"));
         assert!(
             whole.contains("ik_many"),
             "{tag}: the batch entry point is emitted"
         );
         let (n, _) = check_straight_line(tag, &asm);
+        // The dispatchers (`ik_flat`: the level test, then the baseline body inlined):
+        // their only conditional jumps are the level test's, in the first instructions.
+        let dispatchers = hmd_test_kit::straight_line::functions(&whole, |s| {
+            s.contains("_flat") && !s.contains("_flat_v3") && !s.contains("_flat_body")
+        });
+        let d = hmd_test_kit::straight_line::disassembly_violations(&dispatchers);
+        let dispatch_count = dispatchers.matches(">:\n").count().max(1);
+        assert!(
+            d.violations.len() <= 3 * dispatch_count
+                && d.violations.iter().all(|v| {
+                    let addr = v.trim_start_matches("conditional jump:").trim();
+                    let addr = addr.split(':').next().unwrap_or("").trim();
+                    u64::from_str_radix(addr, 16).is_ok_and(|a| a < 0x60)
+                }),
+            "{tag}: dispatchers branch only on the CPU level, first: {:#?}",
+            d.violations
+        );
+        assert!(d.instructions > n / 2, "{tag}: the baseline body is in the dispatcher");
         for line in asm.lines().filter(|l| l.contains("R_X86_64_")) {
             assert!(
                 !line.contains("alloc") && !line.contains("panic"),
                 "{tag}: {line}"
             );
         }
-        assert!(asm.contains("ik_flat") && asm.contains("fk_flat"));
+        assert!(asm.contains("ik_flat_v3") && asm.contains("fk_flat_v3"));
         eprintln!("Rust {tag}: {n} instructions");
     }
     std::fs::remove_dir_all(&dir).ok();

@@ -76,6 +76,7 @@ extern crate std;
 
 mod axes;
 mod chain;
+mod cpu;
 mod hmd;
 mod hyper_state;
 mod line;
@@ -94,6 +95,7 @@ pub use chain::{
     ERROR_GAIN_ANGLE, ERROR_GAIN_TRANSLATION, NONDEGENERATE_TOL, REACHABLE_TOL, REGULAR_TOL,
     VALID_TOL, VALID_TOL_F32,
 };
+pub use cpu::x86_level;
 pub use hmd::Hmd;
 pub use hyper_state::{HyperState, Invariants, TargetError, ORTHOGONALITY_TOL};
 pub use line::{Line, LineError, LINE_ORTHOGONALITY_TOL};

@@ -1,7 +1,9 @@
 //! The expansion is straight-line: the tokens `hmd_codegen::rust_kernels` produces for the
 //! order-3 paper arm (exactly what `#[chain3c]` puts into its hidden module) contain no
 //! branch, loop, heap type, macro, and no call other than scalar math in its single-call
-//! kernels (the `_many` batch entry points beside them loop over the items by design).
+//! kernel bodies (`*_flat_body`); the dispatchers `*_flat` only test the CPU's level and
+//! call the body or its `#[target_feature]` copy; the `_many` batch entry points beside
+//! them loop over the items by design.
 
 use hmd_codegen::{Axes, KernelSpec};
 use hmd_runtime::Line;
@@ -11,6 +13,25 @@ use proc_macro2::TokenStream;
 /// Everything in `tokens` that is not straight-line code (the test kit's scan).
 fn check(tokens: TokenStream, violations: &mut Vec<String>) {
     violations.extend(token_violations(tokens));
+}
+
+/// A single call's run-time dispatcher (`ik_flat` over `__ik_flat_body` and its
+/// `#[target_feature]` copy `__ik_flat_v3`): nothing but the level test and the calls.
+fn check_dispatcher(f: &syn::ItemFn, name: &str, violations: &mut Vec<String>) {
+    let allowed = [
+        "call of `x86_level`".to_string(),
+        "`if`".to_string(),
+        "`unsafe`".to_string(),
+        "`return`".to_string(),
+        format!("call of `__{name}_v3`"),
+        format!("call of `__{name}_body`"),
+    ];
+    let found = token_violations(quote::ToTokens::to_token_stream(&f.block));
+    assert!(
+        found.iter().any(|v| v == &allowed[5]),
+        "{name} calls its body: {found:?}"
+    );
+    violations.extend(found.into_iter().filter(|v| !allowed.contains(v)));
 }
 
 fn paper_lines() -> [Line<f64>; 3] {
@@ -40,9 +61,15 @@ fn assert_straight_line(spec: &KernelSpec) {
     for item in &file.items {
         if let syn::Item::Fn(f) = item {
             let name = f.sig.ident.to_string();
-            if name.ends_with("_flat") {
+            if name.ends_with("_flat_body") {
                 single += 1;
                 check(quote::ToTokens::to_token_stream(&f.block), &mut violations);
+            } else if name == "check_axes_flat" {
+                // Tiny and not dispatched: straight-line itself.
+                single += 1;
+                check(quote::ToTokens::to_token_stream(&f.block), &mut violations);
+            } else if name.ends_with("_flat") {
+                check_dispatcher(f, &name, &mut violations);
             } else if name.ends_with("_many") {
                 batch += 1;
             }
@@ -126,9 +153,15 @@ fn assert_opw_straight_line(axes: Axes) {
     for item in &file.items {
         if let syn::Item::Fn(f) = item {
             let name = f.sig.ident.to_string();
-            if name.ends_with("_flat") {
+            if name.ends_with("_flat_body") {
                 single += 1;
                 check(quote::ToTokens::to_token_stream(&f.block), &mut violations);
+            } else if name == "check_axes_flat" {
+                // Tiny and not dispatched: straight-line itself.
+                single += 1;
+                check(quote::ToTokens::to_token_stream(&f.block), &mut violations);
+            } else if name.ends_with("_flat") {
+                check_dispatcher(f, &name, &mut violations);
             } else if name.ends_with("_many") {
                 batch += 1;
             }
