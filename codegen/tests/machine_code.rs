@@ -307,7 +307,10 @@ fn generated_rust_has_no_branches_and_no_allocation() {
             "{tag}: dispatchers branch only on the CPU level, first: {:#?}",
             d.violations
         );
-        assert!(d.instructions > n / 2, "{tag}: the baseline body is in the dispatcher");
+        assert!(
+            d.instructions > n / 2,
+            "{tag}: the baseline body is in the dispatcher"
+        );
         for line in asm.lines().filter(|l| l.contains("R_X86_64_")) {
             assert!(
                 !line.contains("alloc") && !line.contains("panic"),
