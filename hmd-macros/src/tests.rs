@@ -77,13 +77,14 @@ fn chain3c_expansion_is_straight_line() {
     let tokens = paper_arm();
     let file: syn::File = syn::parse2(tokens.clone()).expect("expansion parses");
     // The kernels in the hidden module: nothing but scalar math.
-    for name in ["ik_flat", "fk_flat"] {
+    for name in ["__ik_flat_body", "__fk_flat_body"] {
         let f = find_fn(&file.items, name).expect("kernel present");
         let body = f.block.to_token_stream();
         let mut v = Vec::new();
         violations(body, true, &mut v);
         assert!(v.is_empty(), "{name}: {v:?}");
     }
+    check_dispatchers(&file, &["ik_flat", "fk_flat", "ik_error_flat"]);
     // The sequential batches: one loop over the single call, nothing else.
     for name in ["ik_many", "fk_many", "ik_error_many"] {
         let f = find_fn(&file.items, name).expect("batch present");
@@ -123,6 +124,27 @@ fn runtime_axes_expansion_takes_the_lines() {
     assert!(v.is_empty(), "{v:?}");
 }
 
+/// Each named run-time dispatcher only tests the CPU level and calls its body or the
+/// body's `#[target_feature]` copy.
+fn check_dispatchers(file: &syn::File, names: &[&str]) {
+    for name in names {
+        let f = find_fn(&file.items, name).expect("dispatcher present");
+        let mut v = Vec::new();
+        violations(f.block.to_token_stream(), true, &mut v);
+        let allowed = [
+            "call of `x86_level`".to_string(),
+            "`if`".to_string(),
+            "`unsafe`".to_string(),
+            "`return`".to_string(),
+            format!("call of `__{name}_v3`"),
+            format!("call of `__{name}_body`"),
+        ];
+        assert!(v.contains(&allowed[5]), "{name} calls its body: {v:?}");
+        let other: Vec<_> = v.iter().filter(|x| !allowed.contains(x)).collect();
+        assert!(other.is_empty(), "{name}: {other:?}");
+    }
+}
+
 /// The expansion without the batch functions (`*_many`, `*_many_par`: a loop, and scoped
 /// threads).
 fn without_batches(file: &syn::File) -> TokenStream {
@@ -135,6 +157,12 @@ fn without_batches_of(file: &syn::File, kinds: usize) -> TokenStream {
         let n = name.to_string();
         !(n.ends_with("_many") || n.ends_with("_many_par"))
     }
+    // The kernel module's run-time dispatchers (`ik_flat` over `__ik_flat_body` and its
+    // `#[target_feature]` copy): checked by `check_dispatchers`.
+    fn dispatcher(name: &syn::Ident) -> bool {
+        let n = name.to_string();
+        n.ends_with("_flat") && n != "check_axes_flat"
+    }
     // The `_many_par` functions are wrapped in `::hmd_runtime::__if_std! { .. }`.
     fn if_std(mac: &syn::Macro) -> bool {
         mac.path
@@ -144,13 +172,17 @@ fn without_batches_of(file: &syn::File, kinds: usize) -> TokenStream {
             && mac.tokens.to_string().contains("_many_par")
     }
     let mut file = file.clone();
-    let mut removed = 0;
+    let (mut removed, mut dispatchers) = (0, 0);
     for item in &mut file.items {
         match item {
             syn::Item::Mod(m) => {
                 if let Some((_, items)) = &mut m.content {
                     let before = items.len();
                     items.retain(|i| match i {
+                        syn::Item::Fn(f) if dispatcher(&f.sig.ident) => {
+                            dispatchers += 1;
+                            false
+                        }
                         syn::Item::Fn(f) => keep(&f.sig.ident),
                         syn::Item::Macro(m) => !if_std(&m.mac),
                         _ => true,
@@ -170,8 +202,10 @@ fn without_batches_of(file: &syn::File, kinds: usize) -> TokenStream {
             _ => {}
         }
     }
-    // kinds x (many, many_par) in the kernel module and in the impl.
-    assert_eq!(removed, 4 * kinds, "batch functions found");
+    // kinds x (many, many_par) in the kernel module and in the impl; one dispatcher per
+    // kind in the module.
+    assert_eq!(removed - dispatchers, 4 * kinds, "batch functions found");
+    assert_eq!(dispatchers, kinds, "dispatchers found");
     file.to_token_stream()
 }
 
@@ -286,12 +320,13 @@ fn opw_expansion_is_straight_line_and_checks_its_arguments() {
             ),
         );
         let file: syn::File = syn::parse2(tokens.clone()).expect("expansion parses");
-        for name in ["ik_flat", "fk_flat"] {
+        for name in ["__ik_flat_body", "__fk_flat_body"] {
             let f = find_fn(&file.items, name).expect("kernel present");
             let mut v = Vec::new();
             violations(f.block.to_token_stream(), true, &mut v);
             assert!(v.is_empty(), "{name}: {v:?}");
         }
+        check_dispatchers(&file, &["ik_flat", "fk_flat"]);
         let mut v = Vec::new();
         violations(without_batches_of(&file, 2), false, &mut v);
         assert!(v.is_empty(), "expansion: {v:?}");
