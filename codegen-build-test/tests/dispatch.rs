@@ -5,17 +5,6 @@
 
 use hmd_test_kit::Rng;
 
-fn paper_axes() -> [f64; 18] {
-    let p = hmd_test_kit::paper::example();
-    let mut a = [0.0; 18];
-    for i in 0..3 {
-        let l = hmd_runtime::Line::new(p.directions[i], p.moments[i]).unwrap();
-        a[6 * i..6 * i + 3].copy_from_slice(&l.direction());
-        a[6 * i + 3..6 * i + 6].copy_from_slice(&l.moment());
-    }
-    a
-}
-
 fn bits(x: &[f64]) -> Vec<u64> {
     x.iter().map(|v| v.to_bits()).collect()
 }
@@ -28,7 +17,7 @@ macro_rules! check {
         use codegen_build_test::$m as g;
         const K: usize = $k;
         let mut rng = Rng::new(40 + K as u64);
-        let axes = paper_axes();
+        let axes = hmd_test_kit::paper::example().axes_flat();
         let _ = &axes;
         for case in 0..50 {
             let fj: [f64; 6 * K] = core::array::from_fn(|_| rng.uniform(-1.5, 1.5));

@@ -131,14 +131,7 @@ fn check_dispatchers(file: &syn::File, names: &[&str]) {
         let f = find_fn(&file.items, name).expect("dispatcher present");
         let mut v = Vec::new();
         violations(f.block.to_token_stream(), true, &mut v);
-        let allowed = [
-            "call of `x86_level`".to_string(),
-            "`if`".to_string(),
-            "`unsafe`".to_string(),
-            "`return`".to_string(),
-            format!("call of `__{name}_v3`"),
-            format!("call of `__{name}_body`"),
-        ];
+        let allowed = hmd_test_kit::straight_line::dispatcher_allowed(name);
         assert!(v.contains(&allowed[5]), "{name} calls its body: {v:?}");
         let other: Vec<_> = v.iter().filter(|x| !allowed.contains(x)).collect();
         assert!(other.is_empty(), "{name}: {other:?}");

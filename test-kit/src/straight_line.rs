@@ -36,6 +36,21 @@ pub struct Scan {
     pub closures: bool,
 }
 
+/// What a generated single call's run-time dispatcher `name` (`ik_flat` over
+/// `__ik_flat_body` and its `#[target_feature]` copy `__ik_flat_v3`) may contain beyond
+/// straight-line code, as the token scans name it; the last entry, the call of the body,
+/// must be present.
+pub fn dispatcher_allowed(name: &str) -> [String; 6] {
+    [
+        "call of `x86_level`".to_string(),
+        "`if`".to_string(),
+        "`unsafe`".to_string(),
+        "`return`".to_string(),
+        format!("call of `__{name}_v3`"),
+        format!("call of `__{name}_body`"),
+    ]
+}
+
 /// What in `tokens` is not straight-line code: forbidden identifiers, macro invocations and
 /// calls of anything but [`SCALAR_MATH`] (attributes and the parameter list of each
 /// `fn NAME(..)` are skipped). Empty when the code is straight-line.

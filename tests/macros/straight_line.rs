@@ -18,14 +18,7 @@ fn check(tokens: TokenStream, violations: &mut Vec<String>) {
 /// A single call's run-time dispatcher (`ik_flat` over `__ik_flat_body` and its
 /// `#[target_feature]` copy `__ik_flat_v3`): nothing but the level test and the calls.
 fn check_dispatcher(f: &syn::ItemFn, name: &str, violations: &mut Vec<String>) {
-    let allowed = [
-        "call of `x86_level`".to_string(),
-        "`if`".to_string(),
-        "`unsafe`".to_string(),
-        "`return`".to_string(),
-        format!("call of `__{name}_v3`"),
-        format!("call of `__{name}_body`"),
-    ];
+    let allowed = hmd_test_kit::straight_line::dispatcher_allowed(name);
     let found = token_violations(quote::ToTokens::to_token_stream(&f.block));
     assert!(
         found.iter().any(|v| v == &allowed[5]),
