@@ -3,8 +3,8 @@
 use crate::output::{print, write_atomic, CliResult, UsageError};
 use hmd::files::RobotFile;
 use hmd_codegen::{
-    c_header, op_count_table_for, op_counts, rust_source, Axes, CodegenError, KernelSpec,
-    ScalarType,
+    c_header_with, op_count_table_for, op_counts, rust_source, Axes, CodegenError, EmitOptions,
+    KernelSpec, ScalarType,
 };
 use std::path::Path;
 
@@ -103,10 +103,19 @@ pub fn emit_c(
     order: usize,
     prefix: Option<&str>,
     axes: (bool, &str),
+    options: &EmitOptions,
     out: Option<&Path>,
 ) -> CliResult {
     let input = robot;
     let robot = RobotFile::from_file(robot)?;
+    if options.tracked && matches!(robot, RobotFile::Opw(_)) {
+        return Err(UsageError(format!(
+            "--tracked: robot `{}` is an OPW arm; the running error bound kernel is for 3C \
+             chains only",
+            crate::escape(robot.name())
+        ))
+        .into());
+    }
     let spec = spec_for(&robot, order, axes.0, scalar(axes.1)?)?;
     if let Some(p) = prefix {
         if let Some(why) = prefix_problem(p) {
@@ -122,8 +131,10 @@ pub fn emit_c(
     // The robot name is the default prefix when it is a valid identifier; it is never
     // mangled silently into one.
     let header = match prefix {
-        Some(p) => c_header(&spec, p).map_err(|e| UsageError(format!("--prefix: {e}")))?,
-        None => c_header(&spec, robot.name()).map_err(|e| match e {
+        Some(p) => {
+            c_header_with(&spec, p, options).map_err(|e| UsageError(format!("--prefix: {e}")))?
+        }
+        None => c_header_with(&spec, robot.name(), options).map_err(|e| match e {
             CodegenError::Name { name, reason } if name == robot.name() => format!(
                 "the robot name `{name}` cannot be the C prefix ({reason}): choose one with \
                  --prefix NAME"

@@ -18,7 +18,7 @@ fn chain(robot: &Robot) -> Result<Chain3C<f64>, Box<dyn std::error::Error>> {
 fn solve_k<const K: usize>(robot: &Robot, target: &TargetFile, json: bool) -> CliResult {
     let chain = chain(robot)?;
     let state: HyperState<K> = target.hyper_state::<K>()?;
-    let solution = chain.inverse(&state);
+    let solution = chain.inverse_tracked(&state);
     let scale = tensor_scale(state.tensor());
     let branches: Vec<BranchOut<K>> = solution
         .branches

@@ -4,6 +4,7 @@
 //! and trajectories with plots.
 
 use clap::{Parser, Subcommand};
+use hmd_codegen::EmitOptions;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -158,6 +159,11 @@ arm_ik(target, joints, status) with joints 8 branches x 6 joints x K angle coeff
         /// single-precision FPU (sqrtf/sinf/..., F literals, f32 status tolerances).
         #[arg(long, default_value = "double", value_parser = ["double", "float"])]
         scalar: String,
+        /// Also emit PREFIX_ik_tracked (3C chains): the inverse with a running error bound,
+        /// whose status rejects far fewer accurate branches than PREFIX_ik's; about 4.5
+        /// times PREFIX_ik's operations and compile time.
+        #[arg(long)]
+        tracked: bool,
         /// Output file (default: stdout).
         #[arg(long, value_name = "FILE.h")]
         out: Option<PathBuf>,
@@ -327,12 +333,14 @@ fn main() -> ExitCode {
             prefix,
             runtime_axes,
             scalar,
+            tracked,
             out,
         } => emit::emit_c(
             &robot,
             order as usize,
             prefix.as_deref(),
             (runtime_axes, &scalar),
+            &EmitOptions { tracked },
             out.as_deref(),
         ),
         Command::EmitRust {

@@ -340,7 +340,7 @@ fn write_all(
     // The whole path in one batch (on all cores; the same results as one call per sample).
     let targets: Vec<_> = states.iter().map(|(_, s)| *s).collect();
     let mut solutions = vec![hmd_runtime::Solution::placeholder(); samples];
-    chain.inverse_many_par(0, &targets, &mut solutions)?;
+    chain.inverse_tracked_many_par(0, &targets, &mut solutions)?;
     for ((t, state), sol) in states.iter().zip(&solutions) {
         let t = *t;
         let scale = tensor_scale(state.tensor());

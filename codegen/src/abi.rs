@@ -242,6 +242,11 @@ pub enum KernelKind {
     /// quantity the status bits are decided on), for a controller that slows down before
     /// the error grows.
     IkError,
+    /// The inverse with a running error bound (`Chain3C::inverse_tracked_raw`): joints,
+    /// the status decided on the bound, and the bound per branch. Not in a header or
+    /// module by default (about 4.5 times the operations of `Ik`): see
+    /// [`EmitOptions::tracked`](crate::EmitOptions::tracked).
+    IkTracked,
 }
 
 impl KernelKind {
@@ -266,6 +271,7 @@ impl KernelKind {
             KernelKind::Fk => "fk",
             KernelKind::CheckAxes => "check_axes",
             KernelKind::IkError => "ik_error",
+            KernelKind::IkTracked => "ik_tracked",
         }
     }
 
@@ -276,6 +282,7 @@ impl KernelKind {
             KernelKind::Fk => "fk_flat",
             KernelKind::CheckAxes => "check_axes_flat",
             KernelKind::IkError => "ik_error_flat",
+            KernelKind::IkTracked => "ik_tracked_flat",
         }
     }
 
@@ -296,6 +303,7 @@ impl KernelKind {
                 // signatures, which `kernels::kernel` refuses to trace for an OPW spec.
                 KernelKind::CheckAxes => Signature::check_axes(),
                 KernelKind::IkError => Signature::ik_error(k, runtime),
+                KernelKind::IkTracked => Signature::ik_tracked(k, runtime),
             };
         }
         match self {
@@ -303,6 +311,7 @@ impl KernelKind {
             KernelKind::Fk => Signature::fk(k, runtime),
             KernelKind::CheckAxes => Signature::check_axes(),
             KernelKind::IkError => Signature::ik_error(k, runtime),
+            KernelKind::IkTracked => Signature::ik_tracked(k, runtime),
         }
     }
 }
@@ -377,14 +386,25 @@ fn fk_joints_param(k: usize) -> AbiParam {
     }
 }
 
-impl Signature {
-    /// `[axes,] target -> joints, status`: the inverse of a 3C chain at `k` coefficients.
-    pub fn ik(k: usize, runtime_axes: bool) -> Signature {
-        let mut params: Vec<AbiParam> = runtime_axes.then(axes_param).into_iter().collect();
-        params.push(target_param(Role::Input, k));
-        let mut joints = vec![ax("branch", 2), ax("joint", 3)];
-        joints.extend(hmd_axes(k));
-        params.push(AbiParam {
+/// The per-branch error estimate output.
+fn error_param(doc: &'static str) -> AbiParam {
+    AbiParam {
+        name: "error",
+        role: Role::Output,
+        scalar: ScalarType::F64,
+        axes: vec![ax("branch", 2)],
+        macro_name: "ERROR",
+        at_macro: None,
+        doc,
+    }
+}
+
+/// The IK's outputs: both branches' joints and their status words.
+fn ik_outputs(k: usize) -> [AbiParam; 2] {
+    let mut joints = vec![ax("branch", 2), ax("joint", 3)];
+    joints.extend(hmd_axes(k));
+    [
+        AbiParam {
             name: "joints",
             role: Role::Output,
             scalar: ScalarType::F64,
@@ -392,8 +412,8 @@ impl Signature {
             macro_name: "JOINTS",
             at_macro: Some("IK_JOINT_AT"),
             doc: "both branches of every joint's hyper-state, branch 0 the primary solution",
-        });
-        params.push(AbiParam {
+        },
+        AbiParam {
             name: "status",
             role: Role::Output,
             scalar: ScalarType::U32,
@@ -401,7 +421,16 @@ impl Signature {
             macro_name: "STATUS",
             at_macro: None,
             doc: "one word per branch, bits REACHABLE 1, REGULAR 2, NONDEGENERATE 4, FINITE 8",
-        });
+        },
+    ]
+}
+
+impl Signature {
+    /// `[axes,] target -> joints, status`: the inverse of a 3C chain at `k` coefficients.
+    pub fn ik(k: usize, runtime_axes: bool) -> Signature {
+        let mut params: Vec<AbiParam> = runtime_axes.then(axes_param).into_iter().collect();
+        params.push(target_param(Role::Input, k));
+        params.extend(ik_outputs(k));
         Signature {
             kind: KernelKind::Ik,
             params,
@@ -413,19 +442,26 @@ impl Signature {
     pub fn ik_error(k: usize, runtime_axes: bool) -> Signature {
         let mut params: Vec<AbiParam> = runtime_axes.then(axes_param).into_iter().collect();
         params.push(target_param(Role::Input, k));
-        params.push(AbiParam {
-            name: "error",
-            role: Role::Output,
-            scalar: ScalarType::F64,
-            axes: vec![ax("branch", 2)],
-            macro_name: "ERROR",
-            at_macro: None,
-            doc: "per branch, the estimated relative error of its least accurate coefficient (valid branches: at most 1e-9, 1e-3 for float kernels; inf or NaN where singular)",
-        });
+        params.push(error_param("per branch, the estimated relative error of its least accurate coefficient (valid branches: at most 1e-9, 1e-3 for float kernels; inf or NaN where singular)"));
         Signature {
             kind: KernelKind::IkError,
             params,
             doc: "Error estimate of the inverse kinematics: per branch, the relative error bound its status bits are decided on.",
+        }
+    }
+
+    /// `[axes,] target -> joints, status, error`: the inverse with a running error bound
+    /// (`Chain3C::inverse_tracked_raw`): the joints of `ik`, the status decided on the
+    /// bound, and the bound per branch.
+    pub fn ik_tracked(k: usize, runtime_axes: bool) -> Signature {
+        let mut params: Vec<AbiParam> = runtime_axes.then(axes_param).into_iter().collect();
+        params.push(target_param(Role::Input, k));
+        params.extend(ik_outputs(k));
+        params.push(error_param("per branch, the running bound on the relative error of its least accurate coefficient (valid branches: at most 1e-9, 1e-3 for float kernels; inf where singular)"));
+        Signature {
+            kind: KernelKind::IkTracked,
+            params,
+            doc: "Inverse kinematics with a running error bound: the joints of ik, their status decided on the bound (fewer accurate branches rejected than by ik's conditioning rule), and the bound per branch; about 4.5 times ik's operations.",
         }
     }
 

@@ -433,12 +433,16 @@ fn at_macro(up: &str, name: &str, p: &AbiParam) -> String {
 }
 
 /// The header of DESIGN.md "C" for `spec`.
-pub(crate) fn header(spec: &KernelSpec, prefix: &str) -> Result<String, CodegenError> {
+pub(crate) fn header(
+    spec: &KernelSpec,
+    prefix: &str,
+    options: &crate::EmitOptions,
+) -> Result<String, CodegenError> {
     check_ident(prefix, "the prefix")?;
     spec.validate()?;
     let up = prefix.to_ascii_uppercase();
     let k = spec.k();
-    let kinds = KernelKind::for_axes(&spec.axes);
+    let kinds = &options.kinds(&spec.axes)[..];
     let sigs: Vec<Signature> = kinds
         .iter()
         .map(|kind| kind.signature_for(k, &spec.axes, spec.scalar))

@@ -158,6 +158,30 @@ impl WithOrder for IkError<'_> {
     }
 }
 
+struct IkTracked<'a>(&'a Axes, ScalarType);
+
+impl WithOrder for IkTracked<'_> {
+    type Output = Result<Kernel, CodegenError>;
+    fn call<const K: usize>(self) -> Self::Output {
+        let sig = KernelKind::IkTracked.signature_for(K, self.0, self.1);
+        trace(&sig, |inputs| {
+            let chain = chain(self.0, inputs);
+            let flat = &inputs.next();
+            let target = DualTensor::<Sym, K>([0, 1, 2].map(|i| {
+                [0, 1, 2].map(|j| hmd_from::<K>(flat, offset(&sig, "target", &[i, j, 0, 0])))
+            }));
+            let raw = chain.inverse_tracked_raw::<K>(&target);
+            let mut joints = Vec::with_capacity(12 * K);
+            for branch in &raw.joints {
+                for j in branch {
+                    push_hmd(&mut joints, j);
+                }
+            }
+            vec![joints, raw.status.to_vec(), raw.error.to_vec()]
+        })
+    }
+}
+
 struct Fk<'a>(&'a Axes, ScalarType);
 
 impl WithOrder for Fk<'_> {
@@ -295,13 +319,19 @@ pub fn kernel(kind: KernelKind, spec: &KernelSpec) -> Result<Kernel, CodegenErro
     match kind {
         KernelKind::Ik => ik_kernel(spec),
         KernelKind::Fk => fk_kernel(spec),
-        KernelKind::CheckAxes | KernelKind::IkError if spec.axes.robot() == RobotKind::Opw => {
+        KernelKind::CheckAxes | KernelKind::IkError | KernelKind::IkTracked
+            if spec.axes.robot() == RobotKind::Opw =>
+        {
             Err(not_opw(kind, spec))
         }
         KernelKind::CheckAxes => check_axes_kernel_for(spec.scalar),
         KernelKind::IkError => {
             spec.validate()?;
             with_order(spec.order, IkError(&spec.axes, spec.scalar))?
+        }
+        KernelKind::IkTracked => {
+            spec.validate()?;
+            with_order(spec.order, IkTracked(&spec.axes, spec.scalar))?
         }
     }
 }

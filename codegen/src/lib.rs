@@ -523,7 +523,40 @@ pub fn op_count_table_for(
 /// The C99 header (DESIGN.md "C") of the `ik` and `fk` kernels of `spec`, names prefixed
 /// with `prefix` (a C identifier; macros use it upper-cased).
 pub fn c_header(spec: &KernelSpec, prefix: &str) -> Result<String, CodegenError> {
-    c::header(spec, prefix)
+    c::header(spec, prefix, &EmitOptions::default())
+}
+
+/// [`c_header`] with the kernels `options` add (`P_ik_tracked` with
+/// [`EmitOptions::tracked`]).
+pub fn c_header_with(
+    spec: &KernelSpec,
+    prefix: &str,
+    options: &EmitOptions,
+) -> Result<String, CodegenError> {
+    c::header(spec, prefix, options)
+}
+
+/// What an emission holds beyond a spec's default kernels ([`KernelKind::for_axes`]).
+///
+/// [`KernelKind::for_axes`]: abi::KernelKind::for_axes
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct EmitOptions {
+    /// Also emit `ik_tracked` for a 3C chain (ignored for an OPW arm): the inverse with a
+    /// running error bound, whose status rejects far fewer accurate branches than `ik`'s
+    /// conditioning rule (README, "Honest status"), at about 4.5 times `ik`'s operations
+    /// and compile time (hence not by default).
+    pub tracked: bool,
+}
+
+impl EmitOptions {
+    /// The kernel kinds of an emission for `axes`, in order.
+    pub fn kinds(&self, axes: &Axes) -> Vec<abi::KernelKind> {
+        let mut kinds = abi::KernelKind::for_axes(axes).to_vec();
+        if self.tracked && axes.robot() == RobotKind::Chain3C {
+            kinds.push(abi::KernelKind::IkTracked);
+        }
+        kinds
+    }
 }
 
 /// Writes [`c_header`] to `out` (for `build.rs`); leaves the file untouched when the content
@@ -554,7 +587,16 @@ pub fn rust_kernels(spec: &KernelSpec) -> Result<proc_macro2::TokenStream, Codeg
 /// code builds in a `#![no_std]` crate that depends on `hmd-runtime` (what `#[chain3c]`
 /// emits; the same machine code, the trait's methods are `#[inline(always)]`).
 pub fn rust_kernels_no_std(spec: &KernelSpec) -> Result<proc_macro2::TokenStream, CodegenError> {
-    rust::kernels_with(spec, true)
+    rust::kernels_with(spec, true, &EmitOptions::default())
+}
+
+/// [`rust_kernels_no_std`] with the kernels `options` add (`ik_tracked_flat` with
+/// [`EmitOptions::tracked`]).
+pub fn rust_kernels_no_std_with(
+    spec: &KernelSpec,
+    options: &EmitOptions,
+) -> Result<proc_macro2::TokenStream, CodegenError> {
+    rust::kernels_with(spec, true, options)
 }
 
 /// Rust bindings of the C header [`c_header`]`(spec, prefix)` compiled in implementation

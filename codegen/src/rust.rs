@@ -387,11 +387,12 @@ fn rust_doc(kind: KernelKind, robot: RobotKind) -> &'static str {
         KernelKind::Fk => "Forward kinematics: the target tensor (9 x 2K, row major) of the joints (3 x 2K).",
         KernelKind::CheckAxes => "Axis conditions of the Main Theorem: `flags[0] = 7` (unit lines 1, u2 not parallel to u1 2, nor to u3 4) when valid.",
         KernelKind::IkError => "Error estimate of the inverse kinematics (2 branches): the relative error bound the status bits are decided on; at most 1e-9 on a valid branch (1e-3 for f32 kernels).",
+        KernelKind::IkTracked => "Inverse kinematics with a running error bound: the joints of `ik_flat` (2 x 3 joints x 2K), their status words decided on the bound (fewer accurate branches rejected than by `ik_flat`'s conditioning rule), and per branch the bound on the relative error of the least accurate coefficient (at most 1e-9 on a valid branch, 1e-3 for f32 kernels); about 4.5 times the operations of `ik_flat`.",
     }
 }
 
 pub(crate) fn kernels(spec: &KernelSpec) -> Result<TokenStream, CodegenError> {
-    kernels_with(spec, false)
+    kernels_with(spec, false, &crate::EmitOptions::default())
 }
 
 /// The kernels of `spec`; with `runtime_math` the std-only functions go through
@@ -399,10 +400,11 @@ pub(crate) fn kernels(spec: &KernelSpec) -> Result<TokenStream, CodegenError> {
 pub(crate) fn kernels_with(
     spec: &KernelSpec,
     runtime_math: bool,
+    options: &crate::EmitOptions,
 ) -> Result<TokenStream, CodegenError> {
     spec.validate()?;
     let mut out = TokenStream::new();
-    for &kind in KernelKind::for_axes(&spec.axes) {
+    for kind in options.kinds(&spec.axes) {
         let k = kernel(kind, spec)?;
         out.extend(kernel_tokens(
             &k,

@@ -327,3 +327,119 @@ fn c_headers_of_orders_7_to_10_compile_cleanly() {
     }
     std::fs::remove_dir_all(&dir).ok();
 }
+
+const TRACKED_DRIVER: &str = r#"
+#include <stdio.h>
+#define K_IMPLEMENTATION
+#include "kernel.h"
+
+int main(void) {
+    int n = 0, i, c;
+    static double target[K_TARGET_LEN], joints[K_JOINTS_LEN];
+    double error[K_ERROR_LEN];
+    uint32_t status[K_STATUS_LEN];
+    if (scanf("%d", &n) != 1) return 1;
+    for (c = 0; c < n; c++) {
+        for (i = 0; i < K_TARGET_LEN; i++) {
+            if (scanf("%lf", &target[i]) != 1) return 1;
+        }
+        k_ik_tracked(target, joints, status, error);
+        for (i = 0; i < K_JOINTS_LEN; i++) printf("%.17g\n", joints[i]);
+        printf("%u\n%u\n%.17g\n%.17g\n", (unsigned)status[0], (unsigned)status[1], error[0],
+               error[1]);
+    }
+    return 0;
+}
+"#;
+
+/// `hmd emit-c --tracked`'s kernel: `k_ik_tracked` (the running error bound, compiled with
+/// -Wall -Werror, the lanes and dispatch left out to keep the compile short) equals the
+/// runtime's `inverse_tracked_raw`: joints, status words, and the bound to rounding.
+#[test]
+fn ik_tracked_header_matches_the_runtime() {
+    use hmd_codegen::{c_header_with, EmitOptions};
+    use hmd_runtime::{Chain3C, DualTensor};
+    let dir = tmp_dir("tracked");
+    let mut rng = Rng::new(0x7ac4);
+    let lines = random_lines(&mut rng);
+    let chain = Chain3C::new(lines).unwrap();
+    let order = 2;
+    let header = c_header_with(
+        &spec(order, Axes::Constant(lines)),
+        "k",
+        &EmitOptions { tracked: true },
+    )
+    .unwrap();
+    assert!(
+        header.contains("void k_ik_tracked("),
+        "no k_ik_tracked in the header"
+    );
+    std::fs::write(dir.join("kernel.h"), &header).unwrap();
+    std::fs::write(dir.join("main.c"), TRACKED_DRIVER).unwrap();
+    let exe = dir.join("driver");
+    run(Command::new("gcc")
+        .args([
+            "-std=c99",
+            "-O1",
+            "-Wall",
+            "-Wextra",
+            "-Wpedantic",
+            "-Werror",
+        ])
+        .args(["-DK_NO_LANES", "-DK_NO_DISPATCH", "-I"])
+        .arg(&dir)
+        .arg(dir.join("main.c"))
+        .arg("-o")
+        .arg(&exe)
+        .arg("-lm"));
+    let targets: Vec<Vec<f64>> = (0..6)
+        .map(|_| runtime_fk(&lines, order, &random_joints(&mut rng, order + 1)))
+        .collect();
+    let mut input = format!("{}\n", targets.len());
+    for t in &targets {
+        for x in t {
+            input.push_str(&format!("{x:?}\n"));
+        }
+    }
+    let mut child = Command::new(&exe)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .spawn()
+        .unwrap();
+    child
+        .stdin
+        .take()
+        .unwrap()
+        .write_all(input.as_bytes())
+        .unwrap();
+    let out = child.wait_with_output().unwrap();
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    let mut vals = text.lines().map(parse);
+    let mut valid = 0;
+    for (n, t) in targets.iter().enumerate() {
+        let want = chain.inverse_tracked_raw(&DualTensor::<f64, 3>::from_flat(t).unwrap());
+        let mut want_joints = Vec::new();
+        for b in &want.joints {
+            for h in b {
+                want_joints.extend_from_slice(&h.re.c);
+                want_joints.extend_from_slice(&h.du.c);
+            }
+        }
+        let what = format!("case {n}");
+        let joints: Vec<f64> = vals.by_ref().take(36).collect();
+        assert_close(&what, &joints, &want_joints, 1e-13, 3);
+        let status: Vec<f64> = vals.by_ref().take(2).collect();
+        assert_eq!(status, want.status.to_vec(), "{what}: status");
+        for b in 0..2 {
+            let (g, w) = (vals.next().unwrap(), want.error[b]);
+            // gcc may contract a * b + c into fma (one rounding less): a few ulps.
+            assert!(
+                (g - w).abs() <= 1e-9 * w.abs(),
+                "{what}: branch {b}: C {g:e}, runtime {w:e}"
+            );
+        }
+        valid += want.status.iter().filter(|&&s| s == 15.0).count();
+    }
+    assert!(valid > 0, "no valid branch: the comparison proves nothing");
+}

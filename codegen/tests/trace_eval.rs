@@ -181,3 +181,58 @@ fn ik_error_kernel_matches_the_runtime_estimate() {
         }
     }
 }
+
+/// The `ik_tracked` kernel (running error bound) equals the runtime's
+/// `inverse_tracked_raw`: joints and status, and the bound to rounding; and its status
+/// accepts every branch `ik` accepts here (random, well-conditioned targets).
+#[test]
+fn ik_tracked_kernel_matches_the_runtime() {
+    use hmd_codegen::{abi::KernelKind, kernel};
+    use hmd_runtime::{Chain3C, DualTensor, Status};
+    let mut rng = Rng::new(0x7ac4ed);
+    let lines = random_lines(&mut rng);
+    let chain = Chain3C::new(lines).unwrap();
+    let mut valid = 0;
+    for axes in [Axes::Constant(lines), Axes::Runtime] {
+        let tracked = kernel(KernelKind::IkTracked, &spec(3, axes)).unwrap();
+        let ik = kernel(KernelKind::Ik, &spec(3, axes)).unwrap();
+        let a = axes_flat(&lines);
+        for case in 0..5 {
+            let joints = random_joints(&mut rng, 4);
+            let target = runtime_fk(&lines, 3, &joints);
+            let mut inputs: Vec<&[f64]> = if axes == Axes::Runtime {
+                vec![&a]
+            } else {
+                vec![]
+            };
+            inputs.push(&target);
+            let got = tracked.eval(&inputs).unwrap();
+            let plain = ik.eval(&inputs).unwrap();
+            let tensor = DualTensor::<f64, 4>::from_flat(&target).unwrap();
+            let want = chain.inverse_tracked_raw(&tensor);
+            let mut want_joints = Vec::new();
+            for b in &want.joints {
+                for h in b {
+                    want_joints.extend_from_slice(&h.re.c);
+                    want_joints.extend_from_slice(&h.du.c);
+                }
+            }
+            let what = format!("case {case}, {axes:?}");
+            assert_close(&what, &got[0], &want_joints, 1e-13, 4);
+            assert_close(&what, &got[0], &plain[0], 1e-13, 4);
+            assert_eq!(got[1], want.status.to_vec(), "{what}: status");
+            for b in 0..2 {
+                let (g, w) = (got[2][b], want.error[b]);
+                assert!(
+                    g == w || (g - w).abs() <= 1e-12 * w.abs(),
+                    "{what}: branch {b}: kernel {g:e}, runtime {w:e}"
+                );
+                let plain_valid = Status(plain[1][b] as u32).is_valid();
+                let tracked_valid = Status(got[1][b] as u32).is_valid();
+                assert!(!plain_valid || tracked_valid, "{what}: branch {b}");
+                valid += tracked_valid as usize;
+            }
+        }
+    }
+    assert!(valid > 0, "no valid branch: the comparison proves nothing");
+}

@@ -2,7 +2,7 @@
 //! hyper-state (Algorithm 1, Eq. 23-37).
 
 use crate::axes::{AxisMeasures, AXIS_PARALLEL_TOL};
-use crate::{BatchLengthError, DualTensor, Hmd, HyperState, Line, Real, Status};
+use crate::{BatchLengthError, DualTensor, Hmd, HyperState, Line, Real, Status, Tracked};
 use core::fmt;
 
 /// REACHABLE is set when `c^2 <= (a^2 + b^2) (1 + REACHABLE_TOL)` on real parts (Eq. 21).
@@ -205,6 +205,77 @@ impl<T: Real> Chain3C<T> {
     /// tolerances on real parts (REACHABLE_TOL, ...) are not scaled: below f32's
     /// rounding they only make the f32 tests stricter.
     pub fn inverse_raw<const K: usize>(&self, target: &DualTensor<T, K>) -> RawSolution<T, K> {
+        let p = self.solve(target);
+        let e = p.estimate;
+        RawSolution {
+            status: [0, 1].map(|b| p.status_word(e[b], p.finite[b])),
+            joints: p.joints,
+            error: e,
+        }
+    }
+
+    /// The closed-form inverse with a running error analysis: the same computation as
+    /// [`Chain3C::inverse_raw`] over [`Tracked`] scalars, so that every output coefficient
+    /// carries a first-order bound on its rounding error, and the status decided on those
+    /// bounds instead of the conditioning estimate.
+    ///
+    /// `joints` are bit-equal to `inverse_raw`'s. `error[b]` is the largest
+    /// `bound / max(1, |x|)` over the branch's coefficients (infinite where a bound is
+    /// NaN or infinite: an operand's error interval reached a singularity); a branch
+    /// whose error exceeds [`valid_tol`] loses REGULAR or NONDEGENERATE by the same rule
+    /// as `inverse_raw`. The bound follows the actual values, so it is typically 10 to
+    /// 10^5 times sharper than the conditioning estimate (README, "Honest status"), at
+    /// about 4.5 times the operations.
+    pub fn inverse_tracked_raw<const K: usize>(
+        &self,
+        target: &DualTensor<T, K>,
+    ) -> RawSolution<T, K> {
+        let tracked = Chain3C::new_unchecked(self.lines.map(|l| {
+            Line::new_unchecked(
+                l.direction().map(Tracked::exact),
+                l.moment().map(Tracked::exact),
+            )
+        }));
+        let target = DualTensor(target.0.map(|row| {
+            row.map(|h| {
+                Hmd::from_coefficients(h.re.c.map(Tracked::exact), h.du.c.map(Tracked::exact))
+            })
+        }));
+        let p = tracked.solve(&target);
+        let flags = Parts {
+            joints: [[Hmd::<T, K>::zero(); 3]; 2],
+            finite: p.finite.map(|f| f.value),
+            reachable: p.reachable.value,
+            regular: p.regular.value,
+            nondegenerate: p.nondegenerate.value,
+            near_degenerate: p.near_degenerate.value,
+            estimate: [T::zero(); 2],
+        };
+        let infinity = T::from_f64(f64::INFINITY);
+        let error = p.joints.map(|branch| {
+            let mut worst = T::zero();
+            for j in &branch {
+                for x in j.re.c.iter().chain(j.du.c.iter()) {
+                    let r = x.relative_bound();
+                    // A NaN bound (0 / 0 at a singular operand) counts as infinite.
+                    worst = worst.max(r.finite_flag().select(r, infinity));
+                }
+            }
+            worst
+        });
+        RawSolution {
+            status: [0, 1].map(|b| flags.status_word(error[b], flags.finite[b])),
+            joints: p.joints.map(|branch| {
+                branch.map(|j| {
+                    Hmd::from_coefficients(j.re.c.map(|x| x.value), j.du.c.map(|x| x.value))
+                })
+            }),
+            error,
+        }
+    }
+
+    /// Algorithm 1 and the quantities the status is assembled from (see `inverse_raw`).
+    fn solve<const K: usize>(&self, target: &DualTensor<T, K>) -> Parts<T, K> {
         let [l1, l2, l3] = self.lines;
         // Constants of the chain, in order-0 HMD arithmetic.
         let (u1, u2, u3) = (
@@ -337,27 +408,48 @@ impl<T: Real> Chain3C<T> {
             }
             worst * eps_g
         };
-        let (e0, e1) = (estimate(&j0), estimate(&j1));
-        // Order-aware REGULAR / NONDEGENERATE: an inaccurate branch loses the bit of the
-        // set it is nearer to (REGULAR when m1 <= g, NONDEGENERATE when g < m1).
-        let tol = T::from_f64(valid_tol(T::epsilon()));
-        let near_degenerate = g.lt_flag(m1);
-        let bits = |e: T, fin: T| {
-            let accurate = e.le_flag(tol);
-            let inaccurate = T::one() - accurate;
-            let reg = regular * (accurate + inaccurate * near_degenerate);
-            let nondeg = nondegenerate * (accurate + inaccurate * (T::one() - near_degenerate));
-            reachable
-                + reg * T::from_f64(Status::REGULAR.0 as f64)
-                + nondeg * T::from_f64(Status::NONDEGENERATE.0 as f64)
-                + fin * T::from_f64(Status::FINITE.0 as f64)
-        };
-        let (s0, s1) = (bits(e0, f0), bits(e1, f1));
-        RawSolution {
+        Parts {
             joints: [j0, j1],
-            status: [s0, s1],
-            error: [e0, e1],
+            finite: [f0, f1],
+            reachable,
+            regular,
+            nondegenerate,
+            near_degenerate: g.lt_flag(m1),
+            estimate: [estimate(&j0), estimate(&j1)],
         }
+    }
+}
+
+/// Algorithm 1's branches and the flags their status words are assembled from, all
+/// arithmetic values (1 or 0) so that the assembly is branch-free.
+struct Parts<T, const K: usize> {
+    joints: [[Hmd<T, K>; 3]; 2],
+    /// Per branch: every coefficient of the target and the joints finite.
+    finite: [T; 2],
+    reachable: T,
+    regular: T,
+    nondegenerate: T,
+    /// `g < m1`: the target is nearer the degenerate set than the singular one.
+    near_degenerate: T,
+    /// The conditioning estimate of each branch (see `inverse_raw`).
+    estimate: [T; 2],
+}
+
+impl<T: Real, const K: usize> Parts<T, K> {
+    /// The status word of a branch with error estimate `e` and finite flag `fin`:
+    /// order-aware REGULAR / NONDEGENERATE, an inaccurate branch losing the bit of the set
+    /// it is nearer to (REGULAR when m1 <= g, NONDEGENERATE when g < m1).
+    fn status_word(&self, e: T, fin: T) -> T {
+        let tol = T::from_f64(valid_tol(T::epsilon()));
+        let accurate = e.le_flag(tol);
+        let inaccurate = T::one() - accurate;
+        let reg = self.regular * (accurate + inaccurate * self.near_degenerate);
+        let nondeg =
+            self.nondegenerate * (accurate + inaccurate * (T::one() - self.near_degenerate));
+        self.reachable
+            + reg * T::from_f64(Status::REGULAR.0 as f64)
+            + nondeg * T::from_f64(Status::NONDEGENERATE.0 as f64)
+            + fin * T::from_f64(Status::FINITE.0 as f64)
     }
 }
 
@@ -426,10 +518,27 @@ impl Chain3C<f64> {
         }
     }
 
-    /// The closed-form inverse on a validated hyper-state: both branches with status and
-    /// forward-kinematics residual.
+    /// The closed-form inverse on a validated hyper-state: both branches with status,
+    /// error estimate and forward-kinematics residual. Status and estimate are
+    /// [`Chain3C::inverse_raw`]'s conditioning rule, as in the emitted `ik` kernels;
+    /// [`Chain3C::inverse_tracked`] is the sharper rule.
     pub fn inverse<const K: usize>(&self, target: &HyperState<K>) -> Solution<K> {
-        let raw = self.inverse_raw(target.tensor());
+        self.solution(target, self.inverse_raw(target.tensor()))
+    }
+
+    /// [`Chain3C::inverse`] with status and estimate from the running error bound
+    /// ([`Chain3C::inverse_tracked_raw`]): far fewer accurate branches rejected, at about
+    /// 4.5 times the operations; the joints are the same bits. What `hmd solve` and
+    /// `hmd trajectory` report.
+    pub fn inverse_tracked<const K: usize>(&self, target: &HyperState<K>) -> Solution<K> {
+        self.solution(target, self.inverse_tracked_raw(target.tensor()))
+    }
+
+    fn solution<const K: usize>(
+        &self,
+        target: &HyperState<K>,
+        raw: RawSolution<f64, K>,
+    ) -> Solution<K> {
         let status = raw.status_bits();
         let branch = |i: usize| {
             let joints = raw.joints[i];
@@ -503,6 +612,24 @@ impl Chain3C<f64> {
     ) -> Result<(), BatchLengthError> {
         BatchLengthError::check("out", out.len(), "targets", targets.len())?;
         par_chunks(threads, targets, out, |t, o| self.inverse_many(t, o))
+    }
+
+    /// [`Chain3C::inverse_many_par`] with [`Chain3C::inverse_tracked`]: `out[i] =
+    /// self.inverse_tracked(&targets[i])`.
+    #[cfg(feature = "std")]
+    pub fn inverse_tracked_many_par<const K: usize>(
+        &self,
+        threads: usize,
+        targets: &[HyperState<K>],
+        out: &mut [Solution<K>],
+    ) -> Result<(), BatchLengthError> {
+        BatchLengthError::check("out", out.len(), "targets", targets.len())?;
+        par_chunks(threads, targets, out, |t, o| {
+            for (t, o) in t.iter().zip(o.iter_mut()) {
+                *o = self.inverse_tracked(t);
+            }
+            Ok(())
+        })
     }
 
     /// [`Chain3C::forward_many`] on `threads` scoped threads (0: the available

@@ -85,6 +85,7 @@ mod opw;
 mod real;
 mod status;
 mod tensor;
+mod tracked;
 
 pub use axes::{
     axes_flags, AxisMeasures, AXES_U1_U2, AXES_U2_U3, AXES_UNIT, AXES_VALID, AXIS_PARALLEL_TOL,
@@ -109,6 +110,7 @@ pub use opw::{
 pub use real::Real;
 pub use status::{BatchLengthError, IkError, LengthError, Status};
 pub use tensor::{DualTensor, DualVector};
+pub use tracked::Tracked;
 
 /// The largest supported number of coefficients in the generators (order 10).
 pub const MAX_ORDER: usize = 10;

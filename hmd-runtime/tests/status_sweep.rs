@@ -2,6 +2,9 @@
 //! targets and deliberately near-singular (`d -> 0`) and near-degenerate (`R u3 -> +-u1`)
 //! ones; the reference is the same generic `inverse_raw` run in double-double arithmetic
 //! on the (double-rounded) target, i.e. the exact solution for the given target to ~1e-30.
+//! Both status rules are judged: the conditioning estimate of `inverse_raw` (the emitted
+//! `ik` kernels) and the running error bound of `inverse_tracked_raw` (`Chain3C::inverse`,
+//! the emitted `ik_error` kernels).
 //!
 //! `HMD_SWEEP_CASES=N` sets the cases per order and kind (CI default below); the script
 //! `scripts/status_sweep` runs the ignored full sweep in release and prints the table.
@@ -145,6 +148,10 @@ struct Outcome {
     error: f64,
     /// Whether the double-double reference is itself accurate to well below 1e-9.
     judged: bool,
+    /// All status bits set by the running error bound (`inverse_tracked_raw`).
+    tracked_valid: bool,
+    /// The running error bound: largest relative bound over the coefficients.
+    tracked: f64,
 }
 
 /// Solves one case in f64 and in double-double; compares every coefficient.
@@ -154,6 +161,7 @@ fn outcomes<const K: usize>(
     dump: Option<(&str, f64, f64)>,
 ) -> [Outcome; 2] {
     let raw = chain.inverse_raw(target);
+    let tracked = chain.inverse_tracked_raw(target);
     let reference = to_dd_chain(chain).inverse_raw(&to_dd_tensor(target));
     if let Some((kind, m1, g)) = dump {
         // One line per branch for fitting the estimator: order, kind, m1, g, then per
@@ -189,6 +197,7 @@ fn outcomes<const K: usize>(
         }
     }
     let bits = raw.status_bits();
+    let tracked_bits = tracked.status_bits();
     core::array::from_fn(|b| {
         let mut error = 0.0f64;
         for j in 0..3 {
@@ -221,24 +230,53 @@ fn outcomes<const K: usize>(
             error,
             judged: ref_estimate < 1e-3 * VALID_TOL
                 && Status(reference.status[b].to_f64() as u32).contains(Status::FINITE),
+            tracked_valid: Status(tracked_bits[b]).is_valid(),
+            tracked: tracked.error[b],
         }
     })
 }
 
-/// Counts of one order.
+/// How one status rule fared on the judged branches of one order and kind.
 #[derive(Clone, Copy, Debug, Default)]
-struct Row {
-    branches: usize,
-    bad: usize,
+struct Rule {
     false_accepts: usize,
     false_rejects: usize,
-    unjudged: usize,
     valid: usize,
     worst_accepted: f64,
     /// Judged branches whose error exceeds the estimate (the estimate is a bound when 0).
     underestimates: usize,
     /// Largest error / estimate over judged branches.
     worst_ratio: f64,
+}
+
+impl Rule {
+    fn judge(&mut self, valid: bool, estimate: f64, error: f64, bad: bool) {
+        self.valid += valid as usize;
+        self.underestimates += (error > estimate) as usize;
+        if error.is_finite() {
+            self.worst_ratio = self.worst_ratio.max(error / estimate);
+        }
+        if valid {
+            self.worst_accepted = self.worst_accepted.max(error);
+        }
+        self.false_accepts += (bad && valid) as usize;
+        self.false_rejects += (!bad && !valid) as usize;
+    }
+}
+
+/// Counts of one order and kind.
+#[derive(Clone, Copy, Debug, Default)]
+struct Row {
+    branches: usize,
+    bad: usize,
+    unjudged: usize,
+    /// The conditioning estimate (`inverse_raw`).
+    conditioning: Rule,
+    /// The running error bound (`inverse_tracked_raw`).
+    tracked: Rule,
+    /// Judged branches whose running bound is below 1e-6 but under the error: the
+    /// first-order analysis must hold there (it may fail where bounds are O(1)).
+    tracked_small_under: usize,
 }
 
 fn sweep<const K: usize>(rng: &mut Rng, cases: usize, kind: Kind) -> Row {
@@ -254,32 +292,23 @@ fn sweep<const K: usize>(rng: &mut Rng, cases: usize, kind: Kind) -> Row {
             });
             for o in outcomes(&chain, target.tensor(), dump_data) {
                 row.branches += 1;
-                row.valid += o.valid as usize;
                 if !o.judged {
                     // The reference itself is not accurate here: the f64 branch must be
-                    // rejected (its estimate is ~1e16 times the reference's).
+                    // rejected by both rules (its estimate is ~1e16 times the reference's).
                     row.unjudged += 1;
                     assert!(
-                        dump || !o.valid,
+                        dump || !(o.valid || o.tracked_valid),
                         "valid branch with an unreliable reference: {o:?}"
                     );
                     continue;
                 }
                 let bad = o.error.is_nan() || o.error > VALID_TOL;
-                row.underestimates += (o.error > o.estimate) as usize;
-                if o.error.is_finite() {
-                    row.worst_ratio = row.worst_ratio.max(o.error / o.estimate);
-                }
                 row.bad += bad as usize;
-                if o.valid {
-                    row.worst_accepted = row.worst_accepted.max(o.error);
-                }
-                if bad && o.valid {
-                    row.false_accepts += 1;
+                row.conditioning.judge(o.valid, o.estimate, o.error, bad);
+                row.tracked.judge(o.tracked_valid, o.tracked, o.error, bad);
+                row.tracked_small_under += (o.tracked <= 1e-6 && o.error > o.tracked) as usize;
+                if bad && (o.valid || o.tracked_valid) {
                     eprintln!("false accept, order {}, {kind:?}: {o:?}", K - 1);
-                }
-                if !bad && !o.valid {
-                    row.false_rejects += 1;
                 }
             }
         }
@@ -298,34 +327,47 @@ fn run(cases: usize) -> Vec<Row> {
     }
     orders!(1 2 3 4 5 6 7 8 9 10 11);
     println!(
-        "{:>5} {:>15} {:>9} {:>8} {:>7} {:>13} {:>13} {:>9} {:>14} {:>8} {:>10}",
+        "{:>5} {:>15} {:>9} {:>8} {:>7} | {:>6} {:>15} {:>7} {:>10} {:>9} | {:>6} {:>15} {:>7} {:>10} {:>9} {:>7}",
         "order",
         "targets",
         "branches",
         "unjudged",
         "bad",
-        "false_accept",
-        "false_reject",
-        "valid",
-        "worst_valid",
-        "est<err",
-        "err/est"
+        "c:f_acc",
+        "c:false_reject",
+        "c:valid",
+        "c:worst",
+        "c:err/est",
+        "t:f_acc",
+        "t:false_reject",
+        "t:valid",
+        "t:worst",
+        "t:err/est",
+        "t:under"
     );
     for (n, kind, r) in &rows {
         let good = r.branches - r.unjudged - r.bad;
+        let pct = |x: usize| 100.0 * x as f64 / good.max(1) as f64;
+        let (c, t) = (&r.conditioning, &r.tracked);
         println!(
-            "{n:>5} {:>15} {:>9} {:>8} {:>7} {:>13} {:>6} ({:>4.1}%) {:>9} {:>14.2e} {:>8} {:>10.2e}",
+            "{n:>5} {:>15} {:>9} {:>8} {:>7} | {:>7} {:>7} ({:>5.1}%) {:>7} {:>10.2e} {:>9.2e} | {:>7} {:>7} ({:>5.1}%) {:>7} {:>10.2e} {:>9.2e} {:>7}",
             format!("{kind:?}"),
             r.branches,
             r.unjudged,
             r.bad,
-            r.false_accepts,
-            r.false_rejects,
-            100.0 * r.false_rejects as f64 / good.max(1) as f64,
-            r.valid,
-            r.worst_accepted,
-            r.underestimates,
-            r.worst_ratio
+            c.false_accepts,
+            c.false_rejects,
+            pct(c.false_rejects),
+            c.valid,
+            c.worst_accepted,
+            c.worst_ratio,
+            t.false_accepts,
+            t.false_rejects,
+            pct(t.false_rejects),
+            t.valid,
+            t.worst_accepted,
+            t.worst_ratio,
+            r.tracked_small_under
         );
     }
     rows.into_iter().map(|(_, _, r)| r).collect()
@@ -347,14 +389,56 @@ fn cases_from_env(default: usize) -> usize {
 #[test]
 fn no_false_accept_at_orders_0_to_10() {
     let rows = run(cases_from_env(CI_CASES));
-    let accepts: usize = rows.iter().map(|r| r.false_accepts).sum();
-    assert_eq!(accepts, 0, "branches reported valid but not accurate");
+    assert_sound(&rows);
     // The sweep must exercise both outcomes at every order, or it proves nothing.
     for (n, r) in rows.chunks(3).enumerate() {
-        assert!(r[0].valid > 0, "order {n}: no valid random branch at all");
+        assert!(
+            r[0].conditioning.valid > 0 && r[0].tracked.valid > 0,
+            "order {n}: no valid random branch at all"
+        );
         let rejected: usize = r.iter().map(|r| r.bad + r.unjudged).sum();
         assert!(rejected > 0, "order {n}: no inaccurate branch at all");
     }
+}
+
+/// No false accept by either rule, and the running bound a bound wherever it is small.
+fn assert_sound(rows: &[Row]) {
+    let accepts: usize = rows
+        .iter()
+        .map(|r| r.conditioning.false_accepts + r.tracked.false_accepts)
+        .sum();
+    assert_eq!(accepts, 0, "branches reported valid but not accurate");
+    let under: usize = rows.iter().map(|r| r.tracked_small_under).sum();
+    assert_eq!(
+        under, 0,
+        "running error bounds below 1e-6 under the actual error"
+    );
+}
+
+/// The running bound is the sharper rule: on random targets it rejects no more accurate
+/// branches than the conditioning rule at any order, and over orders 1-10 together at
+/// most 65 % as many (the 10^5 sweep: about 50 %, README).
+#[test]
+fn running_bound_rejects_fewer() {
+    let rows = run(cases_from_env(CI_CASES));
+    let (mut t_sum, mut c_sum) = (0, 0);
+    for (n, r) in rows.chunks(3).enumerate() {
+        let (c, t) = (&r[0].conditioning, &r[0].tracked);
+        assert!(
+            t.false_rejects <= c.false_rejects,
+            "order {n}: running bound rejects {} accurate branches, the conditioning rule {}",
+            t.false_rejects,
+            c.false_rejects
+        );
+        if n >= 1 {
+            t_sum += t.false_rejects;
+            c_sum += c.false_rejects;
+        }
+    }
+    assert!(
+        100 * t_sum <= 65 * c_sum,
+        "orders 1-10: running bound rejects {t_sum} accurate branches, the conditioning rule {c_sum}"
+    );
 }
 
 /// The full sweep for the table (`scripts/status_sweep`, release, 10^5 cases per order).
@@ -362,8 +446,7 @@ fn no_false_accept_at_orders_0_to_10() {
 #[ignore]
 fn full_sweep() {
     let rows = run(cases_from_env(33_334));
-    let accepts: usize = rows.iter().map(|r| r.false_accepts).sum();
-    assert_eq!(accepts, 0, "branches reported valid but not accurate");
+    assert_sound(&rows);
 }
 
 #[test]
@@ -419,7 +502,8 @@ fn double_double_functions_are_accurate() {
 }
 
 /// The safe API carries the raw estimate, and the status follows it: a valid branch's
-/// estimate is within `VALID_TOL`, and a branch over it loses REGULAR or NONDEGENERATE.
+/// estimate is within `VALID_TOL`, and a branch over it loses REGULAR or NONDEGENERATE;
+/// for both rules (`inverse`, `inverse_tracked`).
 #[test]
 fn error_estimate_drives_the_status() {
     let mut rng = Rng::new(0xe57);
@@ -428,22 +512,27 @@ fn error_estimate_drives_the_status() {
         let kind = [Kind::Random, Kind::NearSingular, Kind::NearDegenerate][i % 3];
         let (chain, joints) = case::<5>(&mut rng, kind);
         let target = chain.forward(&joints);
-        let raw = chain.inverse_raw(target.tensor());
-        let sol = chain.inverse(&target);
-        for (b, branch) in sol.branches.iter().enumerate() {
-            assert_eq!(branch.error_estimate.to_bits(), raw.error[b].to_bits());
-            assert_eq!(branch.status.0, raw.status_bits()[b]);
-            if branch.status.is_valid() {
-                valid += 1;
-                assert!(branch.error_estimate <= VALID_TOL, "{branch:?}");
-            }
-            if branch.error_estimate.is_nan() || branch.error_estimate > VALID_TOL {
-                over += 1;
-                assert!(
-                    !branch.status.contains(Status::REGULAR)
-                        || !branch.status.contains(Status::NONDEGENERATE),
-                    "{branch:?}"
-                );
+        let plain = (chain.inverse_raw(target.tensor()), chain.inverse(&target));
+        let tracked = (
+            chain.inverse_tracked_raw(target.tensor()),
+            chain.inverse_tracked(&target),
+        );
+        for (raw, sol) in [plain, tracked] {
+            for (b, branch) in sol.branches.iter().enumerate() {
+                assert_eq!(branch.error_estimate.to_bits(), raw.error[b].to_bits());
+                assert_eq!(branch.status.0, raw.status_bits()[b]);
+                if branch.status.is_valid() {
+                    valid += 1;
+                    assert!(branch.error_estimate <= VALID_TOL, "{branch:?}");
+                }
+                if branch.error_estimate.is_nan() || branch.error_estimate > VALID_TOL {
+                    over += 1;
+                    assert!(
+                        !branch.status.contains(Status::REGULAR)
+                            || !branch.status.contains(Status::NONDEGENERATE),
+                        "{branch:?}"
+                    );
+                }
             }
         }
     }
