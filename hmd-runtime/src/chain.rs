@@ -39,6 +39,11 @@ pub fn valid_tol(eps: f64) -> f64 {
 pub const ERROR_GAIN_ANGLE: f64 = 48.0;
 /// Gain of the translation-coefficient error bound (3 times the largest ratio seen, 196).
 pub const ERROR_GAIN_TRANSLATION: f64 = 600.0;
+/// Extra factor of both gains at orders 8 to 10: when the 10^5 sweep judged more targets
+/// (its reference's accuracy also read from the running bound), an order-10 branch was
+/// off by 1.68 times the bound with the gains above (orders 9 and 8: up to 0.96 and 0.44
+/// times), so the factor restores the 3x margin there; lower orders keep their fit.
+pub const ERROR_GAIN_HIGH_ORDER: f64 = 5.0;
 
 /// A spatial chain of three cylindrical (screw) joints given by constant lines in the
 /// base frame at the zero configuration; the kinematic map is the product of screw
@@ -389,7 +394,8 @@ impl<T: Real> Chain3C<T> {
             }
             growth[k] = pk;
         }
-        let eps_g = T::from_f64(T::epsilon()) / g;
+        let high_order = if K >= 9 { ERROR_GAIN_HIGH_ORDER } else { 1.0 };
+        let eps_g = T::from_f64(T::epsilon() * high_order) / g;
         let estimate = |j: &[Hmd<T, K>; 3]| {
             // p = 1 / m1^(k+1): the angle bound at k is gain P_k p, the translation's
             // gain P_k p / m1.

@@ -222,8 +222,11 @@ fn outcomes<const K: usize>(
             }
         }
         // The reference loses accuracy like the f64 solution, scaled by the ratio of the
-        // unit roundoffs (2^-104 / 2^-52): its own estimate, rescaled, must be tiny.
-        let ref_estimate = reference.error[b].to_f64() * f64::EPSILON;
+        // unit roundoffs (2^-104 / 2^-52): its own conditioning estimate, rescaled, or the
+        // f64 running bound rescaled (the same operations on the same inputs: the same
+        // first-order error coefficients), must be tiny.
+        let ref_estimate =
+            (reference.error[b].to_f64() * f64::EPSILON).min(tracked.error[b] * f64::EPSILON);
         Outcome {
             valid: Status(bits[b]).is_valid(),
             estimate: raw.error[b],

@@ -403,3 +403,39 @@ fn emit_rust_and_stats_for_an_opw_robot() {
         "{err}"
     );
 }
+
+#[test]
+fn emit_c_tracked_adds_the_running_bound_kernel() {
+    let args = [
+        "emit-c",
+        "--robot",
+        "examples/paper_arm.toml",
+        "--order",
+        "1",
+    ];
+    let (code, plain, err) = hmd(&args);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        !plain.contains("paper_arm_ik_tracked("),
+        "not emitted by default"
+    );
+    let (code, h, err) = hmd(&[&args[..], &["--tracked"]].concat());
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        h.contains("paper_arm_ik_tracked("),
+        "{}",
+        &h[..h.len().min(2000)]
+    );
+    assert!(h.contains("PAPER_ARM_ERROR_LEN"));
+    // An OPW arm has no running-bound kernel: a usage error that names the flag.
+    let (code, _, err) = hmd(&[
+        "emit-c",
+        "--robot",
+        "examples/kuka_kr6_r700_sixx.toml",
+        "--order",
+        "1",
+        "--tracked",
+    ]);
+    assert_eq!(code, 64, "{err}");
+    assert!(err.contains("--tracked") && err.contains("OPW"), "{err}");
+}

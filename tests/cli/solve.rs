@@ -37,6 +37,16 @@ fn solve_paper_target_matches_fig2_and_fk() {
         // Forward kinematics of the printed output, recomputed here.
         let r = residual(&chain.forward_tensor(&got), &target);
         assert!(r < 1e-11, "branch {b}: FK residual {r}");
+        // The estimate is the running error bound (the sharper rule), recomputed here;
+        // the conditioning estimate of the same target is larger.
+        let tracked = chain.inverse_tracked_raw(&target).error[b];
+        let conditioning = chain.inverse_raw(&target).error[b];
+        let e = br["error_estimate"].as_f64().unwrap();
+        assert!(
+            (e - tracked).abs() <= 1e-12 * tracked,
+            "branch {b}: {e:e} vs {tracked:e}"
+        );
+        assert!(e < conditioning, "branch {b}: {e:e} vs {conditioning:e}");
     }
 }
 
