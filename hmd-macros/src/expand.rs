@@ -5,7 +5,7 @@ use crate::errors::Errors;
 use crate::interp::{scalar_count, Interp, Value};
 use crate::parse::{self, AxesKind, KernelSig, Ty};
 use hmd_codegen::abi::{KernelKind, Signature};
-use hmd_codegen::{Axes, KernelSpec, ScalarType, Sym, Tracer, WithOrder};
+use hmd_codegen::{Axes, EmitOptions, KernelSpec, ScalarType, Sym, Tracer, WithOrder};
 use proc_macro2::{Literal, Span, TokenStream};
 use quote::{format_ident, quote};
 
@@ -86,7 +86,10 @@ pub fn chain3c(attr: TokenStream, item: TokenStream) -> TokenStream {
         axes,
         scalar: attr.scalar,
     };
-    let kernels = match hmd_codegen::rust_kernels_no_std(&spec) {
+    let options = EmitOptions {
+        tracked: attr.tracked,
+    };
+    let kernels = match hmd_codegen::rust_kernels_no_std_with(&spec, &options) {
         Ok(k) => k,
         Err(e) => {
             let e = syn::Error::new(Span::call_site(), format!("hmd codegen failed: {e}"))
@@ -94,12 +97,17 @@ pub fn chain3c(attr: TokenStream, item: TokenStream) -> TokenStream {
             return quote!(#item #e);
         }
     };
-    let body = chain_impl(&item.ident, &spec, &kernels);
+    let body = chain_impl(&item.ident, &spec, &options, &kernels);
     quote!(#item #body)
 }
 
 /// The `impl` block and hidden kernel module of a chain.
-fn chain_impl(name: &syn::Ident, spec: &KernelSpec, kernels: &TokenStream) -> TokenStream {
+fn chain_impl(
+    name: &syn::Ident,
+    spec: &KernelSpec,
+    options: &EmitOptions,
+    kernels: &TokenStream,
+) -> TokenStream {
     let k = spec.k();
     let f32 = spec.scalar == ScalarType::F32;
     // The scalar of every float buffer and runtime type (`scalar = f32` in the attribute).
@@ -124,7 +132,12 @@ fn chain_impl(name: &syn::Ident, spec: &KernelSpec, kernels: &TokenStream) -> To
     let module = format_ident!("__hmd_chain3c_{}", name);
     let rt = quote!(::hmd_runtime);
     // Batch wrappers, printed from the same ABI descriptions.
-    let batch = batch_wrappers(&[&ik_sig, &fk_sig, &err_sig], &module);
+    let tracked_sig = KernelKind::IkTracked.signature_for(k, &spec.axes, spec.scalar);
+    let mut batched = vec![&ik_sig, &fk_sig, &err_sig];
+    if options.tracked {
+        batched.push(&tracked_sig);
+    }
+    let batch = batch_wrappers(&batched, &module);
     let hmd = quote!(#rt::Hmd<#s, #kk>);
     let tensor = quote!(#rt::DualTensor<#s, #kk>);
     let runtime = matches!(spec.axes, Axes::Runtime);
@@ -228,6 +241,62 @@ fn chain_impl(name: &syn::Ident, spec: &KernelSpec, kernels: &TokenStream) -> To
     let (ik_b0, ik_b1) = (&ik_joints[0..3], &ik_joints[3..6]);
     let target_out = format_ident!("target");
     let fk_result = build(&target_out, &Ty::Tensor, k, &mut 0);
+    let tracked_fns = if options.tracked {
+        let (params, args) = (tracked_sig.rust_params(), tracked_sig.rust_args());
+        let typed = if f32 {
+            quote!()
+        } else {
+            quote! {
+                /// Inverse kinematics on the runtime's types with the running error bound,
+                /// like `Chain3C::inverse_tracked`: both branches with the status decided on
+                /// the bound, the bound, and the forward-kinematics residual.
+                pub fn ik_tracked(#axes_param target: &#tensor) -> #rt::Solution<#kk> {
+                    let flat: [f64; #target_len] = [#(#target_reads),*];
+                    let mut joints = [0.0 as f64; #joints_len];
+                    let mut status = [0u32; #status_len];
+                    let mut error = [0.0 as f64; #error_len];
+                    Self::ik_tracked_flat(
+                        #axes_flat_arg &flat, &mut joints, &mut status, &mut error
+                    );
+                    let joints: [[#hmd; 3]; 2] = [[#(#ik_b0),*], [#(#ik_b1),*]];
+                    let fk0 = Self::fk(#axes_arg &joints[0]);
+                    let fk1 = Self::fk(#axes_arg &joints[1]);
+                    #rt::Solution {
+                        branches: [
+                            #rt::Branch {
+                                joints: joints[0],
+                                status: #rt::Status { 0: status[0] },
+                                fk_residual: #rt::residual(&fk0, target),
+                                error_estimate: error[0],
+                            },
+                            #rt::Branch {
+                                joints: joints[1],
+                                status: #rt::Status { 0: status[1] },
+                                fk_residual: #rt::residual(&fk1, target),
+                                error_estimate: error[1],
+                            },
+                        ],
+                    }
+                }
+            }
+        };
+        quote! {
+            /// The inverse with a running error bound (`tracked = true`;
+            /// `Chain3C::inverse_tracked_raw`): the joints of `ik_flat`, their status words
+            /// decided on the bound (fewer accurate branches rejected than by `ik_flat`'s
+            /// conditioning rule), and per branch the bound on the relative error of the
+            /// least accurate coefficient (at most 1e-9 on a valid branch). About 4.5 times
+            /// the operations of `ik_flat`.
+            #[inline]
+            pub fn ik_tracked_flat(#params) {
+                #module::ik_tracked_flat(#args)
+            }
+
+            #typed
+        }
+    } else {
+        quote!()
+    };
     let ik_fn = if f32 {
         // `Solution` and `Branch` are f64 types of the runtime: at f32 use `ik_raw` and
         // `ik_error_flat`.
@@ -320,6 +389,8 @@ fn chain_impl(name: &syn::Ident, spec: &KernelSpec, kernels: &TokenStream) -> To
             }
 
             #ik_fn
+
+            #tracked_fns
 
             /// Forward kinematics on the runtime's types: the tip's HMD tensor (Eq. 17).
             pub fn fk(#axes_param joints: &[#hmd; 3]) -> #tensor {

@@ -100,6 +100,12 @@ use proc_macro::TokenStream;
 ///   epsilon and `hmd_runtime::VALID_TOL_F32` (a valid branch is accurate to 1e-3
 ///   relative). `ik()` (its `Solution` is an `f64` type) is not generated: use `ik_raw`
 ///   and `ik_error_flat`.
+/// - `tracked = true` (default `false`): also generate `ik_tracked_flat(target, joints,
+///   status, error)`, its batch `ik_tracked_many`, and (f64) `ik_tracked(&DualTensor) ->
+///   Solution<K>`: the inverse with a running error bound (`Chain3C::inverse_tracked`),
+///   whose status rejects far fewer accurate branches than `ik`'s conditioning rule (the
+///   project README's "Honest status"), at about 4.5 times `ik_flat`'s operations and
+///   compile time.
 ///
 /// The kernels call `sqrt`, `sin`, `cos` and `atan2` through `hmd_runtime::Real`, so they
 /// build in a `#![no_std]` crate (examples/embedded-f32).

@@ -64,6 +64,8 @@ pub struct ChainAttr {
     pub axes: AxesKind,
     /// The kernels' floating-point type: `scalar = f64` (default) or `scalar = f32`.
     pub scalar: hmd_codegen::ScalarType,
+    /// `tracked = true`: also emit `ik_tracked_flat` (the running error bound).
+    pub tracked: bool,
 }
 
 /// The parsed `#[kernel(...)]` attribute.
@@ -336,10 +338,31 @@ pub fn chain_attr(tokens: TokenStream, errors: &mut Errors) -> Option<ChainAttr>
     let mut joint_spans = Vec::new();
     let mut axes_invalid = false;
     let mut scalar: Option<hmd_codegen::ScalarType> = None;
+    let mut tracked: Option<bool> = None;
     for item in &items {
         let Some(k) = key(item, errors) else { continue };
         match k.as_str() {
             "order" => order_key.take(item, errors),
+            "tracked" => {
+                if tracked.is_some() {
+                    errors.spanned(item.path(), "duplicate key `tracked`");
+                    continue;
+                }
+                let Some(e) = value(item, errors, "tracked = true") else {
+                    continue;
+                };
+                match ungroup(e) {
+                    Expr::Lit(syn::ExprLit {
+                        lit: syn::Lit::Bool(b),
+                        ..
+                    }) => tracked = Some(b.value),
+                    _ => errors.spanned(
+                        e,
+                        "expected `tracked = true` (also emit `ik_tracked_flat`, the inverse \
+                         with a running error bound) or `tracked = false` (the default)",
+                    ),
+                }
+            }
             "scalar" => {
                 if scalar.is_some() {
                     errors.spanned(item.path(), "duplicate key `scalar`");
@@ -392,7 +415,10 @@ pub fn chain_attr(tokens: TokenStream, errors: &mut Errors) -> Option<ChainAttr>
             }
             _ => errors.spanned(
                 item.path(),
-                format!("unknown key `{k}`; expected `order`, `joint(...)`, `axes` or `scalar`"),
+                format!(
+                    "unknown key `{k}`; expected `order`, `joint(...)`, `axes`, `scalar` or \
+                     `tracked`"
+                ),
             ),
         }
     }
@@ -441,6 +467,7 @@ pub fn chain_attr(tokens: TokenStream, errors: &mut Errors) -> Option<ChainAttr>
         joints,
         axes: axes_kind,
         scalar: scalar.unwrap_or(hmd_codegen::ScalarType::F64),
+        tracked: tracked.unwrap_or(false),
     })
 }
 

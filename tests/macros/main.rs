@@ -8,3 +8,4 @@ mod kernels;
 mod opw;
 mod paper;
 mod straight_line;
+mod tracked;
