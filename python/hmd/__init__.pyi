@@ -95,6 +95,17 @@ class Chain3C:
         Returns (joints [..., 2, 3, 2, K], status [..., 2] uint32); branch 0 is the
         paper's primary solution; valid(status) masks the valid branches.
         """
+    def ik_with_error(
+        self,
+        targets: _ArrayLike,
+        order: Optional[int] = None,
+        check: bool = True,
+        tracked: bool = False,
+    ) -> Tuple[_F64Array, _U32Array, _F64Array]:
+        """ik with each branch's error estimate: (joints, status, error [..., 2]), the
+        estimated relative error of the branch's least accurate coefficient (<= 1e-9 on a
+        valid branch). tracked=True decides status and estimate by the running error
+        bound: far fewer accurate branches rejected, about 4.5 times the work."""
     def conditioning(self, targets: _ArrayLike) -> _F64Array:
         """[..., 2]: d / sqrt(a^2 + b^2) (0 at singular targets) and |u1 x R u3| (0 at
         degenerate targets), from each target's pose; NaN for non-finite targets."""
@@ -167,6 +178,12 @@ class OpwArm:
         Returns (joints [..., 8, 6, 2, K] with du = 0, status [..., 8] uint32); slot =
         4 * shoulder + 2 * elbow + wrist (0 front / elbow up / no flip).
         """
+    def ik_with_error(
+        self, targets: _ArrayLike, order: Optional[int] = None, check: bool = True
+    ) -> Tuple[_F64Array, _U32Array, _F64Array]:
+        """ik with each slot's error estimate: (joints, status, error [..., 8]), the
+        estimated relative error of the slot's least accurate coefficient (<= 1e-9 on a
+        valid slot, inf where unreachable or not finite)."""
     def fk(self, joints: _ArrayLike) -> _F64Array:
         """Forward kinematics: joints [..., 6, 2, K] to the target [..., 3, 3, 2, K]."""
     def conditioning(self, targets: _ArrayLike) -> _F64Array:

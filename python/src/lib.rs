@@ -235,17 +235,28 @@ fn read_tensor<const K: usize>(flat: &[f64], kin: usize) -> DualTensor<f64, K> {
     t
 }
 
+/// How `ik_many` decides the status, and whether it writes the error estimates.
+#[derive(Clone, Copy)]
+struct IkMode {
+    /// The running error bound (`Chain3C::inverse_tracked_raw`) instead of the
+    /// conditioning estimate (`inverse_raw`).
+    tracked: bool,
+}
+
 /// Raw IK over a flat batch: targets with `kin >= K` coefficients per entry in, joints and
-/// status out. With `check`, each finite target must be a valid hyper-state (orthogonal,
-/// proper); a target with a non-finite coefficient goes to the kernel, whose FINITE bit
-/// reports it.
+/// status out, and the error estimates when `error` is not empty (2 per target). With
+/// `check`, each finite target must be a valid hyper-state (orthogonal, proper); a target
+/// with a non-finite coefficient goes to the kernel, whose FINITE bit reports it.
+#[allow(clippy::too_many_arguments)]
 fn ik_many<const K: usize>(
     chain: &Chain3C<f64>,
     targets: &[f64],
     kin: usize,
     check: bool,
+    mode: IkMode,
     joints: &mut [f64],
     status: &mut [u32],
+    error: &mut [f64],
 ) -> Result<(), (usize, TargetError)> {
     let tin = 18 * kin;
     let jout = 12 * K;
@@ -259,13 +270,20 @@ fn ik_many<const K: usize>(
         if check && t.iter().all(|x| x.is_finite()) {
             HyperState::from_tensor(tensor).map_err(|e| (i, e))?;
         }
-        let raw = chain.inverse_raw::<K>(&tensor);
+        let raw = if mode.tracked {
+            chain.inverse_tracked_raw::<K>(&tensor)
+        } else {
+            chain.inverse_raw::<K>(&tensor)
+        };
         for (b, branch) in raw.joints.iter().enumerate() {
             for (q, joint) in branch.iter().enumerate() {
                 write_hmd(joint, &mut j[(b * 3 + q) * 2 * K..]);
             }
         }
         s.copy_from_slice(&raw.status_bits());
+        if !error.is_empty() {
+            error[2 * i..2 * i + 2].copy_from_slice(&raw.error);
+        }
     }
     Ok(())
 }
@@ -508,41 +526,32 @@ impl PyChain {
         order: Option<i64>,
         check: bool,
     ) -> PyResult<Bound<'py, PyTuple>> {
-        let arr = f64_array(targets, "targets")?;
-        let (batch, kin, k) = target_order(&arr, order)?;
-        let n: usize = batch.iter().product();
-        let ro = readonly(&arr)?;
-        let data = c_order_data(&ro);
-        let chain = self.inner;
-        let mut joints = vec![0.0; n * 12 * k];
-        let mut status = vec![0u32; n * 2];
-        let res = chunked(py, n, |r| {
-            with_k!(
-                k,
-                ik_many(
-                    &chain,
-                    &data[r.start * 18 * kin..r.end * 18 * kin],
-                    kin,
-                    check,
-                    &mut joints[r.start * 12 * k..r.end * 12 * k],
-                    &mut status[r.start * 2..r.end * 2],
-                )
-            )
-            .map_err(|(i, e)| (r.start + i, e))
-        })?;
-        if let Err((i, e)) = res {
-            return Err(value_error(format!(
-                "{}: {e} (pass check=False to solve unvalidated targets)",
-                batch_index("targets", &batch, i)
-            )));
-        }
-        let mut jshape = batch.clone();
-        jshape.extend_from_slice(&[2, 3, 2, k]);
-        let mut sshape = batch;
-        sshape.push(2);
-        let joints = PyArray1::from_vec(py, joints).reshape(jshape)?;
-        let status = PyArray1::from_vec(py, status).reshape(sshape)?;
-        PyTuple::new(py, [joints.into_any(), status.into_any()])
+        self.ik_impl(py, targets, order, check, IkMode { tracked: false }, false)
+    }
+
+    /// Inverse kinematics with each branch's error estimate.
+    ///
+    /// targets, order, check: as for ik.
+    /// tracked: decide the status and the estimate by the running error bound (a
+    ///     first-order bound on every coefficient's rounding error, carried through the
+    ///     whole computation: far fewer accurate branches rejected than by the default
+    ///     conditioning rule, at about 4.5 times the work); False (the default) gives
+    ///     ik's status.
+    ///
+    /// Returns (joints, status, error): joints and status as for ik; error float64
+    /// [..., 2], per branch the estimated relative error of its least accurate
+    /// coefficient, |x - x_exact| / max(1, |x|) (at most 1e-9 on a valid branch; inf or
+    /// NaN where the branch is singular).
+    #[pyo3(signature = (targets, order = None, check = true, tracked = false))]
+    fn ik_with_error<'py>(
+        &self,
+        py: Python<'py>,
+        targets: &Bound<'py, PyAny>,
+        order: Option<i64>,
+        check: bool,
+        tracked: bool,
+    ) -> PyResult<Bound<'py, PyTuple>> {
+        self.ik_impl(py, targets, order, check, IkMode { tracked }, true)
     }
 
     /// How well conditioned the inverse is at each target, from its pose (real parts).
@@ -845,6 +854,114 @@ fn load_robot<'py>(py: Python<'py>, path: std::path::PathBuf) -> PyResult<Bound<
     }
 }
 
+/// The output layout of one robot kind's IK: `branches` slots of `joints` joints each.
+#[derive(Clone, Copy)]
+pub(crate) struct IkLayout {
+    pub(crate) branches: usize,
+    pub(crate) joints: usize,
+}
+
+/// One IK batch kernel: (targets, K of the input, K solved, check, joints, status,
+/// error) over a range of targets; `error` is empty when no estimate is wanted.
+pub(crate) type IkBatch<'a> = dyn Fn(
+        &[f64],
+        usize,
+        usize,
+        bool,
+        &mut [f64],
+        &mut [u32],
+        &mut [f64],
+    ) -> Result<(), (usize, TargetError)>
+    + Sync
+    + 'a;
+
+/// `ik` and `ik_with_error` of every robot kind: reads and checks the targets, runs
+/// `solve` in chunks without the GIL and returns (joints, status) or, `with_error`,
+/// (joints, status, error).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn ik_arrays<'py>(
+    py: Python<'py>,
+    targets: &Bound<'py, PyAny>,
+    order: Option<i64>,
+    check: bool,
+    layout: IkLayout,
+    with_error: bool,
+    solve: &IkBatch<'_>,
+) -> PyResult<Bound<'py, PyTuple>> {
+    let arr = f64_array(targets, "targets")?;
+    let (batch, kin, k) = target_order(&arr, order)?;
+    let n: usize = batch.iter().product();
+    let ro = readonly(&arr)?;
+    let data = c_order_data(&ro);
+    let (b, jo) = (layout.branches, layout.branches * layout.joints * 2 * k);
+    let mut joints = vec![0.0; n * jo];
+    let mut status = vec![0u32; n * b];
+    let mut error = vec![0.0; if with_error { n * b } else { 0 }];
+    let res = chunked(py, n, |r| {
+        let e: &mut [f64] = if with_error {
+            &mut error[r.start * b..r.end * b]
+        } else {
+            &mut []
+        };
+        solve(
+            &data[r.start * 18 * kin..r.end * 18 * kin],
+            kin,
+            k,
+            check,
+            &mut joints[r.start * jo..r.end * jo],
+            &mut status[r.start * b..r.end * b],
+            e,
+        )
+        .map_err(|(i, e)| (r.start + i, e))
+    })?;
+    if let Err((i, e)) = res {
+        return Err(value_error(format!(
+            "{}: {e} (pass check=False to solve unvalidated targets)",
+            batch_index("targets", &batch, i)
+        )));
+    }
+    let mut jshape = batch.clone();
+    jshape.extend_from_slice(&[b, layout.joints, 2, k]);
+    let mut sshape = batch;
+    sshape.push(b);
+    let joints = PyArray1::from_vec(py, joints).reshape(jshape)?;
+    let status = PyArray1::from_vec(py, status).reshape(sshape.clone())?;
+    if with_error {
+        let error = PyArray1::from_vec(py, error).reshape(sshape)?;
+        PyTuple::new(py, [joints.into_any(), status.into_any(), error.into_any()])
+    } else {
+        PyTuple::new(py, [joints.into_any(), status.into_any()])
+    }
+}
+
+impl PyChain {
+    /// `ik` and `ik_with_error`: (joints, status) or, `with_error`, (joints, status, error).
+    fn ik_impl<'py>(
+        &self,
+        py: Python<'py>,
+        targets: &Bound<'py, PyAny>,
+        order: Option<i64>,
+        check: bool,
+        mode: IkMode,
+        with_error: bool,
+    ) -> PyResult<Bound<'py, PyTuple>> {
+        let chain = self.inner;
+        let layout = IkLayout {
+            branches: 2,
+            joints: 3,
+        };
+        ik_arrays(
+            py,
+            targets,
+            order,
+            check,
+            layout,
+            with_error,
+            &|t, kin, k, check, j, s, e| with_k!(k, ik_many(&chain, t, kin, check, mode, j, s, e)),
+        )
+    }
+}
+
 /// Benchmark helper: seconds per target of the IK loop inside Rust (the loop `ik` runs,
 /// without the binding's conversions), best of `repeats` runs over `targets`.
 #[pyfunction]
@@ -875,7 +992,16 @@ fn _ik_loop_seconds(
             let t0 = Instant::now();
             let _ = with_k!(
                 k,
-                ik_many(&chain, &data, k, check, &mut joints, &mut status)
+                ik_many(
+                    &chain,
+                    &data,
+                    k,
+                    check,
+                    IkMode { tracked: false },
+                    &mut joints,
+                    &mut status,
+                    &mut []
+                )
             );
             best = best.min(t0.elapsed().as_secs_f64());
         }

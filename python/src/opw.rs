@@ -7,14 +7,14 @@
 
 use core::f64::consts::PI;
 
-use hmd_runtime::{DualTensor, Hmd, HyperState, OpwArm, OpwParameters, TargetError};
+use hmd_runtime::{DualTensor, Hmd, HyperState, OpwArm, OpwParameters, Status, TargetError};
 use numpy::{PyArray1, PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 
 use crate::{
-    batch_index, c_order_data, check_k, chunked, f64_array, read_hmd, read_tensor, readonly,
-    shape_str, split_shape, target_order, value_error, write_hmd, PyLine,
+    batch_index, c_order_data, check_k, chunked, f64_array, ik_arrays, read_hmd, read_tensor,
+    readonly, shape_str, split_shape, target_order, value_error, write_hmd, IkLayout, PyLine,
 };
 
 /// Six real numbers from an array-like of shape (6,).
@@ -88,6 +88,7 @@ fn ik_many<const K: usize>(
     check: bool,
     joints: &mut [f64],
     status: &mut [u32],
+    error: &mut [f64],
 ) -> Result<(), (usize, TargetError)> {
     let tin = 18 * kin;
     for (i, (j, s)) in joints
@@ -106,7 +107,12 @@ fn ik_many<const K: usize>(
                 write_hmd(joint, &mut j[(b * 6 + q) * 2 * K..]);
             }
         }
-        s.copy_from_slice(&raw.status_bits());
+        let bits = raw.status_bits();
+        s.copy_from_slice(&bits);
+        if !error.is_empty() {
+            let e = arm.error_estimates(&tensor, &bits.map(Status));
+            error[8 * i..8 * i + 8].copy_from_slice(&e);
+        }
     }
     Ok(())
 }
@@ -295,41 +301,26 @@ impl PyOpwArm {
         order: Option<i64>,
         check: bool,
     ) -> PyResult<Bound<'py, PyTuple>> {
-        let arr = f64_array(targets, "targets")?;
-        let (batch, kin, k) = target_order(&arr, order)?;
-        let n: usize = batch.iter().product();
-        let ro = readonly(&arr)?;
-        let data = c_order_data(&ro);
-        let arm = self.inner;
-        let mut joints = vec![0.0; n * 96 * k];
-        let mut status = vec![0u32; n * 8];
-        let res = chunked(py, n, |r| {
-            with_k!(
-                k,
-                ik_many(
-                    &arm,
-                    &data[r.start * 18 * kin..r.end * 18 * kin],
-                    kin,
-                    check,
-                    &mut joints[r.start * 96 * k..r.end * 96 * k],
-                    &mut status[r.start * 8..r.end * 8],
-                )
-            )
-            .map_err(|(i, e)| (r.start + i, e))
-        })?;
-        if let Err((i, e)) = res {
-            return Err(value_error(format!(
-                "{}: {e} (pass check=False to solve unvalidated targets)",
-                batch_index("targets", &batch, i)
-            )));
-        }
-        let mut jshape = batch.clone();
-        jshape.extend_from_slice(&[8, 6, 2, k]);
-        let mut sshape = batch;
-        sshape.push(8);
-        let joints = PyArray1::from_vec(py, joints).reshape(jshape)?;
-        let status = PyArray1::from_vec(py, status).reshape(sshape)?;
-        PyTuple::new(py, [joints.into_any(), status.into_any()])
+        self.ik_impl(py, targets, order, check, false)
+    }
+
+    /// Inverse kinematics with each branch's error estimate.
+    ///
+    /// targets, order, check: as for ik.
+    ///
+    /// Returns (joints, status, error): joints and status as for ik; error float64
+    /// [..., 8], per slot the estimated relative error of its least accurate coefficient
+    /// (OPW_ERROR_GAIN eps / m^(n+1) from the conditioning m of the slot; at most 1e-9 on a
+    /// valid slot, inf where unreachable or not finite).
+    #[pyo3(signature = (targets, order = None, check = true))]
+    fn ik_with_error<'py>(
+        &self,
+        py: Python<'py>,
+        targets: &Bound<'py, PyAny>,
+        order: Option<i64>,
+        check: bool,
+    ) -> PyResult<Bound<'py, PyTuple>> {
+        self.ik_impl(py, targets, order, check, true)
     }
 
     /// Forward kinematics on the hyper-state: the flange's target for joint values.
@@ -449,4 +440,31 @@ pub(crate) fn _opw_arm_from_state(
     Ok(PyOpwArm {
         inner: OpwArm::new_unchecked(params, kept, *checked.sign_corrections()),
     })
+}
+
+impl PyOpwArm {
+    /// `ik` and `ik_with_error`: (joints, status) or, `with_error`, (joints, status, error).
+    fn ik_impl<'py>(
+        &self,
+        py: Python<'py>,
+        targets: &Bound<'py, PyAny>,
+        order: Option<i64>,
+        check: bool,
+        with_error: bool,
+    ) -> PyResult<Bound<'py, PyTuple>> {
+        let arm = self.inner;
+        let layout = IkLayout {
+            branches: 8,
+            joints: 6,
+        };
+        ik_arrays(
+            py,
+            targets,
+            order,
+            check,
+            layout,
+            with_error,
+            &|t, kin, k, check, j, s, e| with_k!(k, ik_many(&arm, t, kin, check, j, s, e)),
+        )
+    }
 }
