@@ -3,8 +3,8 @@
 use crate::output::{print, write_atomic, CliResult, UsageError};
 use hmd::files::RobotFile;
 use hmd_codegen::{
-    c_header_with, op_count_table_for, op_counts, rust_source, Axes, CodegenError, EmitOptions,
-    KernelSpec, ScalarType,
+    c_header_with, op_count_table_for, op_counts, rust_source_with, Axes, CodegenError,
+    EmitOptions, KernelSpec, ScalarType,
 };
 use std::path::Path;
 
@@ -147,10 +147,16 @@ pub fn emit_c(
 }
 
 /// `hmd emit-rust`; `axes` is (`--runtime-axes`, `--scalar`).
-pub fn emit_rust(robot: &Path, order: usize, axes: (bool, &str), out: Option<&Path>) -> CliResult {
+pub fn emit_rust(
+    robot: &Path,
+    order: usize,
+    axes: (bool, &str),
+    options: &EmitOptions,
+    out: Option<&Path>,
+) -> CliResult {
     let input = robot;
     let robot = RobotFile::from_file(robot)?;
-    let source = rust_source(&spec_for(&robot, order, axes.0, scalar(axes.1)?)?)?;
+    let source = rust_source_with(&spec_for(&robot, order, axes.0, scalar(axes.1)?)?, options)?;
     write_or_print(&source, out, input)
 }
 

@@ -193,6 +193,10 @@ status: &mut [u32; 8]) and fk_flat(joints: &[f64; 6K], target: &mut [f64; 18K]).
         /// Floating-point type of the kernels: `f64`, or `f32` (single precision).
         #[arg(long, default_value = "f64", value_parser = ["f64", "f32"])]
         scalar: String,
+        /// Leave out the batch kernels' SIMD lanes (`ik_many` and the others then loop over
+        /// the single call): about half the compile time of the emitted file.
+        #[arg(long)]
+        no_lanes: bool,
         /// Output file (default: stdout).
         #[arg(long, value_name = "FILE.rs")]
         out: Option<PathBuf>,
@@ -340,7 +344,10 @@ fn main() -> ExitCode {
             order as usize,
             prefix.as_deref(),
             (runtime_axes, &scalar),
-            &EmitOptions { tracked },
+            &EmitOptions {
+                tracked,
+                ..EmitOptions::default()
+            },
             out.as_deref(),
         ),
         Command::EmitRust {
@@ -348,11 +355,16 @@ fn main() -> ExitCode {
             order,
             runtime_axes,
             scalar,
+            no_lanes,
             out,
         } => emit::emit_rust(
             &robot,
             order as usize,
             (runtime_axes, &scalar),
+            &EmitOptions {
+                lanes: !no_lanes,
+                ..EmitOptions::default()
+            },
             out.as_deref(),
         ),
         Command::Stats { robot, order } => emit::stats(&robot, order.map(|n| n as usize)),

@@ -253,10 +253,13 @@ fn batch_kernels_do_not_allocate() {
     assert_eq!(n, 0, "chain3c ik_many");
     let (mut one, mut s) = ([0.0; 48], [0u32; 2]);
     paper::O3::ik_flat(&flat[N - 1], &mut one, &mut s);
-    assert_eq!(
-        (one, s),
-        (joints[N - 1], status[N - 1]),
-        "ik_many item = ik_flat"
+    // On SIMD lanes: equal to the single call to rounding.
+    hmd_test_kit::assert_batch_item(
+        (&one, &s),
+        (&joints[N - 1], &status[N - 1]),
+        15,
+        1e-10,
+        "ik_many item = ik_flat",
     );
     let mut out = vec![[0.0; 72]; N];
     let n = allocations(10, || paper::O3::fk_many(&jflat, &mut out).unwrap());

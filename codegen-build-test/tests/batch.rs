@@ -1,9 +1,14 @@
 //! The batch entry points of the generated kernels: Rust `ik_many` / `fk_many` /
 //! `ik_error_many` (and `_par`) of every generated module, and the C `P_ik_many` /
-//! `P_fk_many` through the bindings. Every batch item is bit-identical to the single
-//! call (the same code; the C headers here are compiled as ISO C99, no contraction) for
-//! n = 0, 1, 7, 8, 9 (around the lane counts 2, 4, 8) and 1000; mismatched lengths are
-//! errors naming the buffer; the sequential batches allocate nothing (counting allocator).
+//! `P_fk_many` through the bindings, for n = 0, 1, 7, 8, 9 (around the lane counts 2, 4,
+//! 8) and 1000. Both run on SIMD lanes with their own vector `sin`, `cos` and `atan2`
+//! (within 2 ulps of the C library's), so a batch item agrees with the single call to
+//! rounding: status words identical, the coefficients of valid branches within 1e-10
+//! relative (`max(1, |x|)`), the FK within 1e-13, the error estimates within 1e-8 of
+//! themselves; the parallel variant equals the sequential one bit for bit, and each Rust
+//! lane width (8: AVX-512, 4: AVX2, where the CPU has them) is checked on its own.
+//! Mismatched lengths are errors naming the buffer; the sequential batches allocate
+//! nothing (counting allocator).
 
 use codegen_build_test::ffi;
 use hmd_runtime::BatchLengthError;
@@ -56,10 +61,11 @@ macro_rules! check_rust {
                     ([0.0; 18 * K], [0.0; 12 * K], [0u32; 2], [0.0; 2]);
                 check_rust!(@single $rt, g, axes, fj[i], one_t, one_j, t[i], one_s, one_e);
                 let what = format!("{} n = {n} item {i}", stringify!($m));
-                assert_eq!(bits(&one_t), bits(&t[i]), "fk {what}");
-                assert_eq!(bits(&one_j), bits(&j[i]), "ik {what}");
+                let m = stringify!($m);
+                assert_close(&one_t, &t[i], &[15, 15], 1e-13, &format!("{m} fk"), n, i);
                 assert_eq!(one_s, s[i], "status {what}");
-                assert_eq!(bits(&one_e), bits(&e[i]), "ik_error {what}");
+                assert_close(&one_j, &j[i], &one_s, 1e-10, &format!("{m} ik"), n, i);
+                assert_relative(&one_e, &e[i], &one_s, 1e-8, &format!("{m} ik_error"), n, i);
                 // The parallel variant (3 threads) computed the same.
                 assert_eq!(bits(&t2[i]), bits(&t[i]), "fk_many_par {what}");
                 assert_eq!(bits(&j2[i]), bits(&j[i]), "ik_many_par {what}");
@@ -126,6 +132,19 @@ macro_rules! check_rust {
         let e = $g::ik_many(&$a, &t4, &mut $j, &mut $s).unwrap_err();
         assert_eq!((e.buffer, e.found, e.expected), ("status", 5, 4));
     };
+}
+
+/// `|x - y| <= tol * |x|` for each value of a branch whose status is 15 (one value per
+/// branch: the error estimates).
+fn assert_relative(a: &[f64], b: &[f64], status: &[u32], tol: f64, what: &str, n: usize, i: usize) {
+    for ((x, y), s) in a.iter().zip(b).zip(status) {
+        if *s == 15 {
+            assert!(
+                (x - y).abs() <= tol * x.abs(),
+                "{what} n = {n} item {i}: {x:e} {y:e}"
+            );
+        }
+    }
 }
 
 #[test]
@@ -203,4 +222,80 @@ fn c_batches_equal_single_calls() {
         (e.buffer, e.found, e.leader, e.expected),
         ("status", 1, "targets", 2)
     );
+}
+
+/// Each Rust lane width on its own (the block functions the batch dispatches to, called
+/// on chunks of their width where the CPU has the instruction set), against the single
+/// call; and (in optimized builds, where the batch dispatches to them) the batch equals
+/// the widest block the CPU runs, bit for bit.
+macro_rules! check_widths {
+    ($($m:ident, $k:literal);* $(;)?) => {$({
+        use codegen_build_test::$m as g;
+        const K: usize = $k;
+        let mut rng = Rng::new(70 + K as u64);
+        let n = 203;
+        let fj: Vec<[f64; 6 * K]> = random(&mut rng, n);
+        let mut t = vec![[0.0; 18 * K]; n];
+        g::fk_many(&fj, &mut t).unwrap();
+        let (mut j, mut s) = (vec![[0.0; 12 * K]; n], vec![[0u32; 2]; n]);
+        g::ik_many(&t, &mut j, &mut s).unwrap();
+        let level = hmd_runtime::x86_level();
+        let mut widest = None;
+        for (width, need) in [(8usize, 4u8), (4, 3)] {
+            if level < need {
+                println!("{}: {width} lanes skipped (x86 level {level})", stringify!($m));
+                continue;
+            }
+            let (mut tw, mut jw, mut sw) =
+                (vec![[0.0; 18 * K]; n], vec![[0.0; 12 * K]; n], vec![[0u32; 2]; n]);
+            let calls = hmd_test_kit::allocations(|| {
+                for ((f, tc), (jc, sc)) in fj.chunks(width).zip(tw.chunks_mut(width)).zip(jw.chunks_mut(width).zip(sw.chunks_mut(width))) {
+                    // SAFETY: the CPU has the block's instruction set (x86_level above).
+                    unsafe {
+                        if width == 8 {
+                            g::__fk_block8(f, tc);
+                            g::__ik_block8(tc, jc, sc);
+                        } else {
+                            g::__fk_block4(f, tc);
+                            g::__ik_block4(tc, jc, sc);
+                        }
+                    }
+                }
+            });
+            assert_eq!(calls, 0, "the {width}-lane blocks allocate nothing");
+            for i in 0..n {
+                let (mut ot, mut oj, mut os) = ([0.0; 18 * K], [0.0; 12 * K], [0u32; 2]);
+                g::fk_flat(&fj[i], &mut ot);
+                g::ik_flat(&tw[i], &mut oj, &mut os);
+                let what = format!("{} {width} lanes", stringify!($m));
+                assert_close(&ot, &tw[i], &[15, 15], 1e-13, &format!("{what} fk"), n, i);
+                assert_eq!(os, sw[i], "{what} status item {i}");
+                assert_close(&oj, &jw[i], &os, 1e-10, &format!("{what} ik"), n, i);
+            }
+            // The batch calls the widest block the CPU runs, in optimized builds.
+            if widest.is_none() && !cfg!(debug_assertions) {
+                widest = Some(width);
+                for i in 0..n {
+                    assert_eq!(bits(&tw[i]), bits(&t[i]), "fk_many = the {width}-lane blocks");
+                    assert_eq!(bits(&jw[i]), bits(&j[i]), "ik_many = the {width}-lane blocks");
+                    assert_eq!(sw[i], s[i]);
+                }
+            }
+        }
+    })*};
+}
+
+#[cfg(target_arch = "x86_64")]
+#[test]
+fn each_rust_lane_width_equals_single_calls() {
+    // Unoptimized, every temporary of a lanes body is a vector on the stack (the batch
+    // calls the blocks only in optimized builds): a thread with room for them.
+    std::thread::Builder::new()
+        .stack_size(512 << 20)
+        .spawn(|| {
+            check_widths!(o0c, 1; o1c, 2; o3c, 4; o6c, 7);
+        })
+        .unwrap()
+        .join()
+        .unwrap();
 }

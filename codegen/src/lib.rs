@@ -189,6 +189,7 @@ mod c_lanes;
 pub mod ir;
 mod kernels;
 mod rust;
+mod rust_lanes;
 mod sym;
 mod writer;
 
@@ -539,13 +540,29 @@ pub fn c_header_with(
 /// What an emission holds beyond a spec's default kernels ([`KernelKind::for_axes`]).
 ///
 /// [`KernelKind::for_axes`]: abi::KernelKind::for_axes
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct EmitOptions {
     /// Also emit `ik_tracked` for a 3C chain (ignored for an OPW arm): the inverse with a
     /// running error bound, whose status rejects far fewer accurate branches than `ik`'s
     /// conditioning rule (README, "Honest status"), at about 4.5 times `ik`'s operations
     /// and compile time (hence not by default).
     pub tracked: bool,
+    /// Rust batch entry points (`ik_many`, ...) on SIMD lanes: on x86-64 the f64 kernels'
+    /// bodies are also emitted on 8 lanes (AVX-512) and 4 lanes (AVX2 + FMA) of
+    /// `hmd_runtime::lanes`, chosen at run time by `hmd_runtime::x86_level`; the batch is
+    /// the loop over the single call otherwise. On by default; off halves the Rust
+    /// compile time of the batch kernels. (The C header always has its lanes, switched
+    /// by `P_NO_LANES` when it is compiled.)
+    pub lanes: bool,
+}
+
+impl Default for EmitOptions {
+    fn default() -> Self {
+        EmitOptions {
+            tracked: false,
+            lanes: true,
+        }
+    }
 }
 
 impl EmitOptions {
@@ -609,7 +626,13 @@ pub fn rust_c_bindings(spec: &KernelSpec, prefix: &str) -> Result<String, Codege
 
 /// [`rust_kernels`] as formatted source with the banner (for `include!` or a file).
 pub fn rust_source(spec: &KernelSpec) -> Result<String, CodegenError> {
-    rust::source(spec)
+    rust::source(spec, &EmitOptions::default())
+}
+
+/// [`rust_source`] with `options` (the kernels [`EmitOptions::tracked`] adds, the batch
+/// lanes [`EmitOptions::lanes`] adds or leaves out).
+pub fn rust_source_with(spec: &KernelSpec, options: &EmitOptions) -> Result<String, CodegenError> {
+    rust::source(spec, options)
 }
 
 /// The banner lines (without comment markers) naming generator and inputs.

@@ -4,6 +4,7 @@ use crate::abi::{rust_scalar, KernelKind, Signature};
 use crate::c::{check_ident, check_params, counts_line};
 use crate::ir::{fill, rust_f32, Id, Node, Spelling};
 use crate::kernels::kernel;
+use crate::rust_lanes::{self, block_fn, has_rust_lanes, lanes_fn, RUST_WIDTHS};
 use crate::sym::{Kernel, Param, ScalarType, Store};
 use crate::{banner, CodegenError, KernelSpec, RobotKind};
 use proc_macro2::{Ident, Literal, Span, TokenStream};
@@ -21,7 +22,7 @@ fn tokens(text: &str) -> TokenStream {
 
 /// Exact round-trip Rust expression of a constant in `real` (for `F32`: rounded once
 /// from the double the graph folded, `f32`-suffixed).
-fn literal(x: f64, real: ScalarType) -> TokenStream {
+pub(crate) fn literal(x: f64, real: ScalarType) -> TokenStream {
     if real == ScalarType::F32 {
         let f = x as f32;
         return if f.is_nan() {
@@ -417,7 +418,15 @@ pub(crate) fn kernels_with(
         let sig = kind.signature_for(spec.k(), &spec.axes, spec.scalar);
         if sig.has_batch() {
             let single = ident(kind.rust_name());
-            out.extend(batch_tokens(&sig, kind.c_suffix(), quote!(#single)));
+            let lanes = options.lanes && has_rust_lanes(&k);
+            if lanes {
+                for width in RUST_WIDTHS {
+                    out.extend(lanes_fn(&k, &sig, kind.rust_name(), width));
+                    let body = format!("__{}_lanes{}", kind.rust_name(), width.0);
+                    out.extend(block_fn(&sig, kind.c_suffix(), &body, width));
+                }
+            }
+            out.extend(batch_tokens(&sig, kind.c_suffix(), quote!(#single), lanes));
         }
     }
     Ok(out)
@@ -426,7 +435,7 @@ pub(crate) fn kernels_with(
 /// `pub fn {base}_many(..)` and `pub fn {base}_many_par(threads, ..)` of a kind whose
 /// single call is `single`: the lengths checked, then a loop over the items (sequential:
 /// nothing allocated) or scoped threads over chunks.
-fn batch_tokens(sig: &Signature, base: &str, single: TokenStream) -> TokenStream {
+fn batch_tokens(sig: &Signature, base: &str, single: TokenStream, lanes: bool) -> TokenStream {
     let (many, par) = (
         ident(&format!("{base}_many")),
         ident(&format!("{base}_many_par")),
@@ -434,6 +443,11 @@ fn batch_tokens(sig: &Signature, base: &str, single: TokenStream) -> TokenStream
     let params = sig.rust_batch_params();
     let checks = sig.rust_batch_checks();
     let body = sig.rust_batch_loop(single);
+    let dispatch = if lanes {
+        rust_lanes::dispatch(sig, base)
+    } else {
+        TokenStream::new()
+    };
     let par_body = sig.rust_batch_par(quote!(#many));
     let lead = sig.batch_leader().batch_name();
     let doc = format!(
@@ -451,6 +465,7 @@ fn batch_tokens(sig: &Signature, base: &str, single: TokenStream) -> TokenStream
         #[doc = #doc]
         pub fn #many(#params) -> ::core::result::Result<(), ::hmd_runtime::BatchLengthError> {
             #checks
+            #dispatch
             #body
             Ok(())
         }
@@ -503,8 +518,11 @@ pub(crate) fn c_bindings(spec: &KernelSpec, prefix: &str) -> Result<String, Code
     Ok(s)
 }
 
-pub(crate) fn source(spec: &KernelSpec) -> Result<String, CodegenError> {
-    let tokens = kernels(spec)?;
+pub(crate) fn source(
+    spec: &KernelSpec,
+    options: &crate::EmitOptions,
+) -> Result<String, CodegenError> {
+    let tokens = kernels_with(spec, false, options)?;
     let file: syn::File = syn::parse2(tokens).map_err(|e| CodegenError::Rust(e.to_string()))?;
     let mut s = String::new();
     for l in banner(spec) {

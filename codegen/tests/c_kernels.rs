@@ -367,7 +367,10 @@ fn ik_tracked_header_matches_the_runtime() {
     let header = c_header_with(
         &spec(order, Axes::Constant(lines)),
         "k",
-        &EmitOptions { tracked: true },
+        &EmitOptions {
+            tracked: true,
+            ..EmitOptions::default()
+        },
     )
     .unwrap();
     assert!(

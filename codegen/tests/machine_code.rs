@@ -293,7 +293,10 @@ fn generated_rust_has_no_branches_and_no_allocation() {
         // The dispatchers (`ik_flat`: the level test, then the baseline body inlined):
         // their only conditional jumps are the level test's, in the first instructions.
         let dispatchers = hmd_test_kit::straight_line::functions(&whole, |s| {
-            s.contains("_flat") && !s.contains("_flat_v3") && !s.contains("_flat_body")
+            s.contains("_flat")
+                && !s.contains("_flat_v3")
+                && !s.contains("_flat_body")
+                && !s.contains("_lanes")
         });
         let d = hmd_test_kit::straight_line::disassembly_violations(&dispatchers);
         let dispatch_count = dispatchers.matches(">:\n").count().max(1);

@@ -66,6 +66,8 @@ pub struct ChainAttr {
     pub scalar: hmd_codegen::ScalarType,
     /// `tracked = true`: also emit `ik_tracked_flat` (the running error bound).
     pub tracked: bool,
+    /// `lanes = false`: the batch kernels without SIMD lanes.
+    pub lanes: bool,
 }
 
 /// The parsed `#[kernel(...)]` attribute.
@@ -339,30 +341,26 @@ pub fn chain_attr(tokens: TokenStream, errors: &mut Errors) -> Option<ChainAttr>
     let mut axes_invalid = false;
     let mut scalar: Option<hmd_codegen::ScalarType> = None;
     let mut tracked: Option<bool> = None;
+    let mut lanes: Option<bool> = None;
     for item in &items {
         let Some(k) = key(item, errors) else { continue };
         match k.as_str() {
             "order" => order_key.take(item, errors),
-            "tracked" => {
-                if tracked.is_some() {
-                    errors.spanned(item.path(), "duplicate key `tracked`");
-                    continue;
-                }
-                let Some(e) = value(item, errors, "tracked = true") else {
-                    continue;
-                };
-                match ungroup(e) {
-                    Expr::Lit(syn::ExprLit {
-                        lit: syn::Lit::Bool(b),
-                        ..
-                    }) => tracked = Some(b.value),
-                    _ => errors.spanned(
-                        e,
-                        "expected `tracked = true` (also emit `ik_tracked_flat`, the inverse \
-                         with a running error bound) or `tracked = false` (the default)",
-                    ),
-                }
-            }
+            "tracked" => bool_key(
+                item,
+                errors,
+                &mut tracked,
+                "expected `tracked = true` (also emit `ik_tracked_flat`, the inverse with a \
+                 running error bound) or `tracked = false` (the default)",
+            ),
+            "lanes" => bool_key(
+                item,
+                errors,
+                &mut lanes,
+                "expected `lanes = false` (the batch kernels loop over the single call: \
+                 about half the compile time) or `lanes = true` (the default: SIMD lanes \
+                 on x86-64)",
+            ),
             "scalar" => {
                 if scalar.is_some() {
                     errors.spanned(item.path(), "duplicate key `scalar`");
@@ -416,8 +414,8 @@ pub fn chain_attr(tokens: TokenStream, errors: &mut Errors) -> Option<ChainAttr>
             _ => errors.spanned(
                 item.path(),
                 format!(
-                    "unknown key `{k}`; expected `order`, `joint(...)`, `axes`, `scalar` or \
-                     `tracked`"
+                    "unknown key `{k}`; expected `order`, `joint(...)`, `axes`, `scalar`, \
+                     `tracked` or `lanes`"
                 ),
             ),
         }
@@ -468,7 +466,32 @@ pub fn chain_attr(tokens: TokenStream, errors: &mut Errors) -> Option<ChainAttr>
         axes: axes_kind,
         scalar: scalar.unwrap_or(hmd_codegen::ScalarType::F64),
         tracked: tracked.unwrap_or(false),
+        lanes: lanes.unwrap_or(true),
     })
+}
+
+/// A `key = true` / `key = false` item into `slot` (`hint` the message for another
+/// value; a second occurrence is an error).
+fn bool_key(item: &Meta, errors: &mut Errors, slot: &mut Option<bool>, hint: &str) {
+    let name = item
+        .path()
+        .get_ident()
+        .map(ToString::to_string)
+        .unwrap_or_default();
+    if slot.is_some() {
+        errors.spanned(item.path(), format!("duplicate key `{name}`"));
+        return;
+    }
+    let Some(e) = value(item, errors, &format!("{name} = true")) else {
+        return;
+    };
+    match ungroup(e) {
+        Expr::Lit(syn::ExprLit {
+            lit: syn::Lit::Bool(b),
+            ..
+        }) => *slot = Some(b.value),
+        _ => errors.spanned(e, hint),
+    }
 }
 
 /// Parses the tokens of `#[kernel(...)]`. Errors are collected; `None` if any.

@@ -85,13 +85,16 @@ fn chain3c_expansion_is_straight_line() {
         assert!(v.is_empty(), "{name}: {v:?}");
     }
     check_dispatchers(&file, &["ik_flat", "fk_flat", "ik_error_flat"]);
-    // The sequential batches: one loop over the single call, nothing else.
+    // The sequential batches: the lanes' dispatch (per width: the level test, the loop
+    // over blocks, the call of the block, return), then the loop over the single call.
     for name in ["ik_many", "fk_many", "ik_error_many"] {
         let f = find_fn(&file.items, name).expect("batch present");
         let mut v = Vec::new();
         violations(f.block.to_token_stream(), false, &mut v);
-        assert_eq!(v, ["`for`"], "{name}: only the loop");
+        let width = ["`if`", "`for`", "`unsafe`", "`return`"];
+        assert_eq!(v, [&width[..], &width[..], &["`for`"]].concat(), "{name}");
     }
+    check_lanes(&file, &["ik_flat", "fk_flat", "ik_error_flat"]);
     // The whole expansion (typed wrappers included) but the batches: no control flow,
     // heap, closures.
     let mut v = Vec::new();
@@ -124,6 +127,23 @@ fn runtime_axes_expansion_takes_the_lines() {
     assert!(v.is_empty(), "{v:?}");
 }
 
+/// The lanes bodies of the named kernels (`__ik_flat_lanes8`, `__ik_flat_lanes4`):
+/// straight-line (no control flow, heap, `unsafe`, closures or macros), each statement
+/// an assignment of a `v::` vector operation or a store.
+fn check_lanes(file: &syn::File, names: &[&str]) {
+    for name in names {
+        for width in [8, 4] {
+            let lanes = format!("__{name}_lanes{width}");
+            let f = find_fn(&file.items, &lanes).unwrap_or_else(|| panic!("{lanes} present"));
+            let mut v = Vec::new();
+            violations(f.block.to_token_stream(), false, &mut v);
+            assert!(v.is_empty(), "{lanes}: {v:?}");
+            let text = f.block.to_token_stream().to_string();
+            assert!(text.contains("v :: mul ("), "{lanes} computes on lanes");
+        }
+    }
+}
+
 /// Each named run-time dispatcher only tests the CPU level and calls its body or the
 /// body's `#[target_feature]` copy.
 fn check_dispatchers(file: &syn::File, names: &[&str]) {
@@ -150,6 +170,12 @@ fn without_batches_of(file: &syn::File, kinds: usize) -> TokenStream {
         let n = name.to_string();
         !(n.ends_with("_many") || n.ends_with("_many_par"))
     }
+    // The lanes bodies (checked by `check_lanes`) and the blocks that transpose the items
+    // into lanes (loops, like the batches).
+    fn lanes_or_block(name: &syn::Ident) -> bool {
+        let n = name.to_string();
+        n.starts_with("__") && (n.contains("_lanes") || n.contains("_block"))
+    }
     // The kernel module's run-time dispatchers (`ik_flat` over `__ik_flat_body` and its
     // `#[target_feature]` copy): checked by `check_dispatchers`.
     fn dispatcher(name: &syn::Ident) -> bool {
@@ -165,7 +191,7 @@ fn without_batches_of(file: &syn::File, kinds: usize) -> TokenStream {
             && mac.tokens.to_string().contains("_many_par")
     }
     let mut file = file.clone();
-    let (mut removed, mut dispatchers) = (0, 0);
+    let (mut removed, mut dispatchers, mut lanes) = (0, 0, 0);
     for item in &mut file.items {
         match item {
             syn::Item::Mod(m) => {
@@ -174,6 +200,10 @@ fn without_batches_of(file: &syn::File, kinds: usize) -> TokenStream {
                     items.retain(|i| match i {
                         syn::Item::Fn(f) if dispatcher(&f.sig.ident) => {
                             dispatchers += 1;
+                            false
+                        }
+                        syn::Item::Fn(f) if lanes_or_block(&f.sig.ident) => {
+                            lanes += 1;
                             false
                         }
                         syn::Item::Fn(f) => keep(&f.sig.ident),
@@ -197,7 +227,13 @@ fn without_batches_of(file: &syn::File, kinds: usize) -> TokenStream {
     }
     // kinds x (many, many_par) in the kernel module and in the impl; one dispatcher per
     // kind in the module.
-    assert_eq!(removed - dispatchers, 4 * kinds, "batch functions found");
+    assert_eq!(
+        removed - dispatchers - lanes,
+        4 * kinds,
+        "batch functions found"
+    );
+    // Per kind: a lanes body and a block for each of the 2 widths.
+    assert_eq!(lanes, 4 * kinds, "lanes functions found");
     assert_eq!(dispatchers, kinds, "dispatchers found");
     file.to_token_stream()
 }

@@ -79,6 +79,8 @@ mod chain;
 mod cpu;
 mod hmd;
 mod hyper_state;
+#[cfg(hmd_lanes)]
+pub mod lanes;
 mod line;
 mod multidual;
 mod opw;

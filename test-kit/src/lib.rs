@@ -141,3 +141,32 @@ pub fn allocations<R>(f: impl FnOnce() -> R) -> usize {
 pub fn allocator_is_counting() -> bool {
     allocations(|| std::hint::black_box(vec![1u8; 16])) >= 1
 }
+
+/// Checks a batch item against the single call when the batch runs on SIMD lanes (whose
+/// `sin`, `cos` and `atan2` may differ from the C library's in the last two bits): the
+/// status words equal, and on every branch whose status is `valid` each value within
+/// `tol * max(1, |x|)` (invalid branches may be ill-conditioned: not compared). `single`
+/// and `batch` hold one equal-length run of values per status word. Panics naming `what`,
+/// the branch and the value.
+pub fn assert_batch_item(
+    single: (&[f64], &[u32]),
+    batch: (&[f64], &[u32]),
+    valid: u32,
+    tol: f64,
+    what: &str,
+) {
+    let ((a, sa), (b, sb)) = (single, batch);
+    assert_eq!(sa, sb, "{what}: status words");
+    assert_eq!(a.len(), b.len(), "{what}: lengths");
+    let per = a.len() / sa.len().max(1);
+    for (e, (x, y)) in a.iter().zip(b).enumerate() {
+        if sa[e / per] == valid {
+            assert!(
+                (x - y).abs() <= tol * x.abs().max(1.0),
+                "{what}: branch {} value {}: single {x:e}, batch {y:e}",
+                e / per,
+                e % per
+            );
+        }
+    }
+}

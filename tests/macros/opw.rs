@@ -239,16 +239,28 @@ fn macro_batches_equal_single_calls() {
     let mut rt_j = vec![[0.0; 192]; 5];
     let mut rt_s = vec![[0u32; 8]; 5];
     Calibrated3::ik_many(&params, &targets, &mut rt_j, &mut rt_s).unwrap();
-    // Identical (the same code), NaNs of unreachable branches counted equal (their sign
-    // bit is not specified).
+    // The batches run on SIMD lanes (on x86-64 CPUs with AVX2 or AVX-512): equal to the
+    // single call to rounding; the parallel batch equals the sequential one bit for bit
+    // (NaNs of unreachable branches counted equal: their sign bit is not specified).
     let bits = |j: &[f64; 192]| j.map(|x| if x.is_nan() { u64::MAX } else { x.to_bits() });
     let mut valid = 0;
     for i in 0..5 {
         let (mut j, mut s) = ([0.0; 192], [0u32; 8]);
         Kr6o3::ik_flat(&targets[i], &mut j, &mut s);
-        assert_eq!((bits(&j), s), (bits(&joints_many[i]), status_many[i]));
-        assert_eq!((bits(&j), s), (bits(&par_j[i]), par_s[i]));
-        assert_eq!((bits(&j), s), (bits(&rt_j[i]), rt_s[i]));
+        let what = format!("target {i}");
+        let v = Status::VALID.0;
+        hmd_test_kit::assert_batch_item(
+            (&j, &s),
+            (&joints_many[i], &status_many[i]),
+            v,
+            1e-10,
+            &what,
+        );
+        hmd_test_kit::assert_batch_item((&j, &s), (&rt_j[i], &rt_s[i]), v, 1e-10, &what);
+        assert_eq!(
+            (bits(&par_j[i]), par_s[i]),
+            (bits(&joints_many[i]), status_many[i])
+        );
         valid += usize::from(s.contains(&Status::VALID.0));
     }
     assert!(valid >= 2, "{valid} of 5 targets with a valid branch");
@@ -260,5 +272,5 @@ fn macro_batches_equal_single_calls() {
     Kr6o3::fk_many(&fk_j, &mut fk_t).unwrap();
     let mut one = [0.0; 72];
     Kr6o3::fk_flat(&fk_j[1], &mut one);
-    assert_eq!(one, fk_t[1]);
+    hmd_test_kit::assert_batch_item((&one, &[15]), (&fk_t[1], &[15]), 15, 1e-13, "fk_many");
 }

@@ -50,7 +50,7 @@ fn tracked_kernels_equal_the_runtime() {
     }
     assert!(valid > 0, "no valid branch: the comparison proves nothing");
 
-    // The batch equals the single call, bit for bit.
+    // The batch (on SIMD lanes where the CPU has them) equals the single call to rounding.
     let targets: Vec<[f64; Tracked2::TARGET_LEN]> = (0..5)
         .map(|_| {
             let t = chain.forward(&joints::<3>(&mut rng));
@@ -72,10 +72,14 @@ fn tracked_kernels_equal_the_runtime() {
     for i in 0..5 {
         let (mut j1, mut s1, mut e1) = ([0.0; Tracked2::JOINTS_LEN], [0u32; 2], [0.0; 2]);
         Tracked2::ik_tracked_flat(&targets[i], &mut j1, &mut s1, &mut e1);
-        assert_eq!(
-            (j1, s1, e1.map(f64::to_bits)),
-            (j[i], s[i], e[i].map(f64::to_bits))
-        );
+        // On SIMD lanes: the single call to rounding (the bounds within 1e-8 of themselves).
+        hmd_test_kit::assert_batch_item((&j1, &s1), (&j[i], &s[i]), 15, 1e-10, "ik_tracked_many");
+        for (a, b) in e1.iter().zip(&e[i]) {
+            assert!(
+                (a - b).abs() <= 1e-8 * a.abs() || a.to_bits() == b.to_bits(),
+                "{a:e} {b:e}"
+            );
+        }
     }
 
     let lines = [

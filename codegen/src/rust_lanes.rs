@@ -1,0 +1,368 @@
+//! The lanes form of the Rust batch entry points: the straight-line body of a kernel on
+//! `hmd_runtime::lanes` vectors (4 lanes in AVX2 registers, 8 in AVX-512 ones), the items
+//! transposed in blocks, chosen at run time by `hmd_runtime::x86_level` (x86-64 only, in
+//! optimized builds; the batch is the loop over the single call elsewhere, in debug
+//! builds, without `std`, and on CPUs without AVX2 and FMA).
+//!
+//! Every operation but `sin`, `cos` and `atan2` rounds as the single call's (no FMA
+//! contraction in Rust), so an item differs from the single call only through those three
+//! functions' last bits (the vector kernels of `hmd_runtime::lanes`, within a few ulps of
+//! the C library's).
+
+use crate::abi::{Role, Signature};
+use crate::ir::{Id, Node};
+use crate::sym::{Kernel, Param, ScalarType, Store};
+use proc_macro2::{Ident, Literal, Span, TokenStream};
+use quote::quote;
+
+/// An exact `f64` literal token (finite constants; the others by name).
+fn literal_f64(x: f64) -> TokenStream {
+    crate::rust::literal(x, ScalarType::F64)
+}
+
+fn ident(s: &str) -> Ident {
+    Ident::new(s, Span::call_site())
+}
+
+/// The widths of the Rust lanes: (lanes, `hmd_runtime::lanes` module, target features,
+/// the `hmd_runtime::x86_level` they need), widest first.
+pub(crate) const RUST_WIDTHS: [(usize, &str, &str, u8); 2] = [
+    (8, "x8", "avx2,fma,avx512f,avx512dq,avx512vl,avx512bw", 4),
+    (4, "x4", "avx2,fma", 3),
+];
+
+/// Whether `kernel` has a Rust lanes form: double precision, array inputs only, outputs
+/// of its own type or status words.
+pub(crate) fn has_rust_lanes(kernel: &Kernel) -> bool {
+    kernel.real() == ScalarType::F64
+        && kernel.params().iter().all(|p| match p {
+            Param::InputArray { .. } => true,
+            Param::InputScalar { .. } => false,
+            Param::Output { ty, .. } => *ty == ScalarType::F64 || *ty == ScalarType::U32,
+        })
+}
+
+/// `fn __{name}_lanes{width}(..)`: the body of `kernel` on vectors of `module`. Per-item
+/// inputs and every output are arrays of vectors (status words as integer-valued lanes),
+/// shared inputs (`axes`, `params`) the single call's arrays.
+pub(crate) fn lanes_fn(
+    kernel: &Kernel,
+    sig: &Signature,
+    name: &str,
+    (width, module, features, _): (usize, &str, &str, u8),
+) -> TokenStream {
+    let g = kernel.graph();
+    let m = ident(module);
+    let vty = quote!(::hmd_runtime::lanes::#m::V);
+    let shared: Vec<&str> = sig
+        .params()
+        .iter()
+        .filter(|p| p.shared_in_batch())
+        .map(|p| p.name())
+        .collect();
+    let params: Vec<TokenStream> = kernel
+        .params()
+        .iter()
+        .map(|p| {
+            let n = ident(p.name());
+            match p {
+                Param::InputArray { name, len } => {
+                    let l = Literal::usize_unsuffixed(*len);
+                    if shared.contains(&name.as_str()) {
+                        quote!(#n: &[f64; #l])
+                    } else {
+                        quote!(#n: &[#vty; #l])
+                    }
+                }
+                Param::InputScalar { .. } => unreachable!("checked by has_rust_lanes"),
+                Param::Output { values, .. } => {
+                    let l = Literal::usize_unsuffixed(values.len());
+                    quote!(#n: &mut [#vty; #l])
+                }
+            }
+        })
+        .collect();
+    let temps = kernel.temp_numbers();
+    let t_of = |id: Id| ident(&format!("t{}", temps[id.index()]));
+    let operand = |id: Id| -> TokenStream {
+        match g.node(id) {
+            Node::Const(b) => {
+                let x = literal_f64(f64::from_bits(b));
+                quote!(v::splat(#x))
+            }
+            Node::Input(n) => {
+                let inp = &g.inputs()[n as usize];
+                let a = ident(&inp.array);
+                let i = Literal::usize_unsuffixed(inp.index.unwrap_or(0));
+                if shared.contains(&inp.array.as_str()) {
+                    quote!(v::splat(#a[#i]))
+                } else {
+                    quote!(#a[#i])
+                }
+            }
+            _ => {
+                let t = t_of(id);
+                quote!(#t)
+            }
+        }
+    };
+    let schedule = kernel.schedule();
+    // sin and cos of one operand: one `sincos`, at the first of the two.
+    let mut cos_of = std::collections::HashMap::new();
+    let mut sin_of = std::collections::HashMap::new();
+    for &id in &schedule {
+        match g.node(id) {
+            Node::Sin(a) => {
+                sin_of.entry(a).or_insert(id);
+            }
+            Node::Cos(a) => {
+                cos_of.entry(a).or_insert(id);
+            }
+            _ => {}
+        }
+    }
+    let mut stmts = Vec::with_capacity(schedule.len() + 16);
+    let mut names = Vec::new();
+    let mut done = std::collections::HashSet::new();
+    for &id in &schedule {
+        let node = g.node(id);
+        if node.info().is_none() {
+            continue;
+        }
+        names.push(t_of(id));
+        if done.contains(&id) {
+            continue;
+        }
+        let o: Vec<TokenStream> = node.args().map(operand).collect();
+        let t = t_of(id);
+        let expr = match node {
+            Node::Sin(a) | Node::Cos(a) => {
+                if let (Some(&s), Some(&c)) = (sin_of.get(&a), cos_of.get(&a)) {
+                    let (ts, tc) = (t_of(s), t_of(c));
+                    let x = &o[0];
+                    stmts.push(quote!((#ts, #tc) = v::sincos(#x);));
+                    done.insert(s);
+                    done.insert(c);
+                    continue;
+                }
+                let f = if matches!(node, Node::Sin(_)) {
+                    quote!(sin)
+                } else {
+                    quote!(cos)
+                };
+                let x = &o[0];
+                quote!(v::#f(#x))
+            }
+            Node::Add(..) => call("add", &o),
+            Node::Sub(..) => call("sub", &o),
+            Node::Mul(..) => call("mul", &o),
+            Node::Div(..) => call("div", &o),
+            Node::Neg(..) => call("neg", &o),
+            Node::Sqrt(..) => call("sqrt", &o),
+            Node::Atan2(..) => call("atan2", &o),
+            Node::Exp(..) => call("exp", &o),
+            Node::Ln(..) => call("ln", &o),
+            Node::Abs(..) => call("abs", &o),
+            Node::Max(..) => call("max", &o),
+            Node::Min(..) => call("min", &o),
+            Node::Lt(..) => call("lt", &o),
+            Node::Le(..) => call("le", &o),
+            Node::Finite(..) => call("finite", &o),
+            Node::Select(..) => call("select", &o),
+            Node::Const(_) | Node::Input(_) => unreachable!("no info"),
+        };
+        stmts.push(quote!(#t = #expr;));
+    }
+    let outputs = kernel.params().iter().filter_map(|p| match p {
+        Param::Output { name, .. } => Some(name),
+        _ => None,
+    });
+    for (name, stores) in outputs.zip(kernel.stores()) {
+        let a = ident(name);
+        for (i, s) in stores.iter().enumerate() {
+            let i = Literal::usize_unsuffixed(i);
+            let x = match s {
+                Store::Value(v) => operand(*v),
+                // A status word in the lanes' reals: the constant plus 2^shift times the
+                // product of each bit's flags (1 or 0): exact, the bits being distinct.
+                Store::Word(word) => {
+                    let c = literal_f64(f64::from(word.constant));
+                    let mut x = quote!(v::splat(#c));
+                    for (shift, flags) in &word.bits {
+                        let mut p = operand(flags[0]);
+                        for &f in &flags[1..] {
+                            let f = operand(f);
+                            p = quote!(v::mul(#p, #f));
+                        }
+                        let scale = literal_f64(f64::from(1u32 << shift));
+                        x = quote!(v::add(#x, v::mul(v::splat(#scale), #p)));
+                    }
+                    x
+                }
+            };
+            stmts.push(quote!(#a[#i] = #x;));
+        }
+    }
+    // Deferred initialization, a chunk of temporaries per `let` (see rust.rs).
+    let mut decls = Vec::new();
+    for chunk in names.chunks(256) {
+        let tys = chunk.iter().map(|_| vty.clone());
+        decls.push(if chunk.len() == 1 {
+            quote!(let #(#chunk)*: #vty;)
+        } else {
+            quote!(let (#(#chunk),*): (#(#tys),*);)
+        });
+    }
+    let unused = kernel.params().iter().filter_map(|p| match p {
+        Param::Output { .. } => None,
+        p => {
+            let n = ident(p.name());
+            Some(quote!(let _ = #n;))
+        }
+    });
+    let f = ident(&format!("__{name}_lanes{width}"));
+    quote! {
+        #[cfg(target_arch = "x86_64")]
+        #[doc(hidden)]
+        #[target_feature(enable = #features)]
+        #[inline]
+        #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables, unused_assignments, non_snake_case)]
+        pub fn #f(#(#params),*) {
+            use ::hmd_runtime::lanes::#m as v;
+            #(#unused)*
+            #(#decls)*
+            #(#stmts)*
+        }
+    }
+}
+
+fn call(f: &str, operands: &[TokenStream]) -> TokenStream {
+    let f = ident(f);
+    quote!(v::#f(#(#operands),*))
+}
+
+/// `fn __{base}_block{width}(..)`: up to `width` items of the batch buffers (at least
+/// one), transposed into lanes (the last item repeated in the unused lanes), the lanes
+/// body `lanes` run, the items' lanes transposed back.
+pub(crate) fn block_fn(
+    sig: &Signature,
+    base: &str,
+    lanes: &str,
+    (width, module, features, _): (usize, &str, &str, u8),
+) -> TokenStream {
+    let m = ident(module);
+    let w = Literal::usize_unsuffixed(width);
+    let params = sig.rust_batch_params();
+    let lead = ident(sig.batch_leader().batch_name());
+    let mut body = Vec::new();
+    for p in sig.batched() {
+        let (b, l) = (ident(p.batch_name()), ident(&format!("{}_l", p.name())));
+        let len = Literal::usize_unsuffixed(p.len());
+        body.push(quote!(let mut #l = [v::splat(0.0); #len];));
+        if p.role() == Role::Input {
+            body.push(quote! {
+                for (e, x) in #l.iter_mut().enumerate() {
+                    let mut a = [0.0; #w];
+                    for (lane, al) in a.iter_mut().enumerate() {
+                        *al = #b[lane.min(m - 1)][e];
+                    }
+                    *x = v::load(a);
+                }
+            });
+        }
+    }
+    let args = sig.params().iter().map(|p| {
+        if p.shared_in_batch() {
+            let n = ident(p.batch_name());
+            quote!(#n)
+        } else if p.role() == Role::Input {
+            let l = ident(&format!("{}_l", p.name()));
+            quote!(&#l)
+        } else {
+            let l = ident(&format!("{}_l", p.name()));
+            quote!(&mut #l)
+        }
+    });
+    let lanes = ident(lanes);
+    body.push(quote!(#lanes(#(#args),*);));
+    for p in sig.batched().filter(|p| p.role() == Role::Output) {
+        let (b, l) = (ident(p.batch_name()), ident(&format!("{}_l", p.name())));
+        let conv = if p.scalar() == ScalarType::U32 {
+            quote!(as u32)
+        } else {
+            TokenStream::new()
+        };
+        body.push(quote! {
+            for (e, x) in #l.iter().enumerate() {
+                let a = v::store(*x);
+                for (item, al) in #b.iter_mut().zip(a) {
+                    item[e] = al #conv;
+                }
+            }
+        });
+    }
+    let f = ident(&format!("__{base}_block{width}"));
+    quote! {
+        #[cfg(target_arch = "x86_64")]
+        #[doc(hidden)]
+        #[target_feature(enable = #features)]
+        #[allow(clippy::all, clippy::pedantic)]
+        pub fn #f(#params) {
+            use ::hmd_runtime::lanes::#m as v;
+            let m = #lead.len();
+            if m == 0 {
+                return;
+            }
+            #(#body)*
+        }
+    }
+}
+
+/// The statements at the head of a checked batch call: on x86-64 in optimized builds
+/// (without `debug_assertions`), the widest block function the CPU runs
+/// (`hmd_runtime::x86_level`) over chunks of its width, then return; else fall through to
+/// the loop over the single call.
+pub(crate) fn dispatch(sig: &Signature, base: &str) -> TokenStream {
+    let mut arms = Vec::new();
+    for (width, _, _, level) in RUST_WIDTHS {
+        let w = Literal::usize_unsuffixed(width);
+        let f = ident(&format!("__{base}_block{width}"));
+        let mut chain = None::<TokenStream>;
+        let mut pat = None::<TokenStream>;
+        for p in sig.batched() {
+            let n = ident(p.batch_name());
+            let it = match p.role() {
+                Role::Input => quote!(#n.chunks(#w)),
+                Role::Output => quote!(#n.chunks_mut(#w)),
+            };
+            chain = Some(match chain {
+                None => it,
+                Some(c) => quote!(#c.zip(#it)),
+            });
+            pat = Some(match pat {
+                None => quote!(#n),
+                Some(pt) => quote!((#pt, #n)),
+            });
+        }
+        let args = sig.rust_batch_args();
+        arms.push(quote! {
+            if level >= #level {
+                for #pat in #chain {
+                    // SAFETY: the CPU has the block's instruction set (x86_level).
+                    unsafe { #f(#args) };
+                }
+                return Ok(());
+            }
+        });
+    }
+    // Optimized builds only: unoptimized vector code is slower than the scalar loop, and
+    // its stack frames (every temporary a vector) overflow a thread's stack at high orders.
+    quote! {
+        #[cfg(all(target_arch = "x86_64", not(debug_assertions)))]
+        #[allow(unsafe_code)]
+        {
+            let level = ::hmd_runtime::x86_level();
+            #(#arms)*
+        }
+    }
+}
