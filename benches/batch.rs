@@ -2,7 +2,10 @@
 //! path, for two chains at orders 0, 1, 2, 3, 4, 6, 8:
 //!
 //! - `rust_single`: the `chain3c` macro's `ik_flat` called n times;
-//! - `rust_many`: its `ik_many` on the n targets;
+//! - `rust_many`: its `ik_many` on the n targets (8 lanes on AVX-512, 4 on AVX2 + FMA);
+//! - `rust_many_w8`, `rust_many_w4`, `rust_many_loop`: the same with the dispatch capped by
+//!   `hmd_runtime::limit_x86_level` at 4 (8 lanes), 3 (4 lanes) and 0 (the loop over the
+//!   baseline single call), each level this CPU runs;
 //! - `c_single`, `c_many`: codegen's C `P_ik` n times and `P_ik_many` once (the header
 //!   compiled at `-O2` by the cc crate's compiler, default flags: the single call's
 //!   `P_DISPATCH` picks the AVX2+FMA copy if the CPU has it, the batch its lane width);
@@ -21,12 +24,9 @@ use criterion::{black_box, criterion_group, criterion_main, BenchmarkId, Criteri
 use std::time::Duration;
 
 mod common;
-// The runtime-axes kernels are not timed here.
-#[allow(dead_code)]
-#[path = "common/unrolled.rs"]
-mod unrolled;
 use common::c_ffi::CKernel;
 use common::fixtures::{self, ChainId};
+use hmd_bench_kernels as unrolled;
 
 /// The benchmarked orders.
 const ORDERS: [usize; 7] = [0, 1, 2, 3, 4, 6, 8];
@@ -100,6 +100,18 @@ macro_rules! chain_batch {
                 g.bench_with_input(BenchmarkId::new("rust_many", order), &ts, |b, ts| {
                     b.iter(|| R::ik_many(black_box(ts), &mut joints, &mut status).unwrap())
                 });
+                // Each level the CPU runs, forced by capping the dispatch's level: 8 lanes
+                // (AVX-512), 4 lanes (AVX2 + FMA), the loop over the baseline single call.
+                let cpu = hmd_runtime::x86_level();
+                for (variant, level) in [("rust_many_w8", 4u8), ("rust_many_w4", 3), ("rust_many_loop", 0)] {
+                    if cpu >= level {
+                        hmd_runtime::limit_x86_level(level);
+                        g.bench_with_input(BenchmarkId::new(variant, order), &ts, |b, ts| {
+                            b.iter(|| R::ik_many(black_box(ts), &mut joints, &mut status).unwrap())
+                        });
+                    }
+                }
+                hmd_runtime::limit_x86_level(u8::MAX);
                 let k = $ck
                     .iter()
                     .find(|k| k.chain == $id && k.order == order)

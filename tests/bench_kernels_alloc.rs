@@ -5,8 +5,7 @@
 
 #[path = "../benches/common/mod.rs"]
 mod common;
-#[path = "../benches/common/unrolled.rs"]
-mod unrolled;
+use hmd_bench_kernels as unrolled;
 
 use common::fixtures::{self, ChainId};
 use common::num_dual_ik as nd;

@@ -98,7 +98,7 @@ pub use chain::{
     ERROR_GAIN_ANGLE, ERROR_GAIN_HIGH_ORDER, ERROR_GAIN_TRANSLATION, NONDEGENERATE_TOL,
     REACHABLE_TOL, REGULAR_TOL, VALID_TOL, VALID_TOL_F32,
 };
-pub use cpu::x86_level;
+pub use cpu::{limit_x86_level, x86_level};
 pub use hmd::Hmd;
 pub use hyper_state::{HyperState, Invariants, TargetError, ORTHOGONALITY_TOL};
 pub use line::{Line, LineError, LINE_ORTHOGONALITY_TOL};
