@@ -3,10 +3,12 @@
 //!   OUT_DIR by `hmd_codegen::write_c_header`, compiled with `cc` (C99, -Wall -Wextra
 //!   -Wpedantic -Werror) in implementation mode (`#define P_IMPLEMENTATION`) and linked
 //!   into this crate, with Rust bindings from `hmd_codegen::rust_c_bindings`;
-//! - Rust kernels for orders 0..=6, constant and runtime axes, `include!`d by src/lib.rs.
+//! - Rust kernels for orders 0..=6, constant and runtime axes, `include!`d by src/lib.rs,
+//!   and for the lanes test orders 0, 1, 3 and 6 again with the lanes in debug builds too.
 
 use hmd_codegen::{
-    rust_c_bindings, rust_source, write_c_header, write_if_changed, Axes, KernelSpec,
+    rust_c_bindings, rust_source, rust_source_with, write_c_header, write_if_changed, Axes,
+    EmitOptions, KernelSpec,
 };
 use hmd_runtime::Line;
 use std::path::PathBuf;
@@ -67,5 +69,17 @@ fn main() {
             write_if_changed(&out.join(format!("o{order}{tag}.rs")), &src)
                 .unwrap_or_else(|e| panic!("{e}"));
         }
+    }
+    // The lanes test's kernels: the lanes compiled and called in this debug build too (the
+    // others have them in optimized builds only, the default).
+    let in_debug = EmitOptions {
+        lanes_in_debug: true,
+        ..EmitOptions::default()
+    };
+    for order in [0, 1, 3, 6] {
+        let src = rust_source_with(&spec(order, Axes::Constant(lines)), &in_debug)
+            .unwrap_or_else(|e| panic!("{e}"));
+        write_if_changed(&out.join(format!("lanes_o{order}c.rs")), &src)
+            .unwrap_or_else(|e| panic!("{e}"));
     }
 }

@@ -197,6 +197,10 @@ status: &mut [u32; 8]) and fk_flat(joints: &[f64; 6K], target: &mut [f64; 18K]).
         /// the single call): about half the compile time of the emitted file.
         #[arg(long)]
         no_lanes: bool,
+        /// Compile and call the lanes in every build, not only in those without
+        /// `debug_assertions` (for dev profiles with `opt-level` 1 or more).
+        #[arg(long, conflicts_with = "no_lanes")]
+        lanes_in_debug: bool,
         /// Output file (default: stdout).
         #[arg(long, value_name = "FILE.rs")]
         out: Option<PathBuf>,
@@ -356,13 +360,15 @@ fn main() -> ExitCode {
             runtime_axes,
             scalar,
             no_lanes,
+            lanes_in_debug,
             out,
         } => emit::emit_rust(
             &robot,
             order as usize,
             (runtime_axes, &scalar),
             &EmitOptions {
-                lanes: !no_lanes,
+                lanes: !no_lanes && EmitOptions::default().lanes,
+                lanes_in_debug,
                 ..EmitOptions::default()
             },
             out.as_deref(),

@@ -35,3 +35,12 @@ generated!(
     o4c => "o4c.rs", o4r => "o4r.rs", o5c => "o5c.rs", o5r => "o5r.rs",
     o6c => "o6c.rs", o6r => "o6r.rs",
 );
+
+/// The lanes test's kernels: constant axes, emitted with `EmitOptions::lanes_in_debug`, so
+/// that the lanes are compiled and called in this crate's debug tests too.
+pub mod lanes {
+    generated!(
+        o0c => "lanes_o0c.rs", o1c => "lanes_o1c.rs", o3c => "lanes_o3c.rs",
+        o6c => "lanes_o6c.rs",
+    );
+}

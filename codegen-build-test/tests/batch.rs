@@ -226,11 +226,11 @@ fn c_batches_equal_single_calls() {
 
 /// Each Rust lane width on its own (the block functions the batch dispatches to, called
 /// on chunks of their width where the CPU has the instruction set), against the single
-/// call; and (in optimized builds, where the batch dispatches to them) the batch equals
-/// the widest block the CPU runs, bit for bit.
+/// call; and the batch (emitted with `lanes_in_debug`, so it dispatches to them in this
+/// debug build too) equals the widest block the CPU runs, bit for bit.
 macro_rules! check_widths {
     ($($m:ident, $k:literal);* $(;)?) => {$({
-        use codegen_build_test::$m as g;
+        use codegen_build_test::lanes::$m as g;
         const K: usize = $k;
         let mut rng = Rng::new(70 + K as u64);
         let n = 203;
@@ -272,8 +272,8 @@ macro_rules! check_widths {
                 assert_eq!(os, sw[i], "{what} status item {i}");
                 assert_close(&oj, &jw[i], &os, 1e-10, &format!("{what} ik"), n, i);
             }
-            // The batch calls the widest block the CPU runs, in optimized builds.
-            if widest.is_none() && !cfg!(debug_assertions) {
+            // The batch calls the widest block the CPU runs.
+            if widest.is_none() {
                 widest = Some(width);
                 for i in 0..n {
                     assert_eq!(bits(&tw[i]), bits(&t[i]), "fk_many = the {width}-lane blocks");
@@ -288,8 +288,8 @@ macro_rules! check_widths {
 #[cfg(target_arch = "x86_64")]
 #[test]
 fn each_rust_lane_width_equals_single_calls() {
-    // Unoptimized, every temporary of a lanes body is a vector on the stack (the batch
-    // calls the blocks only in optimized builds): a thread with room for them.
+    // Unoptimized, every temporary of a lanes body is a vector on the stack: a thread with
+    // room for them.
     std::thread::Builder::new()
         .stack_size(512 << 20)
         .spawn(|| {

@@ -550,17 +550,25 @@ pub struct EmitOptions {
     /// Rust batch entry points (`ik_many`, ...) on SIMD lanes: on x86-64 the f64 kernels'
     /// bodies are also emitted on 8 lanes (AVX-512) and 4 lanes (AVX2 + FMA) of
     /// `hmd_runtime::lanes`, chosen at run time by `hmd_runtime::x86_level`; the batch is
-    /// the loop over the single call otherwise. On by default; off halves the Rust
-    /// compile time of the batch kernels. (The C header always has its lanes, switched
+    /// the loop over the single call otherwise. On by default where the compiler that
+    /// built `hmd_runtime` has them ([`hmd_runtime::HAS_LANES`]: Rust 1.89 or later; the
+    /// emitted code then needs it too); off halves the Rust compile time of the batch
+    /// kernels. (The C header always has its lanes, switched
     /// by `P_NO_LANES` when it is compiled.)
     pub lanes: bool,
+    /// With `lanes`: compile and call the lanes in every build, not only in optimized ones
+    /// (without `debug_assertions`, the default: unoptimized, the vector code is slower
+    /// than the loop and its large frames can overflow a thread's stack at high orders).
+    /// For dev profiles with `opt-level` 1 or more, and for tests of the lanes.
+    pub lanes_in_debug: bool,
 }
 
 impl Default for EmitOptions {
     fn default() -> Self {
         EmitOptions {
             tracked: false,
-            lanes: true,
+            lanes: hmd_runtime::HAS_LANES,
+            lanes_in_debug: false,
         }
     }
 }

@@ -418,15 +418,21 @@ pub(crate) fn kernels_with(
         let sig = kind.signature_for(spec.k(), &spec.axes, spec.scalar);
         if sig.has_batch() {
             let single = ident(kind.rust_name());
-            let lanes = options.lanes && has_rust_lanes(&k);
-            if lanes {
+            let lanes = (options.lanes && has_rust_lanes(&k))
+                .then(|| rust_lanes::cfg(options.lanes_in_debug));
+            if let Some(cfg) = &lanes {
                 for width in RUST_WIDTHS {
-                    out.extend(lanes_fn(&k, &sig, kind.rust_name(), width));
+                    out.extend(lanes_fn(&k, &sig, kind.rust_name(), width, cfg));
                     let body = format!("__{}_lanes{}", kind.rust_name(), width.0);
-                    out.extend(block_fn(&sig, kind.c_suffix(), &body, width));
+                    out.extend(block_fn(&sig, kind.c_suffix(), &body, width, cfg));
                 }
             }
-            out.extend(batch_tokens(&sig, kind.c_suffix(), quote!(#single), lanes));
+            out.extend(batch_tokens(
+                &sig,
+                kind.c_suffix(),
+                quote!(#single),
+                lanes.as_ref(),
+            ));
         }
     }
     Ok(out)
@@ -435,7 +441,13 @@ pub(crate) fn kernels_with(
 /// `pub fn {base}_many(..)` and `pub fn {base}_many_par(threads, ..)` of a kind whose
 /// single call is `single`: the lengths checked, then a loop over the items (sequential:
 /// nothing allocated) or scoped threads over chunks.
-fn batch_tokens(sig: &Signature, base: &str, single: TokenStream, lanes: bool) -> TokenStream {
+/// `lanes`: the cfg of the lanes blocks to dispatch to, if any.
+fn batch_tokens(
+    sig: &Signature,
+    base: &str,
+    single: TokenStream,
+    lanes: Option<&TokenStream>,
+) -> TokenStream {
     let (many, par) = (
         ident(&format!("{base}_many")),
         ident(&format!("{base}_many_par")),
@@ -443,11 +455,7 @@ fn batch_tokens(sig: &Signature, base: &str, single: TokenStream, lanes: bool) -
     let params = sig.rust_batch_params();
     let checks = sig.rust_batch_checks();
     let body = sig.rust_batch_loop(single);
-    let dispatch = if lanes {
-        rust_lanes::dispatch(sig, base)
-    } else {
-        TokenStream::new()
-    };
+    let dispatch = lanes.map_or_else(TokenStream::new, |cfg| rust_lanes::dispatch(sig, base, cfg));
     let par_body = sig.rust_batch_par(quote!(#many));
     let lead = sig.batch_leader().batch_name();
     let doc = format!(

@@ -42,6 +42,19 @@ pub(crate) fn has_rust_lanes(kernel: &Kernel) -> bool {
         })
 }
 
+/// Where the lanes are compiled and called: x86-64, and by default optimized builds only
+/// (without `debug_assertions`: unoptimized, the vector code is slower than the scalar
+/// loop, its stack frames (every temporary a vector) overflow a thread's stack at high
+/// orders, and a debug build would compile code it never runs); with `in_debug` every
+/// build (dev profiles with `opt-level` 1 or more, and tests of the lanes themselves).
+pub(crate) fn cfg(in_debug: bool) -> TokenStream {
+    if in_debug {
+        quote!(target_arch = "x86_64")
+    } else {
+        quote!(all(target_arch = "x86_64", not(debug_assertions)))
+    }
+}
+
 /// `fn __{name}_lanes{width}(..)`: the body of `kernel` on vectors of `module`. Per-item
 /// inputs and every output are arrays of vectors (status words as integer-valued lanes),
 /// shared inputs (`axes`, `params`) the single call's arrays.
@@ -50,6 +63,7 @@ pub(crate) fn lanes_fn(
     sig: &Signature,
     name: &str,
     (width, module, features, _): (usize, &str, &str, u8),
+    cfg: &TokenStream,
 ) -> TokenStream {
     let g = kernel.graph();
     let m = ident(module);
@@ -222,7 +236,7 @@ pub(crate) fn lanes_fn(
     });
     let f = ident(&format!("__{name}_lanes{width}"));
     quote! {
-        #[cfg(target_arch = "x86_64")]
+        #[cfg(#cfg)]
         #[doc(hidden)]
         #[target_feature(enable = #features)]
         #[inline]
@@ -249,6 +263,7 @@ pub(crate) fn block_fn(
     base: &str,
     lanes: &str,
     (width, module, features, _): (usize, &str, &str, u8),
+    cfg: &TokenStream,
 ) -> TokenStream {
     let m = ident(module);
     let w = Literal::usize_unsuffixed(width);
@@ -303,7 +318,7 @@ pub(crate) fn block_fn(
     }
     let f = ident(&format!("__{base}_block{width}"));
     quote! {
-        #[cfg(target_arch = "x86_64")]
+        #[cfg(#cfg)]
         #[doc(hidden)]
         #[target_feature(enable = #features)]
         #[allow(clippy::all, clippy::pedantic)]
@@ -318,11 +333,11 @@ pub(crate) fn block_fn(
     }
 }
 
-/// The statements at the head of a checked batch call: on x86-64 in optimized builds
-/// (without `debug_assertions`), the widest block function the CPU runs
+/// The statements at the head of a checked batch call: where `cfg` holds (see [`cfg`]),
+/// the widest block function the CPU runs
 /// (`hmd_runtime::x86_level`) over chunks of its width, then return; else fall through to
 /// the loop over the single call.
-pub(crate) fn dispatch(sig: &Signature, base: &str) -> TokenStream {
+pub(crate) fn dispatch(sig: &Signature, base: &str, cfg: &TokenStream) -> TokenStream {
     let mut arms = Vec::new();
     for (width, _, _, level) in RUST_WIDTHS {
         let w = Literal::usize_unsuffixed(width);
@@ -355,10 +370,8 @@ pub(crate) fn dispatch(sig: &Signature, base: &str) -> TokenStream {
             }
         });
     }
-    // Optimized builds only: unoptimized vector code is slower than the scalar loop, and
-    // its stack frames (every temporary a vector) overflow a thread's stack at high orders.
     quote! {
-        #[cfg(all(target_arch = "x86_64", not(debug_assertions)))]
+        #[cfg(#cfg)]
         #[allow(unsafe_code)]
         {
             let level = ::hmd_runtime::x86_level();

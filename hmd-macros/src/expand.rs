@@ -89,6 +89,7 @@ pub fn chain3c(attr: TokenStream, item: TokenStream) -> TokenStream {
     let options = EmitOptions {
         tracked: attr.tracked,
         lanes: attr.lanes,
+        ..EmitOptions::default()
     };
     let kernels = match hmd_codegen::rust_kernels_no_std_with(&spec, &options) {
         Ok(k) => k,

@@ -106,10 +106,13 @@ use proc_macro::TokenStream;
 ///   whose status rejects far fewer accurate branches than `ik`'s conditioning rule (the
 ///   project README's "Honest status"), at about 4.5 times `ik_flat`'s operations and
 ///   compile time.
-/// - `lanes = false` (default `true`): the batch kernels (`ik_many`, ...) without SIMD
-///   lanes, a loop over the single call. With lanes (f64 kernels, x86-64) they run the
-///   body on 8 lanes (AVX-512) or 4 (AVX2 + FMA) when the CPU has them
-///   (`hmd_runtime::lanes`, chosen at run time), about 4-5 times faster per target, an
+/// - `lanes = false` (default `true` with Rust 1.89 or later, `false` before:
+///   `hmd_runtime::HAS_LANES`): the batch kernels (`ik_many`, ...) without SIMD lanes, a
+///   loop over the single call. With lanes (f64 kernels, x86-64, optimized builds: without
+///   `debug_assertions` the unoptimized vector code would be slower than the loop) they
+///   run the body on 8 lanes (AVX-512) or 4 (AVX2 + FMA) when the CPU has them
+///   (`hmd_runtime::lanes`, chosen at run time, capped by `hmd_runtime::limit_x86_level`),
+///   about 4-5 times faster per target, an
 ///   item agreeing with the single call to rounding (status words identical unless a
 ///   last-bit difference crosses a threshold, valid coefficients within 1e-10 relative:
 ///   only `sin`, `cos` and `atan2` differ, by at most

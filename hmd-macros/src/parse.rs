@@ -353,14 +353,23 @@ pub fn chain_attr(tokens: TokenStream, errors: &mut Errors) -> Option<ChainAttr>
                 "expected `tracked = true` (also emit `ik_tracked_flat`, the inverse with a \
                  running error bound) or `tracked = false` (the default)",
             ),
-            "lanes" => bool_key(
-                item,
-                errors,
-                &mut lanes,
-                "expected `lanes = false` (the batch kernels loop over the single call: \
-                 about half the compile time) or `lanes = true` (the default: SIMD lanes \
-                 on x86-64)",
-            ),
+            "lanes" => {
+                bool_key(
+                    item,
+                    errors,
+                    &mut lanes,
+                    "expected `lanes = false` (the batch kernels loop over the single call: \
+                     about half the compile time) or `lanes = true` (the default: SIMD lanes \
+                     on x86-64)",
+                );
+                if lanes == Some(true) && !hmd_runtime::HAS_LANES {
+                    errors.spanned(
+                        item,
+                        "`lanes = true` needs Rust 1.89 or later (`hmd_runtime::lanes` is not \
+                         built by this compiler); remove the key or write `lanes = false`",
+                    );
+                }
+            }
             "scalar" => {
                 if scalar.is_some() {
                     errors.spanned(item.path(), "duplicate key `scalar`");
@@ -466,7 +475,7 @@ pub fn chain_attr(tokens: TokenStream, errors: &mut Errors) -> Option<ChainAttr>
         axes: axes_kind,
         scalar: scalar.unwrap_or(hmd_codegen::ScalarType::F64),
         tracked: tracked.unwrap_or(false),
-        lanes: lanes.unwrap_or(true),
+        lanes: lanes.unwrap_or(hmd_runtime::HAS_LANES),
     })
 }
 

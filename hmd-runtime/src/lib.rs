@@ -81,6 +81,13 @@ mod hmd;
 mod hyper_state;
 #[cfg(hmd_lanes)]
 pub mod lanes;
+
+/// Whether this build of the crate has its module `lanes`: compiled by Rust 1.89
+/// or later (safe `#[target_feature]` functions and the AVX-512 intrinsics). The code
+/// generators emit the Rust batch kernels on SIMD lanes by default only when it is true,
+/// so a build with an older compiler gets the loop over the single call instead of an
+/// error.
+pub const HAS_LANES: bool = cfg!(hmd_lanes);
 mod line;
 mod multidual;
 mod opw;

@@ -54,6 +54,33 @@ fn emit_rust_and_stats() {
     assert_eq!(code, 0, "{err}");
     assert!(src.contains("fn ik_flat") && src.contains("fn fk_flat"));
     assert!(src.contains("skew_arm"));
+    // The lanes: by default in optimized builds only; --lanes-in-debug in every build;
+    // --no-lanes none.
+    let lanes_cfg = |src: &str| {
+        let at = src.find("fn __ik_block8").expect("the 8-lane block");
+        let head = &src[..at];
+        let cfg = &head[head.rfind("#[cfg(").expect("a cfg on the block")..];
+        cfg.split(']').next().unwrap().replace(' ', "")
+    };
+    assert_eq!(
+        lanes_cfg(&src),
+        "#[cfg(all(target_arch=\"x86_64\",not(debug_assertions)))"
+    );
+    let args = [
+        "emit-rust",
+        "--robot",
+        "examples/skew_arm.toml",
+        "--order",
+        "1",
+    ];
+    let (code, in_debug, err) = hmd(&[&args[..], &["--lanes-in-debug"]].concat());
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(lanes_cfg(&in_debug), "#[cfg(target_arch=\"x86_64\")");
+    let (code, none, err) = hmd(&[&args[..], &["--no-lanes"]].concat());
+    assert_eq!(code, 0, "{err}");
+    assert!(none.contains("fn ik_many") && !none.contains("__ik_block8"));
+    let (code, _, err) = hmd(&[&args[..], &["--no-lanes", "--lanes-in-debug"]].concat());
+    assert_eq!(code, 64, "conflicting flags are a usage error: {err}");
     let (code, out, err) = hmd(&[
         "stats",
         "--robot",
