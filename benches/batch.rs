@@ -26,7 +26,10 @@ use std::time::Duration;
 mod common;
 use common::c_ffi::CKernel;
 use common::fixtures::{self, ChainId};
-use hmd_bench_kernels as unrolled;
+// The runtime-axes kernels are not timed here.
+#[allow(dead_code)]
+#[path = "common/unrolled.rs"]
+mod unrolled;
 
 /// The benchmarked orders.
 const ORDERS: [usize; 7] = [0, 1, 2, 3, 4, 6, 8];

@@ -5,7 +5,8 @@
 
 #[path = "../benches/common/mod.rs"]
 mod common;
-use hmd_bench_kernels as unrolled;
+#[path = "../benches/common/unrolled.rs"]
+mod unrolled;
 
 use common::fixtures::{self, ChainId};
 use common::num_dual_ik as nd;

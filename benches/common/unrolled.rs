@@ -1,14 +1,9 @@
-//! The unrolled kernels of the `chain3c` macro that the benchmarks time: one invocation
-//! per order per chain with the axes fixed (the lines of the benchmarks' fixture chains,
-//! `benches/common/fixtures.rs`, printed exactly), and one per order with runtime axes
-//! (the calibrated-robot variant, chain-independent). A crate of their own, so that
-//! `benches/kernels.rs`, `benches/batch.rs` and `tests/bench_kernels_alloc.rs` share one
-//! expansion and one compilation (and clippy checks it once).
+//! The unrolled kernels of the `chain3c` macro: one invocation per order per chain with
+//! the axes fixed (the lines of `fixtures::chain`, printed exactly), and one per order with
+//! runtime axes (the calibrated-robot variant, chain-independent).
 //!
 //! The literal lines below are `fixtures::chain(id).lines()` printed with `{:?}` (exact
 //! round trip); `tests/bench_kernels_alloc.rs` checks that they equal the fixtures'.
-
-#![warn(missing_docs)]
 
 /// Constant-axes kernels of the `paper` chain.
 pub mod paper {
