@@ -215,6 +215,15 @@ pub fn emit_c_fn(
     check_ident(name, "a function name")?;
     check_params(kernel)?;
     let mut w = Writer::new();
+    let uses_minmax = kernel
+        .schedule()
+        .iter()
+        .any(|&id| matches!(kernel.graph().node(id), Node::Max(..) | Node::Min(..)));
+    if uses_minmax {
+        w.line(&format!("#if {C_SSE2_MINMAX}"));
+        w.line("#include <emmintrin.h>");
+        w.line("#endif");
+    }
     write_fn(&mut w, kernel, name, restrict_macro, "", "static inline");
     Ok(w.finish())
 }
@@ -276,6 +285,45 @@ pub(crate) fn doubles_read(kernel: &Kernel) -> Vec<bool> {
     as_double
 }
 
+/// The condition under which the fmax/fmin helpers use SSE/SSE2 (`<emmintrin.h>`).
+pub(crate) const C_SSE2_MINMAX: &str = "defined(__SSE2__) || defined(_M_X64)";
+
+/// `static inline` helpers `name_fmax` / `name_fmin` with C99 fmax/fmin's semantics (a
+/// NaN operand yields the other one): glibc's fmax is a library call that GCC does not
+/// inline, 157 calls in the order-3 IK, a third of its time. With SSE2 they are
+/// `maxsd`/`minsd` and a NaN mask (no branch, no call); elsewhere fmax/fmin themselves
+/// (aarch64 compilers inline them as `fmaxnm`/`fminnm`).
+fn write_minmax_helpers(w: &mut Writer, name: &str, f32: bool, lead: &str) {
+    let (real, v, sfx, ps, cvt) = if f32 {
+        ("float", "__m128", "ss", "ps", "_mm_cvtss_f32")
+    } else {
+        ("double", "__m128d", "sd", "pd", "_mm_cvtsd_f64")
+    };
+    let libm = if f32 { "f" } else { "" };
+    w.line("/* C99 fmax / fmin (a NaN operand yields the other one) without a library call: SSE2 max/min and a NaN mask, no branch. */");
+    for (op, f) in [("max", "fmax"), ("min", "fmin")] {
+        w.line(&format!("{lead} {real} {name}_{f}({real} a, {real} b)"));
+        w.line("{");
+        w.line(&format!("#if {C_SSE2_MINMAX}"));
+        w.push_indent(4);
+        w.line(&format!(
+            "const {v} x = _mm_set_{sfx}(a), y = _mm_set_{sfx}(b);"
+        ));
+        w.line(&format!("const {v} n = _mm_cmpunord_{sfx}(x, x);"));
+        w.line(&format!(
+            "return {cvt}(_mm_or_{ps}(_mm_and_{ps}(n, y), _mm_andnot_{ps}(n, _mm_{op}_{sfx}(y, x))));"
+        ));
+        w.pop_indent();
+        w.line("#else");
+        w.push_indent(4);
+        w.line(&format!("return {f}{libm}(a, b);"));
+        w.pop_indent();
+        w.line("#endif");
+        w.line("}");
+    }
+    w.blank();
+}
+
 /// Writes the definition of `name`: `attrs` (e.g. `P_FUNC`, may be empty) and `linkage`
 /// (e.g. `static inline`, may be empty) before `void`.
 fn write_fn(
@@ -293,6 +341,9 @@ fn write_fn(
         .iter()
         .any(|&id| matches!(g.node(id), Node::Select(..)));
     let select_fn = format!("{name}_select");
+    let uses_minmax = schedule
+        .iter()
+        .any(|&id| matches!(g.node(id), Node::Max(..) | Node::Min(..)));
     let f32 = kernel.real() == ScalarType::F32;
     let real = c_scalar(kernel.real());
     let spell = |t: &str| -> String {
@@ -335,6 +386,9 @@ fn write_fn(
         w.line("}");
         w.blank();
     }
+    if uses_minmax {
+        write_minmax_helpers(w, name, f32, &lead("static inline"));
+    }
     for l in counts_line(&kernel.counts_before(), &kernel.counts_after()) {
         w.line(&format!("/* {l} */"));
     }
@@ -376,6 +430,12 @@ fn write_fn(
                 format!("({real})c{t}")
             }
             Spelling::Select => fill(&format!("{select_fn}($0, $1, $2)"), &ops),
+        };
+        // fmax/fmin through the helpers: glibc's are calls (GCC inlines neither).
+        let expr = match node {
+            Node::Max(..) => fill(&format!("{name}_fmax($0, $1)"), &ops),
+            Node::Min(..) => fill(&format!("{name}_fmin($0, $1)"), &ops),
+            _ => expr,
         };
         w.line(&format!("const {real} t{t} = {expr};"));
     }
@@ -654,6 +714,11 @@ pub(crate) fn header(
     w.line(&format!(
         "#error \"{prefix}: do not compile the kernels with -ffast-math or -ffinite-math-only: they remove the finiteness test, and a NaN target would report valid\""
     ));
+    w.line("#endif");
+    // For the fmax/fmin helpers (before extern "C": C++ compilers' intrinsics headers
+    // declare C++ overloads).
+    w.line(&format!("#if {C_SSE2_MINMAX}"));
+    w.line("#include <emmintrin.h>");
     w.line("#endif");
     w.blank();
     w.line("#ifdef __cplusplus");

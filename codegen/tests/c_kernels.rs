@@ -97,6 +97,9 @@ fn check(dir: &Path, order: usize, runtime: bool, cases: &[Case]) {
         )
     };
     let exe = sub.join("driver");
+    // The single calls only: without the batch's SIMD lanes (three widths of three entry
+    // points, most of the compile time). tests/c_batch.rs builds and runs the lanes,
+    // c_headers_compile_cleanly_with_lanes checks their text at every order.
     run(Command::new("gcc")
         .args([
             "-std=c99",
@@ -105,6 +108,7 @@ fn check(dir: &Path, order: usize, runtime: bool, cases: &[Case]) {
             "-Wextra",
             "-Wpedantic",
             "-Werror",
+            "-DK_NO_LANES",
         ])
         .arg(format!("-DCALL_FK={fk}"))
         .arg(format!("-DCALL_IK={ik}"))
@@ -306,9 +310,9 @@ int main(void) {
 }
 
 #[test]
-fn c_headers_of_orders_7_to_10_compile_cleanly() {
+fn c_headers_compile_cleanly_with_lanes() {
     let dir = tmp_dir("high");
-    for order in 7..=10 {
+    for order in 0..=10 {
         for axes in [Axes::Constant(paper_lines()), Axes::Runtime] {
             let h = dir.join("kernel.h");
             std::fs::write(&h, c_header(&spec(order, axes), "k").unwrap()).unwrap();

@@ -183,6 +183,22 @@ fn snapshot(path: &str, text: &str) {
 #[test]
 fn snapshot_paper_arm_order_3_header() {
     let h = c_header(&spec(3, Axes::Constant(paper_lines())), "paper_arm").unwrap();
+    // No Rust format placeholder left unfilled in the text (`{up}_NO_LANES` once was).
+    for (i, line) in h.lines().enumerate() {
+        let b = line.as_bytes();
+        for (at, _) in line.match_indices('{') {
+            let name: Vec<u8> = b[at + 1..]
+                .iter()
+                .copied()
+                .take_while(|c| c.is_ascii_alphanumeric() || *c == b'_')
+                .collect();
+            assert!(
+                name.is_empty() || b.get(at + 1 + name.len()) != Some(&b'}'),
+                "line {}: unfilled placeholder: {line}",
+                i + 1
+            );
+        }
+    }
     snapshot("tests/snapshots/paper_arm_order3.h", &h);
 }
 

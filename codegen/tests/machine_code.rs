@@ -100,12 +100,12 @@ fn paper_kernels_have_no_branches_and_no_allocation() {
         });
         assert!(asm.contains("<k_ik") && asm.contains("<k_fk"), "{whole}");
         let (n, calls) = check_straight_line(tag, &asm);
-        // Calls may go only to libm's elementary functions (or the kernels themselves).
+        // Calls may go only to libm's elementary functions (or the kernels themselves);
+        // fmax/fmin are the kernels' SSE2 helpers, inlined (glibc's fmax was a call: 157
+        // of them in the order-3 IK).
         for c in &calls {
-            let ok = [
-                "sin", "cos", "sincos", "atan2", "sqrt", "fmax", "fmin", "k_ik", "k_fk",
-            ]
-            .contains(&c.as_str());
+            let ok =
+                ["sin", "cos", "sincos", "atan2", "sqrt", "k_ik", "k_fk"].contains(&c.as_str());
             assert!(ok, "{tag}: unexpected call to {c}");
         }
         assert!(
@@ -159,10 +159,8 @@ fn opw_kernels_have_no_branches_and_no_allocation() {
         assert!(asm.contains("<k_ik") && asm.contains("<k_fk"), "{whole}");
         let (n, calls) = check_straight_line(tag, &asm);
         for c in &calls {
-            let ok = [
-                "sin", "cos", "sincos", "atan2", "sqrt", "fmax", "fmin", "k_ik", "k_fk",
-            ]
-            .contains(&c.as_str());
+            let ok =
+                ["sin", "cos", "sincos", "atan2", "sqrt", "k_ik", "k_fk"].contains(&c.as_str());
             assert!(ok, "{tag}: unexpected call to {c}");
         }
         assert!(

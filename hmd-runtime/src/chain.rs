@@ -402,15 +402,24 @@ impl<T: Real> Chain3C<T> {
             let mut p = T::one() / m1;
             let mut worst = T::zero();
             for (k, gk) in growth.iter().enumerate() {
+                let next = p / m1;
                 let (bre, bdu) = (
                     p * *gk * T::from_f64(ERROR_GAIN_ANGLE),
-                    p * *gk / m1 * T::from_f64(ERROR_GAIN_TRANSLATION),
+                    next * *gk * T::from_f64(ERROR_GAIN_TRANSLATION),
                 );
-                for h in j {
-                    worst = worst.max(bre / h.re.c[k].abs().max(T::one()));
-                    worst = worst.max(bdu / h.du.c[k].abs().max(T::one()));
+                // max over the joints of b / max(|x|, 1) is b / (the least max(|x|, 1)):
+                // b >= 0 (or NaN, ignored by max either way) and rounded division is
+                // monotone, so the same number with one division instead of three
+                // (these divisions were half of the order-3 kernel's, and the slowest
+                // operation on SIMD lanes).
+                let floor1 = |x: T| x.abs().max(T::one());
+                let (mut lre, mut ldu) = (floor1(j[0].re.c[k]), floor1(j[0].du.c[k]));
+                for h in &j[1..] {
+                    lre = lre.min(floor1(h.re.c[k]));
+                    ldu = ldu.min(floor1(h.du.c[k]));
                 }
-                p /= m1;
+                worst = worst.max(bre / lre).max(bdu / ldu);
+                p = next;
             }
             worst * eps_g
         };
