@@ -299,6 +299,9 @@ fn write_minmax_helpers(w: &mut Writer, name: &str, f32: bool, lead: &str) {
     } else {
         ("double", "__m128d", "sd", "pd", "_mm_cvtsd_f64")
     };
+    // The operands broadcast (`_mm_set1`), not zero-extended (`_mm_set_sd`): only lane 0
+    // is read, and GCC's zero-extension, a register-to-register `vmovq`, is an illegal
+    // opcode to valgrind 3.19 (tests/cli/sanitize.rs runs the C controller under it).
     let libm = if f32 { "f" } else { "" };
     w.line("/* C99 fmax / fmin (a NaN operand yields the other one) without a library call: SSE2 max/min and a NaN mask, no branch. */");
     for (op, f) in [("max", "fmax"), ("min", "fmin")] {
@@ -307,7 +310,7 @@ fn write_minmax_helpers(w: &mut Writer, name: &str, f32: bool, lead: &str) {
         w.line(&format!("#if {C_SSE2_MINMAX}"));
         w.push_indent(4);
         w.line(&format!(
-            "const {v} x = _mm_set_{sfx}(a), y = _mm_set_{sfx}(b);"
+            "const {v} x = _mm_set1_{ps}(a), y = _mm_set1_{ps}(b);"
         ));
         w.line(&format!("const {v} n = _mm_cmpunord_{sfx}(x, x);"));
         w.line(&format!(
