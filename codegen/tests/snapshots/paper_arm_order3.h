@@ -404,7 +404,7 @@ static inline PAPER_ARM_ALWAYS_INLINE  void PAPER_ARM2_vatan2(PAPER_ARM2_v *out,
 PAPER_ARM_FUNC static inline double paper_arm_ik_body_fmax(double a, double b)
 {
 #if defined(__SSE2__) || defined(_M_X64)
-    const __m128d x = _mm_set_sd(a), y = _mm_set_sd(b);
+    const __m128d x = _mm_set1_pd(a), y = _mm_set1_pd(b);
     const __m128d n = _mm_cmpunord_sd(x, x);
     return _mm_cvtsd_f64(_mm_or_pd(_mm_and_pd(n, y), _mm_andnot_pd(n, _mm_max_sd(y, x))));
 #else
@@ -414,7 +414,7 @@ PAPER_ARM_FUNC static inline double paper_arm_ik_body_fmax(double a, double b)
 PAPER_ARM_FUNC static inline double paper_arm_ik_body_fmin(double a, double b)
 {
 #if defined(__SSE2__) || defined(_M_X64)
-    const __m128d x = _mm_set_sd(a), y = _mm_set_sd(b);
+    const __m128d x = _mm_set1_pd(a), y = _mm_set1_pd(b);
     const __m128d n = _mm_cmpunord_sd(x, x);
     return _mm_cvtsd_f64(_mm_or_pd(_mm_and_pd(n, y), _mm_andnot_pd(n, _mm_min_sd(y, x))));
 #else
@@ -22255,7 +22255,7 @@ PAPER_ARM_FUNC PAPER_ARM_LINKAGE void paper_arm_fk_many(size_t n, const double *
 PAPER_ARM_FUNC static inline double paper_arm_ik_error_body_fmax(double a, double b)
 {
 #if defined(__SSE2__) || defined(_M_X64)
-    const __m128d x = _mm_set_sd(a), y = _mm_set_sd(b);
+    const __m128d x = _mm_set1_pd(a), y = _mm_set1_pd(b);
     const __m128d n = _mm_cmpunord_sd(x, x);
     return _mm_cvtsd_f64(_mm_or_pd(_mm_and_pd(n, y), _mm_andnot_pd(n, _mm_max_sd(y, x))));
 #else
@@ -22265,7 +22265,7 @@ PAPER_ARM_FUNC static inline double paper_arm_ik_error_body_fmax(double a, doubl
 PAPER_ARM_FUNC static inline double paper_arm_ik_error_body_fmin(double a, double b)
 {
 #if defined(__SSE2__) || defined(_M_X64)
-    const __m128d x = _mm_set_sd(a), y = _mm_set_sd(b);
+    const __m128d x = _mm_set1_pd(a), y = _mm_set1_pd(b);
     const __m128d n = _mm_cmpunord_sd(x, x);
     return _mm_cvtsd_f64(_mm_or_pd(_mm_and_pd(n, y), _mm_andnot_pd(n, _mm_min_sd(y, x))));
 #else
