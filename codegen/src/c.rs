@@ -723,6 +723,10 @@ pub(crate) fn header(
     w.line(&format!("#if {C_SSE2_MINMAX}"));
     w.line("#include <emmintrin.h>");
     w.line("#endif");
+    // For the 8- and 4-lane max/min (AVX-512, AVX2 intrinsics in their target functions).
+    w.line(&format!("#if {up}_LANES_X86"));
+    w.line("#include <immintrin.h>");
+    w.line("#endif");
     w.blank();
     w.line("#ifdef __cplusplus");
     w.line("extern \"C\" {");

@@ -134,14 +134,112 @@ pub(crate) fn write_helpers(w: &mut Writer, up: &str, real: ScalarType, width: u
             w.line(line);
         }
     }
-    // C's fmax/fmin: a NaN operand yields the other one.
-    w.line(&format!(
-        "#define {wp}_vmax(a, b) {wp}_vsel(({mk})((a) != (a)), (b), {wp}_vsel(({mk})((b) > (a)), (b), (a)))"
-    ));
-    w.line(&format!(
-        "#define {wp}_vmin(a, b) {wp}_vsel(({mk})((a) != (a)), (b), {wp}_vsel(({mk})((b) < (a)), (b), (a)))"
-    ));
+    // C's fmax/fmin: a NaN operand yields the other one. The x86 widths use the max/min
+    // instructions (b > a ? b : a, the second operand where unordered), b where a is NaN
+    // (AVX-512: the masked max keeps b there; AVX2: a blend): 2-3 instructions instead of
+    // 2 compares, 2 mask conversions and 2 selects (the status bound's 157 maxima were a
+    // quarter of the 8-lane order-3 body). Not _mm512_max_pd: GCC 12's C++ mode warns
+    // (-Wuninitialized) on its `_mm512_undefined_pd()`.
+    let generic = |op: &str, f: &str| {
+        format!(
+            "#define {wp}_v{f}(a, b) {wp}_vsel(({mk})((a) != (a)), (b), {wp}_vsel(({mk})((b) {op} (a)), (b), (a)))"
+        )
+    };
+    let x86 = |f: &str| {
+        match (f32, width) {
+        (false, 8) => Some(format!(
+            "#define {wp}_v{f}(a, b) (({v})_mm512_mask_{f}_pd((__m512d)(b), _mm512_cmp_pd_mask((__m512d)(a), (__m512d)(a), _CMP_ORD_Q), (__m512d)(b), (__m512d)(a)))"
+        )),
+        (false, 4) => Some(format!(
+            "#define {wp}_v{f}(a, b) (({v})_mm256_blendv_pd(_mm256_{f}_pd((__m256d)(b), (__m256d)(a)), (__m256d)(b), _mm256_cmp_pd((__m256d)(a), (__m256d)(a), _CMP_UNORD_Q)))"
+        )),
+        _ => None,
+    }
+    };
+    if !f32 && (width == 8 || width == 4) {
+        write_transpose(w, up, &wp, width);
+    }
+    if let (Some(max), Some(min)) = (x86("max"), x86("min")) {
+        w.line(&format!("#if {up}_LANES_X86"));
+        w.line(&max);
+        w.line(&min);
+        w.line("#else");
+        w.line(&generic(">", "max"));
+        w.line(&generic("<", "min"));
+        w.line("#endif");
+    } else {
+        w.line(&generic(">", "max"));
+        w.line(&generic("<", "min"));
+    }
     w.blank();
+}
+
+/// `{wp}_transpose(o, r)`: the `width` x `width` block of `r` (row i: `width` consecutive
+/// values of item i) transposed into `o` (vector j: value j of every item), in log2(width)
+/// rounds of two-input shuffles (`__builtin_shufflevector`: GCC 12 and Clang, which
+/// `P_LANES_X86` requires), and `{wp}_u`, an unaligned vector to load and store rows
+/// with. It replaces element-by-element moves through memory, which cost a fifth of the
+/// 8-lane order-3 batch. The same function transposes back.
+fn write_transpose(w: &mut Writer, up: &str, wp: &str, width: usize) {
+    let v = format!("{wp}_v");
+    w.line(&format!("#if {up}_LANES_X86"));
+    w.line(&format!(
+        "typedef double {wp}_u __attribute__((vector_size({}), aligned(8), may_alias));",
+        8 * width
+    ));
+    w.line(&format!(
+        "static inline {up}_ALWAYS_INLINE {} void {wp}_transpose({v} *o, const {v} *r)",
+        target_attr(up, width)
+    ));
+    w.line("{");
+    w.push_indent(4);
+    let sh = |a: &str, b: &str, idx: &[usize]| {
+        let i: Vec<String> = idx.iter().map(|x| x.to_string()).collect();
+        format!("__builtin_shufflevector({a}, {b}, {})", i.join(", "))
+    };
+    // Round s pairs vectors 2^s apart: interleaving blocks of 2^s values.
+    let mut cur: Vec<String> = (0..width).map(|i| format!("r[{i}]")).collect();
+    let mut round = 0;
+    let mut blk = 1;
+    while blk < width {
+        let mut next = vec![String::new(); width];
+        for i in 0..width {
+            if i & blk != 0 {
+                continue;
+            }
+            let (a, b) = (&cur[i], &cur[i + blk]);
+            // lo: blocks 0, 2, 4.. of a and b interleaved; hi: blocks 1, 3, 5..
+            let pick = |odd: usize| -> Vec<usize> {
+                let mut idx = Vec::with_capacity(width);
+                let mut base = 0;
+                while base < width {
+                    for k in 0..blk {
+                        idx.push(base + odd * blk + k);
+                    }
+                    for k in 0..blk {
+                        idx.push(width + base + odd * blk + k);
+                    }
+                    base += 2 * blk;
+                }
+                idx
+            };
+            let (lo, hi) = (format!("s{round}_{i}"), format!("s{round}_{}", i + blk));
+            w.line(&format!("const {v} {lo} = {};", sh(a, b, &pick(0))));
+            w.line(&format!("const {v} {hi} = {};", sh(a, b, &pick(1))));
+            next[i] = lo;
+            next[i + blk] = hi;
+        }
+        cur = next;
+        round += 1;
+        blk *= 2;
+    }
+    // After the rounds, position j holds value j of every row.
+    for (j, c) in cur.iter().enumerate() {
+        w.line(&format!("o[{j}] = {c};"));
+    }
+    w.pop_indent();
+    w.line("}");
+    w.line("#endif");
 }
 
 /// The vector spelling of an operation, `$i` the operands (vectors).
@@ -380,6 +478,26 @@ pub(crate) fn write_lanes_fn(
     w.line("}");
 }
 
+/// `{ v r[width]; for (e = 0; e + width <= len; e += width) { body } }`: the loop over
+/// the whole width x width blocks of a buffer; returns the first value after them.
+fn write_block_loop(w: &mut Writer, v: &str, width: usize, len: usize, body: &[String]) -> usize {
+    w.line("{");
+    w.push_indent(4);
+    w.line(&format!("{v} r[{width}];"));
+    w.line(&format!(
+        "for (e = 0; e + {width} <= {len}; e += {width}) {{"
+    ));
+    w.push_indent(4);
+    for l in body {
+        w.line(l);
+    }
+    w.pop_indent();
+    w.line("}");
+    w.pop_indent();
+    w.line("}");
+    len - len % width
+}
+
 /// Writes the block function `{base}_block{width}(...)`: `m` items (1 to `width`) of the batch
 /// buffers, transposed into lanes (the last item repeated in unused lanes), `{base}_lanes{width}` run,
 /// the first `m` lanes transposed back.
@@ -419,17 +537,36 @@ pub(crate) fn write_block_fn(
         };
         w.line(&format!("{ty} {}_l[{}];", p.name(), p.len()));
     }
+    // f64 buffers of the x86 widths: width x width blocks by shuffles
+    // (`write_transpose`), the remaining values (len % width) one by one.
+    let shuffled = |p: &AbiParam| {
+        (width == 8 || width == 4) && p.scalar() == ScalarType::F64 && p.len() >= width
+    };
+    let uw = format!("{wp}_u");
     for p in sig.batched().filter(|p| p.role() == Role::Input) {
-        w.line(&format!("for (e = 0; e < {}; ++e) {{", p.len()));
-        w.line(&format!("    for (l = 0; l < {width}; ++l) {{"));
-        w.line(&format!(
-            "        {}_l[e][l] = {}[(l < m ? l : m - 1) * {} + e];",
-            p.name(),
-            p.batch_name(),
-            p.len()
-        ));
-        w.line("    }");
-        w.line("}");
+        let (name, batch, len) = (p.name(), p.batch_name(), p.len());
+        let first = if shuffled(p) {
+            let body = [
+                format!("for (l = 0; l < {width}; ++l) {{"),
+                format!(
+                    "    r[l] = ({v})*(const {uw} *)({batch} + (l < m ? l : m - 1) * {len} + e);"
+                ),
+                "}".to_string(),
+                format!("{wp}_transpose({name}_l + e, r);"),
+            ];
+            write_block_loop(w, &v, width, len, &body)
+        } else {
+            0
+        };
+        if first < len {
+            w.line(&format!("for (e = {first}; e < {len}; ++e) {{"));
+            w.line(&format!("    for (l = 0; l < {width}; ++l) {{"));
+            w.line(&format!(
+                "        {name}_l[e][l] = {batch}[(l < m ? l : m - 1) * {len} + e];"
+            ));
+            w.line("    }");
+            w.line("}");
+        }
     }
     let args: Vec<String> = sig
         .params()
@@ -449,16 +586,27 @@ pub(crate) fn write_block_fn(
         } else {
             ""
         };
-        w.line("for (l = 0; l < m; ++l) {");
-        w.line(&format!("    for (e = 0; e < {}; ++e) {{", p.len()));
-        w.line(&format!(
-            "        {}[l * {} + e] = {cast}{}_l[e][l];",
-            p.batch_name(),
-            p.len(),
-            p.name()
-        ));
-        w.line("    }");
-        w.line("}");
+        let (name, batch, len) = (p.name(), p.batch_name(), p.len());
+        let first = if shuffled(p) {
+            let body = [
+                format!("{wp}_transpose(r, {name}_l + e);"),
+                "for (l = 0; l < m; ++l) {".to_string(),
+                format!("    *({uw} *)({batch} + l * {len} + e) = r[l];"),
+                "}".to_string(),
+            ];
+            write_block_loop(w, &v, width, len, &body)
+        } else {
+            0
+        };
+        if first < len {
+            w.line("for (l = 0; l < m; ++l) {");
+            w.line(&format!("    for (e = {first}; e < {len}; ++e) {{"));
+            w.line(&format!(
+                "        {batch}[l * {len} + e] = {cast}{name}_l[e][l];"
+            ));
+            w.line("    }");
+            w.line("}");
+        }
     }
     w.pop_indent();
     w.line("}");

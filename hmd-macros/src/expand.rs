@@ -88,8 +88,8 @@ pub fn chain3c(attr: TokenStream, item: TokenStream) -> TokenStream {
     };
     let options = EmitOptions {
         tracked: attr.tracked,
-        lanes: attr.lanes,
-        ..EmitOptions::default()
+        lanes: attr.lanes.on,
+        lanes_in_debug: attr.lanes.in_debug,
     };
     let kernels = match hmd_codegen::rust_kernels_no_std_with(&spec, &options) {
         Ok(k) => k,

@@ -117,6 +117,11 @@ use proc_macro::TokenStream;
 ///   last-bit difference crosses a threshold, valid coefficients within 1e-10 relative:
 ///   only `sin`, `cos` and `atan2` differ, by at most
 ///   2 ulps); without, bit for bit. Lanes about double the kernels' compile time.
+/// - `lanes_in_debug = true` (default `false`, needs the lanes): compile and call the
+///   lanes in every build, also with `debug_assertions`: for dev profiles with
+///   `opt-level` 1 or more (unoptimized, the vector code is slower than the loop and its
+///   frames can overflow a thread's stack at high orders). `hmd emit-rust
+///   --lanes-in-debug` is the same option.
 ///
 /// The kernels call `sqrt`, `sin`, `cos` and `atan2` through `hmd_runtime::Real`, so they
 /// build in a `#![no_std]` crate (examples/embedded-f32).
@@ -213,6 +218,8 @@ pub fn chain3c(attr: TokenStream, item: TokenStream) -> TokenStream {
 ///   `&OpwArm<f64>` typed, for a calibrated arm; the kernels do not check them (build
 ///   the arm with `OpwArm::new`).
 /// - `scalar = f64` only: the OPW status tolerances are those of f64 (no `f32` kernels).
+/// - `lanes = false`, `lanes_in_debug = true`: the batch kernels' SIMD lanes, as for
+///   [`macro@chain3c`] (default: lanes in optimized builds, Rust 1.89 or later).
 ///
 /// # Generated items (K = order + 1)
 ///

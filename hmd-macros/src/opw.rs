@@ -4,7 +4,7 @@
 
 use crate::errors::Errors;
 use crate::expand::{build, lit, reads};
-use crate::parse::{entries, key, number, ungroup, value, Given, OrderKey, Ty};
+use crate::parse::{entries, key, number, ungroup, value, Given, Lanes, LanesKeys, OrderKey, Ty};
 use hmd_codegen::abi::{KernelKind, Signature};
 use hmd_codegen::{Axes, KernelSpec, ScalarType};
 use hmd_runtime::{OpwArm, OpwError, OpwParameter, OpwParameters};
@@ -27,6 +27,8 @@ const LENGTHS: [(&str, &str); 7] = [
 /// The parsed `#[opw(...)]` attribute.
 struct OpwAttr {
     order: Option<Given<usize>>,
+    /// `lanes = ...` / `lanes_in_debug = ...`.
+    lanes: Lanes,
     runtime: bool,
     /// Each length with the tokens it came from (errors span all of `-0.3`).
     lengths: [Option<(f64, TokenStream)>; 7],
@@ -123,8 +125,12 @@ fn parse_attr(tokens: TokenStream, errors: &mut Errors) -> Option<OpwAttr> {
     let mut signs = None;
     let mut runtime = false;
     let mut params_invalid = false;
+    let mut lanes = LanesKeys::default();
     for item in &items {
         let Some(k) = key(item, errors) else { continue };
+        if lanes.take(&k, item, errors) {
+            continue;
+        }
         if let Some(i) = LENGTHS.iter().position(|(n, _)| *n == k) {
             if !once(&mut length_seen[i], item, &k, errors) {
                 continue;
@@ -215,7 +221,8 @@ fn parse_attr(tokens: TokenStream, errors: &mut Errors) -> Option<OpwAttr> {
                 item.path(),
                 format!(
                     "unknown key `{k}`; expected `order`, the lengths `a1`, `a2`, `b`, `c1`, \
-                     `c2`, `c3`, `c4`, `offsets`, `sign_corrections`, `params` or `scalar`"
+                     `c2`, `c3`, `c4`, `offsets`, `sign_corrections`, `params`, `scalar`, `lanes` or \
+                     `lanes_in_debug`"
                 ),
             ),
         }
@@ -263,8 +270,10 @@ fn parse_attr(tokens: TokenStream, errors: &mut Errors) -> Option<OpwAttr> {
             }
         }
     }
+    let lanes = lanes.finish(errors);
     Some(OpwAttr {
         order: order_key.value,
+        lanes,
         runtime,
         lengths,
         offsets,
@@ -388,7 +397,12 @@ pub fn opw(attr: TokenStream, item: TokenStream) -> TokenStream {
         axes,
         scalar: ScalarType::F64,
     };
-    let kernels = match hmd_codegen::rust_kernels_no_std(&spec) {
+    let options = hmd_codegen::EmitOptions {
+        lanes: attr.lanes.on,
+        lanes_in_debug: attr.lanes.in_debug,
+        ..hmd_codegen::EmitOptions::default()
+    };
+    let kernels = match hmd_codegen::rust_kernels_no_std_with(&spec, &options) {
         Ok(k) => k,
         Err(e) => {
             let e = syn::Error::new(Span::call_site(), format!("hmd codegen failed: {e}"))

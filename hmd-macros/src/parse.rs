@@ -66,8 +66,90 @@ pub struct ChainAttr {
     pub scalar: hmd_codegen::ScalarType,
     /// `tracked = true`: also emit `ik_tracked_flat` (the running error bound).
     pub tracked: bool,
-    /// `lanes = false`: the batch kernels without SIMD lanes.
-    pub lanes: bool,
+    /// `lanes = ...` / `lanes_in_debug = ...`: the batch kernels' SIMD lanes.
+    pub lanes: Lanes,
+}
+
+/// The batch kernels' SIMD lanes as the `lanes` and `lanes_in_debug` keys ask for them
+/// (`#[chain3c]` and `#[opw]`).
+#[derive(Clone, Copy)]
+pub struct Lanes {
+    /// `lanes = false`: the batch kernels loop over the single call.
+    pub on: bool,
+    /// `lanes_in_debug = true`: the lanes in every build, not only optimized ones.
+    pub in_debug: bool,
+}
+
+/// Reads the `lanes` and `lanes_in_debug` keys of an attribute.
+#[derive(Default)]
+pub(crate) struct LanesKeys {
+    lanes: Option<bool>,
+    in_debug: Option<(bool, TokenStream)>,
+}
+
+impl LanesKeys {
+    /// Takes `item` if its key is `lanes` or `lanes_in_debug` (true), else leaves it
+    /// (false).
+    pub(crate) fn take(&mut self, k: &str, item: &Meta, errors: &mut Errors) -> bool {
+        match k {
+            "lanes" => {
+                bool_key(
+                    item,
+                    errors,
+                    &mut self.lanes,
+                    "expected `lanes = false` (the batch kernels loop over the single call: \
+                     about half the compile time) or `lanes = true` (the default: SIMD lanes \
+                     on x86-64)",
+                );
+                if self.lanes == Some(true) && !hmd_runtime::HAS_LANES {
+                    errors.spanned(
+                        item,
+                        "`lanes = true` needs Rust 1.89 or later (`hmd_runtime::lanes` is not \
+                         built by this compiler); remove the key or write `lanes = false`",
+                    );
+                }
+                true
+            }
+            "lanes_in_debug" => {
+                let mut v = self.in_debug.as_ref().map(|d| d.0);
+                bool_key(
+                    item,
+                    errors,
+                    &mut v,
+                    "expected `lanes_in_debug = true` (the SIMD lanes also in builds with \
+                     debug assertions, for dev profiles with opt-level >= 1) or \
+                     `lanes_in_debug = false` (the default: optimized builds only)",
+                );
+                if self.in_debug.is_none() {
+                    self.in_debug = v.map(|v| (v, quote::ToTokens::to_token_stream(item)));
+                }
+                true
+            }
+            _ => false,
+        }
+    }
+
+    /// The lanes asked for; `lanes_in_debug = true` without lanes is an error on it.
+    pub(crate) fn finish(self, errors: &mut Errors) -> Lanes {
+        let on = self.lanes.unwrap_or(hmd_runtime::HAS_LANES);
+        let in_debug = match self.in_debug {
+            Some((true, tokens)) if !on => {
+                let why = if self.lanes == Some(false) {
+                    "`lanes = false` turns the lanes off"
+                } else {
+                    "this compiler has no lanes (Rust 1.89 or later: `hmd_runtime::HAS_LANES`)"
+                };
+                errors.spanned(
+                    tokens,
+                    format!("`lanes_in_debug = true` needs the SIMD lanes, but {why}"),
+                );
+                false
+            }
+            Some((v, _)) => v,
+            None => false,
+        };
+        Lanes { on, in_debug }
+    }
 }
 
 /// The parsed `#[kernel(...)]` attribute.
@@ -341,9 +423,12 @@ pub fn chain_attr(tokens: TokenStream, errors: &mut Errors) -> Option<ChainAttr>
     let mut axes_invalid = false;
     let mut scalar: Option<hmd_codegen::ScalarType> = None;
     let mut tracked: Option<bool> = None;
-    let mut lanes: Option<bool> = None;
+    let mut lanes = LanesKeys::default();
     for item in &items {
         let Some(k) = key(item, errors) else { continue };
+        if lanes.take(&k, item, errors) {
+            continue;
+        }
         match k.as_str() {
             "order" => order_key.take(item, errors),
             "tracked" => bool_key(
@@ -353,23 +438,6 @@ pub fn chain_attr(tokens: TokenStream, errors: &mut Errors) -> Option<ChainAttr>
                 "expected `tracked = true` (also emit `ik_tracked_flat`, the inverse with a \
                  running error bound) or `tracked = false` (the default)",
             ),
-            "lanes" => {
-                bool_key(
-                    item,
-                    errors,
-                    &mut lanes,
-                    "expected `lanes = false` (the batch kernels loop over the single call: \
-                     about half the compile time) or `lanes = true` (the default: SIMD lanes \
-                     on x86-64)",
-                );
-                if lanes == Some(true) && !hmd_runtime::HAS_LANES {
-                    errors.spanned(
-                        item,
-                        "`lanes = true` needs Rust 1.89 or later (`hmd_runtime::lanes` is not \
-                         built by this compiler); remove the key or write `lanes = false`",
-                    );
-                }
-            }
             "scalar" => {
                 if scalar.is_some() {
                     errors.spanned(item.path(), "duplicate key `scalar`");
@@ -424,7 +492,7 @@ pub fn chain_attr(tokens: TokenStream, errors: &mut Errors) -> Option<ChainAttr>
                 item.path(),
                 format!(
                     "unknown key `{k}`; expected `order`, `joint(...)`, `axes`, `scalar`, \
-                     `tracked` or `lanes`"
+                     `tracked`, `lanes` or `lanes_in_debug`"
                 ),
             ),
         }
@@ -475,7 +543,7 @@ pub fn chain_attr(tokens: TokenStream, errors: &mut Errors) -> Option<ChainAttr>
         axes: axes_kind,
         scalar: scalar.unwrap_or(hmd_codegen::ScalarType::F64),
         tracked: tracked.unwrap_or(false),
-        lanes: lanes.unwrap_or(hmd_runtime::HAS_LANES),
+        lanes: lanes.finish(errors),
     })
 }
 

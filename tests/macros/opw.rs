@@ -27,10 +27,13 @@ struct Kr6o1;
     a1 = 0.025, a2 = -0.035, b = 0.0, c1 = 0.400, c2 = 0.315, c3 = 0.365, c4 = 0.080,
     offsets = [0.0, -1.5707963267948966, 0.0, 0.0, 0.0, 0.0],
     sign_corrections = [-1, 1, 1, -1, 1, -1],
+    lanes = false,
 )]
 struct Kr6o3;
 
-#[hmd_macros::opw(order = 3, params = runtime)]
+// The lanes also in this debug build, to test them (by default only optimized builds
+// have them).
+#[hmd_macros::opw(order = 3, params = runtime, lanes_in_debug = true)]
 struct Calibrated3;
 
 /// The published KR6 R700 sixx (metres): the reference built by the runtime, not the macro.
@@ -239,9 +242,11 @@ fn macro_batches_equal_single_calls() {
     let mut rt_j = vec![[0.0; 192]; 5];
     let mut rt_s = vec![[0u32; 8]; 5];
     Calibrated3::ik_many(&params, &targets, &mut rt_j, &mut rt_s).unwrap();
-    // The batches run on SIMD lanes (on x86-64 CPUs with AVX2 or AVX-512): equal to the
-    // single call to rounding; the parallel batch equals the sequential one bit for bit
-    // (NaNs of unreachable branches counted equal: their sign bit is not specified).
+    // Kr6o3 has `lanes = false`: its batch is the loop over the single call, equal to it
+    // bit for bit. Calibrated3's batch runs on SIMD lanes (`lanes_in_debug = true`, on
+    // x86-64 CPUs with AVX2 or AVX-512): equal to the single call to rounding. The
+    // parallel batch equals the sequential one bit for bit (NaNs of unreachable branches
+    // counted equal: their sign bit is not specified).
     let bits = |j: &[f64; 192]| j.map(|x| if x.is_nan() { u64::MAX } else { x.to_bits() });
     let mut valid = 0;
     for i in 0..5 {
@@ -249,12 +254,10 @@ fn macro_batches_equal_single_calls() {
         Kr6o3::ik_flat(&targets[i], &mut j, &mut s);
         let what = format!("target {i}");
         let v = Status::VALID.0;
-        hmd_test_kit::assert_batch_item(
-            (&j, &s),
-            (&joints_many[i], &status_many[i]),
-            v,
-            1e-10,
-            &what,
+        assert_eq!(
+            (bits(&j), s),
+            (bits(&joints_many[i]), status_many[i]),
+            "{what}: the loop batch is the single call"
         );
         hmd_test_kit::assert_batch_item((&j, &s), (&rt_j[i], &rt_s[i]), v, 1e-10, &what);
         assert_eq!(

@@ -166,6 +166,9 @@ PAPER_ARM_FUNC PAPER_ARM_LINKAGE void paper_arm_ik_error_many(size_t n, const do
 #if defined(__SSE2__) || defined(_M_X64)
 #include <emmintrin.h>
 #endif
+#if PAPER_ARM_LANES_X86
+#include <immintrin.h>
+#endif
 
 #ifdef __cplusplus
 extern "C" {
@@ -244,8 +247,51 @@ static inline PAPER_ARM_ALWAYS_INLINE PAPER_ARM_TARGET_V4 void PAPER_ARM8_vatan2
     /* NaN in, NaN out. */
     *out = PAPER_ARM8_vsel((PAPER_ARM8_m)((x != x) | (y != y)), x + y, a);
 }
+#if PAPER_ARM_LANES_X86
+typedef double PAPER_ARM8_u __attribute__((vector_size(64), aligned(8), may_alias));
+static inline PAPER_ARM_ALWAYS_INLINE PAPER_ARM_TARGET_V4 void PAPER_ARM8_transpose(PAPER_ARM8_v *o, const PAPER_ARM8_v *r)
+{
+    const PAPER_ARM8_v s0_0 = __builtin_shufflevector(r[0], r[1], 0, 8, 2, 10, 4, 12, 6, 14);
+    const PAPER_ARM8_v s0_1 = __builtin_shufflevector(r[0], r[1], 1, 9, 3, 11, 5, 13, 7, 15);
+    const PAPER_ARM8_v s0_2 = __builtin_shufflevector(r[2], r[3], 0, 8, 2, 10, 4, 12, 6, 14);
+    const PAPER_ARM8_v s0_3 = __builtin_shufflevector(r[2], r[3], 1, 9, 3, 11, 5, 13, 7, 15);
+    const PAPER_ARM8_v s0_4 = __builtin_shufflevector(r[4], r[5], 0, 8, 2, 10, 4, 12, 6, 14);
+    const PAPER_ARM8_v s0_5 = __builtin_shufflevector(r[4], r[5], 1, 9, 3, 11, 5, 13, 7, 15);
+    const PAPER_ARM8_v s0_6 = __builtin_shufflevector(r[6], r[7], 0, 8, 2, 10, 4, 12, 6, 14);
+    const PAPER_ARM8_v s0_7 = __builtin_shufflevector(r[6], r[7], 1, 9, 3, 11, 5, 13, 7, 15);
+    const PAPER_ARM8_v s1_0 = __builtin_shufflevector(s0_0, s0_2, 0, 1, 8, 9, 4, 5, 12, 13);
+    const PAPER_ARM8_v s1_2 = __builtin_shufflevector(s0_0, s0_2, 2, 3, 10, 11, 6, 7, 14, 15);
+    const PAPER_ARM8_v s1_1 = __builtin_shufflevector(s0_1, s0_3, 0, 1, 8, 9, 4, 5, 12, 13);
+    const PAPER_ARM8_v s1_3 = __builtin_shufflevector(s0_1, s0_3, 2, 3, 10, 11, 6, 7, 14, 15);
+    const PAPER_ARM8_v s1_4 = __builtin_shufflevector(s0_4, s0_6, 0, 1, 8, 9, 4, 5, 12, 13);
+    const PAPER_ARM8_v s1_6 = __builtin_shufflevector(s0_4, s0_6, 2, 3, 10, 11, 6, 7, 14, 15);
+    const PAPER_ARM8_v s1_5 = __builtin_shufflevector(s0_5, s0_7, 0, 1, 8, 9, 4, 5, 12, 13);
+    const PAPER_ARM8_v s1_7 = __builtin_shufflevector(s0_5, s0_7, 2, 3, 10, 11, 6, 7, 14, 15);
+    const PAPER_ARM8_v s2_0 = __builtin_shufflevector(s1_0, s1_4, 0, 1, 2, 3, 8, 9, 10, 11);
+    const PAPER_ARM8_v s2_4 = __builtin_shufflevector(s1_0, s1_4, 4, 5, 6, 7, 12, 13, 14, 15);
+    const PAPER_ARM8_v s2_1 = __builtin_shufflevector(s1_1, s1_5, 0, 1, 2, 3, 8, 9, 10, 11);
+    const PAPER_ARM8_v s2_5 = __builtin_shufflevector(s1_1, s1_5, 4, 5, 6, 7, 12, 13, 14, 15);
+    const PAPER_ARM8_v s2_2 = __builtin_shufflevector(s1_2, s1_6, 0, 1, 2, 3, 8, 9, 10, 11);
+    const PAPER_ARM8_v s2_6 = __builtin_shufflevector(s1_2, s1_6, 4, 5, 6, 7, 12, 13, 14, 15);
+    const PAPER_ARM8_v s2_3 = __builtin_shufflevector(s1_3, s1_7, 0, 1, 2, 3, 8, 9, 10, 11);
+    const PAPER_ARM8_v s2_7 = __builtin_shufflevector(s1_3, s1_7, 4, 5, 6, 7, 12, 13, 14, 15);
+    o[0] = s2_0;
+    o[1] = s2_1;
+    o[2] = s2_2;
+    o[3] = s2_3;
+    o[4] = s2_4;
+    o[5] = s2_5;
+    o[6] = s2_6;
+    o[7] = s2_7;
+}
+#endif
+#if PAPER_ARM_LANES_X86
+#define PAPER_ARM8_vmax(a, b) ((PAPER_ARM8_v)_mm512_mask_max_pd((__m512d)(b), _mm512_cmp_pd_mask((__m512d)(a), (__m512d)(a), _CMP_ORD_Q), (__m512d)(b), (__m512d)(a)))
+#define PAPER_ARM8_vmin(a, b) ((PAPER_ARM8_v)_mm512_mask_min_pd((__m512d)(b), _mm512_cmp_pd_mask((__m512d)(a), (__m512d)(a), _CMP_ORD_Q), (__m512d)(b), (__m512d)(a)))
+#else
 #define PAPER_ARM8_vmax(a, b) PAPER_ARM8_vsel((PAPER_ARM8_m)((a) != (a)), (b), PAPER_ARM8_vsel((PAPER_ARM8_m)((b) > (a)), (b), (a)))
 #define PAPER_ARM8_vmin(a, b) PAPER_ARM8_vsel((PAPER_ARM8_m)((a) != (a)), (b), PAPER_ARM8_vsel((PAPER_ARM8_m)((b) < (a)), (b), (a)))
+#endif
 
 /* 4 lanes of double and their masks (-1 true, 0 false; flags 1 or 0). */
 typedef double PAPER_ARM4_v __attribute__((vector_size(32)));
@@ -319,8 +365,31 @@ static inline PAPER_ARM_ALWAYS_INLINE PAPER_ARM_TARGET_V3 void PAPER_ARM4_vatan2
     /* NaN in, NaN out. */
     *out = PAPER_ARM4_vsel((PAPER_ARM4_m)((x != x) | (y != y)), x + y, a);
 }
+#if PAPER_ARM_LANES_X86
+typedef double PAPER_ARM4_u __attribute__((vector_size(32), aligned(8), may_alias));
+static inline PAPER_ARM_ALWAYS_INLINE PAPER_ARM_TARGET_V3 void PAPER_ARM4_transpose(PAPER_ARM4_v *o, const PAPER_ARM4_v *r)
+{
+    const PAPER_ARM4_v s0_0 = __builtin_shufflevector(r[0], r[1], 0, 4, 2, 6);
+    const PAPER_ARM4_v s0_1 = __builtin_shufflevector(r[0], r[1], 1, 5, 3, 7);
+    const PAPER_ARM4_v s0_2 = __builtin_shufflevector(r[2], r[3], 0, 4, 2, 6);
+    const PAPER_ARM4_v s0_3 = __builtin_shufflevector(r[2], r[3], 1, 5, 3, 7);
+    const PAPER_ARM4_v s1_0 = __builtin_shufflevector(s0_0, s0_2, 0, 1, 4, 5);
+    const PAPER_ARM4_v s1_2 = __builtin_shufflevector(s0_0, s0_2, 2, 3, 6, 7);
+    const PAPER_ARM4_v s1_1 = __builtin_shufflevector(s0_1, s0_3, 0, 1, 4, 5);
+    const PAPER_ARM4_v s1_3 = __builtin_shufflevector(s0_1, s0_3, 2, 3, 6, 7);
+    o[0] = s1_0;
+    o[1] = s1_1;
+    o[2] = s1_2;
+    o[3] = s1_3;
+}
+#endif
+#if PAPER_ARM_LANES_X86
+#define PAPER_ARM4_vmax(a, b) ((PAPER_ARM4_v)_mm256_blendv_pd(_mm256_max_pd((__m256d)(b), (__m256d)(a)), (__m256d)(b), _mm256_cmp_pd((__m256d)(a), (__m256d)(a), _CMP_UNORD_Q)))
+#define PAPER_ARM4_vmin(a, b) ((PAPER_ARM4_v)_mm256_blendv_pd(_mm256_min_pd((__m256d)(b), (__m256d)(a)), (__m256d)(b), _mm256_cmp_pd((__m256d)(a), (__m256d)(a), _CMP_UNORD_Q)))
+#else
 #define PAPER_ARM4_vmax(a, b) PAPER_ARM4_vsel((PAPER_ARM4_m)((a) != (a)), (b), PAPER_ARM4_vsel((PAPER_ARM4_m)((b) > (a)), (b), (a)))
 #define PAPER_ARM4_vmin(a, b) PAPER_ARM4_vsel((PAPER_ARM4_m)((a) != (a)), (b), PAPER_ARM4_vsel((PAPER_ARM4_m)((b) < (a)), (b), (a)))
+#endif
 
 /* 2 lanes of double and their masks (-1 true, 0 false; flags 1 or 0). */
 typedef double PAPER_ARM2_v __attribute__((vector_size(16)));
@@ -6621,15 +6690,23 @@ PAPER_ARM_FUNC static PAPER_ARM_TARGET_V4 void paper_arm_ik_block8(size_t m, con
     PAPER_ARM8_v target_l[72];
     PAPER_ARM8_v joints_l[48];
     PAPER_ARM8_m status_l[2];
-    for (e = 0; e < 72; ++e) {
-        for (l = 0; l < 8; ++l) {
-            target_l[e][l] = targets[(l < m ? l : m - 1) * 72 + e];
+    {
+        PAPER_ARM8_v r[8];
+        for (e = 0; e + 8 <= 72; e += 8) {
+            for (l = 0; l < 8; ++l) {
+                r[l] = (PAPER_ARM8_v)*(const PAPER_ARM8_u *)(targets + (l < m ? l : m - 1) * 72 + e);
+            }
+            PAPER_ARM8_transpose(target_l + e, r);
         }
     }
     paper_arm_ik_lanes8(target_l, joints_l, status_l);
-    for (l = 0; l < m; ++l) {
-        for (e = 0; e < 48; ++e) {
-            joints[l * 48 + e] = joints_l[e][l];
+    {
+        PAPER_ARM8_v r[8];
+        for (e = 0; e + 8 <= 48; e += 8) {
+            PAPER_ARM8_transpose(r, joints_l + e);
+            for (l = 0; l < m; ++l) {
+                *(PAPER_ARM8_u *)(joints + l * 48 + e) = r[l];
+            }
         }
     }
     for (l = 0; l < m; ++l) {
@@ -9747,15 +9824,23 @@ PAPER_ARM_FUNC static PAPER_ARM_TARGET_V3 void paper_arm_ik_block4(size_t m, con
     PAPER_ARM4_v target_l[72];
     PAPER_ARM4_v joints_l[48];
     PAPER_ARM4_m status_l[2];
-    for (e = 0; e < 72; ++e) {
-        for (l = 0; l < 4; ++l) {
-            target_l[e][l] = targets[(l < m ? l : m - 1) * 72 + e];
+    {
+        PAPER_ARM4_v r[4];
+        for (e = 0; e + 4 <= 72; e += 4) {
+            for (l = 0; l < 4; ++l) {
+                r[l] = (PAPER_ARM4_v)*(const PAPER_ARM4_u *)(targets + (l < m ? l : m - 1) * 72 + e);
+            }
+            PAPER_ARM4_transpose(target_l + e, r);
         }
     }
     paper_arm_ik_lanes4(target_l, joints_l, status_l);
-    for (l = 0; l < m; ++l) {
-        for (e = 0; e < 48; ++e) {
-            joints[l * 48 + e] = joints_l[e][l];
+    {
+        PAPER_ARM4_v r[4];
+        for (e = 0; e + 4 <= 48; e += 4) {
+            PAPER_ARM4_transpose(r, joints_l + e);
+            for (l = 0; l < m; ++l) {
+                *(PAPER_ARM4_u *)(joints + l * 48 + e) = r[l];
+            }
         }
     }
     for (l = 0; l < m; ++l) {
@@ -17547,15 +17632,23 @@ PAPER_ARM_FUNC static PAPER_ARM_TARGET_V4 void paper_arm_fk_block8(size_t m, con
     size_t l, e;
     PAPER_ARM8_v joints_l[24];
     PAPER_ARM8_v target_l[72];
-    for (e = 0; e < 24; ++e) {
-        for (l = 0; l < 8; ++l) {
-            joints_l[e][l] = joints[(l < m ? l : m - 1) * 24 + e];
+    {
+        PAPER_ARM8_v r[8];
+        for (e = 0; e + 8 <= 24; e += 8) {
+            for (l = 0; l < 8; ++l) {
+                r[l] = (PAPER_ARM8_v)*(const PAPER_ARM8_u *)(joints + (l < m ? l : m - 1) * 24 + e);
+            }
+            PAPER_ARM8_transpose(joints_l + e, r);
         }
     }
     paper_arm_fk_lanes8(joints_l, target_l);
-    for (l = 0; l < m; ++l) {
-        for (e = 0; e < 72; ++e) {
-            targets[l * 72 + e] = target_l[e][l];
+    {
+        PAPER_ARM8_v r[8];
+        for (e = 0; e + 8 <= 72; e += 8) {
+            PAPER_ARM8_transpose(r, target_l + e);
+            for (l = 0; l < m; ++l) {
+                *(PAPER_ARM8_u *)(targets + l * 72 + e) = r[l];
+            }
         }
     }
 }
@@ -19875,15 +19968,23 @@ PAPER_ARM_FUNC static PAPER_ARM_TARGET_V3 void paper_arm_fk_block4(size_t m, con
     size_t l, e;
     PAPER_ARM4_v joints_l[24];
     PAPER_ARM4_v target_l[72];
-    for (e = 0; e < 24; ++e) {
-        for (l = 0; l < 4; ++l) {
-            joints_l[e][l] = joints[(l < m ? l : m - 1) * 24 + e];
+    {
+        PAPER_ARM4_v r[4];
+        for (e = 0; e + 4 <= 24; e += 4) {
+            for (l = 0; l < 4; ++l) {
+                r[l] = (PAPER_ARM4_v)*(const PAPER_ARM4_u *)(joints + (l < m ? l : m - 1) * 24 + e);
+            }
+            PAPER_ARM4_transpose(joints_l + e, r);
         }
     }
     paper_arm_fk_lanes4(joints_l, target_l);
-    for (l = 0; l < m; ++l) {
-        for (e = 0; e < 72; ++e) {
-            targets[l * 72 + e] = target_l[e][l];
+    {
+        PAPER_ARM4_v r[4];
+        for (e = 0; e + 4 <= 72; e += 4) {
+            PAPER_ARM4_transpose(r, target_l + e);
+            for (l = 0; l < m; ++l) {
+                *(PAPER_ARM4_u *)(targets + l * 72 + e) = r[l];
+            }
         }
     }
 }
@@ -28049,9 +28150,13 @@ PAPER_ARM_FUNC static PAPER_ARM_TARGET_V4 void paper_arm_ik_error_block8(size_t 
     size_t l, e;
     PAPER_ARM8_v target_l[72];
     PAPER_ARM8_v error_l[2];
-    for (e = 0; e < 72; ++e) {
-        for (l = 0; l < 8; ++l) {
-            target_l[e][l] = targets[(l < m ? l : m - 1) * 72 + e];
+    {
+        PAPER_ARM8_v r[8];
+        for (e = 0; e + 8 <= 72; e += 8) {
+            for (l = 0; l < 8; ++l) {
+                r[l] = (PAPER_ARM8_v)*(const PAPER_ARM8_u *)(targets + (l < m ? l : m - 1) * 72 + e);
+            }
+            PAPER_ARM8_transpose(target_l + e, r);
         }
     }
     paper_arm_ik_error_lanes8(target_l, error_l);
@@ -30958,9 +31063,13 @@ PAPER_ARM_FUNC static PAPER_ARM_TARGET_V3 void paper_arm_ik_error_block4(size_t 
     size_t l, e;
     PAPER_ARM4_v target_l[72];
     PAPER_ARM4_v error_l[2];
-    for (e = 0; e < 72; ++e) {
-        for (l = 0; l < 4; ++l) {
-            target_l[e][l] = targets[(l < m ? l : m - 1) * 72 + e];
+    {
+        PAPER_ARM4_v r[4];
+        for (e = 0; e + 4 <= 72; e += 4) {
+            for (l = 0; l < 4; ++l) {
+                r[l] = (PAPER_ARM4_v)*(const PAPER_ARM4_u *)(targets + (l < m ? l : m - 1) * 72 + e);
+            }
+            PAPER_ARM4_transpose(target_l + e, r);
         }
     }
     paper_arm_ik_error_lanes4(target_l, error_l);
