@@ -290,7 +290,7 @@ pub(crate) const C_SSE2_MINMAX: &str = "defined(__SSE2__) || defined(_M_X64)";
 
 /// `static inline` helpers `name_fmax` / `name_fmin` with C99 fmax/fmin's semantics (a
 /// NaN operand yields the other one): glibc's fmax is a library call that GCC does not
-/// inline, 157 calls in the order-3 IK, a third of its time. With SSE2 they are
+/// inline: 157 calls in the order-3 IK, 7 % of its instructions (callgrind). With SSE2 they are
 /// `maxsd`/`minsd` and a NaN mask (no branch, no call); elsewhere fmax/fmin themselves
 /// (aarch64 compilers inline them as `fmaxnm`/`fminnm`).
 fn write_minmax_helpers(w: &mut Writer, name: &str, f32: bool, lead: &str) {

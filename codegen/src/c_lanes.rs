@@ -138,7 +138,7 @@ pub(crate) fn write_helpers(w: &mut Writer, up: &str, real: ScalarType, width: u
     // instructions (b > a ? b : a, the second operand where unordered), b where a is NaN
     // (AVX-512: the masked max keeps b there; AVX2: a blend): 2-3 instructions instead of
     // 2 compares, 2 mask conversions and 2 selects (the status bound's 157 maxima were a
-    // quarter of the 8-lane order-3 body). Not _mm512_max_pd: GCC 12's C++ mode warns
+    // fifth of the 8-lane order-3 body). Not _mm512_max_pd: GCC 12's C++ mode warns
     // (-Wuninitialized) on its `_mm512_undefined_pd()`.
     let generic = |op: &str, f: &str| {
         format!(
@@ -178,8 +178,8 @@ pub(crate) fn write_helpers(w: &mut Writer, up: &str, real: ScalarType, width: u
 /// values of item i) transposed into `o` (vector j: value j of every item), in log2(width)
 /// rounds of two-input shuffles (`__builtin_shufflevector`: GCC 12 and Clang, which
 /// `P_LANES_X86` requires), and `{wp}_u`, an unaligned vector to load and store rows
-/// with. It replaces element-by-element moves through memory, which cost a fifth of the
-/// 8-lane order-3 batch. The same function transposes back.
+/// with. It replaces element-by-element moves through memory, which were about a third of
+/// the 8-lane order-3 batch's instructions. The same function transposes back.
 fn write_transpose(w: &mut Writer, up: &str, wp: &str, width: usize) {
     let v = format!("{wp}_v");
     w.line(&format!("#if {up}_LANES_X86"));
