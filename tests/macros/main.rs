@@ -5,6 +5,7 @@
 mod f32;
 mod kernel_fn;
 mod kernels;
+mod lanes;
 mod opw;
 mod paper;
 mod straight_line;
