@@ -201,6 +201,14 @@ pub(crate) fn counts_line(before: &Counts, after: &Counts) -> [String; 2] {
     ]
 }
 
+/// Whether the kernel computes a `max` or `min` (then the SSE2 helpers are written).
+fn uses_minmax(kernel: &Kernel) -> bool {
+    kernel
+        .schedule()
+        .iter()
+        .any(|&id| matches!(kernel.graph().node(id), Node::Max(..) | Node::Min(..)))
+}
+
 /// The C function `static inline void name(params) { .. }` of a traced kernel, with
 /// `restrict` spelled `restrict_macro` (e.g. a macro expanding to `restrict` or
 /// `__restrict`, or an empty string). Needs `<math.h>` and `<stdint.h>`; if the kernel
@@ -215,11 +223,7 @@ pub fn emit_c_fn(
     check_ident(name, "a function name")?;
     check_params(kernel)?;
     let mut w = Writer::new();
-    let uses_minmax = kernel
-        .schedule()
-        .iter()
-        .any(|&id| matches!(kernel.graph().node(id), Node::Max(..) | Node::Min(..)));
-    if uses_minmax {
+    if uses_minmax(kernel) {
         w.line(&format!("#if {C_SSE2_MINMAX}"));
         w.line("#include <emmintrin.h>");
         w.line("#endif");
@@ -344,9 +348,7 @@ fn write_fn(
         .iter()
         .any(|&id| matches!(g.node(id), Node::Select(..)));
     let select_fn = format!("{name}_select");
-    let uses_minmax = schedule
-        .iter()
-        .any(|&id| matches!(g.node(id), Node::Max(..) | Node::Min(..)));
+    let uses_minmax = uses_minmax(kernel);
     let f32 = kernel.real() == ScalarType::F32;
     let real = c_scalar(kernel.real());
     let spell = |t: &str| -> String {

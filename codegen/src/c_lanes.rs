@@ -156,7 +156,7 @@ pub(crate) fn write_helpers(w: &mut Writer, up: &str, real: ScalarType, width: u
         _ => None,
     }
     };
-    if !f32 && (width == 8 || width == 4) {
+    if has_transpose(real, width) {
         write_transpose(w, up, &wp, width);
     }
     if let (Some(max), Some(min)) = (x86("max"), x86("min")) {
@@ -172,6 +172,12 @@ pub(crate) fn write_helpers(w: &mut Writer, up: &str, real: ScalarType, width: u
         w.line(&generic("<", "min"));
     }
     w.blank();
+}
+
+/// Whether blocks of `width` lanes of `real` buffers are transposed by shuffles
+/// (`write_transpose`): f64 in the 8- and 4-lane x86 widths.
+fn has_transpose(real: ScalarType, width: usize) -> bool {
+    real == ScalarType::F64 && (width == 8 || width == 4)
 }
 
 /// `{wp}_transpose(o, r)`: the `width` x `width` block of `r` (row i: `width` consecutive
@@ -539,9 +545,7 @@ pub(crate) fn write_block_fn(
     }
     // f64 buffers of the x86 widths: width x width blocks by shuffles
     // (`write_transpose`), the remaining values (len % width) one by one.
-    let shuffled = |p: &AbiParam| {
-        (width == 8 || width == 4) && p.scalar() == ScalarType::F64 && p.len() >= width
-    };
+    let shuffled = |p: &AbiParam| has_transpose(p.scalar(), width) && p.len() >= width;
     let uw = format!("{wp}_u");
     for p in sig.batched().filter(|p| p.role() == Role::Input) {
         let (name, batch, len) = (p.name(), p.batch_name(), p.len());

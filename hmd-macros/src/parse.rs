@@ -84,7 +84,9 @@ pub struct Lanes {
 #[derive(Default)]
 pub(crate) struct LanesKeys {
     lanes: Option<bool>,
-    in_debug: Option<(bool, TokenStream)>,
+    in_debug: Option<bool>,
+    /// The `lanes_in_debug` item, where an error about it is reported.
+    in_debug_item: Option<TokenStream>,
 }
 
 impl LanesKeys {
@@ -111,17 +113,16 @@ impl LanesKeys {
                 true
             }
             "lanes_in_debug" => {
-                let mut v = self.in_debug.as_ref().map(|d| d.0);
                 bool_key(
                     item,
                     errors,
-                    &mut v,
+                    &mut self.in_debug,
                     "expected `lanes_in_debug = true` (the SIMD lanes also in builds with \
                      debug assertions, for dev profiles with opt-level >= 1) or \
                      `lanes_in_debug = false` (the default: optimized builds only)",
                 );
-                if self.in_debug.is_none() {
-                    self.in_debug = v.map(|v| (v, quote::ToTokens::to_token_stream(item)));
+                if self.in_debug.is_some() && self.in_debug_item.is_none() {
+                    self.in_debug_item = Some(quote::ToTokens::to_token_stream(item));
                 }
                 true
             }
@@ -132,23 +133,22 @@ impl LanesKeys {
     /// The lanes asked for; `lanes_in_debug = true` without lanes is an error on it.
     pub(crate) fn finish(self, errors: &mut Errors) -> Lanes {
         let on = self.lanes.unwrap_or(hmd_runtime::HAS_LANES);
-        let in_debug = match self.in_debug {
-            Some((true, tokens)) if !on => {
-                let why = if self.lanes == Some(false) {
-                    "`lanes = false` turns the lanes off"
-                } else {
-                    "this compiler has no lanes (Rust 1.89 or later: `hmd_runtime::HAS_LANES`)"
-                };
-                errors.spanned(
-                    tokens,
-                    format!("`lanes_in_debug = true` needs the SIMD lanes, but {why}"),
-                );
-                false
-            }
-            Some((v, _)) => v,
-            None => false,
-        };
-        Lanes { on, in_debug }
+        let in_debug = self.in_debug.unwrap_or(false);
+        if let (true, false, Some(tokens)) = (in_debug, on, self.in_debug_item) {
+            let why = if self.lanes == Some(false) {
+                "`lanes = false` turns the lanes off"
+            } else {
+                "this compiler has no lanes (Rust 1.89 or later: `hmd_runtime::HAS_LANES`)"
+            };
+            errors.spanned(
+                tokens,
+                format!("`lanes_in_debug = true` needs the SIMD lanes, but {why}"),
+            );
+        }
+        Lanes {
+            on,
+            in_debug: in_debug && on,
+        }
     }
 }
 
