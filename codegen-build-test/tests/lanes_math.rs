@@ -174,3 +174,69 @@ check_width!(
     "avx2,fma,avx512f,avx512dq,avx512vl,avx512bw",
     hmd_runtime::x86_level() >= 4
 );
+
+/// `load_block` / `store_block` (the batch kernels' transposition by shuffles) against the
+/// element-by-element definition, for every item count 1..=width and every whole block
+/// of a 19-element item (a length that is not a multiple of the width).
+macro_rules! check_blocks {
+    ($name:ident, $m:ident, $w:literal, $features:literal, $detect:expr) => {
+        #[test]
+        fn $name() {
+            if !$detect {
+                println!("skipped: this CPU lacks {}", $features);
+                return;
+            }
+            #[target_feature(enable = $features)]
+            fn run() {
+                use hmd_runtime::lanes::$m as v;
+                const N: usize = 19;
+                let value = |item: usize, e: usize| (100 * item + e) as f64 + 0.25;
+                for m in 1..=$w {
+                    let items: Vec<[f64; N]> = (0..m)
+                        .map(|i| core::array::from_fn(|e| value(i, e)))
+                        .collect();
+                    for e in (0..=N - $w).step_by($w) {
+                        let x = v::load_block(&items, e);
+                        for (i, xi) in x.iter().enumerate() {
+                            let lanes = v::store(*xi);
+                            for (l, got) in lanes.iter().enumerate() {
+                                let want = value(l.min(m - 1), e + i);
+                                assert_eq!(*got, want, "m {m}, e {e}, vector {i}, lane {l}");
+                            }
+                        }
+                        // Back into fresh items: exactly elements e..e + width change.
+                        let mut out = vec![[-1.0; N]; m];
+                        v::store_block(&x, &mut out, e);
+                        for (l, item) in out.iter().enumerate() {
+                            for (k, got) in item.iter().enumerate() {
+                                let want = if (e..e + $w).contains(&k) {
+                                    value(l, k)
+                                } else {
+                                    -1.0
+                                };
+                                assert_eq!(*got, want, "store: m {m}, e {e}, item {l}, {k}");
+                            }
+                        }
+                    }
+                }
+            }
+            // SAFETY: the CPU has the features (checked above).
+            unsafe { run() };
+        }
+    };
+}
+
+check_blocks!(
+    four_lane_blocks_transpose,
+    x4,
+    4,
+    "avx2,fma",
+    is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma")
+);
+check_blocks!(
+    eight_lane_blocks_transpose,
+    x8,
+    8,
+    "avx2,fma,avx512f,avx512dq,avx512vl,avx512bw",
+    hmd_runtime::x86_level() >= 4
+);

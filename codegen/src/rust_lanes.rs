@@ -275,8 +275,18 @@ pub(crate) fn block_fn(
         let len = Literal::usize_unsuffixed(p.len());
         body.push(quote!(let mut #l = [v::splat(0.0); #len];));
         if p.role() == Role::Input {
+            // Whole blocks of `width` elements by shuffles (`v::load_block`), the rest
+            // (len % width) one element at a time.
+            let first = Literal::usize_unsuffixed(p.len() / width * width);
+            if p.scalar() == ScalarType::F64 && p.len() >= width {
+                body.push(quote! {
+                    for e in (0..#first).step_by(#w) {
+                        #l[e..e + #w].copy_from_slice(&v::load_block(#b, e));
+                    }
+                });
+            }
             body.push(quote! {
-                for (e, x) in #l.iter_mut().enumerate() {
+                for (e, x) in #l.iter_mut().enumerate().skip(#first) {
                     let mut a = [0.0; #w];
                     for (lane, al) in a.iter_mut().enumerate() {
                         *al = #b[lane.min(m - 1)][e];
@@ -307,8 +317,19 @@ pub(crate) fn block_fn(
         } else {
             TokenStream::new()
         };
+        let first = if p.scalar() == ScalarType::F64 && p.len() >= width {
+            let first = Literal::usize_unsuffixed(p.len() / width * width);
+            body.push(quote! {
+                for e in (0..#first).step_by(#w) {
+                    v::store_block(&#l[e..], #b, e);
+                }
+            });
+            first
+        } else {
+            Literal::usize_unsuffixed(0)
+        };
         body.push(quote! {
-            for (e, x) in #l.iter().enumerate() {
+            for (e, x) in #l.iter().enumerate().skip(#first) {
                 let a = v::store(*x);
                 for (item, al) in #b.iter_mut().zip(a) {
                     item[e] = al #conv;

@@ -107,6 +107,37 @@ macro_rules! vector_math {
             sel(cmp_unord(a, a), b, sel(cmp_lt(b, a), b, a))
         }
 
+        /// Elements `e..e + WIDTH` of up to `WIDTH` items as lanes: vector `i` holds
+        /// `items[l][e + i]` in lane `l`, the last item repeated in the lanes past
+        /// `items.len()`. One load per item and a transposition by shuffles, instead of
+        /// `WIDTH` element moves per vector. Needs at least one item and `e + WIDTH <= N`.
+        #[target_feature(enable = $feat)]
+        #[inline]
+        pub fn load_block<const N: usize>(items: &[[f64; N]], e: usize) -> [V; WIDTH] {
+            let last = items.len() - 1;
+            let mut rows = [splat(0.0); WIDTH];
+            for (l, row) in rows.iter_mut().enumerate() {
+                let item = &items[l.min(last)];
+                let mut a = [0.0; WIDTH];
+                a.copy_from_slice(&item[e..e + WIDTH]);
+                *row = load(a);
+            }
+            transpose(rows)
+        }
+
+        /// The inverse of [`load_block`]: lane `l` of `x[i]` to `items[l][e + i]`, for
+        /// every item (at most `WIDTH`) and `i < WIDTH`. Needs `x.len() >= WIDTH` and
+        /// `e + WIDTH <= N`.
+        #[target_feature(enable = $feat)]
+        #[inline]
+        pub fn store_block<const N: usize>(x: &[V], items: &mut [[f64; N]], e: usize) {
+            let mut block = [splat(0.0); WIDTH];
+            block.copy_from_slice(&x[..WIDTH]);
+            for (item, row) in items.iter_mut().zip(transpose(block)) {
+                item[e..e + WIDTH].copy_from_slice(&store(row));
+            }
+        }
+
         /// `c[0] + z (c[1] + z (c[2] + ...))` (Horner's rule, no FMA).
         #[target_feature(enable = $feat)]
         #[inline]
@@ -353,6 +384,18 @@ pub mod x4 {
                 _mm_cvtsd_f64(_mm_unpackhi_pd(hi, hi)),
             ]
         }
+        /// The 4 x 4 matrix of the rows `r` transposed: lane `l` of result `i` is lane `i`
+        /// of `r[l]`.
+        pub fn transpose(r: [V; 4]) -> [V; 4] {
+            let (t0, t1) = (_mm256_unpacklo_pd(r[0], r[1]), _mm256_unpackhi_pd(r[0], r[1]));
+            let (t2, t3) = (_mm256_unpacklo_pd(r[2], r[3]), _mm256_unpackhi_pd(r[2], r[3]));
+            [
+                _mm256_permute2f128_pd::<0x20>(t0, t2),
+                _mm256_permute2f128_pd::<0x20>(t1, t3),
+                _mm256_permute2f128_pd::<0x31>(t0, t2),
+                _mm256_permute2f128_pd::<0x31>(t1, t3),
+            ]
+        }
         /// `a + b`.
         pub fn add(a: V, b: V) -> V {
             _mm256_add_pd(a, b)
@@ -491,6 +534,37 @@ pub mod x8 {
                 o[3] = _mm_cvtsd_f64(_mm_unpackhi_pd(hi, hi));
             }
             out
+        }
+        /// The 8 x 8 matrix of the rows `r` transposed: lane `l` of result `i` is lane `i`
+        /// of `r[l]`. Pairs of rows interleaved, then 128-bit blocks gathered twice.
+        pub fn transpose(r: [V; 8]) -> [V; 8] {
+            let mut t = [_mm512_setzero_pd(); 8];
+            for p in 0..4 {
+                t[2 * p] = _mm512_unpacklo_pd(r[2 * p], r[2 * p + 1]);
+                t[2 * p + 1] = _mm512_unpackhi_pd(r[2 * p], r[2 * p + 1]);
+            }
+            // t[2p + h] holds rows 2p, 2p + 1 at the elements 2j + h of 128-bit block j.
+            let even = |a: V, b: V| _mm512_shuffle_f64x2::<0b10_00_10_00>(a, b);
+            let odd = |a: V, b: V| _mm512_shuffle_f64x2::<0b11_01_11_01>(a, b);
+            // u[4q + 2s + h]: rows 4q..4q + 3 of element 2s + h (blocks 0, 2) and
+            // 2s + h + 4 (blocks 1, 3).
+            let mut u = [_mm512_setzero_pd(); 8];
+            for q in 0..2 {
+                for h in 0..2 {
+                    let (a, b) = (t[4 * q + h], t[4 * q + 2 + h]);
+                    u[4 * q + h] = even(a, b);
+                    u[4 * q + 2 + h] = odd(a, b);
+                }
+            }
+            let mut o = [_mm512_setzero_pd(); 8];
+            for s in 0..2 {
+                for h in 0..2 {
+                    let (a, b) = (u[2 * s + h], u[4 + 2 * s + h]);
+                    o[2 * s + h] = even(a, b);
+                    o[2 * s + h + 4] = odd(a, b);
+                }
+            }
+            o
         }
         /// `a + b`.
         pub fn add(a: V, b: V) -> V {
