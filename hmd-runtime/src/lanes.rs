@@ -93,18 +93,20 @@ macro_rules! vector_math {
             sel(cmp_ne(c, splat(0.0)), a, b)
         }
 
-        /// `f64::max` lane by lane: a NaN operand yields the other one.
+        /// `f64::max` lane by lane: a NaN operand yields the other one (`a` where both
+        /// are equal, zeros of either sign included).
         #[target_feature(enable = $feat)]
         #[inline]
         pub fn max(a: V, b: V) -> V {
-            sel(cmp_unord(a, a), b, sel(cmp_lt(a, b), b, a))
+            max_(a, b)
         }
 
-        /// `f64::min` lane by lane: a NaN operand yields the other one.
+        /// `f64::min` lane by lane: a NaN operand yields the other one (`a` where both
+        /// are equal).
         #[target_feature(enable = $feat)]
         #[inline]
         pub fn min(a: V, b: V) -> V {
-            sel(cmp_unord(a, a), b, sel(cmp_lt(b, a), b, a))
+            min_(a, b)
         }
 
         /// Elements `e..e + WIDTH` of up to `WIDTH` items as lanes: vector `i` holds
@@ -403,6 +405,14 @@ pub mod x4 {
         fn sub_(a: V, b: V) -> V {
             _mm256_sub_pd(a, b)
         }
+        // `maxpd(b, a)` is `a` where either operand is NaN or both are equal, else the
+        // larger: with `b` where `a` is NaN, `f64::max` (one compare and one blend).
+        fn max_(a: V, b: V) -> V {
+            sel(cmp_unord(a, a), b, _mm256_max_pd(b, a))
+        }
+        fn min_(a: V, b: V) -> V {
+            sel(cmp_unord(a, a), b, _mm256_min_pd(b, a))
+        }
         /// `a * b`.
         pub fn mul(a: V, b: V) -> V {
             _mm256_mul_pd(a, b)
@@ -572,6 +582,13 @@ pub mod x8 {
         }
         fn sub_(a: V, b: V) -> V {
             _mm512_sub_pd(a, b)
+        }
+        // `maxpd(b, a)` where `a` is ordered, `b` elsewhere (see x4): one masked max.
+        fn max_(a: V, b: V) -> V {
+            _mm512_mask_max_pd(b, _mm512_cmp_pd_mask::<_CMP_ORD_Q>(a, a), b, a)
+        }
+        fn min_(a: V, b: V) -> V {
+            _mm512_mask_min_pd(b, _mm512_cmp_pd_mask::<_CMP_ORD_Q>(a, a), b, a)
         }
         /// `a * b`.
         pub fn mul(a: V, b: V) -> V {
