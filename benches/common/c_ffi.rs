@@ -218,6 +218,22 @@ pub fn build(dir: &Path, which: &[(ChainId, usize)]) -> Vec<CKernel> {
     build_with(dir, which, "")
 }
 
+/// The C file and the shared library of a chain/order whose source is `src`: named by
+/// the source's hash, so that a library is reused while its source is unchanged.
+fn paths(dir: &Path, chain: ChainId, order: usize, src: &str) -> (PathBuf, PathBuf) {
+    let stem = format!("{}_o{order}_{:016x}", chain.name(), hash(src));
+    (
+        dir.join(format!("{stem}.c")),
+        dir.join(format!("lib{stem}.so")),
+    )
+}
+
+/// The shared library [`build_with`] makes (or reuses) for a chain/order and `defines`.
+#[allow(dead_code)] // not every bench uses it
+pub fn library_path(dir: &Path, chain: ChainId, order: usize, defines: &str) -> PathBuf {
+    paths(dir, chain, order, &source(chain, order, defines)).1
+}
+
 /// [`build`] with `defines` before each header (`{UP}` stands for its prefix in capitals),
 /// e.g. `#define {UP}_NO_DISPATCH`.
 #[allow(dead_code)] // not every bench uses it
@@ -227,9 +243,7 @@ pub fn build_with(dir: &Path, which: &[(ChainId, usize)], defines: &str) -> Vec<
         .iter()
         .map(|&(chain, order)| {
             let src = source(chain, order, defines);
-            let stem = format!("{}_o{order}_{:016x}", chain.name(), hash(&src));
-            let c_file = dir.join(format!("{stem}.c"));
-            let so = dir.join(format!("lib{stem}.so"));
+            let (c_file, so) = paths(dir, chain, order, &src);
             if !so.exists() {
                 std::fs::write(&c_file, &src).expect("write C source");
             }

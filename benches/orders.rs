@@ -1,0 +1,120 @@
+//! The single call against the generic runtime kernel at every order 0 to 10 (issue 11's
+//! "no order where the library beats the compiler"), paper arm, constant axes, one
+//! complete inverse per call (both branches, status, every coefficient) on the fixtures'
+//! valid target:
+//!
+//! - `unrolled`: the `chain3c` macro's `ik_flat` (its run-time dispatch picks the AVX2 +
+//!   FMA copy where the CPU has it);
+//! - `generic`: `Chain3C::<f64>::inverse_kernel::<K>` of hmd-runtime;
+//! - `c`: codegen's C `P_ik`, compiled at `-O2` by the cc crate's compiler (default flags;
+//!   `P_DISPATCH`'s `target_clones` picks the x86-64-v3 copy where the CPU has it).
+//!
+//! Ids: `orders_paper/<implementation>/<order>`. The code size of each C `P_ik` (bytes of
+//! machine code of each `target_clones` copy) is printed at start-up.
+
+use criterion::{black_box, criterion_group, criterion_main, BenchmarkId, Criterion};
+
+mod common;
+use common::fixtures::{self, ChainId};
+
+/// The paper arm's kernel at one order, its lines as in `benches/common/unrolled.rs`.
+macro_rules! paper_kernel {
+    ($name:ident, $order:literal) => {
+        #[hmd_macros::chain3c(
+            order = $order,
+            joint(direction = [1.0, 0.0, 0.0], moment = [0.0, 0.0, 1.0]),
+            joint(direction = [0.7071067811865476, 0.0, 0.7071067811865476], moment = [0.3535533905932738, 0.0, -0.3535533905932738]),
+            joint(direction = [-0.7071067811865476, -0.7071067811865476, 0.0], moment = [0.9999999999999993, -0.9999999999999993, 0.0]),
+        )]
+        pub struct $name;
+    };
+}
+
+paper_kernel!(O0, 0);
+paper_kernel!(O1, 1);
+paper_kernel!(O2, 2);
+paper_kernel!(O3, 3);
+paper_kernel!(O4, 4);
+paper_kernel!(O5, 5);
+paper_kernel!(O6, 6);
+paper_kernel!(O7, 7);
+paper_kernel!(O8, 8);
+paper_kernel!(O9, 9);
+paper_kernel!(O10, 10);
+
+/// Bytes of machine code of each copy of function `name` in `lib` (`nm -S`): the
+/// `target_clones` copies (`name.arch_x86_64_v3`, `name.default`), or `name` itself;
+/// empty where `nm` is missing.
+fn code_sizes(lib: &std::path::Path, name: &str) -> Vec<(String, u64)> {
+    let Ok(out) = std::process::Command::new("nm").arg("-S").arg(lib).output() else {
+        return Vec::new();
+    };
+    let text = String::from_utf8_lossy(&out.stdout);
+    let mut sizes = Vec::new();
+    for line in text.lines() {
+        let f: Vec<&str> = line.split_whitespace().collect();
+        let copy = |s: &str| s == name || s.strip_prefix(name).is_some_and(|r| r.starts_with('.'));
+        if f.len() == 4
+            && f[2].eq_ignore_ascii_case("t")
+            && copy(f[3])
+            && !f[3].ends_with(".resolver")
+        {
+            if let Ok(bytes) = u64::from_str_radix(f[1], 16) {
+                sizes.push((f[3].to_string(), bytes));
+            }
+        }
+    }
+    sizes
+}
+
+fn orders(c: &mut Criterion) {
+    let id = ChainId::Paper;
+    let which: Vec<(ChainId, usize)> = (0..=10).map(|o| (id, o)).collect();
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("hmd_c_orders");
+    let t0 = std::time::Instant::now();
+    let defines = "#define {UP}_NO_LANES";
+    let ck = common::c_ffi::build_with(&dir, &which, defines);
+    eprintln!("C kernels ready in {:.1} s", t0.elapsed().as_secs_f64());
+    for k in &ck {
+        let lib = common::c_ffi::library_path(&dir, id, k.order, defines);
+        let sizes = code_sizes(&lib, &format!("{}_o{}_ik", id.name(), k.order));
+        let text: Vec<String> = sizes
+            .iter()
+            .map(|(n, b)| format!("{n} {b} bytes"))
+            .collect();
+        eprintln!("order {}: {}", k.order, text.join(", "));
+    }
+    let chain = fixtures::chain(id);
+    let mut g = c.benchmark_group("orders_paper");
+    macro_rules! at {
+        ($($o:ident => $k:literal),*) => {$(
+            let order = $k - 1;
+            let target = fixtures::target::<$k>(id);
+            let t: [f64; 18 * $k] = fixtures::flat(&target).try_into().unwrap();
+            let mut joints = [0.0; 12 * $k];
+            let mut status = [0u32; 2];
+            g.bench_function(BenchmarkId::new("unrolled", order), |b| {
+                b.iter(|| $o::ik_flat(black_box(&t), black_box(&mut joints), black_box(&mut status)))
+            });
+            g.bench_function(BenchmarkId::new("generic", order), |b| {
+                b.iter(|| black_box(&chain).inverse_kernel::<$k>(black_box(&target)))
+            });
+            let k = ck.iter().find(|k| k.order == order).unwrap();
+            let mut jc = vec![0.0; 12 * $k];
+            let mut sc = [0u32; 2];
+            g.bench_function(BenchmarkId::new("c", order), |b| {
+                b.iter(|| k.ik(black_box(&t), black_box(&mut jc), black_box(&mut sc)))
+            });
+        )*};
+    }
+    at!(O0 => 1, O1 => 2, O2 => 3, O3 => 4, O4 => 5, O5 => 6, O6 => 7, O7 => 8, O8 => 9,
+        O9 => 10, O10 => 11);
+    g.finish();
+}
+
+criterion_group! {
+    name = benches;
+    config = Criterion::default();
+    targets = orders
+}
+criterion_main!(benches);
