@@ -11,6 +11,8 @@
 //! a Cody-Waite reduction, exact for |x| <= 1647099, other lanes calling the scalar
 //! function; Cephes' rational arctangent), within a few ulps of the C library's
 //! (`tests/lanes_math.rs`). `exp` and `ln` call the scalar function per lane.
+//! `load_block` / `store_block` move whole blocks of a batch's items into and out of
+//! lanes: one load or store per item and a width x width transposition by shuffles.
 //!
 //! Used by the code `hmd-codegen` emits; not meant to be called by hand. Needs Rust 1.89
 //! (the rest of the crate 1.85): with an older compiler the module is left out.
