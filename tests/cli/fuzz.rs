@@ -13,7 +13,7 @@ use hmd::files::path::PathSpec;
 use hmd::files::{import_urdf, FileError, JointsFile, RobotFile, TargetFile};
 use hmd_runtime::{Chain3C, HyperState};
 use proptest::prelude::*;
-use proptest::test_runner::{Config, TestRunner};
+use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
 
 const NAME: &str = "fuzz\u{1b}in.toml";
 
@@ -24,22 +24,38 @@ fn cases() -> u32 {
         .unwrap_or(256)
 }
 
+/// The inputs' seed: `FUZZ_SEED` (a number; `scripts/fuzz` draws one per run and prints
+/// it), else a fixed one, so that the bounded sample CI runs is the same on every run and
+/// a failure there reproduces.
+fn seed() -> u64 {
+    std::env::var("FUZZ_SEED")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(0x5eed_f022)
+}
+
 fn runner() -> TestRunner {
-    TestRunner::new(Config {
+    let config = Config {
         cases: cases(),
         failure_persistence: None,
         max_shrink_iters: 2000,
         ..Config::default()
-    })
+    };
+    let mut bytes = [0u8; 32];
+    bytes[..8].copy_from_slice(&seed().to_le_bytes());
+    let rng = TestRng::from_seed(RngAlgorithm::ChaCha, &bytes);
+    TestRunner::new_with_rng(config, rng)
 }
 
 /// The error's text names the file (escaped) first and carries nothing internal or raw.
-fn check_error(e: &FileError) -> Result<(), TestCaseError> {
+/// An internal name counts only where the input itself does not contain it: an error may
+/// quote the user's own key (`unknown field `time_lRaw``).
+fn check_error(e: &FileError, input: &str) -> Result<(), TestCaseError> {
     let s = e.to_string();
     prop_assert!(s.starts_with("fuzz\\u{1b}in.toml"), "{s}");
     prop_assert!(!s.chars().any(|c| c.is_control()), "{s:?}");
     for internal in ["Raw", "struct ", "Spanned", "HmdJson"] {
-        prop_assert!(!s.contains(internal), "{s}");
+        prop_assert!(!s.contains(internal) || input.contains(internal), "{s}");
     }
     Ok(())
 }
@@ -183,7 +199,7 @@ fn fuzz_robot_files() {
     runner()
         .run(&prop_oneof![robot_text(), arm_text()], |text| {
             match RobotFile::from_toml_str(&text, NAME) {
-                Err(e) => check_error(&e)?,
+                Err(e) => check_error(&e, &text)?,
                 Ok(RobotFile::Chain3C(r)) => {
                     let chain = r.chain().expect("a loaded robot has a valid chain");
                     let _ = chain.inverse(&state);
@@ -267,7 +283,8 @@ fn solve_target(t: &TargetFile, chain: &Chain3C<f64>) -> Result<(), TestCaseErro
     macro_rules! at {
         ($k:literal) => {
             match t.hyper_state::<$k>() {
-                Err(e) => check_error(&e)?,
+                // Quotes nothing of the input: checked strictly.
+                Err(e) => check_error(&e, "")?,
                 Ok(s) => {
                     let _ = chain.inverse(&s);
                 }
@@ -291,7 +308,7 @@ fn fuzz_target_files() {
     runner()
         .run(&prop_oneof![target_text(), pose_target_text()], |text| {
             match TargetFile::from_json_str(&text, NAME) {
-                Err(e) => check_error(&e)?,
+                Err(e) => check_error(&e, &text)?,
                 Ok(t) => solve_target(&t, &chain)?,
             }
             Ok(())
@@ -316,16 +333,16 @@ fn fuzz_joints_files() {
     runner()
         .run(&text, |text| {
             match JointsFile::from_json_str(&text, NAME) {
-                Err(e) => check_error(&e)?,
+                Err(e) => check_error(&e, &text)?,
                 Ok(j) => match j.order {
                     0 => match j.hmd::<1>() {
-                        Err(e) => check_error(&e)?,
+                        Err(e) => check_error(&e, &text)?,
                         Ok(q) => {
                             let _ = chain.forward(&q);
                         }
                     },
                     3 => match j.hmd::<4>() {
-                        Err(e) => check_error(&e)?,
+                        Err(e) => check_error(&e, &text)?,
                         Ok(q) => {
                             let _ = chain.forward(&q);
                         }
@@ -374,7 +391,7 @@ fn fuzz_path_files() {
     runner()
         .run(&text, |text| {
             match PathSpec::from_toml_str(&text, NAME) {
-                Err(e) => check_error(&e)?,
+                Err(e) => check_error(&e, &text)?,
                 Ok(p) => {
                     for t in [0.0, 0.5 * p.duration, p.duration] {
                         let _ = p.hyper_state::<4>(&chain, t);
@@ -432,9 +449,20 @@ fn fuzz_urdf_import() {
     runner()
         .run(&text, |text| {
             if let Err(e) = import_urdf(&text, NAME, None, None) {
-                check_error(&e)?;
+                check_error(&e, &text)?;
             }
             Ok(())
         })
         .unwrap();
+}
+
+/// The input a CI run drew (2026-12-20): a mutated key that contains `Raw`, which the error
+/// quotes. The check must accept it, and still refuse `Raw` that the input lacks.
+#[test]
+fn an_error_may_quote_the_users_key() {
+    let text = "time_lRaw = \"a\"\n";
+    let e = PathSpec::from_toml_str(text, NAME).expect_err("an unknown key");
+    assert!(e.to_string().contains("time_lRaw"), "{e}");
+    check_error(&e, text).expect("the key is the user's own");
+    assert!(check_error(&e, "time_law = \"a\"\n").is_err());
 }
