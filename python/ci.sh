@@ -5,7 +5,8 @@
 # distribution (maturin sdist), installs it with pip into a second fresh virtual
 # environment and runs the pytest suite against that install. Exits non-zero on any
 # failure. Usage: bash python/ci.sh   (from anywhere; PYTHON=python3.X to choose;
-# HMD_CI_SDIST=0 skips the source-distribution part)
+# HMD_CI_SDIST=0 skips the source-distribution part, HMD_CI_SDIST=check only builds the
+# source distribution and type-checks it unpacked)
 set -euo pipefail
 
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
@@ -58,6 +59,19 @@ echo "python/ci.sh: maturin sdist, pip install into a fresh virtual environment"
 rm -rf "$here/target/sdist-ci"
 (cd "$here" && "$venv/bin/maturin" sdist --out "$here/target/sdist-ci")
 sdist=$(ls "$here"/target/sdist-ci/hmd-*.tar.gz)
+if [ "${HMD_CI_SDIST:-1}" = check ]; then
+    # The archive alone is complete: unpacked in a temporary folder, its extension crate
+    # and everything it depends on type-check from the archive's copies (about 150 s less
+    # than the pip install and pytest below, which test the sources the wheel was built
+    # and tested from above).
+    unpacked=$(mktemp -d)
+    tar -xzf "$sdist" -C "$unpacked"
+    echo "python/ci.sh: cargo check of the unpacked source distribution"
+    CARGO_TARGET_DIR="$here/target/sdist-check" cargo check --quiet \
+        --manifest-path "$(ls -d "$unpacked"/hmd-*)/python/Cargo.toml"
+    rm -rf "$unpacked"
+    exit 0
+fi
 svenv="$venv-sdist"
 rm -rf "$svenv"
 "$py" -m venv "$svenv"
