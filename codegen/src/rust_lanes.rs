@@ -9,7 +9,7 @@
 //! functions' last bits (the vector kernels of `hmd_runtime::lanes`, within a few ulps of
 //! the C library's).
 
-use crate::abi::{Role, Signature};
+use crate::abi::{AbiParam, Role, Signature};
 use crate::ir::{Id, Node};
 use crate::sym::{Kernel, Param, ScalarType, Store};
 use proc_macro2::{Ident, Literal, Span, TokenStream};
@@ -255,6 +255,17 @@ fn call(f: &str, operands: &[TokenStream]) -> TokenStream {
     quote!(v::#f(#(#operands),*))
 }
 
+/// Where the whole `width`-element blocks of batch buffer `p` end, moved by
+/// `v::load_block` / `v::store_block`: `len` rounded down to the width for f64 buffers,
+/// 0 for the others (status words, moved one element at a time).
+fn block_end(p: &AbiParam, width: usize) -> usize {
+    if p.scalar() == ScalarType::F64 {
+        p.len() / width * width
+    } else {
+        0
+    }
+}
+
 /// `fn __{base}_block{width}(..)`: up to `width` items of the batch buffers (at least
 /// one), transposed into lanes (the last item repeated in the unused lanes), the lanes
 /// body `lanes` run, the items' lanes transposed back.
@@ -277,8 +288,8 @@ pub(crate) fn block_fn(
         if p.role() == Role::Input {
             // Whole blocks of `width` elements by shuffles (`v::load_block`), the rest
             // (len % width) one element at a time.
-            let first = Literal::usize_unsuffixed(p.len() / width * width);
-            if p.scalar() == ScalarType::F64 && p.len() >= width {
+            let first = Literal::usize_unsuffixed(block_end(p, width));
+            if block_end(p, width) > 0 {
                 body.push(quote! {
                     for e in (0..#first).step_by(#w) {
                         #l[e..e + #w].copy_from_slice(&v::load_block(#b, e));
@@ -317,17 +328,14 @@ pub(crate) fn block_fn(
         } else {
             TokenStream::new()
         };
-        let first = if p.scalar() == ScalarType::F64 && p.len() >= width {
-            let first = Literal::usize_unsuffixed(p.len() / width * width);
+        let first = Literal::usize_unsuffixed(block_end(p, width));
+        if block_end(p, width) > 0 {
             body.push(quote! {
                 for e in (0..#first).step_by(#w) {
                     v::store_block(&#l[e..], #b, e);
                 }
             });
-            first
-        } else {
-            Literal::usize_unsuffixed(0)
-        };
+        }
         body.push(quote! {
             for (e, x) in #l.iter().enumerate().skip(#first) {
                 let a = v::store(*x);
