@@ -11,8 +11,16 @@
 //!
 //! Ids: `orders_paper/<implementation>/<order>`. The code size of each C `P_ik` (bytes of
 //! machine code of each `target_clones` copy) is printed at start-up.
+//!
+//! `orders_paper_paired/<order>` times the three in turn inside every criterion sample
+//! (the same iteration count each, generic first), so that a slow period of a shared
+//! machine falls on all three alike; its reported time is their sum per iteration, and at
+//! the end of each order it prints the median and quartiles over the samples of the
+//! per-sample ratios generic ÷ Rust and generic ÷ C. On a noisy guest these are the
+//! ratios to read: the separate ids above are measured seconds apart.
 
 use criterion::{black_box, criterion_group, criterion_main, BenchmarkId, Criterion};
+use std::time::Instant;
 
 mod common;
 use common::fixtures::{self, ChainId};
@@ -110,6 +118,73 @@ fn orders(c: &mut Criterion) {
     at!(O0 => 1, O1 => 2, O2 => 3, O3 => 4, O4 => 5, O5 => 6, O6 => 7, O7 => 8, O8 => 9,
         O9 => 10, O10 => 11);
     g.finish();
+
+    let mut g = c.benchmark_group("orders_paper_paired");
+    let mut table = Vec::new();
+    macro_rules! paired {
+        ($($o:ident => $k:literal),*) => {$(
+            let order = $k - 1;
+            let target = fixtures::target::<$k>(id);
+            let t: [f64; 18 * $k] = fixtures::flat(&target).try_into().unwrap();
+            let mut joints = [0.0; 12 * $k];
+            let mut status = [0u32; 2];
+            let k = ck.iter().find(|k| k.order == order).unwrap();
+            let mut jc = vec![0.0; 12 * $k];
+            let mut sc = [0u32; 2];
+            let mut ratios: Vec<(f64, f64)> = Vec::new();
+            g.bench_function(BenchmarkId::from_parameter(order), |b| {
+                b.iter_custom(|iters| {
+                    let t0 = Instant::now();
+                    for _ in 0..iters {
+                        black_box(black_box(&chain).inverse_kernel::<$k>(black_box(&target)));
+                    }
+                    let generic = t0.elapsed();
+                    let t1 = Instant::now();
+                    for _ in 0..iters {
+                        $o::ik_flat(black_box(&t), black_box(&mut joints), black_box(&mut status));
+                    }
+                    let rust = t1.elapsed();
+                    let t2 = Instant::now();
+                    for _ in 0..iters {
+                        k.ik(black_box(&t), black_box(&mut jc), black_box(&mut sc));
+                    }
+                    let c = t2.elapsed();
+                    // Samples long enough for the clock (warm-up ones start at 1 iteration).
+                    if (generic + rust + c).as_micros() >= 200 {
+                        let g = generic.as_secs_f64();
+                        ratios.push((g / rust.as_secs_f64(), g / c.as_secs_f64()));
+                    }
+                    generic + rust + c
+                })
+            });
+            table.push((order, quartiles(ratios.iter().map(|r| r.0).collect()),
+                quartiles(ratios.iter().map(|r| r.1).collect()), ratios.len()));
+        )*};
+    }
+    paired!(O0 => 1, O1 => 2, O2 => 3, O3 => 4, O4 => 5, O5 => 6, O6 => 7, O7 => 8, O8 => 9,
+        O9 => 10, O10 => 11);
+    g.finish();
+    eprintln!(
+        "paired samples, generic time / emitted time: median [lower quartile, upper quartile]"
+    );
+    eprintln!("| order | generic / Rust | generic / C | samples |");
+    eprintln!("|---|---|---|---|");
+    for (order, r, c, n) in table {
+        eprintln!(
+            "| {order} | {:.2} [{:.2}, {:.2}] | {:.2} [{:.2}, {:.2}] | {n} |",
+            r[1], r[0], r[2], c[1], c[0], c[2]
+        );
+    }
+}
+
+/// Lower quartile, median and upper quartile (nearest rank; NaN for no values).
+fn quartiles(mut v: Vec<f64>) -> [f64; 3] {
+    if v.is_empty() {
+        return [f64::NAN; 3];
+    }
+    v.sort_by(f64::total_cmp);
+    let at = |q: f64| v[((v.len() - 1) as f64 * q).round() as usize];
+    [at(0.25), at(0.5), at(0.75)]
 }
 
 criterion_group! {
