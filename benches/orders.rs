@@ -93,76 +93,73 @@ fn orders(c: &mut Criterion) {
         eprintln!("order {}: {}", k.order, text.join(", "));
     }
     let chain = fixtures::chain(id);
-    let mut g = c.benchmark_group("orders_paper");
-    macro_rules! at {
-        ($($o:ident => $k:literal),*) => {$(
+    macro_rules! calls {
+        ($($o:ident => $k:literal),*) => {vec![$({
             let order = $k - 1;
             let target = fixtures::target::<$k>(id);
             let t: [f64; 18 * $k] = fixtures::flat(&target).try_into().unwrap();
-            let mut joints = [0.0; 12 * $k];
-            let mut status = [0u32; 2];
-            g.bench_function(BenchmarkId::new("unrolled", order), |b| {
-                b.iter(|| $o::ik_flat(black_box(&t), black_box(&mut joints), black_box(&mut status)))
-            });
-            g.bench_function(BenchmarkId::new("generic", order), |b| {
-                b.iter(|| black_box(&chain).inverse_kernel::<$k>(black_box(&target)))
-            });
             let k = ck.iter().find(|k| k.order == order).unwrap();
-            let mut jc = vec![0.0; 12 * $k];
-            let mut sc = [0u32; 2];
-            g.bench_function(BenchmarkId::new("c", order), |b| {
-                b.iter(|| k.ik(black_box(&t), black_box(&mut jc), black_box(&mut sc)))
-            });
-        )*};
+            let (mut joints, mut status) = ([0.0; 12 * $k], [0u32; 2]);
+            let (mut jc, mut sc) = (vec![0.0; 12 * $k], [0u32; 2]);
+            let chain = &chain;
+            Calls {
+                order,
+                generic: Box::new(move || {
+                    black_box(black_box(chain).inverse_kernel::<$k>(black_box(&target)));
+                }),
+                rust: Box::new(move || {
+                    $o::ik_flat(black_box(&t), black_box(&mut joints), black_box(&mut status))
+                }),
+                c: Box::new(move || k.ik(black_box(&t), black_box(&mut jc), black_box(&mut sc))),
+            }
+        }),*]};
     }
-    at!(O0 => 1, O1 => 2, O2 => 3, O3 => 4, O4 => 5, O5 => 6, O6 => 7, O7 => 8, O8 => 9,
-        O9 => 10, O10 => 11);
+    let mut calls = calls!(O0 => 1, O1 => 2, O2 => 3, O3 => 4, O4 => 5, O5 => 6, O6 => 7,
+        O7 => 8, O8 => 9, O9 => 10, O10 => 11);
+
+    let mut g = c.benchmark_group("orders_paper");
+    for cl in &mut calls {
+        g.bench_function(BenchmarkId::new("unrolled", cl.order), |b| {
+            b.iter(|| (cl.rust)())
+        });
+        g.bench_function(BenchmarkId::new("generic", cl.order), |b| {
+            b.iter(|| (cl.generic)())
+        });
+        g.bench_function(BenchmarkId::new("c", cl.order), |b| b.iter(|| (cl.c)()));
+    }
     g.finish();
 
     let mut g = c.benchmark_group("orders_paper_paired");
     let mut table = Vec::new();
-    macro_rules! paired {
-        ($($o:ident => $k:literal),*) => {$(
-            let order = $k - 1;
-            let target = fixtures::target::<$k>(id);
-            let t: [f64; 18 * $k] = fixtures::flat(&target).try_into().unwrap();
-            let mut joints = [0.0; 12 * $k];
-            let mut status = [0u32; 2];
-            let k = ck.iter().find(|k| k.order == order).unwrap();
-            let mut jc = vec![0.0; 12 * $k];
-            let mut sc = [0u32; 2];
-            let mut ratios: Vec<(f64, f64)> = Vec::new();
-            g.bench_function(BenchmarkId::from_parameter(order), |b| {
-                b.iter_custom(|iters| {
+    for cl in &mut calls {
+        let mut ratios: Vec<(f64, f64)> = Vec::new();
+        g.bench_function(BenchmarkId::from_parameter(cl.order), |b| {
+            b.iter_custom(|iters| {
+                let time = |f: &mut Box<dyn FnMut() + '_>| {
                     let t0 = Instant::now();
                     for _ in 0..iters {
-                        black_box(black_box(&chain).inverse_kernel::<$k>(black_box(&target)));
+                        f();
                     }
-                    let generic = t0.elapsed();
-                    let t1 = Instant::now();
-                    for _ in 0..iters {
-                        $o::ik_flat(black_box(&t), black_box(&mut joints), black_box(&mut status));
-                    }
-                    let rust = t1.elapsed();
-                    let t2 = Instant::now();
-                    for _ in 0..iters {
-                        k.ik(black_box(&t), black_box(&mut jc), black_box(&mut sc));
-                    }
-                    let c = t2.elapsed();
-                    // Samples long enough for the clock (warm-up ones start at 1 iteration).
-                    if (generic + rust + c).as_micros() >= 200 {
-                        let g = generic.as_secs_f64();
-                        ratios.push((g / rust.as_secs_f64(), g / c.as_secs_f64()));
-                    }
-                    generic + rust + c
-                })
-            });
-            table.push((order, quartiles(ratios.iter().map(|r| r.0).collect()),
-                quartiles(ratios.iter().map(|r| r.1).collect()), ratios.len()));
-        )*};
+                    t0.elapsed()
+                };
+                let generic = time(&mut cl.generic);
+                let rust = time(&mut cl.rust);
+                let c = time(&mut cl.c);
+                // Samples long enough for the clock (warm-up ones start at 1 iteration).
+                if (generic + rust + c).as_micros() >= 200 {
+                    let g = generic.as_secs_f64();
+                    ratios.push((g / rust.as_secs_f64(), g / c.as_secs_f64()));
+                }
+                generic + rust + c
+            })
+        });
+        table.push((
+            cl.order,
+            quartiles(ratios.iter().map(|r| r.0).collect()),
+            quartiles(ratios.iter().map(|r| r.1).collect()),
+            ratios.len(),
+        ));
     }
-    paired!(O0 => 1, O1 => 2, O2 => 3, O3 => 4, O4 => 5, O5 => 6, O6 => 7, O7 => 8, O8 => 9,
-        O9 => 10, O10 => 11);
     g.finish();
     eprintln!(
         "paired samples, generic time / emitted time: median [lower quartile, upper quartile]"
@@ -175,6 +172,15 @@ fn orders(c: &mut Criterion) {
             r[1], r[0], r[2], c[1], c[0], c[2]
         );
     }
+}
+
+/// The three single calls of one order (`generic`, Rust `unrolled`, `c`), boxed so that
+/// both groups run the same closures (one indirect call per iteration, alike for all).
+struct Calls<'a> {
+    order: usize,
+    generic: Box<dyn FnMut() + 'a>,
+    rust: Box<dyn FnMut() + 'a>,
+    c: Box<dyn FnMut() + 'a>,
 }
 
 /// Lower quartile, median and upper quartile (nearest rank; NaN for no values).
