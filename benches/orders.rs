@@ -14,10 +14,10 @@
 //!
 //! `orders_paper_paired/<order>` times the three in turn inside every criterion sample
 //! (the same iteration count each, generic first), so that a slow period of a shared
-//! machine falls on all three alike; its reported time is their sum per iteration, and at
-//! the end of each order it prints the median and quartiles over the samples of the
-//! per-sample ratios generic ÷ Rust and generic ÷ C. On a noisy guest these are the
-//! ratios to read: the separate ids above are measured seconds apart.
+//! machine falls on all three alike; its reported time is their sum per iteration. After
+//! the last order it prints a table: per order, the median and quartiles over the samples
+//! of the per-sample ratios generic ÷ Rust and generic ÷ C. On a noisy guest these are
+//! the ratios to read: the separate ids above are measured seconds apart.
 
 use criterion::{black_box, criterion_group, criterion_main, BenchmarkId, Criterion};
 use std::time::Instant;
