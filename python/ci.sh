@@ -55,7 +55,7 @@ fi
 # folder and builds it there with maturin (fetched by pip's build isolation). Reusing
 # the target folder spares recompiling the registry crates; hmd-runtime, the root
 # package hmd (hmd::files) and the extension are compiled again from the sdist's copies.
-echo "python/ci.sh: maturin sdist, pip install into a fresh virtual environment"
+echo "python/ci.sh: maturin sdist"
 rm -rf "$here/target/sdist-ci"
 (cd "$here" && "$venv/bin/maturin" sdist --out "$here/target/sdist-ci")
 sdist=$(ls "$here"/target/sdist-ci/hmd-*.tar.gz)
@@ -72,6 +72,7 @@ if [ "${HMD_CI_SDIST:-1}" = check ]; then
     rm -rf "$unpacked"
     exit 0
 fi
+echo "python/ci.sh: pip install of the source distribution into a fresh virtual environment"
 svenv="$venv-sdist"
 rm -rf "$svenv"
 "$py" -m venv "$svenv"

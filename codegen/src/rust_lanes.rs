@@ -288,8 +288,9 @@ pub(crate) fn block_fn(
         if p.role() == Role::Input {
             // Whole blocks of `width` elements by shuffles (`v::load_block`), the rest
             // (len % width) one element at a time.
-            let first = Literal::usize_unsuffixed(block_end(p, width));
-            if block_end(p, width) > 0 {
+            let end = block_end(p, width);
+            let first = Literal::usize_unsuffixed(end);
+            if end > 0 {
                 body.push(quote! {
                     for e in (0..#first).step_by(#w) {
                         #l[e..e + #w].copy_from_slice(&v::load_block(#b, e));
@@ -328,8 +329,9 @@ pub(crate) fn block_fn(
         } else {
             TokenStream::new()
         };
-        let first = Literal::usize_unsuffixed(block_end(p, width));
-        if block_end(p, width) > 0 {
+        let end = block_end(p, width);
+        let first = Literal::usize_unsuffixed(end);
+        if end > 0 {
             body.push(quote! {
                 for e in (0..#first).step_by(#w) {
                     v::store_block(&#l[e..], #b, e);
