@@ -7,10 +7,11 @@
 //!   FMA copy where the CPU has it);
 //! - `generic`: `Chain3C::<f64>::inverse_kernel::<K>` of hmd-runtime;
 //! - `c`: codegen's C `P_ik`, compiled at `-O2` by the cc crate's compiler (default flags;
-//!   `P_DISPATCH`'s `target_clones` picks the x86-64-v3 copy where the CPU has it).
+//!   `P_IFUNC`'s resolver picks the x86-64-v4 copy (256-bit vectors at most) or the
+//!   x86-64-v3 one where the CPU has them).
 //!
 //! Ids: `orders_paper/<implementation>/<order>`. The code size of each C `P_ik` (bytes of
-//! machine code of each `target_clones` copy) is printed at start-up.
+//! machine code of each instruction-set copy) is printed at start-up.
 //!
 //! `orders_paper_paired/<order>` times the three in turn inside every criterion sample
 //! (the same iteration count each, generic first), so that a slow period of a shared
@@ -51,8 +52,8 @@ paper_kernel!(O9, 9);
 paper_kernel!(O10, 10);
 
 /// Bytes of machine code of each copy of function `name` in `lib` (`nm -S`): the
-/// `target_clones` copies (`name.arch_x86_64_v3`, `name.default`), or `name` itself;
-/// empty where `nm` is missing.
+/// instruction-set copies behind `P_IFUNC` (`name_v4`, `name_v3`, `name_base`), or `name`
+/// itself; empty where `nm` is missing.
 fn code_sizes(lib: &std::path::Path, name: &str) -> Vec<(String, u64)> {
     let Ok(out) = std::process::Command::new("nm").arg("-S").arg(lib).output() else {
         return Vec::new();
@@ -61,12 +62,12 @@ fn code_sizes(lib: &std::path::Path, name: &str) -> Vec<(String, u64)> {
     let mut sizes = Vec::new();
     for line in text.lines() {
         let f: Vec<&str> = line.split_whitespace().collect();
-        let copy = |s: &str| s == name || s.strip_prefix(name).is_some_and(|r| r.starts_with('.'));
-        if f.len() == 4
-            && f[2].eq_ignore_ascii_case("t")
-            && copy(f[3])
-            && !f[3].ends_with(".resolver")
-        {
+        let copy = |s: &str| {
+            s == name
+                || s.strip_prefix(name)
+                    .is_some_and(|r| ["_v4", "_v3", "_base"].contains(&r))
+        };
+        if f.len() == 4 && f[2].eq_ignore_ascii_case("t") && copy(f[3]) {
             if let Ok(bytes) = u64::from_str_radix(f[1], 16) {
                 sizes.push((f[3].to_string(), bytes));
             }

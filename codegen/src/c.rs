@@ -767,14 +767,50 @@ pub(crate) fn header(
         w.blank();
         let dispatch = format!("{up}_DISPATCH");
         let args: Vec<&str> = sig.params().iter().map(|p| p.name()).collect();
+        let params = sig.c_params(&rm);
+        let call = format!("    {body}({});", args.join(", "));
+        // P_IFUNC: one copy per instruction set and an ifunc choosing one at load time.
+        w.line(&format!("#if {up}_IFUNC"));
+        w.line(&format!("typedef void {name}_fn({params});"));
+        for (copy, target) in [
+            ("v4", format!("{up}_SCALAR_V4")),
+            ("v3", format!("{up}_SCALAR_V3")),
+            ("base", String::new()),
+        ] {
+            if copy == "v4" {
+                w.line(&format!("#if {up}_IFUNC_V4"));
+            }
+            w.line(&format!("static {target} void {name}_{copy}({params})"));
+            w.line("{");
+            w.line(&call);
+            w.line("}");
+            if copy == "v4" {
+                w.line("#endif");
+            }
+        }
+        w.line(&format!("static {name}_fn *{name}_resolve(void)"));
+        w.line("{");
+        w.line("    __builtin_cpu_init();");
+        w.line(&format!("#if {up}_IFUNC_V4"));
+        w.line(&format!("    if ({up}_CPU_V4) return {name}_v4;"));
+        w.line("#endif");
+        w.line(&format!(
+            "    return {up}_CPU_V3 ? {name}_v3 : {name}_base;"
+        ));
+        w.line("}");
         w.line(&format!("/* {} */", sig.doc()));
         w.line(&format!(
-            "{func} {linkage} {dispatch} void {name}({})",
-            sig.c_params(&rm)
+            "{func} {linkage} void {name}({params}) __attribute__((ifunc(\"{name}_resolve\")));"
+        ));
+        w.line("#else");
+        w.line(&format!("/* {} */", sig.doc()));
+        w.line(&format!(
+            "{func} {linkage} {dispatch} void {name}({params})"
         ));
         w.line("{");
-        w.line(&format!("    {body}({});", args.join(", ")));
+        w.line(&call);
         w.line("}");
+        w.line("#endif");
         w.blank();
         if sig.has_batch() {
             let args: Vec<String> = sig
@@ -837,11 +873,8 @@ pub(crate) fn header(
             if lanes {
                 w.line(&format!("#if {up}_LANES && {up}_LANES_X86"));
                 w.line(&format!(
-                    "    const int width = {up}_LANES_WIDTH ? {up}_LANES_WIDTH :"
+                    "    const int width = {up}_LANES_WIDTH ? {up}_LANES_WIDTH : {up}_CPU_V4 ? 8 : {up}_CPU_V3 ? 4 : 2;"
                 ));
-                w.line("        (__builtin_cpu_supports(\"avx512f\") && __builtin_cpu_supports(\"avx512dq\") &&");
-                w.line("         __builtin_cpu_supports(\"avx512vl\") && __builtin_cpu_supports(\"avx512bw\")) ? 8 :");
-                w.line("        (__builtin_cpu_supports(\"avx2\") && __builtin_cpu_supports(\"fma\")) ? 4 : 2;");
                 w.line("    if (width == 8) {");
                 loop_over(&mut w, 8, "        ");
                 w.line("    } else if (width == 4) {");
@@ -896,30 +929,59 @@ fn batch_doc(sig: &Signature, up: &str) -> String {
     )
 }
 
-/// The `P_DISPATCH` macro: run-time selection of the instruction set by GCC/Clang
-/// `target_clones` (an ifunc resolved once, at load time, from cpuid) on x86-64 ELF
-/// targets: x86-64-v3 (AVX2, FMA, BMI), baseline; empty elsewhere, under `P_NO_DISPATCH`,
-/// or when the user defines `P_DISPATCH` first. No x86-64-v4 copy: for the scalar body
-/// the AVX-512 copy was 1.13x-1.34x slower than the AVX2 one at every order 0-8 (GCC 12
-/// `-O2`, paper arm, `cargo bench --bench batch -- single_isa`), so a CPU with AVX-512 runs
-/// the x86-64-v3 copy. The batch lanes choose their width themselves (8 lanes on AVX-512).
+/// The run-time selection of the instruction set of the single calls, and `P_CPU_V4` /
+/// `P_CPU_V3` (the CPU checks the batch lanes share). On x86-64 ELF targets with GCC >= 12
+/// or Clang >= 14 (`P_IFUNC`), each entry point has three copies, x86-64-v4 with 256-bit
+/// vectors at most (`P_SCALAR_V4`), x86-64-v3 (AVX2 + FMA) and the baseline, behind an
+/// ifunc that picks one at load time from cpuid. The v4 copy is for AVX-512VL's 32 vector
+/// registers (fewer spills), compiled without GCC's SLP vectorizer and with vectors of 256
+/// bits at most: with them, GCC pairs scalar operations into 2-lane vectors at some orders
+/// (more instructions and spills than the v3 copy: 0.81x its speed at order 10 on Zen 4)
+/// and writes a few 512-bit stores, which on Intel close port 1's vector unit for a while
+/// (the likely reason GCC's plain v4 copy measured 1.13x-1.34x slower than v3 on Sapphire
+/// Rapids). Clang (not measured) gets no v4 copy. `P_NO_DISPATCH` gives plain baseline
+/// code; a `P_DISPATCH` defined first is put on the one plain definition instead.
 fn dispatch_macro(up: &str) -> Vec<String> {
     let d = format!("{up}_DISPATCH");
+    let i = format!("{up}_IFUNC");
     vec![
-        format!("/* {d}: each entry point is compiled for x86-64-v3 (AVX2 + FMA, also chosen on AVX-512 CPUs:"),
-        " * faster than an AVX-512 copy of the scalar body) and the baseline, the copy chosen once at".into(),
-        " * load time from cpuid (GCC/Clang target_clones, an".into(),
-        format!(" * ifunc), on x86-64 ELF targets with GCC >= 12 or Clang >= 14. Define {up}_NO_DISPATCH (or {d}"),
-        " * itself, e.g. empty) before the first inclusion for plain code. In GNU C modes (GCC's default".into(),
+        format!("/* {i}: on x86-64 ELF targets with GCC >= 12 or Clang >= 14, each entry point has three"),
+        " * copies, x86-64-v4 with vectors of 256 bits at most (AVX-512VL's 32 registers: fewer spills),".into(),
+        " * x86-64-v3 (AVX2 + FMA) and the baseline, and an ifunc chooses one at load time from cpuid.".into(),
+        format!(" * Define {up}_NO_DISPATCH before the first inclusion for plain baseline code, or {d} (an"),
+        " * attribute, or empty) to have one plain definition carrying it. In GNU C modes (GCC's default".into(),
         " * -ffp-contract=fast) the FMA copies contract a*b+c, so their results may differ from the".into(),
         " * baseline's in the last bits; ISO modes (-std=c99) and -ffp-contract=off keep them equal. */".into(),
-        format!("#ifndef {d}"),
-        format!("#if !defined({up}_NO_DISPATCH) && defined(__x86_64__) && defined(__ELF__) && !defined(__CUDACC__) && \\"),
+        format!("#ifndef {i}"),
+        format!("#if !defined({d}) && !defined({up}_NO_DISPATCH) && defined(__x86_64__) && defined(__ELF__) && \\"),
+        "    !defined(__CUDACC__) && \\".into(),
         "    ((defined(__clang__) && __clang_major__ >= 14) || (!defined(__clang__) && defined(__GNUC__) && __GNUC__ >= 12))".into(),
-        format!("#define {d} __attribute__((target_clones(\"arch=x86-64-v3\", \"default\")))"),
+        format!("#define {i} 1"),
         "#else".into(),
+        format!("#define {i} 0"),
+        "#endif".into(),
+        "#endif".into(),
+        format!("#ifndef {d}"),
         format!("#define {d}"),
         "#endif".into(),
+        format!("#if {i}"),
+        format!("/* {up}_IFUNC_V4: whether the x86-64-v4 copy exists (GCC; with Clang, not measured, the v3"),
+        " * copy serves AVX-512 CPUs). Without the SLP vectorizer: at orders 2-4 and 10 it pairs scalar".into(),
+        " * operations into 2-lane vectors there, with more instructions and spills than without. */".into(),
+        "#ifdef __clang__".into(),
+        format!("#define {up}_IFUNC_V4 0"),
+        "#else".into(),
+        format!("#define {up}_IFUNC_V4 1"),
+        format!("#define {up}_SCALAR_V4 __attribute__((target(\"arch=x86-64-v4,prefer-vector-width=256\"), optimize(\"no-tree-slp-vectorize\")))"),
+        "#endif".into(),
+        format!("#define {up}_SCALAR_V3 __attribute__((target(\"arch=x86-64-v3\")))"),
+        "#endif".into(),
+        format!("/* {up}_CPU_V4 / {up}_CPU_V3: whether this CPU runs x86-64-v4 (AVX-512 F, DQ, VL, BW) or"),
+        " * AVX2 + FMA code (GCC/Clang on x86-64). */".into(),
+        "#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))".into(),
+        format!("#define {up}_CPU_V4 (__builtin_cpu_supports(\"avx512f\") && __builtin_cpu_supports(\"avx512dq\") && \\"),
+        "    __builtin_cpu_supports(\"avx512vl\") && __builtin_cpu_supports(\"avx512bw\"))".into(),
+        format!("#define {up}_CPU_V3 (__builtin_cpu_supports(\"avx2\") && __builtin_cpu_supports(\"fma\"))"),
         "#endif".into(),
     ]
 }

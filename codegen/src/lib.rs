@@ -90,11 +90,14 @@
 //! Each is a loop over the straight-line body `P_ik_body` (`static inline`, forced inline
 //! with `P_ALWAYS_INLINE` on GCC/Clang), which the single call `P_ik` also inlines.
 //!
-//! Run-time dispatch: `P_DISPATCH` precedes every entry point's definition; on x86-64 ELF
-//! targets with GCC >= 12 or Clang >= 14 it is `target_clones("arch=x86-64-v3",
-//! "default")`: two copies (AVX2 + FMA, baseline) behind an ifunc resolved once from cpuid
-//! (an AVX-512 copy of the scalar body measured 1.13x-1.34x slower than the AVX2 one); elsewhere, under `P_NO_DISPATCH`, or if the user defines
-//! `P_DISPATCH` first, plain code. In GNU C and C++ modes (`-ffp-contract=fast`, GCC's
+//! Run-time dispatch (`P_IFUNC`): on x86-64 ELF targets with GCC >= 12 or Clang >= 14
+//! every single call has copies for x86-64-v4 (`P_SCALAR_V4`: AVX-512VL's 32 vector
+//! registers, vectors of 256 bits at most, no SLP vectorizer; GCC only), x86-64-v3 (AVX2 +
+//! FMA) and the baseline, `P_name_v4` / `_v3` / `_base`, behind an ifunc whose resolver
+//! (`P_name_resolve`) picks one once, at load time, from cpuid (`P_CPU_V4`, `P_CPU_V3`,
+//! which the batch lanes use too). Elsewhere, under `P_NO_DISPATCH`, or if the user
+//! defines `P_DISPATCH` first (an attribute, or empty), one plain definition carrying
+//! `P_DISPATCH`. In GNU C and C++ modes (`-ffp-contract=fast`, GCC's
 //! default there) the FMA copies contract `a*b+c`: results may differ from the baseline's
 //! in the last bits (tests/c_batch.rs: status words identical, valid branches within 1e-10
 //! relative, observed about 1e-12), and a batch item from its single call likewise; in ISO

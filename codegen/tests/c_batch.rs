@@ -1,5 +1,5 @@
 //! The C batch entry points (`P_ik_many`, `P_fk_many`, `P_ik_error_many`) and the
-//! run-time dispatch (`P_DISPATCH`, GCC `target_clones`): compiled with -Wall -Wextra
+//! run-time dispatch (`P_IFUNC`: x86-64-v4, v3 and baseline copies behind an ifunc): compiled with -Wall -Wextra
 //! -Wpedantic -Werror as C99 and C++17; every batch item bit-identical to the single
 //! call in the same build for n = 0, 1, 7, 8, 9, 1000 (0 items: nothing written);
 //! `P_NO_DISPATCH` gives plain symbols; the dispatched build (GNU C, FMA contraction on)
@@ -336,6 +336,14 @@ fn batch_equals_single_call_and_dispatch_agrees_with_plain_code() {
     assert!(syms.lines().any(|l| l.ends_with(" T k_ik")), "{syms}");
     let syms = run(Command::new("nm").arg(dir.join("iso")));
     assert!(syms.lines().any(|l| l.ends_with(" i k_ik")), "{syms}");
+    // GCC: the x86-64-v4, v3 and baseline copies behind it (the comparison above ran the
+    // one this CPU selects).
+    for copy in ["k_ik_v4", "k_ik_v3", "k_ik_base"] {
+        assert!(
+            syms.lines().any(|l| l.ends_with(&format!(" t {copy}"))),
+            "{copy} missing: {syms}"
+        );
+    }
     assert!(syms.lines().any(|l| l.ends_with(" T k_ik_many")), "{syms}");
     std::fs::remove_dir_all(&dir).ok();
 }

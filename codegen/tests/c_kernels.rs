@@ -100,7 +100,7 @@ fn check(dir: &Path, order: usize, runtime: bool, cases: &[Case]) {
     // The single calls only: without the batch's SIMD lanes (three widths of three entry
     // points, most of the compile time). tests/c_batch.rs builds and runs the lanes,
     // c_headers_compile_cleanly_with_lanes checks their text at every order. And one copy
-    // of each (no target_clones, half the rest): the dispatched copies are built by
+    // of each (no dispatch copies, most of the rest): the dispatched copies are built by
     // tests/c_batch.rs and tests/c_header_modes.rs, and compute the baseline copy's bits
     // (codegen-build-test/tests/dispatch.rs).
     run(Command::new("gcc")

@@ -90,13 +90,13 @@ fn paper_kernels_have_no_branches_and_no_allocation() {
              __attribute__((noinline)) void fk_out_of_line({fk_args}) {{ {fk_call}; }}\n"
         );
         let whole = disassemble(&dir, &format!("w_{tag}"), &src);
-        // The single-call kernels, each instruction-set copy of them (the ifunc resolvers
-        // that pick one test cpuid); the batch entry points in the same object loop over
+        // The single-call kernels, each instruction-set copy of them (the ifunc resolvers,
+        // `_resolve`, that pick one test cpuid); the batch entry points in the same object loop over
         // the items by design.
         let asm = hmd_test_kit::straight_line::functions(&whole, |s| {
             (s.starts_with("k_ik") || s.starts_with("k_fk"))
                 && !s.contains("_many")
-                && !s.contains("resolver")
+                && !s.contains("_resolve")
         });
         assert!(asm.contains("<k_ik") && asm.contains("<k_fk"), "{whole}");
         let (n, calls) = check_straight_line(tag, &asm);
@@ -154,7 +154,7 @@ fn opw_kernels_have_no_branches_and_no_allocation() {
         let asm = hmd_test_kit::straight_line::functions(&whole, |s| {
             (s.starts_with("k_ik") || s.starts_with("k_fk"))
                 && !s.contains("_many")
-                && !s.contains("resolver")
+                && !s.contains("_resolve")
         });
         assert!(asm.contains("<k_ik") && asm.contains("<k_fk"), "{whole}");
         let (n, calls) = check_straight_line(tag, &asm);

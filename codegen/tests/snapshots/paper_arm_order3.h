@@ -65,20 +65,43 @@
 #define PAPER_ARM_ALWAYS_INLINE
 #endif
 #endif
-/* PAPER_ARM_DISPATCH: each entry point is compiled for x86-64-v3 (AVX2 + FMA, also chosen on AVX-512 CPUs:
- * faster than an AVX-512 copy of the scalar body) and the baseline, the copy chosen once at
- * load time from cpuid (GCC/Clang target_clones, an
- * ifunc), on x86-64 ELF targets with GCC >= 12 or Clang >= 14. Define PAPER_ARM_NO_DISPATCH (or PAPER_ARM_DISPATCH
- * itself, e.g. empty) before the first inclusion for plain code. In GNU C modes (GCC's default
+/* PAPER_ARM_IFUNC: on x86-64 ELF targets with GCC >= 12 or Clang >= 14, each entry point has three
+ * copies, x86-64-v4 with vectors of 256 bits at most (AVX-512VL's 32 registers: fewer spills),
+ * x86-64-v3 (AVX2 + FMA) and the baseline, and an ifunc chooses one at load time from cpuid.
+ * Define PAPER_ARM_NO_DISPATCH before the first inclusion for plain baseline code, or PAPER_ARM_DISPATCH (an
+ * attribute, or empty) to have one plain definition carrying it. In GNU C modes (GCC's default
  * -ffp-contract=fast) the FMA copies contract a*b+c, so their results may differ from the
  * baseline's in the last bits; ISO modes (-std=c99) and -ffp-contract=off keep them equal. */
-#ifndef PAPER_ARM_DISPATCH
-#if !defined(PAPER_ARM_NO_DISPATCH) && defined(__x86_64__) && defined(__ELF__) && !defined(__CUDACC__) && \
+#ifndef PAPER_ARM_IFUNC
+#if !defined(PAPER_ARM_DISPATCH) && !defined(PAPER_ARM_NO_DISPATCH) && defined(__x86_64__) && defined(__ELF__) && \
+    !defined(__CUDACC__) && \
     ((defined(__clang__) && __clang_major__ >= 14) || (!defined(__clang__) && defined(__GNUC__) && __GNUC__ >= 12))
-#define PAPER_ARM_DISPATCH __attribute__((target_clones("arch=x86-64-v3", "default")))
+#define PAPER_ARM_IFUNC 1
 #else
+#define PAPER_ARM_IFUNC 0
+#endif
+#endif
+#ifndef PAPER_ARM_DISPATCH
 #define PAPER_ARM_DISPATCH
 #endif
+#if PAPER_ARM_IFUNC
+/* PAPER_ARM_IFUNC_V4: whether the x86-64-v4 copy exists (GCC; with Clang, not measured, the v3
+ * copy serves AVX-512 CPUs). Without the SLP vectorizer: at orders 2-4 and 10 it pairs scalar
+ * operations into 2-lane vectors there, with more instructions and spills than without. */
+#ifdef __clang__
+#define PAPER_ARM_IFUNC_V4 0
+#else
+#define PAPER_ARM_IFUNC_V4 1
+#define PAPER_ARM_SCALAR_V4 __attribute__((target("arch=x86-64-v4,prefer-vector-width=256"), optimize("no-tree-slp-vectorize")))
+#endif
+#define PAPER_ARM_SCALAR_V3 __attribute__((target("arch=x86-64-v3")))
+#endif
+/* PAPER_ARM_CPU_V4 / PAPER_ARM_CPU_V3: whether this CPU runs x86-64-v4 (AVX-512 F, DQ, VL, BW) or
+ * AVX2 + FMA code (GCC/Clang on x86-64). */
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#define PAPER_ARM_CPU_V4 (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") && \
+    __builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("avx512bw"))
+#define PAPER_ARM_CPU_V3 (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma"))
 #endif
 /* PAPER_ARM_LANES: the batch entry points run the body on several items at once in GCC/Clang vector
  * types, the items transposed in blocks: on x86-64, 8 lanes compiled for x86-64-v4 (AVX-512) when
@@ -3576,11 +3599,39 @@ PAPER_ARM_FUNC static inline PAPER_ARM_ALWAYS_INLINE void paper_arm_ik_body(cons
     status[1] = (uint32_t)t3020;
 }
 
+#if PAPER_ARM_IFUNC
+typedef void paper_arm_ik_fn(const double *PAPER_ARM_RESTRICT target, double *PAPER_ARM_RESTRICT joints, uint32_t *PAPER_ARM_RESTRICT status);
+#if PAPER_ARM_IFUNC_V4
+static PAPER_ARM_SCALAR_V4 void paper_arm_ik_v4(const double *PAPER_ARM_RESTRICT target, double *PAPER_ARM_RESTRICT joints, uint32_t *PAPER_ARM_RESTRICT status)
+{
+    paper_arm_ik_body(target, joints, status);
+}
+#endif
+static PAPER_ARM_SCALAR_V3 void paper_arm_ik_v3(const double *PAPER_ARM_RESTRICT target, double *PAPER_ARM_RESTRICT joints, uint32_t *PAPER_ARM_RESTRICT status)
+{
+    paper_arm_ik_body(target, joints, status);
+}
+static  void paper_arm_ik_base(const double *PAPER_ARM_RESTRICT target, double *PAPER_ARM_RESTRICT joints, uint32_t *PAPER_ARM_RESTRICT status)
+{
+    paper_arm_ik_body(target, joints, status);
+}
+static paper_arm_ik_fn *paper_arm_ik_resolve(void)
+{
+    __builtin_cpu_init();
+#if PAPER_ARM_IFUNC_V4
+    if (PAPER_ARM_CPU_V4) return paper_arm_ik_v4;
+#endif
+    return PAPER_ARM_CPU_V3 ? paper_arm_ik_v3 : paper_arm_ik_base;
+}
+/* Inverse kinematics: both branches of every joint's hyper-state and their status. */
+PAPER_ARM_FUNC PAPER_ARM_LINKAGE void paper_arm_ik(const double *PAPER_ARM_RESTRICT target, double *PAPER_ARM_RESTRICT joints, uint32_t *PAPER_ARM_RESTRICT status) __attribute__((ifunc("paper_arm_ik_resolve")));
+#else
 /* Inverse kinematics: both branches of every joint's hyper-state and their status. */
 PAPER_ARM_FUNC PAPER_ARM_LINKAGE PAPER_ARM_DISPATCH void paper_arm_ik(const double *PAPER_ARM_RESTRICT target, double *PAPER_ARM_RESTRICT joints, uint32_t *PAPER_ARM_RESTRICT status)
 {
     paper_arm_ik_body(target, joints, status);
 }
+#endif
 
 #if PAPER_ARM_LANES
 #if PAPER_ARM_LANES_X86
@@ -12982,10 +13033,7 @@ PAPER_ARM_FUNC PAPER_ARM_LINKAGE void paper_arm_ik_many(size_t n, const double *
 {
     size_t i;
 #if PAPER_ARM_LANES && PAPER_ARM_LANES_X86
-    const int width = PAPER_ARM_LANES_WIDTH ? PAPER_ARM_LANES_WIDTH :
-        (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
-         __builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("avx512bw")) ? 8 :
-        (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) ? 4 : 2;
+    const int width = PAPER_ARM_LANES_WIDTH ? PAPER_ARM_LANES_WIDTH : PAPER_ARM_CPU_V4 ? 8 : PAPER_ARM_CPU_V3 ? 4 : 2;
     if (width == 8) {
         for (i = 0; i < n; i += 8) {
             paper_arm_ik_block8(n - i < 8 ? n - i : 8, targets + i * PAPER_ARM_TARGET_LEN, joints + i * PAPER_ARM_JOINTS_LEN, status + i * PAPER_ARM_STATUS_LEN);
@@ -15311,11 +15359,39 @@ PAPER_ARM_FUNC static inline PAPER_ARM_ALWAYS_INLINE void paper_arm_fk_body(cons
     target[71] = t2221;
 }
 
+#if PAPER_ARM_IFUNC
+typedef void paper_arm_fk_fn(const double *PAPER_ARM_RESTRICT joints, double *PAPER_ARM_RESTRICT target);
+#if PAPER_ARM_IFUNC_V4
+static PAPER_ARM_SCALAR_V4 void paper_arm_fk_v4(const double *PAPER_ARM_RESTRICT joints, double *PAPER_ARM_RESTRICT target)
+{
+    paper_arm_fk_body(joints, target);
+}
+#endif
+static PAPER_ARM_SCALAR_V3 void paper_arm_fk_v3(const double *PAPER_ARM_RESTRICT joints, double *PAPER_ARM_RESTRICT target)
+{
+    paper_arm_fk_body(joints, target);
+}
+static  void paper_arm_fk_base(const double *PAPER_ARM_RESTRICT joints, double *PAPER_ARM_RESTRICT target)
+{
+    paper_arm_fk_body(joints, target);
+}
+static paper_arm_fk_fn *paper_arm_fk_resolve(void)
+{
+    __builtin_cpu_init();
+#if PAPER_ARM_IFUNC_V4
+    if (PAPER_ARM_CPU_V4) return paper_arm_fk_v4;
+#endif
+    return PAPER_ARM_CPU_V3 ? paper_arm_fk_v3 : paper_arm_fk_base;
+}
+/* Forward kinematics: the target tensor of the joints' hyper-states. */
+PAPER_ARM_FUNC PAPER_ARM_LINKAGE void paper_arm_fk(const double *PAPER_ARM_RESTRICT joints, double *PAPER_ARM_RESTRICT target) __attribute__((ifunc("paper_arm_fk_resolve")));
+#else
 /* Forward kinematics: the target tensor of the joints' hyper-states. */
 PAPER_ARM_FUNC PAPER_ARM_LINKAGE PAPER_ARM_DISPATCH void paper_arm_fk(const double *PAPER_ARM_RESTRICT joints, double *PAPER_ARM_RESTRICT target)
 {
     paper_arm_fk_body(joints, target);
 }
+#endif
 
 #if PAPER_ARM_LANES
 #if PAPER_ARM_LANES_X86
@@ -22323,10 +22399,7 @@ PAPER_ARM_FUNC PAPER_ARM_LINKAGE void paper_arm_fk_many(size_t n, const double *
 {
     size_t i;
 #if PAPER_ARM_LANES && PAPER_ARM_LANES_X86
-    const int width = PAPER_ARM_LANES_WIDTH ? PAPER_ARM_LANES_WIDTH :
-        (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
-         __builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("avx512bw")) ? 8 :
-        (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) ? 4 : 2;
+    const int width = PAPER_ARM_LANES_WIDTH ? PAPER_ARM_LANES_WIDTH : PAPER_ARM_CPU_V4 ? 8 : PAPER_ARM_CPU_V3 ? 4 : 2;
     if (width == 8) {
         for (i = 0; i < n; i += 8) {
             paper_arm_fk_block8(n - i < 8 ? n - i : 8, joints + i * PAPER_ARM_FK_JOINTS_LEN, targets + i * PAPER_ARM_TARGET_LEN);
@@ -25248,11 +25321,39 @@ PAPER_ARM_FUNC static inline PAPER_ARM_ALWAYS_INLINE void paper_arm_ik_error_bod
     error[1] = t2865;
 }
 
+#if PAPER_ARM_IFUNC
+typedef void paper_arm_ik_error_fn(const double *PAPER_ARM_RESTRICT target, double *PAPER_ARM_RESTRICT error);
+#if PAPER_ARM_IFUNC_V4
+static PAPER_ARM_SCALAR_V4 void paper_arm_ik_error_v4(const double *PAPER_ARM_RESTRICT target, double *PAPER_ARM_RESTRICT error)
+{
+    paper_arm_ik_error_body(target, error);
+}
+#endif
+static PAPER_ARM_SCALAR_V3 void paper_arm_ik_error_v3(const double *PAPER_ARM_RESTRICT target, double *PAPER_ARM_RESTRICT error)
+{
+    paper_arm_ik_error_body(target, error);
+}
+static  void paper_arm_ik_error_base(const double *PAPER_ARM_RESTRICT target, double *PAPER_ARM_RESTRICT error)
+{
+    paper_arm_ik_error_body(target, error);
+}
+static paper_arm_ik_error_fn *paper_arm_ik_error_resolve(void)
+{
+    __builtin_cpu_init();
+#if PAPER_ARM_IFUNC_V4
+    if (PAPER_ARM_CPU_V4) return paper_arm_ik_error_v4;
+#endif
+    return PAPER_ARM_CPU_V3 ? paper_arm_ik_error_v3 : paper_arm_ik_error_base;
+}
+/* Error estimate of the inverse kinematics: per branch, the relative error bound its status bits are decided on. */
+PAPER_ARM_FUNC PAPER_ARM_LINKAGE void paper_arm_ik_error(const double *PAPER_ARM_RESTRICT target, double *PAPER_ARM_RESTRICT error) __attribute__((ifunc("paper_arm_ik_error_resolve")));
+#else
 /* Error estimate of the inverse kinematics: per branch, the relative error bound its status bits are decided on. */
 PAPER_ARM_FUNC PAPER_ARM_LINKAGE PAPER_ARM_DISPATCH void paper_arm_ik_error(const double *PAPER_ARM_RESTRICT target, double *PAPER_ARM_RESTRICT error)
 {
     paper_arm_ik_error_body(target, error);
 }
+#endif
 
 #if PAPER_ARM_LANES
 #if PAPER_ARM_LANES_X86
@@ -33995,10 +34096,7 @@ PAPER_ARM_FUNC PAPER_ARM_LINKAGE void paper_arm_ik_error_many(size_t n, const do
 {
     size_t i;
 #if PAPER_ARM_LANES && PAPER_ARM_LANES_X86
-    const int width = PAPER_ARM_LANES_WIDTH ? PAPER_ARM_LANES_WIDTH :
-        (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
-         __builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("avx512bw")) ? 8 :
-        (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) ? 4 : 2;
+    const int width = PAPER_ARM_LANES_WIDTH ? PAPER_ARM_LANES_WIDTH : PAPER_ARM_CPU_V4 ? 8 : PAPER_ARM_CPU_V3 ? 4 : 2;
     if (width == 8) {
         for (i = 0; i < n; i += 8) {
             paper_arm_ik_error_block8(n - i < 8 ? n - i : 8, targets + i * PAPER_ARM_TARGET_LEN, error + i * PAPER_ARM_ERROR_LEN);
