@@ -1,7 +1,8 @@
 //! The run-time dispatch of the generated Rust single calls: `ik_flat`, `fk_flat` and
-//! `ik_error_flat` (on this CPU the copy `hmd_runtime::x86_level` chooses: AVX2 + FMA
-//! where it exists) compute the same bits as the baseline body they wrap
-//! (`__*_flat_body`), at orders 0-6 with constant and runtime axes.
+//! `ik_error_flat` (on this CPU the copy `hmd_runtime::x86_level` chooses: AVX-512 where
+//! it exists and the kernel has lanes, else AVX2 + FMA where it exists) compute the same
+//! bits as the baseline body they wrap (`__*_flat_body`), at orders 0-6 with constant and
+//! runtime axes.
 
 use hmd_test_kit::Rng;
 
@@ -10,11 +11,11 @@ fn bits(x: &[f64]) -> Vec<u64> {
 }
 
 macro_rules! check {
-    ($($m:ident, $k:literal, $rt:tt);* $(;)?) => {$({
+    ($($($m:ident)::+, $k:literal, $rt:tt);* $(;)?) => {$({
         // One thread per module with a large stack: the bodies are `#[inline(always)]`,
         // so in a debug build this closure's frame holds three whole kernel frames.
         std::thread::Builder::new().stack_size(64 << 20).spawn(|| {
-        use codegen_build_test::$m as g;
+        use codegen_build_test::$($m)::+ as g;
         const K: usize = $k;
         let mut rng = Rng::new(40 + K as u64);
         let axes = hmd_test_kit::paper::example().axes_flat();
@@ -25,7 +26,7 @@ macro_rules! check {
             let (mut j, mut j0, mut s, mut s0) = ([0.0; 12 * K], [0.0; 12 * K], [0u32; 2], [0u32; 2]);
             let (mut e, mut e0) = ([0.0; 2], [0.0; 2]);
             check!(@calls $rt, g, axes, fj, t, t0, j, j0, s, s0, e, e0);
-            let what = format!("{} case {case}", stringify!($m));
+            let what = format!("{} case {case}", stringify!($($m)::+));
             assert_eq!(bits(&t), bits(&t0), "fk {what}");
             assert_eq!(bits(&j), bits(&j0), "ik {what}");
             assert_eq!(s, s0, "status {what}");
@@ -58,6 +59,8 @@ fn dispatched_copies_compute_the_baseline_bits() {
         o0c, 1, c; o0r, 1, r; o1c, 2, c; o1r, 2, r; o2c, 3, c; o2r, 3, r;
         o3c, 4, c; o3r, 4, r; o4c, 5, c; o4r, 5, r; o5c, 6, c; o5r, 6, r;
         o6c, 7, c; o6r, 7, r;
+        // With lanes compiled in this debug build too: the x86-64-v4 copy beside them.
+        lanes::o0c, 1, c; lanes::o1c, 2, c; lanes::o3c, 4, c; lanes::o6c, 7, c;
     );
 }
 

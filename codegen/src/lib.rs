@@ -129,10 +129,11 @@
 //! The batch functions refer to `::hmd_runtime::BatchLengthError`, so the emitted source
 //! needs `hmd-runtime` as a dependency. `_par` runs `_many` on `std::thread::scope` threads
 //! over contiguous chunks (threads 0: the available parallelism): the kernel allocates
-//! nothing, the spawns allocate the threads' stacks. No Rust run-time dispatch is emitted:
-//! rustc never contracts `a*b+c` into FMA, so a `#[target_feature(enable = "avx2,fma")]`
-//! copy of scalar straight-line code is expected to change little (not measured), and
-//! calling it needs `unsafe`.
+//! nothing, the spawns allocate the threads' stacks. The single calls are dispatched at
+//! run time on x86-64 (`hmd_runtime::x86_level`, detected once): a
+//! `#[target_feature(enable = "avx2,fma")]` copy, and where the kernel has SIMD lanes an
+//! AVX-512 (x86-64-v4) one too, under the lanes' cfg; rustc contracts no `a*b+c` into an
+//! FMA, so every copy computes the baseline body's bits.
 //!
 //! # Kernels for an OPW arm
 //!

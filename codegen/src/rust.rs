@@ -279,12 +279,18 @@ fn fn_tokens(
 }
 
 /// The x86-64 levels of the single call's run-time dispatch (`hmd_runtime::x86_level`):
-/// (level, target features). Below the lowest, the code for the target's baseline. Only
-/// x86-64-v3 (AVX2 + FMA, which AVX-512 CPUs have too): measured on the paper arm's order-6
-/// IK (release, AVX-512 CPU), baseline 2.37 us, v3 copy 1.68 us, v4 copy 1.42 us; but
-/// every copy adds about twice the baseline's compile time (order 6: 5.8 s without
-/// dispatch, 17.5 s with v3, 33.8 s with v3 and v4), so one copy is emitted.
-const RUST_LEVELS: [(u8, &str); 1] = [(3, "avx2,fma")];
+/// (level, target features), highest first. Below the lowest, the code for the target's
+/// baseline. x86-64-v3 (AVX2 + FMA) always; x86-64-v4 (AVX-512: its 32 vector registers)
+/// only beside the SIMD lanes, under their cfg (`v4` of [`kernel_tokens`]). Measured on
+/// the paper arm's IK (release, Zen 4, `lanes = false` kernels, v3 ÷ v4 time, two runs):
+/// 1.00-1.05 at orders 0-3, 1.04-1.12 at orders 4-10; the v4 copy adds 74 % to the
+/// release compile time of kernels without lanes (orders 0-10: 88 s to 153 s), 16 % to
+/// kernels with lanes, which compile AVX-512 code anyway (orders 3, 7, 9: 74 s to 86 s).
+/// So kernels with lanes have both copies, kernels without only v3.
+const RUST_LEVELS: [(u8, &str); 2] = [
+    (4, "avx2,fma,avx512f,avx512dq,avx512vl,avx512bw"),
+    (3, "avx2,fma"),
+];
 
 /// `pub fn name(..)`: with `dispatch`, the body in `__{name}_body` (always inlined), one
 /// `#[target_feature]` copy per [`RUST_LEVELS`] entry on x86-64, and `name` choosing
@@ -297,6 +303,7 @@ fn kernel_tokens(
     doc: &str,
     runtime_math: bool,
     dispatch: bool,
+    v4: Option<&TokenStream>,
 ) -> Result<TokenStream, CodegenError> {
     let doc = format!(" {doc}");
     if !dispatch {
@@ -341,24 +348,38 @@ fn kernel_tokens(
     let (body_fn, f) = (ident(&body_name), ident(name));
     let mut branches = Vec::new();
     for (level, features) in RUST_LEVELS {
+        // The v4 copy where the lanes are (their cfg), the others on every x86-64 build.
+        let cfg = match (level, v4) {
+            (4, None) => continue,
+            (4, Some(cfg)) => cfg.clone(),
+            _ => quote!(target_arch = "x86_64"),
+        };
         let copy = ident(&format!("__{name}_v{level}"));
         out.extend(quote! {
-            #[cfg(target_arch = "x86_64")]
+            #[cfg(#cfg)]
             #[target_feature(enable = #features)]
             fn #copy(#(#params),*) {
                 #body_fn(#(#args),*)
             }
         });
         branches.push(quote! {
+            #[cfg(#cfg)]
             if level >= #level {
                 unsafe { #copy(#(#args),*) };
                 return;
             }
         });
     }
-    let dispatch_doc = " Dispatched at run time: on x86-64 the copy compiled for AVX2 + FMA when \
+    let dispatch_doc = if v4.is_some() {
+        " Dispatched at run time: on x86-64 the copy compiled for AVX-512 (x86-64-v4, in \
+         optimized builds, as the SIMD lanes) or for AVX2 + FMA when the CPU has them \
+         (`hmd_runtime::x86_level`, detected once; the `unsafe` calls that copy only then), \
+         else the baseline code; all compute the same bits."
+    } else {
+        " Dispatched at run time: on x86-64 the copy compiled for AVX2 + FMA when \
          the CPU has them (`hmd_runtime::x86_level`, detected once; the `unsafe` calls that \
-         copy only then), else the baseline code; both compute the same bits.";
+         copy only then), else the baseline code; both compute the same bits."
+    };
     out.extend(quote! {
         #[doc = #doc]
         #[doc = ""]
@@ -407,6 +428,9 @@ pub(crate) fn kernels_with(
     let mut out = TokenStream::new();
     for kind in options.kinds(&spec.axes) {
         let k = kernel(kind, spec)?;
+        let sig = kind.signature_for(spec.k(), &spec.axes, spec.scalar);
+        let lanes = (sig.has_batch() && options.lanes && has_rust_lanes(&k))
+            .then(|| rust_lanes::cfg(options.lanes_in_debug));
         out.extend(kernel_tokens(
             &k,
             kind.rust_name(),
@@ -414,12 +438,10 @@ pub(crate) fn kernels_with(
             runtime_math,
             // f64 kernels (f32 ones are for FPU-only embedded targets).
             kind != KernelKind::CheckAxes && k.real() == ScalarType::F64,
+            lanes.as_ref(),
         )?);
-        let sig = kind.signature_for(spec.k(), &spec.axes, spec.scalar);
         if sig.has_batch() {
             let single = ident(kind.rust_name());
-            let lanes = (options.lanes && has_rust_lanes(&k))
-                .then(|| rust_lanes::cfg(options.lanes_in_debug));
             if let Some(cfg) = &lanes {
                 for width in RUST_WIDTHS {
                     out.extend(lanes_fn(&k, &sig, kind.rust_name(), width, cfg));

@@ -37,10 +37,10 @@ pub struct Scan {
 }
 
 /// What a generated single call's run-time dispatcher `name` (`ik_flat` over
-/// `__ik_flat_body` and its `#[target_feature]` copy `__ik_flat_v3`) may contain beyond
-/// straight-line code, as the token scans name it; the last entry, the call of the body,
-/// must be present.
-pub fn dispatcher_allowed(name: &str) -> [String; 6] {
+/// `__ik_flat_body` and its `#[target_feature]` copies `__ik_flat_v3` and, beside the
+/// lanes, `__ik_flat_v4`) may contain beyond straight-line code, as the token scans name
+/// it; entry 5, the call of the body, must be present.
+pub fn dispatcher_allowed(name: &str) -> [String; 7] {
     [
         "call of `x86_level`".to_string(),
         "`if`".to_string(),
@@ -48,6 +48,7 @@ pub fn dispatcher_allowed(name: &str) -> [String; 6] {
         "`return`".to_string(),
         format!("call of `__{name}_v3`"),
         format!("call of `__{name}_body`"),
+        format!("call of `__{name}_v4`"),
     ]
 }
 
