@@ -788,7 +788,9 @@ pub(crate) fn header(
                 w.line("#endif");
             }
         }
-        w.line(&format!("static {name}_fn *{name}_resolve(void)"));
+        w.line(&format!(
+            "{up}_RESOLVER static {name}_fn *{name}_resolve(void)"
+        ));
         w.line("{");
         w.line("    __builtin_cpu_init();");
         w.line(&format!("#if {up}_IFUNC_V4"));
@@ -975,6 +977,10 @@ fn dispatch_macro(up: &str) -> Vec<String> {
         format!("#define {up}_SCALAR_V4 __attribute__((target(\"arch=x86-64-v4,prefer-vector-width=256\"), optimize(\"no-tree-slp-vectorize\")))"),
         "#endif".into(),
         format!("#define {up}_SCALAR_V3 __attribute__((target(\"arch=x86-64-v3\")))"),
+        format!("/* {up}_RESOLVER: the resolvers run while the program is being relocated, before any"),
+        " * sanitizer, profiler or stack-protector runtime is set up: no instrumentation there. */".into(),
+        format!("#define {up}_RESOLVER __attribute__((no_sanitize(\"address\", \"thread\", \"undefined\"), \\"),
+        "    no_stack_protector, no_instrument_function))".into(),
         "#endif".into(),
         format!("/* {up}_CPU_V4 / {up}_CPU_V3: whether this CPU runs x86-64-v4 (AVX-512 F, DQ, VL, BW) or"),
         " * AVX2 + FMA code (GCC/Clang on x86-64). */".into(),

@@ -280,21 +280,25 @@ fn generated_rust_has_no_branches_and_no_allocation() {
             .output()
             .expect("objdump runs");
         let whole = String::from_utf8(out.stdout).unwrap();
-        // The single-call kernels' AVX2 + FMA copies (`__ik_flat_v3`: the whole body);
-        // the batch entry points loop over the items by design.
-        let asm = hmd_test_kit::straight_line::functions(&whole, |s| s.contains("_flat_v3"));
+        // The single-call kernels' AVX2 + FMA and AVX-512 copies (`__ik_flat_v3`,
+        // `__ik_flat_v4`: the whole body); the batch entry points loop over the items by
+        // design.
+        let copy = |s: &str| s.contains("_flat_v3") || s.contains("_flat_v4");
+        let asm = hmd_test_kit::straight_line::functions(&whole, copy);
+        assert!(
+            asm.contains("_flat_v4"),
+            "{tag}: the AVX-512 copies are emitted"
+        );
         assert!(
             whole.contains("ik_many"),
             "{tag}: the batch entry point is emitted"
         );
         let (n, _) = check_straight_line(tag, &asm);
-        // The dispatchers (`ik_flat`: the level test, then the baseline body inlined):
-        // their only conditional jumps are the level test's, in the first instructions.
+        // The dispatchers (`ik_flat`: the level tests, then the baseline body inlined):
+        // their only conditional jumps are the level tests' (detected yet? >= 4? >= 3?),
+        // in the first instructions.
         let dispatchers = hmd_test_kit::straight_line::functions(&whole, |s| {
-            s.contains("_flat")
-                && !s.contains("_flat_v3")
-                && !s.contains("_flat_body")
-                && !s.contains("_lanes")
+            s.contains("_flat") && !copy(s) && !s.contains("_flat_body") && !s.contains("_lanes")
         });
         let d = hmd_test_kit::straight_line::disassembly_violations(&dispatchers);
         let dispatch_count = dispatchers.matches(">:\n").count().max(1);
@@ -303,7 +307,7 @@ fn generated_rust_has_no_branches_and_no_allocation() {
                 && d.violations.iter().all(|v| {
                     let addr = v.trim_start_matches("conditional jump:").trim();
                     let addr = addr.split(':').next().unwrap_or("").trim();
-                    u64::from_str_radix(addr, 16).is_ok_and(|a| a < 0x60)
+                    u64::from_str_radix(addr, 16).is_ok_and(|a| a < 0x80)
                 }),
             "{tag}: dispatchers branch only on the CPU level, first: {:#?}",
             d.violations

@@ -95,6 +95,10 @@
 #define PAPER_ARM_SCALAR_V4 __attribute__((target("arch=x86-64-v4,prefer-vector-width=256"), optimize("no-tree-slp-vectorize")))
 #endif
 #define PAPER_ARM_SCALAR_V3 __attribute__((target("arch=x86-64-v3")))
+/* PAPER_ARM_RESOLVER: the resolvers run while the program is being relocated, before any
+ * sanitizer, profiler or stack-protector runtime is set up: no instrumentation there. */
+#define PAPER_ARM_RESOLVER __attribute__((no_sanitize("address", "thread", "undefined"), \
+    no_stack_protector, no_instrument_function))
 #endif
 /* PAPER_ARM_CPU_V4 / PAPER_ARM_CPU_V3: whether this CPU runs x86-64-v4 (AVX-512 F, DQ, VL, BW) or
  * AVX2 + FMA code (GCC/Clang on x86-64). */
@@ -3615,7 +3619,7 @@ static  void paper_arm_ik_base(const double *PAPER_ARM_RESTRICT target, double *
 {
     paper_arm_ik_body(target, joints, status);
 }
-static paper_arm_ik_fn *paper_arm_ik_resolve(void)
+PAPER_ARM_RESOLVER static paper_arm_ik_fn *paper_arm_ik_resolve(void)
 {
     __builtin_cpu_init();
 #if PAPER_ARM_IFUNC_V4
@@ -15375,7 +15379,7 @@ static  void paper_arm_fk_base(const double *PAPER_ARM_RESTRICT joints, double *
 {
     paper_arm_fk_body(joints, target);
 }
-static paper_arm_fk_fn *paper_arm_fk_resolve(void)
+PAPER_ARM_RESOLVER static paper_arm_fk_fn *paper_arm_fk_resolve(void)
 {
     __builtin_cpu_init();
 #if PAPER_ARM_IFUNC_V4
@@ -25337,7 +25341,7 @@ static  void paper_arm_ik_error_base(const double *PAPER_ARM_RESTRICT target, do
 {
     paper_arm_ik_error_body(target, error);
 }
-static paper_arm_ik_error_fn *paper_arm_ik_error_resolve(void)
+PAPER_ARM_RESOLVER static paper_arm_ik_error_fn *paper_arm_ik_error_resolve(void)
 {
     __builtin_cpu_init();
 #if PAPER_ARM_IFUNC_V4
