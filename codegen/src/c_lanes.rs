@@ -4,8 +4,10 @@
 //!
 //! Every operation keeps the single call's semantics lane by lane, so a batch item equals
 //! the single call: `+ - * /`, negation, comparisons, `fabs`, `fmax`/`fmin` (NaN operands
-//! as C's) and the bit-mask select are vector operations; `sqrt`, `sin`, `cos`, `atan2`,
-//! `exp`, `log` call the C library once per lane (they are a few dozen of the thousands of
+//! as C's), the bit-mask select and `sqrt` (one instruction on x86) are vector operations;
+//! in double precision `sin`, `cos` and `atan2` are the kernel's own vector functions
+//! (within 2 ulps of the C library's); `exp`, `log`, and `sin`, `cos`, `atan2` in single
+//! precision call the C library once per lane (they are a few of the thousands of
 //! operations of a kernel). Each `P_DISPATCH` copy lowers the vectors to its widest
 //! registers: one AVX-512 register per value, two AVX2 or four SSE2 ones.
 
@@ -124,7 +126,33 @@ pub(crate) fn write_helpers(w: &mut Writer, up: &str, real: ScalarType, width: u
         "#define {wp}_vabs(a) (({v})(({mk})(a) & ~({mk}){wp}_vsplat(-0.0{})))",
         if f32 { "F" } else { "" }
     ));
+    write_sqrt(w, up, &wp, real, width);
     if !f32 {
+        // Whether any lane of a mask is set: one test instead of a branch per lane (the
+        // sin/cos fallback for huge arguments; order 0: 6 % of the 8-lane batch).
+        let lanes: Vec<String> = (0..width).map(|l| format!("(m)[{l}]")).collect();
+        let generic = format!("#define {wp}_vany(m) ({})", lanes.join(" | "));
+        let x86 = match width {
+            8 => Some(format!(
+                "#define {wp}_vany(m) _mm512_test_epi64_mask((__m512i)(m), (__m512i)(m))"
+            )),
+            4 => Some(format!(
+                "#define {wp}_vany(m) _mm256_movemask_pd((__m256d)(m))"
+            )),
+            2 => Some(format!(
+                "#define {wp}_vany(m) _mm_movemask_pd((__m128d)(m))"
+            )),
+            _ => None,
+        };
+        if let Some(x86) = x86 {
+            w.line(&format!("#if {up}_LANES_X86"));
+            w.line(&x86);
+            w.line("#else");
+            w.line(&generic);
+            w.line("#endif");
+        } else {
+            w.line(&generic);
+        }
         let text = VECTOR_MATH_F64
             .replace("W_N", &width.to_string())
             .replace("W_TARGET", &target_attr(up, width))
@@ -171,6 +199,60 @@ pub(crate) fn write_helpers(w: &mut Writer, up: &str, real: ScalarType, width: u
         w.line(&generic(">", "max"));
         w.line(&generic("<", "min"));
     }
+    w.blank();
+}
+
+/// `{wp}_vsqrt(out, a)`: the square root of every lane. On x86 one `sqrtpd`/`sqrtps`
+/// (the same correctly rounded value as the C library's `sqrt`, without its `errno`), which
+/// the C library called once per lane before: at order 0 that loop was a fifth of the
+/// 8-lane batch's time (52 against 40 ns per target on Zen 4). Elsewhere, and for 2 lanes
+/// of `float`, the library per lane.
+fn write_sqrt(w: &mut Writer, up: &str, wp: &str, real: ScalarType, width: usize) {
+    let v = format!("{wp}_v");
+    let f32 = real == ScalarType::F32;
+    let x86 = match (f32, width) {
+        // Not _mm512_sqrt_pd: GCC 12's C++ mode warns (-Wuninitialized) on its
+        // `_mm512_undefined_pd()`; the all-lanes masked form is the same instruction.
+        (false, 8) => Some(("_mm512_mask_sqrt_pd", "__m512d")),
+        (false, 4) => Some(("_mm256_sqrt_pd", "__m256d")),
+        (false, 2) => Some(("_mm_sqrt_pd", "__m128d")),
+        (true, 8) => Some(("_mm256_sqrt_ps", "__m256")),
+        (true, 4) => Some(("_mm_sqrt_ps", "__m128")),
+        _ => None,
+    };
+    w.blank();
+    w.line(&format!(
+        "static inline {up}_ALWAYS_INLINE {} void {wp}_vsqrt({v} *out, const {v} *a)",
+        target_attr(up, width)
+    ));
+    w.line("{");
+    let lanewise = |w: &mut Writer| {
+        w.push_indent(4);
+        w.line("int l;");
+        w.line(&format!("{v} r;"));
+        w.line(&format!(
+            "for (l = 0; l < {width}; ++l) r[l] = {}((*a)[l]);",
+            if f32 { "sqrtf" } else { "sqrt" }
+        ));
+        w.line("*out = r;");
+        w.pop_indent();
+    };
+    if let Some((f, ty)) = x86 {
+        w.line(&format!("#if {up}_LANES_X86"));
+        if f.contains("_mask_") {
+            w.line(&format!(
+                "    *out = ({v}){f}(({ty})*a, (__mmask8)0xFF, ({ty})*a);"
+            ));
+        } else {
+            w.line(&format!("    *out = ({v}){f}(({ty})*a);"));
+        }
+        w.line("#else");
+        lanewise(w);
+        w.line("#endif");
+    } else {
+        lanewise(w);
+    }
+    w.line("}");
     w.blank();
 }
 
@@ -256,8 +338,8 @@ fn vector_spelling(node: &Node, wp: &str, f32: bool) -> Option<String> {
         Node::Mul(..) => "$0 * $1".into(),
         Node::Div(..) => "$0 / $1".into(),
         Node::Neg(..) => "-$0".into(),
+        Node::Sqrt(..) => format!("CALL {wp}_vsqrt(&T, &a0)"),
         // Per lane (`LANEWISE`: the caller writes a loop over the lanes).
-        Node::Sqrt(..) => "LANEWISE sqrt($0[l])".into(),
         Node::Sin(..) if !f32 => format!("CALL {wp}_vsincos(&T, &unused, &a0)"),
         Node::Cos(..) if !f32 => format!("CALL {wp}_vsincos(&unused, &T, &a0)"),
         Node::Atan2(..) if !f32 => format!("CALL {wp}_vatan2(&T, &a0, &a1)"),
@@ -307,11 +389,13 @@ const VECTOR_MATH_F64: &str = r#"static inline P_ALWAYS_INLINE W_TARGET void W_v
     so = W_vsel((W_m)(x == W_vsplat(0.0)), x, so); /* sin(-0) = -0 */
     W_v co = (W_v)((W_m)W_vsel(odd, sr, cr) ^ c_neg);
     const W_m big = ~(W_m)(W_vabs(x) <= W_vsplat(1647099.0));
-    int l;
-    for (l = 0; l < W_N; ++l) {
-        if (big[l]) {
-            so[l] = sin(x[l]);
-            co[l] = cos(x[l]);
+    if (W_vany(big)) {
+        int l;
+        for (l = 0; l < W_N; ++l) {
+            if (big[l]) {
+                so[l] = sin(x[l]);
+                co[l] = cos(x[l]);
+            }
         }
     }
     *s = so;

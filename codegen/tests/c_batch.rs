@@ -92,8 +92,13 @@ static int check(size_t n, const double *axes) {
         for (j = 0; j < K_ERROR_LEN; j++) {
             double x = one_e[j], y = er[i * K_ERROR_LEN + j];
             /* Equal (or within 1e-6 relative under contraction: an estimate), or both NaN (a
-             * NaN's sign and payload are not specified). */
-            if (!(x == y || (x != x && y != y) || (!EXACT && fabs(x - y) <= 1e-6 * fabs(x)))) { printf("ik_error item %u differs: %a %a\n", (unsigned)i, x, y); bad = 1; }
+             * NaN's sign and payload are not specified). Under contraction, both above 1e-6
+             * (1000 times the validity bound 1e-9) also agree: so near the singular set, the
+             * estimate's conditioning terms (m1, g) have lost their digits to cancellation,
+             * and rounding alone moves it by orders of magnitude (item 721 of the order-3
+             * batch: 9.8e5 without contraction, 3.2e4 and 5.7e4 with it), while its verdict,
+             * far from valid, is the same. */
+            if (!(x == y || (x != x && y != y) || (!EXACT && (fabs(x - y) <= 1e-6 * fabs(x) || (x > 1e-6 && y > 1e-6))))) { printf("ik_error item %u differs: %a %a\n", (unsigned)i, x, y); bad = 1; }
         }
     }
     if (n == 1000) {

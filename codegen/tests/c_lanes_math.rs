@@ -1,7 +1,8 @@
 //! The C batch lanes' own vector `sin`, `cos` and `atan2` against the C library (glibc):
 //! the largest error in ulps over random arguments (|x| < 20, |x| < 5e-4, |x| < 1e6 for
 //! sin and cos; quotients over 600 decades for atan2), and the special values (signed
-//! zeros, infinities, NaN, subnormals) equal to the library's.
+//! zeros, infinities, NaN, subnormals) equal to the library's. The vector `sqrt` of every
+//! width this CPU runs (one instruction on x86) equals the library's bit for bit.
 
 mod common;
 use common::*;
@@ -27,6 +28,44 @@ static double ulps(double a, double b) {
 static unsigned long long s = 88172645463325252ULL;
 static double rnd(void) { s ^= s << 13; s ^= s >> 7; s ^= s << 17; return (double)(s >> 11) * (1.0 / 9007199254740992.0); }
 static int same_zero(double a, double b) { return a != 0 || b != 0 || signbit(a) == signbit(b); }
+/* Lanes whose vector sqrt differs from the library's (bits; any NaN for a NaN). */
+static int sqrt_bad(const double *x, const double *r, int n) {
+    int l, bad = 0;
+    for (l = 0; l < n; l++) {
+        double w = sqrt(x[l]);
+        if (!((w != w && r[l] != r[l]) || memcmp(&w, &r[l], 8) == 0)) {
+            printf("sqrt(%a) = %a, libm %a\n", x[l], r[l], w);
+            bad = 1;
+        }
+    }
+    return bad;
+}
+#if K_LANES_X86
+static K_TARGET_V4 int sqrt8(const double *x) {
+    K8_v v, r;
+    memcpy(&v, x, sizeof v);
+    K8_vsqrt(&r, &v);
+    return sqrt_bad(x, (const double *)&r, 8);
+}
+static K_TARGET_V3 int sqrt4(const double *x) {
+    K4_v v, r;
+    memcpy(&v, x, sizeof v);
+    K4_vsqrt(&r, &v);
+    return sqrt_bad(x, (const double *)&r, 4);
+}
+#endif
+static int sqrt_all(const double *x) {
+    int bad = 0;
+    K2_v v, r;
+    memcpy(&v, x, sizeof v);
+    K2_vsqrt(&r, &v);
+    bad |= sqrt_bad(x, (const double *)&r, 2);
+#if K_LANES_X86
+    if (K_CPU_V4) bad |= sqrt8(x);
+    if (K_CPU_V3) bad |= sqrt4(x);
+#endif
+    return bad;
+}
 int main(void) {
     double ws = 0, wc = 0, wa = 0;
     int i, j, l, bad = 0;
@@ -42,6 +81,11 @@ int main(void) {
         }
         K2_vsincos(&sv, &cv, &x);
         K2_vatan2(&av, &y, &xx);
+        if (i % 100 == 0) {
+            double q[8];
+            for (l = 0; l < 8; l++) q[l] = (rnd() - 0.25) * (l % 2 ? 1e300 : l % 3 ? 1e-300 : 10.0);
+            bad |= sqrt_all(q);
+        }
         for (l = 0; l < 2; l++) {
             double u = ulps(sv[l], sin(x[l]));
             ws = u > ws ? u : ws;
@@ -50,6 +94,11 @@ int main(void) {
             u = ulps(av[l], atan2(y[l], xx[l]));
             wa = u > wa ? u : wa;
         }
+    }
+    for (i = 0; i + 8 <= ns + 8; i++) {
+        double q[8];
+        for (l = 0; l < 8; l++) q[l] = sp[(i + l) % ns];
+        bad |= sqrt_all(q);
     }
     for (i = 0; i < ns; i++) {
         K2_v x = {sp[i], sp[i]}, sv, cv;
@@ -75,7 +124,7 @@ int main(void) {
 "#;
 
 #[test]
-fn vector_sin_cos_atan2_are_within_two_ulps_of_the_c_library() {
+fn vector_sin_cos_atan2_are_within_two_ulps_of_the_c_library_and_sqrt_equal() {
     let dir = std::env::temp_dir().join(format!("hmd-lanes-math-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let header = c_header(&spec(0, Axes::Constant(paper_lines())), "k").unwrap();

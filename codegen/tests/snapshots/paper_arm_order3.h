@@ -214,6 +214,23 @@ typedef int64_t PAPER_ARM8_m __attribute__((vector_size(64)));
 #endif
 #define PAPER_ARM8_vsel(c, a, b) ((PAPER_ARM8_v)(((PAPER_ARM8_m)(a) & (c)) | ((PAPER_ARM8_m)(b) & ~(c))))
 #define PAPER_ARM8_vabs(a) ((PAPER_ARM8_v)((PAPER_ARM8_m)(a) & ~(PAPER_ARM8_m)PAPER_ARM8_vsplat(-0.0)))
+static inline PAPER_ARM_ALWAYS_INLINE PAPER_ARM_TARGET_V4 void PAPER_ARM8_vsqrt(PAPER_ARM8_v *out, const PAPER_ARM8_v *a)
+{
+#if PAPER_ARM_LANES_X86
+    *out = (PAPER_ARM8_v)_mm512_mask_sqrt_pd((__m512d)*a, (__mmask8)0xFF, (__m512d)*a);
+#else
+    int l;
+    PAPER_ARM8_v r;
+    for (l = 0; l < 8; ++l) r[l] = sqrt((*a)[l]);
+    *out = r;
+#endif
+}
+
+#if PAPER_ARM_LANES_X86
+#define PAPER_ARM8_vany(m) _mm512_test_epi64_mask((__m512i)(m), (__m512i)(m))
+#else
+#define PAPER_ARM8_vany(m) ((m)[0] | (m)[1] | (m)[2] | (m)[3] | (m)[4] | (m)[5] | (m)[6] | (m)[7])
+#endif
 static inline PAPER_ARM_ALWAYS_INLINE PAPER_ARM_TARGET_V4 void PAPER_ARM8_vsincos(PAPER_ARM8_v *s, PAPER_ARM8_v *c, const PAPER_ARM8_v *xp)
 {
     const PAPER_ARM8_v x = *xp;
@@ -237,11 +254,13 @@ static inline PAPER_ARM_ALWAYS_INLINE PAPER_ARM_TARGET_V4 void PAPER_ARM8_vsinco
     so = PAPER_ARM8_vsel((PAPER_ARM8_m)(x == PAPER_ARM8_vsplat(0.0)), x, so); /* sin(-0) = -0 */
     PAPER_ARM8_v co = (PAPER_ARM8_v)((PAPER_ARM8_m)PAPER_ARM8_vsel(odd, sr, cr) ^ c_neg);
     const PAPER_ARM8_m big = ~(PAPER_ARM8_m)(PAPER_ARM8_vabs(x) <= PAPER_ARM8_vsplat(1647099.0));
-    int l;
-    for (l = 0; l < 8; ++l) {
-        if (big[l]) {
-            so[l] = sin(x[l]);
-            co[l] = cos(x[l]);
+    if (PAPER_ARM8_vany(big)) {
+        int l;
+        for (l = 0; l < 8; ++l) {
+            if (big[l]) {
+                so[l] = sin(x[l]);
+                co[l] = cos(x[l]);
+            }
         }
     }
     *s = so;
@@ -332,6 +351,23 @@ typedef int64_t PAPER_ARM4_m __attribute__((vector_size(32)));
 #endif
 #define PAPER_ARM4_vsel(c, a, b) ((PAPER_ARM4_v)(((PAPER_ARM4_m)(a) & (c)) | ((PAPER_ARM4_m)(b) & ~(c))))
 #define PAPER_ARM4_vabs(a) ((PAPER_ARM4_v)((PAPER_ARM4_m)(a) & ~(PAPER_ARM4_m)PAPER_ARM4_vsplat(-0.0)))
+static inline PAPER_ARM_ALWAYS_INLINE PAPER_ARM_TARGET_V3 void PAPER_ARM4_vsqrt(PAPER_ARM4_v *out, const PAPER_ARM4_v *a)
+{
+#if PAPER_ARM_LANES_X86
+    *out = (PAPER_ARM4_v)_mm256_sqrt_pd((__m256d)*a);
+#else
+    int l;
+    PAPER_ARM4_v r;
+    for (l = 0; l < 4; ++l) r[l] = sqrt((*a)[l]);
+    *out = r;
+#endif
+}
+
+#if PAPER_ARM_LANES_X86
+#define PAPER_ARM4_vany(m) _mm256_movemask_pd((__m256d)(m))
+#else
+#define PAPER_ARM4_vany(m) ((m)[0] | (m)[1] | (m)[2] | (m)[3])
+#endif
 static inline PAPER_ARM_ALWAYS_INLINE PAPER_ARM_TARGET_V3 void PAPER_ARM4_vsincos(PAPER_ARM4_v *s, PAPER_ARM4_v *c, const PAPER_ARM4_v *xp)
 {
     const PAPER_ARM4_v x = *xp;
@@ -355,11 +391,13 @@ static inline PAPER_ARM_ALWAYS_INLINE PAPER_ARM_TARGET_V3 void PAPER_ARM4_vsinco
     so = PAPER_ARM4_vsel((PAPER_ARM4_m)(x == PAPER_ARM4_vsplat(0.0)), x, so); /* sin(-0) = -0 */
     PAPER_ARM4_v co = (PAPER_ARM4_v)((PAPER_ARM4_m)PAPER_ARM4_vsel(odd, sr, cr) ^ c_neg);
     const PAPER_ARM4_m big = ~(PAPER_ARM4_m)(PAPER_ARM4_vabs(x) <= PAPER_ARM4_vsplat(1647099.0));
-    int l;
-    for (l = 0; l < 4; ++l) {
-        if (big[l]) {
-            so[l] = sin(x[l]);
-            co[l] = cos(x[l]);
+    if (PAPER_ARM4_vany(big)) {
+        int l;
+        for (l = 0; l < 4; ++l) {
+            if (big[l]) {
+                so[l] = sin(x[l]);
+                co[l] = cos(x[l]);
+            }
         }
     }
     *s = so;
@@ -430,6 +468,23 @@ typedef int64_t PAPER_ARM2_m __attribute__((vector_size(16)));
 #endif
 #define PAPER_ARM2_vsel(c, a, b) ((PAPER_ARM2_v)(((PAPER_ARM2_m)(a) & (c)) | ((PAPER_ARM2_m)(b) & ~(c))))
 #define PAPER_ARM2_vabs(a) ((PAPER_ARM2_v)((PAPER_ARM2_m)(a) & ~(PAPER_ARM2_m)PAPER_ARM2_vsplat(-0.0)))
+static inline PAPER_ARM_ALWAYS_INLINE  void PAPER_ARM2_vsqrt(PAPER_ARM2_v *out, const PAPER_ARM2_v *a)
+{
+#if PAPER_ARM_LANES_X86
+    *out = (PAPER_ARM2_v)_mm_sqrt_pd((__m128d)*a);
+#else
+    int l;
+    PAPER_ARM2_v r;
+    for (l = 0; l < 2; ++l) r[l] = sqrt((*a)[l]);
+    *out = r;
+#endif
+}
+
+#if PAPER_ARM_LANES_X86
+#define PAPER_ARM2_vany(m) _mm_movemask_pd((__m128d)(m))
+#else
+#define PAPER_ARM2_vany(m) ((m)[0] | (m)[1])
+#endif
 static inline PAPER_ARM_ALWAYS_INLINE  void PAPER_ARM2_vsincos(PAPER_ARM2_v *s, PAPER_ARM2_v *c, const PAPER_ARM2_v *xp)
 {
     const PAPER_ARM2_v x = *xp;
@@ -453,11 +508,13 @@ static inline PAPER_ARM_ALWAYS_INLINE  void PAPER_ARM2_vsincos(PAPER_ARM2_v *s, 
     so = PAPER_ARM2_vsel((PAPER_ARM2_m)(x == PAPER_ARM2_vsplat(0.0)), x, so); /* sin(-0) = -0 */
     PAPER_ARM2_v co = (PAPER_ARM2_v)((PAPER_ARM2_m)PAPER_ARM2_vsel(odd, sr, cr) ^ c_neg);
     const PAPER_ARM2_m big = ~(PAPER_ARM2_m)(PAPER_ARM2_vabs(x) <= PAPER_ARM2_vsplat(1647099.0));
-    int l;
-    for (l = 0; l < 2; ++l) {
-        if (big[l]) {
-            so[l] = sin(x[l]);
-            co[l] = cos(x[l]);
+    if (PAPER_ARM2_vany(big)) {
+        int l;
+        for (l = 0; l < 2; ++l) {
+            if (big[l]) {
+                so[l] = sin(x[l]);
+                co[l] = cos(x[l]);
+            }
         }
     }
     *s = so;
@@ -3823,7 +3880,7 @@ PAPER_ARM_FUNC static inline PAPER_ARM_ALWAYS_INLINE PAPER_ARM_TARGET_V4 void pa
     const PAPER_ARM8_v t176 = PAPER_ARM8_vsplat((-0.896446609406727)) - t169;
     const PAPER_ARM8_v t177 = PAPER_ARM8_vmax(PAPER_ARM8_vsplat(0.0), t173);
     PAPER_ARM8_v t178;
-    for (l = 0; l < 8; ++l) t178[l] = sqrt(t177[l]);
+    { PAPER_ARM8_v unused; const PAPER_ARM8_v a0 = t177; PAPER_ARM8_vsqrt(&t178, &a0); (void)unused; }
     const PAPER_ARM8_v t179 = t178 + t178;
     const PAPER_ARM8_v t180 = PAPER_ARM8_vsplat(1.0) / t179;
     const PAPER_ARM8_v t181 = t140 * t180;
@@ -6351,9 +6408,9 @@ PAPER_ARM_FUNC static inline PAPER_ARM_ALWAYS_INLINE PAPER_ARM_TARGET_V4 void pa
     const PAPER_ARM8_v t2688 = __builtin_convertvector(c2688, PAPER_ARM8_v);
     const PAPER_ARM8_v t2689 = t177 / PAPER_ARM8_vsplat(0.37500000000000017);
     PAPER_ARM8_v t2690;
-    for (l = 0; l < 8; ++l) t2690[l] = sqrt(t2689[l]);
+    { PAPER_ARM8_v unused; const PAPER_ARM8_v a0 = t2689; PAPER_ARM8_vsqrt(&t2690, &a0); (void)unused; }
     PAPER_ARM8_v t2691;
-    for (l = 0; l < 8; ++l) t2691[l] = sqrt(t212[l]);
+    { PAPER_ARM8_v unused; const PAPER_ARM8_v a0 = t212; PAPER_ARM8_vsqrt(&t2691, &a0); (void)unused; }
     const PAPER_ARM8_v t2692 = PAPER_ARM8_vabs(target[1]);
     const PAPER_ARM8_v t2693 = PAPER_ARM8_vmax(PAPER_ARM8_vsplat(0.0), t2692);
     const PAPER_ARM8_v t2694 = PAPER_ARM8_vabs(target[5]);
@@ -6957,7 +7014,7 @@ PAPER_ARM_FUNC static inline PAPER_ARM_ALWAYS_INLINE PAPER_ARM_TARGET_V3 void pa
     const PAPER_ARM4_v t176 = PAPER_ARM4_vsplat((-0.896446609406727)) - t169;
     const PAPER_ARM4_v t177 = PAPER_ARM4_vmax(PAPER_ARM4_vsplat(0.0), t173);
     PAPER_ARM4_v t178;
-    for (l = 0; l < 4; ++l) t178[l] = sqrt(t177[l]);
+    { PAPER_ARM4_v unused; const PAPER_ARM4_v a0 = t177; PAPER_ARM4_vsqrt(&t178, &a0); (void)unused; }
     const PAPER_ARM4_v t179 = t178 + t178;
     const PAPER_ARM4_v t180 = PAPER_ARM4_vsplat(1.0) / t179;
     const PAPER_ARM4_v t181 = t140 * t180;
@@ -9485,9 +9542,9 @@ PAPER_ARM_FUNC static inline PAPER_ARM_ALWAYS_INLINE PAPER_ARM_TARGET_V3 void pa
     const PAPER_ARM4_v t2688 = __builtin_convertvector(c2688, PAPER_ARM4_v);
     const PAPER_ARM4_v t2689 = t177 / PAPER_ARM4_vsplat(0.37500000000000017);
     PAPER_ARM4_v t2690;
-    for (l = 0; l < 4; ++l) t2690[l] = sqrt(t2689[l]);
+    { PAPER_ARM4_v unused; const PAPER_ARM4_v a0 = t2689; PAPER_ARM4_vsqrt(&t2690, &a0); (void)unused; }
     PAPER_ARM4_v t2691;
-    for (l = 0; l < 4; ++l) t2691[l] = sqrt(t212[l]);
+    { PAPER_ARM4_v unused; const PAPER_ARM4_v a0 = t212; PAPER_ARM4_vsqrt(&t2691, &a0); (void)unused; }
     const PAPER_ARM4_v t2692 = PAPER_ARM4_vabs(target[1]);
     const PAPER_ARM4_v t2693 = PAPER_ARM4_vmax(PAPER_ARM4_vsplat(0.0), t2692);
     const PAPER_ARM4_v t2694 = PAPER_ARM4_vabs(target[5]);
@@ -10090,7 +10147,7 @@ PAPER_ARM_FUNC static inline PAPER_ARM_ALWAYS_INLINE  void paper_arm_ik_lanes2(c
     const PAPER_ARM2_v t176 = PAPER_ARM2_vsplat((-0.896446609406727)) - t169;
     const PAPER_ARM2_v t177 = PAPER_ARM2_vmax(PAPER_ARM2_vsplat(0.0), t173);
     PAPER_ARM2_v t178;
-    for (l = 0; l < 2; ++l) t178[l] = sqrt(t177[l]);
+    { PAPER_ARM2_v unused; const PAPER_ARM2_v a0 = t177; PAPER_ARM2_vsqrt(&t178, &a0); (void)unused; }
     const PAPER_ARM2_v t179 = t178 + t178;
     const PAPER_ARM2_v t180 = PAPER_ARM2_vsplat(1.0) / t179;
     const PAPER_ARM2_v t181 = t140 * t180;
@@ -12618,9 +12675,9 @@ PAPER_ARM_FUNC static inline PAPER_ARM_ALWAYS_INLINE  void paper_arm_ik_lanes2(c
     const PAPER_ARM2_v t2688 = __builtin_convertvector(c2688, PAPER_ARM2_v);
     const PAPER_ARM2_v t2689 = t177 / PAPER_ARM2_vsplat(0.37500000000000017);
     PAPER_ARM2_v t2690;
-    for (l = 0; l < 2; ++l) t2690[l] = sqrt(t2689[l]);
+    { PAPER_ARM2_v unused; const PAPER_ARM2_v a0 = t2689; PAPER_ARM2_vsqrt(&t2690, &a0); (void)unused; }
     PAPER_ARM2_v t2691;
-    for (l = 0; l < 2; ++l) t2691[l] = sqrt(t212[l]);
+    { PAPER_ARM2_v unused; const PAPER_ARM2_v a0 = t212; PAPER_ARM2_vsqrt(&t2691, &a0); (void)unused; }
     const PAPER_ARM2_v t2692 = PAPER_ARM2_vabs(target[1]);
     const PAPER_ARM2_v t2693 = PAPER_ARM2_vmax(PAPER_ARM2_vsplat(0.0), t2692);
     const PAPER_ARM2_v t2694 = PAPER_ARM2_vabs(target[5]);
@@ -25545,7 +25602,7 @@ PAPER_ARM_FUNC static inline PAPER_ARM_ALWAYS_INLINE PAPER_ARM_TARGET_V4 void pa
     const PAPER_ARM8_v t176 = PAPER_ARM8_vsplat((-0.896446609406727)) - t169;
     const PAPER_ARM8_v t177 = PAPER_ARM8_vmax(PAPER_ARM8_vsplat(0.0), t173);
     PAPER_ARM8_v t178;
-    for (l = 0; l < 8; ++l) t178[l] = sqrt(t177[l]);
+    { PAPER_ARM8_v unused; const PAPER_ARM8_v a0 = t177; PAPER_ARM8_vsqrt(&t178, &a0); (void)unused; }
     const PAPER_ARM8_v t179 = t178 + t178;
     const PAPER_ARM8_v t180 = PAPER_ARM8_vsplat(1.0) / t179;
     const PAPER_ARM8_v t181 = t140 * t180;
@@ -27943,9 +28000,9 @@ PAPER_ARM_FUNC static inline PAPER_ARM_ALWAYS_INLINE PAPER_ARM_TARGET_V4 void pa
     const PAPER_ARM8_v t2563 = t2476 * t2562;
     const PAPER_ARM8_v t2564 = t177 / PAPER_ARM8_vsplat(0.37500000000000017);
     PAPER_ARM8_v t2565;
-    for (l = 0; l < 8; ++l) t2565[l] = sqrt(t2564[l]);
+    { PAPER_ARM8_v unused; const PAPER_ARM8_v a0 = t2564; PAPER_ARM8_vsqrt(&t2565, &a0); (void)unused; }
     PAPER_ARM8_v t2566;
-    for (l = 0; l < 8; ++l) t2566[l] = sqrt(t210[l]);
+    { PAPER_ARM8_v unused; const PAPER_ARM8_v a0 = t210; PAPER_ARM8_vsqrt(&t2566, &a0); (void)unused; }
     const PAPER_ARM8_v t2567 = PAPER_ARM8_vabs(target[1]);
     const PAPER_ARM8_v t2568 = PAPER_ARM8_vmax(PAPER_ARM8_vsplat(0.0), t2567);
     const PAPER_ARM8_v t2569 = PAPER_ARM8_vabs(target[5]);
@@ -28458,7 +28515,7 @@ PAPER_ARM_FUNC static inline PAPER_ARM_ALWAYS_INLINE PAPER_ARM_TARGET_V3 void pa
     const PAPER_ARM4_v t176 = PAPER_ARM4_vsplat((-0.896446609406727)) - t169;
     const PAPER_ARM4_v t177 = PAPER_ARM4_vmax(PAPER_ARM4_vsplat(0.0), t173);
     PAPER_ARM4_v t178;
-    for (l = 0; l < 4; ++l) t178[l] = sqrt(t177[l]);
+    { PAPER_ARM4_v unused; const PAPER_ARM4_v a0 = t177; PAPER_ARM4_vsqrt(&t178, &a0); (void)unused; }
     const PAPER_ARM4_v t179 = t178 + t178;
     const PAPER_ARM4_v t180 = PAPER_ARM4_vsplat(1.0) / t179;
     const PAPER_ARM4_v t181 = t140 * t180;
@@ -30856,9 +30913,9 @@ PAPER_ARM_FUNC static inline PAPER_ARM_ALWAYS_INLINE PAPER_ARM_TARGET_V3 void pa
     const PAPER_ARM4_v t2563 = t2476 * t2562;
     const PAPER_ARM4_v t2564 = t177 / PAPER_ARM4_vsplat(0.37500000000000017);
     PAPER_ARM4_v t2565;
-    for (l = 0; l < 4; ++l) t2565[l] = sqrt(t2564[l]);
+    { PAPER_ARM4_v unused; const PAPER_ARM4_v a0 = t2564; PAPER_ARM4_vsqrt(&t2565, &a0); (void)unused; }
     PAPER_ARM4_v t2566;
-    for (l = 0; l < 4; ++l) t2566[l] = sqrt(t210[l]);
+    { PAPER_ARM4_v unused; const PAPER_ARM4_v a0 = t210; PAPER_ARM4_vsqrt(&t2566, &a0); (void)unused; }
     const PAPER_ARM4_v t2567 = PAPER_ARM4_vabs(target[1]);
     const PAPER_ARM4_v t2568 = PAPER_ARM4_vmax(PAPER_ARM4_vsplat(0.0), t2567);
     const PAPER_ARM4_v t2569 = PAPER_ARM4_vabs(target[5]);
@@ -31370,7 +31427,7 @@ PAPER_ARM_FUNC static inline PAPER_ARM_ALWAYS_INLINE  void paper_arm_ik_error_la
     const PAPER_ARM2_v t176 = PAPER_ARM2_vsplat((-0.896446609406727)) - t169;
     const PAPER_ARM2_v t177 = PAPER_ARM2_vmax(PAPER_ARM2_vsplat(0.0), t173);
     PAPER_ARM2_v t178;
-    for (l = 0; l < 2; ++l) t178[l] = sqrt(t177[l]);
+    { PAPER_ARM2_v unused; const PAPER_ARM2_v a0 = t177; PAPER_ARM2_vsqrt(&t178, &a0); (void)unused; }
     const PAPER_ARM2_v t179 = t178 + t178;
     const PAPER_ARM2_v t180 = PAPER_ARM2_vsplat(1.0) / t179;
     const PAPER_ARM2_v t181 = t140 * t180;
@@ -33768,9 +33825,9 @@ PAPER_ARM_FUNC static inline PAPER_ARM_ALWAYS_INLINE  void paper_arm_ik_error_la
     const PAPER_ARM2_v t2563 = t2476 * t2562;
     const PAPER_ARM2_v t2564 = t177 / PAPER_ARM2_vsplat(0.37500000000000017);
     PAPER_ARM2_v t2565;
-    for (l = 0; l < 2; ++l) t2565[l] = sqrt(t2564[l]);
+    { PAPER_ARM2_v unused; const PAPER_ARM2_v a0 = t2564; PAPER_ARM2_vsqrt(&t2565, &a0); (void)unused; }
     PAPER_ARM2_v t2566;
-    for (l = 0; l < 2; ++l) t2566[l] = sqrt(t210[l]);
+    { PAPER_ARM2_v unused; const PAPER_ARM2_v a0 = t210; PAPER_ARM2_vsqrt(&t2566, &a0); (void)unused; }
     const PAPER_ARM2_v t2567 = PAPER_ARM2_vabs(target[1]);
     const PAPER_ARM2_v t2568 = PAPER_ARM2_vmax(PAPER_ARM2_vsplat(0.0), t2567);
     const PAPER_ARM2_v t2569 = PAPER_ARM2_vabs(target[5]);
