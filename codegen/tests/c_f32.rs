@@ -53,18 +53,6 @@ fn f32_spec(order: usize, axes: Axes) -> KernelSpec {
     }
 }
 
-/// Whether `h` calls the C function `f` (`f(` not preceded by an identifier character, so
-/// not `sqrtf(` nor a helper such as `K8_vsqrt(`).
-fn calls(h: &str, f: &str) -> bool {
-    let pat = format!("{f}(");
-    h.match_indices(&pat).any(|(i, _)| {
-        h[..i]
-            .chars()
-            .next_back()
-            .is_none_or(|c| !(c.is_ascii_alphanumeric() || c == '_'))
-    })
-}
-
 #[test]
 fn f32_headers_compile_as_strict_c99_and_cpp17() {
     let dir = tmp_dir("strict");
@@ -80,7 +68,8 @@ fn f32_headers_compile_as_strict_c99_and_cpp17() {
         );
         assert!(h.contains("sqrtf(") && h.contains("atan2f(") && h.contains("const float t"));
         assert!(
-            !calls(&h, "sqrt") && !calls(&h, "atan2"),
+            !hmd_test_kit::calls_c_function(&h, "sqrt")
+                && !hmd_test_kit::calls_c_function(&h, "atan2"),
             "a double function"
         );
         std::fs::write(dir.join("kernel.h"), &h).unwrap();

@@ -5,7 +5,8 @@
 //! - [`CountingAllocator`] and [`allocations`]: a global allocator that counts the
 //!   allocations made on the current thread while a closure runs (the no-allocation tests);
 //! - [`straight_line`]: the scan of generated Rust tokens and of disassembly for branches,
-//!   loops, heap types and calls;
+//!   loops, heap types and calls; [`calls_c_function`], whether generated C calls a
+//!   function;
 //! - [`paper`]: the paper's example (`examples/paper_example.json`, a copy of
 //!   `shared/vectors/paper_example.json`) as plain numbers, independent of the crates
 //!   under test.
@@ -25,6 +26,18 @@ pub mod straight_line;
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
+
+/// Whether the C text `c` calls the function `f`: `f(` not preceded by an identifier
+/// character, so `sqrt` is not found in `sqrtf(` nor in a helper such as `K8_vsqrt(`.
+pub fn calls_c_function(c: &str, f: &str) -> bool {
+    let pat = format!("{f}(");
+    c.match_indices(&pat).any(|(i, _)| {
+        c[..i]
+            .chars()
+            .next_back()
+            .is_none_or(|ch| !(ch.is_ascii_alphanumeric() || ch == '_'))
+    })
+}
 
 /// xorshift64*: a small deterministic pseudo-random generator.
 #[derive(Clone, Debug)]
@@ -168,5 +181,18 @@ pub fn assert_batch_item(
                 e % per
             );
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn calls_c_function_matches_whole_names() {
+        use super::calls_c_function as calls;
+        assert!(calls("y = sqrt(x);", "sqrt"));
+        assert!(calls("sqrt(x)", "sqrt"));
+        assert!(!calls("y = sqrtf(x);", "sqrt"));
+        assert!(!calls("K8_vsqrt(&t, &a);", "sqrt"));
+        assert!(!calls("_mm_sqrt_pd(a)", "sqrt"));
     }
 }

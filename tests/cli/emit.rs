@@ -175,7 +175,7 @@ fn emit_single_precision() {
     assert!(h.contains("#define ARM_SCALAR float"));
     assert!(h.contains("const float *ARM_RESTRICT target"));
     assert!(h.contains("sqrtf(") && h.contains("atan2f("));
-    assert!(!h.contains("sqrt(") && !h.contains("const double"));
+    assert!(!hmd_test_kit::calls_c_function(&h, "sqrt") && !h.contains("const double"));
     let (code, r, err) = hmd(&[
         "emit-rust",
         "--robot",
