@@ -214,6 +214,7 @@ typedef int64_t PAPER_ARM8_m __attribute__((vector_size(64)));
 #endif
 #define PAPER_ARM8_vsel(c, a, b) ((PAPER_ARM8_v)(((PAPER_ARM8_m)(a) & (c)) | ((PAPER_ARM8_m)(b) & ~(c))))
 #define PAPER_ARM8_vabs(a) ((PAPER_ARM8_v)((PAPER_ARM8_m)(a) & ~(PAPER_ARM8_m)PAPER_ARM8_vsplat(-0.0)))
+
 static inline PAPER_ARM_ALWAYS_INLINE PAPER_ARM_TARGET_V4 void PAPER_ARM8_vsqrt(PAPER_ARM8_v *out, const PAPER_ARM8_v *a)
 {
 #if PAPER_ARM_LANES_X86
@@ -351,6 +352,7 @@ typedef int64_t PAPER_ARM4_m __attribute__((vector_size(32)));
 #endif
 #define PAPER_ARM4_vsel(c, a, b) ((PAPER_ARM4_v)(((PAPER_ARM4_m)(a) & (c)) | ((PAPER_ARM4_m)(b) & ~(c))))
 #define PAPER_ARM4_vabs(a) ((PAPER_ARM4_v)((PAPER_ARM4_m)(a) & ~(PAPER_ARM4_m)PAPER_ARM4_vsplat(-0.0)))
+
 static inline PAPER_ARM_ALWAYS_INLINE PAPER_ARM_TARGET_V3 void PAPER_ARM4_vsqrt(PAPER_ARM4_v *out, const PAPER_ARM4_v *a)
 {
 #if PAPER_ARM_LANES_X86
@@ -468,6 +470,7 @@ typedef int64_t PAPER_ARM2_m __attribute__((vector_size(16)));
 #endif
 #define PAPER_ARM2_vsel(c, a, b) ((PAPER_ARM2_v)(((PAPER_ARM2_m)(a) & (c)) | ((PAPER_ARM2_m)(b) & ~(c))))
 #define PAPER_ARM2_vabs(a) ((PAPER_ARM2_v)((PAPER_ARM2_m)(a) & ~(PAPER_ARM2_m)PAPER_ARM2_vsplat(-0.0)))
+
 static inline PAPER_ARM_ALWAYS_INLINE  void PAPER_ARM2_vsqrt(PAPER_ARM2_v *out, const PAPER_ARM2_v *a)
 {
 #if PAPER_ARM_LANES_X86
