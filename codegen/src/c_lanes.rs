@@ -144,15 +144,7 @@ pub(crate) fn write_helpers(w: &mut Writer, up: &str, real: ScalarType, width: u
             )),
             _ => None,
         };
-        if let Some(x86) = x86 {
-            w.line(&format!("#if {up}_LANES_X86"));
-            w.line(&x86);
-            w.line("#else");
-            w.line(&generic);
-            w.line("#endif");
-        } else {
-            w.line(&generic);
-        }
+        x86_or_generic(w, up, x86.map(|l| vec![l]), &[generic]);
         let text = VECTOR_MATH_F64
             .replace("W_N", &width.to_string())
             .replace("W_TARGET", &target_attr(up, width))
@@ -187,18 +179,8 @@ pub(crate) fn write_helpers(w: &mut Writer, up: &str, real: ScalarType, width: u
     if has_transpose(real, width) {
         write_transpose(w, up, &wp, width);
     }
-    if let (Some(max), Some(min)) = (x86("max"), x86("min")) {
-        w.line(&format!("#if {up}_LANES_X86"));
-        w.line(&max);
-        w.line(&min);
-        w.line("#else");
-        w.line(&generic(">", "max"));
-        w.line(&generic("<", "min"));
-        w.line("#endif");
-    } else {
-        w.line(&generic(">", "max"));
-        w.line(&generic("<", "min"));
-    }
+    let x86 = x86("max").zip(x86("min")).map(|(max, min)| vec![max, min]);
+    x86_or_generic(w, up, x86, &[generic(">", "max"), generic("<", "min")]);
     w.blank();
 }
 
@@ -213,11 +195,11 @@ fn write_sqrt(w: &mut Writer, up: &str, wp: &str, real: ScalarType, width: usize
     let x86 = match (f32, width) {
         // Not _mm512_sqrt_pd: GCC 12's C++ mode warns (-Wuninitialized) on its
         // `_mm512_undefined_pd()`; the all-lanes masked form is the same instruction.
-        (false, 8) => Some(("_mm512_mask_sqrt_pd", "__m512d")),
-        (false, 4) => Some(("_mm256_sqrt_pd", "__m256d")),
-        (false, 2) => Some(("_mm_sqrt_pd", "__m128d")),
-        (true, 8) => Some(("_mm256_sqrt_ps", "__m256")),
-        (true, 4) => Some(("_mm_sqrt_ps", "__m128")),
+        (false, 8) => Some("_mm512_mask_sqrt_pd((__m512d)*a, (__mmask8)0xFF, (__m512d)*a)"),
+        (false, 4) => Some("_mm256_sqrt_pd((__m256d)*a)"),
+        (false, 2) => Some("_mm_sqrt_pd((__m128d)*a)"),
+        (true, 8) => Some("_mm256_sqrt_ps((__m256)*a)"),
+        (true, 4) => Some("_mm_sqrt_ps((__m128)*a)"),
         _ => None,
     };
     w.blank();
@@ -226,34 +208,34 @@ fn write_sqrt(w: &mut Writer, up: &str, wp: &str, real: ScalarType, width: usize
         target_attr(up, width)
     ));
     w.line("{");
-    let lanewise = |w: &mut Writer| {
-        w.push_indent(4);
-        w.line("int l;");
-        w.line(&format!("{v} r;"));
-        w.line(&format!(
-            "for (l = 0; l < {width}; ++l) r[l] = {}((*a)[l]);",
+    let lanewise = [
+        "    int l;".to_string(),
+        format!("    {v} r;"),
+        format!(
+            "    for (l = 0; l < {width}; ++l) r[l] = {}((*a)[l]);",
             if f32 { "sqrtf" } else { "sqrt" }
-        ));
-        w.line("*out = r;");
-        w.pop_indent();
-    };
-    if let Some((f, ty)) = x86 {
-        w.line(&format!("#if {up}_LANES_X86"));
-        if f.contains("_mask_") {
-            w.line(&format!(
-                "    *out = ({v}){f}(({ty})*a, (__mmask8)0xFF, ({ty})*a);"
-            ));
-        } else {
-            w.line(&format!("    *out = ({v}){f}(({ty})*a);"));
-        }
-        w.line("#else");
-        lanewise(w);
-        w.line("#endif");
-    } else {
-        lanewise(w);
-    }
+        ),
+        "    *out = r;".to_string(),
+    ];
+    let x86 = x86.map(|e| vec![format!("    *out = ({v}){e};")]);
+    x86_or_generic(w, up, x86, &lanewise);
     w.line("}");
     w.blank();
+}
+
+/// `x86` under `#if P_LANES_X86`, else `generic`; `generic` alone where a width has no
+/// x86 form.
+fn x86_or_generic(w: &mut Writer, up: &str, x86: Option<Vec<String>>, generic: &[String]) {
+    match x86 {
+        Some(x86) => {
+            w.line(&format!("#if {up}_LANES_X86"));
+            x86.iter().for_each(|l| w.line(l));
+            w.line("#else");
+            generic.iter().for_each(|l| w.line(l));
+            w.line("#endif");
+        }
+        None => generic.iter().for_each(|l| w.line(l)),
+    }
 }
 
 /// Whether blocks of `width` lanes of `real` buffers are transposed by shuffles
