@@ -2,7 +2,9 @@
 //! hyper-state (Algorithm 1, Eq. 23-37).
 
 use crate::axes::{AxisMeasures, AXIS_PARALLEL_TOL};
-use crate::{BatchLengthError, DualTensor, Hmd, HyperState, Line, Real, Status, Tracked};
+use crate::{
+    BatchLengthError, DualTensor, DualVector, Hmd, HyperState, Line, Real, Status, Tracked,
+};
 use core::fmt;
 
 /// REACHABLE is set when `c^2 <= (a^2 + b^2) (1 + REACHABLE_TOL)` on real parts (Eq. 21).
@@ -322,8 +324,8 @@ impl<T: Real> Chain3C<T> {
         // v = 1 - cos(alpha2):
         //   v1 = R2 u3   = u3 + s (u2 x u3) + v u2 x (u2 x u3),
         //   v3 = R2^T u1 = u1 + s (u1 x u2) + v u2 x (u2 x u1).
-        // The arguments of (34) and (37) are then affine in s and v, with coefficients
-        // that depend on the chain and the target only, shared by both branches:
+        // The arguments of (34) and (37) are then affine in s and v, f0 + f1 s + f2 v, with
+        // coefficients that depend on the chain and the target only:
         //   (34) <u1, v1, w1> = -(u1 x v1) . z1,  (u1 x v1) . (u1 x w1);
         //   (37) <u3, w3, v3> =  (u3 x v3) . z3,  (u3 x v3) . (u3 x w3),
         // with z1 = u1 x (u1 x w1) = -(w1 projected off u1), z3 likewise (the ordinates
@@ -331,18 +333,38 @@ impl<T: Real> Chain3C<T> {
         // arithmetic). Near R u3 = +-u1 both factors are O(|u1 x R u3|) with rounding-size
         // errors, so the ordinate's error is O(eps |u1 x R u3|), not O(eps): alpha1 and
         // alpha3 lose eps / |u1 x R u3| (the problem's own conditioning), not its square.
+        //
+        // (28) is alpha2 = atan2(Y, X) with Y = b c +- a d, X = a c -+ b d, and
+        // X^2 + Y^2 = (c^2 + d^2)(a^2 + b^2) = r^2 with r = a^2 + b^2 (29), an identity of
+        // HMD numbers wherever d^2 = r - c^2 is not clamped (where it is, d's derivatives
+        // are infinite). So s = Y / r and v = 1 - X / r, without sin and cos, and
+        //   f0 + f1 s + f2 v = F + c G +- d H,
+        //   F = f0 + f2,  G = (b f1 - a f2) / r,  H = (a f1 + b f2) / r:
+        // F, G, H are again dot products with constant vectors, and F + c G and d H serve
+        // both branches (two HMD products per argument instead of four).
         let p1 = u2.cross(&u3);
         let v1_terms = [u3, p1, u2.cross(&p1)];
         let v3_terms = [u1, u1.cross(&u2), u2.cross(&u2.cross(&u1))];
+        let (ar, br) = (a0.div_hmd(&r0), b0.div_hmd(&r0));
+        // The constant vectors of F, G, H for the terms [e0, e1, e2] of v1 or v3.
+        let fgh = |u: &DualVector<T, 1>, e: &[DualVector<T, 1>; 3]| {
+            let q = e.map(|e| u.cross(&e));
+            [
+                q[0].add(&q[2]),
+                q[1].scale(&br).sub(&q[2].scale(&ar)),
+                q[1].scale(&ar).add(&q[2].scale(&br)),
+            ]
+        };
+        let (q1, q3) = (fgh(&u1, &v1_terms), fgh(&u3, &v3_terms));
         let z1 = l1.cross(&u1xw1);
         let z3 = l3.cross(&u3xw3);
-        let y1 = v1_terms.map(|e| -z1.dot_constant(&u1.cross(&e)));
-        let x1 = v1_terms.map(|e| u1xw1.dot_constant(&u1.cross(&e)));
-        let y3 = v3_terms.map(|e| z3.dot_constant(&u3.cross(&e)));
-        let x3 = v3_terms.map(|e| u3xw3.dot_constant(&u3.cross(&e)));
-        let affine = |f: &[Hmd<T, K>; 3], s: &Hmd<T, K>, v: &Hmd<T, K>| {
-            f[0] + f[1].mul_hmd(s) + f[2].mul_hmd(v)
-        };
+        let y1 = q1.map(|q| -z1.dot_constant(&q));
+        let x1 = q1.map(|q| u1xw1.dot_constant(&q));
+        let y3 = q3.map(|q| z3.dot_constant(&q));
+        let x3 = q3.map(|q| u3xw3.dot_constant(&q));
+        // [F + c G, d H] of one argument.
+        let shared = |f: &[Hmd<T, K>; 3]| [f[0] + c.mul_hmd(&f[1]), d.mul_hmd(&f[2])];
+        let (y1, x1, y3, x3) = (shared(&y1), shared(&x1), shared(&y3), shared(&x3));
 
         let cb = c.mul_dual(b0.re.c[0], b0.du.c[0]);
         let ca = c.mul_dual(a0.re.c[0], a0.du.c[0]);
@@ -356,12 +378,12 @@ impl<T: Real> Chain3C<T> {
                 target_sum += h.re.c[k] + h.du.c[k];
             }
         }
-        let branch = |y: Hmd<T, K>, x: Hmd<T, K>| {
+        // One branch: `sign` is +1 for the primary solution (the upper signs of (28)).
+        let branch = |y: Hmd<T, K>, x: Hmd<T, K>, sign: bool| {
+            let pick = |f: &[Hmd<T, K>; 2]| if sign { f[0] + f[1] } else { f[0] - f[1] };
             let alpha2 = y.atan2(&x); // (28)
-            let (s, cos) = alpha2.sin_cos(); // (31)
-            let v = Hmd::one() - cos;
-            let alpha1 = affine(&y1, &s, &v).atan2(&affine(&x1, &s, &v)); // (32)-(34)
-            let alpha3 = affine(&y3, &s, &v).atan2(&affine(&x3, &s, &v)); // (35)-(37)
+            let alpha1 = pick(&y1).atan2(&pick(&x1)); // (32)-(34)
+            let alpha3 = pick(&y3).atan2(&pick(&x3)); // (35)-(37)
             let joints = [alpha1, alpha2, alpha3];
             let mut sum = target_sum;
             for j in &joints {
@@ -371,8 +393,8 @@ impl<T: Real> Chain3C<T> {
             }
             (joints, sum.finite_flag())
         };
-        let (j0, f0) = branch(cb + da, ca - db);
-        let (j1, f1) = branch(cb - da, ca + db);
+        let (j0, f0) = branch(cb + da, ca - db, true);
+        let (j1, f1) = branch(cb - da, ca + db, false);
         // Error estimate (see `inverse_raw`'s docs): conditioning m1 = d / sqrt(a^2 + b^2)
         // (Eq. 29), g = |u1 x R u3| (22), and the time scale sigma of the target.
         let m1 = (dd.re.c[0] / rr).sqrt();
