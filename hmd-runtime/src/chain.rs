@@ -3,7 +3,8 @@
 
 use crate::axes::{AxisMeasures, AXIS_PARALLEL_TOL};
 use crate::{
-    BatchLengthError, DualTensor, DualVector, Hmd, HyperState, Line, Real, Status, Tracked,
+    BatchLengthError, DualTensor, DualVector, Hmd, HyperState, Line, Multidual, Real, Status,
+    Tracked,
 };
 use core::fmt;
 
@@ -293,13 +294,13 @@ impl<T: Real> Chain3C<T> {
         let a0 = u2.cross(&u1).dot(&u2.cross(&u3)); // (25)
         let b0 = u1.triple(&u2, &u3); // (26)
         let k0 = u1.dot(&u2).mul_hmd(&u2.dot(&u3)); // u1 (u2 (x) u2) u3
-        let r0 = a0.mul_hmd(&a0) + b0.mul_hmd(&b0); // a^2 + b^2
+        let r0 = a0.square() + b0.square(); // a^2 + b^2
         let r2 = lift::<T, K>(r0);
 
         let w1 = l3.image(target); // (33) w1 = R u3
         let w3 = l1.image(&target.transpose()); // (36) w3 = R^T u1
         let c = l1.dot(&w1) - lift::<T, K>(k0); // (27)
-        let mut dd = r2 - c.mul_hmd(&c); // (29) d^2 = a^2 + b^2 - c^2
+        let mut dd = r2 - c.square(); // (29) d^2 = a^2 + b^2 - c^2
         let d_sq = dd.re.c[0];
         dd.re.c[0] = d_sq.max(T::zero());
         let d = dd.sqrt();
@@ -378,10 +379,13 @@ impl<T: Real> Chain3C<T> {
                 target_sum += h.re.c[k] + h.du.c[k];
             }
         }
+        // Re(X^2 + Y^2) = Re(r^2) = r_0^2 (the identity above): the norm of (28)'s atan2
+        // is a constant, so its series has no convolution with the norm's.
+        let norm2 = Multidual::constant(rr * rr);
         // One branch: `sign` is +1 for the primary solution (the upper signs of (28)).
         let branch = |y: Hmd<T, K>, x: Hmd<T, K>, sign: bool| {
             let pick = |f: &[Hmd<T, K>; 2]| if sign { f[0] + f[1] } else { f[0] - f[1] };
-            let alpha2 = y.atan2(&x); // (28)
+            let alpha2 = y.atan2_with_norm(&x, &norm2); // (28)
             let alpha1 = pick(&y1).atan2(&pick(&x1)); // (32)-(34)
             let alpha3 = pick(&y3).atan2(&pick(&x3)); // (35)-(37)
             let joints = [alpha1, alpha2, alpha3];

@@ -106,6 +106,13 @@ impl<T: Real, const K: usize> Hmd<T, K> {
         )
     }
 
+    /// Square: `A^2 + eps0 2 A B` ([`Multidual::square`] for `A^2`).
+    #[inline]
+    pub fn square(&self) -> Self {
+        let p = self.re.mul_md(&self.du);
+        Self::new(self.re.square(), p + p)
+    }
+
     /// Quotient: `Q + eps0 (B - Q D) / C` with `Q = A / C`.
     pub fn div_hmd(&self, b: &Self) -> Self {
         let q = self.re.div_md(&b.re);
@@ -147,11 +154,17 @@ impl<T: Real, const K: usize> Hmd<T, K> {
     /// Four-quadrant arctangent of `self / x` (Eq. 11-12): smooth wherever
     /// `Re(x)^2 + Re(self)^2 != 0`, also at `Re(x) = 0`.
     pub fn atan2(&self, x: &Self) -> Self {
+        self.atan2_with_norm(x, &(x.re.square() + self.re.square()))
+    }
+
+    /// [`Hmd::atan2`] given `norm = Re(x)^2 + Re(self)^2`, where an identity of the
+    /// caller's gives it more cheaply (Eq. 12: the real part's series and the dual part
+    /// share it).
+    pub(crate) fn atan2_with_norm(&self, x: &Self, norm: &Multidual<T, K>) -> Self {
         let y = self;
-        let norm = x.re.mul_md(&x.re) + y.re.mul_md(&y.re);
-        let th = y.re.atan2_with_norm(&x.re, &norm);
+        let th = y.re.atan2_with_norm(&x.re, norm);
         let num = x.re.mul_md(&y.du) - y.re.mul_md(&x.du);
-        Self::new(th, num.div_md(&norm))
+        Self::new(th, num.div_md(norm))
     }
 
     /// Arcsine: `asin(A) + eps0 B / sqrt(1 - A^2)`, for `|Re A| < 1`.

@@ -123,6 +123,26 @@ impl<T: Real, const K: usize> Multidual<T, K> {
         Self { c }
     }
 
+    /// Truncated square: the convolution's symmetric terms taken once and doubled,
+    /// `c_k = 2 sum_{i < k-i} a_i a_{k-i} + a_{k/2}^2` (about half the products of
+    /// `self.mul_md(self)`).
+    #[inline]
+    pub fn square(&self) -> Self {
+        let mut c = [T::zero(); K];
+        for (k, ck) in c.iter_mut().enumerate() {
+            let mut s = T::zero();
+            for i in 0..k.div_ceil(2) {
+                s += self.c[i] * self.c[k - i];
+            }
+            s += s;
+            if k % 2 == 0 {
+                s += self.c[k / 2] * self.c[k / 2];
+            }
+            *ck = s;
+        }
+        Self { c }
+    }
+
     /// Quotient `self / b`: `q_k = (a_k - sum_{i=1..k} b_i q_{k-i}) / b_0`.
     pub fn div_md(&self, b: &Self) -> Self {
         let () = Self::NONEMPTY;
@@ -233,7 +253,7 @@ impl<T: Real, const K: usize> Multidual<T, K> {
     /// `theta' = (x y' - y x') / (x^2 + y^2)`, so it is smooth wherever
     /// `x_0^2 + y_0^2 != 0`, including `x_0 = 0`.
     pub fn atan2(&self, x: &Self) -> Self {
-        let norm = x.mul_md(x) + self.mul_md(self);
+        let norm = x.square() + self.square();
         self.atan2_with_norm(x, &norm)
     }
 
@@ -251,11 +271,17 @@ impl<T: Real, const K: usize> Multidual<T, K> {
             let r = T::one() / d[0];
             let mut q = [T::zero(); K];
             for k in 0..K - 1 {
+                // N_k = sum_{i+j=k+1} j (x_i y_j - y_i x_j): the terms (i, j) and (j, i)
+                // pair to (j - i)(x_i y_j - x_j y_i), and i = j cancels.
                 let mut s = T::zero();
-                for i in 0..=k {
-                    let dy = y.c[k - i + 1] * num::<T>(k - i + 1);
-                    let dx = x.c[k - i + 1] * num::<T>(k - i + 1);
-                    s += x.c[i] * dy - y.c[i] * dx;
+                for i in 0..(k + 1).div_ceil(2) {
+                    let j = k + 1 - i;
+                    let det = x.c[i] * y.c[j] - x.c[j] * y.c[i];
+                    s += if j - i == 1 {
+                        det
+                    } else {
+                        det * num::<T>(j - i)
+                    };
                 }
                 for i in 1..=k {
                     s -= d[i] * q[k - i];
