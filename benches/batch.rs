@@ -11,6 +11,10 @@
 //!   `P_DISPATCH` picks the AVX2+FMA copy if the CPU has it, the batch its lane width);
 //! - `c_many_w8`, `c_many_w4`, `c_many_w2`: the batch with its lane width forced (8 lanes
 //!   in AVX-512, 4 in AVX2 + FMA, 2 in SSE2), each width this CPU runs;
+//! - `paired`: `rust_single`, `rust_many`, `c_single` and `c_many` in turn inside every
+//!   sample (its reported time is their sum); after each chain a table on stderr gives,
+//!   per order, each one's median ns per target and the median and quartiles of the
+//!   per-sample ratios single / batch, the ratios to read on a shared, noisy machine;
 //! - at n = 65536, order 3: `rust_many` against `rust_many_par` (all available threads);
 //! - `single_isa`, paper arm: the C single call `P_ik` n times, its one copy forced to the
 //!   baseline (`base`), x86-64-v3 (`v3`, AVX2 + FMA) and x86-64-v4 (`v4`, AVX-512) by
@@ -21,7 +25,7 @@
 //! `single_isa/<level>/<order>`.
 
 use criterion::{black_box, criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 mod common;
 use common::c_ffi::CKernel;
@@ -86,6 +90,7 @@ macro_rules! chain_batch {
     ($c:ident, $ck:ident, $id:expr, $m:ident; $($o:ident => $k:literal),*) => {{
         let mut g = $c.benchmark_group(format!("batch_{}", $id.name()));
         g.throughput(Throughput::Elements(N as u64));
+        let mut paired: Vec<(usize, Vec<[f64; 4]>)> = Vec::new();
         $(
             {
                 use unrolled::$m::$o as R;
@@ -143,9 +148,62 @@ macro_rules! chain_batch {
                     }
                 }
                 k.set_lanes_width(0);
+                // The four in turn inside every sample (the same iteration count each), so
+                // that a slow period of the shared machine falls on all alike: the per-sample
+                // ratios single / batch are the ones to read on a noisy guest.
+                let mut samples: Vec<[f64; 4]> = Vec::new();
+                g.bench_function(BenchmarkId::new("paired", order), |b| {
+                    b.iter_custom(|iters| {
+                        let time = |f: &mut dyn FnMut()| {
+                            let t0 = Instant::now();
+                            for _ in 0..iters {
+                                f();
+                            }
+                            t0.elapsed()
+                        };
+                        let ts = black_box(&ts);
+                        let d = [
+                            time(&mut || {
+                                for ((t, j), s) in ts.iter().zip(&mut joints).zip(&mut status) {
+                                    R::ik_flat(t, j, s);
+                                }
+                            }),
+                            time(&mut || R::ik_many(ts, &mut joints, &mut status).unwrap()),
+                            time(&mut || {
+                                for (i, t) in ts.iter().enumerate() {
+                                    let (j, s) = (&mut jf[i * 12 * $k..(i + 1) * 12 * $k], &mut sf[2 * i..2 * i + 2]);
+                                    k.ik(t, j, s.try_into().unwrap());
+                                }
+                            }),
+                            time(&mut || k.ik_many(black_box(&flat), &mut jf, &mut sf)),
+                        ];
+                        let total: Duration = d.iter().sum();
+                        // Samples long enough for the clock (warm-up ones start at 1 iteration).
+                        if total.as_micros() >= 2000 {
+                            samples.push(d.map(|x| x.as_secs_f64() * 1e9 / (iters as f64 * N as f64)));
+                        }
+                        total
+                    })
+                });
+                paired.push((order, samples));
             }
         )*
         g.finish();
+        eprintln!(
+            "batch_{}/paired: ns per target (median over samples) and per-sample single / batch ratio: median [lower quartile, upper quartile]",
+            $id.name()
+        );
+        eprintln!("| order | Rust single | Rust ik_many | C single | C batch | Rust single / batch | C single / batch | samples |");
+        eprintln!("|---|---|---|---|---|---|---|---|");
+        for (order, s) in paired.drain(..) {
+            let med = |i: usize| common::quartiles(s.iter().map(|x| x[i]).collect())[1];
+            let r = common::quartiles(s.iter().map(|x| x[0] / x[1]).collect());
+            let c = common::quartiles(s.iter().map(|x| x[2] / x[3]).collect());
+            eprintln!(
+                "| {order} | {:.0} ns | {:.0} ns | {:.0} ns | {:.0} ns | {:.2}x [{:.2}, {:.2}] | {:.2}x [{:.2}, {:.2}] | {} |",
+                med(0), med(1), med(2), med(3), r[1], r[0], r[2], c[1], c[0], c[2], s.len()
+            );
+        }
     }};
 }
 

@@ -156,8 +156,8 @@ fn orders(c: &mut Criterion) {
         });
         table.push((
             cl.order,
-            quartiles(ratios.iter().map(|r| r.0).collect()),
-            quartiles(ratios.iter().map(|r| r.1).collect()),
+            common::quartiles(ratios.iter().map(|r| r.0).collect()),
+            common::quartiles(ratios.iter().map(|r| r.1).collect()),
             ratios.len(),
         ));
     }
@@ -182,16 +182,6 @@ struct Calls<'a> {
     generic: Box<dyn FnMut() + 'a>,
     rust: Box<dyn FnMut() + 'a>,
     c: Box<dyn FnMut() + 'a>,
-}
-
-/// Lower quartile, median and upper quartile (nearest rank; NaN for no values).
-fn quartiles(mut v: Vec<f64>) -> [f64; 3] {
-    if v.is_empty() {
-        return [f64::NAN; 3];
-    }
-    v.sort_by(f64::total_cmp);
-    let at = |q: f64| v[((v.len() - 1) as f64 * q).round() as usize];
-    [at(0.25), at(0.5), at(0.75)]
 }
 
 criterion_group! {

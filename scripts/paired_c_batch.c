@@ -1,0 +1,48 @@
+/* The program of scripts/paired_c_batch: old (o*) and new (n*) emitted headers, alternated. */
+#include <stdio.h>
+#include <stdlib.h>
+#include <stdint.h>
+#include <string.h>
+#include <time.h>
+#include <math.h>
+#include "o0.h"
+#include "o3.h"
+#include "o8.h"
+#include "n0.h"
+#include "n3.h"
+#include "n8.h"
+static double now(void){struct timespec t;clock_gettime(CLOCK_MONOTONIC,&t);return t.tv_sec+t.tv_nsec*1e-9;}
+typedef void (*many_t)(size_t, const double*, double*, uint32_t*);
+typedef void (*one_t)(const double*, double*, uint32_t*);
+typedef void (*fk_t)(const double*, double*);
+static int cmp(const void*a,const void*b){double x=*(double*)a,y=*(double*)b;return x<y?-1:x>y;}
+#define N 1024
+#define R 301
+static void run(const char*name,int tl,int jl,int fjl,int sl,fk_t fk,many_t om,many_t nm,one_t o1,one_t n1){
+  double *t=malloc(sizeof(double)*tl*N),*j=malloc(sizeof(double)*jl*N),*fj=malloc(sizeof(double)*fjl);
+  uint32_t *s=malloc(4*sl*N), *s2=malloc(4*sl*N); double *j2=malloc(sizeof(double)*jl*N);
+  srand(7);
+  for(int i=0;i<N;i++){for(int k=0;k<fjl;k++) fj[k]=(rand()/(double)RAND_MAX-0.5)*(k%4==0?4.0:1.0); fk(fj,t+(size_t)i*tl);}
+  double tm[4][R];
+  for(int r=0;r<R;r++){
+    double a=now(); om(N,t,j,s); double b=now(); nm(N,t,j2,s2); double c=now();
+    tm[0][r]=(b-a)/N*1e9; tm[1][r]=(c-b)/N*1e9;
+    if(r%10==0){ a=now(); for(int i=0;i<N;i++) o1(t+(size_t)i*tl,j+(size_t)i*jl,s+(size_t)i*sl); b=now();
+      for(int i=0;i<N;i++) n1(t+(size_t)i*tl,j2+(size_t)i*jl,s2+(size_t)i*sl); c=now();
+      tm[2][r/10]=(b-a)/N*1e9; tm[3][r/10]=(c-b)/N*1e9; }
+  }
+  int same=0, valid=0; for(int i=0;i<N*sl;i++){ same+= s[i]==s2[i]; valid += s2[i]==15; }
+  double maxd=0; for(int i=0;i<N;i++) for(int b=0;b<sl;b++) if(s2[i*sl+b]==15) for(int k=0;k<jl/sl;k++){ double x=j[i*jl+b*(jl/sl)+k], y=j2[i*jl+b*(jl/sl)+k]; double d=fabs(x-y)/fmax(1,fabs(x)); if(d>maxd) maxd=d; }
+  qsort(tm[0],R,sizeof(double),cmp); qsort(tm[1],R,sizeof(double),cmp);
+  int RS=R/10+1; qsort(tm[2],RS,sizeof(double),cmp); qsort(tm[3],RS,sizeof(double),cmp);
+  printf("%s batch ns/target: old min %.1f med %.1f | new min %.1f med %.1f | new/old med %.3f || single old med %.1f new med %.1f (%.3f) | status same %d/%d valid %d maxreldiff %.2e\n",
+    name, tm[0][0], tm[0][R/2], tm[1][0], tm[1][R/2], tm[1][R/2]/tm[0][R/2], tm[2][RS/2], tm[3][RS/2], tm[3][RS/2]/tm[2][RS/2], same, N*sl, valid, maxd);
+}
+int main(void){
+  for(int rep=0;rep<2;rep++){
+  run("order 0",O0_TARGET_LEN,O0_JOINTS_LEN,O0_FK_JOINTS_LEN,O0_STATUS_LEN,n0_fk,o0_ik_many,n0_ik_many,o0_ik,n0_ik);
+  run("order 3",O3_TARGET_LEN,O3_JOINTS_LEN,O3_FK_JOINTS_LEN,O3_STATUS_LEN,n3_fk,o3_ik_many,n3_ik_many,o3_ik,n3_ik);
+  run("order 8",O8_TARGET_LEN,O8_JOINTS_LEN,O8_FK_JOINTS_LEN,O8_STATUS_LEN,n8_fk,o8_ik_many,n8_ik_many,o8_ik,n8_ik);
+  }
+  return 0;
+}
