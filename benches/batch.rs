@@ -189,6 +189,9 @@ macro_rules! chain_batch {
             }
         )*
         g.finish();
+        // Only the orders the filter ran.
+        paired.retain(|(_, s)| !s.is_empty());
+        if !paired.is_empty() {
         eprintln!(
             "batch_{}/paired: ns per target (median over samples) and per-sample single / batch ratio: median [lower quartile, upper quartile]",
             $id.name()
@@ -203,6 +206,7 @@ macro_rules! chain_batch {
                 "| {order} | {:.0} ns | {:.0} ns | {:.0} ns | {:.0} ns | {:.2}x [{:.2}, {:.2}] | {:.2}x [{:.2}, {:.2}] | {} |",
                 med(0), med(1), med(2), med(3), r[1], r[0], r[2], c[1], c[0], c[2], s.len()
             );
+        }
         }
     }};
 }
