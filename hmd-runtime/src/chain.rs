@@ -319,6 +319,8 @@ impl<T: Real> Chain3C<T> {
         let nondegenerate =
             T::from_f64(NONDEGENERATE_TOL).lt_flag(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]);
 
+        let u1xw1 = l1.cross(&w1);
+        let u3xw3 = l3.cross(&w3);
         // (31)-(32), (35) by Rodrigues' formula on vectors, with s = sin(alpha2) and
         // v = 1 - cos(alpha2):
         //   v1 = R2 u3   = u3 + s (u2 x u3) + v u2 x (u2 x u3),
@@ -355,32 +357,13 @@ impl<T: Real> Chain3C<T> {
             ]
         };
         let (q1, q3) = (fgh(&u1, &v1_terms), fgh(&u3, &v3_terms));
-        // u1 x w1 and z1 in a dual orthonormal frame (u1, e1, f1 = u1 x e1), e1 = (u1 x u2)
-        // / |u1 x u2| (u2 is not parallel to u1: the Main Theorem): with the two components
-        // beta1 = w1 . e1 and gamma1 = w1 . f1, u1 x w1 = -gamma1 e1 + beta1 f1 and
-        // z1 = -(beta1 e1 + gamma1 f1), exactly; so each F, G, H is two products with
-        // constants (q . e1, q . f1) instead of a dot product, and neither cross product is
-        // formed. beta1 and gamma1 have the rounding-size errors of u1 x w1's components,
-        // so the argument above holds. The same for alpha3 in (u3, e3, u3 x e3).
-        let frame = |u: &DualVector<T, 1>| {
-            let v = u.cross(&u2);
-            let e = v.scale(&v.dot(&v).sqrt().recip());
-            [e, u.cross(&e)]
-        };
-        let (e1, e3) = (frame(&u1), frame(&u3));
-        let (beta1, gamma1) = (w1.dot_constant(&e1[0]), w1.dot_constant(&e1[1]));
-        let (beta3, gamma3) = (w3.dot_constant(&e3[0]), w3.dot_constant(&e3[1]));
-        // (p e + s f) . q for the frame [e, f] and a constant vector q.
-        let along =
-            |p: &Hmd<T, K>, s: &Hmd<T, K>, frame: &[DualVector<T, 1>; 2], q: &DualVector<T, 1>| {
-                let (m, n) = (frame[0].dot(q), frame[1].dot(q));
-                p.mul_dual(m.re.c[0], m.du.c[0]) + s.mul_dual(n.re.c[0], n.du.c[0])
-            };
-        let y1 = q1.map(|q| along(&beta1, &gamma1, &e1, &q)); // -z1 . q
-        let x1 = q1.map(|q| along(&-gamma1, &beta1, &e1, &q)); // (u1 x w1) . q
-        let y3 = q3.map(|q| -along(&beta3, &gamma3, &e3, &q)); // z3 . q
-        let x3 = q3.map(|q| along(&-gamma3, &beta3, &e3, &q)); // (u3 x w3) . q
-                                                               // [F + c G, d H] of one argument.
+        let z1 = l1.cross(&u1xw1);
+        let z3 = l3.cross(&u3xw3);
+        let y1 = q1.map(|q| -z1.dot_constant(&q));
+        let x1 = q1.map(|q| u1xw1.dot_constant(&q));
+        let y3 = q3.map(|q| z3.dot_constant(&q));
+        let x3 = q3.map(|q| u3xw3.dot_constant(&q));
+        // [F + c G, d H] of one argument.
         let shared = |f: &[Hmd<T, K>; 3]| [f[0] + c.mul_hmd(&f[1]), d.mul_hmd(&f[2])];
         let (y1, x1, y3, x3) = (shared(&y1), shared(&x1), shared(&y3), shared(&x3));
 
