@@ -239,31 +239,44 @@ pub fn library_path(dir: &Path, chain: ChainId, order: usize, defines: &str) -> 
 #[allow(dead_code)] // not every bench uses it
 pub fn build_with(dir: &Path, which: &[(ChainId, usize)], defines: &str) -> Vec<CKernel> {
     std::fs::create_dir_all(dir).expect("create C build dir");
-    let jobs: Vec<(ChainId, usize, PathBuf, PathBuf)> = which
+    let jobs: Vec<(ChainId, usize, String, PathBuf, PathBuf)> = which
         .iter()
         .map(|&(chain, order)| {
             let src = source(chain, order, defines);
             let (c_file, so) = paths(dir, chain, order, &src);
-            if !so.exists() {
-                std::fs::write(&c_file, &src).expect("write C source");
-            }
-            (chain, order, c_file, so)
+            (chain, order, src, c_file, so)
         })
         .collect();
-    let pending: Vec<_> = jobs.iter().filter(|j| !j.3.exists()).collect();
+    let pending: Vec<_> = jobs.iter().filter(|j| !j.4.exists()).collect();
     let next = std::sync::atomic::AtomicUsize::new(0);
     std::thread::scope(|s| {
         for _ in 0..2 {
             s.spawn(|| loop {
                 let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                let Some((_, _, c_file, so)) = pending.get(i) else {
+                let Some((_, _, src, c_file, so)) = pending.get(i) else {
                     break;
                 };
-                let tmp = so.with_extension("so.tmp");
-                compile(c_file, &tmp);
-                std::fs::rename(&tmp, so).expect("rename library");
+                // Several tests (threads or processes) may build the same library at once:
+                // each writes and compiles its own files, and the rename publishes whole.
+                let tag = unique_tag();
+                let c_tmp = c_file.with_extension(format!("{tag}.c"));
+                let so_tmp = so.with_extension(format!("{tag}.so"));
+                std::fs::write(&c_tmp, src).expect("write C source");
+                compile(&c_tmp, &so_tmp);
+                std::fs::rename(&so_tmp, so).expect("rename library");
+                // Keep the source beside the library for reading; a failure here is harmless.
+                let _ = std::fs::rename(&c_tmp, c_file);
             });
         }
     });
-    jobs.iter().map(|(c, o, _, so)| load(so, *c, *o)).collect()
+    jobs.iter()
+        .map(|(c, o, _, _, so)| load(so, *c, *o))
+        .collect()
+}
+
+/// A name part no other build, in this process or another, is using at the same time.
+fn unique_tag() -> String {
+    static COUNT: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let n = COUNT.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    format!("tmp{}_{n}", std::process::id())
 }
