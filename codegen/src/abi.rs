@@ -603,6 +603,16 @@ impl Signature {
         p.join(", ")
     }
 
+    /// The names of the parameters a batch call shares between its items (`axes`,
+    /// `params`), in signature order.
+    pub(crate) fn shared_names(&self) -> Vec<&str> {
+        self.params
+            .iter()
+            .filter(|p| p.shared_in_batch())
+            .map(|p| p.name())
+            .collect()
+    }
+
     /// The per-item parameters of a batch call, in signature order.
     pub fn batched(&self) -> impl Iterator<Item = &AbiParam> {
         self.params.iter().filter(|p| !p.shared_in_batch())

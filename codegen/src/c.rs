@@ -3,6 +3,7 @@
 //! branch-free straight-line code.
 
 use crate::abi::{c_scalar, AbiParam, KernelKind, Signature};
+use crate::c_lanes::HOISTED;
 use crate::ir::{c_f32, fill, Counts, Id, Node, Spelling};
 use crate::kernels::kernel;
 use crate::sym::{Kernel, Param, ScalarType, Store};
@@ -827,6 +828,9 @@ pub(crate) fn header(
                 })
                 .collect();
             let lanes = crate::c_lanes::has_lanes(kernel);
+            let shared = sig.shared_names();
+            let hoist = kernel.hoist(&shared);
+            let hoisted = (!hoist.values.is_empty()).then_some(kernel.real());
             if lanes {
                 w.line(&format!("#if {up}_LANES"));
                 for (width, target) in crate::c_lanes::WIDTHS {
@@ -840,13 +844,40 @@ pub(crate) fn header(
                         "/* The body of {name} on {width} items at once (vector lanes). */"
                     ));
                     crate::c_lanes::write_lanes_fn(
-                        &mut w, kernel, sig, &lanes_fn, &up, &func, width,
+                        &mut w,
+                        kernel,
+                        sig,
+                        &lanes_fn,
+                        &up,
+                        &func,
+                        width,
+                        crate::c_lanes::LanesPart::Items(&hoist),
                     );
                     w.blank();
+                    if hoisted.is_some() {
+                        w.line(&format!(
+                            "/* The {} values of {name} that read only {} (and constants), once per {name}_many call. */",
+                            hoist.values.len(),
+                            shared.join(", ")
+                        ));
+                        crate::c_lanes::write_lanes_fn(
+                            &mut w,
+                            kernel,
+                            sig,
+                            &format!("{name}_shared{width}"),
+                            &up,
+                            &func,
+                            width,
+                            crate::c_lanes::LanesPart::Shared(&hoist),
+                        );
+                        w.blank();
+                    }
                     w.line(&format!(
                         "/* m items (1 to {width}) of {name}_many's buffers through {lanes_fn}. */"
                     ));
-                    crate::c_lanes::write_block_fn(&mut w, sig, &name, &up, &func, &rm, width);
+                    crate::c_lanes::write_block_fn(
+                        &mut w, sig, &name, &up, &func, &rm, width, hoisted,
+                    );
                     if !target.is_empty() {
                         w.line("#endif");
                     }
@@ -865,10 +896,25 @@ pub(crate) fn header(
             w.line("{");
             w.line("    size_t i;");
             let loop_over = |w: &mut Writer, width: usize, indent: &str| {
+                let mut block_args = args.clone();
+                if let Some(real) = hoisted {
+                    // Not on n = 0: the shared buffers need not be readable then.
+                    w.line(&format!(
+                        "{indent}{} {HOISTED}[{}];",
+                        c_scalar(real),
+                        hoist.values.len()
+                    ));
+                    w.line(&format!("{indent}if (n == 0) return;"));
+                    w.line(&format!(
+                        "{indent}{name}_shared{width}({}, {HOISTED});",
+                        shared.join(", ")
+                    ));
+                    block_args.push(HOISTED.into());
+                }
                 w.line(&format!("{indent}for (i = 0; i < n; i += {width}) {{"));
                 w.line(&format!(
                     "{indent}    {name}_block{width}(n - i < {width} ? n - i : {width}, {});",
-                    args.join(", ")
+                    block_args.join(", ")
                 ));
                 w.line(&format!("{indent}}}"));
             };

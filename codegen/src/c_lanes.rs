@@ -14,7 +14,7 @@
 use crate::abi::{c_scalar, AbiParam, Role, Signature};
 use crate::c::{c_params_used, doubles_read, literal};
 use crate::ir::{c_f32, fill, Id, Node, Spelling};
-use crate::sym::{Kernel, Param, ScalarType, Store};
+use crate::sym::{Hoist, Kernel, Param, ScalarType, Store};
 use crate::writer::Writer;
 
 /// Whether `kernel` has a lanes form: its outputs are of its own real type or status words,
@@ -412,10 +412,25 @@ static inline P_ALWAYS_INLINE W_TARGET void W_vatan2(W_v *out, const W_v *yp, co
 }
 "#;
 
-/// Writes `name(...)`: the body of `kernel` on vectors. Per-item inputs are arrays of
-/// vectors (`const P_v *target`, element e of every lane in `target[e]`), shared ones
-/// (runtime axes) the single call's scalars; outputs are arrays of vectors (status words
-/// as mask-type vectors).
+/// Which part of a batch kernel a lanes function computes (see [`Kernel::hoist`]).
+#[derive(Clone, Copy)]
+pub(crate) enum LanesPart<'a> {
+    /// The operations of one item: reads the hoisted values from `hoisted` (when there
+    /// are any), writes the outputs.
+    Items(&'a Hoist),
+    /// The operations on the shared inputs alone, once per call: writes `hoisted` (lane
+    /// 0 of each value, all lanes being equal).
+    Shared(&'a Hoist),
+}
+
+/// The name of the buffer of hoisted values in the lanes and block functions.
+pub(crate) const HOISTED: &str = "hoisted";
+
+/// Writes `name(...)`: the body of `kernel` on vectors, or the part of it `part` names.
+/// Per-item inputs are arrays of vectors (`const P_v *target`, element e of every lane in
+/// `target[e]`), shared ones (runtime axes) the single call's scalars; outputs are arrays
+/// of vectors (status words as mask-type vectors).
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn write_lanes_fn(
     w: &mut Writer,
     kernel: &Kernel,
@@ -424,40 +439,53 @@ pub(crate) fn write_lanes_fn(
     up: &str,
     func: &str,
     width: usize,
+    part: LanesPart,
 ) {
     let g = kernel.graph();
     let real = kernel.real();
     let f32 = real == ScalarType::F32;
     let wp = width_prefix(up, width);
     let (v, mk) = (format!("{wp}_v"), format!("{wp}_m"));
+    let scalar = c_scalar(real);
     let bound = if f32 {
         "3.40282347e+38F"
     } else {
         "1.7976931348623157e308"
     };
-    let shared: Vec<&str> = sig
+    let shared = sig.shared_names();
+    let (hoist, items) = match part {
+        LanesPart::Items(h) => (h, true),
+        LanesPart::Shared(h) => (h, false),
+    };
+    let mut params: Vec<String> = kernel
         .params()
         .iter()
-        .filter(|p| p.shared_in_batch())
-        .map(AbiParam::name)
-        .collect();
-    let params: Vec<String> = kernel
-        .params()
-        .iter()
+        .filter(|p| items || shared.contains(&p.name()))
         .map(|p| match p {
             Param::InputArray { name, .. } if shared.contains(&name.as_str()) => {
-                format!("const {} *{name}", c_scalar(real))
+                format!("const {scalar} *{name}")
             }
             Param::InputArray { name, .. } => format!("const {v} *{name}"),
-            Param::InputScalar { name } => format!("{} {name}", c_scalar(real)),
+            Param::InputScalar { name } => format!("{scalar} {name}"),
             Param::Output { name, ty, .. } if *ty == ScalarType::U32 => {
                 format!("{mk} *{name}")
             }
             Param::Output { name, .. } => format!("{v} *{name}"),
         })
         .collect();
+    if !hoist.values.is_empty() {
+        let c = if items { "const " } else { "" };
+        params.push(format!("{c}{scalar} *{HOISTED}"));
+    }
+    // The shared part is called once per batch, from the entry point compiled for the
+    // baseline: a function of its own (GCC does not inline across instruction sets).
+    let inline = if items {
+        format!("inline {up}_ALWAYS_INLINE ")
+    } else {
+        String::new()
+    };
     w.line(&format!(
-        "{func} static inline {up}_ALWAYS_INLINE {} void {name}({})",
+        "{func} static {inline}{} void {name}({})",
         target_attr(up, width),
         params.join(", ")
     ));
@@ -466,7 +494,9 @@ pub(crate) fn write_lanes_fn(
     w.line("int l;");
     w.line("(void)l;");
     for (p, used) in kernel.params().iter().zip(c_params_used(kernel)) {
-        if !used && !matches!(p, Param::Output { .. }) {
+        let here = items || shared.contains(&p.name());
+        let maybe_unused = !used || !hoist.values.is_empty();
+        if here && maybe_unused && !matches!(p, Param::Output { .. }) {
             w.line(&format!("(void){};", p.name()));
         }
     }
@@ -482,11 +512,17 @@ pub(crate) fn write_lanes_fn(
                     inp.to_string()
                 }
             }
-            _ => format!("t{}", temps[id.index()]),
+            _ => match hoist.slot(id) {
+                Some(k) if items => format!("{wp}_vsplat({HOISTED}[{k}])"),
+                _ => format!("t{}", temps[id.index()]),
+            },
         }
     };
     let as_double = doubles_read(kernel);
     for &id in &kernel.schedule() {
+        if hoist.once[id.index()] == items {
+            continue;
+        }
         let node = g.node(id);
         let (Some(info), Some(spelling)) = (node.info(), vector_spelling(&node, &wp, f32)) else {
             continue;
@@ -526,6 +562,14 @@ pub(crate) fn write_lanes_fn(
                 }
             }
         }
+    }
+    if !items {
+        for (k, &id) in hoist.values.iter().enumerate() {
+            w.line(&format!("{HOISTED}[{k}] = t{}[0];", temps[id.index()]));
+        }
+        w.pop_indent();
+        w.line("}");
+        return;
     }
     let outputs = kernel.params().iter().filter_map(|p| match p {
         Param::Output { name, ty, .. } => Some((name, ty)),
@@ -572,7 +616,9 @@ fn write_block_loop(w: &mut Writer, v: &str, width: usize, len: usize, body: &[S
 
 /// Writes the block function `{base}_block{width}(...)`: `m` items (1 to `width`) of the batch
 /// buffers, transposed into lanes (the last item repeated in unused lanes), `{base}_lanes{width}` run,
-/// the first `m` lanes transposed back.
+/// the first `m` lanes transposed back. With `hoisted` (the kernel's real type, where the
+/// kernel hoists values), the block reads and passes on the call's hoisted values.
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn write_block_fn(
     w: &mut Writer,
     sig: &Signature,
@@ -581,6 +627,7 @@ pub(crate) fn write_block_fn(
     func: &str,
     restrict: &str,
     width: usize,
+    hoisted: Option<ScalarType>,
 ) {
     let (name, lanes) = (
         format!("{base}_block{width}"),
@@ -590,13 +637,17 @@ pub(crate) fn write_block_fn(
     let (v, mk) = (format!("{wp}_v"), format!("{wp}_m"));
     let target = target_attr(up, width);
     // Not inlined: each width is compiled for its own instruction set.
+    let mut params: Vec<String> = sig
+        .params()
+        .iter()
+        .map(|p| p.c_batch_param(restrict))
+        .collect();
+    if let Some(real) = hoisted {
+        params.push(format!("const {} *{restrict} {HOISTED}", c_scalar(real)));
+    }
     w.line(&format!(
         "{func} static {target} void {name}(size_t m, {})",
-        sig.params()
-            .iter()
-            .map(|p| p.c_batch_param(restrict))
-            .collect::<Vec<_>>()
-            .join(", ")
+        params.join(", ")
     ));
     w.line("{");
     w.push_indent(4);
@@ -638,7 +689,7 @@ pub(crate) fn write_block_fn(
             w.line("}");
         }
     }
-    let args: Vec<String> = sig
+    let mut args: Vec<String> = sig
         .params()
         .iter()
         .map(|p| {
@@ -649,6 +700,9 @@ pub(crate) fn write_block_fn(
             }
         })
         .collect();
+    if hoisted.is_some() {
+        args.push(HOISTED.into());
+    }
     w.line(&format!("{lanes}({});", args.join(", ")));
     for p in sig.batched().filter(|p| p.role() == Role::Output) {
         let cast = if p.scalar() == ScalarType::U32 {

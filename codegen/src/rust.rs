@@ -2,6 +2,7 @@
 
 use crate::abi::{rust_scalar, KernelKind, Signature};
 use crate::c::{check_ident, check_params, counts_line};
+use crate::c_lanes::LanesPart;
 use crate::ir::{fill, rust_f32, Id, Node, Spelling};
 use crate::kernels::kernel;
 use crate::rust_lanes::{self, block_fn, has_rust_lanes, lanes_fn, RUST_WIDTHS};
@@ -442,11 +443,18 @@ pub(crate) fn kernels_with(
         )?);
         if sig.has_batch() {
             let single = ident(kind.rust_name());
+            let shared = sig.shared_names();
+            let hoist = k.hoist(&shared);
+            let count = hoist.values.len();
             if let Some(cfg) = &lanes {
                 for width in RUST_WIDTHS {
-                    out.extend(lanes_fn(&k, &sig, kind.rust_name(), width, cfg));
-                    let body = format!("__{}_lanes{}", kind.rust_name(), width.0);
-                    out.extend(block_fn(&sig, kind.c_suffix(), &body, width, cfg));
+                    let name = kind.rust_name();
+                    let shared_part = (count > 0).then_some(LanesPart::Shared(&hoist));
+                    for part in std::iter::once(LanesPart::Items(&hoist)).chain(shared_part) {
+                        out.extend(lanes_fn(&k, &sig, name, width, cfg, part));
+                    }
+                    let body = format!("__{name}_lanes{}", width.0);
+                    out.extend(block_fn(&sig, kind.c_suffix(), &body, width, cfg, count));
                 }
             }
             out.extend(batch_tokens(
@@ -454,6 +462,7 @@ pub(crate) fn kernels_with(
                 kind.c_suffix(),
                 quote!(#single),
                 lanes.as_ref(),
+                (count > 0).then_some((kind.rust_name(), count)),
             ));
         }
     }
@@ -469,6 +478,7 @@ fn batch_tokens(
     base: &str,
     single: TokenStream,
     lanes: Option<&TokenStream>,
+    hoisted: Option<(&str, usize)>,
 ) -> TokenStream {
     let (many, par) = (
         ident(&format!("{base}_many")),
@@ -477,7 +487,9 @@ fn batch_tokens(
     let params = sig.rust_batch_params();
     let checks = sig.rust_batch_checks();
     let body = sig.rust_batch_loop(single);
-    let dispatch = lanes.map_or_else(TokenStream::new, |cfg| rust_lanes::dispatch(sig, base, cfg));
+    let dispatch = lanes.map_or_else(TokenStream::new, |cfg| {
+        rust_lanes::dispatch(sig, base, cfg, hoisted)
+    });
     let par_body = sig.rust_batch_par(quote!(#many));
     let lead = sig.batch_leader().batch_name();
     let doc = format!(

@@ -10,6 +10,7 @@
 //! the C library's).
 
 use crate::abi::{AbiParam, Role, Signature};
+use crate::c_lanes::{LanesPart, HOISTED};
 use crate::ir::{Id, Node};
 use crate::sym::{Kernel, Param, ScalarType, Store};
 use proc_macro2::{Ident, Literal, Span, TokenStream};
@@ -55,28 +56,32 @@ pub(crate) fn cfg(in_debug: bool) -> TokenStream {
     }
 }
 
-/// `fn __{name}_lanes{width}(..)`: the body of `kernel` on vectors of `module`. Per-item
+/// `fn __{name}_lanes{width}(..)`: the body of `kernel` on vectors of `module`, or the
+/// part of it `part` names (`__{name}_shared{width}` for [`LanesPart::Shared`]). Per-item
 /// inputs and every output are arrays of vectors (status words as integer-valued lanes),
-/// shared inputs (`axes`, `params`) the single call's arrays.
+/// shared inputs (`axes`, `params`) the single call's arrays, the hoisted values an
+/// `[f64; N]`.
 pub(crate) fn lanes_fn(
     kernel: &Kernel,
     sig: &Signature,
     name: &str,
     (width, module, features, _): (usize, &str, &str, u8),
     cfg: &TokenStream,
+    part: LanesPart,
 ) -> TokenStream {
     let g = kernel.graph();
     let m = ident(module);
     let vty = quote!(::hmd_runtime::lanes::#m::V);
-    let shared: Vec<&str> = sig
+    let shared = sig.shared_names();
+    let (hoist, items) = match part {
+        LanesPart::Items(h) => (h, true),
+        LanesPart::Shared(h) => (h, false),
+    };
+    let hoisted = ident(HOISTED);
+    let mut params: Vec<TokenStream> = kernel
         .params()
         .iter()
-        .filter(|p| p.shared_in_batch())
-        .map(|p| p.name())
-        .collect();
-    let params: Vec<TokenStream> = kernel
-        .params()
-        .iter()
+        .filter(|p| items || shared.contains(&p.name()))
         .map(|p| {
             let n = ident(p.name());
             match p {
@@ -96,6 +101,14 @@ pub(crate) fn lanes_fn(
             }
         })
         .collect();
+    if !hoist.values.is_empty() {
+        let l = Literal::usize_unsuffixed(hoist.values.len());
+        params.push(if items {
+            quote!(#hoisted: &[f64; #l])
+        } else {
+            quote!(#hoisted: &mut [f64; #l])
+        });
+    }
     let temps = kernel.temp_numbers();
     let t_of = |id: Id| ident(&format!("t{}", temps[id.index()]));
     let operand = |id: Id| -> TokenStream {
@@ -114,13 +127,23 @@ pub(crate) fn lanes_fn(
                     quote!(#a[#i])
                 }
             }
-            _ => {
-                let t = t_of(id);
-                quote!(#t)
-            }
+            _ => match hoist.slot(id) {
+                Some(k) if items => {
+                    let k = Literal::usize_unsuffixed(k);
+                    quote!(v::splat(#hoisted[#k]))
+                }
+                _ => {
+                    let t = t_of(id);
+                    quote!(#t)
+                }
+            },
         }
     };
-    let schedule = kernel.schedule();
+    let schedule: Vec<Id> = kernel
+        .schedule()
+        .into_iter()
+        .filter(|id| hoist.once[id.index()] != items)
+        .collect();
     // sin and cos of one operand: one `sincos`, at the first of the two.
     let mut cos_of = std::collections::HashMap::new();
     let mut sin_of = std::collections::HashMap::new();
@@ -187,8 +210,14 @@ pub(crate) fn lanes_fn(
         };
         stmts.push(quote!(#t = #expr;));
     }
+    if !items {
+        for (k, &id) in hoist.values.iter().enumerate() {
+            let (k, t) = (Literal::usize_unsuffixed(k), t_of(id));
+            stmts.push(quote!(#hoisted[#k] = v::store(#t)[0];));
+        }
+    }
     let outputs = kernel.params().iter().filter_map(|p| match p {
-        Param::Output { name, .. } => Some(name),
+        Param::Output { name, .. } if items => Some(name),
         _ => None,
     });
     for (name, stores) in outputs.zip(kernel.stores()) {
@@ -229,12 +258,17 @@ pub(crate) fn lanes_fn(
     }
     let unused = kernel.params().iter().filter_map(|p| match p {
         Param::Output { .. } => None,
-        p => {
+        p if items || shared.contains(&p.name()) => {
             let n = ident(p.name());
             Some(quote!(let _ = #n;))
         }
+        _ => None,
     });
-    let f = ident(&format!("__{name}_lanes{width}"));
+    let f = ident(&if items {
+        format!("__{name}_lanes{width}")
+    } else {
+        format!("__{name}_shared{width}")
+    });
     quote! {
         #[cfg(#cfg)]
         #[doc(hidden)]
@@ -268,17 +302,26 @@ fn block_end(p: &AbiParam, width: usize) -> usize {
 
 /// `fn __{base}_block{width}(..)`: up to `width` items of the batch buffers (at least
 /// one), transposed into lanes (the last item repeated in the unused lanes), the lanes
-/// body `lanes` run, the items' lanes transposed back.
+/// body `lanes` run, the items' lanes transposed back. `hoisted`: the number of the
+/// kernel's hoisted values, which the block reads and passes on (none: 0).
 pub(crate) fn block_fn(
     sig: &Signature,
     base: &str,
     lanes: &str,
     (width, module, features, _): (usize, &str, &str, u8),
     cfg: &TokenStream,
+    hoisted: usize,
 ) -> TokenStream {
     let m = ident(module);
     let w = Literal::usize_unsuffixed(width);
     let params = sig.rust_batch_params();
+    let h = ident(HOISTED);
+    let params = if hoisted > 0 {
+        let l = Literal::usize_unsuffixed(hoisted);
+        quote!(#params, #h: &[f64; #l])
+    } else {
+        params
+    };
     let lead = ident(sig.batch_leader().batch_name());
     let mut body = Vec::new();
     for p in sig.batched() {
@@ -321,6 +364,7 @@ pub(crate) fn block_fn(
         }
     });
     let lanes = ident(lanes);
+    let args = args.chain((hoisted > 0).then(|| quote!(#h)));
     body.push(quote!(#lanes(#(#args),*);));
     for p in sig.batched().filter(|p| p.role() == Role::Output) {
         let (b, l) = (ident(p.batch_name()), ident(&format!("{}_l", p.name())));
@@ -367,8 +411,14 @@ pub(crate) fn block_fn(
 /// The statements at the head of a checked batch call: where `cfg` holds (see [`cfg`]),
 /// the widest block function the CPU runs
 /// (`hmd_runtime::x86_level`) over chunks of its width, then return; else fall through to
-/// the loop over the single call.
-pub(crate) fn dispatch(sig: &Signature, base: &str, cfg: &TokenStream) -> TokenStream {
+/// the loop over the single call. `hoisted`: the kernel's shared-part function
+/// `__{name}_shared{width}` (its `name`) and the number of values it hoists, if any.
+pub(crate) fn dispatch(
+    sig: &Signature,
+    base: &str,
+    cfg: &TokenStream,
+    hoisted: Option<(&str, usize)>,
+) -> TokenStream {
     let mut arms = Vec::new();
     for (width, _, _, level) in RUST_WIDTHS {
         let w = Literal::usize_unsuffixed(width);
@@ -391,8 +441,29 @@ pub(crate) fn dispatch(sig: &Signature, base: &str, cfg: &TokenStream) -> TokenS
             });
         }
         let args = sig.rust_batch_args();
+        let (prelude, args) = match hoisted {
+            Some((name, count)) => {
+                let (h, l) = (ident(HOISTED), Literal::usize_unsuffixed(count));
+                let shared_fn = ident(&format!("__{name}_shared{width}"));
+                let shared = sig
+                    .params()
+                    .iter()
+                    .filter(|p| p.shared_in_batch())
+                    .map(|p| ident(p.batch_name()));
+                (
+                    quote! {
+                        let mut #h = [0.0f64; #l];
+                        // SAFETY: as below.
+                        unsafe { #shared_fn(#(#shared,)* &mut #h) };
+                    },
+                    quote!(#args, &#h),
+                )
+            }
+            None => (TokenStream::new(), args),
+        };
         arms.push(quote! {
             if level >= #level {
+                #prelude
                 for #pat in #chain {
                     // SAFETY: the CPU has the block's instruction set (x86_level).
                     unsafe { #f(#args) };

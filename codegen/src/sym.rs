@@ -6,7 +6,7 @@
 //! message saying so; a `Sym` is meaningful only inside the tracer that made it (its id
 //! would name another node in a later graph).
 
-use crate::ir::{BitWord, Graph, Id, InputName, Node};
+use crate::ir::{BitWord, Graph, Id, InputName, Node, OpKind};
 use hmd_runtime::Real;
 use std::cell::RefCell;
 use std::fmt;
@@ -227,6 +227,34 @@ pub(crate) enum Store {
     Word(BitWord),
 }
 
+/// The shared part of a batch kernel ([`Kernel::hoist`]).
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Hoist {
+    /// Whether each node (by index) is computed once per call.
+    pub(crate) once: Vec<bool>,
+    /// The hoisted values that per-item operations or outputs read, in schedule order:
+    /// element k of the call's `shared` buffer.
+    pub(crate) values: Vec<Id>,
+    /// Each node's position in `values`.
+    slots: Vec<Option<usize>>,
+}
+
+impl Hoist {
+    /// The nothing-hoisted split (kernels without shared inputs).
+    pub(crate) fn none(nodes: usize) -> Hoist {
+        Hoist {
+            once: vec![false; nodes],
+            values: Vec::new(),
+            slots: vec![None; nodes],
+        }
+    }
+
+    /// The position of `id` in the `shared` buffer, if it is read from there.
+    pub(crate) fn slot(&self, id: Id) -> Option<usize> {
+        self.slots[id.index()]
+    }
+}
+
 impl Kernel {
     /// The graph (folded and hash-consed; dead nodes are dropped by the emitters).
     pub fn graph(&self) -> &Graph {
@@ -279,6 +307,53 @@ impl Kernel {
             }
         }
         t
+    }
+
+    /// The operations of a batch call that read only the inputs shared by all its items
+    /// (`shared`: the runtime `axes` or `params`) and constants, computed once per call
+    /// instead of once per item. Comparisons and selects stay per item (the lanes keep
+    /// flags as masks); everything they do not need is hoisted.
+    pub(crate) fn hoist(&self, shared: &[&str]) -> Hoist {
+        let g = &self.graph;
+        if shared.is_empty() {
+            return Hoist::none(g.len());
+        }
+        let schedule = self.schedule();
+        let mut once = vec![false; g.len()];
+        for &id in &schedule {
+            let node = g.node(id);
+            if matches!(node.kind(), None | Some(OpKind::Cmp | OpKind::Select)) {
+                continue;
+            }
+            once[id.index()] = node.args().all(|a| match g.node(a) {
+                Node::Const(_) => true,
+                Node::Input(n) => shared.contains(&g.inputs()[n as usize].array.as_str()),
+                _ => once[a.index()],
+            });
+        }
+        let mut read = vec![false; g.len()];
+        for &id in &schedule {
+            if !once[id.index()] {
+                for a in g.node(id).args() {
+                    read[a.index()] |= once[a.index()];
+                }
+            }
+        }
+        for s in self.stores().into_iter().flatten() {
+            if let Store::Value(v) = s {
+                read[v.index()] |= once[v.index()];
+            }
+        }
+        let values: Vec<Id> = schedule.into_iter().filter(|id| read[id.index()]).collect();
+        let mut slots = vec![None; g.len()];
+        for (k, v) in values.iter().enumerate() {
+            slots[v.index()] = Some(k);
+        }
+        Hoist {
+            once,
+            values,
+            slots,
+        }
     }
 
     /// The nodes the emitted code needs: output values, and the flags of status words.
@@ -501,6 +576,75 @@ impl Drop for Tracer {
         if self.active {
             GRAPH.with(|g| g.borrow_mut().take());
             REAL.with(|r| r.set(ScalarType::F64));
+        }
+    }
+}
+
+#[cfg(test)]
+mod hoist_tests {
+    use crate::ir::{Node, OpKind};
+    use crate::{ik_kernel, Axes, KernelSpec, ScalarType};
+
+    fn spec(order: usize, axes: Axes) -> KernelSpec {
+        KernelSpec {
+            name: "hoist".into(),
+            order,
+            axes,
+            scalar: ScalarType::F64,
+        }
+    }
+
+    /// The hoisted set is closed (every hoisted operation reads constants, shared inputs and
+    /// hoisted values only) and maximal (every other arithmetic operation reads a per-item
+    /// value), and the hoisted buffer holds exactly the hoisted values read per item.
+    #[test]
+    fn hoisting_takes_every_operation_on_the_shared_inputs_alone_and_nothing_else() {
+        let p = hmd_test_kit::paper::example();
+        let lines = core::array::from_fn(|i| {
+            hmd_runtime::Line::new(p.directions[i], p.moments[i]).expect("unit line")
+        });
+        for (axes, shared, least) in [
+            (Axes::Runtime, "axes", 400),
+            (Axes::OpwRuntime, "params", 10),
+            (Axes::Constant(lines), "axes", 0),
+        ] {
+            for order in [0, 3] {
+                let k = ik_kernel(&spec(order, axes)).unwrap();
+                let g = k.graph();
+                let h = k.hoist(&[shared]);
+                let avail = |a: crate::ir::Id| match g.node(a) {
+                    Node::Const(_) => true,
+                    Node::Input(n) => g.inputs()[n as usize].array == shared,
+                    _ => h.once[a.index()],
+                };
+                let mut once = 0;
+                let mut read = std::collections::HashSet::new();
+                for &id in &k.schedule() {
+                    let node = g.node(id);
+                    let arithmetic =
+                        !matches!(node.kind(), None | Some(OpKind::Cmp | OpKind::Select));
+                    if h.once[id.index()] {
+                        once += 1;
+                        assert!(arithmetic && node.args().all(avail), "{node:?} hoisted");
+                    } else {
+                        assert!(
+                            !arithmetic || !node.args().all(avail),
+                            "{node:?} not hoisted"
+                        );
+                        read.extend(node.args().filter(|a| h.once[a.index()]));
+                    }
+                }
+                assert!(once >= least, "{shared} order {order}: {once} hoisted");
+                if least == 0 {
+                    assert_eq!(once, 0, "constant axes: nothing to hoist");
+                }
+                for (i, &v) in h.values.iter().enumerate() {
+                    assert_eq!(h.slot(v), Some(i));
+                }
+                // The values read by per-item operations are in the buffer (the others in it
+                // are outputs).
+                assert!(read.iter().all(|&a| h.slot(a).is_some()));
+            }
         }
     }
 }
