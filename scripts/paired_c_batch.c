@@ -11,10 +11,21 @@
 #include "n0.h"
 #include "n3.h"
 #include "n8.h"
+#ifdef RUNTIME_AXES
+/* examples/paper_arm.toml's lines, [direction, moment] base to tip. */
+static const double axes[18] = {1.0, 0.0, 0.0, 0.0, 0.0, 1.0,
+  0.707106781186548, 0.0, 0.707106781186548, 0.353553390593274, 0.0, -0.353553390593274,
+  -0.707106781186548, -0.707106781186548, 0.0, 1.0, -1.0, 0.0};
+#define AXT const double *,
+#define AX axes,
+#else
+#define AXT
+#define AX
+#endif
 static double now(void){struct timespec t;clock_gettime(CLOCK_MONOTONIC,&t);return t.tv_sec+t.tv_nsec*1e-9;}
-typedef void (*many_t)(size_t, const double*, double*, uint32_t*);
-typedef void (*one_t)(const double*, double*, uint32_t*);
-typedef void (*fk_t)(const double*, double*);
+typedef void (*many_t)(size_t, AXT const double*, double*, uint32_t*);
+typedef void (*one_t)(AXT const double*, double*, uint32_t*);
+typedef void (*fk_t)(AXT const double*, double*);
 static int cmp(const void*a,const void*b){double x=*(double*)a,y=*(double*)b;return x<y?-1:x>y;}
 #define N 1024
 #define R 301
@@ -22,13 +33,13 @@ static void run(const char*name,int tl,int jl,int fjl,int sl,fk_t fk,many_t om,m
   double *t=malloc(sizeof(double)*tl*N),*j=malloc(sizeof(double)*jl*N),*fj=malloc(sizeof(double)*fjl);
   uint32_t *s=malloc(4*sl*N), *s2=malloc(4*sl*N); double *j2=malloc(sizeof(double)*jl*N);
   srand(7);
-  for(int i=0;i<N;i++){for(int k=0;k<fjl;k++) fj[k]=(rand()/(double)RAND_MAX-0.5)*(k%4==0?4.0:1.0); fk(fj,t+(size_t)i*tl);}
+  for(int i=0;i<N;i++){for(int k=0;k<fjl;k++) fj[k]=(rand()/(double)RAND_MAX-0.5)*(k%4==0?4.0:1.0); fk(AX fj,t+(size_t)i*tl);}
   double tm[4][R];
   for(int r=0;r<R;r++){
-    double a=now(); om(N,t,j,s); double b=now(); nm(N,t,j2,s2); double c=now();
+    double a=now(); om(N,AX t,j,s); double b=now(); nm(N,AX t,j2,s2); double c=now();
     tm[0][r]=(b-a)/N*1e9; tm[1][r]=(c-b)/N*1e9;
-    if(r%10==0){ a=now(); for(int i=0;i<N;i++) o1(t+(size_t)i*tl,j+(size_t)i*jl,s+(size_t)i*sl); b=now();
-      for(int i=0;i<N;i++) n1(t+(size_t)i*tl,j2+(size_t)i*jl,s2+(size_t)i*sl); c=now();
+    if(r%10==0){ a=now(); for(int i=0;i<N;i++) o1(AX t+(size_t)i*tl,j+(size_t)i*jl,s+(size_t)i*sl); b=now();
+      for(int i=0;i<N;i++) n1(AX t+(size_t)i*tl,j2+(size_t)i*jl,s2+(size_t)i*sl); c=now();
       tm[2][r/10]=(b-a)/N*1e9; tm[3][r/10]=(c-b)/N*1e9; }
   }
   int same=0, valid=0; for(int i=0;i<N*sl;i++){ same+= s[i]==s2[i]; valid += s2[i]==15; }

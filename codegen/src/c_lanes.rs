@@ -10,6 +10,12 @@
 //! precision call the C library once per lane (they are a few of the thousands of
 //! operations of a kernel). Each `P_DISPATCH` copy lowers the vectors to its widest
 //! registers: one AVX-512 register per value, two AVX2 or four SSE2 ones.
+//!
+//! With runtime axes or parameters (shared by all items), the operations that read only
+//! them and constants ([`Kernel::hoist`]) run once per batch call, in `P_*_shared<W>`
+//! (the same vector code, so the same values), and the items' lanes read the values they
+//! need from a `hoisted` buffer on the stack: for the paper arm's IK, 503 of the 1185
+//! operations per item at order 0.
 
 use crate::abi::{c_scalar, AbiParam, Role, Signature};
 use crate::c::{c_params_used, doubles_read, literal};

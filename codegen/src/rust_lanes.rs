@@ -8,6 +8,9 @@
 //! contraction in Rust), so an item differs from the single call only through those three
 //! functions' last bits (the vector kernels of `hmd_runtime::lanes`, within a few ulps of
 //! the C library's).
+//!
+//! As in the C lanes, runtime axes' or parameters' own operations run once per batch call
+//! (`__*_shared<W>`), and the items read them from a `hoisted` array.
 
 use crate::abi::{AbiParam, Role, Signature};
 use crate::c_lanes::{LanesPart, HOISTED};
