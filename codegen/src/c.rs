@@ -920,8 +920,13 @@ pub(crate) fn header(
             };
             if lanes {
                 w.line(&format!("#if {up}_LANES && {up}_LANES_X86"));
+                // P_LANES_WIDTH caps the CPU's widest: a width the CPU lacks is never run
+                // (forcing 8 on an AVX2 CPU gives 4, not an illegal instruction).
                 w.line(&format!(
-                    "    const int width = {up}_LANES_WIDTH ? {up}_LANES_WIDTH : {up}_CPU_V4 ? 8 : {up}_CPU_V3 ? 4 : 2;"
+                    "    const int cpu_width = {up}_CPU_V4 ? 8 : {up}_CPU_V3 ? 4 : 2;"
+                ));
+                w.line(&format!(
+                    "    const int width = {up}_LANES_WIDTH > 0 && {up}_LANES_WIDTH < cpu_width ? {up}_LANES_WIDTH : cpu_width;"
                 ));
                 w.line("    if (width == 8) {");
                 loop_over(&mut w, 8, "        ");

@@ -269,11 +269,12 @@ fn batch_equals_single_call_and_dispatch_agrees_with_plain_code() {
             assert_eq!(plain, gnu_off, "{what}: GNU C without contraction vs plain");
             // ISO C: no contraction, every copy computes the same operations.
             assert_eq!(plain, iso, "{what}: ISO C99 dispatched vs plain");
-            // Each lane width this CPU can run, forced, against the plain loop.
+            // Each lane width, forced, against the plain loop. A width this CPU lacks is
+            // capped to its widest below (P_LANES_WIDTH is a cap): the program must still
+            // run, never stop on an illegal instruction, and agree.
             for (width, ok) in lane_widths() {
                 if !ok {
-                    println!("{what}: {width} lanes not run (the CPU lacks the instruction set)");
-                    continue;
+                    println!("{what}: {width} lanes capped to the CPU's widest (it lacks the instruction set)");
                 }
                 let w = format!("-DK_LANES_WIDTH={width}");
                 let lanes = build_run(

@@ -130,8 +130,9 @@
 #define PAPER_ARM_LANES_X86 0
 #endif
 #endif
-/* PAPER_ARM_LANES_WIDTH: 8, 4 or 2 forces that width on x86-64 (for tests; 8 needs AVX-512, 4 AVX2
- * and FMA); 0, the default, chooses by the CPU. */
+/* PAPER_ARM_LANES_WIDTH: 8, 4 or 2 caps the width on x86-64 (tests, timing): the batch uses that
+ * width where the CPU runs it (8: AVX-512, 4: AVX2 and FMA), else the CPU's widest below it;
+ * 0, the default, the CPU's widest. */
 #ifndef PAPER_ARM_LANES_WIDTH
 #define PAPER_ARM_LANES_WIDTH 0
 #endif
@@ -10897,7 +10898,8 @@ PAPER_ARM_FUNC PAPER_ARM_LINKAGE void paper_arm_ik_many(size_t n, const double *
 {
     size_t i;
 #if PAPER_ARM_LANES && PAPER_ARM_LANES_X86
-    const int width = PAPER_ARM_LANES_WIDTH ? PAPER_ARM_LANES_WIDTH : PAPER_ARM_CPU_V4 ? 8 : PAPER_ARM_CPU_V3 ? 4 : 2;
+    const int cpu_width = PAPER_ARM_CPU_V4 ? 8 : PAPER_ARM_CPU_V3 ? 4 : 2;
+    const int width = PAPER_ARM_LANES_WIDTH > 0 && PAPER_ARM_LANES_WIDTH < cpu_width ? PAPER_ARM_LANES_WIDTH : cpu_width;
     if (width == 8) {
         for (i = 0; i < n; i += 8) {
             paper_arm_ik_block8(n - i < 8 ? n - i : 8, targets + i * PAPER_ARM_TARGET_LEN, joints + i * PAPER_ARM_JOINTS_LEN, status + i * PAPER_ARM_STATUS_LEN);
@@ -20263,7 +20265,8 @@ PAPER_ARM_FUNC PAPER_ARM_LINKAGE void paper_arm_fk_many(size_t n, const double *
 {
     size_t i;
 #if PAPER_ARM_LANES && PAPER_ARM_LANES_X86
-    const int width = PAPER_ARM_LANES_WIDTH ? PAPER_ARM_LANES_WIDTH : PAPER_ARM_CPU_V4 ? 8 : PAPER_ARM_CPU_V3 ? 4 : 2;
+    const int cpu_width = PAPER_ARM_CPU_V4 ? 8 : PAPER_ARM_CPU_V3 ? 4 : 2;
+    const int width = PAPER_ARM_LANES_WIDTH > 0 && PAPER_ARM_LANES_WIDTH < cpu_width ? PAPER_ARM_LANES_WIDTH : cpu_width;
     if (width == 8) {
         for (i = 0; i < n; i += 8) {
             paper_arm_fk_block8(n - i < 8 ? n - i : 8, joints + i * PAPER_ARM_FK_JOINTS_LEN, targets + i * PAPER_ARM_TARGET_LEN);
@@ -29760,7 +29763,8 @@ PAPER_ARM_FUNC PAPER_ARM_LINKAGE void paper_arm_ik_error_many(size_t n, const do
 {
     size_t i;
 #if PAPER_ARM_LANES && PAPER_ARM_LANES_X86
-    const int width = PAPER_ARM_LANES_WIDTH ? PAPER_ARM_LANES_WIDTH : PAPER_ARM_CPU_V4 ? 8 : PAPER_ARM_CPU_V3 ? 4 : 2;
+    const int cpu_width = PAPER_ARM_CPU_V4 ? 8 : PAPER_ARM_CPU_V3 ? 4 : 2;
+    const int width = PAPER_ARM_LANES_WIDTH > 0 && PAPER_ARM_LANES_WIDTH < cpu_width ? PAPER_ARM_LANES_WIDTH : cpu_width;
     if (width == 8) {
         for (i = 0; i < n; i += 8) {
             paper_arm_ik_error_block8(n - i < 8 ? n - i : 8, targets + i * PAPER_ARM_TARGET_LEN, error + i * PAPER_ARM_ERROR_LEN);
