@@ -229,113 +229,133 @@ fn lane_widths() -> [(usize, bool); 3] {
     }
 }
 
+// Each build compiles three copies per entry point: order 3 with constant axes only. One
+// test per case, so that the test harness runs them on parallel threads.
 #[test]
-fn batch_equals_single_call_and_dispatch_agrees_with_plain_code() {
-    let dir = tmp_dir("run");
+fn batch_equals_single_call_and_dispatch_agrees_with_plain_code_order_0() {
+    batch_equals_single_call_and_dispatch_agrees_with_plain_code(0, false);
+}
+
+#[test]
+fn batch_equals_single_call_and_dispatch_agrees_with_plain_code_order_0_runtime_axes() {
+    batch_equals_single_call_and_dispatch_agrees_with_plain_code(0, true);
+}
+
+#[test]
+fn batch_equals_single_call_and_dispatch_agrees_with_plain_code_order_3() {
+    batch_equals_single_call_and_dispatch_agrees_with_plain_code(3, false);
+}
+
+fn batch_equals_single_call_and_dispatch_agrees_with_plain_code(order: usize, runtime: bool) {
+    let tag = if runtime { "r" } else { "c" };
+    let dir = tmp_dir(&format!("run-{order}{tag}"));
     let lines = paper_lines();
     let ax: Vec<String> = axes_flat(&lines).iter().map(|x| format!("{x:?}")).collect();
     let ax = ax.join(", ");
-    // Each build compiles three copies per entry point: order 3 with constant axes only.
-    for (order, tag, axes, values) in [
-        (0, "c", Axes::Constant(lines), ""),
-        (0, "r", Axes::Runtime, ax.as_str()),
-        (3, "c", Axes::Constant(lines), ""),
-    ] {
-        {
-            std::fs::write(dir.join("k.h"), c_header(&spec(order, axes), "k").unwrap()).unwrap();
-            let what = format!("order {order} {tag}");
-            // Without lanes (P_NO_LANES: a loop over the single call) and without contraction
-            // (ISO C, or -ffp-contract=off) batch and single call are bit-identical
-            // (EXACT=1). The lanes use their own vector sin, cos and atan2 (a few ulps from
-            // the C library's), and GCC's GNU C and C++ modes contract a*b+c into FMA in the
-            // x86-64-v3/v4 code, differently in the lanes and in the single call.
-            let exact = ["-std=c99", "-DK_NO_DISPATCH", "-DK_NO_LANES", "-DEXACT=1"];
-            let plain = build_run(&dir, "plain", "gcc", "c", &exact, values);
-            let iso = build_run(
-                &dir,
-                "iso",
-                "gcc",
-                "c",
-                &["-std=c99", "-DK_NO_LANES", "-DEXACT=1"],
-                values,
-            );
-            let off = [
-                "-std=gnu99",
-                "-ffp-contract=off",
-                "-DK_NO_LANES",
-                "-DEXACT=1",
-            ];
-            let gnu_off = build_run(&dir, "gnuoff", "gcc", "c", &off, values);
-            assert_eq!(plain, gnu_off, "{what}: GNU C without contraction vs plain");
-            // ISO C: no contraction, every copy computes the same operations.
-            assert_eq!(plain, iso, "{what}: ISO C99 dispatched vs plain");
-            // Each lane width, forced, against the plain loop. A width this CPU lacks is
-            // capped to its widest below (P_LANES_WIDTH is a cap): the program must still
-            // run, never stop on an illegal instruction, and agree.
-            for (width, ok) in lane_widths() {
-                if !ok {
-                    println!("{what}: {width} lanes capped to the CPU's widest (it lacks the instruction set)");
-                }
-                let w = format!("-DK_LANES_WIDTH={width}");
-                let lanes = build_run(
-                    &dir,
-                    &format!("lanes{width}"),
-                    "gcc",
-                    "c",
-                    &["-std=c99", &w, "-DEXACT=0"],
-                    values,
-                );
-                let (n, valid, all) = compare(&plain, &lanes, &what, order + 1);
-                println!(
-                    "{what}: {width} lanes vs plain, {n} coefficients: max rel. diff valid branches {valid:e}, all finite {all:e}"
-                );
-                assert!(valid <= 1e-10, "{what}, {width} lanes: {valid:e}");
-            }
-            // Without the x86 dispatch (P_NO_DISPATCH, and every other architecture): the
-            // 2-lane body only, with no instruction-set attribute.
-            let lanes2 = build_run(
-                &dir,
-                "lanes2plain",
-                "gcc",
-                "c",
-                &["-std=c99", "-DK_NO_DISPATCH", "-DEXACT=0"],
-                values,
-            );
-            let (_, valid2, _) = compare(&plain, &lanes2, &what, order + 1);
-            assert!(
-                valid2 <= 1e-10,
-                "{what}, 2 lanes without dispatch: {valid2:e}"
-            );
-            let gnu = build_run(
-                &dir,
-                "gnu",
-                "gcc",
-                "c",
-                &["-std=gnu99", "-DEXACT=0"],
-                values,
-            );
-            let cpp = build_run(
-                &dir,
-                "cpp",
-                "g++",
-                "cpp",
-                &["-std=c++17", "-DEXACT=0"],
-                values,
-            );
-            let (n, valid, all) = compare(&plain, &gnu, &what, order + 1);
-            let (_, valid_cpp, all_cpp) = compare(&plain, &cpp, &what, order + 1);
-            assert!(n > 0, "{what}: compared nothing");
+    let (axes, values) = if runtime {
+        (Axes::Runtime, ax.as_str())
+    } else {
+        (Axes::Constant(lines), "")
+    };
+    std::fs::write(dir.join("k.h"), c_header(&spec(order, axes), "k").unwrap()).unwrap();
+    let what = format!("order {order} {tag}");
+    // Without lanes (P_NO_LANES: a loop over the single call) and without contraction
+    // (ISO C, or -ffp-contract=off) batch and single call are bit-identical
+    // (EXACT=1). The lanes use their own vector sin, cos and atan2 (a few ulps from
+    // the C library's), and GCC's GNU C and C++ modes contract a*b+c into FMA in the
+    // x86-64-v3/v4 code, differently in the lanes and in the single call.
+    let exact = ["-std=c99", "-DK_NO_DISPATCH", "-DK_NO_LANES", "-DEXACT=1"];
+    let plain = build_run(&dir, "plain", "gcc", "c", &exact, values);
+    let iso = build_run(
+        &dir,
+        "iso",
+        "gcc",
+        "c",
+        &["-std=c99", "-DK_NO_LANES", "-DEXACT=1"],
+        values,
+    );
+    let off = [
+        "-std=gnu99",
+        "-ffp-contract=off",
+        "-DK_NO_LANES",
+        "-DEXACT=1",
+    ];
+    let gnu_off = build_run(&dir, "gnuoff", "gcc", "c", &off, values);
+    assert_eq!(plain, gnu_off, "{what}: GNU C without contraction vs plain");
+    // ISO C: no contraction, every copy computes the same operations.
+    assert_eq!(plain, iso, "{what}: ISO C99 dispatched vs plain");
+    // Each lane width, forced, against the plain loop. A width this CPU lacks is
+    // capped to its widest below (P_LANES_WIDTH is a cap): the program must still
+    // run, never stop on an illegal instruction, and agree (checked at order 0,
+    // where a build is quick; the cap is the same code at every order).
+    for (width, ok) in lane_widths() {
+        if !ok && order != 0 {
+            println!("{what}: {width} lanes not run (the CPU lacks the instruction set)");
+            continue;
+        }
+        if !ok {
             println!(
-                "{what}: {n} coefficients, dispatched lanes in GNU C / C++17 vs plain ISO C: max rel. diff valid branches {valid:e} / {valid_cpp:e}, all finite {all:e} / {all_cpp:e}"
-            );
-            // Valid branches are accurate to VALID_TOL (1e-9); contraction moves them by far
-            // less (observed about 1e-12 on random joints); the bound tested is VALID_TOL / 10.
-            assert!(
-                valid.max(valid_cpp) <= 1e-10,
-                "{what}: {valid:e} {valid_cpp:e}"
+                "{what}: {width} lanes capped to the CPU's widest (it lacks the instruction set)"
             );
         }
+        let w = format!("-DK_LANES_WIDTH={width}");
+        let lanes = build_run(
+            &dir,
+            &format!("lanes{width}"),
+            "gcc",
+            "c",
+            &["-std=c99", &w, "-DEXACT=0"],
+            values,
+        );
+        let (n, valid, all) = compare(&plain, &lanes, &what, order + 1);
+        println!(
+                    "{what}: {width} lanes vs plain, {n} coefficients: max rel. diff valid branches {valid:e}, all finite {all:e}"
+                );
+        assert!(valid <= 1e-10, "{what}, {width} lanes: {valid:e}");
     }
+    // Without the x86 dispatch (P_NO_DISPATCH, and every other architecture): the
+    // 2-lane body only, with no instruction-set attribute.
+    let lanes2 = build_run(
+        &dir,
+        "lanes2plain",
+        "gcc",
+        "c",
+        &["-std=c99", "-DK_NO_DISPATCH", "-DEXACT=0"],
+        values,
+    );
+    let (_, valid2, _) = compare(&plain, &lanes2, &what, order + 1);
+    assert!(
+        valid2 <= 1e-10,
+        "{what}, 2 lanes without dispatch: {valid2:e}"
+    );
+    let gnu = build_run(
+        &dir,
+        "gnu",
+        "gcc",
+        "c",
+        &["-std=gnu99", "-DEXACT=0"],
+        values,
+    );
+    let cpp = build_run(
+        &dir,
+        "cpp",
+        "g++",
+        "cpp",
+        &["-std=c++17", "-DEXACT=0"],
+        values,
+    );
+    let (n, valid, all) = compare(&plain, &gnu, &what, order + 1);
+    let (_, valid_cpp, all_cpp) = compare(&plain, &cpp, &what, order + 1);
+    assert!(n > 0, "{what}: compared nothing");
+    println!(
+                "{what}: {n} coefficients, dispatched lanes in GNU C / C++17 vs plain ISO C: max rel. diff valid branches {valid:e} / {valid_cpp:e}, all finite {all:e} / {all_cpp:e}"
+            );
+    // Valid branches are accurate to VALID_TOL (1e-9); contraction moves them by far
+    // less (observed about 1e-12 on random joints); the bound tested is VALID_TOL / 10.
+    assert!(
+        valid.max(valid_cpp) <= 1e-10,
+        "{what}: {valid:e} {valid_cpp:e}"
+    );
     // P_NO_DISPATCH: plain symbols, no ifunc; else the single call is an ifunc (the batch
     // chooses its lane width itself, by __builtin_cpu_supports).
     let syms = run(Command::new("nm").arg(dir.join("plain")));
