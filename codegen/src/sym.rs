@@ -233,7 +233,7 @@ pub(crate) struct Hoist {
     /// Whether each node (by index) is computed once per call.
     pub(crate) once: Vec<bool>,
     /// The hoisted values that per-item operations or outputs read, in schedule order:
-    /// element k of the call's `shared` buffer.
+    /// element k of the call's `hoisted` buffer.
     pub(crate) values: Vec<Id>,
     /// Each node's position in `values`.
     slots: Vec<Option<usize>>,
@@ -249,7 +249,7 @@ impl Hoist {
         }
     }
 
-    /// The position of `id` in the `shared` buffer, if it is read from there.
+    /// The position of `id` in the `hoisted` buffer, if it is read from there.
     pub(crate) fn slot(&self, id: Id) -> Option<usize> {
         self.slots[id.index()]
     }
