@@ -247,17 +247,41 @@ pub fn build_with(dir: &Path, which: &[(ChainId, usize)], defines: &str) -> Vec<
             (chain, order, src, c_file, so)
         })
         .collect();
-    let pending: Vec<_> = jobs.iter().filter(|j| !j.4.exists()).collect();
-    let next = std::sync::atomic::AtomicUsize::new(0);
+    // Several tests (threads or processes) may want the same library at once: the first
+    // takes the library's lock file and builds it; another finds the lock taken, builds
+    // its other libraries first, then waits for that one and reuses it (a header takes a
+    // minute to compile on a slow CI machine). Each build writes and compiles its own
+    // files and the rename publishes the library whole, so a lock that cannot be taken
+    // (a file system without locks) costs a duplicate build, never a torn library.
+    let queue: std::sync::Mutex<std::collections::VecDeque<_>> = std::sync::Mutex::new(
+        jobs.iter()
+            .filter(|j| !j.4.exists())
+            .map(|j| (j, false))
+            .collect(),
+    );
     std::thread::scope(|s| {
         for _ in 0..2 {
             s.spawn(|| loop {
-                let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                let Some((_, _, src, c_file, so)) = pending.get(i) else {
+                let Some((job, deferred)) = queue.lock().unwrap().pop_front() else {
                     break;
                 };
-                // Several tests (threads or processes) may build the same library at once:
-                // each writes and compiles its own files, and the rename publishes whole.
+                let (_, _, src, c_file, so) = job;
+                let lock_file = std::fs::File::create(so.with_extension("lock"));
+                let lock = match lock_file {
+                    Ok(f) if deferred => f.lock().map(|()| f),
+                    Ok(f) => match f.try_lock() {
+                        Ok(()) => Ok(f),
+                        Err(std::fs::TryLockError::WouldBlock) => {
+                            queue.lock().unwrap().push_back((job, true));
+                            continue;
+                        }
+                        Err(std::fs::TryLockError::Error(e)) => Err(e),
+                    },
+                    Err(e) => Err(e),
+                };
+                if so.exists() {
+                    continue;
+                }
                 let tag = unique_tag();
                 let c_tmp = c_file.with_extension(format!("{tag}.c"));
                 let so_tmp = so.with_extension(format!("{tag}.so"));
@@ -266,6 +290,7 @@ pub fn build_with(dir: &Path, which: &[(ChainId, usize)], defines: &str) -> Vec<
                 std::fs::rename(&so_tmp, so).expect("rename library");
                 // Keep the source beside the library for reading; a failure here is harmless.
                 let _ = std::fs::rename(&c_tmp, c_file);
+                drop(lock);
             });
         }
     });
