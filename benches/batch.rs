@@ -30,10 +30,8 @@ use std::time::{Duration, Instant};
 mod common;
 use common::c_ffi::CKernel;
 use common::fixtures::{self, ChainId};
-// The runtime-axes kernels are not timed here.
-#[allow(dead_code)]
-#[path = "common/unrolled.rs"]
-mod unrolled;
+// The macro kernels (bench-kernels/); the runtime-axes ones are not timed here.
+use hmd_bench_kernels as unrolled;
 
 /// The benchmarked orders.
 const ORDERS: [usize; 7] = [0, 1, 2, 3, 4, 6, 8];

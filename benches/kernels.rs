@@ -25,8 +25,8 @@ use common::c_ffi::CKernel;
 use common::fd;
 use common::fixtures::{self, ChainId};
 use common::num_dual_ik as nd;
-#[path = "common/unrolled.rs"]
-mod unrolled;
+// The macro kernels (bench-kernels/).
+use hmd_bench_kernels as unrolled;
 
 /// The benchmarked orders.
 const ORDERS: [usize; 7] = [0, 1, 2, 3, 4, 6, 8];

@@ -26,7 +26,7 @@ use std::time::Instant;
 mod common;
 use common::fixtures::{self, ChainId};
 
-/// The paper arm's kernel at one order, its lines as in `benches/common/unrolled.rs`.
+/// The paper arm's kernel at one order, its lines as in `bench-kernels/src/lib.rs`.
 macro_rules! paper_kernel {
     ($name:ident, $order:literal) => {
         #[hmd_macros::chain3c(

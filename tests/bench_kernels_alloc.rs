@@ -5,8 +5,8 @@
 
 #[path = "../benches/common/mod.rs"]
 mod common;
-#[path = "../benches/common/unrolled.rs"]
-mod unrolled;
+// The macro kernels the benchmarks time (bench-kernels/).
+use hmd_bench_kernels as unrolled;
 
 use common::fixtures::{self, ChainId};
 use common::num_dual_ik as nd;

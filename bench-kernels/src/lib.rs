@@ -1,6 +1,9 @@
-//! The unrolled kernels of the `chain3c` macro: one invocation per order per chain with
-//! the axes fixed (the lines of `fixtures::chain`, printed exactly), and one per order with
-//! runtime axes (the calibrated-robot variant, chain-independent).
+//! The unrolled kernels of the `chain3c` macro that the benchmarks time (`benches/batch.rs`,
+//! `benches/kernels.rs`) and `tests/bench_kernels_alloc.rs` checks: one invocation per order
+//! per chain with the axes fixed (the lines of `benches/common/fixtures.rs`'s
+//! `fixtures::chain`, printed exactly), and one per order with runtime axes (the
+//! calibrated-robot variant, chain-independent). One crate, so that they are type-checked
+//! and compiled once, not once per bench and test.
 //!
 //! The literal lines below are `fixtures::chain(id).lines()` printed with `{:?}` (exact
 //! round trip); `tests/bench_kernels_alloc.rs` checks that they equal the fixtures'.
