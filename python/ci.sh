@@ -54,7 +54,8 @@ fi
 # The source distribution builds and installs on its own: pip unpacks it in a temporary
 # folder and builds it there with maturin (fetched by pip's build isolation). Reusing
 # the target folder spares recompiling the registry crates; hmd-runtime, the root
-# package hmd (hmd::files) and the extension are compiled again from the sdist's copies.
+# package hmd (its library, hmd::files) and the extension are compiled again from the
+# sdist's copies.
 echo "python/ci.sh: maturin sdist"
 rm -rf "$here/target/sdist-ci"
 (cd "$here" && "$venv/bin/maturin" sdist --out "$here/target/sdist-ci")
