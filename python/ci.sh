@@ -35,6 +35,14 @@ rm -rf "$venv"
 vpy="$venv/bin/python"
 "$vpy" -m pip install --quiet --disable-pip-version-check maturin numpy pytest mypy
 
+# The extension reads robot files through the root package's library alone (its `cli`
+# feature off): the compiler, clap and plotters are not in its build.
+if cargo tree --quiet --manifest-path "$here/Cargo.toml" -e normal --prefix none \
+    | grep -E '^(hmd-codegen|clap|plotters) '; then
+    echo "python/ci.sh: the extension depends on the hmd command's dependencies (above)" >&2
+    exit 1
+fi
+
 echo "python/ci.sh: maturin build --release"
 rm -rf "$here/target/wheels-ci"
 (cd "$here" && "$venv/bin/maturin" build --release --quiet --out "$here/target/wheels-ci")
