@@ -224,8 +224,11 @@ fn outcomes(dir: &Path, order: usize, runtime: bool, cases: &[Case]) -> Vec<Outc
     std::fs::write(dir.join("driver.c"), DRIVER).unwrap();
     let exe = dir.join(format!("driver{order}{runtime}"));
     let mut cc = Command::new("gcc");
+    // The driver makes single calls only: without the SIMD lanes and the dispatch copies,
+    // which f32_headers_compile_as_strict_c99_and_cpp17 compiles, and which took most of
+    // this compile's time.
     cc.args(C99)
-        .args(["-O1", "-o"])
+        .args(["-O1", "-DK_NO_LANES", "-DK_NO_DISPATCH", "-o"])
         .arg(&exe)
         .arg(dir.join("driver.c"))
         .arg("-lm");

@@ -122,7 +122,11 @@ fn check(dir: &Path, order: usize, runtime: bool, cases: &[Case]) {
         .arg("-o")
         .arg(&exe)
         .arg("-lm"));
-    // The header as C++17, with the kernels instantiated through extern "C" pointers.
+    // The header as C++17, with the kernels instantiated through extern "C" pointers: the
+    // same single calls as the C driver. With the lanes and the dispatch copies too, g++
+    // took about 200 of this test's 300 CPU seconds (a 2 GHz Zen 1); they are compiled as
+    // C++17 at order 1 in every mode by tests/c_header_modes.rs, and their text is checked
+    // at orders 0 to 10 by c_headers_compile_cleanly_with_lanes.
     let axes_param = if runtime { "const double *, " } else { "" };
     let cpp = format!(
         "#define K_STATIC_INLINE\n#include \"kernel.h\"\n\
@@ -132,7 +136,15 @@ fn check(dir: &Path, order: usize, runtime: bool, cases: &[Case]) {
     );
     std::fs::write(sub.join("use.cpp"), cpp).unwrap();
     run(Command::new("g++")
-        .args(["-std=c++17", "-Wall", "-Werror", "-c", "-I"])
+        .args([
+            "-std=c++17",
+            "-Wall",
+            "-Werror",
+            "-DK_NO_LANES",
+            "-DK_NO_DISPATCH",
+            "-c",
+            "-I",
+        ])
         .arg(&sub)
         .arg(sub.join("use.cpp"))
         .arg("-o")

@@ -345,7 +345,9 @@ fn check_c(dir: &Path, arm: &OpwArm<f64>, runtime: bool, order: usize, cases: &[
         .arg("-o")
         .arg(&exe)
         .arg("-lm"));
-    // As C++17, the kernels taken through extern "C" function pointers.
+    // As C++17, the kernels taken through extern "C" function pointers; without the lanes and
+    // the dispatch copies (a third of this test's compile time): tests/c_header_modes.rs
+    // compiles those as C++17 in every mode, OPW arms included.
     let pp = if runtime { "const double *, " } else { "" };
     let cpp = format!(
         "#define K_STATIC_INLINE\n#include \"kernel.h\"\n\
@@ -357,7 +359,16 @@ fn check_c(dir: &Path, arm: &OpwArm<f64>, runtime: bool, order: usize, cases: &[
     );
     std::fs::write(sub.join("use.cpp"), cpp).unwrap();
     run(Command::new("c++")
-        .args(["-std=c++17", "-Wall", "-Wextra", "-Werror", "-c", "-I"])
+        .args([
+            "-std=c++17",
+            "-Wall",
+            "-Wextra",
+            "-Werror",
+            "-DK_NO_LANES",
+            "-DK_NO_DISPATCH",
+            "-c",
+            "-I",
+        ])
         .arg(&sub)
         .arg(sub.join("use.cpp"))
         .arg("-o")

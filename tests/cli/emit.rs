@@ -265,6 +265,8 @@ fn emit_c_for_an_opw_robot_equals_the_runtime() {
         let c = dir.join(format!("{tag}.c"));
         let exe = dir.join(&tag);
         std::fs::write(&c, driver).unwrap();
+        // Single calls only: without the SIMD lanes and the dispatch copies (most of the
+        // compile time; codegen/tests/opw_kernels.rs and c_header_modes.rs build those).
         let out = std::process::Command::new("cc")
             .args([
                 "-std=c99",
@@ -273,6 +275,8 @@ fn emit_c_for_an_opw_robot_equals_the_runtime() {
                 "-Wextra",
                 "-Wpedantic",
                 "-Werror",
+                "-DKR6_NO_LANES",
+                "-DKR6_NO_DISPATCH",
                 "-I",
             ])
             .arg(&dir)
