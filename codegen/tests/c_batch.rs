@@ -5,7 +5,9 @@
 //! `P_NO_DISPATCH` gives plain symbols; the dispatched build (GNU C, FMA contraction on)
 //! agrees with the plain ISO C99 build: status words identical, coefficients of valid
 //! branches within 1e-10 relative (`max(1, |x|)`; observed about 1e-12, invalid branches
-//! near the singular set about 1e-10), the ISO C99 dispatched build bit-identical.
+//! near the singular set about 1e-10), the ISO C99 dispatched build bit-identical. On
+//! aarch64 (cross-compiled, run under user-mode emulation) the NEON batch agrees the same
+//! way with its single call and with the x86-64 build.
 
 mod common;
 use common::*;
@@ -125,6 +127,19 @@ const WARN: &[&str] = &["-O2", "-Wall", "-Wextra", "-Wpedantic", "-Werror"];
 
 /// Compiles and runs the program with the compiler `cc` and `flags`; its output lines.
 fn build_run(dir: &Path, tag: &str, cc: &str, ext: &str, flags: &[&str], axes: &str) -> String {
+    build_run_on(dir, tag, cc, None, ext, flags, axes)
+}
+
+/// [`build_run`], the program run by `runner` (an emulator) where one is given.
+fn build_run_on(
+    dir: &Path,
+    tag: &str,
+    cc: &str,
+    runner: Option<&str>,
+    ext: &str,
+    flags: &[&str],
+    axes: &str,
+) -> String {
     let src = format!(
         "#define K_IMPLEMENTATION\n{}",
         PROGRAM
@@ -144,7 +159,10 @@ fn build_run(dir: &Path, tag: &str, cc: &str, ext: &str, flags: &[&str], axes: &
         .arg("-o")
         .arg(&exe)
         .arg("-lm"));
-    let out = run(&mut Command::new(&exe));
+    let out = match runner {
+        Some(r) => run(Command::new(r).arg(&exe)),
+        None => run(&mut Command::new(&exe)),
+    };
     assert!(out.ends_with("OK\n"), "{tag}: {out}");
     out
 }
@@ -372,4 +390,72 @@ fn batch_equals_single_call_and_dispatch_agrees_with_plain_code(order: usize, ru
     }
     assert!(syms.lines().any(|l| l.ends_with(" T k_ik_many")), "{syms}");
     std::fs::remove_dir_all(&dir).ok();
+}
+
+/// The C batch on aarch64, run: the program above cross-compiled
+/// (`aarch64-linux-gnu-gcc -static`, 2 NEON lanes, no dispatch on that architecture)
+/// and run under user-mode emulation (`qemu-aarch64`, Debian package qemu-user; `.ci/run`
+/// installs both when it can). In that build every batch item agrees with the single call
+/// (status words identical, as above); against the x86-64 plain build, status words are
+/// identical and valid coefficients within 1e-10 relative (the two C libraries' `atan2` and
+/// `sqrt` may round differently). Without the cross compiler or the emulator the test says
+/// so and checks nothing.
+#[test]
+fn neon_batch_runs_on_aarch64_and_agrees_with_x86_64() {
+    let (cc, qemu) = ("aarch64-linux-gnu-gcc", "qemu-aarch64");
+    for tool in [cc, qemu] {
+        if Command::new(tool).arg("--version").output().is_err() {
+            eprintln!("{tool} not installed: the aarch64 batch is not run");
+            return;
+        }
+    }
+    let lines = paper_lines();
+    let ax: Vec<String> = axes_flat(&lines).iter().map(|x| format!("{x:?}")).collect();
+    let ax = ax.join(", ");
+    // Order 3 in GCC's default mode (GNU C, a*b+c contracted into FMA, as users build),
+    // order 2 with runtime axes in ISO C99 (no contraction).
+    for (order, runtime, std) in [(3, false, "-std=gnu17"), (2, true, "-std=c99")] {
+        let tag = if runtime { "r" } else { "c" };
+        let dir = tmp_dir(&format!("aarch64-{order}{tag}"));
+        let (axes, values) = if runtime {
+            (Axes::Runtime, ax.as_str())
+        } else {
+            (Axes::Constant(lines), "")
+        };
+        std::fs::write(dir.join("k.h"), c_header(&spec(order, axes), "k").unwrap()).unwrap();
+        let what = format!("order {order} {tag}, aarch64 {std}");
+        let plain = build_run(
+            &dir,
+            "plain",
+            "gcc",
+            "c",
+            &["-std=c99", "-DK_NO_DISPATCH", "-DK_NO_LANES", "-DEXACT=1"],
+            values,
+        );
+        let neon = build_run_on(
+            &dir,
+            "neon",
+            cc,
+            Some(qemu),
+            "c",
+            &[std, "-static", "-DEXACT=0"],
+            values,
+        );
+        let (n, valid, all) = compare(&plain, &neon, &what, order + 1);
+        assert!(n > 0, "{what}: compared nothing");
+        println!(
+            "{what}: NEON batch under {qemu} vs x86-64 plain, {n} coefficients: max rel. diff valid branches {valid:e}, all finite {all:e}"
+        );
+        assert!(valid <= 1e-10, "{what}: {valid:e}");
+        // The build ran the NEON lanes: two-lane multiplies in its batch.
+        let dis = run(Command::new("aarch64-linux-gnu-objdump")
+            .arg("-d")
+            .arg(dir.join("neon")));
+        let fmul = dis
+            .lines()
+            .filter(|l| l.contains("fmul\tv") && l.contains(".2d"))
+            .count();
+        assert!(fmul > 100, "{what}: {fmul} NEON multiplies");
+        std::fs::remove_dir_all(&dir).ok();
+    }
 }

@@ -1,7 +1,8 @@
 //! The C header on aarch64: compiled by a cross compiler (`aarch64-linux-gnu-gcc`, Debian
 //! package gcc-aarch64-linux-gnu; `.ci/run` installs it when it can) as C99 with
-//! `-Wall -Wextra -Wpedantic -Werror`, the batch on 2 NEON lanes. Compiled only: no aarch64
-//! machine runs it here. Without the cross compiler the test says so and checks nothing.
+//! `-Wall -Wextra -Wpedantic -Werror`, the batch on 2 NEON lanes. Compiled here; `c_batch.rs`
+//! (`neon_batch_runs_on_aarch64_and_agrees_with_x86_64`) also runs it, under user-mode
+//! emulation. Without the cross compiler the test says so and checks nothing.
 
 mod common;
 use common::*;

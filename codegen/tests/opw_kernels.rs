@@ -4,7 +4,8 @@
 //! (the KUKA KR6 R700 sixx of `examples/kuka_kr6_r700_sixx.toml`, in metres) and runtime
 //! parameters (a second arm with a lateral offset and calibrated offsets): joint
 //! coefficients within a few ulps, status words identical; the batch entry points equal
-//! the single calls. The header also builds as C++17 with -Werror.
+//! the single calls. The header also builds as C++17 with -Werror, and for aarch64, where
+//! it runs under user-mode emulation (NEON lanes) with the same results.
 
 use hmd_codegen::{c_header, opw_params_flat, rust_source, Axes, KernelSpec, ScalarType};
 use hmd_runtime::{Hmd, HyperState, OpwArm, OpwParameters};
@@ -69,8 +70,17 @@ fn run(cmd: &mut Command) -> String {
     String::from_utf8_lossy(&out.stdout).into_owned()
 }
 
-fn run_with_input(exe: &Path, input: &str) -> String {
-    let mut child = Command::new(exe)
+/// Runs `exe` (by `runner`, an emulator, where one is given) with `input` on stdin.
+fn run_with_input(runner: Option<&str>, exe: &Path, input: &str) -> String {
+    let mut cmd = match runner {
+        Some(r) => {
+            let mut c = Command::new(r);
+            c.arg(exe);
+            c
+        }
+        None => Command::new(exe),
+    };
+    let mut child = cmd
         .stdin(Stdio::piped())
         .stdout(Stdio::piped())
         .spawn()
@@ -305,7 +315,19 @@ int main(void) {
 }
 "#;
 
-fn check_c(dir: &Path, arm: &OpwArm<f64>, runtime: bool, order: usize, cases: &[Case]) {
+/// The aarch64 cross compiler and the emulator that runs its programs.
+const AARCH64: (&str, &str) = ("aarch64-linux-gnu-gcc", "qemu-aarch64");
+
+/// Builds the C driver and checks its output; `cross`: built by [`AARCH64`]'s compiler
+/// (statically linked) and run under its emulator instead, without the C++ build.
+fn check_c(
+    dir: &Path,
+    arm: &OpwArm<f64>,
+    runtime: bool,
+    order: usize,
+    cases: &[Case],
+    cross: bool,
+) {
     let k = order + 1;
     let axes = if runtime {
         Axes::OpwRuntime
@@ -317,7 +339,11 @@ fn check_c(dir: &Path, arm: &OpwArm<f64>, runtime: bool, order: usize, cases: &[
         header.contains("#define K_JOINTS_LEN ")
             && header.contains("K_IK_JOINT_AT(branch, joint, k)")
     );
-    let sub = dir.join(format!("o{order}{}", if runtime { "r" } else { "c" }));
+    let sub = dir.join(format!(
+        "o{order}{}{}",
+        if runtime { "r" } else { "c" },
+        if cross { "-aarch64" } else { "" }
+    ));
     std::fs::create_dir_all(&sub).unwrap();
     std::fs::write(sub.join("kernel.h"), &header).unwrap();
     std::fs::write(sub.join("main.c"), C_DRIVER).unwrap();
@@ -329,7 +355,13 @@ fn check_c(dir: &Path, arm: &OpwArm<f64>, runtime: bool, order: usize, cases: &[
         format!("-DCALL_IK_MANY(n,t,j,s)=k_ik_many(n,{p}t,j,s)"),
     ];
     let exe = sub.join("driver");
-    run(Command::new("cc")
+    let (cc, runner) = if cross {
+        (AARCH64.0, Some(AARCH64.1))
+    } else {
+        ("cc", None)
+    };
+    run(Command::new(cc)
+        .args(cross.then_some("-static"))
         .args([
             "-std=c99",
             "-O2",
@@ -345,6 +377,28 @@ fn check_c(dir: &Path, arm: &OpwArm<f64>, runtime: bool, order: usize, cases: &[
         .arg("-o")
         .arg(&exe)
         .arg("-lm"));
+    let what = format!(
+        "C{} order {order} runtime params {runtime}",
+        if cross {
+            " on aarch64 (NEON lanes, emulated)"
+        } else {
+            ""
+        }
+    );
+    if cross {
+        let text = run_with_input(runner, &exe, &input(arm, cases));
+        check_output(&what, &text, k, cases);
+        // The batch ran on NEON lanes: two-lane multiplies in the program.
+        let dis = run(Command::new("aarch64-linux-gnu-objdump")
+            .arg("-d")
+            .arg(&exe));
+        let fmul = dis
+            .lines()
+            .filter(|l| l.contains("fmul\tv") && l.contains(".2d"))
+            .count();
+        assert!(fmul > 100, "{what}: {fmul} NEON multiplies");
+        return;
+    }
     // As C++17, the kernels taken through extern "C" function pointers; without the lanes and
     // the dispatch copies (a third of this test's compile time): tests/c_header_modes.rs
     // compiles those as C++17 in every mode, OPW arms included.
@@ -373,13 +427,8 @@ fn check_c(dir: &Path, arm: &OpwArm<f64>, runtime: bool, order: usize, cases: &[
         .arg(sub.join("use.cpp"))
         .arg("-o")
         .arg(sub.join("use.o")));
-    let text = run_with_input(&exe, &input(arm, cases));
-    check_output(
-        &format!("C order {order} runtime params {runtime}"),
-        &text,
-        k,
-        cases,
-    );
+    let text = run_with_input(None, &exe, &input(arm, cases));
+    check_output(&what, &text, k, cases);
 }
 
 #[test]
@@ -393,6 +442,7 @@ fn c_opw_kernels_equal_the_runtime() {
             false,
             order,
             &cases(&arm, order, 8, 11 + order as u64),
+            false,
         );
         let arm = calibrated();
         check_c(
@@ -401,8 +451,31 @@ fn c_opw_kernels_equal_the_runtime() {
             true,
             order,
             &cases(&arm, order, 8, 23 + order as u64),
+            false,
         );
     }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// The OPW header on aarch64, run: cross-compiled and run under user-mode emulation
+/// (`.ci/run` installs gcc-aarch64-linux-gnu and qemu-user when it can), order 1, both
+/// parameter kinds: the single calls within the same few ulps of the runtime as on
+/// x86-64, the NEON batch items with the single calls' status words and coefficients to
+/// the batch bound above. Without the tools the test says so and checks nothing.
+#[test]
+fn c_opw_kernels_on_aarch64_equal_the_runtime() {
+    for tool in [AARCH64.0, AARCH64.1] {
+        if Command::new(tool).arg("--version").output().is_err() {
+            eprintln!("{tool} not installed: the OPW kernels are not run on aarch64");
+            return;
+        }
+    }
+    let dir = tmp_dir("c-aarch64");
+    let order = 1;
+    let arm = kuka();
+    check_c(&dir, &arm, false, order, &cases(&arm, order, 8, 31), true);
+    let arm = calibrated();
+    check_c(&dir, &arm, true, order, &cases(&arm, order, 8, 37), true);
     std::fs::remove_dir_all(&dir).ok();
 }
 
@@ -510,7 +583,7 @@ fn rust_opw_kernels_equal_the_runtime() {
                 .arg(format!("hmd_runtime={}", runtime_lib.display()))
                 .arg(&rs));
             let cases = cases(&arm, order, 6, 101 + order as u64);
-            let text = run_with_input(&exe, &input(&arm, &cases));
+            let text = run_with_input(None, &exe, &input(&arm, &cases));
             check_output(
                 &format!("Rust order {order} runtime params {runtime}"),
                 &text,
