@@ -228,6 +228,7 @@ fn c_batches_equal_single_calls() {
 /// on chunks of their width where the CPU has the instruction set), against the single
 /// call; and the batch (emitted with `lanes_in_debug`, so it dispatches to them in this
 /// debug build too) equals the widest block the CPU runs, bit for bit.
+#[cfg(target_arch = "x86_64")]
 macro_rules! check_widths {
     ($($m:ident, $k:literal);* $(;)?) => {$({
         use codegen_build_test::lanes::$m as g;
