@@ -402,13 +402,9 @@ fn batch_equals_single_call_and_dispatch_agrees_with_plain_code(order: usize, ru
 /// so and checks nothing.
 #[test]
 fn neon_batch_runs_on_aarch64_and_agrees_with_x86_64() {
-    let (cc, qemu) = ("aarch64-linux-gnu-gcc", "qemu-aarch64");
-    for tool in [cc, qemu] {
-        if Command::new(tool).arg("--version").output().is_err() {
-            eprintln!("{tool} not installed: the aarch64 batch is not run");
-            return;
-        }
-    }
+    let Some((cc, qemu)) = aarch64_tools() else {
+        return;
+    };
     let lines = paper_lines();
     let ax: Vec<String> = axes_flat(&lines).iter().map(|x| format!("{x:?}")).collect();
     let ax = ax.join(", ");

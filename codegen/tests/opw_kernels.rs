@@ -7,6 +7,8 @@
 //! the single calls. The header also builds as C++17 with -Werror, and for aarch64, where
 //! it runs under user-mode emulation (NEON lanes) with the same results.
 
+mod common;
+
 use hmd_codegen::{c_header, opw_params_flat, rust_source, Axes, KernelSpec, ScalarType};
 use hmd_runtime::{Hmd, HyperState, OpwArm, OpwParameters};
 use hmd_test_kit::Rng;
@@ -315,18 +317,16 @@ int main(void) {
 }
 "#;
 
-/// The aarch64 cross compiler and the emulator that runs its programs.
-const AARCH64: (&str, &str) = ("aarch64-linux-gnu-gcc", "qemu-aarch64");
-
-/// Builds the C driver and checks its output; `cross`: built by [`AARCH64`]'s compiler
-/// (statically linked) and run under its emulator instead, without the C++ build.
+/// Builds the C driver and checks its output; `cross`: built by this aarch64 cross compiler
+/// (statically linked) and run under this emulator instead ([`common::aarch64_tools`]),
+/// without the C++ build.
 fn check_c(
     dir: &Path,
     arm: &OpwArm<f64>,
     runtime: bool,
     order: usize,
     cases: &[Case],
-    cross: bool,
+    cross: Option<(&str, &str)>,
 ) {
     let k = order + 1;
     let axes = if runtime {
@@ -342,7 +342,7 @@ fn check_c(
     let sub = dir.join(format!(
         "o{order}{}{}",
         if runtime { "r" } else { "c" },
-        if cross { "-aarch64" } else { "" }
+        if cross.is_some() { "-aarch64" } else { "" }
     ));
     std::fs::create_dir_all(&sub).unwrap();
     std::fs::write(sub.join("kernel.h"), &header).unwrap();
@@ -355,13 +355,12 @@ fn check_c(
         format!("-DCALL_IK_MANY(n,t,j,s)=k_ik_many(n,{p}t,j,s)"),
     ];
     let exe = sub.join("driver");
-    let (cc, runner) = if cross {
-        (AARCH64.0, Some(AARCH64.1))
-    } else {
-        ("cc", None)
+    let (cc, runner) = match cross {
+        Some((cc, qemu)) => (cc, Some(qemu)),
+        None => ("cc", None),
     };
     run(Command::new(cc)
-        .args(cross.then_some("-static"))
+        .args(cross.map(|_| "-static"))
         .args([
             "-std=c99",
             "-O2",
@@ -379,13 +378,13 @@ fn check_c(
         .arg("-lm"));
     let what = format!(
         "C{} order {order} runtime params {runtime}",
-        if cross {
+        if cross.is_some() {
             " on aarch64 (NEON lanes, emulated)"
         } else {
             ""
         }
     );
-    if cross {
+    if cross.is_some() {
         let text = run_with_input(runner, &exe, &input(arm, cases));
         check_output(&what, &text, k, cases);
         // The batch ran on NEON lanes: two-lane multiplies in the program.
@@ -442,7 +441,7 @@ fn c_opw_kernels_equal_the_runtime() {
             false,
             order,
             &cases(&arm, order, 8, 11 + order as u64),
-            false,
+            None,
         );
         let arm = calibrated();
         check_c(
@@ -451,7 +450,7 @@ fn c_opw_kernels_equal_the_runtime() {
             true,
             order,
             &cases(&arm, order, 8, 23 + order as u64),
-            false,
+            None,
         );
     }
     std::fs::remove_dir_all(&dir).ok();
@@ -464,18 +463,29 @@ fn c_opw_kernels_equal_the_runtime() {
 /// the batch bound above. Without the tools the test says so and checks nothing.
 #[test]
 fn c_opw_kernels_on_aarch64_equal_the_runtime() {
-    for tool in [AARCH64.0, AARCH64.1] {
-        if Command::new(tool).arg("--version").output().is_err() {
-            eprintln!("{tool} not installed: the OPW kernels are not run on aarch64");
-            return;
-        }
-    }
+    let Some(tools) = common::aarch64_tools() else {
+        return;
+    };
     let dir = tmp_dir("c-aarch64");
     let order = 1;
     let arm = kuka();
-    check_c(&dir, &arm, false, order, &cases(&arm, order, 8, 31), true);
+    check_c(
+        &dir,
+        &arm,
+        false,
+        order,
+        &cases(&arm, order, 8, 31),
+        Some(tools),
+    );
     let arm = calibrated();
-    check_c(&dir, &arm, true, order, &cases(&arm, order, 8, 37), true);
+    check_c(
+        &dir,
+        &arm,
+        true,
+        order,
+        &cases(&arm, order, 8, 37),
+        Some(tools),
+    );
     std::fs::remove_dir_all(&dir).ok();
 }
 

@@ -203,3 +203,42 @@ pub fn kuka_opw() -> hmd_runtime::OpwArm<f64> {
     )
     .expect("the published parameters make an OPW arm")
 }
+
+/// The aarch64 cross compiler and the emulator that runs its static programs
+/// (`aarch64-linux-gnu-gcc`, `qemu-aarch64`), if both are installed and a trivial C program
+/// links and runs with them; otherwise `None`, after saying what is missing.
+pub fn aarch64_tools() -> Option<(&'static str, &'static str)> {
+    use std::process::Command;
+    let (cc, qemu) = ("aarch64-linux-gnu-gcc", "qemu-aarch64");
+    for tool in [cc, qemu] {
+        if Command::new(tool).arg("--version").output().is_err() {
+            eprintln!("{tool} not installed: nothing is run on aarch64");
+            return None;
+        }
+    }
+    let dir = std::env::temp_dir().join(format!("hmd-aarch64-probe-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).ok()?;
+    let src = dir.join("probe.c");
+    std::fs::write(&src, "int main(void) { return 0; }\n").ok()?;
+    let exe = dir.join("probe");
+    let linked = Command::new(cc)
+        .arg("-static")
+        .arg(&src)
+        .arg("-o")
+        .arg(&exe)
+        .status()
+        .is_ok_and(|s| s.success());
+    let ran = linked
+        && Command::new(qemu)
+            .arg(&exe)
+            .status()
+            .is_ok_and(|s| s.success());
+    std::fs::remove_dir_all(&dir).ok();
+    if !ran {
+        eprintln!(
+            "{cc} cannot link a static program (libc6-dev-arm64-cross missing?) or {qemu} cannot run it: nothing is run on aarch64"
+        );
+        return None;
+    }
+    Some((cc, qemu))
+}
