@@ -229,6 +229,23 @@ fn hex(s: &str) -> f64 {
     }
 }
 
+/// The paper arm's header at `order` (constant or runtime axes), written as `k.h` into a
+/// fresh folder named after `name`: the folder, the tag (`"c"` or `"r"`) and the axes as
+/// the program's C initializer (empty for constant axes).
+fn paper_header(name: &str, order: usize, runtime: bool) -> (PathBuf, &'static str, String) {
+    let tag = if runtime { "r" } else { "c" };
+    let dir = tmp_dir(&format!("{name}-{order}{tag}"));
+    let lines = paper_lines();
+    let (axes, values) = if runtime {
+        let ax: Vec<String> = axes_flat(&lines).iter().map(|x| format!("{x:?}")).collect();
+        (Axes::Runtime, ax.join(", "))
+    } else {
+        (Axes::Constant(lines), String::new())
+    };
+    std::fs::write(dir.join("k.h"), c_header(&spec(order, axes), "k").unwrap()).unwrap();
+    (dir, tag, values)
+}
+
 /// The lane widths of the C batch and whether this CPU runs each (8: AVX-512 F/DQ/VL/BW,
 /// 4: AVX2 and FMA, 2: SSE2, the x86-64 baseline).
 fn lane_widths() -> [(usize, bool); 3] {
@@ -265,17 +282,8 @@ fn batch_equals_single_call_and_dispatch_agrees_with_plain_code_order_3() {
 }
 
 fn batch_equals_single_call_and_dispatch_agrees_with_plain_code(order: usize, runtime: bool) {
-    let tag = if runtime { "r" } else { "c" };
-    let dir = tmp_dir(&format!("run-{order}{tag}"));
-    let lines = paper_lines();
-    let ax: Vec<String> = axes_flat(&lines).iter().map(|x| format!("{x:?}")).collect();
-    let ax = ax.join(", ");
-    let (axes, values) = if runtime {
-        (Axes::Runtime, ax.as_str())
-    } else {
-        (Axes::Constant(lines), "")
-    };
-    std::fs::write(dir.join("k.h"), c_header(&spec(order, axes), "k").unwrap()).unwrap();
+    let (dir, tag, values) = paper_header("run", order, runtime);
+    let values = values.as_str();
     let what = format!("order {order} {tag}");
     // Without lanes (P_NO_LANES: a loop over the single call) and without contraction
     // (ISO C, or -ffp-contract=off) batch and single call are bit-identical
@@ -405,20 +413,11 @@ fn neon_batch_runs_on_aarch64_and_agrees_with_x86_64() {
     let Some((cc, qemu)) = aarch64_tools() else {
         return;
     };
-    let lines = paper_lines();
-    let ax: Vec<String> = axes_flat(&lines).iter().map(|x| format!("{x:?}")).collect();
-    let ax = ax.join(", ");
     // Order 3 in GCC's default mode (GNU C, a*b+c contracted into FMA, as users build),
     // order 2 with runtime axes in ISO C99 (no contraction).
     for (order, runtime, std) in [(3, false, "-std=gnu17"), (2, true, "-std=c99")] {
-        let tag = if runtime { "r" } else { "c" };
-        let dir = tmp_dir(&format!("aarch64-{order}{tag}"));
-        let (axes, values) = if runtime {
-            (Axes::Runtime, ax.as_str())
-        } else {
-            (Axes::Constant(lines), "")
-        };
-        std::fs::write(dir.join("k.h"), c_header(&spec(order, axes), "k").unwrap()).unwrap();
+        let (dir, tag, values) = paper_header("aarch64", order, runtime);
+        let values = values.as_str();
         let what = format!("order {order} {tag}, aarch64 {std}");
         let plain = build_run(
             &dir,

@@ -434,26 +434,24 @@ fn check_c(
 fn c_opw_kernels_equal_the_runtime() {
     let dir = tmp_dir("c");
     for order in [0, 1, 3] {
-        let arm = kuka();
-        check_c(
-            &dir,
-            &arm,
-            false,
-            order,
-            &cases(&arm, order, 8, 11 + order as u64),
-            None,
-        );
-        let arm = calibrated();
-        check_c(
-            &dir,
-            &arm,
-            true,
-            order,
-            &cases(&arm, order, 8, 23 + order as u64),
-            None,
-        );
+        check_c_both_arms(&dir, order, [11, 23].map(|s| s + order as u64), None);
     }
     std::fs::remove_dir_all(&dir).ok();
+}
+
+/// [`check_c`] for the KUKA arm with constant parameters and the calibrated arm with
+/// runtime parameters, 8 cases each from the seeds given.
+fn check_c_both_arms(dir: &Path, order: usize, seeds: [u64; 2], cross: Option<(&str, &str)>) {
+    for ((arm, runtime), seed) in [(kuka(), false), (calibrated(), true)].iter().zip(seeds) {
+        check_c(
+            dir,
+            arm,
+            *runtime,
+            order,
+            &cases(arm, order, 8, seed),
+            cross,
+        );
+    }
 }
 
 /// The OPW header on aarch64, run: cross-compiled and run under user-mode emulation
@@ -467,25 +465,7 @@ fn c_opw_kernels_on_aarch64_equal_the_runtime() {
         return;
     };
     let dir = tmp_dir("c-aarch64");
-    let order = 1;
-    let arm = kuka();
-    check_c(
-        &dir,
-        &arm,
-        false,
-        order,
-        &cases(&arm, order, 8, 31),
-        Some(tools),
-    );
-    let arm = calibrated();
-    check_c(
-        &dir,
-        &arm,
-        true,
-        order,
-        &cases(&arm, order, 8, 37),
-        Some(tools),
-    );
+    check_c_both_arms(&dir, 1, [31, 37], Some(tools));
     std::fs::remove_dir_all(&dir).ok();
 }
 
