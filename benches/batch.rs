@@ -66,24 +66,6 @@ fn c_kernels() -> Vec<CKernel> {
     common::c_ffi::build(&dir, &which)
 }
 
-/// The C batch's lane widths and whether this CPU runs each (8: AVX-512, 4: AVX2 + FMA,
-/// 2: the baseline).
-fn lane_widths() -> [(usize, bool); 3] {
-    #[cfg(target_arch = "x86_64")]
-    {
-        let v4 = is_x86_feature_detected!("avx512f")
-            && is_x86_feature_detected!("avx512dq")
-            && is_x86_feature_detected!("avx512vl")
-            && is_x86_feature_detected!("avx512bw");
-        let v3 = is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma");
-        [(8, v4), (4, v3), (2, true)]
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        [(8, false), (4, false), (2, true)]
-    }
-}
-
 macro_rules! chain_batch {
     ($c:ident, $ck:ident, $id:expr, $m:ident; $($o:ident => $k:literal),*) => {{
         let mut g = $c.benchmark_group(format!("batch_{}", $id.name()));
@@ -137,7 +119,7 @@ macro_rules! chain_batch {
                     b.iter(|| k.ik_many(black_box(flat), &mut jf, &mut sf))
                 });
                 // Each lane width the CPU runs, forced.
-                for (width, ok) in lane_widths() {
+                for (width, ok) in hmd_test_kit::c_lane_widths() {
                     if ok {
                         k.set_lanes_width(width as i32);
                         g.bench_with_input(BenchmarkId::new(format!("c_many_w{width}"), order), &flat, |b, flat| {
@@ -211,7 +193,7 @@ macro_rules! chain_batch {
 
 /// The C single call compiled once per x86-64 level (baseline, v3, v4) that this CPU runs.
 fn single_isa(c: &mut Criterion) {
-    let levels = lane_widths();
+    let levels = hmd_test_kit::c_lane_widths();
     let variants = [
         ("base", "#define {UP}_NO_DISPATCH", true),
         (

@@ -835,9 +835,10 @@ pub(crate) fn header(
                 w.line(&format!("#if {up}_LANES"));
                 for (width, target) in crate::c_lanes::WIDTHS {
                     // The AVX-512 and AVX2 widths exist only where the batch dispatches to
-                    // them (unused static functions would trip -Wunused-function).
+                    // them (unused static functions would trip -Wunused-function): on x86-64,
+                    // unless a constant P_LANES_WIDTH caps them out (P_LANES_8, P_LANES_4).
                     if !target.is_empty() {
-                        w.line(&format!("#if {up}_LANES_X86"));
+                        w.line(&format!("#if {up}_LANES_{width}"));
                     }
                     let lanes_fn = format!("{name}_lanes{width}");
                     w.line(&format!(
@@ -928,11 +929,17 @@ pub(crate) fn header(
                 w.line(&format!(
                     "    const int width = {up}_LANES_WIDTH > 0 && {up}_LANES_WIDTH < cpu_width ? {up}_LANES_WIDTH : cpu_width;"
                 ));
-                w.line("    if (width == 8) {");
-                loop_over(&mut w, 8, "        ");
-                w.line("    } else if (width == 4) {");
-                loop_over(&mut w, 4, "        ");
-                w.line("    } else {");
+                // A width left out of the build by a constant cap is never chosen here (and
+                // with both out, `width` is read by none of the branches).
+                w.line("    (void)width;");
+                for wide in [8, 4] {
+                    w.line(&format!("#if {up}_LANES_{wide}"));
+                    w.line(&format!("    if (width == {wide}) {{"));
+                    loop_over(&mut w, wide, "        ");
+                    w.line("    } else");
+                    w.line("#endif");
+                }
+                w.line("    {");
                 loop_over(&mut w, 2, "        ");
                 w.line("    }");
                 w.line(&format!("#elif {up}_LANES"));

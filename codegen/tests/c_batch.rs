@@ -246,24 +246,6 @@ fn paper_header(name: &str, order: usize, runtime: bool) -> (PathBuf, &'static s
     (dir, tag, values)
 }
 
-/// The lane widths of the C batch and whether this CPU runs each (8: AVX-512 F/DQ/VL/BW,
-/// 4: AVX2 and FMA, 2: SSE2, the x86-64 baseline).
-fn lane_widths() -> [(usize, bool); 3] {
-    #[cfg(target_arch = "x86_64")]
-    {
-        let v4 = is_x86_feature_detected!("avx512f")
-            && is_x86_feature_detected!("avx512dq")
-            && is_x86_feature_detected!("avx512vl")
-            && is_x86_feature_detected!("avx512bw");
-        let v3 = is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma");
-        [(8, v4), (4, v3), (2, true)]
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        [(8, false), (4, false), (2, true)]
-    }
-}
-
 // Each build compiles three copies per entry point: order 3 with constant axes only. One
 // test per case, so that the test harness runs them on parallel threads.
 #[test]
@@ -314,7 +296,7 @@ fn batch_equals_single_call_and_dispatch_agrees_with_plain_code(order: usize, ru
     // capped to its widest below (P_LANES_WIDTH is a cap): the program must still
     // run, never stop on an illegal instruction, and agree (checked at order 0,
     // where a build is quick; the cap is the same code at every order).
-    for (width, ok) in lane_widths() {
+    for (width, ok) in hmd_test_kit::c_lane_widths() {
         if !ok && order != 0 {
             println!("{what}: {width} lanes not run (the CPU lacks the instruction set)");
             continue;

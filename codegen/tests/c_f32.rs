@@ -73,20 +73,23 @@ fn f32_headers_compile_as_strict_c99_and_cpp17() {
             "a double function"
         );
         std::fs::write(dir.join("kernel.h"), &h).unwrap();
-        for mode in ["K_IMPLEMENTATION", "K_STATIC_INLINE"] {
+        // The implementation compiled (-O1), the static-inline mode checked by the front end
+        // (-Wdouble-promotion is a front-end warning): the two modes differ only in the
+        // linkage macro before each function, and compiling the bodies a second time took
+        // about 40 % of this test.
+        for (mode, compile) in [("K_IMPLEMENTATION", true), ("K_STATIC_INLINE", false)] {
             let src = format!("#define {mode}\n#include \"kernel.h\"\nint k_unused;\n");
             for (flags, ext, cc) in [(C99, "c", "gcc"), (CXX17, "cpp", "g++")] {
                 let f = dir.join(format!("t.{ext}"));
                 std::fs::write(&f, &src).unwrap();
-                run(
-                    Command::new(cc)
-                        .args(flags)
-                        .args(["-O1", "-Wdouble-promotion", "-c"])
-                        .arg(&f)
-                        .arg("-o")
-                        .arg(dir.join("t.o")),
-                    "",
-                );
+                let mut cmd = Command::new(cc);
+                cmd.args(flags).arg("-Wdouble-promotion").arg(&f);
+                if compile {
+                    cmd.args(["-O1", "-c", "-o"]).arg(dir.join("t.o"));
+                } else {
+                    cmd.arg("-fsyntax-only");
+                }
+                run(&mut cmd, "");
             }
         }
     }

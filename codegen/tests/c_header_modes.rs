@@ -1,6 +1,7 @@
 //! The single-header library modes of the C header: declarations only, implementation
 //! (`P_IMPLEMENTATION`, external linkage, linked from two translation units) and
-//! `P_STATIC_INLINE`, each strict C99 and C++17; `-ffast-math` refused; the `_AT` offset
+//! `P_STATIC_INLINE`, each strict C99 and C++17; a constant `P_LANES_WIDTH` leaves the
+//! wider lanes out; `-ffast-math` refused; the `_AT` offset
 //! macros address the elements the runtime's typed values have; hostile robot names stay
 //! inside the banner comment.
 
@@ -57,23 +58,33 @@ fn every_mode_compiles_as_strict_c99_and_cpp17() {
             "#define K_IMPLEMENTATION\n",
             "#define K_STATIC_INLINE\n",
         ] {
-            // A user-defined K_FUNC is put in front of every function.
+            // A user-defined K_FUNC is put in front of every function: where it goes is a
+            // question of syntax, so those builds stop after the front end's checks
+            // (-fsyntax-only: about a third of the time of compiling each body's six
+            // copies, three instruction sets and three lane widths), and the plain builds compile to objects.
             for func in ["", "#define K_FUNC __attribute__((cold))\n"] {
                 let src = format!("{mode}{func}#include \"k.h\"\n#include \"k.h\"\n");
                 let c = write(&dir, "tu.c", &src);
                 let cpp = write(&dir, "tu.cpp", &src);
-                run(Command::new("gcc")
-                    .args(C99)
-                    .arg("-c")
-                    .arg(&c)
-                    .arg("-o")
-                    .arg(dir.join("c.o")));
-                run(Command::new("g++")
-                    .args(CXX17)
-                    .arg("-c")
-                    .arg(&cpp)
-                    .arg("-o")
-                    .arg(dir.join("cpp.o")));
+                let syntax = !func.is_empty();
+                let object = |cmd: &mut Command, o: &str| {
+                    if syntax {
+                        cmd.arg("-fsyntax-only");
+                    } else {
+                        cmd.arg("-c").arg("-o").arg(dir.join(o));
+                    }
+                };
+                let mut gcc = Command::new("gcc");
+                gcc.args(C99).arg(&c);
+                object(&mut gcc, "c.o");
+                run(&mut gcc);
+                let mut gxx = Command::new("g++");
+                gxx.args(CXX17).arg(&cpp);
+                object(&mut gxx, "cpp.o");
+                run(&mut gxx);
+                if syntax {
+                    continue;
+                }
                 let syms = run(Command::new("nm").arg(dir.join("c.o")));
                 // External linkage: a plain symbol, or an ifunc with the dispatch.
                 let defined = syms
@@ -90,6 +101,57 @@ fn every_mode_compiles_as_strict_c99_and_cpp17() {
                 );
             }
         }
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// A constant `K_LANES_WIDTH` cap leaves the wider lanes out of the build, and the batch
+/// still compiles cleanly without them; a cap the preprocessor cannot evaluate (read at run
+/// time, as the benchmarks set it) keeps every width.
+#[test]
+fn constant_lanes_width_leaves_the_wider_lanes_out() {
+    let version = run(Command::new("gcc").arg("-dumpversion"));
+    let major: u32 = version.trim().split('.').next().unwrap().parse().unwrap();
+    if !cfg!(target_arch = "x86_64") || major < 12 {
+        println!("note: the x86-64 lane widths need GCC 12 on x86-64 (gcc {version}): not checked");
+        return;
+    }
+    let dir = tmp_dir("width");
+    let h = c_header(&spec(1, Axes::Runtime), "k").unwrap();
+    write(&dir, "k.h", &h);
+    let tu = write(
+        &dir,
+        "tu.c",
+        "int k_lanes_width;\n#define K_IMPLEMENTATION\n#include \"k.h\"\n",
+    );
+    for (cap, widths) in [
+        ("0", [8, 4, 2].as_slice()),
+        ("8", &[8, 4, 2]),
+        ("4", &[4, 2]),
+        ("2", &[2]),
+        ("k_lanes_width", &[8, 4, 2]),
+    ] {
+        let def = format!("-DK_LANES_WIDTH={cap}");
+        let text = run(Command::new("gcc").args(C99).arg(&def).arg("-E").arg(&tu));
+        for w in [8, 4, 2] {
+            for f in ["k_ik", "k_fk"] {
+                for part in ["lanes", "shared", "block"] {
+                    let name = format!("{f}_{part}{w}(");
+                    assert_eq!(
+                        text.contains(&name),
+                        widths.contains(&w),
+                        "{def}: {name} present {}",
+                        text.contains(&name)
+                    );
+                }
+            }
+        }
+        // What remains builds without warnings (no unused width, function or variable).
+        run(Command::new("gcc")
+            .args(C99)
+            .arg(&def)
+            .arg("-fsyntax-only")
+            .arg(&tu));
     }
     std::fs::remove_dir_all(&dir).ok();
 }

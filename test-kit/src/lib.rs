@@ -7,6 +7,8 @@
 //! - [`straight_line`]: the scan of generated Rust tokens and of disassembly for branches,
 //!   loops, heap types and calls; [`calls_c_function`], whether generated C calls a
 //!   function;
+//! - [`c_lane_widths`], [`c_widest_lanes`]: which widths of the emitted C batch this CPU
+//!   runs;
 //! - [`paper`]: the paper's example (`examples/paper_example.json`, a copy of
 //!   `shared/vectors/paper_example.json`) as plain numbers, independent of the crates
 //!   under test.
@@ -26,6 +28,33 @@ pub mod straight_line;
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
+
+/// The lane widths of the emitted C batch and whether this CPU runs each, widest first, as
+/// the header's `P_CPU_V4` / `P_CPU_V3` decide: 8 (x86-64-v4: AVX-512 F, DQ, VL and BW),
+/// 4 (AVX2 and FMA), 2 (the SSE2 baseline, and NEON elsewhere).
+pub fn c_lane_widths() -> [(usize, bool); 3] {
+    #[cfg(target_arch = "x86_64")]
+    {
+        let v4 = std::is_x86_feature_detected!("avx512f")
+            && std::is_x86_feature_detected!("avx512dq")
+            && std::is_x86_feature_detected!("avx512vl")
+            && std::is_x86_feature_detected!("avx512bw");
+        let v3 = std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma");
+        [(8, v4), (4, v3), (2, true)]
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        [(8, false), (4, false), (2, true)]
+    }
+}
+
+/// The widest lanes of the emitted C batch that this CPU runs (see [`c_lane_widths`]).
+pub fn c_widest_lanes() -> usize {
+    c_lane_widths()
+        .into_iter()
+        .find(|&(_, runs)| runs)
+        .map_or(2, |(w, _)| w)
+}
 
 /// Whether the C text `c` calls the function `f`: `f(` not preceded by an identifier
 /// character, so `sqrt` is not found in `sqrtf(` nor in a helper such as `K8_vsqrt(`.

@@ -62,8 +62,13 @@ pub fn run_driver(dir: &Path, order: usize, runtime_axes: bool, cases: u32) -> (
     let (code, _, err) = hmd(&args);
     assert_eq!(code, 0, "{err}");
     let exe = dir.join("driver");
+    // The lanes this CPU runs and narrower ones: the batch here takes the widest, as in a
+    // default build, while wider lanes, which it cannot run, would only double the
+    // instrumented build (order 2, runtime axes: 32 s with 4 lanes, 65 s with 8 as well).
+    let width = format!("-DK_LANES_WIDTH={}", hmd_test_kit::c_widest_lanes());
     let out = Command::new(cc())
         .args(SANITIZE)
+        .arg(&width)
         .arg("-I")
         .arg(dir)
         .arg(root().join("tests/sanitize/driver.c"))

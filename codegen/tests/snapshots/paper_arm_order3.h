@@ -132,9 +132,21 @@
 #endif
 /* PAPER_ARM_LANES_WIDTH: 8, 4 or 2 caps the width on x86-64 (tests, timing): the batch uses that
  * width where the CPU runs it (8: AVX-512, 4: AVX2 and FMA), else the CPU's widest below it;
- * 0, the default, the CPU's widest. */
+ * 0, the default, the CPU's widest. A constant cap of 4 or 2 also leaves the wider lanes out
+ * of the build (PAPER_ARM_LANES_8, PAPER_ARM_LANES_4): less code, compiled faster; a cap read at run time
+ * (an expression the preprocessor cannot evaluate) keeps every width. */
 #ifndef PAPER_ARM_LANES_WIDTH
 #define PAPER_ARM_LANES_WIDTH 0
+#endif
+#if PAPER_ARM_LANES_X86 && (PAPER_ARM_LANES_WIDTH == 0 || PAPER_ARM_LANES_WIDTH >= 8)
+#define PAPER_ARM_LANES_8 1
+#else
+#define PAPER_ARM_LANES_8 0
+#endif
+#if PAPER_ARM_LANES_X86 && (PAPER_ARM_LANES_WIDTH == 0 || PAPER_ARM_LANES_WIDTH >= 4)
+#define PAPER_ARM_LANES_4 1
+#else
+#define PAPER_ARM_LANES_4 0
 #endif
 #if PAPER_ARM_LANES_X86
 #define PAPER_ARM_TARGET_V4 __attribute__((target("arch=x86-64-v4")))
@@ -3152,7 +3164,7 @@ PAPER_ARM_FUNC PAPER_ARM_LINKAGE PAPER_ARM_DISPATCH void paper_arm_ik(const doub
 #endif
 
 #if PAPER_ARM_LANES
-#if PAPER_ARM_LANES_X86
+#if PAPER_ARM_LANES_8
 /* The body of paper_arm_ik on 8 items at once (vector lanes). */
 PAPER_ARM_FUNC static inline PAPER_ARM_ALWAYS_INLINE PAPER_ARM_TARGET_V4 void paper_arm_ik_lanes8(const PAPER_ARM8_v *target, PAPER_ARM8_v *joints, PAPER_ARM8_m *status)
 {
@@ -5735,7 +5747,7 @@ PAPER_ARM_FUNC static PAPER_ARM_TARGET_V4 void paper_arm_ik_block8(size_t m, con
 }
 #endif
 
-#if PAPER_ARM_LANES_X86
+#if PAPER_ARM_LANES_4
 /* The body of paper_arm_ik on 4 items at once (vector lanes). */
 PAPER_ARM_FUNC static inline PAPER_ARM_ALWAYS_INLINE PAPER_ARM_TARGET_V3 void paper_arm_ik_lanes4(const PAPER_ARM4_v *target, PAPER_ARM4_v *joints, PAPER_ARM4_m *status)
 {
@@ -10900,15 +10912,22 @@ PAPER_ARM_FUNC PAPER_ARM_LINKAGE void paper_arm_ik_many(size_t n, const double *
 #if PAPER_ARM_LANES && PAPER_ARM_LANES_X86
     const int cpu_width = PAPER_ARM_CPU_V4 ? 8 : PAPER_ARM_CPU_V3 ? 4 : 2;
     const int width = PAPER_ARM_LANES_WIDTH > 0 && PAPER_ARM_LANES_WIDTH < cpu_width ? PAPER_ARM_LANES_WIDTH : cpu_width;
+    (void)width;
+#if PAPER_ARM_LANES_8
     if (width == 8) {
         for (i = 0; i < n; i += 8) {
             paper_arm_ik_block8(n - i < 8 ? n - i : 8, targets + i * PAPER_ARM_TARGET_LEN, joints + i * PAPER_ARM_JOINTS_LEN, status + i * PAPER_ARM_STATUS_LEN);
         }
-    } else if (width == 4) {
+    } else
+#endif
+#if PAPER_ARM_LANES_4
+    if (width == 4) {
         for (i = 0; i < n; i += 4) {
             paper_arm_ik_block4(n - i < 4 ? n - i : 4, targets + i * PAPER_ARM_TARGET_LEN, joints + i * PAPER_ARM_JOINTS_LEN, status + i * PAPER_ARM_STATUS_LEN);
         }
-    } else {
+    } else
+#endif
+    {
         for (i = 0; i < n; i += 2) {
             paper_arm_ik_block2(n - i < 2 ? n - i : 2, targets + i * PAPER_ARM_TARGET_LEN, joints + i * PAPER_ARM_JOINTS_LEN, status + i * PAPER_ARM_STATUS_LEN);
         }
@@ -13260,7 +13279,7 @@ PAPER_ARM_FUNC PAPER_ARM_LINKAGE PAPER_ARM_DISPATCH void paper_arm_fk(const doub
 #endif
 
 #if PAPER_ARM_LANES
-#if PAPER_ARM_LANES_X86
+#if PAPER_ARM_LANES_8
 /* The body of paper_arm_fk on 8 items at once (vector lanes). */
 PAPER_ARM_FUNC static inline PAPER_ARM_ALWAYS_INLINE PAPER_ARM_TARGET_V4 void paper_arm_fk_lanes8(const PAPER_ARM8_v *joints, PAPER_ARM8_v *target)
 {
@@ -15596,7 +15615,7 @@ PAPER_ARM_FUNC static PAPER_ARM_TARGET_V4 void paper_arm_fk_block8(size_t m, con
 }
 #endif
 
-#if PAPER_ARM_LANES_X86
+#if PAPER_ARM_LANES_4
 /* The body of paper_arm_fk on 4 items at once (vector lanes). */
 PAPER_ARM_FUNC static inline PAPER_ARM_ALWAYS_INLINE PAPER_ARM_TARGET_V3 void paper_arm_fk_lanes4(const PAPER_ARM4_v *joints, PAPER_ARM4_v *target)
 {
@@ -20267,15 +20286,22 @@ PAPER_ARM_FUNC PAPER_ARM_LINKAGE void paper_arm_fk_many(size_t n, const double *
 #if PAPER_ARM_LANES && PAPER_ARM_LANES_X86
     const int cpu_width = PAPER_ARM_CPU_V4 ? 8 : PAPER_ARM_CPU_V3 ? 4 : 2;
     const int width = PAPER_ARM_LANES_WIDTH > 0 && PAPER_ARM_LANES_WIDTH < cpu_width ? PAPER_ARM_LANES_WIDTH : cpu_width;
+    (void)width;
+#if PAPER_ARM_LANES_8
     if (width == 8) {
         for (i = 0; i < n; i += 8) {
             paper_arm_fk_block8(n - i < 8 ? n - i : 8, joints + i * PAPER_ARM_FK_JOINTS_LEN, targets + i * PAPER_ARM_TARGET_LEN);
         }
-    } else if (width == 4) {
+    } else
+#endif
+#if PAPER_ARM_LANES_4
+    if (width == 4) {
         for (i = 0; i < n; i += 4) {
             paper_arm_fk_block4(n - i < 4 ? n - i : 4, joints + i * PAPER_ARM_FK_JOINTS_LEN, targets + i * PAPER_ARM_TARGET_LEN);
         }
-    } else {
+    } else
+#endif
+    {
         for (i = 0; i < n; i += 2) {
             paper_arm_fk_block2(n - i < 2 ? n - i : 2, joints + i * PAPER_ARM_FK_JOINTS_LEN, targets + i * PAPER_ARM_TARGET_LEN);
         }
@@ -22676,7 +22702,7 @@ PAPER_ARM_FUNC PAPER_ARM_LINKAGE PAPER_ARM_DISPATCH void paper_arm_ik_error(cons
 #endif
 
 #if PAPER_ARM_LANES
-#if PAPER_ARM_LANES_X86
+#if PAPER_ARM_LANES_8
 /* The body of paper_arm_ik_error on 8 items at once (vector lanes). */
 PAPER_ARM_FUNC static inline PAPER_ARM_ALWAYS_INLINE PAPER_ARM_TARGET_V4 void paper_arm_ik_error_lanes8(const PAPER_ARM8_v *target, PAPER_ARM8_v *error)
 {
@@ -25038,7 +25064,7 @@ PAPER_ARM_FUNC static PAPER_ARM_TARGET_V4 void paper_arm_ik_error_block8(size_t 
 }
 #endif
 
-#if PAPER_ARM_LANES_X86
+#if PAPER_ARM_LANES_4
 /* The body of paper_arm_ik_error on 4 items at once (vector lanes). */
 PAPER_ARM_FUNC static inline PAPER_ARM_ALWAYS_INLINE PAPER_ARM_TARGET_V3 void paper_arm_ik_error_lanes4(const PAPER_ARM4_v *target, PAPER_ARM4_v *error)
 {
@@ -29765,15 +29791,22 @@ PAPER_ARM_FUNC PAPER_ARM_LINKAGE void paper_arm_ik_error_many(size_t n, const do
 #if PAPER_ARM_LANES && PAPER_ARM_LANES_X86
     const int cpu_width = PAPER_ARM_CPU_V4 ? 8 : PAPER_ARM_CPU_V3 ? 4 : 2;
     const int width = PAPER_ARM_LANES_WIDTH > 0 && PAPER_ARM_LANES_WIDTH < cpu_width ? PAPER_ARM_LANES_WIDTH : cpu_width;
+    (void)width;
+#if PAPER_ARM_LANES_8
     if (width == 8) {
         for (i = 0; i < n; i += 8) {
             paper_arm_ik_error_block8(n - i < 8 ? n - i : 8, targets + i * PAPER_ARM_TARGET_LEN, error + i * PAPER_ARM_ERROR_LEN);
         }
-    } else if (width == 4) {
+    } else
+#endif
+#if PAPER_ARM_LANES_4
+    if (width == 4) {
         for (i = 0; i < n; i += 4) {
             paper_arm_ik_error_block4(n - i < 4 ? n - i : 4, targets + i * PAPER_ARM_TARGET_LEN, error + i * PAPER_ARM_ERROR_LEN);
         }
-    } else {
+    } else
+#endif
+    {
         for (i = 0; i < n; i += 2) {
             paper_arm_ik_error_block2(n - i < 2 ? n - i : 2, targets + i * PAPER_ARM_TARGET_LEN, error + i * PAPER_ARM_ERROR_LEN);
         }
