@@ -932,10 +932,10 @@ pub(crate) fn header(
                 // A width left out of the build by a constant cap is never chosen here (and
                 // with both out, `width` is read by none of the branches).
                 w.line("    (void)width;");
-                for wide in [8, 4] {
+                for (wide, _) in crate::c_lanes::WIDTHS.iter().filter(|(_, t)| !t.is_empty()) {
                     w.line(&format!("#if {up}_LANES_{wide}"));
                     w.line(&format!("    if (width == {wide}) {{"));
-                    loop_over(&mut w, wide, "        ");
+                    loop_over(&mut w, *wide, "        ");
                     w.line("    } else");
                     w.line("#endif");
                 }

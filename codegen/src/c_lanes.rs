@@ -36,7 +36,7 @@ pub(crate) fn has_lanes(kernel: &Kernel) -> bool {
 /// The `P_LANES` switch and the `P_TARGET_V4` / `P_TARGET_V3` attributes of the widths.
 pub(crate) fn lanes_macro(up: &str) -> Vec<String> {
     let l = format!("{up}_LANES");
-    vec![
+    let mut lines = vec![
         format!("/* {l}: the batch entry points run the body on several items at once in GCC/Clang vector"),
         " * types, the items transposed in blocks: on x86-64, 8 lanes compiled for x86-64-v4 (AVX-512) when".into(),
         " * the CPU has it (checked on each call, __builtin_cpu_supports), else 4 lanes for x86-64-v3 (AVX2".into(),
@@ -68,16 +68,18 @@ pub(crate) fn lanes_macro(up: &str) -> Vec<String> {
         format!("#ifndef {up}_LANES_WIDTH"),
         format!("#define {up}_LANES_WIDTH 0"),
         "#endif".into(),
-        format!("#if {up}_LANES_X86 && ({up}_LANES_WIDTH == 0 || {up}_LANES_WIDTH >= 8)"),
-        format!("#define {up}_LANES_8 1"),
-        "#else".into(),
-        format!("#define {up}_LANES_8 0"),
-        "#endif".into(),
-        format!("#if {up}_LANES_X86 && ({up}_LANES_WIDTH == 0 || {up}_LANES_WIDTH >= 4)"),
-        format!("#define {up}_LANES_4 1"),
-        "#else".into(),
-        format!("#define {up}_LANES_4 0"),
-        "#endif".into(),
+    ];
+    // P_LANES_8, P_LANES_4: whether the x86 widths are in the build.
+    for (width, _) in WIDTHS.iter().filter(|(_, t)| !t.is_empty()) {
+        lines.extend([
+            format!("#if {up}_LANES_X86 && ({up}_LANES_WIDTH == 0 || {up}_LANES_WIDTH >= {width})"),
+            format!("#define {up}_LANES_{width} 1"),
+            "#else".into(),
+            format!("#define {up}_LANES_{width} 0"),
+            "#endif".into(),
+        ]);
+    }
+    lines.extend([
         format!("#if {up}_LANES_X86"),
         format!("#define {up}_TARGET_V4 __attribute__((target(\"arch=x86-64-v4\")))"),
         format!("#define {up}_TARGET_V3 __attribute__((target(\"arch=x86-64-v3\")))"),
@@ -85,7 +87,8 @@ pub(crate) fn lanes_macro(up: &str) -> Vec<String> {
         format!("#define {up}_TARGET_V4"),
         format!("#define {up}_TARGET_V3"),
         "#endif".into(),
-    ]
+    ]);
+    lines
 }
 
 /// The widths written (lanes per vector) and the instruction set each is compiled for:

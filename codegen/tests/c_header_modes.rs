@@ -1,9 +1,8 @@
 //! The single-header library modes of the C header: declarations only, implementation
 //! (`P_IMPLEMENTATION`, external linkage, linked from two translation units) and
 //! `P_STATIC_INLINE`, each strict C99 and C++17; a constant `P_LANES_WIDTH` leaves the
-//! wider lanes out; `-ffast-math` refused; the `_AT` offset
-//! macros address the elements the runtime's typed values have; hostile robot names stay
-//! inside the banner comment.
+//! wider lanes out; `-ffast-math` refused; the `_AT` offset macros address the elements the
+//! runtime's typed values have; hostile robot names stay inside the banner comment.
 
 mod common;
 use common::*;

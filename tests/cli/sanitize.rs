@@ -1,9 +1,8 @@
 //! The generated C under AddressSanitizer and UndefinedBehaviorSanitizer (issue 10, part
 //! 6): headers emitted by `hmd emit-c` (both axes modes), driven by tests/sanitize/driver.c
 //! on random, NaN, infinite, huge and reachable targets (each case also through `ik_many`,
-//! the SIMD lanes, on 1 to 9 copies in exact-size blocks, up to the widest lanes this CPU
-//! runs); and the C controller example
-//! under valgrind. CI runs orders 0 and 2; scripts/sanitize runs orders 0 to 10. Skipped,
+//! the SIMD lanes up to the widest this CPU runs, on 1 to 9 copies in exact-size blocks);
+//! and the C controller example under valgrind. CI runs orders 0 and 2; scripts/sanitize runs orders 0 to 10. Skipped,
 //! with a printed note, where the C compiler has no sanitizer runtime or valgrind is absent.
 
 use crate::common::{hmd, root, scratch};
