@@ -1,12 +1,14 @@
 #!/usr/bin/env bash
-# Builds the hmd wheel with maturin in a fresh virtual environment (maturin, numpy,
-# pytest and mypy from the package index), installs it, checks the type stubs against
-# the compiled module (mypy stubtest) and runs the pytest suite; then builds the source
-# distribution (maturin sdist), installs it with pip into a second fresh virtual
-# environment and runs the pytest suite against that install. Exits non-zero on any
-# failure. Usage: bash python/ci.sh   (from anywhere; PYTHON=python3.X to choose;
-# HMD_CI_SDIST=0 skips the source-distribution part, HMD_CI_SDIST=check only builds the
-# source distribution and type-checks it unpacked)
+# In a fresh virtual environment (maturin, numpy, pytest and mypy from the package
+# index): builds the source distribution (maturin sdist), unpacks it in a temporary
+# folder and builds the hmd wheel from that copy alone (so that the wheel under test
+# proves the archive complete), installs the wheel, checks the type stubs against the
+# compiled module (mypy stubtest) and runs the pytest suite; then installs the source
+# distribution with pip (build isolation) into a second fresh virtual environment and
+# runs the pytest suite against that install. Exits non-zero on any failure.
+# Usage: bash python/ci.sh   (from anywhere; PYTHON=python3.X to choose;
+# HMD_CI_SDIST=wheel stops after the wheel's tests, as CI does; HMD_CI_SDIST=0 builds
+# the wheel from the source tree, without a source distribution)
 set -euo pipefail
 
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
@@ -43,10 +45,28 @@ if cargo tree --quiet --manifest-path "$here/Cargo.toml" -e normal --prefix none
     exit 1
 fi
 
-echo "python/ci.sh: maturin build --release"
-rm -rf "$here/target/wheels-ci"
-(cd "$here" && "$venv/bin/maturin" build --release --quiet --out "$here/target/wheels-ci")
-wheel=$(ls "$here"/target/wheels-ci/hmd-*.whl)
+# The wheel is built from the unpacked source distribution, not from the tree: a file
+# missing from the archive fails this build (CI once type-checked the unpacked archive in
+# a second build of its own; this one build serves both). The shared target folder
+# spares recompiling the registry crates between local runs.
+wheels="$here/target/wheels-ci"
+rm -rf "$wheels"
+if [ "${HMD_CI_SDIST:-1}" = 0 ]; then
+    echo "python/ci.sh: maturin build --release (from the source tree)"
+    (cd "$here" && "$venv/bin/maturin" build --release --quiet --out "$wheels")
+else
+    echo "python/ci.sh: maturin sdist"
+    rm -rf "$here/target/sdist-ci"
+    (cd "$here" && "$venv/bin/maturin" sdist --out "$here/target/sdist-ci")
+    sdist=$(ls "$here"/target/sdist-ci/hmd-*.tar.gz)
+    unpacked=$(mktemp -d)
+    trap 'rm -rf "$unpacked"' EXIT
+    tar -xzf "$sdist" -C "$unpacked"
+    echo "python/ci.sh: maturin build --release of the unpacked source distribution"
+    (cd "$(ls -d "$unpacked"/hmd-*)" && CARGO_TARGET_DIR="$here/target" \
+        "$venv/bin/maturin" build --release --quiet --out "$wheels")
+fi
+wheel=$(ls "$wheels"/hmd-*.whl)
 "$vpy" -m pip install --quiet --disable-pip-version-check --force-reinstall --no-deps "$wheel"
 
 # Run from tests/ so that the source folder python/hmd cannot shadow the installed wheel.
@@ -56,31 +76,14 @@ cd "$here/tests"
 "$vpy" -m mypy.stubtest hmd
 "$vpy" -m pytest -q -p no:cacheprovider .
 
-if [ "${HMD_CI_SDIST:-1}" = 0 ]; then
+if [ "${HMD_CI_SDIST:-1}" = 0 ] || [ "${HMD_CI_SDIST:-1}" = wheel ]; then
     exit 0
 fi
-# The source distribution builds and installs on its own: pip unpacks it in a temporary
+# The source distribution also installs through pip, which unpacks it in a temporary
 # folder and builds it there with maturin (fetched by pip's build isolation). Reusing
 # the target folder spares recompiling the registry crates; hmd-runtime, the root
-# package hmd (its library, hmd::files) and the extension are compiled again from the
-# sdist's copies.
-echo "python/ci.sh: maturin sdist"
-rm -rf "$here/target/sdist-ci"
-(cd "$here" && "$venv/bin/maturin" sdist --out "$here/target/sdist-ci")
-sdist=$(ls "$here"/target/sdist-ci/hmd-*.tar.gz)
-if [ "${HMD_CI_SDIST:-1}" = check ]; then
-    # The archive alone is complete: unpacked in a temporary folder, its extension crate
-    # and everything it depends on type-check from the archive's copies (about 150 s less
-    # than the pip install and pytest below, which test the sources the wheel was built
-    # and tested from above).
-    unpacked=$(mktemp -d)
-    tar -xzf "$sdist" -C "$unpacked"
-    echo "python/ci.sh: cargo check of the unpacked source distribution"
-    CARGO_TARGET_DIR="$here/target/sdist-check" cargo check --quiet \
-        --manifest-path "$(ls -d "$unpacked"/hmd-*)/python/Cargo.toml"
-    rm -rf "$unpacked"
-    exit 0
-fi
+# package hmd (its library, hmd::files) and the extension are compiled again from pip's
+# copy.
 echo "python/ci.sh: pip install of the source distribution into a fresh virtual environment"
 svenv="$venv-sdist"
 rm -rf "$svenv"
