@@ -3,11 +3,13 @@
 //! step a velocity-controlled drive needs: follow the valid IK branch nearest to the
 //! measured joints and return the joint rates.
 //!
-//! The crate is `#![no_std]` and allocation-free; the generated kernels call the
-//! elementary functions through `hmd_runtime::Real`, so the crate builds without std
-//! once `hmd-runtime` builds without it (until then the runtime's std comes along, and
-//! this crate only proves that nothing here needs it). A binary for a target needs its
-//! own `#[panic_handler]`; a library does not.
+//! The crate is `#![no_std]` and allocation-free, and so is everything it links: the
+//! generated kernels call the elementary functions through `hmd_runtime::Real`, and
+//! `hmd-runtime` is a dependency without its `std` feature (libm's `sqrtf`, `sinf`, ...).
+//! A binary for a target needs its own `#[panic_handler]`; a library does not. With the
+//! `panic-handler` feature the crate defines one, and its build fails (E0152, duplicate
+//! lang item `panic_impl`) if anything it links links std:
+//! `cargo build -p hmd-embedded-f32 --features panic-handler`.
 //!
 //! ```
 //! use hmd_embedded_f32::{step, Arm};
@@ -102,6 +104,13 @@ pub fn step(target: &[f32; Arm::TARGET_LEN], measured: &[f32; 3]) -> Result<Step
         rates,
         positions,
     })
+}
+
+/// The firmware's panic handler (with the `panic-handler` feature): halt.
+#[cfg(feature = "panic-handler")]
+#[panic_handler]
+fn panic(_: &core::panic::PanicInfo<'_>) -> ! {
+    loop {}
 }
 
 #[cfg(test)]
