@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# Cross-builds hmd-runtime without std (and the #![no_std] check crate with its panic
-# handler) for bare-metal targets whose standard library rustup cannot download here.
+# Cross-builds hmd-runtime without std (and the #![no_std] check crate and the f32
+# firmware example, examples/embedded-f32, with their panic handlers) for bare-metal targets whose standard library rustup cannot download here.
 #
 # It uses Debian bookworm's rustc-web 1.85 (the workspace's rust-version), fetched by
 # scripts/rustc_web.sh into $HMD_CROSS_DIR (nothing is installed on the system), and
@@ -28,5 +28,6 @@ for t in "${targets[@]}"; do
   echo "== $t"
   "$cargo" build --locked -p hmd-runtime --no-default-features --target "$t" -Zbuild-std=core
   "$cargo" build --locked -p hmd-no-std-check --features panic-handler --release --target "$t" -Zbuild-std=core
+  "$cargo" build --locked -p hmd-embedded-f32 --features panic-handler --release --target "$t" -Zbuild-std=core
 done
 echo "== built for: ${targets[*]}"
