@@ -12,6 +12,7 @@
 set -euo pipefail
 
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+sdist_mode="${HMD_CI_SDIST:-1}"
 py="${PYTHON:-python3}"
 venv="${HMD_CI_VENV:-$here/target/ci-venv}"
 
@@ -51,7 +52,7 @@ fi
 # spares recompiling the registry crates between local runs.
 wheels="$here/target/wheels-ci"
 rm -rf "$wheels"
-if [ "${HMD_CI_SDIST:-1}" = 0 ]; then
+if [ "$sdist_mode" = 0 ]; then
     echo "python/ci.sh: maturin build --release (from the source tree)"
     (cd "$here" && "$venv/bin/maturin" build --release --quiet --out "$wheels")
 else
@@ -76,7 +77,7 @@ cd "$here/tests"
 "$vpy" -m mypy.stubtest hmd
 "$vpy" -m pytest -q -p no:cacheprovider .
 
-if [ "${HMD_CI_SDIST:-1}" = 0 ] || [ "${HMD_CI_SDIST:-1}" = wheel ]; then
+if [ "$sdist_mode" = 0 ] || [ "$sdist_mode" = wheel ]; then
     exit 0
 fi
 # The source distribution also installs through pip, which unpacks it in a temporary
