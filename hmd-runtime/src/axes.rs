@@ -47,13 +47,21 @@ fn sine<T: Real>(x: [T; 3], y: [T; 3]) -> T {
     dot(c, c).sqrt()
 }
 
+/// How far a line is from a unit line: `max(| |u| - 1 |, |u . m|)`, infinite where a
+/// coordinate is NaN or infinite (so that it fails [`UNIT_LINE_TOL`] however compared).
+pub fn unit_line_error<T: Real>(line: &Line<T>) -> T {
+    let (u, m) = (line.direction(), line.moment());
+    let (length, orthogonal) = ((dot(u, u).sqrt() - T::one()).abs(), dot(u, m).abs());
+    // `max` drops a NaN operand (IEEE maxNum), hence the finite test of the sum.
+    (length + orthogonal)
+        .finite_flag()
+        .select(length.max(orthogonal), T::from_f64(f64::INFINITY))
+}
+
 impl<T: Real> AxisMeasures<T> {
     /// The measures of three lines (base to tip), which need not be unit lines.
     pub fn of(lines: &[Line<T>; 3]) -> Self {
-        let unit_error = lines.map(|l| {
-            let (u, m) = (l.direction(), l.moment());
-            (dot(u, u).sqrt() - T::one()).abs().max(dot(u, m).abs())
-        });
+        let unit_error = lines.map(|l| unit_line_error(&l));
         let d = lines.map(|l| l.direction());
         AxisMeasures {
             unit_error,

@@ -97,8 +97,8 @@ mod tensor;
 mod tracked;
 
 pub use axes::{
-    axes_flags, AxisMeasures, AXES_U1_U2, AXES_U2_U3, AXES_UNIT, AXES_VALID, AXIS_PARALLEL_TOL,
-    UNIT_LINE_TOL, UNIT_LINE_TOL_F32,
+    axes_flags, unit_line_error, AxisMeasures, AXES_U1_U2, AXES_U2_U3, AXES_UNIT, AXES_VALID,
+    AXIS_PARALLEL_TOL, UNIT_LINE_TOL, UNIT_LINE_TOL_F32,
 };
 pub use chain::{
     residual, valid_tol, Branch, Chain3C, ChainError, Conditioning, RawSolution, Solution,

@@ -120,6 +120,28 @@ fn chain_errors() {
         Chain3C::new([nan, y, x([0.0; 3])]),
         Err(ChainError::NotUnitLine { joint: 1, .. })
     ));
+    // A NaN or infinite moment of a unit direction: `u . m` is NaN, which `max` would
+    // drop; the measure is infinite and fails in the constructor and in the flags.
+    for bad_moment in [f64::NAN, f64::INFINITY] {
+        let line = Line::new_unchecked([0.0, 0.0, 1.0], [0.0, bad_moment, 0.0]);
+        assert!(
+            matches!(
+                Chain3C::new([y, x([0.0; 3]), line]),
+                Err(ChainError::NotUnitLine { joint: 3, error }) if error == f64::INFINITY
+            ),
+            "moment {bad_moment}"
+        );
+        let mut flat = [0.0; 18];
+        for (i, l) in [y, x([0.0; 3]), line].iter().enumerate() {
+            flat[6 * i..6 * i + 3].copy_from_slice(&l.direction());
+            flat[6 * i + 3..6 * i + 6].copy_from_slice(&l.moment());
+        }
+        assert_eq!(
+            hmd_runtime::axes_flags(&flat),
+            (hmd_runtime::AXES_U1_U2 | hmd_runtime::AXES_U2_U3) as f64,
+            "moment {bad_moment}"
+        );
+    }
 }
 
 #[test]

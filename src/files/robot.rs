@@ -1,7 +1,7 @@
 //! Robot TOML: a named 3C chain, three `[[joint]]` lines base to tip.
 
 use super::error::{line_column, read_file, spanned_line, toml_error, FileError, FileErrorKind};
-use hmd_runtime::{Chain3C, ChainError, Line, UNIT_LINE_TOL};
+use hmd_runtime::{unit_line_error, Chain3C, ChainError, Line, UNIT_LINE_TOL};
 use serde::Deserialize;
 use std::path::Path;
 use toml::Spanned;
@@ -90,9 +90,7 @@ impl Robot {
             // The chain's own unit-line test (absolute |u . m| <= UNIT_LINE_TOL) is
             // stricter than the line's (relative to |m|): apply it here, at the value, so
             // `check` never calls a line valid that the chain then rejects (F9).
-            let (u, m) = (lines[i].direction(), lines[i].moment());
-            let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-            let unit_error = (dot(u, u).sqrt() - 1.0).abs().max(dot(u, m).abs());
+            let unit_error = unit_line_error(&lines[i]);
             if unit_error.is_nan() || unit_error > UNIT_LINE_TOL {
                 let (quantity, at) = match (&r.moment, &r.point) {
                     (Some(m), _) => ("moment", m.span().start),
