@@ -1,7 +1,7 @@
 //! 3C serial chains: forward kinematics (Eq. 17) and the closed-form inverse on the
 //! hyper-state (Algorithm 1, Eq. 23-37).
 
-use crate::axes::{AxisMeasures, AXIS_PARALLEL_TOL};
+use crate::axes::{sine, AxisMeasures, AXES_VALID, AXIS_PARALLEL_TOL};
 use crate::{
     BatchLengthError, DualTensor, DualVector, Hmd, HyperState, Line, Multidual, Real, Status,
     Tracked,
@@ -47,6 +47,19 @@ pub const ERROR_GAIN_TRANSLATION: f64 = 600.0;
 /// off by 1.68 times the bound with the gains above (orders 9 and 8: up to 0.96 and 0.44
 /// times), so the factor restores the 3x margin there; lower orders keep their fit.
 pub const ERROR_GAIN_HIGH_ORDER: f64 = 5.0;
+/// Below this sine of the angle between consecutive axes (`|u1 x u2|` or `|u2 x u3|`)
+/// the error bound of [`Chain3C::inverse_raw`] grows by `(ERROR_PARALLEL_SINE / s)^2.5`:
+/// nearly parallel axes lose about `eps / s^2` at every order (against a double-double
+/// reference: 1e-8 at s = 0.01, 2e-6 at s = 0.001, 4e-4 at s = 1e-4), which the gains
+/// above, fitted on axes at least 0.2 apart, do not see. Checked by the near-parallel
+/// kind of tests/status_sweep.rs (sines down to 1e-5): 0.05 had false accepts there, 0.1
+/// none but branches off by up to 6 times their bound; 0.2 is where the fit's axes begin.
+pub const ERROR_PARALLEL_SINE: f64 = 0.2;
+/// Lengths up to this (the lines' distances from the origin, the target's translation) are
+/// inside the fit of [`ERROR_GAIN_TRANSLATION`] (its chains' lines pass within about 3
+/// units of the origin); beyond it the translation bound grows with the length, as
+/// rounding in the dual parts does (order 0, lines 1e6 from the origin: errors 1.2e-7).
+pub const ERROR_LENGTH_SCALE: f64 = 3.0;
 
 /// A spatial chain of three cylindrical (screw) joints given by constant lines in the
 /// base frame at the zero configuration; the kinematic map is the product of screw
@@ -173,7 +186,8 @@ fn lift<T: Real, const K: usize>(x: Hmd<T, 1>) -> Hmd<T, K> {
 
 impl<T: Real> Chain3C<T> {
     /// A chain from three lines without checking the axis conditions (symbolic tracing,
-    /// or lines already validated).
+    /// or lines already validated). The inverse still tests them, branch-free: where they
+    /// fail, no branch is REGULAR or NONDEGENERATE (so none is valid).
     pub fn new_unchecked(lines: [Line<T>; 3]) -> Self {
         Chain3C { lines }
     }
@@ -203,7 +217,11 @@ impl<T: Real> Chain3C<T> {
     /// of the target; `P_k = sigma^k` for a target with time scale sigma), coefficient `k`
     /// of an angle is off by at most `ERROR_GAIN_ANGLE eps P_k / (m1^(k+1) g)` and of a
     /// translation by `ERROR_GAIN_TRANSLATION eps P_k / (m1^(k+2) g)`; the estimate is the largest
-    /// of these divided by `max(1, |coefficient|)`. A branch whose estimate exceeds
+    /// of these divided by `max(1, |coefficient|)`, times `max(1, (ERROR_PARALLEL_SINE /
+    /// s)^2.5)` with `s = min(|u1 x u2|, |u2 x u3|)`, and for translations times
+    /// `max(1, L / ERROR_LENGTH_SCALE)` with the length `L = max(|m_i|, |D_0|)` (the lines'
+    /// moments and the order-0 dual parts of the target: rounding in the dual parts is
+    /// relative to them). A branch whose estimate exceeds
     /// [`VALID_TOL`] loses REGULAR (if `m1 <= g`) or NONDEGENERATE (if `g < m1`), so a
     /// valid branch (status 15) is accurate to `VALID_TOL` relative to `max(1, |x|)`.
     ///
@@ -318,6 +336,13 @@ impl<T: Real> Chain3C<T> {
         ];
         let nondegenerate =
             T::from_f64(NONDEGENERATE_TOL).lt_flag(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]);
+        // The Main Theorem's axis conditions (unit lines, u2 not parallel to u1 or u3) as a
+        // flag: lines that fail them (runtime axes, or a chain built unchecked) have no
+        // regular, nondegenerate branch. 1 for a chain from `Chain3C::new`, and folded away
+        // in kernels with constant axes.
+        let axes_ok =
+            T::from_f64(AXES_VALID as f64 - 0.5).lt_flag(AxisMeasures::of(&self.lines).flags());
+        let (regular, nondegenerate) = (regular * axes_ok, nondegenerate * axes_ok);
 
         let u1xw1 = l1.cross(&w1);
         let u3xw3 = l3.cross(&w3);
@@ -406,6 +431,18 @@ impl<T: Real> Chain3C<T> {
         // Growth of the target's coefficients without roots (no ln/exp in kernels): the
         // majorant P_0 = 1, P_k = max(P_(k-1), max_(i=1..k) A_i P_(k-i)) with A_i the
         // largest |coefficient i| of the target; P_k = sigma^k when A_i = sigma^i.
+        // Length scale of the translations: rounding in the dual parts is relative to the
+        // largest length in the computation, the lines' distances from the origin |m|
+        // and the target's translation (the dual parts of its order-0 coefficients).
+        let mut length = T::zero();
+        for l in &self.lines {
+            for m in l.moment() {
+                length = length.max(m.abs());
+            }
+        }
+        for h in target.0.iter().flatten() {
+            length = length.max(h.du.c[0].abs());
+        }
         let mut amax = [T::zero(); K];
         for (k, ak) in amax.iter_mut().enumerate().skip(1) {
             for h in target.0.iter().flatten() {
@@ -421,7 +458,13 @@ impl<T: Real> Chain3C<T> {
             growth[k] = pk;
         }
         let high_order = if K >= 9 { ERROR_GAIN_HIGH_ORDER } else { 1.0 };
-        let eps_g = T::from_f64(T::epsilon() * high_order) / g;
+        // Nearly parallel consecutive axes: (ERROR_PARALLEL_SINE / s)^2.5, at least 1.
+        let [d1, d2, d3] = self.lines.map(|l| l.direction());
+        let q = T::from_f64(ERROR_PARALLEL_SINE) / sine(d2, d1).min(sine(d2, d3));
+        let parallel = (q * q * q.sqrt()).max(T::one());
+        let eps_g = T::from_f64(T::epsilon() * high_order) * parallel / g;
+        let gain_translation = T::from_f64(ERROR_GAIN_TRANSLATION)
+            * (length * T::from_f64(1.0 / ERROR_LENGTH_SCALE)).max(T::one());
         let estimate = |j: &[Hmd<T, K>; 3]| {
             // p = 1 / m1^(k+1): the angle bound at k is gain P_k p, the translation's
             // gain P_k p / m1.
@@ -431,7 +474,7 @@ impl<T: Real> Chain3C<T> {
                 let next = p / m1;
                 let (bre, bdu) = (
                     p * *gk * T::from_f64(ERROR_GAIN_ANGLE),
-                    next * *gk * T::from_f64(ERROR_GAIN_TRANSLATION),
+                    next * *gk * gain_translation,
                 );
                 // max over the joints of b / max(|x|, 1) is b / (the least max(|x|, 1)):
                 // b >= 0 (or NaN, ignored by max either way) and rounded division is

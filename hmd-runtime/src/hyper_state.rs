@@ -195,12 +195,20 @@ impl<const K: usize> HyperState<K> {
         tensor: DualTensor<f64, K>,
         tolerance: f64,
     ) -> Result<Self, TargetError> {
-        let mut scale = 1.0f64;
+        // Scales of the rotation parts (re) and of the dual parts (du, lengths): R R^T - I
+        // is compared relative to re_scale^2 in its real part and to re_scale du_scale in
+        // its dual part (R D^T + D R^T), so that a target in millimetres does not loosen
+        // the test of its rotation.
+        let (mut re_scale, mut du_scale) = (1.0f64, 1.0f64);
         // The rotation parts first: a bad rotation entry is named where it is, even when
         // the product (rho x) R has spread it into the dual parts of other entries.
         for part in [0, 1] {
             for (e, x) in tensor.0.iter().flatten().enumerate() {
-                let m = if part == 0 { &x.re } else { &x.du };
+                let (m, scale) = if part == 0 {
+                    (&x.re, &mut re_scale)
+                } else {
+                    (&x.du, &mut du_scale)
+                };
                 for v in m.c.iter() {
                     if !v.is_finite() {
                         return Err(TargetError::NotFinite {
@@ -208,25 +216,24 @@ impl<const K: usize> HyperState<K> {
                             col: e % 3,
                         });
                     }
-                    scale = scale.max(v.abs());
+                    *scale = scale.max(v.abs());
                 }
             }
         }
         // A NaN tolerance would accept anything: it counts as 0 (exact).
-        // Compared relative to scale^2 (divided, never multiplied, so that huge
+        // Compared relative to the scales (divided, never multiplied, so that huge
         // coefficients cannot overflow the tolerance to infinity and pass anything); a
         // non-finite entry of R R^T - I always fails.
         let rel_tol = tolerance.max(0.0);
-        let tol = rel_tol * scale * scale;
         let err = tensor
             .mul_tensor(&tensor.transpose())
             .sub(&DualTensor::identity());
         let mut worst: Option<TargetError> = None;
         let mut worst_value = rel_tol;
         for (e, x) in err.0.iter().flatten().enumerate() {
-            for (part, m) in [("re", &x.re), ("du", &x.du)] {
+            for (part, m, second) in [("re", &x.re, re_scale), ("du", &x.du, du_scale)] {
                 for (k, v) in m.c.iter().enumerate() {
-                    let rel = v.abs() / scale / scale;
+                    let rel = v.abs() / re_scale / second;
                     if rel.is_nan() || rel > worst_value {
                         worst_value = if rel.is_nan() { f64::INFINITY } else { rel };
                         worst = Some(TargetError::NotOrthogonal {
@@ -235,7 +242,7 @@ impl<const K: usize> HyperState<K> {
                             part,
                             coefficient: k,
                             value: *v,
-                            tolerance: tol,
+                            tolerance: rel_tol * re_scale * second,
                         });
                     }
                 }

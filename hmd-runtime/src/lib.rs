@@ -102,8 +102,8 @@ pub use axes::{
 };
 pub use chain::{
     residual, valid_tol, Branch, Chain3C, ChainError, Conditioning, RawSolution, Solution,
-    ERROR_GAIN_ANGLE, ERROR_GAIN_HIGH_ORDER, ERROR_GAIN_TRANSLATION, NONDEGENERATE_TOL,
-    REACHABLE_TOL, REGULAR_TOL, VALID_TOL, VALID_TOL_F32,
+    ERROR_GAIN_ANGLE, ERROR_GAIN_HIGH_ORDER, ERROR_GAIN_TRANSLATION, ERROR_LENGTH_SCALE,
+    ERROR_PARALLEL_SINE, NONDEGENERATE_TOL, REACHABLE_TOL, REGULAR_TOL, VALID_TOL, VALID_TOL_F32,
 };
 pub use cpu::{limit_x86_level, x86_level};
 pub use hmd::Hmd;

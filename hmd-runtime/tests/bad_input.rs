@@ -120,6 +120,32 @@ fn chain_errors() {
         Chain3C::new([nan, y, x([0.0; 3])]),
         Err(ChainError::NotUnitLine { joint: 1, .. })
     ));
+    // Unchecked lines that fail the axis conditions: the inverse reports no valid branch
+    // (the flags are in the status, for runtime-axes kernels), whatever the target.
+    let joints = [
+        Hmd::<f64, 2>::from_coefficients([0.3, 0.2], [0.1, 0.0]),
+        Hmd::from_coefficients([-0.7, 0.1], [0.2, 0.3]),
+        Hmd::from_coefficients([1.1, -0.4], [-0.1, 0.0]),
+    ];
+    let good = [
+        y,
+        x([0.0; 3]),
+        Line::new([0.0, 0.0, 1.0], [0.5, 0.0, 0.0]).unwrap(),
+    ];
+    let valid = |lines: [Line<f64>; 3]| {
+        let chain = Chain3C::new_unchecked(lines);
+        let raw = chain.inverse_raw(&chain.forward_tensor(&joints));
+        raw.status_bits().map(|s| Status(s).is_valid())
+    };
+    assert!(
+        valid(good).contains(&true),
+        "the valid chain has a valid branch"
+    );
+    let twice = Line::new_unchecked([0.0, 2.0, 0.0], [0.0; 3]);
+    let near_parallel = Line::new([1.0, 1e-10, 0.0], [0.0; 3]).unwrap();
+    for bad in [[twice, good[1], good[2]], [good[0], good[1], near_parallel]] {
+        assert_eq!(valid(bad), [false, false], "{bad:?}");
+    }
     // A NaN or infinite moment of a unit direction: `u . m` is NaN, which `max` would
     // drop; the measure is infinite and fails in the constructor and in the flags.
     for bad_moment in [f64::NAN, f64::INFINITY] {
@@ -178,6 +204,31 @@ fn target_errors() {
             value: 0.5,
             tolerance: 1e-9
         })
+    );
+    // A target in millimetres: the translation's size does not loosen the test of the
+    // rotation (R scaled by 1.0001 passed while both parts were compared to one scale).
+    let p = [1000.0, -700.0, 400.0];
+    let skew = [[0.0, -p[2], p[1]], [p[2], 0.0, -p[0]], [-p[1], p[0], 0.0]];
+    let mut t = DualTensor::<f64, 1>::identity();
+    for (i, row) in skew.iter().enumerate() {
+        for (j, d) in row.iter().enumerate() {
+            t.0[i][j].du.c[0] = *d; // D = [p]x R with R = I
+        }
+    }
+    assert!(HyperState::from_tensor(t).is_ok(), "a proper pose in mm");
+    for i in 0..3 {
+        for j in 0..3 {
+            t.0[i][j].re.c[0] *= 1.0001;
+            t.0[i][j].du.c[0] *= 1.0001;
+        }
+    }
+    assert!(
+        matches!(
+            HyperState::from_tensor(t),
+            Err(TargetError::NotOrthogonal { part: "re", .. })
+        ),
+        "a scaled rotation in mm: {:?}",
+        HyperState::from_tensor(t)
     );
     // With a looser tolerance the same tensor passes.
     let mut t = DualTensor::<f64, 3>::identity();

@@ -1,10 +1,11 @@
 //! Status sweep: a branch reported valid is accurate. Orders 0-10, random reachable
-//! targets and deliberately near-singular (`d -> 0`) and near-degenerate (`R u3 -> +-u1`)
-//! ones; the reference is the same generic `inverse_raw` run in double-double arithmetic
+//! targets, deliberately near-singular (`d -> 0`) and near-degenerate (`R u3 -> +-u1`)
+//! ones, and random ones on chains with nearly parallel consecutive axes or far from the
+//! origin; the reference is the same generic `inverse_raw` run in double-double arithmetic
 //! on the (double-rounded) target, i.e. the exact solution for the given target to ~1e-30.
 //! Both status rules are judged: the conditioning estimate of `inverse_raw` (the emitted
-//! `ik` kernels) and the running error bound of `inverse_tracked_raw` (`Chain3C::inverse`,
-//! the emitted `ik_error` kernels).
+//! `ik` kernels, `Chain3C::inverse`) and the running error bound of `inverse_tracked_raw`
+//! (`Chain3C::inverse_tracked`, the emitted `ik_error` kernels).
 //!
 //! `HMD_SWEEP_CASES=N` sets the cases per order and kind (CI default below); the script
 //! `scripts/status_sweep` runs the ignored full sweep in release and prints the table.
@@ -15,6 +16,15 @@ mod dd;
 use common::{cross, degenerate_alpha2, dot, norm, rotate, Rng};
 use dd::Dd;
 use hmd_runtime::{Chain3C, DualTensor, Hmd, Line, Status, VALID_TOL};
+
+/// The kinds of target, each swept at every order.
+const KINDS: [Kind; 5] = [
+    Kind::Random,
+    Kind::NearSingular,
+    Kind::NearDegenerate,
+    Kind::NearParallel,
+    Kind::Far,
+];
 
 /// Cases per order and kind in CI (debug build).
 const CI_CASES: usize = 200;
@@ -40,6 +50,12 @@ enum Kind {
     /// A chain with equal cone angles of u1 and u3 about u2 and alpha2 within ~m of the
     /// angle that maps u3 to +-u1: `|u1 x R u3| ~ m`.
     NearDegenerate,
+    /// Random joints on a chain whose u2 is nearly parallel to u1 or to u3: the sine
+    /// log-uniform in [1e-5, 0.2] (the other kinds keep consecutive axes 0.2 apart).
+    NearParallel,
+    /// Random joints on a chain far from the origin: every line's point shifted by one
+    /// vector of length log-uniform in [1, 1e5] (large moments and translations).
+    Far,
 }
 
 /// A joint: angle U(-pi, pi), every other coefficient N(0, 1).
@@ -78,10 +94,30 @@ fn case<const K: usize>(rng: &mut Rng, kind: Kind) -> (Chain3C<f64>, [Hmd<f64, K
             let s = sign(rng);
             u[2] = rotate(u[1], beta, u[0]).map(|x| s * x);
         }
-        if norm(cross(u[1], u[0])) < 0.2 || norm(cross(u[1], u[2])) < 0.2 {
+        if kind == Kind::NearParallel {
+            // u2 at angle asin(s) from u1 or from u3, about a random perpendicular axis.
+            let s = log_uniform(rng, 1e-5, 0.2);
+            let other = if rng.unit() < 0.5 { 0 } else { 2 };
+            let w = cross(u[other], rng.unit_vector());
+            let axis = w.map(|x| x / norm(w));
+            u[1] = rotate(axis, s.asin(), u[other]);
+            let far = 2 - other;
+            if norm(cross(u[1], u[far])) < 0.2 {
+                continue;
+            }
+        } else if norm(cross(u[1], u[0])) < 0.2 || norm(cross(u[1], u[2])) < 0.2 {
             continue;
         }
-        let lines = [0, 1, 2].map(|i| Line::through_point(u[i], normal_point(rng)).unwrap());
+        let shift = if kind == Kind::Far {
+            let l = log_uniform(rng, 1.0, 1e5);
+            rng.unit_vector().map(|x| x * l)
+        } else {
+            [0.0; 3]
+        };
+        let lines = [0, 1, 2].map(|i| {
+            let p = normal_point(rng);
+            Line::through_point(u[i], [0, 1, 2].map(|j| p[j] + shift[j])).unwrap()
+        });
         let chain = Chain3C::new(lines).expect("axes checked non-parallel");
         let mut joints: [Hmd<f64, K>; 3] = core::array::from_fn(|_| joint(rng));
         // HMD_SWEEP_TIME_SCALE=s: coefficient k times s^k (a trajectory s times faster).
@@ -98,7 +134,7 @@ fn case<const K: usize>(rng: &mut Rng, kind: Kind) -> (Chain3C<f64>, [Hmd<f64, K
         }
         let m = log_uniform(rng, 1e-8, 1e-2) * sign(rng);
         match kind {
-            Kind::Random => {}
+            Kind::Random | Kind::NearParallel | Kind::Far => {}
             Kind::NearSingular => {
                 // c = a cos(alpha2) + b sin(alpha2) is extremal at atan2(b, a) (+ pi).
                 let a = dot(cross(u[1], u[0]), cross(u[1], u[2]));
@@ -291,7 +327,11 @@ fn sweep<const K: usize>(rng: &mut Rng, cases: usize, kind: Kind) -> Row {
             let dump = std::env::var("HMD_SWEEP_DUMP").is_ok();
             let dump_data = dump.then(|| {
                 let c = chain.conditioning(&target);
-                (["R", "S", "D"][kind as usize], c.regular, c.nondegenerate)
+                (
+                    ["R", "S", "D", "P", "F"][kind as usize],
+                    c.regular,
+                    c.nondegenerate,
+                )
             });
             for o in outcomes(&chain, target.tensor(), dump_data) {
                 row.branches += 1;
@@ -320,11 +360,10 @@ fn sweep<const K: usize>(rng: &mut Rng, cases: usize, kind: Kind) -> Row {
 }
 
 fn run(cases: usize) -> Vec<Row> {
-    let kinds = [Kind::Random, Kind::NearSingular, Kind::NearDegenerate];
     let mut rng = Rng::new(0x5747_5553_5745_4550);
     let mut rows = Vec::new();
     macro_rules! orders {
-        ($($k:literal)*) => { $( for kind in kinds {
+        ($($k:literal)*) => { $( for kind in KINDS {
             rows.push((K_ORDER($k), kind, sweep::<$k>(&mut rng, cases, kind)));
         } )* };
     }
@@ -394,7 +433,7 @@ fn no_false_accept_at_orders_0_to_10() {
     let rows = run(cases_from_env(CI_CASES));
     assert_sound(&rows);
     // The sweep must exercise both outcomes at every order, or it proves nothing.
-    for (n, r) in rows.chunks(3).enumerate() {
+    for (n, r) in rows.chunks(KINDS.len()).enumerate() {
         assert!(
             r[0].conditioning.valid > 0 && r[0].tracked.valid > 0,
             "order {n}: no valid random branch at all"
@@ -425,7 +464,7 @@ fn assert_sound(rows: &[Row]) {
 fn running_bound_rejects_fewer() {
     let rows = run(cases_from_env(CI_CASES));
     let (mut t_sum, mut c_sum) = (0, 0);
-    for (n, r) in rows.chunks(3).enumerate() {
+    for (n, r) in rows.chunks(KINDS.len()).enumerate() {
         let (c, t) = (&r[0].conditioning, &r[0].tracked);
         assert!(
             t.false_rejects <= c.false_rejects,
