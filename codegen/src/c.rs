@@ -561,9 +561,11 @@ pub(crate) fn header(
     w.line(&format!(
         " * file. {up}_FUNC (empty unless defined before) precedes every function, e.g."
     ));
-    w.line(" * __device__ or a section attribute. The definitions refuse -ffast-math and");
-    w.line(" * -ffinite-math-only (#error): those remove the finiteness test, and a NaN target");
-    w.line(" * would report valid.");
+    w.line(" * __device__ or a section attribute. The definitions refuse -ffast-math,");
+    w.line(" * -ffinite-math-only and -fassociative-math (#error): those remove the finiteness");
+    w.line(" * test or reorder the argument reduction of sin and cos, and wrong results would");
+    w.line(" * report valid. Any -O level and -march: the instruction-set copies add AVX2 + FMA");
+    w.line(" * or AVX-512 to the command line's instruction set.");
     w.line(" *");
     w.line(&format!(
         " * Buffers: flat arrays, row major over the axes listed (the last varies fastest), K = {up}_K"
@@ -598,8 +600,9 @@ pub(crate) fn header(
     if spec.axes == Axes::Runtime {
         w.line(" *   The axes must be unit lines (moments orthogonal to the directions), u2 not");
         w.line(&format!(
-            " *   parallel to u1 or u3: the kernels do not check it ({prefix}_check_axes does)."
+            " *   parallel to u1 or u3 ({prefix}_check_axes tells which fails): where they are not,"
         ));
+        w.line(" *   the IK reports no branch REGULAR or NONDEGENERATE, so none valid.");
     }
     w.line(" */");
     let guard = format!("{up}_HMD_H");
@@ -721,6 +724,13 @@ pub(crate) fn header(
         "#error \"{prefix}: do not compile the kernels with -ffast-math or -ffinite-math-only: they remove the finiteness test, and a NaN target would report valid\""
     ));
     w.line("#endif");
+    // -fassociative-math (also in -funsafe-math-optimizations) folds the Cody-Waite
+    // reduction of the lanes' sin/cos away: batch results off by O(1), reported valid.
+    w.line("#if defined(__ASSOCIATIVE_MATH__)");
+    w.line(&format!(
+        "#error \"{prefix}: do not compile the kernels with -fassociative-math or -funsafe-math-optimizations: they reorder the argument reduction of sin and cos, and wrong batch results would report valid\""
+    ));
+    w.line("#endif");
     // For the fmax/fmin helpers (before extern "C": C++ compilers' intrinsics headers
     // declare C++ overloads).
     w.line(&format!("#if {C_SSE2_MINMAX}"));
@@ -731,6 +741,13 @@ pub(crate) fn header(
     w.line("#include <immintrin.h>");
     w.line("#endif");
     w.blank();
+    // GCC at -O3 warns that a lane vector filled element by element in a partial block
+    // "may be used uninitialized": every lane is written first (valgrind: no
+    // uninitialized read), so the warning is off in the definitions, and only there.
+    w.line("#if defined(__GNUC__) && !defined(__clang__)");
+    w.line("#pragma GCC diagnostic push");
+    w.line("#pragma GCC diagnostic ignored \"-Wmaybe-uninitialized\"");
+    w.line("#endif");
     w.line("#ifdef __cplusplus");
     w.line("extern \"C\" {");
     w.line("#endif");
@@ -959,6 +976,9 @@ pub(crate) fn header(
     w.line("#ifdef __cplusplus");
     w.line("}");
     w.line("#endif");
+    w.line("#if defined(__GNUC__) && !defined(__clang__)");
+    w.line("#pragma GCC diagnostic pop");
+    w.line("#endif");
     w.blank();
     w.line(&format!(
         "#endif /* {up}_IMPLEMENTATION || {up}_STATIC_INLINE */"
@@ -978,7 +998,7 @@ fn batch_doc(sig: &Signature, up: &str) -> String {
         .map(|p| format!("{} n x {}", p.batch_name(), up_len(up, p)))
         .collect();
     format!(
-        "Batch of {}: n items (any n, 0 included) back to back, {}{}; item i as the single call on the i-th buffers (the same body, so the same results).",
+        "Batch of {}: n items (any n, 0 included) back to back, {}{}; item i as the single call on the i-th buffers (the same body: status identical, coefficients equal to rounding, bit for bit without lanes and FMA contraction).",
         sig.kind().c_suffix(),
         per.join(", "),
         sig.params()
@@ -1032,9 +1052,9 @@ fn dispatch_macro(up: &str) -> Vec<String> {
         format!("#define {up}_IFUNC_V4 0"),
         "#else".into(),
         format!("#define {up}_IFUNC_V4 1"),
-        format!("#define {up}_SCALAR_V4 __attribute__((target(\"arch=x86-64-v4,prefer-vector-width=256\"), optimize(\"no-tree-slp-vectorize\")))"),
+        format!("#define {up}_SCALAR_V4 __attribute__((target(\"avx512f,avx512dq,avx512vl,avx512bw,avx2,fma,prefer-vector-width=256\"), optimize(\"no-tree-slp-vectorize\")))"),
         "#endif".into(),
-        format!("#define {up}_SCALAR_V3 __attribute__((target(\"arch=x86-64-v3\")))"),
+        format!("#define {up}_SCALAR_V3 __attribute__((target(\"avx2,fma\")))"),
         format!("/* {up}_RESOLVER: the resolvers run while the program is being relocated, before any"),
         " * sanitizer, profiler or stack-protector runtime is set up: no instrumentation there. */".into(),
         format!("#define {up}_RESOLVER __attribute__((no_sanitize(\"address\", \"thread\", \"undefined\"), \\"),

@@ -81,8 +81,8 @@ pub(crate) fn lanes_macro(up: &str) -> Vec<String> {
     }
     lines.extend([
         format!("#if {up}_LANES_X86"),
-        format!("#define {up}_TARGET_V4 __attribute__((target(\"arch=x86-64-v4\")))"),
-        format!("#define {up}_TARGET_V3 __attribute__((target(\"arch=x86-64-v3\")))"),
+        format!("#define {up}_TARGET_V4 __attribute__((target(\"avx512f,avx512dq,avx512vl,avx512bw,avx2,fma\")))"),
+        format!("#define {up}_TARGET_V3 __attribute__((target(\"avx2,fma\")))"),
         "#else".into(),
         format!("#define {up}_TARGET_V4"),
         format!("#define {up}_TARGET_V3"),

@@ -50,8 +50,10 @@
 //! [`Axes::Constant`] folds the joint lines into the code (zeros and ones in the axes
 //! vanish); [`Axes::Runtime`] makes the 18 line coordinates an extra first input
 //! `axes[18]` = 3 lines x `[direction[3], moment[3]]`, base to tip (one kernel per order
-//! for robots whose calibrated axes come at run time; the caller must validate them, e.g.
-//! with `hmd_runtime::Chain3C::new`: the kernel does not check the axis conditions).
+//! for robots whose calibrated axes come at run time; validate them where they are
+//! loaded, e.g. with `hmd_runtime::Chain3C::new` or `P_check_axes`, which say what is
+//! wrong; the IK also tests the axis conditions in its status, and where they fail no
+//! branch is valid).
 //!
 //! Flat layouts (DESIGN.md), K = order + 1, are described once per kernel kind by
 //! [`abi::Signature`] (named axes, row major), and every emitter prints from it:
@@ -74,9 +76,12 @@
 //! before including it in one translation unit defines them there with external linkage,
 //! `#define P_STATIC_INLINE` (before every inclusion) defines them `static inline` in each
 //! unit instead. `P_FUNC` (empty unless defined first) precedes every function, for
-//! `__device__` or a section attribute. The definitions `#error` under `-ffast-math` or
-//! `-ffinite-math-only` (`__FAST_MATH__`, a non-zero `__FINITE_MATH_ONLY__`): those remove
-//! the finiteness test, and a NaN target would report valid.
+//! `__device__` or a section attribute. The definitions `#error` under `-ffast-math`,
+//! `-ffinite-math-only` or `-fassociative-math` (`__FAST_MATH__`, a non-zero
+//! `__FINITE_MATH_ONLY__`, `__ASSOCIATIVE_MATH__`, the last also set by
+//! `-funsafe-math-optimizations`): those remove the finiteness test or reorder the lanes'
+//! argument reduction of sin and cos, and a NaN target or a wrong batch result would report
+//! valid.
 //!
 //! Batch entry points (every kind but `check_axes`), described once by
 //! [`abi::Signature::c_batch_params`]: `size_t n` first, then the single call's buffers,
@@ -114,7 +119,8 @@
 //! `P_check_axes(const double *P_RESTRICT axes, uint32_t *P_RESTRICT flags)`: one word,
 //! `P_AXES_UNIT` (1) + `P_AXES_U1_U2` (2) + `P_AXES_U2_U3` (4) = `P_AXES_VALID` when the
 //! axes satisfy `Chain3C::new`'s conditions (call it when the calibration is loaded), and
-//! `rust_kernels` a `check_axes_flat(axes: &[f64; 18], flags: &mut [u32; 1])`.
+//! `rust_kernels` a `check_axes_flat(axes: &[f64; 18], flags: &mut [u32; 1])`. The IK
+//! tests the same conditions in its status: with axes that fail them no branch is valid.
 //!
 //! Rust (`rust_kernels`, `rust_source`), with literal array lengths:
 //! ```text

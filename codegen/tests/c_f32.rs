@@ -167,7 +167,12 @@ struct Reference<'a>(&'a Case);
 impl WithOrder for Reference<'_> {
     type Output = (Vec<f64>, [u32; 2], [f64; 2]);
     fn call<const K: usize>(self) -> Self::Output {
-        let chain = Chain3C::new_unchecked(self.0.lines);
+        // The kernel's lines, rounded to f32, made unit lines again for the f64 inverse.
+        let lines = self.0.lines.map(|l| {
+            let (u, m) = hmd_test_kit::unit_line(l.direction(), l.moment());
+            Line::new_unchecked(u, m)
+        });
+        let chain = Chain3C::new_unchecked(lines);
         let t = DualTensor::<f64, K>::from_flat(&self.0.target).unwrap();
         let raw = chain.inverse_raw(&t);
         let mut j = Vec::new();

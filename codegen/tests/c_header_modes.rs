@@ -2,7 +2,9 @@
 //! (`P_IMPLEMENTATION`, external linkage, linked from two translation units) and
 //! `P_STATIC_INLINE`, each strict C99 and C++17; a constant `P_LANES_WIDTH` leaves the
 //! wider lanes out; `-ffast-math` refused; the `_AT` offset macros address the elements the
-//! runtime's typed values have; hostile robot names stay inside the banner comment.
+//! runtime's typed values have; hostile robot names stay inside the banner comment; the
+//! definitions compile warning-free at -O3 and with any -march (the target attributes add
+//! instruction sets to the command line's, they do not replace it).
 
 mod common;
 use common::*;
@@ -107,6 +109,54 @@ fn every_mode_compiles_as_strict_c99_and_cpp17() {
 /// A constant `K_LANES_WIDTH` cap leaves the wider lanes out of the build, and the batch
 /// still compiles cleanly without them; a cap the preprocessor cannot evaluate (read at run
 /// time, as the benchmarks set it) keeps every width.
+/// Users build with their own flags: -O3 (GCC's maybe-uninitialized analysis runs there
+/// only), -march=native (whatever this machine has, a superset of neither x86-64-v3 nor
+/// x86-64-v4 in general: an `arch=` target attribute failed to inline intrinsics there) and
+/// -march=x86-64-v4 (compiling only; this machine need not run it).
+#[test]
+fn definitions_compile_clean_at_o3_and_with_any_march() {
+    let dir = tmp_dir("march");
+    let float = |axes| KernelSpec {
+        scalar: hmd_codegen::ScalarType::F32,
+        ..spec(0, axes)
+    };
+    // Each build where it failed: -O3 with runtime axes and in single precision, the
+    // -march builds with any kind of kernel (one each here, of five compiles in all).
+    let (o3, native, v4) = (
+        &["-O3"][..],
+        &["-O3", "-march=native"][..],
+        &["-O2", "-march=x86-64-v4"][..],
+    );
+    for (tag, spec, flags) in [
+        ("r1", spec(1, Axes::Runtime), o3),
+        ("f0", float(Axes::Constant(paper_lines())), o3),
+        ("r0", spec(0, Axes::Runtime), native),
+        ("c0", spec(0, Axes::Constant(paper_lines())), v4),
+        ("opwr0", spec(0, Axes::OpwRuntime), native),
+    ] {
+        if !cfg!(target_arch = "x86_64") && flags.iter().any(|f| f.starts_with("-march")) {
+            continue;
+        }
+        write(&dir, "k.h", &c_header(&spec, "k").unwrap());
+        let tu = write(&dir, "k.c", "#define K_IMPLEMENTATION\n#include \"k.h\"\n");
+        let out = output(
+            Command::new("gcc")
+                .args(C99)
+                .args(flags)
+                .arg("-c")
+                .arg("-o")
+                .arg(dir.join("k.o"))
+                .arg(&tu),
+        );
+        assert!(
+            out.status.success(),
+            "{tag} {flags:?}:\n{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 #[test]
 fn constant_lanes_width_leaves_the_wider_lanes_out() {
     let version = run(Command::new("gcc").arg("-dumpversion"));
@@ -244,19 +294,37 @@ fn fast_math_is_refused() {
         &c_header(&spec(0, Axes::Runtime), "k").unwrap(),
     );
     let tu = write(&dir, "k.c", "#define K_IMPLEMENTATION\n#include \"k.h\"\n");
-    for flag in ["-ffast-math", "-ffinite-math-only"] {
+    for (flags, named) in [
+        (&["-ffast-math"][..], "-ffast-math"),
+        (&["-ffinite-math-only"][..], "-ffast-math"),
+        // Without -ffinite-math-only, but with the reassociation that breaks the lanes'
+        // argument reduction of sin and cos.
+        (
+            &["-ffast-math", "-fno-finite-math-only"][..],
+            "-fassociative-math",
+        ),
+        (&["-funsafe-math-optimizations"][..], "-fassociative-math"),
+        (
+            &[
+                "-fassociative-math",
+                "-fno-signed-zeros",
+                "-fno-trapping-math",
+            ][..],
+            "-fassociative-math",
+        ),
+    ] {
         let out = output(
             Command::new("gcc")
                 .args(C99)
-                .arg(flag)
+                .args(flags)
                 .arg("-fsyntax-only")
                 .arg(&tu),
         );
         let err = String::from_utf8_lossy(&out.stderr);
-        assert!(!out.status.success(), "{flag} accepted");
+        assert!(!out.status.success(), "{flags:?} accepted");
         assert!(
-            err.contains("#error") && err.contains("-ffast-math"),
-            "{flag}: {err}"
+            err.contains("#error") && err.contains(named),
+            "{flags:?}: {err}"
         );
     }
     // Plain flags, and -fno-finite-math-only (__FINITE_MATH_ONLY__ defined as 0), are fine.

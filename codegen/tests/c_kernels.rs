@@ -260,12 +260,17 @@ fn c_axis_check_matches_chain3c_new() {
 #include "kernel.h"
 int main(void) {
     double axes[K_AXES_LEN];
-    uint32_t flags[1];
+    /* Joint hyper-states (order 0: angle, translation per joint) and their image. */
+    const double joints_in[K_FK_JOINTS_LEN] = {0.3, 0.1, -0.7, 0.2, 1.1, -0.1};
+    double target[K_TARGET_LEN], joints[K_JOINTS_LEN];
+    uint32_t flags[1], status[K_STATUS_LEN];
     int i;
     for (;;) {
         for (i = 0; i < K_AXES_LEN; i++) if (scanf("%lf", &axes[i]) != 1) return 0;
         k_check_axes(axes, flags);
-        printf("%u\n", (unsigned)flags[0]);
+        k_fk(axes, joints_in, target);
+        k_ik(axes, target, joints, status);
+        printf("%u %u %u\n", (unsigned)flags[0], (unsigned)status[0], (unsigned)status[1]);
     }
 }
 "#;
@@ -313,15 +318,30 @@ int main(void) {
         .write_all(input.as_bytes())
         .unwrap();
     let out = child.wait_with_output().unwrap();
-    let flags: Vec<u32> = String::from_utf8(out.stdout)
+    let rows: Vec<Vec<u32>> = String::from_utf8(out.stdout)
         .unwrap()
         .lines()
-        .map(|l| l.parse().unwrap())
+        .map(|l| l.split(' ').map(|x| x.parse().unwrap()).collect())
         .collect();
-    assert_eq!(flags.len(), cases.len());
-    for (a, f) in cases.iter().zip(flags) {
-        assert_axes_flags(a, f);
+    assert_eq!(rows.len(), cases.len());
+    let mut valid_chains_with_a_valid_branch = 0;
+    for (a, row) in cases.iter().zip(rows) {
+        assert_axes_flags(a, row[0]);
+        // The IK's status carries the same conditions: axes that fail them never give a
+        // valid branch, even on the forward kinematics of the same axes.
+        let valid = row[1..].contains(&hmd_runtime::Status::VALID.0);
+        if row[0] != hmd_runtime::AXES_VALID {
+            assert!(
+                !valid,
+                "axes {a:?} (flags {}) gave status {:?}",
+                row[0],
+                &row[1..]
+            );
+        } else {
+            valid_chains_with_a_valid_branch += valid as usize;
+        }
     }
+    assert!(valid_chains_with_a_valid_branch > 0);
     std::fs::remove_dir_all(&dir).ok();
 }
 

@@ -142,8 +142,9 @@ use proc_macro::TokenStream;
 /// - constant axes: `AXES: [[f64; 6]; 3]`, `lines()`, `chain()`;
 /// - runtime axes: every function takes the lines first, `&[f64; 18]` in the flat ones
 ///   (3 x `[direction, moment]`, see `axes_flat`) and `&[Line<f64>; 3]` in the typed
-///   ones. The kernels do not check the axes: build them with `Chain3C::new`, or
-///   check flat axes with the branch-free `check_axes_flat` / `axes_valid`.
+///   ones. Build them with `Chain3C::new`, or check flat axes with the branch-free
+///   `check_axes_flat` / `axes_valid`, which say what is wrong; the IK also tests the
+///   axis conditions in its status, and with axes that fail them no branch is valid.
 ///
 /// ```
 /// use hmd_runtime::{Chain3C, Hmd, Line, Status};

@@ -168,6 +168,17 @@ unsafe impl GlobalAlloc for CountingAllocator {
     }
 }
 
+/// A line made a unit line again in f64: the direction normalized, the moment projected
+/// orthogonal to it. For references computed on lines rounded to f32 (unit to ~1e-7 only,
+/// which the f64 inverse rejects: it wants 1e-9); it moves them by ~1e-7.
+pub fn unit_line(direction: [f64; 3], moment: [f64; 3]) -> ([f64; 3], [f64; 3]) {
+    let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    let n = dot(direction, direction).sqrt();
+    let u = direction.map(|x| x / n);
+    let um = dot(u, moment);
+    (u, [0, 1, 2].map(|i| moment[i] - um * u[i]))
+}
+
 /// Runs `f` and returns how many allocations it made on this thread (0 unless the test
 /// binary installed [`CountingAllocator`]; see [`allocator_is_counting`]).
 pub fn allocations<R>(f: impl FnOnce() -> R) -> usize {

@@ -82,7 +82,13 @@ fn scan(tokens: TokenStream, what: Scan, violations: &mut Vec<String>) {
                 i += 2;
                 continue;
             }
-            TokenTree::Punct(p) if p.as_char() == '!' => {
+            // `name!(...)`, `name![...]`, `name!{...}`: a macro invocation (not the `!` of
+            // a bitwise not or of `!=`, which the branch-free select spells).
+            TokenTree::Punct(p)
+                if p.as_char() == '!'
+                    && matches!(trees.get(i.wrapping_sub(1)), Some(TokenTree::Ident(_)))
+                    && matches!(trees.get(i + 1), Some(TokenTree::Group(_))) =>
+            {
                 violations.push(format!("macro invocation near token {i}"));
             }
             // A closure's `|` opens an expression; after an operand it is a bitwise or
@@ -209,12 +215,18 @@ mod tests {
             ("fn f() { let v = Vec::new(); }", "`Vec`"),
             ("fn f(x: f64) { let y = helper(x); }", "call of `helper`"),
             ("fn f() { println!(\"x\"); }", "macro invocation"),
+            ("fn f() { let v = vec![1]; }", "macro invocation"),
         ] {
             let v = token_violations(src.parse().unwrap());
             assert!(v.iter().any(|s| s.contains(what)), "{src}: {v:?}");
         }
         let ok = "fn f(x: f64) { let y = f64::sqrt(x) * f64::atan2(x, 1.0); }";
         assert!(token_violations(ok.parse().unwrap()).is_empty());
+        // The select's masks: a bitwise not and `!=` are not macro invocations.
+        let select = "fn f(c: f64, a: f64, b: f64) { let m = ((c != 0.0) as u64).wrapping_neg(); \
+                      let y = f64::from_bits((f64::to_bits(a) & m) | (f64::to_bits(b) & !m)); }";
+        let v = token_violations(select.parse().unwrap());
+        assert!(!v.iter().any(|s| s.contains("macro")), "{v:?}");
     }
 
     #[test]

@@ -132,11 +132,13 @@ fn f32_macro_runtime_axes_and_fk() {
         )
     });
     assert!(Calibrated32::axes_valid(&lines32));
-    // The f64 reference on the f32-rounded lines.
-    let chain_r = Chain3C::new_unchecked(
-        lines32
-            .map(|l| Line::new_unchecked(l.direction().map(f64::from), l.moment().map(f64::from))),
-    );
+    // The f64 reference on the f32-rounded lines, made unit lines again (the f64 inverse
+    // wants them unit to 1e-9; this moves them by ~1e-7, far below the f32 tolerance).
+    let chain_r = Chain3C::new_unchecked(lines32.map(|l| {
+        let (u, m) =
+            hmd_test_kit::unit_line(l.direction().map(f64::from), l.moment().map(f64::from));
+        Line::new_unchecked(u, m)
+    }));
     let mut valid = 0;
     for _ in 0..100 {
         let t = target::<3>(&chain, &mut rng);
