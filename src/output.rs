@@ -40,13 +40,18 @@ macro_rules! with_k {
 }
 pub(crate) use with_k;
 
-/// Writes to stdout; a closed pipe (`hmd demo | head`) is not an error worth a panic.
+/// Writes to stdout; a closed pipe (`hmd demo | head`) is not an error worth a panic, any
+/// other failure (a full disk) is an [`OutputError`] (exit status 1).
 pub fn print(text: &str) -> Result<(), Box<dyn std::error::Error>> {
+    write_stdout(text.as_bytes())
+}
+
+fn write_stdout(bytes: &[u8]) -> Result<(), Box<dyn std::error::Error>> {
     let mut out = std::io::stdout().lock();
-    match out.write_all(text.as_bytes()).and_then(|_| out.flush()) {
+    match out.write_all(bytes).and_then(|_| out.flush()) {
         Ok(()) => Ok(()),
         Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
-        Err(e) => Err(format!("cannot write to stdout: {e}").into()),
+        Err(e) => Err(OutputError(format!("cannot write to stdout: {e}")).into()),
     }
 }
 
@@ -240,23 +245,44 @@ pub fn refuse_inputs(out: &Path, inputs: &[&Path]) -> Result<(), UsageError> {
 
 /// Writes `text` to `out` atomically: a temporary file in the same directory, then a
 /// rename, so a failure (a full disk) never leaves a truncated file; `-` is stdout.
-/// Refuses to overwrite any of `inputs`.
+/// Refuses to overwrite any of `inputs`. A symbolic link is followed (the file it names
+/// is replaced, the link stays), and what is not a regular file (a device such as
+/// /dev/null, a named pipe) is written into, never replaced by a file.
 pub fn write_atomic(
     out: &Path,
     text: &[u8],
     inputs: &[&Path],
 ) -> Result<(), Box<dyn std::error::Error>> {
     if out == Path::new("-") {
-        let mut o = std::io::stdout().lock();
-        return match o.write_all(text).and_then(|_| o.flush()) {
-            Ok(()) => Ok(()),
-            Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
-            Err(e) => Err(OutputError(format!("cannot write to stdout: {e}")).into()),
-        };
+        return write_stdout(text);
     }
     refuse_inputs(out, inputs)?;
     let shown = crate::escape(&out.display().to_string());
     let fail = |e: std::io::Error| OutputError(format!("cannot write {shown}: {e}"));
+    let resolved;
+    let out = match std::fs::symlink_metadata(out) {
+        Ok(m) if m.file_type().is_symlink() => {
+            resolved = std::fs::canonicalize(out).map_err(|e| {
+                OutputError(format!(
+                    "cannot write {shown}: a symbolic link whose target cannot be resolved ({e})"
+                ))
+            })?;
+            resolved.as_path()
+        }
+        _ => out,
+    };
+    if let Ok(m) = std::fs::metadata(out) {
+        if !m.is_file() && !m.is_dir() {
+            let mut f = std::fs::OpenOptions::new()
+                .write(true)
+                .open(out)
+                .map_err(fail)?;
+            return f
+                .write_all(text)
+                .and_then(|_| f.flush())
+                .map_err(|e| fail(e).into());
+        }
+    }
     let dir = match out.parent() {
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
         _ => std::path::PathBuf::from("."),

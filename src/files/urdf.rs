@@ -542,7 +542,7 @@ pub fn import_urdf(
             parameters,
             offsets,
             sign_corrections: signs,
-            limits: limits_of(&movable),
+            limits: limits_of(&movable).map_err(err)?,
         },
         base_link: base,
         tip_link: tip,
@@ -553,7 +553,37 @@ pub fn import_urdf(
 
 /// The URDF's limits: positions of revolute joints with `lower < upper` (others
 /// unbounded), velocity, and the acceleration and jerk of URDF 1.2, where given.
-fn limits_of(movable: &[&ChainJoint]) -> JointLimits {
+///
+/// Only URDF's "none given" (position `0, 0`; a rate of 0, or infinite as urdf-rs reads
+/// one left out) leaves a joint unbounded: any other interval that is not one (lower above
+/// upper, NaN) or a negative or NaN rate is an error naming the joint, never a limit
+/// silently dropped.
+fn limits_of(movable: &[&ChainJoint]) -> Result<JointLimits, String> {
+    for j in movable {
+        let l = &j.limit;
+        let none_given = l.lower == 0.0 && l.upper == 0.0;
+        let interval = lower_below_upper(l) && l.upper.is_finite();
+        if !(j.continuous || none_given || interval) {
+            return Err(format!(
+                "joint {:?}: the position limit lower = {}, upper = {} is not an interval \
+                 (lower < upper, both finite; 0, 0 where none is given)",
+                j.name, l.lower, l.upper
+            ));
+        }
+        for (what, x) in [
+            ("velocity", l.velocity),
+            ("acceleration", l.acceleration),
+            ("jerk", l.jerk),
+        ] {
+            // 0 (URDF 1.0) or infinite (urdf-rs, for attributes left out): none given.
+            if x.is_nan() || x < 0.0 {
+                return Err(format!(
+                    "joint {:?}: {what} limit {x} must be positive (0 where none is given)",
+                    j.name
+                ));
+            }
+        }
+    }
     let finite_pos = |x: f64| x.is_finite() && x > 0.0;
     let position: [[f64; 2]; 6] = core::array::from_fn(|k| {
         let l = &movable[k].limit;
@@ -574,7 +604,7 @@ fn limits_of(movable: &[&ChainJoint]) -> JointLimits {
         });
         v.iter().any(|x| x.is_finite()).then_some(v)
     };
-    JointLimits {
+    Ok(JointLimits {
         position: position
             .iter()
             .any(|r| r[0].is_finite() || r[1].is_finite())
@@ -582,7 +612,7 @@ fn limits_of(movable: &[&ChainJoint]) -> JointLimits {
         velocity: bound(&|l| l.velocity),
         acceleration: bound(&|l| l.acceleration),
         jerk: bound(&|l| l.jerk),
-    }
+    })
 }
 
 #[cfg(test)]
@@ -622,6 +652,48 @@ mod tests {
         // Infinite limits survive the TOML round trip.
         let back = OpwRobot::from_toml_str(&imp.robot.to_toml(), "x").unwrap();
         assert_eq!(back, imp.robot);
+    }
+
+    #[test]
+    fn bad_limits_are_errors_not_dropped() {
+        let a1 = "lower=\"-2.9670597283903604\" upper=\"2.9670597283903604\" effort=\"0\" \
+                  velocity=\"6.283185307179586\"";
+        assert!(KR6.contains(a1));
+        for (bad, says) in [
+            (
+                a1.replace("lower=\"-", "lower=\"")
+                    .replace("upper=\"", "upper=\"-"),
+                "not an interval",
+            ),
+            (
+                a1.replace("lower=\"-2.9670597283903604\"", "lower=\"NaN\""),
+                "not an interval",
+            ),
+            (
+                a1.replace("velocity=\"6.283185307179586\"", "velocity=\"-1\""),
+                "velocity limit -1",
+            ),
+            (
+                a1.replace("velocity=\"6.283185307179586\"", "velocity=\"NaN\""),
+                "velocity limit NaN",
+            ),
+        ] {
+            let e = import_urdf(&KR6.replacen(a1, &bad, 1), "kr6.urdf", None, None)
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains("joint_a1") && e.contains(says), "{bad}: {e}");
+        }
+        // URDF's "none given": 0, 0 and a zero rate stay unbounded.
+        let none = a1
+            .replace(
+                "lower=\"-2.9670597283903604\" upper=\"2.9670597283903604\"",
+                "lower=\"0\" upper=\"0\"",
+            )
+            .replace("velocity=\"6.283185307179586\"", "velocity=\"0\"");
+        let imp = import_urdf(&KR6.replacen(a1, &none, 1), "kr6.urdf", None, None).unwrap();
+        let l = &imp.robot.limits;
+        assert_eq!(l.position.unwrap()[0], [f64::NEG_INFINITY, f64::INFINITY]);
+        assert_eq!(l.velocity.unwrap()[0], f64::INFINITY);
     }
 
     #[test]

@@ -29,6 +29,16 @@ pub fn hmd(args: &[&str]) -> (i32, String, String) {
     (code, stdout, stderr)
 }
 
+/// `hmd emit-c` of the paper's arm at order 0, the output option to follow.
+pub const EMIT_C_PAPER_0: [&str; 6] = [
+    "emit-c",
+    "--robot",
+    "examples/paper_arm.toml",
+    "--order",
+    "0",
+    "--out",
+];
+
 /// A fresh scratch directory for one test.
 pub fn scratch(name: &str) -> PathBuf {
     let d = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("cli_{name}"));

@@ -128,3 +128,27 @@ fn demo_survives_a_closed_pipe() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(!err.contains("panicked"), "{err}");
 }
+
+/// A stdout that cannot take the output (a full disk: /dev/full) is an output failure,
+/// exit status 1, not a bad input file (65); a closed pipe is not an error at all.
+#[test]
+fn full_stdout_exits_1() {
+    let full = match std::fs::OpenOptions::new().write(true).open("/dev/full") {
+        Ok(f) => f,
+        Err(_) => return, // not Linux: no /dev/full to write to
+    };
+    for args in [
+        &["demo"][..],
+        &[&crate::common::EMIT_C_PAPER_0[..], &["-"]].concat()[..],
+    ] {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_hmd"))
+            .args(args)
+            .current_dir(crate::common::root())
+            .stdout(full.try_clone().unwrap())
+            .output()
+            .expect("the hmd binary runs");
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "hmd {args:?}: {stderr}");
+        assert!(stderr.contains("cannot write to stdout"), "{stderr}");
+    }
+}
