@@ -595,7 +595,7 @@ pub(crate) fn header(
         w.line(
             " *   sqrt(a2^2 + c3^2) > 0, offsets wrapped into (-pi, pi], signs +1.0 or -1.0): the",
         );
-        w.line(" *   kernels do not check them.");
+        w.line(" *   IK tests them too: with parameters that fail, no branch is REGULAR or NONDEGENERATE.");
     }
     if spec.axes == Axes::Runtime {
         w.line(" *   The axes must be unit lines (moments orthogonal to the directions), u2 not");

@@ -216,8 +216,9 @@ pub fn chain3c(attr: TokenStream, item: TokenStream) -> TokenStream {
 ///   `1` / `-1`; default all `1`): model angle `q = sign * joint - offset`.
 /// - `params = runtime` (instead of the lengths, offsets and signs): the parameters are
 ///   the first argument of every kernel, `&[f64; 19]` flat (see `params_flat`) or
-///   `&OpwArm<f64>` typed, for a calibrated arm; the kernels do not check them (build
-///   the arm with `OpwArm::new`).
+///   `&OpwArm<f64>` typed, for a calibrated arm (build it with `OpwArm::new`, which says
+///   what is wrong; the IK also tests c2, kappa and the signs in its status, and with
+///   parameters that fail them no branch is valid).
 /// - `scalar = f64` only: the OPW status tolerances are those of f64 (no `f32` kernels).
 /// - `lanes = false`, `lanes_in_debug = true`: the batch kernels' SIMD lanes, as for
 ///   [`macro@chain3c`] (default: lanes in optimized builds, Rust 1.89 or later).

@@ -489,6 +489,8 @@ struct Inverse<T, const K: usize> {
 impl<T: Real> OpwArm<T> {
     /// An arm from parameters without checks (symbolic tracing, or values already
     /// validated by [`OpwArm::new`]); `signs` must be +1 or -1 and offsets in (-pi, pi].
+    /// The inverse still tests c2, kappa and the signs as `new` does, branch-free: where
+    /// they fail, no branch is REGULAR or NONDEGENERATE (so none is valid).
     pub fn new_unchecked(params: OpwParameters<T>, offsets: [T; 6], signs: [T; 6]) -> Self {
         OpwArm {
             params,
@@ -671,6 +673,17 @@ impl<T: Real> OpwArm<T> {
             (arm_measure(&wf), arm_reach(wf2_0)),
             (arm_measure(&wb), arm_reach(wb2_0)),
         ];
+        // The parameters `OpwArm::new` checks, as a flag (runtime parameters, or an arm
+        // built unchecked): c2 and kappa above OPW_LENGTH_TOL of the lengths' sum, signs
+        // exactly +-1. Where they fail no branch is REGULAR or NONDEGENERATE. 1 for an arm
+        // from `OpwArm::new`, and folded away in kernels with constant parameters.
+        let total =
+            p.a1.abs() + p.a2.abs() + p.b.abs() + p.c1.abs() + p.c2.abs() + p.c3.abs() + p.c4.abs();
+        let min_length = T::from_f64(OPW_LENGTH_TOL) * total;
+        let mut params_ok = min_length.lt_flag(p.c2) * min_length.lt_flag(kappa);
+        for s in self.signs {
+            params_ok *= (s * s - T::one()).abs().le_flag(T::zero());
+        }
 
         let mut joints = [[Hmd::zero(); 6]; 8];
         let mut status = [zero; 8];
@@ -695,8 +708,8 @@ impl<T: Real> OpwArm<T> {
             let q6 = y6.atan2(&x6);
             let wrist_measure = s5.c[0];
             let (arm_measure, reachable) = shared[i / 2];
-            let regular = thr.lt_flag(arm_measure);
-            let nondegenerate = thr.lt_flag(wrist_measure * arm_measure);
+            let regular = thr.lt_flag(arm_measure) * params_ok;
+            let nondegenerate = thr.lt_flag(wrist_measure * arm_measure) * params_ok;
             let bits = reachable
                 + regular * T::from_f64(Status::REGULAR.0 as f64)
                 + nondegenerate * T::from_f64(Status::NONDEGENERATE.0 as f64);

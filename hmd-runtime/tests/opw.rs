@@ -731,3 +731,44 @@ fn offsets_in_range_are_kept_exactly() {
         assert!((turns - turns.round()).abs() < 1e-12, "{x} -> {w}");
     }
 }
+
+/// Parameters that `OpwArm::new` refuses, in an arm built unchecked (as the runtime-
+/// parameter kernels take them): the inverse reports no valid branch, even on the forward
+/// kinematics of the same arm.
+#[test]
+fn unchecked_bad_parameters_give_no_valid_branch() {
+    let r = &published()[0];
+    let q = [0.3, -1.2, 0.7, 0.2, 0.9, -1.1];
+    let joints: [Hmd<f64, 2>; 6] = q.map(|a| Hmd::from_coefficients([a, 0.1], [0.0; 2]));
+    let valid = |p: OpwParameters<f64>, signs: [f64; 6]| {
+        let arm = OpwArm::new_unchecked(p, r.offsets, signs);
+        let raw = arm.inverse_raw(&arm.forward_tensor(&joints));
+        raw.status
+            .iter()
+            .filter(|&&s| s == Status::VALID.0 as f64)
+            .count()
+    };
+    let signs = r.signs.map(f64::from);
+    assert!(
+        valid(r.p, signs) > 0,
+        "the published arm has a valid branch"
+    );
+    let mut zero_sign = signs;
+    zero_sign[1] = 0.0;
+    let mut half_sign = signs;
+    half_sign[0] = 0.5;
+    let no_c2 = OpwParameters { c2: 0.0, ..r.p };
+    let no_forearm = OpwParameters {
+        a2: 0.0,
+        c3: 0.0,
+        ..r.p
+    };
+    for (what, p, s) in [
+        ("sign 0", r.p, zero_sign),
+        ("sign 0.5", r.p, half_sign),
+        ("c2 = 0", no_c2, signs),
+        ("a2 = c3 = 0", no_forearm, signs),
+    ] {
+        assert_eq!(valid(p, s), 0, "{what}");
+    }
+}
