@@ -38,8 +38,7 @@ fn dot<T: Real>(x: [T; 3], y: [T; 3]) -> T {
     x[0] * y[0] + x[1] * y[1] + x[2] * y[2]
 }
 
-/// `|x x y|`: the sine of the angle between two unit directions.
-pub(crate) fn sine<T: Real>(x: [T; 3], y: [T; 3]) -> T {
+fn sine<T: Real>(x: [T; 3], y: [T; 3]) -> T {
     let c = [
         x[1] * y[2] - x[2] * y[1],
         x[2] * y[0] - x[0] * y[2],

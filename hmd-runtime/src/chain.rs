@@ -1,7 +1,7 @@
 //! 3C serial chains: forward kinematics (Eq. 17) and the closed-form inverse on the
 //! hyper-state (Algorithm 1, Eq. 23-37).
 
-use crate::axes::{sine, AxisMeasures, AXES_VALID, AXIS_PARALLEL_TOL};
+use crate::axes::{AxisMeasures, AXES_VALID, AXIS_PARALLEL_TOL};
 use crate::{
     BatchLengthError, DualTensor, DualVector, Hmd, HyperState, Line, Multidual, Real, Status,
     Tracked,
@@ -340,8 +340,8 @@ impl<T: Real> Chain3C<T> {
         // flag: lines that fail them (runtime axes, or a chain built unchecked) have no
         // regular, nondegenerate branch. 1 for a chain from `Chain3C::new`, and folded away
         // in kernels with constant axes.
-        let axes_ok =
-            T::from_f64(AXES_VALID as f64 - 0.5).lt_flag(AxisMeasures::of(&self.lines).flags());
+        let axes = AxisMeasures::of(&self.lines);
+        let axes_ok = T::from_f64(AXES_VALID as f64 - 0.5).lt_flag(axes.flags());
         let (regular, nondegenerate) = (regular * axes_ok, nondegenerate * axes_ok);
 
         let u1xw1 = l1.cross(&w1);
@@ -428,9 +428,6 @@ impl<T: Real> Chain3C<T> {
         // (Eq. 29), g = |u1 x R u3| (22), and the time scale sigma of the target.
         let m1 = (dd.re.c[0] / rr).sqrt();
         let g = (x[0] * x[0] + x[1] * x[1] + x[2] * x[2]).sqrt();
-        // Growth of the target's coefficients without roots (no ln/exp in kernels): the
-        // majorant P_0 = 1, P_k = max(P_(k-1), max_(i=1..k) A_i P_(k-i)) with A_i the
-        // largest |coefficient i| of the target; P_k = sigma^k when A_i = sigma^i.
         // Length scale of the translations: rounding in the dual parts is relative to the
         // largest length in the computation, the lines' distances from the origin |m|
         // and the target's translation (the dual parts of its order-0 coefficients).
@@ -443,6 +440,9 @@ impl<T: Real> Chain3C<T> {
         for h in target.0.iter().flatten() {
             length = length.max(h.du.c[0].abs());
         }
+        // Growth of the target's coefficients without roots (no ln/exp in kernels): the
+        // majorant P_0 = 1, P_k = max(P_(k-1), max_(i=1..k) A_i P_(k-i)) with A_i the
+        // largest |coefficient i| of the target; P_k = sigma^k when A_i = sigma^i.
         let mut amax = [T::zero(); K];
         for (k, ak) in amax.iter_mut().enumerate().skip(1) {
             for h in target.0.iter().flatten() {
@@ -459,8 +459,7 @@ impl<T: Real> Chain3C<T> {
         }
         let high_order = if K >= 9 { ERROR_GAIN_HIGH_ORDER } else { 1.0 };
         // Nearly parallel consecutive axes: (ERROR_PARALLEL_SINE / s)^2.5, at least 1.
-        let [d1, d2, d3] = self.lines.map(|l| l.direction());
-        let q = T::from_f64(ERROR_PARALLEL_SINE) / sine(d2, d1).min(sine(d2, d3));
+        let q = T::from_f64(ERROR_PARALLEL_SINE) / axes.sine_12.min(axes.sine_23);
         let parallel = (q * q * q.sqrt()).max(T::one());
         let eps_g = T::from_f64(T::epsilon() * high_order) * parallel / g;
         let gain_translation = T::from_f64(ERROR_GAIN_TRANSLATION)

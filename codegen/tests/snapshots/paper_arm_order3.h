@@ -601,7 +601,7 @@ PAPER_ARM_FUNC static inline double paper_arm_ik_body_fmin(double a, double b)
 }
 
 /* operations emitted: total 2495: add 664, sub 415, mul 1090, div 28, neg 3, sqrt 3, atan2 6, abs 111, minmax 167, cmp 8 */
-/* operations traced before optimization: total 4395: add 1446, sub 391, mul 2143, div 47, neg 24, sqrt 11, atan2 6, abs 126, minmax 181, cmp 17, select 3 */
+/* operations traced before optimization: total 4365: add 1442, sub 385, mul 2125, div 47, neg 24, sqrt 9, atan2 6, abs 126, minmax 181, cmp 17, select 3 */
 PAPER_ARM_FUNC static inline PAPER_ARM_ALWAYS_INLINE void paper_arm_ik_body(const double *PAPER_ARM_RESTRICT target, double *PAPER_ARM_RESTRICT joints, uint32_t *PAPER_ARM_RESTRICT status)
 {
     const double t0 = 0.7071067811865476 * target[4];
@@ -20434,7 +20434,7 @@ PAPER_ARM_FUNC static inline double paper_arm_ik_error_body_fmin(double a, doubl
 }
 
 /* operations emitted: total 2340: add 536, sub 411, mul 1076, div 28, neg 2, sqrt 3, atan2 6, abs 111, minmax 167 */
-/* operations traced before optimization: total 4395: add 1446, sub 391, mul 2143, div 47, neg 24, sqrt 11, atan2 6, abs 126, minmax 181, cmp 17, select 3 */
+/* operations traced before optimization: total 4365: add 1442, sub 385, mul 2125, div 47, neg 24, sqrt 9, atan2 6, abs 126, minmax 181, cmp 17, select 3 */
 PAPER_ARM_FUNC static inline PAPER_ARM_ALWAYS_INLINE void paper_arm_ik_error_body(const double *PAPER_ARM_RESTRICT target, double *PAPER_ARM_RESTRICT error)
 {
     const double t0 = 0.7071067811865476 * target[4];
