@@ -288,8 +288,9 @@ wrist centre, the flange z axis along joint 6). Prints the residual: for each jo
 distance of the URDF joint origin from the fitted line and the angle between the axes, the \
 flange pose, and the forward kinematics against the URDF's transforms at random joint values. \
 Exact (all below 1e-9): no warning. Within --tolerance (m) and --angle-tolerance (rad): a \
-warning with the sizes. Beyond: an error (exit 1), no file written. Limits (position, \
-velocity; acceleration and jerk from URDF 1.2) are copied into [limits]."
+warning with the sizes. Beyond: an error (exit 65), no file written. Limits (position, \
+velocity; acceleration and jerk from URDF 1.2) are copied into [limits]; a limit that is \
+not one (lower above upper, a negative or NaN rate) is an error (exit 65)."
     )]
     ImportUrdf {
         /// URDF file.

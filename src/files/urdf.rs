@@ -383,7 +383,13 @@ fn chain_between(robot: &urdf_rs::Robot, base: &str, tip: &str) -> Result<Vec<Ch
                 T::Revolute | T::Continuous => {
                     let a = Vector3::from(j.axis.xyz.0);
                     let n = a.norm();
-                    if !n.is_finite() || n <= 1e-12 {
+                    if !n.is_finite() {
+                        return Err(format!(
+                            "joint {:?}: axis {:?} has no finite length",
+                            j.name, j.axis.xyz.0
+                        ));
+                    }
+                    if n <= 1e-12 {
                         return Err(format!("joint {:?}: axis has zero length", j.name));
                     }
                     Some(a / n)
@@ -694,6 +700,19 @@ mod tests {
         let l = &imp.robot.limits;
         assert_eq!(l.position.unwrap()[0], [f64::NEG_INFINITY, f64::INFINITY]);
         assert_eq!(l.velocity.unwrap()[0], f64::INFINITY);
+    }
+
+    #[test]
+    fn a_non_finite_axis_is_named_as_such() {
+        let first_axis = KR6.find("<axis xyz=\"").unwrap();
+        let end = first_axis + KR6[first_axis..].find("/>").unwrap();
+        for bad in ["0 nan 0", "0 1e308 1e308"] {
+            let t = format!("{}<axis xyz=\"{bad}\"{}", &KR6[..first_axis], &KR6[end..]);
+            let e = import_urdf(&t, "kr6.urdf", None, None)
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains("has no finite length"), "{bad}: {e}");
+        }
     }
 
     #[test]
