@@ -55,6 +55,21 @@ pub struct OpwParameters<T> {
     pub c4: T,
 }
 
+impl<T: Real> OpwParameters<T> {
+    /// [`OPW_LENGTH_TOL`] times the sum of the lengths' magnitudes: c2 and
+    /// `kappa = |(a2, c3)|` must exceed it ([`OpwArm::new`], and the inverse's status).
+    fn min_length(&self) -> T {
+        let total = self.a1.abs()
+            + self.a2.abs()
+            + self.b.abs()
+            + self.c1.abs()
+            + self.c2.abs()
+            + self.c3.abs()
+            + self.c4.abs();
+        T::from_f64(OPW_LENGTH_TOL) * total
+    }
+}
+
 /// Which parameter of an OPW arm an error is about.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum OpwParameter {
@@ -677,9 +692,7 @@ impl<T: Real> OpwArm<T> {
         // built unchecked): c2 and kappa above OPW_LENGTH_TOL of the lengths' sum, signs
         // exactly +-1. Where they fail no branch is REGULAR or NONDEGENERATE. 1 for an arm
         // from `OpwArm::new`, and folded away in kernels with constant parameters.
-        let total =
-            p.a1.abs() + p.a2.abs() + p.b.abs() + p.c1.abs() + p.c2.abs() + p.c3.abs() + p.c4.abs();
-        let min_length = T::from_f64(OPW_LENGTH_TOL) * total;
+        let min_length = p.min_length();
         let mut params_ok = min_length.lt_flag(p.c2) * min_length.lt_flag(kappa);
         for s in self.signs {
             params_ok *= (s * s - T::one()).abs().le_flag(T::zero());
@@ -785,8 +798,7 @@ impl OpwArm<f64> {
             }
         }
         // Every value is finite here, so the comparisons below are total.
-        let total: f64 = named.iter().map(|(_, x)| f64_fns::abs(*x)).sum();
-        let min = OPW_LENGTH_TOL * total;
+        let min = p.min_length();
         if p.c2 <= min {
             return Err(OpwError::NonPositiveC2 { c2: p.c2, min });
         }
