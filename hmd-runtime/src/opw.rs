@@ -8,8 +8,8 @@
 use crate::chain::par_chunks;
 use crate::real::f64_fns;
 use crate::{
-    residual, BatchLengthError, DualTensor, Hmd, HyperState, LengthError, Line, Multidual, Real,
-    Status,
+    residual, valid_tol, BatchLengthError, DualTensor, Hmd, HyperState, LengthError, Line,
+    Multidual, Real, Status,
 };
 use core::f64::consts::PI;
 use core::fmt;
@@ -30,10 +30,19 @@ pub const OPW_LENGTH_TOL: f64 = 1e-9;
 /// The smallest conditioning measure `m` (REGULAR, NONDEGENERATE) accepted at order
 /// `n`: `(OPW_ERROR_GAIN eps / OPW_ACCURACY)^(1 / (n + 1))`.
 pub fn opw_min_conditioning(order: usize) -> f64 {
-    f64_fns::powf(
-        OPW_ERROR_GAIN * f64::EPSILON / OPW_ACCURACY,
-        1.0 / (order as f64 + 1.0),
-    )
+    min_conditioning(order, f64::EPSILON)
+}
+
+/// [`opw_min_conditioning`] for a computation whose machine epsilon is `eps`, against
+/// its tolerance [`valid_tol`]: `OPW_ACCURACY` (1e-9) for f64, `VALID_TOL_F32` (1e-3)
+/// for an `OpwArm<f32>` (0.006 at order 0, 0.28 at order 3).
+fn min_conditioning(order: usize, eps: f64) -> f64 {
+    let tol = if eps <= f64::EPSILON {
+        OPW_ACCURACY
+    } else {
+        valid_tol(eps)
+    };
+    f64_fns::powf(OPW_ERROR_GAIN * eps / tol, 1.0 / (order as f64 + 1.0))
 }
 
 /// The seven lengths of an OPW arm (Brandstötter et al. 2014, Fig. 2).
@@ -224,12 +233,16 @@ impl core::error::Error for OpwError {}
 ///   [`OPW_REACHABLE_TOL`]: the wrist centre is at least `|b|` from the joint-1 axis,
 ///   and the triangle joint 2 - joint 3 - wrist centre closes (elbow).
 /// - `REGULAR`: away from the shoulder and elbow singularities, in the order-aware sense
-///   below, with the arm measure `m_arm = rho / (|a1| + c2 + kappa) sin(elbow)` (at most
+///   below, with the arm measure
+///   `m_arm = rho / (|a1| + c2 + kappa) sin(elbow) 4 c2 kappa / (c2 + kappa)^2` (at most
 ///   1 on reachable targets; a NaN stays NaN and fails),
 ///   `rho` the distance of the wrist centre from the joint-1 axis in the arm plane,
 ///   `kappa = |(a2, c3)|`, and `sin(elbow)` the sine of the interior angle at joint 3
 ///   (0 stretched or folded). A product, not a minimum: where both vanish at once (a
 ///   folded elbow that puts the wrist centre on the joint-1 axis) the errors multiply.
+///   The last factor, the balance of the two sides (0.99 or more for the published
+///   arms), is small where one is short against the other: joint 2's angle then comes
+///   from the short side's direction, its errors grow like `(c2 + kappa)^2 / (c2 kappa)`.
 /// - `NONDEGENERATE`: away from the wrist singularity, `m = |sin q5| m_arm` (the wrist
 ///   angles inherit the arm angles' errors, amplified by `1 / |sin q5|`).
 /// - `FINITE`: every output coefficient is finite.
@@ -239,9 +252,14 @@ impl core::error::Error for OpwError {}
 /// `m^(n+1) > OPW_ERROR_GAIN * f64::EPSILON / OPW_ACCURACY`, that is when
 /// `m > opw_min_conditioning(n)` (1.1e-5 at order 0, 0.058 at order 3, 0.28 at order 8).
 /// The sweep of `tests/opw_sweep.rs` (6000 near-singular cases per order, four arms)
-/// measured `err m^(n+1) / eps <= 11` at every order 0-8, so `OPW_ERROR_GAIN = 50`
-/// leaves a margin of about 4.5; it found no valid branch off by more than
-/// `OPW_ACCURACY` (relative to `max(1, |value|)`). The constants hold for f64, and for
+/// measured `err m^(n+1) / eps <= 11` at every order 0-8 (19 on arms with one of c2,
+/// kappa 10^-9 to 1 times the other, `lopsided_arms_no_false_accepts`), so
+/// `OPW_ERROR_GAIN = 50` leaves a margin of 2.6 or more; it found no valid branch off by more than
+/// `OPW_ACCURACY` (relative to `max(1, |value|)`). The constants hold for f64; an
+/// `OpwArm<f32>` ([`OpwArm::new_unchecked`], `inverse_raw`) applies the same rule with
+/// f32's epsilon against [`VALID_TOL_F32`](crate::VALID_TOL_F32) (1e-3): the threshold
+/// is 0.006 at order 0 and 0.28 at order 3 (`tests/opw.rs` measured f32-valid branches
+/// within 5e-5 of the f64 inverse). Both hold for
 /// targets whose Taylor coefficients are of the order of the arm's size (lengths) and
 /// of 1 (angles) in the chosen time unit; a faster motion needs a shorter time unit.
 ///
@@ -321,8 +339,9 @@ impl<const K: usize> RawOpwSolution<f64, K> {
 /// Conditioning of one OPW branch at a target, from real parts, both in [0, 1].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct OpwConditioning {
-    /// `rho / (|a1| + c2 + kappa) sin(elbow)`: 0 at a shoulder or elbow
-    /// singularity (the REGULAR measure).
+    /// `rho / (|a1| + c2 + kappa) sin(elbow) 4 c2 kappa / (c2 + kappa)^2`: 0 at a
+    /// shoulder or elbow singularity, small for an arm with one of c2, kappa short
+    /// against the other (the REGULAR measure).
     pub arm: f64,
     /// `|sin q5|`: 0 at the wrist singularity (NONDEGENERATE tests `arm * wrist`).
     pub wrist: f64,
@@ -675,14 +694,23 @@ impl<T: Real> OpwArm<T> {
 
         // Status measures of the arm (real parts).
         let n1 = Multidual::<T, K>::ORDER;
-        let thr = T::from_f64(opw_min_conditioning(n1));
+        let thr = T::from_f64(min_conditioning(n1, T::epsilon()));
         let rtol = T::from_f64(OPW_REACHABLE_TOL);
         let elbow_scale = two * p.c2 * kappa;
-        // Both factors are <= 1 on reachable targets (triangle inequality, B^2 >= 0); no
-        // clamp, so that a NaN propagates into the flags (lt_flag(thr, NaN) = 0).
+        // sqrt(W) / (2 c2 kappa) = sin(elbow), times the sides' balance
+        // 4 c2 kappa / (c2 + kappa)^2: with one side short against the other, joint 2's
+        // angle comes from the short side's direction, and B's rounding (eps (c2 +
+        // kappa)^2) over W's scale grows its errors by (c2 + kappa)^2 / (4 c2 kappa) at
+        // every order. So sqrt(W) * 2 / (c2 + kappa)^2; 1 for a balanced arm (0.99 or
+        // more for the published ones).
+        let sides = p.c2 + kappa;
+        let elbow_measure_scale = sides * sides / two;
+        // All factors are <= 1 on reachable targets (triangle inequality, B^2 >= 0,
+        // AM-GM); no clamp, so that a NaN propagates into the flags (lt_flag(thr, NaN)
+        // = 0).
         let shoulder_m = rho.c[0] / reach;
         let reach_ok = (-r2_0).le_flag(rtol * reach * reach);
-        let arm_measure = |w: &Multidual<T, K>| shoulder_m * (w.c[0] / elbow_scale);
+        let arm_measure = |w: &Multidual<T, K>| shoulder_m * (w.c[0] / elbow_measure_scale);
         let arm_reach = |w2_0: T| reach_ok * (-w2_0).le_flag(rtol * elbow_scale * elbow_scale);
         let shared = [
             (arm_measure(&wf), arm_reach(wf2_0)),

@@ -548,49 +548,110 @@ fn every_valid_slot_is_a_distinct_configuration() {
     }
 }
 
-#[test]
-fn f32_agrees_with_f64() {
-    let r = &published()[1];
-    let a64 = arm(r);
-    let p = r.p;
-    let p32 = OpwParameters {
-        a1: p.a1 as f32,
-        a2: p.a2 as f32,
-        b: p.b as f32,
-        c1: p.c1 as f32,
-        c2: p.c2 as f32,
-        c3: p.c3 as f32,
-        c4: p.c4 as f32,
-    };
-    let a32 = OpwArm::new_unchecked(p32, a64.offsets().map(|o| o as f32), [1.0f32; 6]);
-    let j: [Hmd<f64, 3>; 6] = core::array::from_fn(|i| {
-        Hmd::from_coefficients([0.3 * i as f64 - 0.7, 0.2, -0.1], [0.0; 3])
-    });
-    let t64 = a64.forward_tensor(&j);
-    let t32 = DualTensor(t64.0.map(|row| {
-        row.map(|x| {
-            Hmd::new(
-                Multidual::from_coefficients(x.re.c.map(|v| v as f32)),
-                Multidual::from_coefficients(x.du.c.map(|v| v as f32)),
-            )
-        })
-    }));
-    let (s64, s32) = (a64.inverse_raw(&t64), a32.inverse_raw(&t32));
-    for slot in 0..8 {
-        if s64.status[slot] != 15.0 {
-            continue;
-        }
-        assert_eq!(s32.status[slot], 15.0, "slot {slot}");
-        for (x, y) in s64.joints[slot].iter().zip(&s32.joints[slot]) {
-            for k in 0..3 {
-                let d = if k == 0 {
-                    angle_diff(x.re.c[0], f64::from(y.re.c[0]))
-                } else {
-                    x.re.c[k] - f64::from(y.re.c[k])
-                };
-                assert!(d.abs() < 1e-3, "slot {slot}: {x:?} vs {y:?}");
+/// `OpwArm<f32>` (built with `new_unchecked`) against the f64 arm on the same rounded
+/// parameters and targets, at random joints and near the wrist and elbow singularities:
+/// the f32 status rule is the f64 one with f32's epsilon against `VALID_TOL_F32`, so a
+/// branch valid in f32 is valid in f64 (a looser threshold) and within `VALID_TOL_F32`
+/// (relative to max(1, |value|)) of it. (With f64's thresholds the f32 arm reported
+/// valid branches off by 5e-3.)
+fn f32_sweep<const K: usize>(cases: usize, seed: u64) -> (usize, usize, f64) {
+    let mut rng = Rng::new(seed);
+    let (mut branches, mut valid, mut worst) = (0, 0, 0.0f64);
+    for r in published() {
+        let p = r.p;
+        let p32 = OpwParameters {
+            a1: p.a1 as f32,
+            a2: p.a2 as f32,
+            b: p.b as f32,
+            c1: p.c1 as f32,
+            c2: p.c2 as f32,
+            c3: p.c3 as f32,
+            c4: p.c4 as f32,
+        };
+        let a32 = OpwArm::new_unchecked(p32, r.offsets.map(|o| o as f32), r.signs.map(f32::from));
+        // The reference: the same arm in f64, on the f32 values.
+        let p64 = OpwParameters {
+            a1: f64::from(p32.a1),
+            a2: f64::from(p32.a2),
+            b: f64::from(p32.b),
+            c1: f64::from(p32.c1),
+            c2: f64::from(p32.c2),
+            c3: f64::from(p32.c3),
+            c4: f64::from(p32.c4),
+        };
+        let offsets = r.offsets.map(|o| f64::from(o as f32));
+        let a64 = OpwArm::new(p64, offsets, r.signs).unwrap();
+        let psi3 = p.a2.atan2(p.c3);
+        for case in 0..cases {
+            let mut q = random_model::<K>(&mut rng, 0.5);
+            let d = 10f64.powf(-rng.uniform(0.0, 4.0));
+            match case % 3 {
+                0 => {}
+                1 => q[4][0] = d,
+                _ => q[2][0] = d - psi3,
+            }
+            let t64 = arm(&r).forward_tensor(&joint_jets(&r, &q));
+            let t32 = DualTensor(t64.0.map(|row| {
+                row.map(|x| {
+                    Hmd::new(
+                        Multidual::from_coefficients(x.re.c.map(|v| v as f32)),
+                        Multidual::from_coefficients(x.du.c.map(|v| v as f32)),
+                    )
+                })
+            }));
+            let t64 = DualTensor(t32.0.map(|row| {
+                row.map(|x| {
+                    Hmd::new(
+                        Multidual::from_coefficients(x.re.c.map(f64::from)),
+                        Multidual::from_coefficients(x.du.c.map(f64::from)),
+                    )
+                })
+            }));
+            let (s64, s32) = (a64.inverse_raw(&t64), a32.inverse_raw(&t32));
+            for slot in 0..8 {
+                branches += 1;
+                if s32.status[slot] != 15.0 {
+                    continue;
+                }
+                valid += 1;
+                assert_eq!(
+                    s64.status[slot], 15.0,
+                    "{} slot {slot}: valid in f32 only",
+                    r.name
+                );
+                for (x, y) in s64.joints[slot].iter().zip(&s32.joints[slot]) {
+                    for k in 0..K {
+                        let d = if k == 0 {
+                            angle_diff(x.re.c[0], f64::from(y.re.c[0]))
+                        } else {
+                            (x.re.c[k] - f64::from(y.re.c[k])) / x.re.c[k].abs().max(1.0)
+                        };
+                        worst = worst.max(d.abs());
+                        assert!(
+                            d.abs() <= hmd_runtime::VALID_TOL_F32,
+                            "{} order {} slot {slot}: {x:?} vs {y:?}",
+                            r.name,
+                            K - 1
+                        );
+                    }
+                }
             }
         }
+    }
+    (branches, valid, worst)
+}
+
+#[test]
+fn f32_valid_branches_are_within_the_f32_tolerance() {
+    for (n, (branches, valid, worst)) in [
+        (0, f32_sweep::<1>(150, 0x320)),
+        (1, f32_sweep::<2>(150, 0x321)),
+        (3, f32_sweep::<4>(150, 0x323)),
+    ] {
+        println!("order {n}: {valid} of {branches} branches valid in f32, worst {worst:.2e}");
+        // Half the slots of a random target are reachable; most of those are valid at
+        // low orders, fewer at order 3 (f32's threshold there is 0.28).
+        assert!(valid * 10 > branches, "order {n}: {valid} of {branches}");
     }
 }
 

@@ -139,12 +139,17 @@ fn sweep<const K: usize>(cases: usize, seed: u64) -> Row {
     row
 }
 
-#[test]
-fn no_false_accepts_near_singularities() {
-    let cases: usize = std::env::var("HMD_OPW_SWEEP")
+/// Cases per arm and order: `HMD_OPW_SWEEP`, 60 in CI.
+fn sweep_cases() -> usize {
+    std::env::var("HMD_OPW_SWEEP")
         .ok()
         .and_then(|s| s.parse().ok())
-        .unwrap_or(60);
+        .unwrap_or(60)
+}
+
+#[test]
+fn no_false_accepts_near_singularities() {
+    let cases = sweep_cases();
     let mut rows = [
         (0, sweep::<1>(cases, 1)),
         (1, sweep::<2>(cases, 2)),
@@ -199,5 +204,87 @@ fn no_false_accepts_near_singularities() {
             r.ratios.len() > r.cases / 2 && !r.ratios_near.is_empty(),
             "order {n}: the estimate is checked on most cases, near singularities too"
         );
+    }
+}
+
+/// Arms whose upper arm (c2) or forearm (kappa) is short against the other, by a factor
+/// 10^-u, u uniform in [0, 9], at random joints (away from singularities): joint 2's angle
+/// then comes from the direction of the short side, and its errors grow like
+/// `eps (c2 + kappa)^2 / (c2 kappa)` at every order, which the arm measure's balance
+/// factor must cover. Per order: (cases, valid, false accepts, underestimates, largest
+/// `error m^(n+1) / eps`).
+fn lopsided<const K: usize>(cases: usize, seed: u64) -> (usize, usize, usize, usize, f64) {
+    let n = K - 1;
+    let mut rng = Rng::new(seed);
+    let (mut total, mut valid, mut false_accept, mut under) = (0, 0, 0, 0);
+    let mut gain = 0.0f64;
+    for base in published() {
+        let mut done = 0;
+        while done < cases {
+            let mut r = base;
+            let f = 10f64.powf(-rng.uniform(0.0, 9.0));
+            if rng.unit() < 0.5 {
+                r.p.c2 *= f;
+            } else {
+                r.p.a2 *= f;
+                r.p.c3 *= f;
+            }
+            // Lengths below OPW_LENGTH_TOL of their sum are refused (tests/opw.rs).
+            let Ok(arm) = hmd_runtime::OpwArm::new(r.p, r.offsets, r.signs) else {
+                continue;
+            };
+            done += 1;
+            let q = random_model::<K>(&mut rng, 0.5);
+            let truth = joint_jets(&r, &q);
+            let target = HyperState::from_tensor(arm.forward_tensor(&truth)).unwrap();
+            let slot = expected_slot(&r, &q.map(|c| c[0]));
+            let b = arm.inverse(&target).branches[slot];
+            let c = arm.conditioning(&target)[slot];
+            let err = joint_error(&b.joints, &truth);
+            let m = c.arm.min(c.arm * c.wrist);
+            total += 1;
+            if err.is_finite() && m > 0.0 {
+                gain = gain.max(err * m.powi(n as i32 + 1) / f64::EPSILON);
+            }
+            if b.status.contains(Status::REACHABLE)
+                && b.status.contains(Status::FINITE)
+                && (err.is_nan() || err > b.error_estimate)
+            {
+                under += 1;
+            }
+            if b.status.is_valid() {
+                valid += 1;
+                if err > OPW_ACCURACY {
+                    false_accept += 1;
+                    eprintln!(
+                        "false accept: {} order {n}, lengths {:?}: err {err:e}",
+                        r.name, r.p
+                    );
+                }
+            }
+        }
+    }
+    (total, valid, false_accept, under, gain)
+}
+
+#[test]
+fn lopsided_arms_no_false_accepts() {
+    let cases = sweep_cases();
+    let rows = [
+        (0, lopsided::<1>(cases, 11)),
+        (1, lopsided::<2>(cases, 12)),
+        (3, lopsided::<4>(cases, 14)),
+        (6, lopsided::<7>(cases, 17)),
+        (8, lopsided::<9>(cases, 19)),
+    ];
+    println!("order | cases | valid | false accepts | underestimates | max err m^(n+1)/eps");
+    for (n, (cases, valid, fa, under, gain)) in rows {
+        println!("{n} | {cases} | {valid} | {fa} | {under} | {gain:.3e}");
+        assert_eq!(
+            fa, 0,
+            "order {n}: valid branches off by more than OPW_ACCURACY"
+        );
+        assert_eq!(under, 0, "order {n}: error above the estimate");
+        assert!(valid > 0, "order {n}: no valid branch at all");
     }
 }

@@ -372,7 +372,8 @@ impl PyOpwArm {
     ///     coefficient gets NaN.
     ///
     /// Returns float64 [..., 8, 2]: [..., slot, 0] the arm measure
-    /// rho / (|a1| + c2 + kappa) sin(elbow) (0 at a shoulder or elbow singularity) and
+    /// rho / (|a1| + c2 + kappa) sin(elbow) 4 c2 kappa / (c2 + kappa)^2 (0 at a
+    /// shoulder or elbow singularity) and
     /// [..., slot, 1] = |sin q5| (0 at the wrist singularity). REGULAR needs the arm
     /// measure, NONDEGENERATE the product, above opw_min_conditioning(order).
     fn conditioning<'py>(

@@ -5,6 +5,7 @@
 use crate::common::{angle_diff, Rng};
 use core::f64::consts::{FRAC_PI_2, PI};
 use hmd_runtime::{DualTensor, Hmd, OpwArm, OpwParameters};
+#[derive(Clone, Copy)]
 pub struct Published {
     pub name: &'static str,
     pub p: OpwParameters<f64>,
