@@ -229,7 +229,7 @@ pub fn rust_scalar(t: ScalarType) -> TokenStream {
     }
 }
 
-/// The kernel kinds of a 3C chain.
+/// The kernel kinds of a 3C chain or an OPW arm.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum KernelKind {
     /// Inverse kinematics, both branches with status.
@@ -238,6 +238,9 @@ pub enum KernelKind {
     Fk,
     /// The Main Theorem's axis conditions on runtime axes.
     CheckAxes,
+    /// The conditions of `hmd_runtime::OpwArm::new` on runtime OPW parameters
+    /// (`hmd_runtime::opw_params_flags`).
+    CheckParams,
     /// The estimated relative error of each IK branch's least accurate coefficient (the
     /// quantity the status bits are decided on), for a controller that slows down before
     /// the error grows.
@@ -254,7 +257,8 @@ impl KernelKind {
     pub fn for_axes(axes: &Axes) -> &'static [KernelKind] {
         match axes {
             Axes::Constant(_) => &[KernelKind::Ik, KernelKind::Fk, KernelKind::IkError],
-            Axes::Opw(_) | Axes::OpwRuntime => &[KernelKind::Ik, KernelKind::Fk],
+            Axes::Opw(_) => &[KernelKind::Ik, KernelKind::Fk],
+            Axes::OpwRuntime => &[KernelKind::Ik, KernelKind::Fk, KernelKind::CheckParams],
             Axes::Runtime => &[
                 KernelKind::Ik,
                 KernelKind::Fk,
@@ -270,6 +274,7 @@ impl KernelKind {
             KernelKind::Ik => "ik",
             KernelKind::Fk => "fk",
             KernelKind::CheckAxes => "check_axes",
+            KernelKind::CheckParams => "check_params",
             KernelKind::IkError => "ik_error",
             KernelKind::IkTracked => "ik_tracked",
         }
@@ -281,6 +286,7 @@ impl KernelKind {
             KernelKind::Ik => "ik_flat",
             KernelKind::Fk => "fk_flat",
             KernelKind::CheckAxes => "check_axes_flat",
+            KernelKind::CheckParams => "check_params_flat",
             KernelKind::IkError => "ik_error_flat",
             KernelKind::IkTracked => "ik_tracked_flat",
         }
@@ -299,6 +305,7 @@ impl KernelKind {
             return match self {
                 KernelKind::Ik => Signature::opw_ik(k, runtime),
                 KernelKind::Fk => Signature::opw_fk(k, runtime),
+                KernelKind::CheckParams => Signature::check_params(),
                 // Not kernels of an OPW arm (`for_axes` does not list them): the 3C
                 // signatures, which `kernels::kernel` refuses to trace for an OPW spec.
                 KernelKind::CheckAxes => Signature::check_axes(),
@@ -310,6 +317,9 @@ impl KernelKind {
             KernelKind::Ik => Signature::ik(k, runtime),
             KernelKind::Fk => Signature::fk(k, runtime),
             KernelKind::CheckAxes => Signature::check_axes(),
+            // Not a kernel of a 3C chain (`for_axes` does not list it): the OPW
+            // signature, which `kernels::kernel` refuses to trace for a 3C spec.
+            KernelKind::CheckParams => Signature::check_params(),
             KernelKind::IkError => Signature::ik_error(k, runtime),
             KernelKind::IkTracked => Signature::ik_tracked(k, runtime),
         }
@@ -549,6 +559,26 @@ impl Signature {
         }
     }
 
+    /// `params -> flags`: the conditions of `OpwArm::new` on runtime OPW parameters.
+    pub fn check_params() -> Signature {
+        Signature {
+            kind: KernelKind::CheckParams,
+            params: vec![
+                opw_params_param(),
+                AbiParam {
+                    name: "flags",
+                    role: Role::Output,
+                    scalar: ScalarType::U32,
+                    axes: vec![ax("word", 1)],
+                    macro_name: "PARAMS_FLAGS",
+                    at_macro: None,
+                    doc: "one word, bits PARAMS_FINITE 1, PARAMS_C2 2, PARAMS_FOREARM 4, PARAMS_SIGNS 8",
+                },
+            ],
+            doc: "Conditions of hmd_runtime::OpwArm::new on runtime parameters: `flags[0]` is `PARAMS_VALID` when all 19 values are finite, c2 and sqrt(a2^2 + c3^2) exceed 1e-9 of the lengths' sum and the sign corrections are +1 or -1; a bit not set says which fails (call it once per calibration).",
+        }
+    }
+
     /// The same signature with every floating-point parameter in `real` (`F64` or
     /// `F32`; integer parameters are kept).
     pub fn with_real(mut self, real: ScalarType) -> Signature {
@@ -591,7 +621,7 @@ impl Signature {
     /// Whether the kind has a batch entry point (`P_ik_many`, `ik_many`): every kind
     /// but the once-per-calibration `check_axes`.
     pub fn has_batch(&self) -> bool {
-        self.kind != KernelKind::CheckAxes
+        !matches!(self.kind, KernelKind::CheckAxes | KernelKind::CheckParams)
     }
 
     /// The batch C parameter list: `size_t n` then the parameters in signature order,

@@ -595,7 +595,10 @@ pub(crate) fn header(
         w.line(
             " *   sqrt(a2^2 + c3^2) > 0, offsets wrapped into (-pi, pi], signs +1.0 or -1.0): the",
         );
-        w.line(" *   IK tests them too: with parameters that fail, no branch is REGULAR or NONDEGENERATE.");
+        w.line(" *   IK tests them too: with parameters that fail, no branch is REGULAR or NONDEGENERATE");
+        w.line(&format!(
+            " *   ({prefix}_check_params tells which condition fails)."
+        ));
     }
     if spec.axes == Axes::Runtime {
         w.line(" *   The axes must be unit lines (moments orthogonal to the directions), u2 not");
@@ -668,6 +671,17 @@ pub(crate) fn header(
         defs.push(("AXES_U1_U2".into(), format!("{AXES_U1_U2}u")));
         defs.push(("AXES_U2_U3".into(), format!("{AXES_U2_U3}u")));
         defs.push(("AXES_VALID".into(), format!("{AXES_VALID}u")));
+    }
+    if spec.axes == Axes::OpwRuntime {
+        use hmd_runtime::{
+            OPW_PARAMS_C2, OPW_PARAMS_FINITE, OPW_PARAMS_FOREARM, OPW_PARAMS_SIGNS,
+            OPW_PARAMS_VALID,
+        };
+        defs.push(("PARAMS_FINITE".into(), format!("{OPW_PARAMS_FINITE}u")));
+        defs.push(("PARAMS_C2".into(), format!("{OPW_PARAMS_C2}u")));
+        defs.push(("PARAMS_FOREARM".into(), format!("{OPW_PARAMS_FOREARM}u")));
+        defs.push(("PARAMS_SIGNS".into(), format!("{OPW_PARAMS_SIGNS}u")));
+        defs.push(("PARAMS_VALID".into(), format!("{OPW_PARAMS_VALID}u")));
     }
     for (n, v) in [
         ("REACHABLE", "1u"),

@@ -3,7 +3,7 @@
 use crate::abi::{AbiParam, KernelKind, Role, Signature};
 use crate::sym::{Kernel, ScalarType, Sym, Tracer};
 use crate::{checked_opw, with_order, Axes, CodegenError, KernelSpec, RobotKind, WithOrder};
-use hmd_runtime::{Chain3C, DualTensor, Hmd, Line, Multidual, OpwArm, OpwParameters, Real};
+use hmd_runtime::{Chain3C, DualTensor, Hmd, Line, Multidual, OpwArm, Real};
 
 /// The input parameters of a signature, declared on the tracer one at a time (in
 /// signature order) when the traced code asks for them, so that constants made before
@@ -214,18 +214,7 @@ fn opw_arm(axes: &Axes, inputs: &mut Inputs) -> OpwArm<Sym> {
         }
         _ => inputs.next(),
     };
-    let params = OpwParameters {
-        a1: v[0],
-        a2: v[1],
-        b: v[2],
-        c1: v[3],
-        c2: v[4],
-        c3: v[5],
-        c4: v[6],
-    };
-    let offsets = core::array::from_fn(|j| v[7 + j]);
-    let signs = core::array::from_fn(|j| v[13 + j]);
-    OpwArm::new_unchecked(params, offsets, signs)
+    OpwArm::from_flat_unchecked(&core::array::from_fn(|i| v[i]))
 }
 
 struct OpwIk<'a>(&'a Axes);
@@ -284,8 +273,13 @@ fn not_opw(kind: KernelKind, spec: &KernelSpec) -> CodegenError {
     CodegenError::Name {
         name: kind.c_suffix().into(),
         reason: format!(
-            "robot `{}` is an OPW arm, which has the kernels ik and fk only",
-            spec.name
+            "robot `{}` is an OPW arm, which has the kernels {} only",
+            spec.name,
+            if spec.axes == Axes::OpwRuntime {
+                "ik, fk and check_params (with runtime parameters)"
+            } else {
+                "ik and fk"
+            }
         ),
     }
 }
@@ -325,6 +319,15 @@ pub fn kernel(kind: KernelKind, spec: &KernelSpec) -> Result<Kernel, CodegenErro
             Err(not_opw(kind, spec))
         }
         KernelKind::CheckAxes => check_axes_kernel_for(spec.scalar),
+        KernelKind::CheckParams if spec.axes != Axes::OpwRuntime => Err(CodegenError::Name {
+            name: kind.c_suffix().into(),
+            reason: format!(
+                "robot `{}` has no runtime OPW parameters: check_params is a kernel of \
+                     an OPW arm with runtime parameters only",
+                spec.name
+            ),
+        }),
+        KernelKind::CheckParams => check_params_kernel(),
         KernelKind::IkError => {
             spec.validate()?;
             with_order(spec.order, IkError(&spec.axes, spec.scalar))?
@@ -334,6 +337,18 @@ pub fn kernel(kind: KernelKind, spec: &KernelSpec) -> Result<Kernel, CodegenErro
             with_order(spec.order, IkTracked(&spec.axes, spec.scalar))?
         }
     }
+}
+
+/// Traces the runtime's [`hmd_runtime::opw_params_flags`] (the conditions of
+/// `OpwArm::new`, branch-free): parameters `params` (19 doubles) and `flags` (one `u32`
+/// word).
+pub fn check_params_kernel() -> Result<Kernel, CodegenError> {
+    trace(&Signature::check_params(), |inputs| {
+        let v = inputs.next();
+        let mut flat = [Sym::from_f64(0.0); 19];
+        flat.copy_from_slice(&v);
+        vec![vec![hmd_runtime::opw_params_flags(&flat)]]
+    })
 }
 
 /// Traces the runtime's [`hmd_runtime::axes_flags`] (the axis conditions of

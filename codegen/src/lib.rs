@@ -148,8 +148,13 @@
 //! (the parameters an extra first input `params[19]` = `[a1, a2, b, c1, c2, c3, c4,
 //! offset[6], sign_correction[6]]`, shared by every item of a batch; see
 //! [`opw_params_flat`]) trace `OpwArm::<Sym>::inverse_raw::<K>` and `forward_tensor::<K>`
-//! ([`Axes::robot`] is [`RobotKind::Opw`]). The kinds are `ik` and `fk` (no `ik_error`,
-//! no `check_axes`: validate runtime parameters with `OpwArm::new`), double precision
+//! ([`Axes::robot`] is [`RobotKind::Opw`]). The kinds are `ik` and `fk` (no `ik_error`),
+//! and with runtime parameters `check_params`
+//! (`P_check_params(const double *P_RESTRICT params, uint32_t *P_RESTRICT flags)`, Rust
+//! `check_params_flat(params: &[f64; 19], flags: &mut [u32; 1])`, traced from
+//! `hmd_runtime::opw_params_flags`): one word, `P_PARAMS_FINITE` (1) + `P_PARAMS_C2` (2) +
+//! `P_PARAMS_FOREARM` (4) + `P_PARAMS_SIGNS` (8) = `P_PARAMS_VALID` when the parameters
+//! satisfy `OpwArm::new`'s conditions; a bit not set says which fails. Double precision
 //! only ([`CodegenError::OpwScalar`]: the OPW status tolerances are f64's). Layouts
 //! ([`abi::Signature::opw_ik`], [`abi::Signature::opw_fk`]):
 //! - `target`: as for the 3C chain, 9 x 2K (`P_TARGET_AT(row, col, part, k)`),

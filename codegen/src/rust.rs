@@ -409,6 +409,7 @@ fn rust_doc(kind: KernelKind, robot: RobotKind) -> &'static str {
         KernelKind::Ik => "Inverse kinematics: both branches (2 x 3 joints x 2K) and their status words.",
         KernelKind::Fk => "Forward kinematics: the target tensor (9 x 2K, row major) of the joints (3 x 2K).",
         KernelKind::CheckAxes => "Axis conditions of the Main Theorem: `flags[0] = 7` (unit lines 1, u2 not parallel to u1 2, nor to u3 4) when valid.",
+        KernelKind::CheckParams => "Conditions of `hmd_runtime::OpwArm::new` on the runtime parameters: `flags[0] = 15` (all finite 1, c2 long enough 2, sqrt(a2^2 + c3^2) long enough 4, sign corrections +1 or -1 8) when valid.",
         KernelKind::IkError => "Error estimate of the inverse kinematics (2 branches): the relative error bound the status bits are decided on; at most 1e-9 on a valid branch (1e-3 for f32 kernels).",
         KernelKind::IkTracked => "Inverse kinematics with a running error bound: the joints of `ik_flat` (2 x 3 joints x 2K), their status words decided on the bound (fewer accurate branches rejected than by `ik_flat`'s conditioning rule), and per branch the bound on the relative error of the least accurate coefficient (at most 1e-9 on a valid branch, 1e-3 for f32 kernels); about 4.5 times the operations of `ik_flat`.",
     }
@@ -438,7 +439,8 @@ pub(crate) fn kernels_with(
             rust_doc(kind, spec.axes.robot()),
             runtime_math,
             // f64 kernels (f32 ones are for FPU-only embedded targets).
-            kind != KernelKind::CheckAxes && k.real() == ScalarType::F64,
+            !matches!(kind, KernelKind::CheckAxes | KernelKind::CheckParams)
+                && k.real() == ScalarType::F64,
             lanes.as_ref(),
         )?);
         if sig.has_batch() {

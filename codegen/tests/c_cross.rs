@@ -25,16 +25,8 @@ fn header_compiles_for_aarch64_with_neon_lanes() {
         std::fs::write(&src, "#define K_IMPLEMENTATION\n#include \"k.h\"\n").unwrap();
         let obj = dir.join(format!("{tag}.o"));
         let out = Command::new(cc)
-            .args([
-                "-std=c99",
-                "-O2",
-                "-Wall",
-                "-Wextra",
-                "-Wpedantic",
-                "-Werror",
-                "-c",
-                "-I",
-            ])
+            .args(common::STRICT_C99)
+            .args(["-c", "-I"])
             .arg(&dir)
             .arg(&src)
             .arg("-o")

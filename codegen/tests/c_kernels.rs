@@ -4,9 +4,8 @@
 mod common;
 use common::*;
 use hmd_codegen::{c_header, Axes};
-use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
+use std::process::Command;
 
 fn tmp_dir(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("hmd-codegen-{}-{name}", std::process::id()));
@@ -104,16 +103,8 @@ fn check(dir: &Path, order: usize, runtime: bool, cases: &[Case]) {
     // tests/c_batch.rs and tests/c_header_modes.rs, and compute the baseline copy's bits
     // (codegen-build-test/tests/dispatch.rs).
     run(Command::new("gcc")
-        .args([
-            "-std=c99",
-            "-O2",
-            "-Wall",
-            "-Wextra",
-            "-Wpedantic",
-            "-Werror",
-            "-DK_NO_LANES",
-            "-DK_NO_DISPATCH",
-        ])
+        .args(common::STRICT_C99)
+        .args(["-DK_NO_LANES", "-DK_NO_DISPATCH"])
         .arg(format!("-DCALL_FK={fk}"))
         .arg(format!("-DCALL_IK={ik}"))
         .arg("-I")
@@ -160,20 +151,7 @@ fn check(dir: &Path, order: usize, runtime: bool, cases: &[Case]) {
             input.push_str(&format!("{x:?}\n"));
         }
     }
-    let mut child = Command::new(&exe)
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .spawn()
-        .unwrap();
-    child
-        .stdin
-        .take()
-        .unwrap()
-        .write_all(input.as_bytes())
-        .unwrap();
-    let out = child.wait_with_output().unwrap();
-    assert!(out.status.success());
-    let text = String::from_utf8(out.stdout).unwrap();
+    let text = run_with_input(None, &exe, &input);
     let mut vals = text.lines().map(parse);
     for (n, c) in cases.iter().enumerate() {
         let what = format!("C order {order} runtime_axes {runtime} case {n}");
@@ -274,52 +252,9 @@ int main(void) {
     }
 }
 "#;
-    std::fs::write(dir.join("main.c"), main).unwrap();
-    let exe = dir.join("check");
-    run(Command::new("gcc")
-        .args([
-            "-std=c99",
-            "-O2",
-            "-Wall",
-            "-Wextra",
-            "-Wpedantic",
-            "-Werror",
-            "-I",
-        ])
-        .arg(&dir)
-        .arg(dir.join("main.c"))
-        .arg("-o")
-        .arg(&exe)
-        .arg("-lm"));
     let cases = axes_cases(&mut Rng::new(6));
-    let mut input = String::new();
-    for a in &cases {
-        for x in a {
-            // glibc's scanf reads "nan".
-            input.push_str(&format!(
-                "{}\n",
-                if x.is_nan() {
-                    "nan".into()
-                } else {
-                    format!("{x:?}")
-                }
-            ));
-        }
-    }
-    let mut child = Command::new(&exe)
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .spawn()
-        .unwrap();
-    child
-        .stdin
-        .take()
-        .unwrap()
-        .write_all(input.as_bytes())
-        .unwrap();
-    let out = child.wait_with_output().unwrap();
-    let rows: Vec<Vec<u32>> = String::from_utf8(out.stdout)
-        .unwrap()
+    let out = run_c_driver(&dir, main, &scanf_input(cases.iter().flatten()));
+    let rows: Vec<Vec<u32>> = out
         .lines()
         .map(|l| l.split(' ').map(|x| x.parse().unwrap()).collect())
         .collect();
@@ -444,20 +379,7 @@ fn ik_tracked_header_matches_the_runtime() {
             input.push_str(&format!("{x:?}\n"));
         }
     }
-    let mut child = Command::new(&exe)
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .spawn()
-        .unwrap();
-    child
-        .stdin
-        .take()
-        .unwrap()
-        .write_all(input.as_bytes())
-        .unwrap();
-    let out = child.wait_with_output().unwrap();
-    assert!(out.status.success());
-    let text = String::from_utf8(out.stdout).unwrap();
+    let text = run_with_input(None, &exe, &input);
     let mut vals = text.lines().map(parse);
     let mut valid = 0;
     for (n, t) in targets.iter().enumerate() {

@@ -12,9 +12,8 @@ mod common;
 use hmd_codegen::{c_header, opw_params_flat, rust_source, Axes, KernelSpec, ScalarType};
 use hmd_runtime::{Hmd, HyperState, OpwArm, OpwParameters};
 use hmd_test_kit::Rng;
-use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
+use std::process::Command;
 
 /// The KUKA KR6 R700 sixx of `examples/kuka_kr6_r700_sixx.toml`, in metres (the
 /// published values, as in hmd-runtime's tests).
@@ -70,32 +69,6 @@ fn run(cmd: &mut Command) -> String {
         String::from_utf8_lossy(&out.stderr)
     );
     String::from_utf8_lossy(&out.stdout).into_owned()
-}
-
-/// Runs `exe` (by `runner`, an emulator, where one is given) with `input` on stdin.
-fn run_with_input(runner: Option<&str>, exe: &Path, input: &str) -> String {
-    let mut cmd = match runner {
-        Some(r) => {
-            let mut c = Command::new(r);
-            c.arg(exe);
-            c
-        }
-        None => Command::new(exe),
-    };
-    let mut child = cmd
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .spawn()
-        .unwrap();
-    child
-        .stdin
-        .take()
-        .unwrap()
-        .write_all(input.as_bytes())
-        .unwrap();
-    let out = child.wait_with_output().unwrap();
-    assert!(out.status.success(), "{exe:?} failed");
-    String::from_utf8(out.stdout).unwrap()
 }
 
 fn parse(s: &str) -> f64 {
@@ -361,14 +334,7 @@ fn check_c(
     };
     run(Command::new(cc)
         .args(cross.map(|_| "-static"))
-        .args([
-            "-std=c99",
-            "-O2",
-            "-Wall",
-            "-Wextra",
-            "-Wpedantic",
-            "-Werror",
-        ])
+        .args(common::STRICT_C99)
         .args(&defs)
         .arg("-I")
         .arg(&sub)
@@ -385,7 +351,7 @@ fn check_c(
         }
     );
     if cross.is_some() {
-        let text = run_with_input(runner, &exe, &input(arm, cases));
+        let text = common::run_with_input(runner, &exe, &input(arm, cases));
         check_output(&what, &text, k, cases);
         // The batch ran on NEON lanes: two-lane multiplies in the program.
         let dis = run(Command::new("aarch64-linux-gnu-objdump")
@@ -426,7 +392,7 @@ fn check_c(
         .arg(sub.join("use.cpp"))
         .arg("-o")
         .arg(sub.join("use.o")));
-    let text = run_with_input(None, &exe, &input(arm, cases));
+    let text = common::run_with_input(None, &exe, &input(arm, cases));
     check_output(&what, &text, k, cases);
 }
 
@@ -573,7 +539,7 @@ fn rust_opw_kernels_equal_the_runtime() {
                 .arg(format!("hmd_runtime={}", runtime_lib.display()))
                 .arg(&rs));
             let cases = cases(&arm, order, 6, 101 + order as u64);
-            let text = run_with_input(None, &exe, &input(&arm, &cases));
+            let text = common::run_with_input(None, &exe, &input(&arm, &cases));
             check_output(
                 &format!("Rust order {order} runtime params {runtime}"),
                 &text,
@@ -645,4 +611,66 @@ fn opw_specs_are_checked() {
         c_header(&spec(11, Axes::OpwRuntime), "k"),
         Err(CodegenError::Order(11))
     ));
+}
+
+/// `k_check_params` of a runtime-parameter header, compiled with `-Werror`, on good and
+/// bad parameter vectors: the bits written out from `OpwArm::new`'s conditions in plain
+/// f64 (test-kit), which `hmd_runtime::opw_params_flags` must also give; and the IK of
+/// every vector that fails has no valid branch. The Rust module has `check_params_flat`.
+#[test]
+fn c_params_check_names_the_failing_condition() {
+    use hmd_test_kit::opw_params::{cases, expected_bits};
+    let dir = tmp_dir("check-params");
+    let header = c_header(&spec(1, Axes::OpwRuntime), "k").unwrap();
+    assert!(header.contains("#define K_PARAMS_VALID 15u"), "{header}");
+    std::fs::write(dir.join("kernel.h"), &header).unwrap();
+    let main = r#"
+#include <stdio.h>
+#define K_IMPLEMENTATION
+#include "kernel.h"
+int main(void) {
+    double params[K_PARAMS_LEN], target[K_TARGET_LEN], joints[K_JOINTS_LEN];
+    const double fk_joints[K_FK_JOINTS_LEN] = {0.3, 0.1, -1.2, 0.0, 0.7, 0.2, 0.2, 0.0, 0.9, 0.1, -1.1, 0.3};
+    uint32_t flags[K_PARAMS_FLAGS_LEN], status[K_STATUS_LEN];
+    int i, valid;
+    const double kr6[K_PARAMS_LEN] = {0.025, -0.035, 0.0, 0.4, 0.315, 0.365, 0.08, 0.0,
+        -1.5707963267948966, 0.0, 0.0, 0.0, 0.0, -1.0, 1.0, 1.0, -1.0, 1.0, -1.0};
+    k_fk(kr6, fk_joints, target);
+    for (;;) {
+        for (i = 0; i < K_PARAMS_LEN; i++) if (scanf("%lf", &params[i]) != 1) return 0;
+        k_check_params(params, flags);
+        k_ik(params, target, joints, status);
+        for (valid = 0, i = 0; i < K_STATUS_LEN; i++) valid += status[i] == K_VALID;
+        printf("%u %d\n", (unsigned)flags[0], valid);
+    }
+}
+"#;
+    let cases = cases();
+    let input = common::scanf_input(cases.iter().flat_map(|(_, v)| v));
+    let out = common::run_c_driver(&dir, main, &input);
+    let lines: Vec<&str> = out.lines().collect();
+    assert_eq!(lines.len(), cases.len(), "{out}");
+    for ((what, v), line) in cases.iter().zip(lines) {
+        let (flags, valid) = line.split_once(' ').unwrap();
+        let flags: u32 = flags.parse().unwrap();
+        let valid: usize = valid.parse().unwrap();
+        let want = expected_bits(v);
+        assert_eq!(flags, want, "{what}: C check_params");
+        assert_eq!(
+            hmd_runtime::opw_params_flags(v) as u32,
+            want,
+            "{what}: runtime"
+        );
+        if want != hmd_runtime::OPW_PARAMS_VALID {
+            assert_eq!(valid, 0, "{what}: a valid branch from bad parameters");
+        } else if what == "KR6" {
+            assert!(valid > 0, "{what}: the target's own arm");
+        }
+    }
+    let rust = rust_source(&spec(1, Axes::OpwRuntime)).unwrap();
+    assert!(
+        rust.contains("pub fn check_params_flat(params: &[f64; 19], flags: &mut [u32; 1])"),
+        "{rust}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
 }

@@ -216,8 +216,8 @@ pub fn chain3c(attr: TokenStream, item: TokenStream) -> TokenStream {
 ///   `1` / `-1`; default all `1`): model angle `q = sign * joint - offset`.
 /// - `params = runtime` (instead of the lengths, offsets and signs): the parameters are
 ///   the first argument of every kernel, `&[f64; 19]` flat (see `params_flat`) or
-///   `&OpwArm<f64>` typed, for a calibrated arm (build it with `OpwArm::new`, which says
-///   what is wrong; the IK also tests c2, kappa and the signs in its status, and with
+///   `&OpwArm<f64>` typed, for a calibrated arm (build it with `OpwArm::new`, or check
+///   flat ones with `check_params_flat`, which say what is wrong; the IK also tests c2, kappa and the signs in its status, and with
 ///   parameters that fail them no branch is valid).
 /// - `scalar = f64` only: the OPW status tolerances are those of f64 (no `f32` kernels).
 /// - `lanes = false`, `lanes_in_debug = true`: the batch kernels' SIMD lanes, as for
@@ -240,7 +240,10 @@ pub fn chain3c(attr: TokenStream, item: TokenStream) -> TokenStream {
 ///   generated FK), `fk(&[Hmd<f64, K>; 6]) -> DualTensor<f64, K>`;
 /// - constant parameters: `PARAMETERS`, `OFFSETS` (wrapped into (-pi, pi]),
 ///   `SIGN_CORRECTIONS`, `arm()`;
-/// - runtime parameters: `PARAMS_LEN` (19), `params_flat(&OpwArm<f64>) -> [f64; 19]`.
+/// - runtime parameters: `PARAMS_LEN` (19), `params_flat(&OpwArm<f64>) -> [f64; 19]`,
+///   `check_params_flat(params: &[f64; 19], flags: &mut [u32; 1])`: the conditions of
+///   `OpwArm::new` compiled (`hmd_runtime::opw_params_flags`), `flags[0] = 15` when they
+///   hold, a bit not set naming the one that fails (1 finite, 2 c2, 4 forearm, 8 signs).
 #[proc_macro_attribute]
 pub fn opw(attr: TokenStream, item: TokenStream) -> TokenStream {
     opw::opw(attr.into(), item.into()).into()

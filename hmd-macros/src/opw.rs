@@ -500,6 +500,16 @@ fn opw_impl(name: &syn::Ident, spec: &KernelSpec, kernels: &TokenStream) -> Toke
                     s[0], s[1], s[2], s[3], s[4], s[5],
                 ]
             }
+
+            /// The conditions of `OpwArm::new` on flat runtime parameters, compiled
+            /// (`hmd_runtime::opw_params_flags`): `flags[0]` is
+            /// `hmd_runtime::OPW_PARAMS_VALID` (15) when all 19 values are finite (1), c2
+            /// (2) and sqrt(a2^2 + c3^2) (4) exceed 1e-9 of the lengths' sum and the sign
+            /// corrections are +1 or -1 (8); a bit not set says which fails. The IK tests the
+            /// same conditions: where they fail no branch is valid.
+            pub fn check_params_flat(params: &[f64; 19], flags: &mut [u32; 1]) {
+                #module::check_params_flat(params, flags)
+            }
         },
     };
     let mut target_reads = Vec::new();

@@ -180,7 +180,7 @@ fn without_batches_of(file: &syn::File, kinds: usize) -> TokenStream {
     // `#[target_feature]` copy): checked by `check_dispatchers`.
     fn dispatcher(name: &syn::Ident) -> bool {
         let n = name.to_string();
-        n.ends_with("_flat") && n != "check_axes_flat"
+        n.ends_with("_flat") && n != "check_axes_flat" && n != "check_params_flat"
     }
     // The `_many_par` functions are wrapped in `::hmd_runtime::__if_std! { .. }`.
     fn if_std(mac: &syn::Macro) -> bool {

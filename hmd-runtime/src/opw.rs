@@ -79,6 +79,71 @@ impl<T: Real> OpwParameters<T> {
     }
 }
 
+impl<T: Real> OpwParameters<T> {
+    /// 1 where `c2`, and where `kappa = |(a2, c3)|`, exceed [`Self::min_length`] (else
+    /// 0; NaN fails), branch-free: the length conditions of [`OpwArm::new`].
+    fn length_flags(&self) -> (T, T) {
+        let min = self.min_length();
+        let kappa = (self.a2 * self.a2 + self.c3 * self.c3).sqrt();
+        (min.lt_flag(self.c2), min.lt_flag(kappa))
+    }
+}
+
+/// 1 when every sign correction is exactly +1 or -1, else 0 (branch-free).
+fn signs_flag<T: Real>(signs: &[T; 6]) -> T {
+    let mut ok = T::one();
+    for &s in signs {
+        ok *= (s * s - T::one()).abs().le_flag(T::zero());
+    }
+    ok
+}
+
+/// Bit of [`opw_params_flags`]: every one of the 19 values is finite.
+pub const OPW_PARAMS_FINITE: u32 = 1;
+/// Bit of [`opw_params_flags`]: `c2` exceeds [`OPW_LENGTH_TOL`] times the sum of the
+/// lengths' magnitudes.
+pub const OPW_PARAMS_C2: u32 = 2;
+/// Bit of [`opw_params_flags`]: `kappa = sqrt(a2^2 + c3^2)` exceeds the same.
+pub const OPW_PARAMS_FOREARM: u32 = 4;
+/// Bit of [`opw_params_flags`]: every sign correction is +1 or -1.
+pub const OPW_PARAMS_SIGNS: u32 = 8;
+/// [`opw_params_flags`] of parameters that [`OpwArm::new`] accepts.
+pub const OPW_PARAMS_VALID: u32 =
+    OPW_PARAMS_FINITE | OPW_PARAMS_C2 | OPW_PARAMS_FOREARM | OPW_PARAMS_SIGNS;
+
+/// The conditions of [`OpwArm::new`] on a flat parameter vector `[a1, a2, b, c1, c2, c3,
+/// c4, offset[6], sign_correction[6]]` (the runtime parameters of a compiled OPW kernel),
+/// branch-free, as bits: [`OPW_PARAMS_FINITE`] + [`OPW_PARAMS_C2`] +
+/// [`OPW_PARAMS_FOREARM`] + [`OPW_PARAMS_SIGNS`], [`OPW_PARAMS_VALID`] when they make an
+/// arm the inverse applies to. A bit that is not set names what is wrong; the inverse
+/// tests the last three too (no branch is valid where they fail), a non-finite value
+/// makes the outputs non-finite. Offsets outside (-pi, pi] are not an error here
+/// (`OpwArm::new` wraps them, the inverse wraps every angle).
+///
+/// ```
+/// use hmd_runtime::{opw_params_flags, OPW_PARAMS_C2, OPW_PARAMS_VALID};
+///
+/// let mut kr6 = [0.025, -0.035, 0.0, 0.4, 0.315, 0.365, 0.08, 0.0, -1.5707963267948966,
+///     0.0, 0.0, 0.0, 0.0, -1.0, 1.0, 1.0, -1.0, 1.0, -1.0];
+/// assert_eq!(opw_params_flags(&kr6) as u32, OPW_PARAMS_VALID);
+/// kr6[4] = 0.0; // c2
+/// assert_eq!(opw_params_flags(&kr6) as u32, OPW_PARAMS_VALID & !OPW_PARAMS_C2);
+/// ```
+pub fn opw_params_flags<T: Real>(params: &[T; 19]) -> T {
+    let mut finite = T::one();
+    for &x in params {
+        finite *= x.finite_flag();
+    }
+    let arm = OpwArm::from_flat_unchecked(params);
+    let (c2_ok, forearm_ok) = arm.params.length_flags();
+    let signs = signs_flag(&arm.signs);
+    let bit = |b: u32| T::from_f64(f64::from(b));
+    finite * bit(OPW_PARAMS_FINITE)
+        + c2_ok * bit(OPW_PARAMS_C2)
+        + forearm_ok * bit(OPW_PARAMS_FOREARM)
+        + signs * bit(OPW_PARAMS_SIGNS)
+}
+
 /// Which parameter of an OPW arm an error is about.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum OpwParameter {
@@ -533,6 +598,24 @@ impl<T: Real> OpwArm<T> {
         }
     }
 
+    /// An arm from the flat runtime parameters of a compiled kernel, `[a1, a2, b, c1, c2,
+    /// c3, c4, offset[6], sign_correction[6]]`, without checks, as
+    /// [`OpwArm::new_unchecked`] ([`opw_params_flags`] says what is wrong with them).
+    pub fn from_flat_unchecked(v: &[T; 19]) -> Self {
+        let params = OpwParameters {
+            a1: v[0],
+            a2: v[1],
+            b: v[2],
+            c1: v[3],
+            c2: v[4],
+            c3: v[5],
+            c4: v[6],
+        };
+        let offsets = core::array::from_fn(|j| v[7 + j]);
+        let signs = core::array::from_fn(|j| v[13 + j]);
+        OpwArm::new_unchecked(params, offsets, signs)
+    }
+
     /// The seven lengths.
     pub fn parameters(&self) -> &OpwParameters<T> {
         &self.params
@@ -718,13 +801,10 @@ impl<T: Real> OpwArm<T> {
         ];
         // The parameters `OpwArm::new` checks, as a flag (runtime parameters, or an arm
         // built unchecked): c2 and kappa above OPW_LENGTH_TOL of the lengths' sum, signs
-        // exactly +-1. Where they fail no branch is REGULAR or NONDEGENERATE. 1 for an arm
+        // exactly +-1 (`opw_params_flags` less finiteness). Where they fail no branch is REGULAR or NONDEGENERATE. 1 for an arm
         // from `OpwArm::new`, and folded away in kernels with constant parameters.
-        let min_length = p.min_length();
-        let mut params_ok = min_length.lt_flag(p.c2) * min_length.lt_flag(kappa);
-        for s in self.signs {
-            params_ok *= (s * s - T::one()).abs().le_flag(T::zero());
-        }
+        let (c2_ok, forearm_ok) = p.length_flags();
+        let params_ok = c2_ok * forearm_ok * signs_flag(&self.signs);
 
         let mut joints = [[Hmd::zero(); 6]; 8];
         let mut status = [zero; 8];

@@ -796,40 +796,52 @@ fn offsets_in_range_are_kept_exactly() {
 /// Parameters that `OpwArm::new` refuses, in an arm built unchecked (as the runtime-
 /// parameter kernels take them): the inverse reports no valid branch, even on the forward
 /// kinematics of the same arm.
+/// `opw_params_flags` (the runtime-parameter check, and the inverse's parameter flag,
+/// which the kernels with runtime parameters test: no valid branch from an arm built
+/// unchecked with bad parameters) against the conditions written out in plain f64 (test-kit), and
+/// against `OpwArm::new` (accepts exactly the vectors with every bit set), and the
+/// inverse of an unchecked arm on every vector: a valid branch only where every bit but
+/// finiteness is set (no valid branch otherwise: a non-finite value makes the outputs
+/// non-finite).
 #[test]
-fn unchecked_bad_parameters_give_no_valid_branch() {
-    let r = &published()[0];
+fn params_flags_name_what_opw_new_refuses() {
+    use hmd_runtime::{opw_params_flags, OPW_PARAMS_VALID};
+    use hmd_test_kit::opw_params::{cases, expected_bits};
     let q = [0.3, -1.2, 0.7, 0.2, 0.9, -1.1];
     let joints: [Hmd<f64, 2>; 6] = q.map(|a| Hmd::from_coefficients([a, 0.1], [0.0; 2]));
-    let valid = |p: OpwParameters<f64>, signs: [f64; 6]| {
-        let arm = OpwArm::new_unchecked(p, r.offsets, signs);
-        let raw = arm.inverse_raw(&arm.forward_tensor(&joints));
-        raw.status
+    let cases = cases();
+    assert!(cases.len() > 20);
+    for (what, v) in cases {
+        let bits = opw_params_flags(&v);
+        assert_eq!(bits as u32 as f64, bits, "{what}: an integer");
+        let want = expected_bits(&v);
+        assert_eq!(bits as u32, want, "{what}");
+        let unchecked = OpwArm::from_flat_unchecked(&v);
+        let signs_i8 = unchecked.sign_corrections().map(|s| {
+            if s == 1.0 {
+                1
+            } else if s == -1.0 {
+                -1
+            } else {
+                0
+            }
+        });
+        let checked = OpwArm::new(*unchecked.parameters(), *unchecked.offsets(), signs_i8);
+        assert_eq!(
+            checked.is_ok(),
+            want == OPW_PARAMS_VALID,
+            "{what}: {checked:?}"
+        );
+        let raw = unchecked.inverse_raw(&arm(&published()[0]).forward_tensor(&joints));
+        let valid = raw
+            .status
             .iter()
             .filter(|&&s| s == Status::VALID.0 as f64)
-            .count()
-    };
-    let signs = r.signs.map(f64::from);
-    assert!(
-        valid(r.p, signs) > 0,
-        "the published arm has a valid branch"
-    );
-    let mut zero_sign = signs;
-    zero_sign[1] = 0.0;
-    let mut half_sign = signs;
-    half_sign[0] = 0.5;
-    let no_c2 = OpwParameters { c2: 0.0, ..r.p };
-    let no_forearm = OpwParameters {
-        a2: 0.0,
-        c3: 0.0,
-        ..r.p
-    };
-    for (what, p, s) in [
-        ("sign 0", r.p, zero_sign),
-        ("sign 0.5", r.p, half_sign),
-        ("c2 = 0", no_c2, signs),
-        ("a2 = c3 = 0", no_forearm, signs),
-    ] {
-        assert_eq!(valid(p, s), 0, "{what}");
+            .count();
+        if want != OPW_PARAMS_VALID {
+            assert_eq!(valid, 0, "{what}: a valid branch from bad parameters");
+        } else if what == "KR6" {
+            assert!(valid > 0, "the arm of the target has a valid branch");
+        }
     }
 }

@@ -9,6 +9,8 @@
 //!   function;
 //! - [`c_lane_widths`], [`c_widest_lanes`]: which widths of the emitted C batch this CPU
 //!   runs;
+//! - [`opw_params`]: runtime OPW parameter vectors, good and bad, with the check bits
+//!   they must get;
 //! - [`paper`]: the paper's example (`examples/paper_example.json`, a copy of
 //!   `shared/vectors/paper_example.json`) as plain numbers, independent of the crates
 //!   under test.
@@ -23,6 +25,7 @@
 
 #![warn(missing_docs)]
 
+pub mod opw_params;
 pub mod paper;
 pub mod straight_line;
 

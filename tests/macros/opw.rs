@@ -277,3 +277,18 @@ fn macro_batches_equal_single_calls() {
     Kr6o3::fk_flat(&fk_j[1], &mut one);
     hmd_test_kit::assert_batch_item((&one, &[15]), (&fk_t[1], &[15]), 15, 1e-13, "fk_many");
 }
+
+/// The macro's `check_params_flat` (runtime parameters) gives the bits of `OpwArm::new`'s
+/// conditions written out in plain f64 (test-kit), and every bit on the parameters of a
+/// checked arm.
+#[test]
+fn macro_params_check_names_the_failing_condition() {
+    use hmd_test_kit::opw_params::{cases, expected_bits};
+    let mut flags = [0u32; 1];
+    Calibrated3::check_params_flat(&Calibrated3::params_flat(&calibrated()), &mut flags);
+    assert_eq!(flags[0], hmd_runtime::OPW_PARAMS_VALID);
+    for (what, v) in cases() {
+        Calibrated3::check_params_flat(&v, &mut flags);
+        assert_eq!(flags[0], expected_bits(&v), "{what}");
+    }
+}

@@ -57,7 +57,7 @@ fn assert_straight_line(spec: &KernelSpec) {
             if name.ends_with("_flat_body") {
                 single += 1;
                 check(quote::ToTokens::to_token_stream(&f.block), &mut violations);
-            } else if name == "check_axes_flat" {
+            } else if name == "check_axes_flat" || name == "check_params_flat" {
                 // Tiny and not dispatched: straight-line itself.
                 single += 1;
                 check(quote::ToTokens::to_token_stream(&f.block), &mut violations);
@@ -149,7 +149,7 @@ fn assert_opw_straight_line(axes: Axes) {
             if name.ends_with("_flat_body") {
                 single += 1;
                 check(quote::ToTokens::to_token_stream(&f.block), &mut violations);
-            } else if name == "check_axes_flat" {
+            } else if name == "check_axes_flat" || name == "check_params_flat" {
                 // Tiny and not dispatched: straight-line itself.
                 single += 1;
                 check(quote::ToTokens::to_token_stream(&f.block), &mut violations);
@@ -160,8 +160,10 @@ fn assert_opw_straight_line(axes: Axes) {
             }
         }
     }
+    // ik, fk, and with runtime parameters check_params.
+    let singles = if axes == Axes::OpwRuntime { 3 } else { 2 };
     assert!(
-        single == 2 && batch == 2,
+        single == singles && batch == 2,
         "{single} single-call, {batch} batch kernels"
     );
     assert!(violations.is_empty(), "not straight-line: {violations:?}");

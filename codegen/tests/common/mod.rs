@@ -242,3 +242,81 @@ pub fn aarch64_tools() -> Option<(&'static str, &'static str)> {
     }
     Some((cc, qemu))
 }
+
+/// The flags of the tests' strict C99 compiles.
+pub const STRICT_C99: [&str; 6] = [
+    "-std=c99",
+    "-O2",
+    "-Wall",
+    "-Wextra",
+    "-Wpedantic",
+    "-Werror",
+];
+
+/// Compiles the C program `main` (which includes `kernel.h`, written to `dir` before)
+/// with `cc -std=c99 -O2 -Wall -Wextra -Wpedantic -Werror`, runs it with `input` on
+/// stdin and returns its standard output.
+pub fn run_c_driver(dir: &std::path::Path, main: &str, input: &str) -> String {
+    std::fs::write(dir.join("main.c"), main).unwrap();
+    let exe = dir.join("driver");
+    let out = std::process::Command::new("cc")
+        .args(STRICT_C99)
+        .arg("-I")
+        .arg(dir)
+        .arg(dir.join("main.c"))
+        .arg("-o")
+        .arg(&exe)
+        .arg("-lm")
+        .output()
+        .expect("cc runs");
+    assert!(
+        out.status.success(),
+        "cc failed:\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    run_with_input(None, &exe, input)
+}
+
+/// One number per line as glibc's `scanf("%lf")` reads it back exactly (`nan`, `inf`).
+pub fn scanf_input<'a>(values: impl IntoIterator<Item = &'a f64>) -> String {
+    values
+        .into_iter()
+        .map(|x| {
+            if x.is_nan() {
+                "nan\n".to_string()
+            } else if x.is_infinite() {
+                format!("{}inf\n", if *x < 0.0 { "-" } else { "" })
+            } else {
+                format!("{x:?}\n")
+            }
+        })
+        .collect()
+}
+
+/// Runs `exe` (by `runner`, an emulator, where one is given) with `input` on stdin.
+pub fn run_with_input(runner: Option<&str>, exe: &std::path::Path, input: &str) -> String {
+    use std::io::Write;
+    use std::process::{Command, Stdio};
+    let mut cmd = match runner {
+        Some(r) => {
+            let mut c = Command::new(r);
+            c.arg(exe);
+            c
+        }
+        None => Command::new(exe),
+    };
+    let mut child = cmd
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .spawn()
+        .unwrap();
+    child
+        .stdin
+        .take()
+        .unwrap()
+        .write_all(input.as_bytes())
+        .unwrap();
+    let out = child.wait_with_output().unwrap();
+    assert!(out.status.success(), "{exe:?} failed");
+    String::from_utf8(out.stdout).unwrap()
+}
