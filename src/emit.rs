@@ -72,22 +72,52 @@ fn write_or_print(text: &str, out: Option<&Path>, input: &Path) -> CliResult {
     Ok(0)
 }
 
-/// Why `prefix` cannot name the C kernels, beyond codegen's identifier check: C reserves
-/// identifiers that begin with `_` at file scope and C++ any with `__`; and the macros
-/// and include guard are the prefix in upper case, so `arm` and `ARM` would collide.
-fn prefix_problem(prefix: &str) -> Option<&'static str> {
-    if prefix.starts_with('_') {
-        Some("C reserves identifiers that begin with `_` at file scope")
-    } else if prefix.contains("__") {
-        Some("C++ reserves identifiers that contain `__`")
+/// What a C prefix is, for the messages: the emitted names are `PREFIX_ik`, `PREFIX_fk`,
+/// ... and the macros and include guard `PREFIX_ORDER`, ... in upper case.
+const PREFIX_RULE: &str = "a prefix is lower-case ASCII letters, digits and `_`, begins with a \
+     letter, does not end with `_` and holds no `__` (e.g. --prefix arm gives arm_ik, arm_fk, \
+     ARM_ORDER)";
+
+/// Why `prefix` cannot name the C kernels (`None` when it can), checked here in full so the
+/// message says what is wrong and what a prefix is. C reserves identifiers that begin with
+/// `_` and an upper-case letter (the macros `_X_ORDER` of `_x`) or with `__`, C++ any that
+/// holds `__` (`arm__ik` of `arm_`); the macros and include guard are the prefix in upper
+/// case, so `arm` and `ARM` would collide. Keywords are left to codegen's check.
+fn prefix_problem(prefix: &str) -> Option<String> {
+    let why = if prefix.is_empty() {
+        "it is empty".to_string()
+    } else if prefix.starts_with('_') {
+        format!(
+            "it begins with `_`: the macros and include guard are the prefix in upper case \
+             ({}_ORDER), and C reserves identifiers that begin with `_` and an upper-case \
+             letter",
+            prefix.to_ascii_uppercase()
+        )
+    } else if let Some(c) = prefix
+        .chars()
+        .find(|c| !(c.is_ascii_alphanumeric() || *c == '_'))
+    {
+        format!(
+            "it holds {:?}, which is not an ASCII letter, digit or `_`",
+            c
+        )
     } else if prefix.chars().any(|c| c.is_ascii_uppercase()) {
-        Some(
-            "it must be lower case: the macros and include guard are the prefix in upper \
-             case (`arm` and `ARM` would share them)",
+        "it must be lower case: the macros and include guard are the prefix in upper case \
+         (`arm` and `ARM` would share them)"
+            .to_string()
+    } else if prefix.starts_with(|c: char| c.is_ascii_digit()) {
+        "it begins with a digit: a C name begins with a letter".to_string()
+    } else if prefix.contains("__") {
+        "it holds `__`, which C++ reserves in every identifier".to_string()
+    } else if prefix.ends_with('_') {
+        format!(
+            "it ends with `_`: the names join it with `_` ({prefix}_ik), and C++ reserves \
+             identifiers that hold `__`"
         )
     } else {
-        None
-    }
+        return None;
+    };
+    Some(format!("{why}; {PREFIX_RULE}"))
 }
 
 /// The `--scalar` value (`double`/`f64`, `float`/`f32`; clap checks the spelling).
@@ -119,7 +149,7 @@ pub fn emit_c(
     let spec = spec_for(&robot, order, axes.0, scalar(axes.1)?)?;
     if let Some(p) = prefix {
         if let Some(why) = prefix_problem(p) {
-            return Err(UsageError(format!("--prefix {}: {why}", crate::escape(p))).into());
+            return Err(UsageError(format!("--prefix `{}`: {why}", crate::escape(p))).into());
         }
     } else if let Some(why) = prefix_problem(robot.name()) {
         return Err(format!(

@@ -113,6 +113,14 @@ fn fk_k<const K: usize>(robot: &RobotFile, joints: &JointsFile, json: bool) -> C
     let t = state.tensor();
     let g = state.pose_derivatives();
     let inv = state.invariants();
+    if let Some((entry, x)) = first_non_finite(t, &g, &inv.a, &inv.phi) {
+        return Err(format!(
+            "{}: the forward kinematics is not finite: {entry} is {x} (the joints' \
+             coefficients are too large for f64 arithmetic); nothing printed",
+            crate::escape(&joints.file)
+        )
+        .into());
+    }
     if json {
         let out = FkJson {
             order: K - 1,
@@ -177,6 +185,49 @@ fn fk_k<const K: usize>(robot: &RobotFile, joints: &JointsFile, json: bool) -> C
     }
     print(&s)?;
     Ok(0)
+}
+
+/// The first number of `hmd fk`'s output that is not finite, named as in `--json`
+/// (0-based: `target[0][1].du[3]`, `pose[2][0][3]`, `invariants.phi[1][2][0]`), with it.
+/// JSON has no infinity or NaN (serde_json writes null): such a result is an error,
+/// never a silent null.
+fn first_non_finite<const K: usize>(
+    t: &hmd_runtime::DualTensor<f64, K>,
+    g: &[hmd_runtime::nalgebra::Matrix4<f64>],
+    a: &[[f64; 3]],
+    phi: &[[[f64; 3]; 3]],
+) -> Option<(String, f64)> {
+    for (i, row) in t.0.iter().enumerate() {
+        for (j, h) in row.iter().enumerate() {
+            for (part, c) in [("re", &h.re.c), ("du", &h.du.c)] {
+                if let Some(k) = c.iter().position(|x| !x.is_finite()) {
+                    return Some((format!("target[{i}][{j}].{part}[{k}]"), c[k]));
+                }
+            }
+        }
+    }
+    for (k, m) in g.iter().enumerate() {
+        for i in 0..4 {
+            for j in 0..4 {
+                if !m[(i, j)].is_finite() {
+                    return Some((format!("pose[{k}][{i}][{j}]"), m[(i, j)]));
+                }
+            }
+        }
+    }
+    for (k, v) in a.iter().enumerate() {
+        if let Some(i) = v.iter().position(|x| !x.is_finite()) {
+            return Some((format!("invariants.a[{k}][{i}]"), v[i]));
+        }
+    }
+    for (k, m) in phi.iter().enumerate() {
+        for (i, row) in m.iter().enumerate() {
+            if let Some(j) = row.iter().position(|x| !x.is_finite()) {
+                return Some((format!("invariants.phi[{k}][{i}][{j}]"), row[j]));
+            }
+        }
+    }
+    None
 }
 
 /// `hmd fk`.
@@ -277,7 +328,12 @@ pub fn check(robot_path: &Path) -> CliResult {
         Ok(0)
     } else {
         match &chain_result {
-            Err(e) => eprintln!("hmd: error: {}: {e}", crate::escape(&name)),
+            // The loader's error: the file, the line and column of the joint named (its
+            // direction), and the message, as solve, fk and the others report it.
+            Err(e) => match Robot::from_toml_str(&text, &name) {
+                Err(file_error) => eprintln!("hmd: error: {file_error}"),
+                Ok(_) => eprintln!("hmd: error: {}: {e}", crate::escape(&name)),
+            },
             Ok(_) => eprintln!(
                 "hmd: error: {}: the Main Theorem's axis conditions fail",
                 crate::escape(&name)

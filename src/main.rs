@@ -93,7 +93,10 @@ hmd fk --robot examples/skew_arm.toml --joints examples/skew_joints.json --json 
 The joints file is {\"joints\": [h, h, h]} base to tip, h = {\"re\": [alpha coefficients], \
 \"du\": [d coefficients]}. --json prints {\"order\", \"target\", \"pose\", \"invariants\"}; it is \
 itself a valid target file for `hmd solve`. For an OPW arm the joints file has 6 joints with du \
-zero (examples/kuka_kr6_joints.json)."
+zero (examples/kuka_kr6_joints.json).\n\
+A result that is not finite (joint coefficients too large for f64: their products overflow) \
+is an error naming the first such entry, e.g. target[0][0].du[3] (exit 65): fk never prints \
+null or NaN."
     )]
     Fk {
         /// Robot TOML file.
@@ -164,7 +167,7 @@ arm_ik(target, joints, status) with joints 8 branches x 6 joints x K angle coeff
         /// times PREFIX_ik's operations and compile time.
         #[arg(long)]
         tracked: bool,
-        /// Output file (default: stdout).
+        /// Output file, e.g. arm_ik.h (default, and `-`: stdout; a file is written atomically).
         #[arg(long, value_name = "FILE.h")]
         out: Option<PathBuf>,
     },
@@ -201,7 +204,8 @@ status: &mut [u32; 8]) and fk_flat(joints: &[f64; 6K], target: &mut [f64; 18K]).
         /// `debug_assertions` (for dev profiles with `opt-level` 1 or more).
         #[arg(long, conflicts_with = "no_lanes")]
         lanes_in_debug: bool,
-        /// Output file (default: stdout).
+        /// Output file, e.g. arm_kernels.rs (default, and `-`: stdout; a file is written
+        /// atomically).
         #[arg(long, value_name = "FILE.rs")]
         out: Option<PathBuf>,
     },
@@ -241,7 +245,8 @@ error_estimate (the followed slot's estimated relative error), arm_conditioning,
 theta<j>_<position|velocity|acceleration|jerk>_exceeded, 1 where a valid sample is beyond the \
 robot file's [limits] (position modulo 2 pi, as `hmd solve`). Plots: position.svg .. jerk.svg \
 with the limits dashed (those within 3x the curves) and the samples beyond them marked, error.svg \
-(log10 of the followed slot's estimated relative error, the tolerance 1e-9 dashed) and limits.svg (|theta^(k)| / limit). \
+(log10 of the followed slot's estimated relative error, the tolerance 1e-9 dashed) and, when the robot file gives velocity, \
+acceleration or jerk limits, limits.svg (|theta^(k)| / limit). \
 Exit status 2 if a sample is not valid, else 3 if a limit is exceeded, else 0.\n\n\
 A path file (see examples/paper_screw_path.toml):\n  \
 duration = 2.0                  # seconds\n  \
@@ -266,7 +271,10 @@ The pose is g(t) = S1(s(t)) ... Sm(s(t)) g0, s the time law from 0 to 1.")]
         #[arg(long, default_value_t = 201, value_parser = clap::value_parser!(u64).range(2..=100_000))]
         samples: u64,
         /// Output directory (created if missing; removed again if the command fails and
-        /// created it); `-` writes only the CSV, to stdout.
+        /// created it). It gets DIR/trajectory.csv, position.svg, velocity.svg,
+        /// acceleration.svg, jerk.svg, error.svg and, for an OPW arm with velocity,
+        /// acceleration or jerk limits, limits.svg (files of these names are replaced);
+        /// `-` writes only the CSV, to stdout, and the summary to stderr.
         #[arg(long, value_name = "DIR")]
         out: PathBuf,
         /// OPW arms: the branch slot to follow (0 to 7, slot = 4 shoulder + 2 elbow +
@@ -296,7 +304,8 @@ not one (lower above upper, a negative or NaN rate) is an error (exit 65)."
         /// URDF file.
         #[arg(value_name = "ROBOT.urdf")]
         urdf: PathBuf,
-        /// Output robot TOML (default: stdout, the report then goes to stderr).
+        /// Output robot TOML (default, and `-`: stdout, the report then goes to stderr;
+        /// with a file the report goes to stdout).
         #[arg(long, value_name = "ROBOT.toml")]
         out: Option<PathBuf>,
         /// Base link (the frame of joint 1: its line must be the z axis).

@@ -289,9 +289,36 @@ pub fn write_all(
     )
     .ok();
     let mut any_exceeded = false;
+    let any_valid = rows.iter().any(|r| r.valid);
+    if robot.limits.is_empty() {
+        // Never a vacuous "within": there is nothing to be within.
+        writeln!(
+            s,
+            "joint limits: none given (the robot file has no [limits], or an empty one): not checked"
+        )
+        .ok();
+    }
     for (k, q) in QUANTITIES.iter().enumerate() {
-        if robot.limits.bounds(k).is_none() {
+        if robot.limits.is_empty() {
+            break;
+        }
+        let Some(bounds) = robot.limits.bounds(k) else {
             writeln!(s, "{q} limits: none given").ok();
+            continue;
+        };
+        if bounds
+            .iter()
+            .all(|[lo, hi]| lo.is_infinite() && hi.is_infinite())
+        {
+            writeln!(
+                s,
+                "{q} limits: none finite (inf for every joint): not checked"
+            )
+            .ok();
+            continue;
+        }
+        if !any_valid {
+            writeln!(s, "{q} limits: not checked (no valid sample)").ok();
             continue;
         }
         let count = rows

@@ -155,7 +155,8 @@ pub const MAX_FILE_BYTES: u64 = 16 << 20;
 pub const MAX_MAGNITUDE: f64 = 1e100;
 
 /// Reads a text input file of at most [`MAX_FILE_BYTES`] bytes (`take(limit + 1)`, so a
-/// device or pipe without end is never read past the limit).
+/// device or pipe without end is never read past the limit), UTF-8, a leading byte-order
+/// mark skipped.
 pub fn read_file(path: &Path) -> Result<String, FileError> {
     use std::io::Read;
     let name = path.display().to_string();
@@ -171,12 +172,27 @@ pub fn read_file(path: &Path) -> Result<String, FileError> {
             MAX_FILE_BYTES >> 20
         )));
     }
-    String::from_utf8(bytes).map_err(|e| {
+    if bytes.starts_with(&[0xff, 0xfe]) || bytes.starts_with(&[0xfe, 0xff]) {
+        return Err(io(
+            "UTF-16 text (it begins with a UTF-16 byte-order mark): save it as UTF-8".to_string(),
+        ));
+    }
+    let text = String::from_utf8(bytes).map_err(|e| {
         io(format!(
             "not UTF-8 text (invalid byte at offset {})",
             e.utf8_error().valid_up_to()
         ))
+    })?;
+    Ok(match text.strip_prefix('\u{feff}') {
+        Some(rest) => rest.to_string(),
+        None => text,
     })
+}
+
+/// The text without a leading UTF-8 byte-order mark (which some Windows editors write):
+/// JSON parsers refuse it, and TOML positions on line 1 would count it as a column.
+pub(crate) fn strip_bom(text: &str) -> &str {
+    text.strip_prefix('\u{feff}').unwrap_or(text)
 }
 
 /// A number for a message: the shortest round-trip form, in exponent form when very

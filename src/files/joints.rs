@@ -28,6 +28,7 @@ impl JointsFile {
     /// Parses a joints JSON; the order is read from the lengths.
     pub fn from_json_str(text: &str, source_name: &str) -> Result<JointsFile, FileError> {
         let file = source_name;
+        let text = super::error::strip_bom(text);
         let raw: JointsRaw = serde_json::from_str(text).map_err(|e| json_error(file, e))?;
         let joints = raw.joints.ok_or_else(|| {
             FileError::quantity(file, "joints", "missing: give {\"joints\": [h, h, h]}")

@@ -16,6 +16,7 @@
 //! offsets = [0.0, -1.5707963267948966, 0.0, 0.0, 0.0, 0.0]   # rad, optional (default 0)
 //! sign_corrections = [-1, 1, 1, -1, 1, -1]                   # optional (default +1)
 //! [limits]                    # optional, each key optional; joint values in rad, time in s
+//!                             # (inf for no limit; finite values at most 1e100, as elsewhere)
 //! position = [[-2.97, 2.97], ...]   # [lower, upper] x 6
 //! velocity = [6.28, ...]            # |joint'| <= v, x 6
 //! acceleration = [...]              # |joint''| x 6
@@ -23,7 +24,7 @@
 //! ```
 
 use super::error::{
-    line_column, magnitude_problem, read_file, short_number, toml_error, FileError,
+    line_column, magnitude_problem, read_file, short_number, toml_error, FileError, MAX_MAGNITUDE,
 };
 use super::robot::Robot;
 use hmd_runtime::{OpwArm, OpwError, OpwParameter, OpwParameters};
@@ -68,9 +69,11 @@ struct LimitsRaw {
 /// Joint limits of a 6R arm, in joint values (rad) and seconds; each one optional.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct JointLimits {
-    /// `[lower, upper]` per joint (`lower <= upper`, may be infinite).
+    /// `[lower, upper]` per joint (`lower <= upper`; infinite for no bound, else at most
+    /// [`MAX_MAGNITUDE`] in magnitude, as every number of a robot file).
     pub position: Option<[[f64; 2]; 6]>,
-    /// Largest `|joint'|` per joint (positive, may be infinite).
+    /// Largest `|joint'|` per joint (positive; infinite for no limit, else at most
+    /// [`MAX_MAGNITUDE`]).
     pub velocity: Option<[f64; 6]>,
     /// Largest `|joint''|` per joint.
     pub acceleration: Option<[f64; 6]>,
@@ -152,6 +155,7 @@ impl RobotFile {
 
     /// Whether a robot TOML has a top-level `[opw]` table (TOML syntax errors reported).
     pub fn is_opw_toml(text: &str, source_name: &str) -> Result<bool, FileError> {
+        let text = super::error::strip_bom(text);
         let table: toml::Table =
             toml::from_str(text).map_err(|e| toml_error(source_name, text, e))?;
         Ok(table.contains_key("opw"))
@@ -215,6 +219,7 @@ impl OpwRobot {
     /// Parses and validates an OPW robot TOML (the `[opw]` table is required; the lengths
     /// are checked with [`OpwArm::new`], errors point at the value concerned).
     pub fn from_toml_str(text: &str, source_name: &str) -> Result<OpwRobot, FileError> {
+        let text = super::error::strip_bom(text);
         let file = source_name;
         let raw: OpwRobotRaw = toml::from_str(text).map_err(|e| toml_error(file, text, e))?;
         let at = |offset: usize| Some(line_column(text, offset));
@@ -392,6 +397,17 @@ impl OpwRobot {
     }
 }
 
+/// A limit beyond [`MAX_MAGNITUDE`] (the rule of every number in hmd's files: squares
+/// and ratios of such values overflow): `inf` is allowed, it is no limit.
+fn limit_magnitude_problem(x: f64) -> Option<String> {
+    (x.is_finite() && x.abs() > MAX_MAGNITUDE).then(|| {
+        format!(
+            "{} (give inf for no limit)",
+            magnitude_problem(x).unwrap_or_default()
+        )
+    })
+}
+
 fn parse_limits(l: &LimitsRaw, text: &str, file: &str) -> Result<JointLimits, FileError> {
     let position = match &l.position {
         None => None,
@@ -422,7 +438,17 @@ fn parse_limits(l: &LimitsRaw, text: &str, file: &str) -> Result<JointLimits, Fi
                 if r.len() != 2 {
                     return bad(format!("needs [lower, upper], found {} values", r.len()));
                 }
-                if r[0].is_nan() || r[1].is_nan() || r[0] > r[1] {
+                for (end, x) in [("lower", r[0]), ("upper", r[1])] {
+                    if let Some(m) = limit_magnitude_problem(x) {
+                        return bad(format!("{end} {m}"));
+                    }
+                }
+                if r[0].is_nan()
+                    || r[1].is_nan()
+                    || r[0] > r[1]
+                    || r[0] == f64::INFINITY
+                    || r[1] == f64::NEG_INFINITY
+                {
                     return bad(format!(
                         "[{}, {}] is not an interval (lower <= upper, rad)",
                         short_number(r[0]),
@@ -438,8 +464,11 @@ fn parse_limits(l: &LimitsRaw, text: &str, file: &str) -> Result<JointLimits, Fi
         v.as_ref()
             .map(|v| {
                 six(v, text, file, q, &|x| {
-                    (x.is_nan() || x <= 0.0)
-                        .then(|| format!("{} must be positive", short_number(x)))
+                    if x.is_nan() || x <= 0.0 {
+                        Some(format!("{} must be positive", short_number(x)))
+                    } else {
+                        limit_magnitude_problem(x)
+                    }
                 })
             })
             .transpose()

@@ -167,6 +167,7 @@ fn q(file: &str, text: &str, at: usize, quantity: &str, message: impl Into<Strin
 impl PathSpec {
     /// Parses and validates a path TOML.
     pub fn from_toml_str(text: &str, source_name: &str) -> Result<PathSpec, FileError> {
+        let text = super::error::strip_bom(text);
         let file = source_name;
         let raw: PathRaw = toml::from_str(text).map_err(|e| toml_error(file, text, e))?;
         let duration = raw.duration.ok_or_else(|| {

@@ -45,6 +45,7 @@ impl Robot {
     /// [`Robot::parse_lines`], also returning the position of each joint's `direction`
     /// (for errors about the axis conditions), from the one parse.
     fn parse(text: &str, source_name: &str) -> Result<(Robot, [(usize, usize); 3]), FileError> {
+        let text = super::error::strip_bom(text);
         let raw: RobotRaw = toml::from_str(text).map_err(|e| toml_error(source_name, text, e))?;
         if let Some(o) = &raw.opw {
             return Err(FileError::quantity(

@@ -43,6 +43,7 @@ impl TargetFile {
     /// Parses a target JSON (either form of DESIGN.md); the order is read from the lengths.
     pub fn from_json_str(text: &str, source_name: &str) -> Result<TargetFile, FileError> {
         let file = source_name;
+        let text = super::error::strip_bom(text);
         let raw: TargetRaw = serde_json::from_str(text).map_err(|e| json_error(file, e))?;
         let (order, data) = match (raw.target, raw.pose_derivatives) {
             (Some(_), Some(_)) => {

@@ -14,7 +14,7 @@
 //! size; a calibrated arm with small misalignments gives their size; an arm that is not
 //! OPW (a non-spherical wrist, skew shoulder) gives residuals of the size of its links.
 
-use super::error::FileError;
+use super::error::{short_number, FileError, MAX_MAGNITUDE};
 use super::opw::{JointLimits, OpwRobot};
 use hmd_runtime::nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3};
 use hmd_runtime::{Hmd, OpwArm, OpwParameters};
@@ -412,6 +412,36 @@ fn chain_between(robot: &urdf_rs::Robot, base: &str, tip: &str) -> Result<Vec<Ch
         .collect()
 }
 
+/// The links below `base` (its descendants through the joints), in the order reached.
+fn links_below<'a>(robot: &'a urdf_rs::Robot, base: &str) -> Vec<&'a str> {
+    let mut out: Vec<&str> = vec![];
+    let mut frontier = vec![base];
+    while let Some(link) = frontier.pop() {
+        for j in robot.joints.iter().filter(|j| j.parent.link == link) {
+            let child = j.child.link.as_str();
+            // A loop (a malformed URDF) is reported by chain_between; stop here.
+            if !out.contains(&child) && child != base && out.len() < robot.joints.len() {
+                out.push(child);
+                frontier.push(child);
+            }
+        }
+    }
+    out
+}
+
+/// Link names for a message: quoted, at most 20, then how many more.
+fn name_list(names: &[&str]) -> String {
+    const SHOWN: usize = 20;
+    if names.is_empty() {
+        return "none".to_string();
+    }
+    let mut s: Vec<String> = names.iter().take(SHOWN).map(|n| format!("{n:?}")).collect();
+    if names.len() > SHOWN {
+        s.push(format!("... ({} more)", names.len() - SHOWN));
+    }
+    s.join(", ")
+}
+
 /// Imports a URDF (its text; `file` names it in errors): the serial chain from `base`
 /// (default: the root link) to `tip` (default: the child of the sixth revolute joint,
 /// followed down through fixed joints while there is exactly one), six revolute joints,
@@ -444,11 +474,34 @@ pub fn import_urdf(
             }
         }
     };
-    if !robot.links.iter().any(|l| l.name == base) {
-        return Err(err(format!("no link named {base:?}")));
+    let all_links: Vec<&str> = robot.links.iter().map(|l| l.name.as_str()).collect();
+    if !all_links.contains(&base.as_str()) {
+        return Err(err(format!(
+            "--base {base:?}: no link named {base:?} in the URDF; its links: {}",
+            name_list(&all_links)
+        )));
     }
     let tip = match tip {
-        Some(t) => t.to_string(),
+        Some(t) => {
+            let below = links_below(&robot, &base);
+            if !all_links.contains(&t) {
+                return Err(err(format!(
+                    "--tip {t:?}: no link named {t:?} in the URDF; the links below the base \
+                     {base:?}: {} (without --tip: the child of the sixth revolute joint, then down \
+                     through fixed joints)",
+                    name_list(&below)
+                )));
+            }
+            // The base itself is its own tip: the chain has no joint (said below).
+            if !below.contains(&t) && t != base {
+                return Err(err(format!(
+                    "--tip {t:?}: link {t:?} is not below the base {base:?}; the links below \
+                     it: {}",
+                    name_list(&below)
+                )));
+            }
+            t.to_string()
+        }
         None => {
             // Down from the base: the unique movable path, then fixed joints.
             let mut link = base.clone();
@@ -575,6 +628,24 @@ fn limits_of(movable: &[&ChainJoint]) -> Result<JointLimits, String> {
                  (lower < upper, both finite; 0, 0 where none is given)",
                 j.name, l.lower, l.upper
             ));
+        }
+        for (what, x) in [
+            ("position", l.lower),
+            ("position", l.upper),
+            ("velocity", l.velocity),
+            ("acceleration", l.acceleration),
+            ("jerk", l.jerk),
+        ] {
+            // The robot file's rule: a finite limit is at most MAX_MAGNITUDE.
+            if x.is_finite() && x.abs() > MAX_MAGNITUDE {
+                return Err(format!(
+                    "joint {:?}: {what} limit {} is beyond {}, the limit on the magnitude of \
+                     every number in hmd's files",
+                    j.name,
+                    short_number(x),
+                    short_number(MAX_MAGNITUDE)
+                ));
+            }
         }
         for (what, x) in [
             ("velocity", l.velocity),

@@ -56,6 +56,75 @@ fn check_fails_on_parallel_axes() {
 }
 
 #[test]
+fn check_names_the_line_and_column_of_the_parallel_joint() {
+    // As solve and the other commands do: the direction of the second joint named.
+    let dir = scratch("check_parallel_position");
+    for (text, want) in [
+        (
+            "name = \"flat\"\n[[joint]]\ndirection = [0, 0, 1]\npoint = [0, 0, 0]\n\
+             [[joint]]\ndirection = [0, 0, 2]\npoint = [1, 0, 0]\n\
+             [[joint]]\ndirection = [1, 0, 0]\npoint = [0, 0, 0]\n",
+            ":6:13: joint 2 is parallel to joint 1",
+        ),
+        (
+            "name = \"flat23\"\n[[joint]]\ndirection = [1, 0, 0]\npoint = [0, 0, 0]\n\
+             [[joint]]\ndirection = [0, 0, 1]\npoint = [1, 0, 0]\n\
+             [[joint]]\npoint = [0, 1, 0]\ndirection = [0, 0, -1]\n",
+            ":10:13: joint 3 is parallel to joint 2",
+        ),
+    ] {
+        let p = dir.join("parallel.toml");
+        std::fs::write(&p, text).unwrap();
+        let p = p.to_str().unwrap();
+        let (code, out, err) = hmd(&["check", "--robot", p]);
+        assert_eq!(code, 65, "{err}");
+        assert!(out.contains("FAIL (parallel axes)"), "{out}");
+        assert!(
+            err.contains(&format!("hmd: error: {p}{want}")),
+            "{want}: {err}"
+        );
+    }
+}
+
+/// The help line of option `opt` in `hmd cmd -h`.
+fn option_help(cmd: &str, opt: &str) -> String {
+    let (code, out, err) = hmd(&[cmd, "-h"]);
+    assert_eq!(code, 0, "{err}");
+    // The help is on the option's line, or on the next (clap's long layout).
+    let lines: Vec<&str> = out.lines().collect();
+    let i = lines
+        .iter()
+        .position(|l| l.trim_start().starts_with(opt))
+        .unwrap_or_else(|| panic!("{cmd} -h has no {opt}:\n{out}"));
+    lines[i..(i + 2).min(lines.len())].join(" ")
+}
+
+#[test]
+fn help_names_the_output_files_and_defaults() {
+    // trajectory: the files written into DIR, and where the summary goes with `-`.
+    let out = option_help("trajectory", "--out <DIR>");
+    for f in [
+        "DIR/trajectory.csv",
+        "position.svg",
+        "jerk.svg",
+        "error.svg",
+        "limits.svg",
+        "summary to stderr",
+    ] {
+        assert!(out.contains(f), "{f}: {out}");
+    }
+    for cmd in ["emit-c", "emit-rust"] {
+        let out = option_help(cmd, "--out");
+        assert!(out.contains("default, and `-`: stdout"), "{cmd}: {out}");
+    }
+    let out = option_help("import-urdf", "--out");
+    assert!(
+        out.contains("stdout") && out.contains("report goes to stdout"),
+        "{out}"
+    );
+}
+
+#[test]
 fn every_command_has_help_with_an_example() {
     for cmd in [
         "demo",

@@ -132,6 +132,39 @@ fn emit_errors() {
 }
 
 #[test]
+fn bad_prefixes_say_what_is_wrong_and_what_a_prefix_is() {
+    // Each refused prefix: exit 64, its own reason, and the rule (the old message for
+    // `1arm` said a prefix may begin with `_`, which is refused; `arm_` gave `arm__ik`).
+    let rule = "a prefix is lower-case ASCII letters, digits and `_`, begins with a letter";
+    for (prefix, reason) in [
+        ("_x", "it begins with `_`: the macros and include guard are the prefix in upper case (_X_ORDER)"),
+        ("1arm", "it begins with a digit"),
+        ("arm_", "it ends with `_`: the names join it with `_` (arm__ik)"),
+        ("a__b", "it holds `__`"),
+        ("a-b", "it holds '-'"),
+        ("Arm", "it must be lower case"),
+        ("", "it is empty"),
+    ] {
+        let (code, h, err) = hmd(&[
+            "emit-c",
+            "--robot",
+            "examples/paper_arm.toml",
+            "--order",
+            "0",
+            "--prefix",
+            prefix,
+        ]);
+        assert_eq!(code, 64, "{prefix}: {err}");
+        assert!(h.is_empty());
+        assert!(
+            err.contains(&format!("--prefix `{prefix}`: {reason}")) && err.contains(rule),
+            "{prefix}: {err}"
+        );
+        assert!(!err.contains("letter or `_`"), "{prefix}: {err}");
+    }
+}
+
+#[test]
 fn emit_c_rejects_a_robot_name_that_is_no_prefix() {
     let dir = scratch("emit_c_bad_name");
     let text = std::fs::read_to_string("examples/paper_arm.toml").unwrap();

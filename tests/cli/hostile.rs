@@ -718,3 +718,72 @@ fn headings_escape_control_characters_in_names() {
         }
     }
 }
+
+/// A UTF-8 byte-order mark (Notepad, PowerShell's `Out-File -Encoding utf8`) at the start
+/// of any input file is skipped: JSON files were refused ("1:1: expected value"), and
+/// TOML positions on line 1 counted it as a column. UTF-16 is named as such.
+#[test]
+fn a_leading_utf8_byte_order_mark_is_skipped() {
+    let dir = scratch("bom");
+    let bom = |from: &str, name: &str| -> String {
+        let mut bytes = vec![0xef, 0xbb, 0xbf];
+        bytes.extend(std::fs::read(root().join(from)).unwrap());
+        let p = dir.join(name);
+        std::fs::write(&p, bytes).unwrap();
+        p.display().to_string()
+    };
+    let target = bom(TARGET, "target.json");
+    let joints = bom("examples/paper_joints.json", "joints.json");
+    let arm = bom(ARM, "arm.toml");
+    let opw = bom("examples/kuka_kr6_r700_sixx.toml", "kr6.toml");
+    let opw_joints = bom("examples/kuka_kr6_joints.json", "kr6_joints.json");
+    let path = bom(PATH, "path.toml");
+    let (_, plain, _) = hmd(&["solve", "--robot", ARM, "--target", TARGET, "--json"]);
+    let (code, out, err) = hmd(&["solve", "--robot", &arm, "--target", &target, "--json"]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(out, plain);
+    let (_, plain, _) = hmd(&[
+        "fk",
+        "--robot",
+        ARM,
+        "--joints",
+        "examples/paper_joints.json",
+        "--json",
+    ]);
+    let (code, out, err) = hmd(&["fk", "--robot", &arm, "--joints", &joints, "--json"]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(out, plain);
+    let (code, _, err) = hmd(&["fk", "--robot", &opw, "--joints", &opw_joints]);
+    assert_eq!(code, 0, "{err}");
+    let (code, _, err) = hmd(&["check", "--robot", &opw]);
+    assert_eq!(code, 0, "{err}");
+    let (code, _, err) = hmd(&["trajectory", "--robot", &arm, "--path", &path, "--out", "-"]);
+    assert_eq!(code, 0, "{err}");
+    // Positions on line 1 are those an editor shows (the mark is no column).
+    let bad = dir.join("bad.toml");
+    std::fs::write(&bad, b"\xef\xbb\xbfname = 3\n").unwrap();
+    let bad = bad.display().to_string();
+    let (code, _, err) = hmd(&["check", "--robot", &bad]);
+    assert_eq!(code, 65);
+    assert!(
+        err.contains(&format!("{bad}:1:8: TOML syntax error")),
+        "{err}"
+    );
+    // UTF-16 (Windows PowerShell's `>`): said so.
+    let utf16 = dir.join("utf16.json");
+    let mut bytes = vec![0xff, 0xfe];
+    for c in std::fs::read_to_string(root().join(TARGET))
+        .unwrap()
+        .encode_utf16()
+    {
+        bytes.extend(c.to_le_bytes());
+    }
+    std::fs::write(&utf16, bytes).unwrap();
+    let utf16 = utf16.display().to_string();
+    let (code, _, err) = hmd(&["solve", "--robot", ARM, "--target", &utf16]);
+    assert_eq!(code, 65);
+    assert!(
+        err.contains("UTF-16 text") && err.contains("save it as UTF-8"),
+        "{err}"
+    );
+}

@@ -496,6 +496,90 @@ fn limits_are_reported_per_valid_branch() {
 }
 
 #[test]
+fn limits_follow_the_magnitude_rule_of_every_number() {
+    // A finite [limits] value beyond 1e100 (squared or divided by, it overflows) is refused
+    // like any other number of a robot file, naming the key, the joint and the position;
+    // inf stays "no limit".
+    let dir = scratch("opw_limit_magnitude");
+    let text = std::fs::read_to_string(root().join("examples/kuka_kr6_r700_sixx.toml")).unwrap();
+    let cases = [
+        (
+            "velocity = [6.283185307179586,",
+            "velocity = [1e300,",
+            "velocity",
+            "limits.velocity: joint 1: is 1e300, beyond the limit 1e100",
+        ),
+        (
+            "[-3.3161255787892263, 0.7853981633974483]",
+            "[-3.3161255787892263, 1e101]",
+            "position",
+            "limits.position: joint 2: upper is 1e101, beyond the limit 1e100",
+        ),
+        (
+            "velocity = [6.283185307179586,",
+            "jerk = [1, 1, 1, 1, 1, -1e200]\nvelocity = [6.283185307179586,",
+            "jerk",
+            "limits.jerk: joint 6: -1e200 must be positive",
+        ),
+        (
+            "velocity = [6.283185307179586,",
+            "acceleration = [1, 1, 1, 1, 1e200, 1]\nvelocity = [6.283185307179586,",
+            "acceleration",
+            "limits.acceleration: joint 5: is 1e200, beyond the limit 1e100",
+        ),
+    ];
+    for (from, to, key, msg) in cases {
+        let bad = text.replacen(from, to, 1);
+        assert_ne!(bad, text);
+        let f = write(&dir, "bad.toml", &bad);
+        let line = bad.lines().position(|l| l.starts_with(key)).unwrap() + 1;
+        for cmd in [
+            &["check", "--robot", &f][..],
+            &[
+                "trajectory",
+                "--robot",
+                &f,
+                "--path",
+                "examples/kuka_kr6_path.toml",
+                "--out",
+                "-",
+            ],
+        ] {
+            let (code, _, err) = hmd(cmd);
+            assert_eq!(code, 65, "{cmd:?}: {err}");
+            let want = format!("{f}:{line}:");
+            assert!(
+                err.contains(&want) && err.contains(msg),
+                "want {want} {msg}: {err}"
+            );
+        }
+    }
+    // inf is no limit, and 1e100 itself is within the rule.
+    let ok = text
+        .replacen("velocity = [6.283185307179586,", "velocity = [inf,", 1)
+        .replacen(
+            "[-2.9670597283903604, 2.9670597283903604]",
+            "[-inf, 1e100]",
+            1,
+        );
+    let f = write(&dir, "ok.toml", &ok);
+    let (code, out, err) = hmd(&["check", "--robot", &f]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("velocity: [inf,"), "{out}");
+    // So are the limits import-urdf copies from a URDF.
+    let urdf = std::fs::read_to_string(root().join("examples/kuka_kr6_r700_sixx.urdf"))
+        .unwrap()
+        .replacen("velocity=\"6.283185307179586\"", "velocity=\"1e300\"", 1);
+    let u = write(&dir, "big.urdf", &urdf);
+    let (code, _, err) = hmd(&["import-urdf", &u]);
+    assert_eq!(code, 65, "{err}");
+    assert!(
+        err.contains("velocity limit 1e300 is beyond 1e100") && !err.contains("internal error"),
+        "{err}"
+    );
+}
+
+#[test]
 fn bad_opw_tables_give_file_line_column() {
     let dir = scratch("opw_bad");
     let text = std::fs::read_to_string(root().join("examples/abb_irb2400_10.toml")).unwrap();
@@ -744,6 +828,39 @@ fn import_urdf_miscalibrated_copy_warns_with_the_size() {
     let (code, _, err) = hmd(&["import-urdf", &f, "--out", out, "--angle-tolerance", "1e-5"]);
     assert_eq!(code, 65);
     assert!(err.contains("not an OPW arm within the tolerance"), "{err}");
+}
+
+#[test]
+fn import_urdf_names_a_missing_tip_or_base_and_lists_the_links() {
+    let urdf = "examples/kuka_kr6_r700_sixx.urdf";
+    let below = "\"link_1\", \"link_2\", \"link_3\", \"link_4\", \"link_5\", \"link_6\", \"flange\", \"tool0\"";
+    // A link that is not in the URDF: said so (it was "not below link base_link"), with
+    // the links a tip can be.
+    let (code, out, err) = hmd(&["import-urdf", urdf, "--tip", "nolink"]);
+    assert_eq!(code, 65, "{err}");
+    assert!(out.is_empty());
+    assert!(
+        err.contains("--tip \"nolink\": no link named \"nolink\" in the URDF")
+            && err.contains(&format!("the links below the base \"base_link\": {below}")),
+        "{err}"
+    );
+    // A link of the URDF that is not below the base.
+    let (code, _, err) = hmd(&["import-urdf", urdf, "--base", "link_3", "--tip", "link_1"]);
+    assert_eq!(code, 65, "{err}");
+    assert!(
+        err.contains("link \"link_1\" is not below the base \"link_3\"")
+            && err.contains("\"link_4\", \"link_5\", \"link_6\", \"flange\", \"tool0\""),
+        "{err}"
+    );
+    // A base that is not in the URDF: its links.
+    let (code, _, err) = hmd(&["import-urdf", urdf, "--base", "nolink"]);
+    assert_eq!(code, 65, "{err}");
+    assert!(
+        err.contains(&format!(
+            "no link named \"nolink\" in the URDF; its links: \"base_link\", {below}"
+        )),
+        "{err}"
+    );
 }
 
 #[test]

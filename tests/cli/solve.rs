@@ -385,3 +385,49 @@ fn fk_of_the_printed_fig2_joints_is_the_paper_target() {
         assert!(out.contains(s), "{s} in {out}");
     }
 }
+
+#[test]
+fn fk_refuses_a_result_that_is_not_finite() {
+    // Joint coefficients of 1e100 (within the files' rule) overflow in the products of the
+    // forward kinematics: --json wrote `null` there (serde_json's form of NaN and inf), a
+    // silent wrong number in a target file; the text printed NaN among 300-digit numbers.
+    // Now an error naming the first entry, as --json would name it, in both forms.
+    let dir = scratch("fk_not_finite");
+    let h = r#"{"re": [0.1, 1e100, 1e100, 1e100], "du": [1e100, 1e100, 1e100, 1e100]}"#;
+    let joints = dir.join("huge.json");
+    std::fs::write(&joints, format!("{{\"joints\": [{h}, {h}, {h}]}}")).unwrap();
+    let j = joints.to_str().unwrap();
+    for json in [true, false] {
+        let mut args = vec!["fk", "--robot", "examples/paper_arm.toml", "--joints", j];
+        if json {
+            args.push("--json");
+        }
+        let (code, out, err) = hmd(&args);
+        assert_eq!(code, 65, "{err}");
+        assert!(!out.contains("null") && !out.contains("NaN"), "{out}");
+        assert!(
+            err.contains(&format!(
+                "{j}: the forward kinematics is not finite: target[0][0].du[3] is NaN"
+            )),
+            "{err}"
+        );
+    }
+    // The same for an OPW arm (six joints, du zero).
+    let h = r#"{"re": [0.1, 1e100, 1e100, 1e100, 1e100], "du": [0, 0, 0, 0, 0]}"#;
+    let six = [h; 6].join(", ");
+    std::fs::write(&joints, format!("{{\"joints\": [{six}]}}")).unwrap();
+    let (code, out, err) = hmd(&[
+        "fk",
+        "--robot",
+        "examples/kuka_kr6_r700_sixx.toml",
+        "--joints",
+        j,
+        "--json",
+    ]);
+    assert_eq!(code, 65, "{err}");
+    assert!(!out.contains("null"), "{out}");
+    assert!(
+        err.contains("the forward kinematics is not finite: target[0][0].re[4] is NaN"),
+        "{err}"
+    );
+}

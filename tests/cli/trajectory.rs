@@ -775,3 +775,45 @@ fn opw_other_slot_and_start_errors() {
         assert!(!dir.join("trajectory.csv").exists());
     }
 }
+
+#[test]
+fn opw_summary_says_when_no_limits_are_given() {
+    // Without [limits] (or with only infinite ones) the summary printed per quantity what
+    // reads as a check; now it says that nothing was checked.
+    let dir = scratch("opw_no_limits_files");
+    let text = std::fs::read_to_string(root().join("examples/kuka_kr6_r700_sixx.toml")).unwrap();
+    let cut = text.find("[limits]").unwrap();
+    let none = dir.join("none.toml");
+    std::fs::write(&none, &text[..cut]).unwrap();
+    let empty = dir.join("empty.toml");
+    std::fs::write(&empty, format!("{}[limits]\n", &text[..cut])).unwrap();
+    let path = "examples/kuka_kr6_path.toml";
+    for robot in [&none, &empty] {
+        let (code, out, err, _) = run_opw(robot.to_str().unwrap(), path, 21, "opw_no_limits", &[]);
+        assert_eq!(code, 0, "{err}");
+        assert!(
+            out.contains("joint limits: none given (the robot file has no [limits], or an empty one): not checked"),
+            "{out}"
+        );
+        assert!(!out.contains("within"), "{out}");
+        assert!(!out.contains("velocity limits"), "{out}");
+    }
+    // Infinite velocity limits for every joint: not checked either, the positions are.
+    let inf = dir.join("inf.toml");
+    let velocity = text.lines().find(|l| l.starts_with("velocity = ")).unwrap();
+    std::fs::write(
+        &inf,
+        text.replacen(velocity, "velocity = [inf, inf, inf, inf, inf, inf]", 1),
+    )
+    .unwrap();
+    let (code, out, err, _) = run_opw(inf.to_str().unwrap(), path, 21, "opw_inf_limits", &[]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        out.contains("velocity limits: none finite (inf for every joint): not checked"),
+        "{out}"
+    );
+    assert!(
+        out.contains("position limits: within at every valid sample"),
+        "{out}"
+    );
+}
