@@ -77,9 +77,7 @@ impl<T: Real> OpwParameters<T> {
             + self.c4.abs();
         T::from_f64(OPW_LENGTH_TOL) * total
     }
-}
 
-impl<T: Real> OpwParameters<T> {
     /// 1 where `c2`, and where `kappa = |(a2, c3)|`, exceed [`Self::min_length`] (else
     /// 0; NaN fails), branch-free: the length conditions of [`OpwArm::new`].
     fn length_flags(&self) -> (T, T) {
@@ -319,8 +317,8 @@ impl core::error::Error for OpwError {}
 /// The sweep of `tests/opw_sweep.rs` (6000 near-singular cases per order, four arms)
 /// measured `err m^(n+1) / eps <= 11` at every order 0-8 (19 on arms with one of c2,
 /// kappa 10^-9 to 1 times the other, `lopsided_arms_no_false_accepts`), so
-/// `OPW_ERROR_GAIN = 50` leaves a margin of 2.6 or more; it found no valid branch off by more than
-/// `OPW_ACCURACY` (relative to `max(1, |value|)`). The constants hold for f64; an
+/// `OPW_ERROR_GAIN = 50` leaves a margin of 2.6 or more; it found no valid branch off
+/// by more than `OPW_ACCURACY` (relative to `max(1, |value|)`). The constants hold for f64; an
 /// `OpwArm<f32>` ([`OpwArm::new_unchecked`], `inverse_raw`) applies the same rule with
 /// f32's epsilon against [`VALID_TOL_F32`](crate::VALID_TOL_F32) (1e-3): the threshold
 /// is 0.006 at order 0 and 0.28 at order 3 (`tests/opw.rs` measured f32-valid branches
