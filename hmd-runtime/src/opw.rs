@@ -78,11 +78,11 @@ impl<T: Real> OpwParameters<T> {
         T::from_f64(OPW_LENGTH_TOL) * total
     }
 
-    /// 1 where `c2`, and where `kappa = |(a2, c3)|`, exceed [`Self::min_length`] (else
-    /// 0; NaN fails), branch-free: the length conditions of [`OpwArm::new`].
-    fn length_flags(&self) -> (T, T) {
+    /// 1 where `c2`, and where `kappa = |(a2, c3)|` (given: the inverse has it), exceed
+    /// [`Self::min_length`] (else 0; NaN fails), branch-free: the length conditions of
+    /// [`OpwArm::new`].
+    fn length_flags(&self, kappa: T) -> (T, T) {
         let min = self.min_length();
-        let kappa = (self.a2 * self.a2 + self.c3 * self.c3).sqrt();
         (min.lt_flag(self.c2), min.lt_flag(kappa))
     }
 }
@@ -133,7 +133,8 @@ pub fn opw_params_flags<T: Real>(params: &[T; 19]) -> T {
         finite *= x.finite_flag();
     }
     let arm = OpwArm::from_flat_unchecked(params);
-    let (c2_ok, forearm_ok) = arm.params.length_flags();
+    let p = &arm.params;
+    let (c2_ok, forearm_ok) = p.length_flags((p.a2 * p.a2 + p.c3 * p.c3).sqrt());
     let signs = signs_flag(&arm.signs);
     let bit = |b: u32| T::from_f64(f64::from(b));
     finite * bit(OPW_PARAMS_FINITE)
@@ -801,7 +802,7 @@ impl<T: Real> OpwArm<T> {
         // built unchecked): c2 and kappa above OPW_LENGTH_TOL of the lengths' sum, signs
         // exactly +-1 (`opw_params_flags` less finiteness). Where they fail no branch is REGULAR or NONDEGENERATE. 1 for an arm
         // from `OpwArm::new`, and folded away in kernels with constant parameters.
-        let (c2_ok, forearm_ok) = p.length_flags();
+        let (c2_ok, forearm_ok) = p.length_flags(kappa);
         let params_ok = c2_ok * forearm_ok * signs_flag(&self.signs);
 
         let mut joints = [[Hmd::zero(); 6]; 8];
