@@ -141,7 +141,7 @@ ARM_ORDER, ARM_TARGET_LEN, ... macros. Without --out the header goes to stdout.\
 An OPW robot file ([opw] table, e.g. examples/kuka_kr6_r700_sixx.toml) gives the OPW kernels: \
 arm_ik(target, joints, status) with joints 8 branches x 6 joints x K angle coefficients \
 (ARM_IK_JOINT_AT(branch, joint, k)) and 8 status words, arm_fk(joints, target) with joints \
-6 x K; --runtime-axes (alias --runtime-params) reads the OPW parameters at run time \
+6 x K, arm_ik_error(target, error) with each slot's error estimate (8 doubles); --runtime-axes (alias --runtime-params) reads the OPW parameters at run time \
 (const double *params: a1, a2, b, c1, c2, c3, c4, offsets[6], sign corrections[6])."
     )]
     EmitC {

@@ -101,6 +101,8 @@ fn generated_opw_kernels_do_not_allocate() {
     let mut status = [0u32; 8];
     let mut many_j = [[0.0; 192]; 2];
     let mut many_s = [[0u32; 8]; 2];
+    let mut error = [0.0; 8];
+    let mut many_e = [[0.0; 8]; 2];
     let n = allocations(|| {
         Kr6::fk_flat(&flat_q, &mut target);
         Kr6::ik_flat(&target, &mut joints, &mut status);
@@ -108,12 +110,15 @@ fn generated_opw_kernels_do_not_allocate() {
         let targets = [target; 2];
         Kr6::ik_many(&targets, &mut many_j, &mut many_s).unwrap();
         OpwCalibrated::ik_many(&params, &targets, &mut many_j, &mut many_s).unwrap();
+        Kr6::ik_error_flat(&target, &mut error);
+        Kr6::ik_error_many(&targets, &mut many_e).unwrap();
+        OpwCalibrated::ik_error_many(&params, &targets, &mut many_e).unwrap();
         let t = Kr6::fk(&q);
         let raw = Kr6::ik_raw(&t);
         let solution = Kr6::ik(&state);
         let solution2 = OpwCalibrated::ik(&arm, &state);
         std::hint::black_box((
-            &target, &joints, &status, &raw, &solution, &solution2, &many_j,
+            &target, &joints, &status, &raw, &solution, &solution2, &many_j, &error, &many_e,
         ));
     });
     assert_eq!(n, 0, "the generated OPW kernels allocated {n} times");
@@ -124,4 +129,5 @@ fn generated_opw_kernels_do_not_allocate() {
         status[0], 15,
         "the generating configuration is valid: {status:?}"
     );
+    assert!(error[0] <= 1e-9 && many_e[1][0] <= 1e-9, "{error:?}");
 }

@@ -257,8 +257,13 @@ impl KernelKind {
     pub fn for_axes(axes: &Axes) -> &'static [KernelKind] {
         match axes {
             Axes::Constant(_) => &[KernelKind::Ik, KernelKind::Fk, KernelKind::IkError],
-            Axes::Opw(_) => &[KernelKind::Ik, KernelKind::Fk],
-            Axes::OpwRuntime => &[KernelKind::Ik, KernelKind::Fk, KernelKind::CheckParams],
+            Axes::Opw(_) => &[KernelKind::Ik, KernelKind::Fk, KernelKind::IkError],
+            Axes::OpwRuntime => &[
+                KernelKind::Ik,
+                KernelKind::Fk,
+                KernelKind::CheckParams,
+                KernelKind::IkError,
+            ],
             Axes::Runtime => &[
                 KernelKind::Ik,
                 KernelKind::Fk,
@@ -306,10 +311,10 @@ impl KernelKind {
                 KernelKind::Ik => Signature::opw_ik(k, runtime),
                 KernelKind::Fk => Signature::opw_fk(k, runtime),
                 KernelKind::CheckParams => Signature::check_params(),
+                KernelKind::IkError => Signature::opw_ik_error(k, runtime),
                 // Not kernels of an OPW arm (`for_axes` does not list them): the 3C
                 // signatures, which `kernels::kernel` refuses to trace for an OPW spec.
                 KernelKind::CheckAxes => Signature::check_axes(),
-                KernelKind::IkError => Signature::ik_error(k, runtime),
                 KernelKind::IkTracked => Signature::ik_tracked(k, runtime),
             };
         }
@@ -515,6 +520,22 @@ impl Signature {
             params,
             doc:
                 "Inverse kinematics of the OPW arm: the 8 branches' joint angles and their status.",
+        }
+    }
+
+    /// `[params,] target -> error`: the error estimate of each of the OPW inverse's 8
+    /// branches (`hmd_runtime::OpwArm::error_estimates_raw`).
+    pub fn opw_ik_error(k: usize, runtime_params: bool) -> Signature {
+        let mut params: Vec<AbiParam> = runtime_params.then(opw_params_param).into_iter().collect();
+        params.push(target_param(Role::Input, k));
+        params.push(AbiParam {
+            axes: vec![ax("branch", 8)],
+            ..error_param("per branch slot, the estimated relative error of its least accurate joint coefficient, from the order-0 conditioning measures (valid branches: at most 1e-9; inf where unreachable, singular or the target is not finite); read it with the slot's status word: a branch that is not FINITE is not valid whatever its estimate")
+        });
+        Signature {
+            kind: KernelKind::IkError,
+            params,
+            doc: "Error estimate of the OPW inverse: per branch slot, the relative error bound its status bits are decided on (hmd_runtime::OpwBranch::error_estimate where the branch is FINITE).",
         }
     }
 

@@ -117,6 +117,14 @@ fn offset(sig: &Signature, name: &str, index: &[usize]) -> usize {
         .unwrap_or_else(|| panic!("{name}{index:?} is in the ABI of {:?}", sig.kind()))
 }
 
+/// The `target` input of `sig` (9 x 2K, row major) as a dual tensor.
+fn target_from<const K: usize>(sig: &Signature, flat: &[Sym]) -> DualTensor<Sym, K> {
+    DualTensor(
+        [0, 1, 2]
+            .map(|i| [0, 1, 2].map(|j| hmd_from::<K>(flat, offset(sig, "target", &[i, j, 0, 0])))),
+    )
+}
+
 struct Ik<'a>(&'a Axes, ScalarType);
 
 impl WithOrder for Ik<'_> {
@@ -126,9 +134,7 @@ impl WithOrder for Ik<'_> {
         trace(&sig, |inputs| {
             let chain = chain(self.0, inputs);
             let flat = &inputs.next();
-            let target = DualTensor::<Sym, K>([0, 1, 2].map(|i| {
-                [0, 1, 2].map(|j| hmd_from::<K>(flat, offset(&sig, "target", &[i, j, 0, 0])))
-            }));
+            let target = target_from::<K>(&sig, flat);
             let raw = chain.inverse_raw::<K>(&target);
             let mut joints = Vec::with_capacity(12 * K);
             for branch in &raw.joints {
@@ -150,9 +156,7 @@ impl WithOrder for IkError<'_> {
         trace(&sig, |inputs| {
             let chain = chain(self.0, inputs);
             let flat = &inputs.next();
-            let target = DualTensor::<Sym, K>([0, 1, 2].map(|i| {
-                [0, 1, 2].map(|j| hmd_from::<K>(flat, offset(&sig, "target", &[i, j, 0, 0])))
-            }));
+            let target = target_from::<K>(&sig, flat);
             vec![chain.inverse_raw::<K>(&target).error.to_vec()]
         })
     }
@@ -167,9 +171,7 @@ impl WithOrder for IkTracked<'_> {
         trace(&sig, |inputs| {
             let chain = chain(self.0, inputs);
             let flat = &inputs.next();
-            let target = DualTensor::<Sym, K>([0, 1, 2].map(|i| {
-                [0, 1, 2].map(|j| hmd_from::<K>(flat, offset(&sig, "target", &[i, j, 0, 0])))
-            }));
+            let target = target_from::<K>(&sig, flat);
             let raw = chain.inverse_tracked_raw::<K>(&target);
             let mut joints = Vec::with_capacity(12 * K);
             for branch in &raw.joints {
@@ -226,9 +228,7 @@ impl WithOrder for OpwIk<'_> {
         trace(&sig, |inputs| {
             let arm = opw_arm(self.0, inputs);
             let flat = &inputs.next();
-            let target = DualTensor::<Sym, K>([0, 1, 2].map(|i| {
-                [0, 1, 2].map(|j| hmd_from::<K>(flat, offset(&sig, "target", &[i, j, 0, 0])))
-            }));
+            let target = target_from::<K>(&sig, flat);
             let raw = arm.inverse_raw::<K>(&target);
             // The angles only: the dual parts are zero (revolute joints).
             let mut joints = vec![Sym::from_f64(0.0); 48 * K];
@@ -239,6 +239,21 @@ impl WithOrder for OpwIk<'_> {
                 }
             }
             vec![joints, raw.status.to_vec()]
+        })
+    }
+}
+
+struct OpwIkError<'a>(&'a Axes);
+
+impl WithOrder for OpwIkError<'_> {
+    type Output = Result<Kernel, CodegenError>;
+    fn call<const K: usize>(self) -> Self::Output {
+        let sig = KernelKind::IkError.signature_for(K, self.0, ScalarType::F64);
+        trace(&sig, |inputs| {
+            let arm = opw_arm(self.0, inputs);
+            let flat = &inputs.next();
+            let target = target_from::<K>(&sig, flat);
+            vec![arm.error_estimates_raw::<K>(&target).to_vec()]
         })
     }
 }
@@ -276,9 +291,9 @@ fn not_opw(kind: KernelKind, spec: &KernelSpec) -> CodegenError {
             "robot `{}` is an OPW arm, which has the kernels {} only",
             spec.name,
             if spec.axes == Axes::OpwRuntime {
-                "ik, fk and check_params (with runtime parameters)"
+                "ik, fk, ik_error and check_params (with runtime parameters)"
             } else {
-                "ik and fk"
+                "ik, fk and ik_error"
             }
         ),
     }
@@ -313,9 +328,11 @@ pub fn kernel(kind: KernelKind, spec: &KernelSpec) -> Result<Kernel, CodegenErro
     match kind {
         KernelKind::Ik => ik_kernel(spec),
         KernelKind::Fk => fk_kernel(spec),
-        KernelKind::CheckAxes | KernelKind::IkError | KernelKind::IkTracked
-            if spec.axes.robot() == RobotKind::Opw =>
-        {
+        KernelKind::IkError if spec.axes.robot() == RobotKind::Opw => {
+            spec.validate()?;
+            with_order(spec.order, OpwIkError(&spec.axes))?
+        }
+        KernelKind::CheckAxes | KernelKind::IkTracked if spec.axes.robot() == RobotKind::Opw => {
             Err(not_opw(kind, spec))
         }
         KernelKind::CheckAxes => check_axes_kernel_for(spec.scalar),

@@ -147,9 +147,15 @@
 //! lengths, offsets and sign corrections folded into the code) and [`Axes::OpwRuntime`]
 //! (the parameters an extra first input `params[19]` = `[a1, a2, b, c1, c2, c3, c4,
 //! offset[6], sign_correction[6]]`, shared by every item of a batch; see
-//! [`opw_params_flat`]) trace `OpwArm::<Sym>::inverse_raw::<K>` and `forward_tensor::<K>`
-//! ([`Axes::robot`] is [`RobotKind::Opw`]). The kinds are `ik` and `fk` (no `ik_error`),
-//! and with runtime parameters `check_params`
+//! [`opw_params_flat`]) trace `OpwArm::<Sym>::inverse_raw::<K>`, `forward_tensor::<K>` and
+//! `error_estimates_raw::<K>` ([`Axes::robot`] is [`RobotKind::Opw`]). The kinds are `ik`,
+//! `fk` and `ik_error` (`P_ik_error([params,] target, error)`, `error` 8 doubles: per branch
+//! slot the estimated relative error of its least accurate joint coefficient, from the
+//! order-0 conditioning measures, at most 1e-9 exactly where the slot is valid among the
+//! FINITE ones; infinite where unreachable, singular or the target is not finite; it is
+//! `OpwBranch::error_estimate` where the slot is FINITE, and a slot that is not is not
+//! valid whatever its estimate; 313 operations against the IK's 1134 at order 1 for the
+//! KR6, 357 against 3314 at order 3), and with runtime parameters `check_params`
 //! (`P_check_params(const double *P_RESTRICT params, uint32_t *P_RESTRICT flags)`, Rust
 //! `check_params_flat(params: &[f64; 19], flags: &mut [u32; 1])`, traced from
 //! `hmd_runtime::opw_params_flags`): one word, `P_PARAMS_FINITE` (1) + `P_PARAMS_C2` (2) +
@@ -167,10 +173,12 @@
 //! ```c
 //! P_FUNC P_LINKAGE void P_ik([const double *P_RESTRICT params,] const double *P_RESTRICT target, double *P_RESTRICT joints, uint32_t *P_RESTRICT status);
 //! P_FUNC P_LINKAGE void P_fk([const double *P_RESTRICT params,] const double *P_RESTRICT joints, double *P_RESTRICT target);
-//! /* and P_ik_many, P_fk_many as for the 3C chain, params shared */
+//! P_FUNC P_LINKAGE void P_ik_error([const double *P_RESTRICT params,] const double *P_RESTRICT target, double *P_RESTRICT error);
+//! /* and P_ik_many, P_fk_many, P_ik_error_many as for the 3C chain, params shared */
 //! ```
 //! The emitted C and Rust equal `OpwArm::inverse` / `forward_tensor` (tests/opw_kernels.rs
-//! observes equality on random reachable targets at orders 0, 1, 3).
+//! observes equality on random reachable targets at orders 0, 1, 3, the error estimates
+//! within 1e-12 relative).
 //!
 //! # Tracing arbitrary functions (for `hmd-macros`)
 //!

@@ -402,6 +402,7 @@ fn kernel_tokens(
 fn rust_doc(kind: KernelKind, robot: RobotKind) -> &'static str {
     match (robot, kind) {
         (RobotKind::Opw, KernelKind::Ik) => return "Inverse kinematics of the OPW arm: the 8 branches' joint angles (8 x 6 x K, slot = 4 shoulder + 2 elbow + wrist) and their status words.",
+        (RobotKind::Opw, KernelKind::IkError) => return "Error estimate of the OPW inverse: per branch slot (8), the relative error bound its status bits are decided on, from the order-0 conditioning measures; at most 1e-9 on a valid branch, infinite where unreachable, singular or the target is not finite (`hmd_runtime::OpwArm::error_estimates_raw`; a branch that is not FINITE is not valid whatever its estimate).",
         (RobotKind::Opw, KernelKind::Fk) => return "Forward kinematics of the OPW arm: the target tensor (9 x 2K, row major) of the joint angles (6 x K).",
         _ => {}
     }

@@ -130,25 +130,30 @@ fn opw_kernels_have_no_branches_and_no_allocation() {
     ] {
         let header = c_header(&spec(order, axes), "k").unwrap();
         std::fs::write(dir.join(format!("k_{tag}.h")), &header).unwrap();
-        let (ik_args, fk_args, ik_call, fk_call) = if axes == Axes::OpwRuntime {
+        let (ik_args, fk_args, err_args, ik_call, fk_call, err_call) = if axes == Axes::OpwRuntime {
             (
                 "const double *p, const double *t, double *j, uint32_t *s",
                 "const double *p, const double *j, double *t",
+                "const double *p, const double *t, double *e",
                 "k_ik(p, t, j, s)",
                 "k_fk(p, j, t)",
+                "k_ik_error(p, t, e)",
             )
         } else {
             (
                 "const double *t, double *j, uint32_t *s",
                 "const double *j, double *t",
+                "const double *t, double *e",
                 "k_ik(t, j, s)",
                 "k_fk(j, t)",
+                "k_ik_error(t, e)",
             )
         };
         let src = format!(
             "#define K_STATIC_INLINE\n#include \"k_{tag}.h\"\n\
              __attribute__((noinline)) void ik_out_of_line({ik_args}) {{ {ik_call}; }}\n\
-             __attribute__((noinline)) void fk_out_of_line({fk_args}) {{ {fk_call}; }}\n"
+             __attribute__((noinline)) void fk_out_of_line({fk_args}) {{ {fk_call}; }}\n\
+             __attribute__((noinline)) void err_out_of_line({err_args}) {{ {err_call}; }}\n"
         );
         let whole = disassemble(&dir, &format!("w_{tag}"), &src);
         let asm = hmd_test_kit::straight_line::functions(&whole, |s| {
@@ -156,7 +161,10 @@ fn opw_kernels_have_no_branches_and_no_allocation() {
                 && !s.contains("_many")
                 && !s.contains("_resolve")
         });
-        assert!(asm.contains("<k_ik") && asm.contains("<k_fk"), "{whole}");
+        assert!(
+            asm.contains("<k_ik") && asm.contains("<k_fk") && asm.contains("<k_ik_error"),
+            "{whole}"
+        );
         let (n, calls) = check_straight_line(tag, &asm);
         for c in &calls {
             let ok =

@@ -85,6 +85,8 @@ struct Case {
     want_fk: Vec<f64>,
     want_joints: Vec<f64>,
     want_status: Vec<u32>,
+    /// `OpwBranch::error_estimate` of each slot.
+    want_error: Vec<f64>,
 }
 
 fn random_joints<const K: usize>(rng: &mut Rng) -> [Hmd<f64, K>; 6] {
@@ -109,11 +111,16 @@ fn flat_tensor<const K: usize>(t: &hmd_runtime::DualTensor<f64, K>) -> Vec<f64> 
     out
 }
 
-fn case<const K: usize>(arm: &OpwArm<f64>, rng: &mut Rng) -> Case {
+/// A case from random joints; `near_wrist`: joint 5 at 1e-3 rad, where the estimate of
+/// every order is above `OPW_ACCURACY` (not valid) but finite.
+fn case<const K: usize>(arm: &OpwArm<f64>, rng: &mut Rng, near_wrist: bool) -> Case {
     let fk = random_joints::<K>(rng);
     let fk_joints: Vec<f64> = fk.iter().flat_map(|j| j.re.c).collect();
     let want_fk = flat_tensor(&arm.forward_tensor(&fk));
-    let q = random_joints::<K>(rng);
+    let mut q = random_joints::<K>(rng);
+    if near_wrist {
+        q[4].re.c[0] = 1e-3;
+    }
     let target: HyperState<K> = arm.forward(&q);
     let sol = arm.inverse(&target);
     Case {
@@ -126,17 +133,22 @@ fn case<const K: usize>(arm: &OpwArm<f64>, rng: &mut Rng) -> Case {
             .flat_map(|b| b.joints.iter().flat_map(|j| j.re.c))
             .collect(),
         want_status: sol.branches.iter().map(|b| b.status.0).collect(),
+        want_error: sol.branches.iter().map(|b| b.error_estimate).collect(),
     }
 }
 
 fn cases(arm: &OpwArm<f64>, order: usize, n: usize, seed: u64) -> Vec<Case> {
     let mut rng = Rng::new(seed);
     (0..n)
-        .map(|_| match order {
-            0 => case::<1>(arm, &mut rng),
-            1 => case::<2>(arm, &mut rng),
-            3 => case::<4>(arm, &mut rng),
-            _ => unreachable!("orders 0, 1, 3"),
+        .enumerate()
+        .map(|(i, _)| {
+            let near_wrist = i % 4 == 3;
+            match order {
+                0 => case::<1>(arm, &mut rng, near_wrist),
+                1 => case::<2>(arm, &mut rng, near_wrist),
+                3 => case::<4>(arm, &mut rng, near_wrist),
+                _ => unreachable!("orders 0, 1, 3"),
+            }
         })
         .collect()
 }
@@ -198,17 +210,33 @@ fn check_output(what: &str, text: &str, k: usize, cases: &[Case]) {
         worst = worst.max(assert_ulps(&format!("{w} ik"), &joints, &c.want_joints));
         let status: Vec<u32> = vals.by_ref().take(8).map(|x| x as u32).collect();
         assert_eq!(status, c.want_status, "{w}: status");
-        singles.push((fk, joints, status));
+        let error: Vec<f64> = vals.by_ref().take(8).collect();
+        check_error(
+            &format!("{w} ik_error"),
+            &error,
+            &c.want_error,
+            &status,
+            1e-12,
+        );
+        singles.push((fk, joints, status, error));
     }
     // Batch: the single calls' numbers to rounding. The C batch runs on vector lanes with
     // its own sin, cos and atan2 (2 ulps from the C library's), so its items agree with the
     // single call within the bound of codegen/tests/c_batch.rs: 1e-13 relative for the
     // forward kinematics, 1e-10 on valid branches; status words identical.
-    for (n, (fk, joints, status)) in singles.iter().enumerate() {
+    for (n, (fk, joints, status, error)) in singles.iter().enumerate() {
         let bfk: Vec<f64> = vals.by_ref().take(18 * k).collect();
         let bj: Vec<f64> = vals.by_ref().take(48 * k).collect();
         let bs: Vec<u32> = vals.by_ref().take(8).map(|x| x as u32).collect();
         assert_eq!(&bs, status, "{what} batch case {n}: status");
+        let be: Vec<f64> = vals.by_ref().take(8).collect();
+        check_error(
+            &format!("{what} batch case {n} ik_error"),
+            &be,
+            error,
+            status,
+            1e-10,
+        );
         for (i, (b, x)) in bfk.iter().zip(fk).enumerate() {
             assert!(
                 (b - x).abs() <= 1e-13 * x.abs().max(1.0),
@@ -238,6 +266,34 @@ fn check_output(what: &str, text: &str, k: usize, cases: &[Case]) {
     eprintln!("{what}: worst difference {worst:.2} eps");
 }
 
+/// The compiled error estimates against `want` (the runtime's, or the single call's):
+/// equal where infinite, within `rel` relative elsewhere, on every FINITE slot; valid
+/// slots at most `OPW_ACCURACY`, the others above it (or NaN).
+fn check_error(what: &str, got: &[f64], want: &[f64], status: &[u32], rel: f64) {
+    assert_eq!(got.len(), 8, "{what}: length");
+    for (i, ((&g, &w), &st)) in got.iter().zip(want).zip(status).enumerate() {
+        if st & hmd_runtime::Status::FINITE.0 == 0 {
+            // The runtime's estimate is infinite there; the kernel's is not compared
+            // (it does not compute the joints), but it does not call the slot valid.
+            assert!(
+                g.is_nan() || g > hmd_runtime::OPW_ACCURACY,
+                "{what}: slot {i}: {g:e}, not FINITE"
+            );
+            continue;
+        }
+        assert!(
+            g == w || (g - w).abs() <= rel * w.abs(),
+            "{what}: slot {i}: got {g:e}, want {w:e}"
+        );
+        let valid = st == hmd_runtime::Status::VALID.0;
+        assert_eq!(
+            g <= hmd_runtime::OPW_ACCURACY,
+            valid,
+            "{what}: slot {i}: estimate {g:e} with status {st}"
+        );
+    }
+}
+
 const C_DRIVER: &str = r#"
 #include <stdio.h>
 #define K_IMPLEMENTATION
@@ -248,6 +304,7 @@ static double params[19];
 static double fk_joints[MAXN * K_FK_JOINTS_LEN], fk_target[MAXN * K_TARGET_LEN];
 static double target[MAXN * K_TARGET_LEN], joints[MAXN * K_JOINTS_LEN];
 static uint32_t status[MAXN * K_STATUS_LEN];
+static double error[MAXN * K_ERROR_LEN];
 
 static double read1(void) {
     double x = 0.0;
@@ -261,6 +318,7 @@ static void print_all(int n) {
         for (i = 0; i < K_TARGET_LEN; i++) printf("%.17g\n", fk_target[c * K_TARGET_LEN + i]);
         for (i = 0; i < K_JOINTS_LEN; i++) printf("%.17g\n", joints[c * K_JOINTS_LEN + i]);
         for (i = 0; i < K_STATUS_LEN; i++) printf("%u\n", (unsigned)status[c * K_STATUS_LEN + i]);
+        for (i = 0; i < K_ERROR_LEN; i++) printf("%.17g\n", error[c * K_ERROR_LEN + i]);
     }
 }
 
@@ -276,6 +334,7 @@ int main(void) {
     for (c = 0; c < n; c++) {
         CALL_FK(fk_joints + c * K_FK_JOINTS_LEN, fk_target + c * K_TARGET_LEN);
         CALL_IK(target + c * K_TARGET_LEN, joints + c * K_JOINTS_LEN, status + c * K_STATUS_LEN);
+        CALL_IK_ERROR(target + c * K_TARGET_LEN, error + c * K_ERROR_LEN);
         /* The offset macros agree with the flat layout. */
         if (K_IK_JOINT_AT(7, 5, K_K - 1) != K_JOINTS_LEN - 1 || K_FK_JOINT_AT(5, K_K - 1) != K_FK_JOINTS_LEN - 1) return 2;
     }
@@ -283,8 +342,10 @@ int main(void) {
     for (i = 0; i < n * K_TARGET_LEN; i++) fk_target[i] = 0.0;
     for (i = 0; i < n * K_JOINTS_LEN; i++) joints[i] = 0.0;
     for (i = 0; i < n * K_STATUS_LEN; i++) status[i] = 0u;
+    for (i = 0; i < n * K_ERROR_LEN; i++) error[i] = 0.0;
     CALL_FK_MANY((size_t)n, fk_joints, fk_target);
     CALL_IK_MANY((size_t)n, target, joints, status);
+    CALL_IK_ERROR_MANY((size_t)n, target, error);
     print_all(n);
     return 0;
 }
@@ -326,6 +387,8 @@ fn check_c(
         format!("-DCALL_IK(t,j,s)=k_ik({p}t,j,s)"),
         format!("-DCALL_FK_MANY(n,j,t)=k_fk_many(n,{p}j,t)"),
         format!("-DCALL_IK_MANY(n,t,j,s)=k_ik_many(n,{p}t,j,s)"),
+        format!("-DCALL_IK_ERROR(t,e)=k_ik_error({p}t,e)"),
+        format!("-DCALL_IK_ERROR_MANY(n,t,e)=k_ik_error_many(n,{p}t,e)"),
     ];
     let exe = sub.join("driver");
     let (cc, runner) = match cross {
@@ -481,24 +544,29 @@ fn main() {{
     let mut fkt = vec![[0.0f64; {t}]; n];
     let mut jo = vec![[0.0f64; {j}]; n];
     let mut st = vec![[0u32; 8]; n];
-    let print = |fkt: &[[f64; {t}]], jo: &[[f64; {j}]], st: &[[u32; 8]]| {{
+    let mut er = vec![[0.0f64; 8]; n];
+    let print = |fkt: &[[f64; {t}]], jo: &[[f64; {j}]], st: &[[u32; 8]], er: &[[f64; 8]]| {{
         for c in 0..n {{
             for x in fkt[c].iter() {{ println!("{{x:?}}"); }}
             for x in jo[c].iter() {{ println!("{{x:?}}"); }}
             for x in st[c].iter() {{ println!("{{x}}"); }}
+            for x in er[c].iter() {{ println!("{{x:?}}"); }}
         }}
     }};
     for c in 0..n {{
         fk_flat({p}&fkj[c], &mut fkt[c]);
         ik_flat({p}&tg[c], &mut jo[c], &mut st[c]);
+        ik_error_flat({p}&tg[c], &mut er[c]);
     }}
-    print(&fkt, &jo, &st);
+    print(&fkt, &jo, &st, &er);
     let mut fkt = vec![[0.0f64; {t}]; n];
     let mut jo = vec![[0.0f64; {j}]; n];
     let mut st = vec![[0u32; 8]; n];
+    let mut er = vec![[0.0f64; 8]; n];
     fk_many({pb}&fkj, &mut fkt).unwrap();
     ik_many_par(2, {pb}&tg, &mut jo, &mut st).unwrap();
-    print(&fkt, &jo, &st);
+    ik_error_many({pb}&tg, &mut er).unwrap();
+    print(&fkt, &jo, &st, &er);
 }}
 "#
     )
@@ -601,12 +669,13 @@ fn opw_specs_are_checked() {
     )
     .unwrap_err();
     assert!(matches!(e, CodegenError::OpwScalar(_)), "{e}");
-    let e = hmd_codegen::kernel(
-        hmd_codegen::abi::KernelKind::IkError,
-        &spec(1, Axes::Opw(kuka())),
-    )
-    .unwrap_err();
-    assert!(e.to_string().contains("ik and fk only"), "{e}");
+    for kind in [
+        hmd_codegen::abi::KernelKind::CheckAxes,
+        hmd_codegen::abi::KernelKind::IkTracked,
+    ] {
+        let e = hmd_codegen::kernel(kind, &spec(1, Axes::Opw(kuka()))).unwrap_err();
+        assert!(e.to_string().contains("ik, fk and ik_error only"), "{e}");
+    }
     assert!(matches!(
         c_header(&spec(11, Axes::OpwRuntime), "k"),
         Err(CodegenError::Order(11))

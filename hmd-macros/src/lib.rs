@@ -203,6 +203,10 @@ pub fn chain3c(attr: TokenStream, item: TokenStream) -> TokenStream {
 ///     .flat_map(|h| h.re.c.into_iter().chain(h.du.c)).collect();
 /// Kr6::ik_flat(flat.as_slice().try_into().unwrap(), &mut joints, &mut status);
 /// assert_eq!(status[0], 15);
+/// // Each slot's error estimate: at most 1e-9 exactly where the slot is valid.
+/// let mut error = [0.0; 8];
+/// Kr6::ik_error_flat(flat.as_slice().try_into().unwrap(), &mut error);
+/// assert!(error[0] <= 1e-9 && error[0] == b.error_estimate);
 /// ```
 ///
 /// # Attribute
@@ -233,11 +237,15 @@ pub fn chain3c(attr: TokenStream, item: TokenStream) -> TokenStream {
 ///   `4 * shoulder + 2 * elbow + wrist` as `hmd_runtime::OpwArm`; status bits
 ///   1 REACHABLE, 2 REGULAR, 4 NONDEGENERATE, 8 FINITE;
 /// - `fk_flat(joints: &[f64; 6K], target: &mut [f64; 18K])`;
-/// - `ik_many`, `fk_many` over slices of those arrays (lengths checked,
-///   `hmd_runtime::BatchLengthError`) and `ik_many_par`, `fk_many_par` (with std);
+/// - `ik_error_flat(target: &[f64; 18K], error: &mut [f64; 8])`: each slot's error
+///   estimate (`hmd_runtime::OpwArm::error_estimates_raw`, compiled), at most 1e-9
+///   exactly on the valid slots among the FINITE ones;
+/// - `ik_many`, `fk_many`, `ik_error_many` over slices of those arrays (lengths checked,
+///   `hmd_runtime::BatchLengthError`) and their `_par` (with std);
 /// - `ik_raw(&DualTensor<f64, K>) -> ([[Hmd<f64, K>; 6]; 8], [Status; 8])`,
-///   `ik(&HyperState<K>) -> OpwSolution<K>` (like `OpwArm::inverse`, residuals by the
-///   generated FK), `fk(&[Hmd<f64, K>; 6]) -> DualTensor<f64, K>`;
+///   `ik(&HyperState<K>) -> OpwSolution<K>` (like `OpwArm::inverse`, error estimates by
+///   `ik_error_flat`, residuals by the generated FK), `fk(&[Hmd<f64, K>; 6]) ->
+///   DualTensor<f64, K>`;
 /// - constant parameters: `PARAMETERS`, `OFFSETS` (wrapped into (-pi, pi]),
 ///   `SIGN_CORRECTIONS`, `arm()`;
 /// - runtime parameters: `PARAMS_LEN` (19), `params_flat(&OpwArm<f64>) -> [f64; 19]`,

@@ -430,6 +430,7 @@ fn opw_impl(name: &syn::Ident, spec: &KernelSpec, kernels: &TokenStream) -> Toke
     let (kk, order) = (lit(k), lit(spec.order));
     let ik_sig = KernelKind::Ik.signature_for(k, &spec.axes, spec.scalar);
     let fk_sig = KernelKind::Fk.signature_for(k, &spec.axes, spec.scalar);
+    let err_sig = KernelKind::IkError.signature_for(k, &spec.axes, spec.scalar);
     let len = |sig: &Signature, name: &str| lit(sig.param(name).map_or(0, |p| p.len()));
     let (target_len, joints_len, fk_len, status_len) = (
         len(&ik_sig, "target"),
@@ -439,22 +440,22 @@ fn opw_impl(name: &syn::Ident, spec: &KernelSpec, kernels: &TokenStream) -> Toke
     );
     let (ik_params, ik_args) = (ik_sig.rust_params(), ik_sig.rust_args());
     let (fk_params, fk_args) = (fk_sig.rust_params(), fk_sig.rust_args());
+    let (err_params, err_args) = (err_sig.rust_params(), err_sig.rust_args());
     let module = format_ident!("__hmd_opw_{}", name);
     let rt = quote!(::hmd_runtime);
-    let batch = crate::expand::batch_wrappers(&[&ik_sig, &fk_sig], &module);
+    let batch = crate::expand::batch_wrappers(&[&ik_sig, &fk_sig, &err_sig], &module);
     let hmd = quote!(#rt::Hmd<f64, #kk>);
     let tensor = quote!(#rt::DualTensor<f64, #kk>);
     let runtime = spec.axes == Axes::OpwRuntime;
     // Typed functions of a runtime-parameter arm take the arm first.
-    let (arm_param, arm_arg, params_arg, arm_value) = if runtime {
+    let (arm_param, arm_arg, params_arg) = if runtime {
         (
             quote!(arm: &#rt::OpwArm<f64>,),
             quote!(arm,),
             quote!(&Self::params_flat(arm),),
-            quote!(arm),
         )
     } else {
-        (quote!(), quote!(), quote!(), quote!(Self::arm()))
+        (quote!(), quote!(), quote!())
     };
     let constants = match &spec.axes {
         Axes::Opw(arm) => {
@@ -605,6 +606,18 @@ fn opw_impl(name: &syn::Ident, spec: &KernelSpec, kernels: &TokenStream) -> Toke
                 #module::fk_flat(#fk_args)
             }
 
+            /// The IK's error estimate per branch slot (8), compiled
+            /// (`hmd_runtime::OpwArm::error_estimates_raw`): the estimated relative error of
+            /// the slot's least accurate joint coefficient, from the order-0 conditioning
+            /// measures, the quantity its status bits are decided on (at most 1e-9 on a
+            /// valid branch; infinite where unreachable, singular or the target is not
+            /// finite). A slot that is not FINITE in `ik_flat`'s status is not valid
+            /// whatever its estimate (`ik` makes it infinite).
+            #[inline]
+            pub fn ik_error_flat(#err_params) {
+                #module::ik_error_flat(#err_args)
+            }
+
             #(#batch)*
 
             /// Inverse kinematics on the runtime's types: the 8 branches' joint hyper-states
@@ -618,11 +631,17 @@ fn opw_impl(name: &syn::Ident, spec: &KernelSpec, kernels: &TokenStream) -> Toke
             }
 
             /// Inverse kinematics on a validated hyper-state, like `OpwArm::inverse`: the 8
-            /// branches with status, error estimate (`OpwArm::error_estimates`: an order-0 solve for the
-            /// conditioning measures) and forward-kinematics residual (by the generated FK).
+            /// branches with status, error estimate (`ik_error_flat`, infinite where the
+            /// branch is not FINITE) and forward-kinematics residual (by the generated FK).
             pub fn ik(#arm_param target: &#rt::HyperState<#kk>) -> #rt::OpwSolution<#kk> {
                 let (joints, status) = Self::ik_raw(#arm_arg target.tensor());
-                let estimates = #arm_value.error_estimates(target.tensor(), &status);
+                let flat: [f64; #target_len] = {
+                    let target = target.tensor();
+                    [#(#target_reads),*]
+                };
+                let mut error = [0.0f64; #status_len];
+                Self::ik_error_flat(#params_arg &flat, &mut error);
+                let estimates = #rt::opw_branch_error_estimates(&error, &status);
                 #rt::OpwSolution { branches: [#(#solution),*] }
             }
 

@@ -349,15 +349,15 @@ fn opw_expansion_is_straight_line_and_checks_its_arguments() {
             ),
         );
         let file: syn::File = syn::parse2(tokens.clone()).expect("expansion parses");
-        for name in ["__ik_flat_body", "__fk_flat_body"] {
+        for name in ["__ik_flat_body", "__fk_flat_body", "__ik_error_flat_body"] {
             let f = find_fn(&file.items, name).expect("kernel present");
             let mut v = Vec::new();
             violations(f.block.to_token_stream(), true, &mut v);
             assert!(v.is_empty(), "{name}: {v:?}");
         }
-        check_dispatchers(&file, &["ik_flat", "fk_flat"]);
+        check_dispatchers(&file, &["ik_flat", "fk_flat", "ik_error_flat"]);
         let mut v = Vec::new();
-        violations(without_batches_of(&file, 2), false, &mut v);
+        violations(without_batches_of(&file, 3), false, &mut v);
         assert!(v.is_empty(), "expansion: {v:?}");
         let text = tokens.to_string();
         assert!(

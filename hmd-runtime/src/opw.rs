@@ -37,12 +37,66 @@ pub fn opw_min_conditioning(order: usize) -> f64 {
 /// its tolerance [`valid_tol`]: `OPW_ACCURACY` (1e-9) for f64, `VALID_TOL_F32` (1e-3)
 /// for an `OpwArm<f32>` (0.006 at order 0, 0.28 at order 3).
 fn min_conditioning(order: usize, eps: f64) -> f64 {
-    let tol = if eps <= f64::EPSILON {
+    f64_fns::powf(
+        OPW_ERROR_GAIN * eps / accuracy(eps),
+        1.0 / (order as f64 + 1.0),
+    )
+}
+
+/// The accuracy a valid branch guarantees for a computation whose machine epsilon is
+/// `eps`: [`OPW_ACCURACY`] for f64, [`valid_tol`] (`VALID_TOL_F32`) for f32.
+fn accuracy(eps: f64) -> f64 {
+    if eps <= f64::EPSILON {
         OPW_ACCURACY
     } else {
         valid_tol(eps)
-    };
-    f64_fns::powf(OPW_ERROR_GAIN * eps / tol, 1.0 / (order as f64 + 1.0))
+    }
+}
+
+/// [`OpwConditioning::error_estimate`] over any [`Real`], branch-free (the compiled
+/// `ik_error` kernels trace it): `accuracy (t / m)^(order + 1)` with `m = min(arm, arm
+/// wrist)` and `t` the order's smallest accepted measure for `T::epsilon()`; at least the
+/// next number of `T` above the accuracy where `t < m` fails, infinite where a measure is
+/// not positive and finite (0, negative, NaN or infinite). Branch-free in the emitted
+/// code: no select and no `min` (rustc made branches of both in the AVX2 copy of a
+/// kernel), only comparisons as 0/1 factors and `max`.
+fn error_estimate_of<T: Real>(arm: T, wrist: T, order: usize) -> T {
+    let eps = T::epsilon();
+    let zero = T::zero();
+    let accuracy = accuracy(eps);
+    let t = T::from_f64(min_conditioning(order, eps));
+    let arm_wrist = wrist * arm;
+    // 0 where either measure is 0, negative or NaN (`lt_flag` is 0 on NaN), or infinite.
+    let positive = zero.lt_flag(arm) * zero.lt_flag(arm_wrist) * (arm * arm_wrist).finite_flag();
+    // m = min(arm, arm wrist) by a flag, exactly (x 1 and x 0 are exact, and both are
+    // finite where `positive`).
+    let wrist_less = arm_wrist.lt_flag(arm);
+    let m = wrist_less * arm_wrist + (T::one() - wrist_less) * arm;
+    // Products of factors <= 1 stay <= 1 under rounding (and >= 1 for factors >= 1), so
+    // the comparison with the accuracy agrees with `t < m`.
+    let r = t / m;
+    let mut p = T::one();
+    for _ in 0..=order {
+        p *= r;
+    }
+    let e = T::from_f64(accuracy) * p;
+    // Where `t < m` fails, the next number of T above the accuracy at least, so that the
+    // estimate says the status rule failed even where `t / m` rounds to 1. Without a
+    // select (LLVM makes branches of selects on combined flags): `e` is positive where
+    // `m` is, so `max(e, 0)` is `e`.
+    let above = T::from_f64(if eps <= f64::EPSILON {
+        f64::from_bits(accuracy.to_bits() + 1)
+    } else {
+        f64::from(f32::from_bits((accuracy as f32).to_bits() + 1))
+    });
+    let e = e.max((T::one() - t.lt_flag(m)) * above);
+    e.max(infinite_unless(positive))
+}
+
+/// `0` where `flag` is 1, `+inf` where it is 0 (`(1 - flag) / flag`), branch-free: the
+/// `max` of a nonnegative estimate with it is the estimate, or infinite.
+fn infinite_unless<T: Real>(flag: T) -> T {
+    (T::one() - flag) / flag
 }
 
 /// The seven lengths of an OPW arm (Brandstötter et al. 2014, Fig. 2).
@@ -433,30 +487,26 @@ impl OpwConditioning {
     /// OPW_ACCURACY` up to rounding), it is at most [`OPW_ACCURACY`] exactly when both
     /// REGULAR (`t < arm`) and NONDEGENERATE (`t < arm wrist`) hold: where a measure
     /// fails, the estimate is above `OPW_ACCURACY` even when `t / m` rounds to 1. Infinite
-    /// where `m` is 0 or NaN. Reachability and finiteness are not looked at here (see
+    /// where a measure is not positive and finite (0, negative, NaN or infinite).
+    /// Reachability and finiteness are not looked at here (see
     /// [`OpwBranch::error_estimate`]).
     pub fn error_estimate(&self, order: usize) -> f64 {
-        let m = self.arm.min(self.wrist * self.arm);
-        // `min` ignores a NaN operand: any NaN measure fails the status rule.
-        if self.arm.is_nan() || self.wrist.is_nan() || m.is_nan() || m <= 0.0 {
-            return f64::INFINITY;
-        }
-        let t = opw_min_conditioning(order);
-        // Products of factors <= 1 stay <= 1 under rounding (and >= 1 for factors
-        // >= 1), so the comparison with OPW_ACCURACY agrees with `t < m`.
-        let r = t / m;
-        let mut p = 1.0;
-        for _ in 0..=order {
-            p *= r;
-        }
-        let e = OPW_ACCURACY * p;
-        if t < m {
-            e
-        } else {
-            // The next double above OPW_ACCURACY (positive, finite).
-            e.max(f64::from_bits(OPW_ACCURACY.to_bits() + 1))
-        }
+        error_estimate_of(self.arm, self.wrist, order)
     }
+}
+
+/// [`OpwBranch::error_estimate`] of each slot from a compiled `ik_error` kernel's output
+/// (`estimates`, [`OpwArm::error_estimates_raw`]) and the IK's `status`: the estimate
+/// where the slot is FINITE, infinite where it is not (the kernel does not compute the
+/// joints, so it cannot tell).
+pub fn opw_branch_error_estimates(estimates: &[f64; 8], status: &[Status; 8]) -> [f64; 8] {
+    core::array::from_fn(|i| {
+        if status[i].contains(Status::FINITE) {
+            estimates[i]
+        } else {
+            f64::INFINITY
+        }
+    })
 }
 
 /// One branch of the OPW inverse: joint hyper-states, status and FK residual.
@@ -572,6 +622,17 @@ fn add_pi<T: Real, const K: usize>(mut x: Multidual<T, K>) -> Multidual<T, K> {
     x
 }
 
+/// The order-0 part of a target: its coefficients 0 (the measures of the status rule
+/// come from them alone).
+fn real_parts<T: Real, const K: usize>(target: &DualTensor<T, K>) -> DualTensor<T, 1> {
+    DualTensor(core::array::from_fn(|i| {
+        core::array::from_fn(|j| {
+            let h = &target.0[i][j];
+            Hmd::new(Multidual { c: [h.re.c[0]] }, Multidual { c: [h.du.c[0]] })
+        })
+    }))
+}
+
 /// A multidual constant.
 fn cst<T: Real, const K: usize>(x: T) -> Multidual<T, K> {
     Multidual::constant(x)
@@ -582,6 +643,8 @@ struct Inverse<T, const K: usize> {
     raw: RawOpwSolution<T, K>,
     arm: [T; 8],
     wrist: [T; 8],
+    /// The REACHABLE flag of each slot (0 or 1).
+    reachable: [T; 8],
 }
 
 impl<T: Real> OpwArm<T> {
@@ -693,6 +756,35 @@ impl<T: Real> OpwArm<T> {
     /// branches in the fixed slots of [`OpwArm`], with status words.
     pub fn inverse_raw<const K: usize>(&self, target: &DualTensor<T, K>) -> RawOpwSolution<T, K> {
         self.solve(target).raw
+    }
+
+    /// The error estimates of the 8 branches at `target`, branch-free (the compiled
+    /// `ik_error` kernels trace it): [`OpwConditioning::error_estimate`] at order `K - 1`
+    /// of each slot's measures, from an order-0 solve on the target's real parts (so
+    /// cheap at any order), for `T::epsilon()`; infinite where the slot is not REACHABLE
+    /// or the target's coefficients are not all finite (NaN, infinite, or so large that
+    /// their sum overflows).
+    ///
+    /// This is [`OpwBranch::error_estimate`] wherever the branch is FINITE in the status
+    /// of [`OpwArm::inverse_raw`] and the target's coefficients have a finite sum. A
+    /// branch that is not FINITE (joints that overflow from a finite target) is not
+    /// valid whatever this says, and [`OpwArm::inverse`] gives it an infinite estimate.
+    pub fn error_estimates_raw<const K: usize>(&self, target: &DualTensor<T, K>) -> [T; 8] {
+        let real = real_parts(target);
+        // Every target coefficient finite (as FINITE tests the joints: a sum that is not
+        // finite, which a NaN, an infinity or an overflow makes).
+        let mut sum = T::zero();
+        for h in target.0.iter().flatten() {
+            for k in 0..K {
+                sum += h.re.c[k] + h.du.c[k];
+            }
+        }
+        let finite = sum.finite_flag();
+        let s = self.solve(&real);
+        core::array::from_fn(|i| {
+            let e = error_estimate_of(s.arm[i], s.wrist[i], K - 1);
+            e.max(infinite_unless(s.reachable[i] * finite))
+        })
     }
 
     fn solve<const K: usize>(&self, target: &DualTensor<T, K>) -> Inverse<T, K> {
@@ -809,6 +901,7 @@ impl<T: Real> OpwArm<T> {
         let mut status = [zero; 8];
         let mut arm_m = [zero; 8];
         let mut wrist_m = [zero; 8];
+        let mut reachable_m = [zero; 8];
         for (i, (q1, q2, q3)) in arms.iter().enumerate() {
             // Wrist: R_w = (Rz(q1) Ry(q2 + q3))^T R = Rz(q4) Ry(q5) Rz(q6).
             let (s1, c1) = q1.sin_cos();
@@ -855,12 +948,14 @@ impl<T: Real> OpwArm<T> {
                 status[slot] = bits + sum.finite_flag() * T::from_f64(Status::FINITE.0 as f64);
                 arm_m[slot] = arm_measure;
                 wrist_m[slot] = wrist_measure;
+                reachable_m[slot] = reachable;
             }
         }
         Inverse {
             raw: RawOpwSolution { joints, status },
             arm: arm_m,
             wrist: wrist_m,
+            reachable: reachable_m,
         }
     }
 }
@@ -969,12 +1064,7 @@ impl OpwArm<f64> {
         target: &DualTensor<f64, K>,
         status: &[Status; 8],
     ) -> [f64; 8] {
-        let real: DualTensor<f64, 1> = DualTensor(core::array::from_fn(|i| {
-            core::array::from_fn(|j| {
-                let h = &target.0[i][j];
-                Hmd::new(Multidual { c: [h.re.c[0]] }, Multidual { c: [h.du.c[0]] })
-            })
-        }));
+        let real = real_parts(target);
         let s = self.solve(&real);
         core::array::from_fn(|i| {
             OpwConditioning {

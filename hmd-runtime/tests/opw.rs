@@ -512,6 +512,9 @@ fn error_estimate_is_the_status_rule_as_a_number() {
             (f64::NAN, 1.0),
             (1.0, f64::NAN),
             (-0.0, 1.0),
+            (f64::INFINITY, 1.0),
+            (1.0, f64::INFINITY),
+            (-1.0, -1.0),
         ] {
             assert_eq!(
                 c(arm, wrist).error_estimate(n),
@@ -519,6 +522,100 @@ fn error_estimate_is_the_status_rule_as_a_number() {
                 "{arm} {wrist}"
             );
         }
+    }
+}
+
+/// `OpwArm::error_estimates_raw` (what the compiled `ik_error` kernels trace) against
+/// `OpwArm::inverse`'s estimates, at random joints, near the wrist and elbow
+/// singularities and at any shoulder angle, for the four published arms, orders 0 to 8: bit for bit on every FINITE
+/// slot, and never at most OPW_ACCURACY on the others; infinite on every slot of a target
+/// with a non-finite coefficient.
+fn raw_estimates_sweep<const K: usize>(cases: usize, seed: u64) -> [usize; 3] {
+    let mut rng = Rng::new(seed);
+    // Slots: valid, not valid with a finite raw estimate, with an infinite one.
+    let mut seen = [0; 3];
+    for r in published() {
+        let arm = arm(&r);
+        let psi3 = r.p.a2.atan2(r.p.c3);
+        for case in 0..cases {
+            let mut q = random_model::<K>(&mut rng, 0.5);
+            let d = 10f64.powf(-rng.uniform(0.0, 8.0));
+            match case % 4 {
+                0 => {}
+                1 => q[4][0] = d,
+                2 => q[2][0] = d - psi3,
+                // Any shoulder angle (arm poses far from the random ones' range).
+                _ => q[1][0] = rng.uniform(-PI, PI),
+            }
+            let target = arm.forward_tensor(&joint_jets(&r, &q));
+            let raw = arm.error_estimates_raw(&target);
+            let sol = arm.inverse(&HyperState::from_tensor(target).unwrap());
+            for (slot, b) in sol.branches.iter().enumerate() {
+                let w = format!("{} order {} case {case} slot {slot}", r.name, K - 1);
+                if b.status.contains(Status::FINITE) {
+                    assert_eq!(
+                        raw[slot].to_bits(),
+                        b.error_estimate.to_bits(),
+                        "{w}: {:e} vs {:e}",
+                        raw[slot],
+                        b.error_estimate
+                    );
+                } else {
+                    assert!(
+                        raw[slot].is_nan() || raw[slot] > OPW_ACCURACY,
+                        "{w}: {:e}",
+                        raw[slot]
+                    );
+                }
+                seen[if b.status.is_valid() {
+                    0
+                } else if raw[slot].is_finite() {
+                    1
+                } else {
+                    2
+                }] += 1;
+                assert_eq!(b.error_estimate <= OPW_ACCURACY, b.status.is_valid(), "{w}");
+            }
+            // A NaN or an infinity in any coefficient, or coefficients whose sum
+            // overflows: no finite estimate.
+            for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY, f64::MAX] {
+                let mut t = target;
+                let (i, j) = (case % 3, (case / 3) % 3);
+                let k = case % K;
+                if bad == f64::MAX {
+                    t.0[i][j].re.c[k] = bad;
+                    t.0[(i + 1) % 3][j].re.c[k] = bad;
+                } else if case % 2 == 0 {
+                    t.0[i][j].re.c[k] = bad;
+                } else {
+                    t.0[i][j].du.c[k] = bad;
+                }
+                let raw = arm.error_estimates_raw(&t);
+                assert!(
+                    raw.iter().all(|e| *e == f64::INFINITY),
+                    "{} order {} case {case}: {bad} at ({i}, {j}, {k}): {raw:?}",
+                    r.name,
+                    K - 1
+                );
+            }
+        }
+    }
+    seen
+}
+
+#[test]
+fn raw_error_estimates_are_the_inverses() {
+    for (n, seen) in [
+        (0, raw_estimates_sweep::<1>(100, 0xE0)),
+        (1, raw_estimates_sweep::<2>(100, 0xE1)),
+        (3, raw_estimates_sweep::<4>(100, 0xE3)),
+        (6, raw_estimates_sweep::<7>(60, 0xE6)),
+        (8, raw_estimates_sweep::<9>(60, 0xE8)),
+    ] {
+        println!("order {n}: valid, inaccurate, infinite slots: {seen:?}");
+        // Every kind of estimate was met: valid slots, finite estimates above the
+        // accuracy (near the singularities) and infinite ones (unreachable slots).
+        assert!(seen.iter().all(|&c| c > 10), "order {n}: {seen:?}");
     }
 }
 
@@ -608,6 +705,20 @@ fn f32_sweep<const K: usize>(cases: usize, seed: u64) -> (usize, usize, f64) {
                 })
             }));
             let (s64, s32) = (a64.inverse_raw(&t64), a32.inverse_raw(&t32));
+            // The f32 error estimate is the f32 status rule as a number: at most
+            // VALID_TOL_F32 (in f32) exactly on the valid slots among the FINITE ones.
+            let e32 = a32.error_estimates_raw(&t32);
+            for (slot, (e, st)) in e32.iter().zip(&s32.status).enumerate() {
+                if *st as u32 & Status::FINITE.0 != 0 {
+                    assert_eq!(
+                        *e <= hmd_runtime::VALID_TOL_F32 as f32,
+                        *st == 15.0,
+                        "{} order {} slot {slot}: f32 estimate {e:e}, status {st}",
+                        r.name,
+                        K - 1,
+                    );
+                }
+            }
             for slot in 0..8 {
                 branches += 1;
                 if s32.status[slot] != 15.0 {

@@ -52,6 +52,10 @@ fn check<const K: usize>() {
             "conditioning",
             allocations(|| arm.conditioning(black_box(&target))),
         ),
+        (
+            "error_estimates_raw",
+            allocations(|| arm.error_estimates_raw(black_box(&tensor))),
+        ),
     ];
     for (what, count) in n {
         assert_eq!(count, 0, "K = {K}: {what} allocated {count} times");

@@ -418,7 +418,8 @@ fn emit_rust_and_stats_for_an_opw_robot() {
         &src[..src.len().min(3000)]
     );
     assert!(src.contains("pub fn fk_flat(joints: &[f64; 18], target: &mut [f64; 54])"));
-    assert!(src.contains("pub fn ik_many("));
+    assert!(src.contains("pub fn ik_error_flat(target: &[f64; 54], error: &mut [f64; 8])"));
+    assert!(src.contains("pub fn ik_many(") && src.contains("pub fn ik_error_many("));
     let (code, src, err) = hmd(&[
         "emit-rust",
         "--robot",

@@ -1,7 +1,8 @@
 //! `#[hmd_macros::opw]` in a user's crate: the macro's `ik` equals the runtime's
-//! `OpwArm::inverse` (joints, status, residual), its `fk` equals `OpwArm::forward_tensor`,
-//! IK of FK round trips, the batch entry points equal the single calls, at orders 0, 1
-//! and 3 with constant parameters (the KUKA KR6 R700 sixx) and runtime parameters.
+//! `OpwArm::inverse` (joints, status, residual, and the compiled error estimate bit for
+//! bit), its `fk` equals `OpwArm::forward_tensor`, IK of FK round trips, the batch entry
+//! points equal the single calls, at orders 0, 1 and 3 with constant parameters (the KUKA
+//! KR6 R700 sixx) and runtime parameters.
 
 use hmd_runtime::{Hmd, HyperState, OpwArm, OpwParameters, Status};
 use hmd_test_kit::Rng;
@@ -267,6 +268,30 @@ fn macro_batches_equal_single_calls() {
         valid += usize::from(s.contains(&Status::VALID.0));
     }
     assert!(valid >= 2, "{valid} of 5 targets with a valid branch");
+    // The error estimates: the loop batch is the single call bit for bit; the lanes'
+    // batch (its own sin, cos and atan2) to rounding, infinite exactly where the single
+    // call is.
+    let mut err_many = vec![[0.0; 8]; 5];
+    Kr6o3::ik_error_many(&targets, &mut err_many).unwrap();
+    let mut rt_err = vec![[0.0; 8]; 5];
+    Calibrated3::ik_error_many(&params, &targets, &mut rt_err).unwrap();
+    for i in 0..5 {
+        let mut e = [0.0; 8];
+        Kr6o3::ik_error_flat(&targets[i], &mut e);
+        assert_eq!(
+            e.map(f64::to_bits),
+            err_many[i].map(f64::to_bits),
+            "target {i}"
+        );
+        for (slot, (x, y)) in e.iter().zip(&rt_err[i]).enumerate() {
+            assert!(
+                x == y || (x - y).abs() <= 1e-10 * x.abs(),
+                "target {i} slot {slot}: {x:e} vs {y:e}"
+            );
+        }
+    }
+    let e = Calibrated3::ik_error_many(&params, &targets[..3], &mut rt_err).unwrap_err();
+    assert!(e.to_string().contains("error"), "{e}");
     // A short output slice is an error naming it, not a panic.
     let e = Kr6o3::ik_many(&targets, &mut joints_many[..4], &mut status_many).unwrap_err();
     assert!(e.to_string().contains("joints"), "{e}");

@@ -137,6 +137,7 @@ fn assert_opw_straight_line(axes: Axes) {
     assert!(text.contains("joints : & mut [f64 ; 192]"));
     assert!(text.contains("status : & mut [u32 ; 8]"));
     assert!(text.contains("joints : & [f64 ; 24]"));
+    assert!(text.contains("error : & mut [f64 ; 8]"));
     if axes == Axes::OpwRuntime {
         assert!(text.contains("params : & [f64 ; 19]"));
     }
@@ -160,10 +161,10 @@ fn assert_opw_straight_line(axes: Axes) {
             }
         }
     }
-    // ik, fk, and with runtime parameters check_params.
-    let singles = if axes == Axes::OpwRuntime { 3 } else { 2 };
+    // ik, fk, ik_error, and with runtime parameters check_params (not batched).
+    let singles = if axes == Axes::OpwRuntime { 4 } else { 3 };
     assert!(
-        single == singles && batch == 2,
+        single == singles && batch == 3,
         "{single} single-call, {batch} batch kernels"
     );
     assert!(violations.is_empty(), "not straight-line: {violations:?}");
