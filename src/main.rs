@@ -243,10 +243,11 @@ the first slot valid at t = 0); a configuration changes only through a singulari
 slot's samples are not valid. trajectory.csv: t, slot, status, valid, fk_residual, \
 error_estimate (the followed slot's estimated relative error), arm_conditioning, wrist_conditioning, theta1 .. theta6 with _dot, _ddot, _dddot (rad, s), and \
 theta<j>_<position|velocity|acceleration|jerk>_exceeded, 1 where a valid sample is beyond the \
-robot file's [limits] (position modulo 2 pi, as `hmd solve`). Plots: position.svg .. jerk.svg \
+robot file's [limits] (position modulo 2 pi, as `hmd solve`), 0 where it is within, empty where \
+not checked (no finite limit given for that joint and quantity, or the sample is not valid). Plots: position.svg .. jerk.svg \
 with the limits dashed (those within 3x the curves) and the samples beyond them marked, error.svg \
-(log10 of the followed slot's estimated relative error, the tolerance 1e-9 dashed) and, when the robot file gives velocity, \
-acceleration or jerk limits, limits.svg (|theta^(k)| / limit). \
+(log10 of the followed slot's estimated relative error, the tolerance 1e-9 dashed) and, when the robot file gives finite velocity, \
+acceleration or jerk limits, limits.svg (|theta^(k)| / limit, the joints with a finite limit). \
 Exit status 2 if a sample is not valid, else 3 if a limit is exceeded, else 0.\n\n\
 A path file (see examples/paper_screw_path.toml):\n  \
 duration = 2.0                  # seconds\n  \

@@ -194,6 +194,17 @@ pub fn write_all(
         }
     }
     csv.push('\n');
+    // Checked: derivative k of joint j has a finite bound in the robot file (an empty
+    // field where it has none, or the sample is not valid: not checked, not "within").
+    // `checked[j][k]`, joint-major as the columns.
+    let checked: [[bool; 4]; 6] = core::array::from_fn(|j| {
+        core::array::from_fn(|k| {
+            robot
+                .limits
+                .bounds(k)
+                .is_some_and(|b| b[j].iter().any(|x| x.is_finite()))
+        })
+    });
     for r in &rows {
         write!(
             csv,
@@ -213,9 +224,13 @@ pub fn write_all(
                 csv.push_str(&number(v));
             }
         }
-        for j in 0..6 {
-            for k in 0..4 {
-                write!(csv, ",{}", u8::from(r.exceeded[k][j])).ok();
+        for (j, joint) in checked.iter().enumerate() {
+            for (k, &checked) in joint.iter().enumerate() {
+                if r.valid && checked {
+                    write!(csv, ",{}", u8::from(r.exceeded[k][j])).ok();
+                } else {
+                    csv.push(',');
+                }
             }
         }
         csv.push('\n');
@@ -240,12 +255,12 @@ pub fn write_all(
     }
     let ratio_panels: Vec<Panel> = (1..4)
         .filter_map(|k| {
-            Some(ratio_panel(
-                &rows,
-                k,
-                robot.limits.derivative(k)?,
-                spec.duration,
-            ))
+            // A quantity with no finite limit has no ratio to plot.
+            let bound = robot
+                .limits
+                .derivative(k)
+                .filter(|b| b.iter().any(|x| x.is_finite()))?;
+            Some(ratio_panel(&rows, k, bound, spec.duration))
         })
         .collect();
     if !to_stdout {
@@ -467,6 +482,10 @@ fn derivative_panel(
 fn ratio_panel(rows: &[Sample], k: usize, bound: &[f64; 6], duration: f64) -> Panel {
     let mut series = Vec::new();
     for (j, limit) in bound.iter().enumerate() {
+        // An infinite limit (none for this joint): a ratio of 0 everywhere, not drawn.
+        if !limit.is_finite() {
+            continue;
+        }
         let theta = derivative_name(&format!("theta{}", j + 1), k);
         series.extend(curve_and_marks(
             rows,

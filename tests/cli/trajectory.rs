@@ -19,7 +19,18 @@ impl Csv {
         let mut lines = text.lines();
         let header = lines.next().unwrap().split(',').map(String::from).collect();
         let rows = lines
-            .map(|l| l.split(',').map(|c| c.parse::<f64>().unwrap()).collect())
+            // An empty field (an `*_exceeded` not checked) reads as NaN.
+            .map(|l| {
+                l.split(',')
+                    .map(|c| {
+                        if c.is_empty() {
+                            f64::NAN
+                        } else {
+                            c.parse::<f64>().unwrap()
+                        }
+                    })
+                    .collect()
+            })
             .collect();
         Csv { header, rows }
     }
@@ -629,10 +640,11 @@ fn opw_limits_exceeded_where_a_tiny_limit_forces_it() {
             .col(&format!("theta{j}_jerk_exceeded"))
             .iter()
             .all(|f| *f == 0.0));
+        // No acceleration limits in the file: not checked, an empty field (not 0).
         assert!(csv
             .col(&format!("theta{j}_acceleration_exceeded"))
             .iter()
-            .all(|f| *f == 0.0));
+            .all(|f| f.is_nan()));
     }
     assert!(
         out.contains(&format!(
@@ -705,14 +717,18 @@ fn opw_path_out_of_reach_is_not_valid_and_exits_2() {
         )),
         "{out}"
     );
-    // No flag on a sample that is not valid.
+    // A sample that is not valid is not checked: empty fields, not 0 ("within"); a valid
+    // one has 0 or 1 where the robot file gives a finite limit (its position and velocity
+    // limits), empty elsewhere.
     for (i, v) in valid.iter().enumerate() {
-        if *v == 0.0 {
-            assert!(csv
-                .index()
-                .iter()
-                .filter(|(h, _)| h.ends_with("_exceeded"))
-                .all(|(_, c)| csv.rows[i][*c] == 0.0));
+        for (h, c) in csv.index().iter().filter(|(h, _)| h.ends_with("_exceeded")) {
+            let x = csv.rows[i][*c];
+            let limited = h.ends_with("_position_exceeded") || h.ends_with("_velocity_exceeded");
+            if *v == 1.0 && limited {
+                assert!(x == 0.0 || x == 1.0, "t = {}: {h} = {x}", t[i]);
+            } else {
+                assert!(x.is_nan(), "t = {}: {h} = {x}", t[i]);
+            }
         }
     }
 }
@@ -789,8 +805,19 @@ fn opw_summary_says_when_no_limits_are_given() {
     std::fs::write(&empty, format!("{}[limits]\n", &text[..cut])).unwrap();
     let path = "examples/kuka_kr6_path.toml";
     for robot in [&none, &empty] {
-        let (code, out, err, _) = run_opw(robot.to_str().unwrap(), path, 21, "opw_no_limits", &[]);
+        let (code, out, err, out_dir) =
+            run_opw(robot.to_str().unwrap(), path, 21, "opw_no_limits", &[]);
         assert_eq!(code, 0, "{err}");
+        // Nothing checked: every *_exceeded field empty (it was 0, which reads as within).
+        let csv = Csv::read(&out_dir.join("trajectory.csv"));
+        let cols: Vec<usize> = csv
+            .index()
+            .iter()
+            .filter(|(h, _)| h.ends_with("_exceeded"))
+            .map(|(_, c)| *c)
+            .collect();
+        assert_eq!(cols.len(), 24);
+        assert!(csv.rows.iter().all(|r| cols.iter().all(|c| r[*c].is_nan())));
         assert!(
             out.contains("joint limits: none given (the robot file has no [limits], or an empty one): not checked"),
             "{out}"
@@ -806,8 +833,17 @@ fn opw_summary_says_when_no_limits_are_given() {
         text.replacen(velocity, "velocity = [inf, inf, inf, inf, inf, inf]", 1),
     )
     .unwrap();
-    let (code, out, err, _) = run_opw(inf.to_str().unwrap(), path, 21, "opw_inf_limits", &[]);
+    let (code, out, err, out_dir) = run_opw(inf.to_str().unwrap(), path, 21, "opw_inf_limits", &[]);
     assert_eq!(code, 0, "{err}");
+    let csv = Csv::read(&out_dir.join("trajectory.csv"));
+    for j in 1..=6 {
+        let v = csv.col(&format!("theta{j}_velocity_exceeded"));
+        let p = csv.col(&format!("theta{j}_position_exceeded"));
+        assert!(v.iter().all(|x| x.is_nan()) && p.iter().all(|x| *x == 0.0));
+    }
+    // No finite rate limit, so no ratio plot (it drew curves of 0).
+    assert!(!out_dir.join("limits.svg").exists(), "{out}");
+    assert!(!out.contains("limits.svg"), "{out}");
     assert!(
         out.contains("velocity limits: none finite (inf for every joint): not checked"),
         "{out}"
