@@ -304,14 +304,31 @@ impl CoefficientText {
 }
 
 /// A coefficient in the paper's print style: 9 decimals, trailing zeros dropped, `-0`
-/// printed as `0`. Calls `with` on the text (kept on the stack).
+/// printed as `0`; from 1e10 on in magnitude, 10 significant digits with an exponent
+/// (`1.5e200`, not 201 digits). Calls `with` on the text (kept on the stack).
 fn with_coefficient<R>(x: f64, with: impl FnOnce(&str) -> R) -> Result<R, fmt::Error> {
     let mut text = CoefficientText {
         bytes: [0; 328],
         len: 0,
     };
-    fmt::write(&mut text, format_args!("{:.9}", x))?;
+    let large = x.is_finite() && x.abs() >= 1e10;
+    if large {
+        fmt::write(&mut text, format_args!("{:.9e}", x))?;
+    } else {
+        fmt::write(&mut text, format_args!("{:.9}", x))?;
+    }
     let s = text.as_str();
+    if large {
+        // `1.500000000e200`: the mantissa's trailing zeros dropped, the exponent kept.
+        let (mantissa, exponent) = s.split_at(s.find('e').unwrap_or(s.len()));
+        let mantissa = mantissa.trim_end_matches('0').trim_end_matches('.');
+        let mut short = CoefficientText {
+            bytes: [0; 328],
+            len: 0,
+        };
+        fmt::write(&mut short, format_args!("{mantissa}{exponent}"))?;
+        return Ok(with(short.as_str()));
+    }
     let s = if s.contains('.') {
         s.trim_end_matches('0').trim_end_matches('.')
     } else {
@@ -426,5 +443,10 @@ mod tests {
         assert_eq!(Hmd::<f64, 3>::constant(1.0).to_string(), "1");
         let c = Hmd::<f64, 3>::from_coefficients([0.0, 0.0, -1.0], [0.0; 3]);
         assert_eq!(c.to_string(), "-1*eps^2");
+        // Large magnitudes with an exponent (they printed every digit before the point).
+        let d = Hmd::<f64, 3>::from_coefficients([1.5e200, -2.0e10, 9999999999.0], [0.0; 3]);
+        assert_eq!(d.to_string(), "1.5e200 - 2e10*eps + 9999999999*eps^2");
+        let e = Hmd::<f64, 2>::from_coefficients([f64::MAX, -1.0 / 3.0 * 1e12], [0.0; 2]);
+        assert_eq!(e.to_string(), "1.797693135e308 - 3.333333333e11*eps");
     }
 }

@@ -1,6 +1,7 @@
 //! The printed forms (`Display`) are written straight into the formatter since the crate
 //! became `no_std`. These tests compare them with the earlier allocating implementation,
-//! kept here verbatim as the reference (it builds `String`s, which a test binary may),
+//! kept here as the reference (it builds `String`s, which a test binary may; since
+//! 2026-12-24 with the exponent form from 1e10 on, which printed every digit before),
 //! over random coefficients and the edge cases (-0, rounding to zero, carries, huge values,
 //! infinities, NaN), check the status words' printed form against its definition, and
 //! that printing allocates nothing (counting global allocator of the test kit).
@@ -19,6 +20,12 @@ static GLOBAL: CountingAllocator = CountingAllocator;
 // The reference: the String-based printer the crate had before it became no_std.
 
 fn coefficient(x: f64) -> String {
+    // Since 2026-12-24: from 1e10 on in magnitude, 10 significant digits and an exponent.
+    if x.is_finite() && x.abs() >= 1e10 {
+        let s = format!("{:.9e}", x);
+        let (m, e) = s.split_once('e').unwrap();
+        return format!("{}e{e}", m.trim_end_matches('0').trim_end_matches('.'));
+    }
     let s = format!("{:.9}", x);
     let s = if s.contains('.') {
         s.trim_end_matches('0').trim_end_matches('.').to_string()
@@ -142,10 +149,14 @@ fn edge_cases_print_as_before() {
     }
     // Spot values read off the format's definition, not from either printer.
     let h = Hmd::<f64, 2>::from_coefficients([f64::MAX, f64::NAN], [-0.0, -f64::INFINITY]);
-    let max = format!("{:.0}", f64::MAX);
     assert_eq!(
         h.to_string(),
-        format!("({max} + NaN*eps) + eps0*(-inf*eps)")
+        "(1.797693135e308 + NaN*eps) + eps0*(-inf*eps)"
+    );
+    // Either side of 1e10: 9 decimals below, the exponent form from it on.
+    assert_eq!(
+        Hmd::<f64, 2>::from_coefficients([9999999999.5, -1e10], [0.0; 2]).to_string(),
+        "9999999999.5 - 1e10*eps"
     );
     assert_eq!(
         Hmd::<f64, 2>::from_coefficients([-0.0, 0.9999999996], [0.0; 2]).to_string(),
