@@ -197,14 +197,8 @@ pub fn write_all(
     // Checked: derivative k of joint j has a finite bound in the robot file (an empty
     // field where it has none, or the sample is not valid: not checked, not "within").
     // `checked[j][k]`, joint-major as the columns.
-    let checked: [[bool; 4]; 6] = core::array::from_fn(|j| {
-        core::array::from_fn(|k| {
-            robot
-                .limits
-                .bounds(k)
-                .is_some_and(|b| b[j].iter().any(|x| x.is_finite()))
-        })
-    });
+    let by_quantity: [[bool; 6]; 4] = core::array::from_fn(|k| robot.limits.finite(k));
+    let checked: [[bool; 4]; 6] = core::array::from_fn(|j| by_quantity.map(|f| f[j]));
     for r in &rows {
         write!(
             csv,
@@ -256,11 +250,11 @@ pub fn write_all(
     let ratio_panels: Vec<Panel> = (1..4)
         .filter_map(|k| {
             // A quantity with no finite limit has no ratio to plot.
-            let bound = robot
-                .limits
-                .derivative(k)
-                .filter(|b| b.iter().any(|x| x.is_finite()))?;
-            Some(ratio_panel(&rows, k, bound, spec.duration))
+            let bound = robot.limits.derivative(k)?;
+            let finite = robot.limits.finite(k);
+            finite
+                .contains(&true)
+                .then(|| ratio_panel(&rows, k, bound, &finite, spec.duration))
         })
         .collect();
     if !to_stdout {
@@ -317,14 +311,11 @@ pub fn write_all(
         if robot.limits.is_empty() {
             break;
         }
-        let Some(bounds) = robot.limits.bounds(k) else {
+        if robot.limits.bounds(k).is_none() {
             writeln!(s, "{q} limits: none given").ok();
             continue;
-        };
-        if bounds
-            .iter()
-            .all(|[lo, hi]| lo.is_infinite() && hi.is_infinite())
-        {
+        }
+        if !robot.limits.finite(k).contains(&true) {
             writeln!(
                 s,
                 "{q} limits: none finite (inf for every joint): not checked"
@@ -479,11 +470,17 @@ fn derivative_panel(
 }
 
 /// `|theta^(k)| / limit` of each joint, the limit (1) as a dashed line, marks beyond it.
-fn ratio_panel(rows: &[Sample], k: usize, bound: &[f64; 6], duration: f64) -> Panel {
+fn ratio_panel(
+    rows: &[Sample],
+    k: usize,
+    bound: &[f64; 6],
+    finite: &[bool; 6],
+    duration: f64,
+) -> Panel {
     let mut series = Vec::new();
     for (j, limit) in bound.iter().enumerate() {
         // An infinite limit (none for this joint): a ratio of 0 everywhere, not drawn.
-        if !limit.is_finite() {
+        if !finite[j] {
             continue;
         }
         let theta = derivative_name(&format!("theta{}", j + 1), k);

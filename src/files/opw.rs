@@ -108,6 +108,13 @@ impl JointLimits {
             _ => self.derivative(k).map(|b| b.map(|x| [-x, x])),
         }
     }
+
+    /// Which joints derivative `k` (0 the position) is checked for: a limit given with a
+    /// finite end (all false where none is given, or every one is infinite).
+    pub fn finite(&self, k: usize) -> [bool; 6] {
+        let b = self.bounds(k);
+        core::array::from_fn(|j| b.is_some_and(|b| b[j].iter().any(|x| x.is_finite())))
+    }
 }
 
 /// An OPW robot: name, the seven lengths in metres, offsets, sign corrections, limits.
