@@ -84,9 +84,9 @@ fn operand(kernel: &Kernel, temps: &[u32], id: Id) -> TokenStream {
 /// a caller-written signature. Straight-line: temporaries declared up front (deferred
 /// initialization, each assigned once), then assignments and stores. The caller's function
 /// should allow `unused_parens`, `clippy::all` and `clippy::pedantic`, as [`emit_rust_fn`]
-/// does.
+/// does. `max`, `min` and `select` as in [`emit_rust_fn`].
 pub fn emit_rust_body(kernel: &Kernel) -> Result<TokenStream, CodegenError> {
-    body(kernel, false)
+    body(kernel, false, true)
 }
 
 /// The elementary functions that `core` lacks (std-only inherent methods), called through
@@ -107,7 +107,15 @@ fn via_runtime(text: &str) -> String {
     s
 }
 
-fn body(kernel: &Kernel, runtime_math: bool) -> Result<TokenStream, CodegenError> {
+/// `opaque`: `max`, `min` and `select` read their operands through
+/// `core::hint::black_box`, so that LLVM cannot see through them and turn the choice into a
+/// conditional jump, which it does for `f64::max`'s NaN test and for selects on combined
+/// flags in code like a user's kernel (on x86-64, baseline and AVX2 alike:
+/// `codegen/tests/machine_code.rs`, `random_kernels_compile_branch_free_in_rust_and_c`). Each
+/// such operand costs a store and a load. The shipped IK, FK and error kernels, whose
+/// running error bounds take hundreds of `max` (167 at order 3), are emitted without it:
+/// their machine code is checked branch-free by the same tests.
+fn body(kernel: &Kernel, runtime_math: bool, opaque: bool) -> Result<TokenStream, CodegenError> {
     check_params(kernel)?;
     let g = kernel.graph();
     let schedule = kernel.schedule();
@@ -152,6 +160,10 @@ fn body(kernel: &Kernel, runtime_math: bool) -> Result<TokenStream, CodegenError
             .map(|a| operand(kernel, &temps, a).to_string())
             .collect();
         let expr = match info.rust {
+            Spelling::Value(f) if opaque && matches!(node, Node::Max(..) | Node::Min(..)) => {
+                let f = f.replace("$0", OPAQUE_0).replace("$1", OPAQUE_1);
+                tokens(&fill(&spell(&f), &ops))
+            }
             Spelling::Value(f) => tokens(&fill(&spell(f), &ops)),
             Spelling::Flag(f) => {
                 let test = tokens(&fill(&spell(f), &ops));
@@ -161,11 +173,21 @@ fn body(kernel: &Kernel, runtime_math: bool) -> Result<TokenStream, CodegenError
                 let m = ident(&format!("m{n}"));
                 masks.push(m.clone());
                 let c = tokens(&ops[0]);
+                let c = if opaque {
+                    quote!(::core::hint::black_box(#c))
+                } else {
+                    c
+                };
                 let word = if f32 { quote!(u32) } else { quote!(u64) };
                 stmts.push(quote!(#m = ((#c != 0.0) as #word).wrapping_neg();));
+                let (a, b) = if opaque {
+                    (OPAQUE_1, "::core::hint::black_box($2)")
+                } else {
+                    ("$1", "$2")
+                };
                 tokens(&fill(
                     &spell(&format!(
-                        "f64::from_bits((f64::to_bits($1) & {m}) | (f64::to_bits($2) & !{m}))"
+                        "f64::from_bits((f64::to_bits({a}) & {m}) | (f64::to_bits({b}) & !{m}))"
                     )),
                     &ops,
                 ))
@@ -224,13 +246,26 @@ fn body(kernel: &Kernel, runtime_math: bool) -> Result<TokenStream, CodegenError
     Ok(quote!(#(#decls)* #(#stmts)*))
 }
 
+/// Operands read through `core::hint::black_box` (see [`body`]'s `opaque`).
+const OPAQUE_0: &str = "::core::hint::black_box($0)";
+const OPAQUE_1: &str = "::core::hint::black_box($1)";
+
 /// Temporaries declared per `let` statement.
 const DECL_CHUNK: usize = 256;
 
 /// A complete `fn name(params) { .. }` (no visibility; prepend `pub` tokens as needed) with
-/// the operation counts as doc lines and lints of straight-line code allowed.
+/// the operation counts as doc lines and lints of straight-line code allowed. `max`, `min`
+/// and `select` read their operands through `core::hint::black_box`, so that they compile
+/// without a conditional jump (a store and a load per operand).
 pub fn emit_rust_fn(kernel: &Kernel, name: &str) -> Result<TokenStream, CodegenError> {
-    fn_tokens(kernel, name, TokenStream::new(), TokenStream::new(), false)
+    fn_tokens(
+        kernel,
+        name,
+        TokenStream::new(),
+        TokenStream::new(),
+        false,
+        true,
+    )
 }
 
 fn fn_tokens(
@@ -239,9 +274,10 @@ fn fn_tokens(
     vis: TokenStream,
     doc: TokenStream,
     runtime_math: bool,
+    opaque: bool,
 ) -> Result<TokenStream, CodegenError> {
     check_ident(name, "a function name")?;
-    let body = body(kernel, runtime_math)?;
+    let body = body(kernel, runtime_math, opaque)?;
     let real = rust_scalar(kernel.real());
     let params: Vec<TokenStream> = kernel
         .params()
@@ -314,6 +350,7 @@ fn kernel_tokens(
             quote!(pub),
             quote!(#[doc = #doc] #[doc = ""]),
             runtime_math,
+            false,
         );
     }
     check_ident(name, "a function name")?;
@@ -325,6 +362,7 @@ fn kernel_tokens(
         quote!(pub),
         quote!(#[doc(hidden)] #[inline(always)]),
         runtime_math,
+        false,
     )?;
     let real = rust_scalar(kernel.real());
     let params: Vec<TokenStream> = kernel

@@ -14,21 +14,26 @@ fn tmp_dir(name: &str) -> PathBuf {
     d
 }
 
-/// Compiles `source` to an object file and returns `objdump -dr` of it.
+/// Compiles `source` at -O2 to an object file and returns `objdump -dr` of it.
 fn disassemble(dir: &std::path::Path, name: &str, source: &str) -> String {
+    disassemble_c(dir, name, source, &["-O2"])
+}
+
+/// [`disassemble`] with the optimization flags `flags`.
+fn disassemble_c(dir: &std::path::Path, name: &str, source: &str, flags: &[&str]) -> String {
     let c = dir.join(format!("{name}.c"));
     let o = dir.join(format!("{name}.o"));
     std::fs::write(&c, source).unwrap();
     let out = Command::new("gcc")
         .args([
             "-std=c99",
-            "-O2",
             "-fno-math-errno",
             "-Wall",
             "-Wextra",
             "-Werror",
             "-c",
         ])
+        .args(flags)
         .arg(&c)
         .arg("-o")
         .arg(&o)
@@ -39,13 +44,51 @@ fn disassemble(dir: &std::path::Path, name: &str, source: &str) -> String {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
+    objdump(&o)
+}
+
+/// `objdump -dr` of the object file `o`.
+fn objdump(o: &std::path::Path) -> String {
     let out = Command::new("objdump")
         .arg("-dr")
-        .arg(&o)
+        .arg(o)
         .output()
         .expect("objdump runs");
     assert!(out.status.success());
     String::from_utf8(out.stdout).unwrap()
+}
+
+/// Compiles the Rust library `source` at `opt-level={opt}` (with this test's
+/// `hmd_runtime` when `runtime`) to an object file and returns `objdump -dr` of it.
+fn disassemble_rust(
+    dir: &std::path::Path,
+    name: &str,
+    source: &str,
+    opt: &str,
+    runtime: bool,
+) -> String {
+    let rs = dir.join(format!("{name}.rs"));
+    let obj = dir.join(format!("{name}.o"));
+    std::fs::write(&rs, source).unwrap();
+    let mut cmd = Command::new("rustc");
+    cmd.args(["--edition", "2021", "--crate-type=lib", "-C"])
+        .arg(format!("opt-level={opt}"))
+        .args(["--emit=obj", "-o"])
+        .arg(&obj);
+    if runtime {
+        let (deps, rlib) = runtime_rlib();
+        cmd.arg("-L")
+            .arg(format!("dependency={}", deps.display()))
+            .arg("--extern")
+            .arg(format!("hmd_runtime={}", rlib.display()));
+    }
+    let out = cmd.arg(&rs).output().expect("rustc runs");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    objdump(&obj)
 }
 
 /// Asserts no conditional jump and no allocator reference; returns (instructions, calls).
@@ -248,46 +291,19 @@ fn runtime_rlib() -> (PathBuf, PathBuf) {
 #[test]
 fn generated_rust_has_no_branches_and_no_allocation() {
     let dir = tmp_dir("rust-objdump");
-    for (tag, axes) in [
-        ("c", Axes::Constant(paper_lines())),
-        ("r", Axes::Runtime),
-        ("opw", Axes::Opw(kuka_opw())),
-        ("opwr", Axes::OpwRuntime),
+    // opt-level 2, and 3 (cargo's release profile) for the 3C kernels. At opt-level 3 the
+    // OPW kernels are not branch-free: LLVM vectorizes their status comparisons and turns
+    // some flags into jumps (README, "Known limits").
+    for (tag, axes, opt) in [
+        ("c", Axes::Constant(paper_lines()), "2"),
+        ("c3", Axes::Constant(paper_lines()), "3"),
+        ("r", Axes::Runtime, "2"),
+        ("r3", Axes::Runtime, "3"),
+        ("opw", Axes::Opw(kuka_opw()), "2"),
+        ("opwr", Axes::OpwRuntime, "2"),
     ] {
         let src = hmd_codegen::rust_source(&spec(2, axes)).unwrap();
-        let rs = dir.join(format!("k{tag}.rs"));
-        let obj = dir.join(format!("k{tag}.o"));
-        std::fs::write(&rs, src).unwrap();
-        let (deps, runtime) = runtime_rlib();
-        let out = Command::new("rustc")
-            .args([
-                "--edition",
-                "2021",
-                "--crate-type=lib",
-                "-C",
-                "opt-level=2",
-                "--emit=obj",
-                "-o",
-            ])
-            .arg(&obj)
-            .arg("-L")
-            .arg(format!("dependency={}", deps.display()))
-            .arg("--extern")
-            .arg(format!("hmd_runtime={}", runtime.display()))
-            .arg(&rs)
-            .output()
-            .expect("rustc runs");
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        let out = Command::new("objdump")
-            .arg("-dr")
-            .arg(&obj)
-            .output()
-            .expect("objdump runs");
-        let whole = String::from_utf8(out.stdout).unwrap();
+        let whole = disassemble_rust(&dir, &format!("k{tag}"), &src, opt, true);
         // The single-call kernels' AVX2 + FMA and AVX-512 copies (`__ik_flat_v3`,
         // `__ik_flat_v4`: the whole body); the batch entry points loop over the items by
         // design.
@@ -332,6 +348,130 @@ fn generated_rust_has_no_branches_and_no_allocation() {
         }
         assert!(asm.contains("ik_flat_v3") && asm.contains("fk_flat_v3"));
         eprintln!("Rust {tag}: {n} instructions");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// A small deterministic generator (64-bit LCG): the same kernels on every run.
+struct Lcg(u64);
+
+impl Lcg {
+    fn below(&mut self, n: usize) -> usize {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((self.0 >> 33) % n as u64) as usize
+    }
+}
+
+/// Random traced kernels of 20 operations on 4 inputs: the first `plain` of them use what
+/// `#[hmd_macros::kernel]` functions can (`max`, `min`, `abs`, `sqrt`, `atan2`, arithmetic,
+/// constants), the rest also comparisons, finiteness flags and selects on products of
+/// flags, as a tracing library user can.
+fn random_kernels(count: usize, plain: usize) -> Vec<hmd_codegen::Kernel> {
+    let mut rng = Lcg(12345);
+    (0..count)
+        .map(|k| {
+            let mut t = Tracer::new().unwrap();
+            let x = t.input_array("x", 4);
+            let mut vals = x.to_vec();
+            for _ in 0..20 {
+                let a = vals[rng.below(vals.len())];
+                let b = vals[rng.below(vals.len())];
+                let c = f64_([0.5, -1.0, 2.0, 1e-9][rng.below(4)]);
+                let v = match rng.below(if k < plain { 10 } else { 14 }) {
+                    0 => a.min(b),
+                    1 => a.max(b),
+                    2 => a.abs().max(c),
+                    3 => a.min(c),
+                    4 => a * b + c,
+                    5 => a.sqrt(),
+                    6 => a.atan2(b),
+                    7 => a / b,
+                    8 => a.max(b).min(c),
+                    9 => a - b,
+                    10 => a.lt_flag(b),
+                    11 => a.le_flag(c) * b.finite_flag(),
+                    12 => (a.lt_flag(b) * b.le_flag(c)).select(a, b),
+                    _ => a.select(b, c),
+                };
+                vals.push(v);
+            }
+            t.output("y", ScalarType::F64, &vals[vals.len() - 6..]);
+            t.finish()
+        })
+        .collect()
+}
+
+/// `max`/`min` (NaN rule) and selects in the Rust of `emit_rust_fn` (what
+/// `#[hmd_macros::kernel]` expands) and in the C of `emit_c_fn` compile without a
+/// conditional jump: 60 random kernels, each compiled out of line at baseline x86-64, with
+/// AVX2 + FMA and with AVX-512 (`#[target_feature]` wrappers; GCC's `-march`), at
+/// `opt-level` 2 and 3 (`-O2`, `-O3`). With `f64::max` spelled plainly, rustc made 56
+/// conditional jumps of these kernels (NaN tests of shared operands, selects on combined
+/// flags), GCC none.
+#[test]
+fn random_kernels_compile_branch_free_in_rust_and_c() {
+    let kernels = random_kernels(60, 30);
+    let levels = [
+        ("base", ""),
+        ("v3", "#[target_feature(enable = \"avx2,fma\")]"),
+        (
+            "v4",
+            "#[target_feature(enable = \"avx2,fma,avx512f,avx512dq,avx512vl,avx512bw\")]",
+        ),
+    ];
+    let mut rs = String::new();
+    let mut c = String::from("#include <math.h>\n#include <stdint.h>\n");
+    for (k, kernel) in kernels.iter().enumerate() {
+        rs.push_str(
+            &hmd_codegen::emit_rust_fn(kernel, &format!("k{k}"))
+                .unwrap()
+                .to_string(),
+        );
+        for (level, attr) in levels {
+            rs.push_str(&format!(
+                "\n{attr} #[inline(never)] pub fn {level}_{k}(x: &[f64; 4], y: &mut [f64; 6]) {{ k{k}(x, y) }}\n"
+            ));
+        }
+        c.push_str(&emit_c_fn(kernel, &format!("k{k}"), "").unwrap());
+        c.push_str(&format!(
+            "\n__attribute__((noinline)) void out_{k}(const double *x, double *y) {{ k{k}(x, y); }}\n"
+        ));
+    }
+    let dir = tmp_dir("random-kernels");
+    for opt in ["2", "3"] {
+        let whole = disassemble_rust(&dir, &format!("k{opt}"), &rs, opt, false);
+        for (level, _) in levels {
+            let asm = hmd_test_kit::straight_line::functions(&whole, |s| {
+                s.contains(&format!("{level}_"))
+            });
+            let d = hmd_test_kit::straight_line::disassembly_violations(&asm);
+            assert!(
+                d.instructions > 300,
+                "Rust {level} -O{opt}: the disassembly looks empty ({} instructions)",
+                d.instructions
+            );
+            assert!(
+                d.violations.is_empty(),
+                "Rust {level} -O{opt}: {:#?}",
+                d.violations
+            );
+        }
+    }
+    for flags in [
+        &["-O2"][..],
+        &["-O2", "-march=x86-64-v3"],
+        &["-O3", "-march=x86-64-v4"],
+    ] {
+        let asm = disassemble_c(&dir, "kc", &c, flags);
+        let d = hmd_test_kit::straight_line::disassembly_violations(&asm);
+        assert!(
+            d.instructions > 300,
+            "C {flags:?}: the disassembly looks empty"
+        );
+        assert!(d.violations.is_empty(), "C {flags:?}: {:#?}", d.violations);
     }
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -3,7 +3,9 @@
 
 use proc_macro2::{Delimiter, TokenStream, TokenTree};
 
-/// Calls allowed in a kernel: `f64`/`f32` math and the bit casts of the branch-free select.
+/// Calls allowed in a kernel: `f64`/`f32` math, the bit casts of the branch-free select and
+/// `black_box`, the optimization barrier on the operands of `max`/`min`/select in the
+/// kernels of `hmd_codegen::emit_rust_fn`.
 pub const SCALAR_MATH: &[&str] = &[
     "sqrt",
     "sin",
@@ -18,6 +20,7 @@ pub const SCALAR_MATH: &[&str] = &[
     "to_bits",
     "from_bits",
     "wrapping_neg",
+    "black_box",
 ];
 
 /// Identifiers that must not appear in a kernel body: control flow, heap types, `unsafe`.
