@@ -106,9 +106,11 @@ fn check_straight_line(what: &str, asm: &str) -> (usize, Vec<String>) {
 #[test]
 fn paper_kernels_have_no_branches_and_no_allocation() {
     let dir = tmp_dir("objdump");
-    for (tag, order, axes) in [
-        ("c3", 3, Axes::Constant(paper_lines())),
-        ("r2", 2, Axes::Runtime),
+    // -O2, and -O3 (what the cc crate builds in release) for the order-3 kernels.
+    for (tag, order, axes, opt) in [
+        ("c3", 3, Axes::Constant(paper_lines()), "-O2"),
+        ("c3", 3, Axes::Constant(paper_lines()), "-O3"),
+        ("r2", 2, Axes::Runtime, "-O2"),
     ] {
         let header = c_header(&spec(order, axes), "k").unwrap();
         std::fs::write(dir.join(format!("k_{tag}.h")), &header).unwrap();
@@ -132,7 +134,7 @@ fn paper_kernels_have_no_branches_and_no_allocation() {
              __attribute__((noinline)) void ik_out_of_line({ik_args}) {{ {ik_call}; }}\n\
              __attribute__((noinline)) void fk_out_of_line({fk_args}) {{ {fk_call}; }}\n"
         );
-        let whole = disassemble(&dir, &format!("w_{tag}"), &src);
+        let whole = disassemble_c(&dir, &format!("w_{tag}{opt}"), &src, &[opt]);
         // The single-call kernels, each instruction-set copy of them (the ifunc resolvers,
         // `_resolve`, that pick one test cpuid); the batch entry points in the same object loop over
         // the items by design.
@@ -142,7 +144,7 @@ fn paper_kernels_have_no_branches_and_no_allocation() {
                 && !s.contains("_resolve")
         });
         assert!(asm.contains("<k_ik") && asm.contains("<k_fk"), "{whole}");
-        let (n, calls) = check_straight_line(tag, &asm);
+        let (n, calls) = check_straight_line(&format!("{tag} {opt}"), &asm);
         // Calls may go only to libm's elementary functions (or the kernels themselves);
         // fmax/fmin are the kernels' SSE2 helpers, inlined (glibc's fmax was a call: 157
         // of them in the order-3 IK).
@@ -167,9 +169,10 @@ fn paper_kernels_have_no_branches_and_no_allocation() {
 #[test]
 fn opw_kernels_have_no_branches_and_no_allocation() {
     let dir = tmp_dir("objdump-opw");
-    for (tag, order, axes) in [
-        ("opw3", 3, Axes::Opw(kuka_opw())),
-        ("opwr1", 1, Axes::OpwRuntime),
+    for (tag, order, axes, opt) in [
+        ("opw3", 3, Axes::Opw(kuka_opw()), "-O2"),
+        ("opw3", 3, Axes::Opw(kuka_opw()), "-O3"),
+        ("opwr1", 1, Axes::OpwRuntime, "-O2"),
     ] {
         let header = c_header(&spec(order, axes), "k").unwrap();
         std::fs::write(dir.join(format!("k_{tag}.h")), &header).unwrap();
@@ -198,7 +201,7 @@ fn opw_kernels_have_no_branches_and_no_allocation() {
              __attribute__((noinline)) void fk_out_of_line({fk_args}) {{ {fk_call}; }}\n\
              __attribute__((noinline)) void err_out_of_line({err_args}) {{ {err_call}; }}\n"
         );
-        let whole = disassemble(&dir, &format!("w_{tag}"), &src);
+        let whole = disassemble_c(&dir, &format!("w_{tag}{opt}"), &src, &[opt]);
         let asm = hmd_test_kit::straight_line::functions(&whole, |s| {
             (s.starts_with("k_ik") || s.starts_with("k_fk"))
                 && !s.contains("_many")
@@ -208,7 +211,7 @@ fn opw_kernels_have_no_branches_and_no_allocation() {
             asm.contains("<k_ik") && asm.contains("<k_fk") && asm.contains("<k_ik_error"),
             "{whole}"
         );
-        let (n, calls) = check_straight_line(tag, &asm);
+        let (n, calls) = check_straight_line(&format!("{tag} {opt}"), &asm);
         for c in &calls {
             let ok =
                 ["sin", "cos", "sincos", "atan2", "sqrt", "k_ik", "k_fk"].contains(&c.as_str());
