@@ -398,12 +398,7 @@ impl<T: Real> Chain3C<T> {
         let db = d.mul_dual(b0.re.c[0], b0.du.c[0]);
         // Every target coefficient enters FINITE, also those that meet only zeros of
         // constant axes (which the compiled kernels fold away and would never read).
-        let mut target_sum = T::zero();
-        for h in target.0.iter().flatten() {
-            for k in 0..K {
-                target_sum += h.re.c[k] + h.du.c[k];
-            }
-        }
+        let target_sum = target.coefficient_sum();
         // Re(X^2 + Y^2) = Re(r^2) = r_0^2 (the identity above): the norm of (28)'s atan2
         // is a constant, so its series has no convolution with the norm's.
         let norm2 = Multidual::constant(rr * rr);

@@ -773,13 +773,7 @@ impl<T: Real> OpwArm<T> {
         let real = real_parts(target);
         // Every target coefficient finite (as FINITE tests the joints: a sum that is not
         // finite, which a NaN, an infinity or an overflow makes).
-        let mut sum = T::zero();
-        for h in target.0.iter().flatten() {
-            for k in 0..K {
-                sum += h.re.c[k] + h.du.c[k];
-            }
-        }
-        let finite = sum.finite_flag();
+        let finite = target.coefficient_sum().finite_flag();
         let s = self.solve(&real);
         core::array::from_fn(|i| {
             let e = error_estimate_of(s.arm[i], s.wrist[i], K - 1);

@@ -90,6 +90,19 @@ impl<T: Real, const K: usize> DualTensor<T, K> {
         Self([[Hmd::zero(); 3]; 3])
     }
 
+    /// The sum of every coefficient, real and dual parts, row by row: finite exactly
+    /// when every coefficient is finite and the sum does not overflow (how the status'
+    /// FINITE bit reads a target, branch-free).
+    pub fn coefficient_sum(&self) -> T {
+        let mut sum = T::zero();
+        for h in self.0.iter().flatten() {
+            for k in 0..K {
+                sum += h.re.c[k] + h.du.c[k];
+            }
+        }
+        sum
+    }
+
     /// The identity tensor.
     pub fn identity() -> Self {
         let mut t = Self::zero();
