@@ -228,6 +228,16 @@ fn c_batches_equal_single_calls() {
 /// on chunks of their width where the CPU has the instruction set), against the single
 /// call; and the batch (emitted with `lanes_in_debug`, so it dispatches to them in this
 /// debug build too) equals the widest block the CPU runs, bit for bit.
+/// Every 17th item from the fourth on gets a NaN or infinite entry: the status bound's
+/// maxima see it, and the emitters drop the NaN test of a max whose other operand is never
+/// NaN, so the lanes and the single call must agree on these items too.
+#[cfg(target_arch = "x86_64")]
+fn poison<const L: usize>(targets: &mut [[f64; L]]) {
+    for i in (3..targets.len()).step_by(17) {
+        targets[i][(i * 7) % L] = [f64::NAN, f64::INFINITY, f64::NEG_INFINITY][(i / 17) % 3];
+    }
+}
+
 #[cfg(target_arch = "x86_64")]
 macro_rules! check_widths {
     ($($m:ident, $k:literal);* $(;)?) => {$({
@@ -238,6 +248,8 @@ macro_rules! check_widths {
         let fj: Vec<[f64; 6 * K]> = random(&mut rng, n);
         let mut t = vec![[0.0; 18 * K]; n];
         g::fk_many(&fj, &mut t).unwrap();
+        let fk_t = t.clone();
+        poison(&mut t);
         let (mut j, mut s) = (vec![[0.0; 12 * K]; n], vec![[0u32; 2]; n]);
         g::ik_many(&t, &mut j, &mut s).unwrap();
         let level = hmd_runtime::x86_level();
@@ -250,14 +262,26 @@ macro_rules! check_widths {
             let (mut tw, mut jw, mut sw) =
                 (vec![[0.0; 18 * K]; n], vec![[0.0; 12 * K]; n], vec![[0u32; 2]; n]);
             let calls = hmd_test_kit::allocations(|| {
-                for ((f, tc), (jc, sc)) in fj.chunks(width).zip(tw.chunks_mut(width)).zip(jw.chunks_mut(width).zip(sw.chunks_mut(width))) {
+                for (f, tc) in fj.chunks(width).zip(tw.chunks_mut(width)) {
                     // SAFETY: the CPU has the block's instruction set (x86_level above).
                     unsafe {
                         if width == 8 {
                             g::__fk_block8(f, tc);
-                            g::__ik_block8(tc, jc, sc);
                         } else {
                             g::__fk_block4(f, tc);
+                        }
+                    }
+                }
+            });
+            let (fk_tw, mut tw) = (tw.clone(), tw);
+            poison(&mut tw);
+            let calls = calls + hmd_test_kit::allocations(|| {
+                for (tc, (jc, sc)) in tw.chunks(width).zip(jw.chunks_mut(width).zip(sw.chunks_mut(width))) {
+                    // SAFETY: as above.
+                    unsafe {
+                        if width == 8 {
+                            g::__ik_block8(tc, jc, sc);
+                        } else {
                             g::__ik_block4(tc, jc, sc);
                         }
                     }
@@ -269,7 +293,7 @@ macro_rules! check_widths {
                 g::fk_flat(&fj[i], &mut ot);
                 g::ik_flat(&tw[i], &mut oj, &mut os);
                 let what = format!("{} {width} lanes", stringify!($m));
-                assert_close(&ot, &tw[i], &[15, 15], 1e-13, &format!("{what} fk"), n, i);
+                assert_close(&ot, &fk_tw[i], &[15, 15], 1e-13, &format!("{what} fk"), n, i);
                 assert_eq!(os, sw[i], "{what} status item {i}");
                 assert_close(&oj, &jw[i], &os, 1e-10, &format!("{what} ik"), n, i);
             }
@@ -277,7 +301,7 @@ macro_rules! check_widths {
             if widest.is_none() {
                 widest = Some(width);
                 for i in 0..n {
-                    assert_eq!(bits(&tw[i]), bits(&t[i]), "fk_many = the {width}-lane blocks");
+                    assert_eq!(bits(&fk_tw[i]), bits(&fk_t[i]), "fk_many = the {width}-lane blocks");
                     assert_eq!(bits(&jw[i]), bits(&j[i]), "ik_many = the {width}-lane blocks");
                     assert_eq!(sw[i], s[i]);
                 }

@@ -1,5 +1,6 @@
 //! `hmd_runtime::lanes`: the vector operations the Rust batch kernels run on. The exact
-//! ones (`+ - * /`, `sqrt`, negation, `abs`, comparisons, select, `max`/`min`) equal the
+//! ones (`+ - * /`, `sqrt`, negation, `abs`, comparisons, select, `max`/`min`, and
+//! `max_ord`/`min_ord` with an operand that is not NaN) equal the
 //! scalar operation bit for bit on random, special and NaN operands; `sin`, `cos` and
 //! `atan2` are within 2 ulps of std's (the C library's) over 10^6 random arguments
 //! per function and range, and equal on signed zeros, infinities and NaN. Each width runs
@@ -75,7 +76,15 @@ macro_rules! check_width {
                     let b: [f64; $w] = core::array::from_fn(|_| draw(&mut rng, i + 1));
                     let c: [f64; $w] =
                         core::array::from_fn(|l| if l % 3 == 0 { 0.0 } else { a[l] });
-                    let (va, vb, vc) = (v::load(a), v::load(b), v::load(c));
+                    // An operand that is never NaN, for max_ord / min_ord.
+                    let o: [f64; $w] =
+                        core::array::from_fn(|l| if a[l].is_nan() { b[l].abs() } else { a[l] });
+                    let o = if o.iter().any(|x| x.is_nan()) {
+                        [1.5; $w]
+                    } else {
+                        o
+                    };
+                    let (va, vb, vc, vo) = (v::load(a), v::load(b), v::load(c), v::load(o));
                     let exact: [(&str, v::V, fn(f64, f64, f64) -> f64); 14] = [
                         ("add", v::add(va, vb), |a, b, _| a + b),
                         ("sub", v::sub(va, vb), |a, b, _| a - b),
@@ -114,6 +123,36 @@ macro_rules! check_width {
                                 b[l],
                                 got[l],
                                 want
+                            );
+                        }
+                    }
+                    let ord = [
+                        (
+                            "max_ord",
+                            v::max_ord(vo, vb),
+                            v::max(vo, vb),
+                            v::max(vb, vo),
+                        ),
+                        (
+                            "min_ord",
+                            v::min_ord(vo, vb),
+                            v::min(vo, vb),
+                            v::min(vb, vo),
+                        ),
+                    ];
+                    for (name, got, first, second) in ord {
+                        // Equal to max / min with either operand order (which may differ
+                        // only in the sign of a zero).
+                        let (got, first, second) =
+                            (v::store(got), v::store(first), v::store(second));
+                        for l in 0..$w {
+                            assert!(
+                                same(got[l], first[l]) || same(got[l], second[l]),
+                                "{name}({:e}, {:e}) = {:e}, max/min {:e}",
+                                o[l],
+                                b[l],
+                                got[l],
+                                first[l]
                             );
                         }
                     }

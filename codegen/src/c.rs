@@ -308,26 +308,44 @@ fn write_minmax_helpers(w: &mut Writer, name: &str, f32: bool, lead: &str) {
     // is read, and GCC's zero-extension, a register-to-register `vmovq`, is an illegal
     // opcode to valgrind 3.19 (tests/cli/sanitize.rs runs the C controller under it).
     let libm = if f32 { "f" } else { "" };
-    w.line("/* C99 fmax / fmin (a NaN operand yields the other one) without a library call: SSE2 max/min and a NaN mask, no branch. */");
-    for (op, f) in [("max", "fmax"), ("min", "fmin")] {
-        w.line(&format!("{lead} {real} {name}_{f}({real} a, {real} b)"));
-        w.line("{");
-        w.line(&format!("#if {C_SSE2_MINMAX}"));
-        w.push_indent(4);
-        w.line(&format!(
-            "const {v} x = _mm_set1_{ps}(a), y = _mm_set1_{ps}(b);"
-        ));
-        w.line(&format!("const {v} n = _mm_cmpunord_{sfx}(x, x);"));
-        w.line(&format!(
-            "return {cvt}(_mm_or_{ps}(_mm_and_{ps}(n, y), _mm_andnot_{ps}(n, _mm_{op}_{sfx}(y, x))));"
-        ));
-        w.pop_indent();
-        w.line("#else");
-        w.push_indent(4);
-        w.line(&format!("return {f}{libm}(a, b);"));
-        w.pop_indent();
-        w.line("#endif");
-        w.line("}");
+    // The `_ord` pair, for where `a` is never NaN (Graph::never_nan: the status bound's
+    // maxima): one max/min, `maxsd b, a` keeping `a` where unordered, fmax's result then.
+    let pairs = [
+        (
+            "/* C99 fmax / fmin (a NaN operand yields the other one) without a library call: SSE2 max/min and a NaN mask, no branch. */",
+            "",
+            vec![
+                format!("const {v} x = _mm_set1_{ps}(a), y = _mm_set1_{ps}(b);"),
+                format!("const {v} n = _mm_cmpunord_{sfx}(x, x);"),
+                format!("return {cvt}(_mm_or_{ps}(_mm_and_{ps}(n, y), _mm_andnot_{ps}(n, _mm_OP_{sfx}(y, x))));"),
+            ],
+        ),
+        (
+            "/* The same where a is never NaN: one SSE2 max/min. */",
+            "_ord",
+            vec![format!("return {cvt}(_mm_OP_{sfx}(_mm_set1_{ps}(b), _mm_set1_{ps}(a)));")],
+        ),
+    ];
+    for (comment, suffix, sse2) in pairs {
+        w.line(comment);
+        for (op, f) in [("max", "fmax"), ("min", "fmin")] {
+            w.line(&format!(
+                "{lead} {real} {name}_{f}{suffix}({real} a, {real} b)"
+            ));
+            w.line("{");
+            w.line(&format!("#if {C_SSE2_MINMAX}"));
+            w.push_indent(4);
+            for l in &sse2 {
+                w.line(&l.replace("_mm_OP_", &format!("_mm_{op}_")));
+            }
+            w.pop_indent();
+            w.line("#else");
+            w.push_indent(4);
+            w.line(&format!("return {f}{libm}(a, b);"));
+            w.pop_indent();
+            w.line("#endif");
+            w.line("}");
+        }
     }
     w.blank();
 }
@@ -418,6 +436,7 @@ fn write_fn(
     }
     let as_double = doubles_read(kernel);
     let temps = kernel.temp_numbers();
+    let never_nan = g.never_nan();
     for &id in &schedule {
         let node = g.node(id);
         let Some(info) = node.info() else {
@@ -437,10 +456,20 @@ fn write_fn(
             }
             Spelling::Select => fill(&format!("{select_fn}($0, $1, $2)"), &ops),
         };
-        // fmax/fmin through the helpers: glibc's are calls (GCC inlines neither).
-        let expr = match node {
-            Node::Max(..) => fill(&format!("{name}_fmax($0, $1)"), &ops),
-            Node::Min(..) => fill(&format!("{name}_fmin($0, $1)"), &ops),
+        // fmax/fmin through the helpers: glibc's are calls (GCC inlines neither); the
+        // `_ord` ones without a NaN test where an operand is never NaN (it goes first).
+        let expr = match (node, g.ordered_first(&never_nan, id)) {
+            (Node::Max(..) | Node::Min(..), Some((a, b))) => {
+                let f = if matches!(node, Node::Max(..)) {
+                    "fmax"
+                } else {
+                    "fmin"
+                };
+                let (a, b) = (operand(kernel, &temps, a), operand(kernel, &temps, b));
+                format!("{name}_{f}_ord({a}, {b})")
+            }
+            (Node::Max(..), None) => fill(&format!("{name}_fmax($0, $1)"), &ops),
+            (Node::Min(..), None) => fill(&format!("{name}_fmin($0, $1)"), &ops),
             _ => expr,
         };
         w.line(&format!("const {real} t{t} = {expr};"));

@@ -198,11 +198,37 @@ pub(crate) fn write_helpers(w: &mut Writer, up: &str, real: ScalarType, width: u
         _ => None,
     }
     };
+    // Where `a` is never NaN (Graph::never_nan: the status bound's maxima), the max/min
+    // alone: `b > a ? b : a` keeps `a` where unordered, fmax's result then.
+    let generic_ord = |op: &str, f: &str| {
+        format!("#define {wp}_v{f}_ord(a, b) {wp}_vsel(({mk})((b) {op} (a)), (b), (a))")
+    };
+    let x86_ord = |f: &str| {
+        match (f32, width) {
+        // The masked form with every lane set (one vmaxpd): see above for why not the
+        // plain intrinsic.
+        (false, 8) => Some(format!(
+            "#define {wp}_v{f}_ord(a, b) (({v})_mm512_mask_{f}_pd((__m512d)(b), (__mmask8)0xFF, (__m512d)(b), (__m512d)(a)))"
+        )),
+        (false, 4) => Some(format!(
+            "#define {wp}_v{f}_ord(a, b) (({v})_mm256_{f}_pd((__m256d)(b), (__m256d)(a)))"
+        )),
+        _ => None,
+    }
+    };
     if has_transpose(real, width) {
         write_transpose(w, up, &wp, width);
     }
-    let x86 = x86("max").zip(x86("min")).map(|(max, min)| vec![max, min]);
-    x86_or_generic(w, up, x86, &[generic(">", "max"), generic("<", "min")]);
+    let x86 = [x86("max"), x86("min"), x86_ord("max"), x86_ord("min")]
+        .into_iter()
+        .collect::<Option<Vec<_>>>();
+    let generic = [
+        generic(">", "max"),
+        generic("<", "min"),
+        generic_ord(">", "max"),
+        generic_ord("<", "min"),
+    ];
+    x86_or_generic(w, up, x86, &generic);
     w.blank();
 }
 
@@ -541,6 +567,7 @@ pub(crate) fn write_lanes_fn(
         }
     };
     let as_double = doubles_read(kernel);
+    let never_nan = g.never_nan();
     for &id in &kernel.schedule() {
         if hoist.once[id.index()] == items {
             continue;
@@ -550,15 +577,31 @@ pub(crate) fn write_lanes_fn(
             continue;
         };
         let t = temps[id.index()];
-        let ops: Vec<String> = node.args().map(operand).collect();
+        let mut ops: Vec<String> = node.args().map(operand).collect();
+        // A max/min with an operand that is never NaN: that one first, no NaN test.
+        let spelling = match g.ordered_first(&never_nan, id) {
+            Some((a, b)) => {
+                ops = vec![operand(a), operand(b)];
+                let f = if matches!(node, Node::Max(..)) {
+                    "max"
+                } else {
+                    "min"
+                };
+                format!("{wp}_v{f}_ord($0, $1)")
+            }
+            None => spelling,
+        };
         let expr = fill(&spelling.replace("BOUND", bound), &ops);
         let expr = if f32 { c_f32(&expr) } else { expr };
         match info.c {
             Spelling::Flag(_) => {
                 w.line(&format!("const {mk} c{t} = {expr};"));
                 if as_double[id.index()] {
+                    // The flag as 1.0 or 0.0: the compare's mask (all ones or zeros) and
+                    // the bits of 1.0, one `and` (converting the integer is no single
+                    // instruction before AVX-512: GCC made 12 per flag on 4 lanes).
                     w.line(&format!(
-                        "const {v} t{t} = __builtin_convertvector(c{t}, {v});"
+                        "const {v} t{t} = ({v})(-c{t} & ({mk}){wp}_vsplat(1));"
                     ));
                 }
             }

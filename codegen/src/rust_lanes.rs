@@ -161,6 +161,7 @@ pub(crate) fn lanes_fn(
             _ => {}
         }
     }
+    let never_nan = g.never_nan();
     let mut stmts = Vec::with_capacity(schedule.len() + 16);
     let mut names = Vec::new();
     let mut done = std::collections::HashSet::new();
@@ -203,8 +204,18 @@ pub(crate) fn lanes_fn(
             Node::Exp(..) => call("exp", &o),
             Node::Ln(..) => call("ln", &o),
             Node::Abs(..) => call("abs", &o),
-            Node::Max(..) => call("max", &o),
-            Node::Min(..) => call("min", &o),
+            // With an operand that is never NaN, that one first and no NaN test.
+            Node::Max(..) | Node::Min(..) => {
+                let f = if matches!(node, Node::Max(..)) {
+                    "max"
+                } else {
+                    "min"
+                };
+                match g.ordered_first(&never_nan, id) {
+                    Some((a, b)) => call(&format!("{f}_ord"), &[operand(a), operand(b)]),
+                    None => call(f, &o),
+                }
+            }
             Node::Lt(..) => call("lt", &o),
             Node::Le(..) => call("le", &o),
             Node::Finite(..) => call("finite", &o),

@@ -62,18 +62,26 @@ static int check(size_t n, const double *axes) {
     /* A sentinel after the n items: a batch of n writes nothing past it. */
     t[n * K_TARGET_LEN] = 42.0; jo[n * K_JOINTS_LEN] = 42.0; st[n * K_STATUS_LEN] = 42u; er[n * K_ERROR_LEN] = 42.0;
     k_fk_many(n, AX fj, t);
+    /* Every 17th item from the fourth on gets a NaN or infinite entry: the status bound's
+     * maxima see it, and the emitters drop the NaN test of a max whose other operand is
+     * never NaN, so batch and single call must agree on these items too. */
+    for (i = 3; i < n; i += 17) {
+        const double bad[3] = {NAN, INFINITY, -INFINITY};
+        t[i * K_TARGET_LEN + (i * 7) % K_TARGET_LEN] = bad[(i / 17) % 3];
+    }
     k_ik_many(n, AX t, jo, st);
     k_ik_error_many(n, AX t, er);
     if (t[n * K_TARGET_LEN] != 42.0 || jo[n * K_JOINTS_LEN] != 42.0 || st[n * K_STATUS_LEN] != 42u || er[n * K_ERROR_LEN] != 42.0) {
         printf("n=%u: wrote past the batch\n", (unsigned)n); bad = 1;
     }
     for (i = 0; i < n; i++) {
+        const int poisoned = i % 17 == 3;
         k_fk(AX fj + i * K_FK_JOINTS_LEN, one_t);
 #if EXACT
-        if (memcmp(one_t, t + i * K_TARGET_LEN, sizeof one_t)) { printf("fk item %u differs\n", (unsigned)i); bad = 1; }
+        if (!poisoned && memcmp(one_t, t + i * K_TARGET_LEN, sizeof one_t)) { printf("fk item %u differs\n", (unsigned)i); bad = 1; }
 #else
         /* The lanes' own sin and cos are within 2 ulps of the C library's. */
-        for (j = 0; j < K_TARGET_LEN; j++) {
+        for (j = 0; !poisoned && j < K_TARGET_LEN; j++) {
             double x = one_t[j], y = t[i * K_TARGET_LEN + j];
             double m = fabs(x) > 1.0 ? fabs(x) : 1.0;
             if (!(fabs(x - y) <= 1e-13 * m)) { printf("fk item %u differs: %a %a\n", (unsigned)i, x, y); bad = 1; }
@@ -105,6 +113,8 @@ static int check(size_t n, const double *axes) {
     }
     if (n == 1000) {
         for (i = 0; i < n; i++) {
+            /* Compared across builds (FMA or not, x86-64 or aarch64): valid targets only. */
+            if (i % 17 == 3) continue;
             printf("S %u %u\n", (unsigned)st[2 * i], (unsigned)st[2 * i + 1]);
             for (j = 0; j < K_JOINTS_LEN; j++) printf("J %a\n", jo[i * K_JOINTS_LEN + j]);
         }

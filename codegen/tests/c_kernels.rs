@@ -64,10 +64,15 @@ fn parse(s: &str) -> f64 {
     }
 }
 
+#[derive(Clone)]
 struct Case {
     lines: [hmd_runtime::Line<f64>; 3],
     fk_joints: Vec<f64>,
     target: Vec<f64>,
+    /// A target with a NaN, infinite or huge entry (`special_cases`): the status words
+    /// must equal the runtime's, the joints only on valid branches (folded zeros of the
+    /// algorithm, `x * 0 = 0`, may stand where the runtime has NaN).
+    special: bool,
 }
 
 /// Compiles the driver for one header and checks it against the runtime on `cases`.
@@ -166,8 +171,23 @@ fn check(dir: &Path, order: usize, runtime: bool, cases: &[Case]) {
         let ik_got: Vec<f64> = vals.by_ref().take(12 * k).collect();
         let status: Vec<u32> = vals.by_ref().take(2).map(|x| x as u32).collect();
         let (want, want_status) = runtime_ik(&c.lines, order, &c.target);
-        assert_close(&format!("{what} ik"), &ik_got, &want, 1e-13, k);
         assert_eq!(status, want_status.to_vec(), "{what}: status");
+        if c.special {
+            for (b, &s) in want_status.iter().enumerate() {
+                if s == 15 {
+                    let r = b * 6 * k..(b + 1) * 6 * k;
+                    assert_close(
+                        &format!("{what} ik"),
+                        &ik_got[r.clone()],
+                        &want[r],
+                        1e-13,
+                        k,
+                    );
+                }
+            }
+        } else {
+            assert_close(&format!("{what} ik"), &ik_got, &want, 1e-13, k);
+        }
     }
 }
 
@@ -182,6 +202,7 @@ fn cases(order: usize, lines: [hmd_runtime::Line<f64>; 3], rng: &mut Rng) -> Vec
             lines,
             fk_joints: random_joints(rng, k),
             target,
+            special: false,
         });
     }
     for _ in 0..4 {
@@ -191,9 +212,34 @@ fn cases(order: usize, lines: [hmd_runtime::Line<f64>; 3], rng: &mut Rng) -> Vec
             lines,
             fk_joints: random_joints(rng, k),
             target,
+            special: false,
         });
     }
     cases
+}
+
+/// A valid case with one target entry replaced by NaN, an infinity or a huge value, at
+/// entries spread over the rows, parts and coefficients: the status bound's maxima see
+/// them (the emitters drop the NaN test of a max whose other operand is never NaN), and
+/// with runtime axes nothing is folded, so the status words equal the runtime's.
+fn special_cases(base: &Case) -> Vec<Case> {
+    let len = base.target.len();
+    let values = [
+        f64::NAN,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        1e300,
+        -1e300,
+        0.0,
+    ];
+    (0..values.len() * 3)
+        .map(|i| {
+            let mut c = base.clone();
+            c.target[(i * 7 + i / values.len()) % len] = values[i % values.len()];
+            c.special = true;
+            c
+        })
+        .collect()
 }
 
 #[test]
@@ -208,6 +254,7 @@ fn c_headers_compile_and_match_runtime_orders_0_to_6() {
         let mut c = cases(order, paper, &mut rng);
         let other = random_lines(&mut rng);
         c.extend(cases(order, other, &mut rng).into_iter().filter(|_| true));
+        c.extend(special_cases(&c[c.len() - 1]));
         jobs.push((order, true, c));
     }
     // Two worker threads (CI has two cores); the largest jobs first.

@@ -6,7 +6,8 @@
 //!
 //! Each operation is the scalar operation lane by lane, bit for bit: `+ - * /`, `sqrt`,
 //! negation, `abs`, comparisons (flags `1.0` / `0.0`), the select, `max`/`min` (a NaN
-//! operand yields the other one, as `f64::max`; the sign of a zero result may differ).
+//! operand yields the other one, as `f64::max`; the sign of a zero result may differ;
+//! `max_ord`/`min_ord` the same in one instruction where the first operand is never NaN).
 //! `sin`, `cos` and `atan2` are the vector kernels of the C lanes (fdlibm's polynomials on
 //! a Cody-Waite reduction, exact for |x| <= 1647099, other lanes calling the scalar
 //! function; Cephes' rational arctangent), within a few ulps of the C library's
@@ -109,6 +110,22 @@ macro_rules! vector_math {
         #[inline]
         pub fn min(a: V, b: V) -> V {
             min_(a, b)
+        }
+
+        /// `f64::max` lane by lane where `a` is never NaN (the emitter proves it:
+        /// `hmd_codegen::Graph::never_nan`): one max instruction, `a` where `b` is NaN or
+        /// both are equal, as [`max`]. A NaN `a` gives NaN.
+        #[target_feature(enable = $feat)]
+        #[inline]
+        pub fn max_ord(a: V, b: V) -> V {
+            max_ord_(a, b)
+        }
+
+        /// `f64::min` lane by lane where `a` is never NaN (see [`max_ord`]).
+        #[target_feature(enable = $feat)]
+        #[inline]
+        pub fn min_ord(a: V, b: V) -> V {
+            min_ord_(a, b)
         }
 
         /// Elements `e..e + WIDTH` of up to `WIDTH` items as lanes: vector `i` holds
@@ -415,6 +432,12 @@ pub mod x4 {
         fn min_(a: V, b: V) -> V {
             sel(cmp_unord(a, a), b, _mm256_min_pd(b, a))
         }
+        fn max_ord_(a: V, b: V) -> V {
+            _mm256_max_pd(b, a)
+        }
+        fn min_ord_(a: V, b: V) -> V {
+            _mm256_min_pd(b, a)
+        }
         /// `a * b`.
         pub fn mul(a: V, b: V) -> V {
             _mm256_mul_pd(a, b)
@@ -591,6 +614,12 @@ pub mod x8 {
         }
         fn min_(a: V, b: V) -> V {
             _mm512_mask_min_pd(b, _mm512_cmp_pd_mask::<_CMP_ORD_Q>(a, a), b, a)
+        }
+        fn max_ord_(a: V, b: V) -> V {
+            _mm512_max_pd(b, a)
+        }
+        fn min_ord_(a: V, b: V) -> V {
+            _mm512_min_pd(b, a)
         }
         /// `a * b`.
         pub fn mul(a: V, b: V) -> V {

@@ -495,6 +495,50 @@ impl Graph {
         live
     }
 
+    /// Whether each arena node (by index) is never NaN, whatever the inputs: constants
+    /// other than NaN, comparison and finiteness flags (0 or 1), `max`/`min` with such an
+    /// operand (IEEE maxNum yields the other operand of a NaN), and `abs`, `neg` and
+    /// `select` of such values. Arithmetic is never counted (`inf - inf`, `0 * inf`).
+    ///
+    /// The emitters read it to drop the NaN test of `max`/`min` where one operand is
+    /// never NaN: the status bound's maxima all have one (a constant floor, or a running
+    /// maximum that starts at 0), 167 of them in the paper arm's order-3 IK.
+    pub fn never_nan(&self) -> Vec<bool> {
+        let mut never = vec![false; self.nodes.len()];
+        for (i, node) in self.nodes.iter().enumerate() {
+            // Operands precede their users in the arena (topological order).
+            let nn = |a: Id| never[a.index()];
+            never[i] = match *node {
+                Node::Const(b) => !f64::from_bits(b).is_nan(),
+                Node::Lt(..) | Node::Le(..) | Node::Finite(_) => true,
+                Node::Max(a, b) | Node::Min(a, b) => nn(a) || nn(b),
+                Node::Abs(a) | Node::Neg(a) => nn(a),
+                Node::Select(_, a, b) => nn(a) && nn(b),
+                _ => false,
+            };
+        }
+        never
+    }
+
+    /// The operands of a `max` or `min` node with one that is never NaN first (`never`
+    /// from [`Graph::never_nan`]), or `None` where neither is known to be: then
+    /// `max(a, b)` is one compare of `b` with `a` that keeps `a` where unordered (x86's
+    /// `maxsd b, a`), without a NaN test.
+    pub fn ordered_first(&self, never: &[bool], id: Id) -> Option<(Id, Id)> {
+        match self.node(id) {
+            Node::Max(a, b) | Node::Min(a, b) => {
+                if never[a.index()] {
+                    Some((a, b))
+                } else if never[b.index()] {
+                    Some((b, a))
+                } else {
+                    None
+                }
+            }
+            _ => None,
+        }
+    }
+
     /// Operation counts of the live nodes (after folding, CSE and DCE).
     pub fn counts(&self, outputs: &[Id]) -> Counts {
         let mut c = Counts::default();
@@ -767,6 +811,65 @@ mod tests {
         assert_eq!(s("(/ x 4)"), "(* x 0.25)");
         assert_eq!(s("(/ x 3)"), "(/ x 3)");
         assert_eq!(s("(* x -1)"), "(neg x)");
+    }
+
+    /// The never-NaN analysis against evaluation: for every node of a graph mixing the
+    /// operations, a node called never NaN is not NaN for inputs that include NaN,
+    /// infinities and zeros of both signs; and the analysis finds what it should.
+    #[test]
+    fn never_nan_holds_for_every_input() {
+        let mut g = Graph::new();
+        let exprs = [
+            "(max (abs x) 1)",
+            "(min (max 0 (abs y)) (max (abs x) 1))",
+            "(max x y)",
+            "(max (* x y) (< x y))",
+            "(select (< x y) (max x 2) (neg (min y 0)))",
+            "(select (< x y) x 2)",
+            "(abs (- (max x 0) (max y 0)))",
+            "(max (/ 1 x) (finite y))",
+            "(neg (sqrt (max x 0)))",
+        ];
+        let roots: Vec<Id> = exprs.iter().map(|e| g.parse(e).unwrap()).collect();
+        let never = g.never_nan();
+        let expect = [true, true, false, true, true, false, false, true, false];
+        for ((e, r), want) in exprs.iter().zip(&roots).zip(expect) {
+            assert_eq!(never[r.index()], want, "{e}");
+        }
+        let specials = [
+            f64::NAN,
+            f64::INFINITY,
+            -f64::INFINITY,
+            0.0,
+            -0.0,
+            1.5,
+            -2.0,
+        ];
+        for &x in &specials {
+            for &y in &specials {
+                let mut v = vec![0.0; g.len()];
+                for i in 0..g.len() {
+                    let id = Id(i as u32);
+                    v[i] = match g.node(id) {
+                        Node::Const(b) => f64::from_bits(b),
+                        Node::Input(n) => [x, y][n as usize],
+                        node => node.eval(|a| v[a.index()]).unwrap(),
+                    };
+                    if never[i] {
+                        assert!(!v[i].is_nan(), "{} at x = {x}, y = {y}", g.to_sexpr(id));
+                    }
+                }
+            }
+        }
+        // The operand order for the emitters: the never-NaN one first.
+        let m = g.parse("(max x (max (abs y) 1))").unwrap();
+        let both = g.parse("(max x y)").unwrap();
+        let never = g.never_nan();
+        let x = g.parse("x").unwrap();
+        let floor = g.parse("(max (abs y) 1)").unwrap();
+        assert_eq!(g.ordered_first(&never, m), Some((floor, x)));
+        assert_eq!(g.ordered_first(&never, both), None);
+        assert_eq!(g.ordered_first(&never, x), None);
     }
 
     #[test]
