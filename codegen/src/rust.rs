@@ -115,6 +115,11 @@ fn via_runtime(text: &str) -> String {
 /// such operand costs a store and a load. The shipped IK, FK and error kernels, whose
 /// running error bounds take hundreds of `max` (167 at order 3), are emitted without it:
 /// their machine code is checked branch-free by the same tests.
+///
+/// A comparison or finiteness flag that only status words read is a `bool` temporary
+/// (`c12 = a <= b;`, taken `as u32` by the word), not a float: at `opt-level` 3 LLVM
+/// vectorized such comparisons and turned the float flag of a lane into a conditional
+/// jump (10 in the KR6's order-0 IK), and the conversions cost instructions.
 fn body(kernel: &Kernel, runtime_math: bool, opaque: bool) -> Result<TokenStream, CodegenError> {
     check_params(kernel)?;
     let g = kernel.graph();
@@ -148,6 +153,8 @@ fn body(kernel: &Kernel, runtime_math: bool, opaque: bool) -> Result<TokenStream
     };
     let mut temp_names = Vec::new();
     let mut masks = Vec::new();
+    let mut flags = Vec::new();
+    let as_double = crate::c::doubles_read(kernel);
     for &id in &schedule {
         let node = g.node(id);
         let Some(info) = node.info() else {
@@ -165,6 +172,15 @@ fn body(kernel: &Kernel, runtime_math: bool, opaque: bool) -> Result<TokenStream
                 tokens(&fill(&spell(&f), &ops))
             }
             Spelling::Value(f) => tokens(&fill(&spell(f), &ops)),
+            // A flag that only status words read stays a `bool` (they take it `as u32`):
+            // no conversion to a float and back.
+            Spelling::Flag(f) if !as_double[id.index()] => {
+                let test = tokens(&fill(&spell(f), &ops));
+                let c = ident(&format!("c{n}"));
+                flags.push(c.clone());
+                stmts.push(quote!(#c = #test;));
+                continue;
+            }
             Spelling::Flag(f) => {
                 let test = tokens(&fill(&spell(f), &ops));
                 quote!(((#test) as u8) as #real)
@@ -220,7 +236,10 @@ fn body(kernel: &Kernel, runtime_math: bool, opaque: bool) -> Result<TokenStream
                 // Status words: integer or/shift of the comparison flags.
                 (Store::Word(word), _) => {
                     let x = tokens(&word.render(
-                        |f| format!("({} as u32)", operand(kernel, &temps, f)),
+                        |f| match as_double[f.index()] {
+                            true => format!("({} as u32)", operand(kernel, &temps, f)),
+                            false => format!("(c{} as u32)", temps[f.index()]),
+                        },
                         |n| format!("{n}u32"),
                     ));
                     quote!(#a[#i] = #x;)
@@ -233,7 +252,11 @@ fn body(kernel: &Kernel, runtime_math: bool, opaque: bool) -> Result<TokenStream
     // per statement, which overflows LLVM's stack on large kernels in debug builds.
     let mut decls = Vec::new();
     let word = if f32 { quote!(u32) } else { quote!(u64) };
-    for (names, ty) in [(&temp_names, real.clone()), (&masks, word)] {
+    for (names, ty) in [
+        (&temp_names, real.clone()),
+        (&masks, word),
+        (&flags, quote!(bool)),
+    ] {
         for chunk in names.chunks(DECL_CHUNK) {
             let tys = chunk.iter().map(|_| ty.clone());
             decls.push(if chunk.len() == 1 {

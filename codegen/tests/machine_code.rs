@@ -294,18 +294,21 @@ fn runtime_rlib() -> (PathBuf, PathBuf) {
 #[test]
 fn generated_rust_has_no_branches_and_no_allocation() {
     let dir = tmp_dir("rust-objdump");
-    // opt-level 2, and 3 (cargo's release profile) for the 3C kernels. At opt-level 3 the
-    // OPW kernels are not branch-free: LLVM vectorizes their status comparisons and turns
-    // some flags into jumps (README, "Known limits").
-    for (tag, axes, opt) in [
-        ("c", Axes::Constant(paper_lines()), "2"),
-        ("c3", Axes::Constant(paper_lines()), "3"),
-        ("r", Axes::Runtime, "2"),
-        ("r3", Axes::Runtime, "3"),
-        ("opw", Axes::Opw(kuka_opw()), "2"),
-        ("opwr", Axes::OpwRuntime, "2"),
+    // opt-level 2, and 3 (cargo's release profile). At opt-level 3 LLVM vectorizes the
+    // OPW kernels' status comparisons; their flags that only status words read stay
+    // `bool`s, or it would turn some into jumps (10 in the KR6's order-0 AVX2 copy).
+    // Order 2, and 0 for the KR6 at opt-level 3 (where the jumps were most).
+    for (tag, axes, order, opt) in [
+        ("c", Axes::Constant(paper_lines()), 2, "2"),
+        ("c3", Axes::Constant(paper_lines()), 2, "3"),
+        ("r", Axes::Runtime, 2, "2"),
+        ("r3", Axes::Runtime, 2, "3"),
+        ("opw", Axes::Opw(kuka_opw()), 2, "2"),
+        ("opw3", Axes::Opw(kuka_opw()), 0, "3"),
+        ("opwr", Axes::OpwRuntime, 2, "2"),
+        ("opwr3", Axes::OpwRuntime, 2, "3"),
     ] {
-        let src = hmd_codegen::rust_source(&spec(2, axes)).unwrap();
+        let src = hmd_codegen::rust_source(&spec(order, axes)).unwrap();
         let whole = disassemble_rust(&dir, &format!("k{tag}"), &src, opt, true);
         // The single-call kernels' AVX2 + FMA and AVX-512 copies (`__ik_flat_v3`,
         // `__ik_flat_v4`: the whole body); the batch entry points loop over the items by
