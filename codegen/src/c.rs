@@ -460,11 +460,7 @@ fn write_fn(
         // `_ord` ones without a NaN test where an operand is never NaN (it goes first).
         let expr = match (node, g.ordered_first(&never_nan, id)) {
             (Node::Max(..) | Node::Min(..), Some((a, b))) => {
-                let f = if matches!(node, Node::Max(..)) {
-                    "fmax"
-                } else {
-                    "fmin"
-                };
+                let f = format!("f{}", node.head().expect("an operation"));
                 let (a, b) = (operand(kernel, &temps, a), operand(kernel, &temps, b));
                 format!("{name}_{f}_ord({a}, {b})")
             }

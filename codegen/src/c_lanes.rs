@@ -582,11 +582,7 @@ pub(crate) fn write_lanes_fn(
         let spelling = match g.ordered_first(&never_nan, id) {
             Some((a, b)) => {
                 ops = vec![operand(a), operand(b)];
-                let f = if matches!(node, Node::Max(..)) {
-                    "max"
-                } else {
-                    "min"
-                };
+                let f = node.head().expect("an operation");
                 format!("{wp}_v{f}_ord($0, $1)")
             }
             None => spelling,

@@ -206,11 +206,7 @@ pub(crate) fn lanes_fn(
             Node::Abs(..) => call("abs", &o),
             // With an operand that is never NaN, that one first and no NaN test.
             Node::Max(..) | Node::Min(..) => {
-                let f = if matches!(node, Node::Max(..)) {
-                    "max"
-                } else {
-                    "min"
-                };
+                let f = node.head().expect("an operation");
                 match g.ordered_first(&never_nan, id) {
                     Some((a, b)) => call(&format!("{f}_ord"), &[operand(a), operand(b)]),
                     None => call(f, &o),
