@@ -459,30 +459,30 @@ impl<T: Real> Chain3C<T> {
         let eps_g = T::from_f64(T::epsilon() * high_order) * parallel / g;
         let gain_translation = T::from_f64(ERROR_GAIN_TRANSLATION)
             * (length * T::from_f64(1.0 / ERROR_LENGTH_SCALE)).max(T::one());
+        // The translation bound at order k is the angle bound's `gain_translation /
+        // (ERROR_GAIN_ANGLE m1)` times, so the larger of the two ratios at k is
+        // `angle bound / min(lre, ldu sigma)` with `sigma = ERROR_GAIN_ANGLE m1 /
+        // gain_translation`: one division per order and branch instead of two.
+        let inv_m1 = T::one() / m1;
+        let sigma = m1 * T::from_f64(ERROR_GAIN_ANGLE) / gain_translation;
         let estimate = |j: &[Hmd<T, K>; 3]| {
-            // p = 1 / m1^(k+1): the angle bound at k is gain P_k p, the translation's
-            // gain P_k p / m1.
-            let mut p = T::one() / m1;
+            // p = 1 / m1^(k+1), by products of 1 / m1: the angle bound at k is gain P_k p.
+            let mut p = inv_m1;
             let mut worst = T::zero();
             for (k, gk) in growth.iter().enumerate() {
-                let next = p / m1;
-                let (bre, bdu) = (
-                    p * *gk * T::from_f64(ERROR_GAIN_ANGLE),
-                    next * *gk * gain_translation,
-                );
+                let bound = p * *gk * T::from_f64(ERROR_GAIN_ANGLE);
                 // max over the joints of b / max(|x|, 1) is b / (the least max(|x|, 1)):
                 // b >= 0 (or NaN, ignored by max either way) and rounded division is
                 // monotone, so the same number with one division instead of three
-                // (these divisions were half of the order-3 kernel's, and the slowest
-                // operation on SIMD lanes).
+                // (divisions are the slowest operation on SIMD lanes).
                 let floor1 = |x: T| x.abs().max(T::one());
                 let (mut lre, mut ldu) = (floor1(j[0].re.c[k]), floor1(j[0].du.c[k]));
                 for h in &j[1..] {
                     lre = lre.min(floor1(h.re.c[k]));
                     ldu = ldu.min(floor1(h.du.c[k]));
                 }
-                worst = worst.max(bre / lre).max(bdu / ldu);
-                p = next;
+                worst = worst.max(bound / lre.min(ldu * sigma));
+                p = p * inv_m1;
             }
             worst * eps_g
         };
