@@ -14,7 +14,7 @@
 
 use crate::abi::{AbiParam, Role, Signature};
 use crate::c_lanes::{LanesPart, HOISTED};
-use crate::ir::{Id, Node};
+use crate::ir::{Bool, Id, Node};
 use crate::sym::{Kernel, Param, ScalarType, Store};
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::quote;
@@ -236,17 +236,13 @@ pub(crate) fn lanes_fn(
             let i = Literal::usize_unsuffixed(i);
             let x = match s {
                 Store::Value(v) => operand(*v),
-                // A status word in the lanes' reals: the constant plus 2^shift times the
-                // product of each bit's flags (1 or 0): exact, the bits being distinct.
+                // A status word in the lanes' reals: the constant plus 2^shift times each
+                // bit (1 or 0): exact, the bits being distinct.
                 Store::Word(word) => {
                     let c = literal_f64(f64::from(word.constant));
                     let mut x = quote!(v::splat(#c));
-                    for (shift, flags) in &word.bits {
-                        let mut p = operand(flags[0]);
-                        for &f in &flags[1..] {
-                            let f = operand(f);
-                            p = quote!(v::mul(#p, #f));
-                        }
+                    for (shift, bit) in &word.bits {
+                        let p = lane_bool(bit, &operand);
                         let scale = literal_f64(f64::from(1u32 << shift));
                         x = quote!(v::add(#x, v::mul(v::splat(#scale), #p)));
                     }
@@ -488,6 +484,30 @@ pub(crate) fn dispatch(
         {
             let level = ::hmd_runtime::x86_level();
             #(#arms)*
+        }
+    }
+}
+
+/// A status bit in the lanes' reals (flags `1.0` / `0.0`): `1 - x`, products, and the or
+/// as the larger of the two (flags are never NaN, so `max_ord`).
+fn lane_bool(bit: &Bool, operand: &impl Fn(Id) -> TokenStream) -> TokenStream {
+    match bit {
+        Bool::Flag(f) => operand(*f),
+        Bool::Not(x) => {
+            let x = lane_bool(x, operand);
+            quote!(v::sub(v::splat(1.0), #x))
+        }
+        Bool::And(xs) => {
+            let mut p = lane_bool(&xs[0], operand);
+            for x in &xs[1..] {
+                let x = lane_bool(x, operand);
+                p = quote!(v::mul(#p, #x));
+            }
+            p
+        }
+        Bool::Or(a, b) => {
+            let (a, b) = (lane_bool(a, operand), lane_bool(b, operand));
+            quote!(v::max_ord(#a, #b))
         }
     }
 }

@@ -362,7 +362,7 @@ impl Kernel {
         for s in self.stores().into_iter().flatten() {
             match s {
                 Store::Value(v) => r.push(v),
-                Store::Word(w) => r.extend(w.bits.into_iter().flat_map(|(_, f)| f)),
+                Store::Word(w) => r.extend(w.flags()),
             }
         }
         r

@@ -3,7 +3,7 @@
 
 mod common;
 use common::*;
-use hmd_codegen::{c_header, emit_c_fn, Axes, ScalarType, Tracer};
+use hmd_codegen::{c_header, emit_c_fn, Axes, KernelSpec, ScalarType, Tracer};
 use hmd_runtime::Real;
 use std::path::PathBuf;
 use std::process::Command;
@@ -297,19 +297,41 @@ fn generated_rust_has_no_branches_and_no_allocation() {
     // opt-level 2, and 3 (cargo's release profile). At opt-level 3 LLVM vectorizes the
     // OPW kernels' status comparisons; their flags that only status words read stay
     // `bool`s, or it would turn some into jumps (10 in the KR6's order-0 AVX2 copy).
-    // Order 2, and 0 for the KR6 at opt-level 3 (where the jumps were most).
-    for (tag, axes, order, opt) in [
-        ("c", Axes::Constant(paper_lines()), 2, "2"),
-        ("c3", Axes::Constant(paper_lines()), 2, "3"),
-        ("r", Axes::Runtime, 2, "2"),
-        ("r3", Axes::Runtime, 2, "3"),
-        ("opw", Axes::Opw(kuka_opw()), 2, "2"),
-        ("opw3", Axes::Opw(kuka_opw()), 0, "3"),
-        ("opwr", Axes::OpwRuntime, 2, "2"),
-        ("opwr3", Axes::OpwRuntime, 2, "3"),
+    // Order 2, and 0 for the KR6 at opt-level 3 (where the jumps were most). The 3C
+    // status words are integer words of their flags (`Graph::bit_word`): read as floats,
+    // the FINITE flags jumped at order 0 and opt-level 3 (f64 runtime axes: 1 jump; f32:
+    // 1 with constant axes, 3 with runtime axes).
+    let f64 = ScalarType::F64;
+    let f32 = ScalarType::F32;
+    for (tag, axes, order, opt, scalar) in [
+        ("c", Axes::Constant(paper_lines()), 2, "2", f64),
+        ("c3", Axes::Constant(paper_lines()), 2, "3", f64),
+        ("r", Axes::Runtime, 2, "2", f64),
+        ("r3", Axes::Runtime, 2, "3", f64),
+        ("r03", Axes::Runtime, 0, "3", f64),
+        ("cf03", Axes::Constant(paper_lines()), 0, "3", f32),
+        ("rf03", Axes::Runtime, 0, "3", f32),
+        ("opw", Axes::Opw(kuka_opw()), 2, "2", f64),
+        ("opw3", Axes::Opw(kuka_opw()), 0, "3", f64),
+        ("opwr", Axes::OpwRuntime, 2, "2", f64),
+        ("opwr3", Axes::OpwRuntime, 2, "3", f64),
     ] {
-        let src = hmd_codegen::rust_source(&spec(order, axes)).unwrap();
+        let spec = KernelSpec {
+            scalar,
+            ..spec(order, axes)
+        };
+        let src = hmd_codegen::rust_source(&spec).unwrap();
         let whole = disassemble_rust(&dir, &format!("k{tag}"), &src, opt, true);
+        if scalar == f32 {
+            // f32 kernels have one copy of each single call (no x86-64-v3/v4 copies).
+            let asm = hmd_test_kit::straight_line::functions(&whole, |s| {
+                s.contains("ik_flat") || s.contains("fk_flat")
+            });
+            assert!(asm.contains("ik_flat") && asm.contains("fk_flat"), "{tag}");
+            let (n, _) = check_straight_line(tag, &asm);
+            eprintln!("Rust {tag}: {n} instructions");
+            continue;
+        }
         // The single-call kernels' AVX2 + FMA and AVX-512 copies (`__ik_flat_v3`,
         // `__ik_flat_v4`: the whole body); the batch entry points loop over the items by
         // design.

@@ -82,6 +82,21 @@ impl<T: Real> AxisMeasures<T> {
     /// The conditions as branch-free flags: [`AXES_UNIT`] + [`AXES_U1_U2`] +
     /// [`AXES_U2_U3`] as a scalar. A NaN measure fails its condition.
     pub fn flags(&self) -> T {
+        let [unit, u1_u2, u2_u3] = self.conditions();
+        unit * T::from_f64(AXES_UNIT as f64)
+            + u1_u2 * T::from_f64(AXES_U1_U2 as f64)
+            + u2_u3 * T::from_f64(AXES_U2_U3 as f64)
+    }
+
+    /// 1 where every condition holds ([`flags`](Self::flags) is `AXES_VALID`), else 0: the
+    /// product of the flags, so that compiled status words take it as an `and`.
+    pub fn all_hold(&self) -> T {
+        let [unit, u1_u2, u2_u3] = self.conditions();
+        unit * u1_u2 * u2_u3
+    }
+
+    /// The flags of the three conditions (unit lines, u1 x u2 and u2 x u3 not parallel).
+    fn conditions(&self) -> [T; 3] {
         let tol = T::from_f64(if T::epsilon() <= f64::EPSILON {
             UNIT_LINE_TOL
         } else {
@@ -91,9 +106,11 @@ impl<T: Real> AxisMeasures<T> {
             * self.unit_error[1].le_flag(tol)
             * self.unit_error[2].le_flag(tol);
         let parallel = T::from_f64(AXIS_PARALLEL_TOL);
-        unit * T::from_f64(AXES_UNIT as f64)
-            + parallel.lt_flag(self.sine_12) * T::from_f64(AXES_U1_U2 as f64)
-            + parallel.lt_flag(self.sine_23) * T::from_f64(AXES_U2_U3 as f64)
+        [
+            unit,
+            parallel.lt_flag(self.sine_12),
+            parallel.lt_flag(self.sine_23),
+        ]
     }
 }
 
@@ -115,4 +132,51 @@ impl AxisMeasures<f64> {
 /// NaN semantics as `Chain3C::new`, which computes the same [`AxisMeasures`].
 pub fn axes_flags<T: Real>(axes: &[T; 18]) -> T {
     AxisMeasures::of_flat(axes).flags()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::vec;
+
+    /// `all_hold` is 1 exactly where `flags` has every bit: valid, parallel, antiparallel,
+    /// non-unit and NaN lines.
+    #[test]
+    fn all_hold_is_every_flag() {
+        let valid = [
+            [1.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0, 0.0, 0.0, 1.0],
+            [0.0, 0.0, 1.0, 1.0, 0.0, 0.0],
+        ];
+        let mut cases = vec![valid];
+        let mut parallel = valid;
+        parallel[1] = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0];
+        cases.push(parallel);
+        let mut anti = valid;
+        anti[2] = [0.0, -1.0, 0.0, 0.0, 0.0, 0.0];
+        cases.push(anti);
+        let mut long = valid;
+        long[0][0] = 1.5;
+        cases.push(long);
+        let mut skew_moment = valid;
+        skew_moment[2][5] = 0.5;
+        cases.push(skew_moment);
+        for joint in 0..3 {
+            for k in 0..6 {
+                let mut nan = valid;
+                nan[joint][k] = f64::NAN;
+                cases.push(nan);
+            }
+        }
+        let mut kinds = [0usize; 2];
+        for c in cases {
+            let flat: [f64; 18] = core::array::from_fn(|i| c[i / 6][i % 6]);
+            let m = AxisMeasures::of_flat(&flat);
+            let all = m.flags() == AXES_VALID as f64;
+            assert_eq!(m.all_hold(), f64::from(u8::from(all)), "{c:?}");
+            assert_eq!(axes_flags(&flat) == AXES_VALID as f64, all);
+            kinds[usize::from(all)] += 1;
+        }
+        assert_eq!(kinds, [22, 1]);
+    }
 }

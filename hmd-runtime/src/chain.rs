@@ -1,7 +1,7 @@
 //! 3C serial chains: forward kinematics (Eq. 17) and the closed-form inverse on the
 //! hyper-state (Algorithm 1, Eq. 23-37).
 
-use crate::axes::{AxisMeasures, AXES_VALID, AXIS_PARALLEL_TOL};
+use crate::axes::{AxisMeasures, AXIS_PARALLEL_TOL};
 use crate::{
     BatchLengthError, DualTensor, DualVector, Hmd, HyperState, Line, Multidual, Real, Status,
     Tracked,
@@ -341,7 +341,7 @@ impl<T: Real> Chain3C<T> {
         // regular, nondegenerate branch. 1 for a chain from `Chain3C::new`, and folded away
         // in kernels with constant axes.
         let axes = AxisMeasures::of(&self.lines);
-        let axes_ok = T::from_f64(AXES_VALID as f64 - 0.5).lt_flag(axes.flags());
+        let axes_ok = axes.all_hold();
         let (regular, nondegenerate) = (regular * axes_ok, nondegenerate * axes_ok);
 
         let u1xw1 = l1.cross(&w1);
@@ -482,7 +482,7 @@ impl<T: Real> Chain3C<T> {
                     ldu = ldu.min(floor1(h.du.c[k]));
                 }
                 worst = worst.max(bound / lre.min(ldu * sigma));
-                p = p * inv_m1;
+                p *= inv_m1;
             }
             worst * eps_g
         };

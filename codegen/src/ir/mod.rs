@@ -651,29 +651,87 @@ impl Graph {
     }
 }
 
-/// A status word written with integer operations: `constant | (f & g ...) << shift | ...`
-/// where every `f`, `g` is a comparison node (value `0` or `1`). See [`Graph::bit_word`].
+/// A status word written with integer operations: `constant | bit << shift | ...` where
+/// every bit is a [`Bool`] of comparison nodes (value `0` or `1`). See [`Graph::bit_word`].
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct BitWord {
     /// Bits that are always set.
     pub constant: u32,
-    /// `(shift, flags)`: bit `shift` is set when every flag is `1` (the product of flags).
-    pub bits: Vec<(u32, Vec<Id>)>,
+    /// `(shift, bit)`: bit `shift` is set when `bit` is `1`.
+    pub bits: Vec<(u32, Bool)>,
+}
+
+/// A value that is `0` or `1` by its construction from comparison flags, in the arithmetic
+/// the runtime assembles its status bits with (see [`Graph::bit_word`]).
+#[derive(Clone, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Bool {
+    /// A comparison or finiteness node.
+    Flag(Id),
+    /// `1 - x`.
+    Not(Box<Bool>),
+    /// `x y ...`, a product of at least two factors, none of them an `And`.
+    And(Vec<Bool>),
+    /// `x + (1 - x) y` (either order of the product's operands).
+    Or(Box<Bool>, Box<Bool>),
+}
+
+impl Bool {
+    /// Every flag the value reads, in order of appearance (repeats kept).
+    pub fn flags(&self, out: &mut Vec<Id>) {
+        match self {
+            Bool::Flag(f) => out.push(*f),
+            Bool::Not(x) => x.flags(out),
+            Bool::And(xs) => xs.iter().for_each(|x| x.flags(out)),
+            Bool::Or(a, b) => {
+                a.flags(out);
+                b.flags(out);
+            }
+        }
+    }
+
+    /// The value for flags valued by `flag`.
+    pub fn eval(&self, flag: &impl Fn(Id) -> bool) -> bool {
+        match self {
+            Bool::Flag(f) => flag(*f),
+            Bool::Not(x) => !x.eval(flag),
+            Bool::And(xs) => xs.iter().all(|x| x.eval(flag)),
+            Bool::Or(a, b) => a.eval(flag) || b.eval(flag),
+        }
+    }
+
+    /// The value as an expression of integer operations on `0` / `1` values: `flag(f)`
+    /// spells a flag, `lit(n)` a literal; `&`, `|`, and `^ 1` for the negation.
+    pub fn render(&self, flag: &impl Fn(Id) -> String, lit: &impl Fn(u32) -> String) -> String {
+        match self {
+            Bool::Flag(f) => flag(*f),
+            Bool::Not(x) => format!("({} ^ {})", x.render(flag, lit), lit(1)),
+            Bool::And(xs) => {
+                let xs: Vec<String> = xs.iter().map(|x| x.render(flag, lit)).collect();
+                format!("({})", xs.join(" & "))
+            }
+            Bool::Or(a, b) => format!("({} | {})", a.render(flag, lit), b.render(flag, lit)),
+        }
+    }
+
+    /// A product of `factors` (flattened by [`Graph::flag_product`]): the factor itself
+    /// where there is one.
+    fn and(mut factors: Vec<Bool>) -> Bool {
+        if factors.len() == 1 {
+            factors.pop().expect("one factor")
+        } else {
+            Bool::And(factors)
+        }
+    }
 }
 
 impl BitWord {
     /// The word as an expression of integer operations: `flag(f)` spells the `u32` value
-    /// (0 or 1) of a flag, `lit(n)` a `u32` literal; terms are joined by `|`, products of
-    /// flags by `&`, and bits above the first shifted with `<<`.
+    /// (0 or 1) of a flag, `lit(n)` a `u32` literal; terms are joined by `|` (each bit
+    /// by [`Bool::render`]), and bits above the first shifted with `<<`.
     pub fn render(&self, flag: impl Fn(Id) -> String, lit: impl Fn(u32) -> String) -> String {
         let mut terms = Vec::new();
-        for (shift, flags) in &self.bits {
-            let f: Vec<String> = flags.iter().map(|&f| flag(f)).collect();
-            let x = if f.len() == 1 {
-                f[0].clone()
-            } else {
-                format!("({})", f.join(" & "))
-            };
+        for (shift, bit) in &self.bits {
+            let x = bit.render(&flag, &lit);
             terms.push(if *shift == 0 {
                 x
             } else {
@@ -685,12 +743,23 @@ impl BitWord {
         }
         terms.join(" | ")
     }
+
+    /// Every flag the word reads (repeats kept).
+    pub fn flags(&self) -> Vec<Id> {
+        let mut out = Vec::new();
+        for (_, bit) in &self.bits {
+            bit.flags(&mut out);
+        }
+        out
+    }
 }
 
 impl Graph {
-    /// The value `id` as a [`BitWord`] when it is a sum of products of comparison flags and
-    /// powers of two, each with a different bit (so that the sum is the bitwise or): the
-    /// form of the runtime's status words. `None` for any other value.
+    /// The value `id` as a [`BitWord`] when it is a sum of powers of two, each times a
+    /// [`Bool`] and each with a different bit (so that the sum is the bitwise or): the form
+    /// of the runtime's status words, `reachable + 2 regular (accurate + (1 - accurate)
+    /// near) + ...`. Exact: on values 0 and 1, `1 - x`, products and `x + (1 - x) y` are
+    /// the negation, the and and the or. `None` for any other value.
     pub fn bit_word(&self, id: Id) -> Option<BitWord> {
         let mut word = BitWord {
             constant: 0,
@@ -703,20 +772,22 @@ impl Graph {
 
     fn word_terms(&self, id: Id, word: &mut BitWord, used: &mut u64) -> Option<()> {
         if let Node::Add(a, b) = self.node(id) {
-            self.word_terms(a, word, used)?;
-            return self.word_terms(b, word, used);
+            if self.or_of(a, b).is_none() && self.or_of(b, a).is_none() {
+                self.word_terms(a, word, used)?;
+                return self.word_terms(b, word, used);
+            }
         }
         let mask = if let Some(v) = self.c(id) {
             let bits = small_word(v)?;
             word.constant |= bits;
             u64::from(bits)
         } else {
-            let (shift, flags) = self.flag_product(id)?;
+            let (shift, factors) = self.flag_product(id)?;
             let mask = 1u64 << shift;
-            if flags.is_empty() {
+            if factors.is_empty() {
                 word.constant |= 1 << shift;
             } else {
-                word.bits.push((shift, flags));
+                word.bits.push((shift, Bool::and(factors)));
             }
             mask
         };
@@ -727,8 +798,9 @@ impl Graph {
         Some(())
     }
 
-    /// `(shift, flags)` when `id` is `2^shift` times a product of comparison flags.
-    fn flag_product(&self, id: Id) -> Option<(u32, Vec<Id>)> {
+    /// `(shift, factors)` when `id` is `2^shift` times a product of [`Bool`]s (none of
+    /// them an `And`: products are flattened).
+    fn flag_product(&self, id: Id) -> Option<(u32, Vec<Bool>)> {
         match self.node(id) {
             Node::Const(_) => {
                 let v = self.c(id)?;
@@ -742,9 +814,41 @@ impl Graph {
                 let shift = sa + sb;
                 (shift < 32).then_some((shift, fa))
             }
-            n if matches!(n.info().map(|i| i.c), Some(Spelling::Flag(_))) => Some((0, vec![id])),
+            _ => Some((0, vec![self.bool_of(id)?])),
+        }
+    }
+
+    /// `id` as a [`Bool`]: a flag, `1 - x`, a product of such values, or `x + (1 - x) y`.
+    fn bool_of(&self, id: Id) -> Option<Bool> {
+        match self.node(id) {
+            n if matches!(n.info().map(|i| i.c), Some(Spelling::Flag(_))) => Some(Bool::Flag(id)),
+            Node::Sub(one, x) if self.is(one, 1.0) => Some(Bool::Not(Box::new(self.bool_of(x)?))),
+            Node::Mul(..) => match self.flag_product(id)? {
+                (0, factors) if !factors.is_empty() => Some(Bool::and(factors)),
+                _ => None,
+            },
+            Node::Add(a, b) => self.or_of(a, b).or_else(|| self.or_of(b, a)),
             _ => None,
         }
+    }
+
+    /// `a + rest` as `a | y` when `rest` is `(1 - a) y` (either order), `a` and `y`
+    /// [`Bool`]s.
+    fn or_of(&self, a: Id, rest: Id) -> Option<Bool> {
+        let Node::Mul(p, q) = self.node(rest) else {
+            return None;
+        };
+        let not_a =
+            |x: Id| matches!(self.node(x), Node::Sub(one, y) if y == a && self.is(one, 1.0));
+        let y = match (not_a(p), not_a(q)) {
+            (true, _) => q,
+            (_, true) => p,
+            _ => return None,
+        };
+        Some(Bool::Or(
+            Box::new(self.bool_of(a)?),
+            Box::new(self.bool_of(y)?),
+        ))
     }
 }
 
@@ -930,13 +1034,10 @@ mod tests {
         assert_eq!(word.constant, 0);
         let mut bits = word.bits.clone();
         bits.sort();
+        let f = |i: usize| Bool::Flag(flags[i]);
         assert_eq!(
             bits,
-            vec![
-                (0, vec![flags[0]]),
-                (1, vec![flags[1]]),
-                (3, vec![flags[2], flags[3]])
-            ]
+            vec![(0, f(0)), (1, f(1)), (3, Bool::And(vec![f(2), f(3)]))]
         );
         // A constant bit, and sums that are not bitwise ors.
         let c = g.parse("(+ 4 (< x 1))").unwrap();
@@ -946,6 +1047,60 @@ mod tests {
             "(* 3 (< x 1))",
             "(+ x (< x 1))",
             "(+ 0.5 (< x 1))",
+        ] {
+            let id = g.parse(t).unwrap();
+            assert_eq!(g.bit_word(id), None, "{t}");
+        }
+    }
+
+    #[test]
+    fn status_words_with_or_and_not_are_bit_words() {
+        // The runtime's 3C status word: regular unless inaccurate and nearer the
+        // singular set, nondegenerate unless inaccurate and nearer the degenerate set.
+        let names = ["r", "g", "a", "n", "d", "f"];
+        let flag = |x: &str| format!("(< {x} 1)");
+        let [r, gr, a, n, d, f] = names.map(flag);
+        let t = format!(
+            "(+ (+ (+ {r} (* 2 (* {gr} (+ {a} (* {n} (- 1 {a})))))) \
+             (* 4 (* {d} (+ {a} (* (- 1 {a}) (- 1 {n})))))) (* 8 {f}))"
+        );
+        let mut g = Graph::new();
+        let w = g.parse(&t).unwrap();
+        let word = g.bit_word(w).unwrap_or_else(|| panic!("not a word: {t}"));
+        let ids: Vec<Id> = names.iter().map(|x| g.parse(&flag(x)).unwrap()).collect();
+        assert_eq!(word.flags().len(), 8, "{word:?}");
+        // Every assignment of the six flags: the word's bits equal the graph's value.
+        for m in 0u32..64 {
+            let on = |id: Id| m >> ids.iter().position(|&x| x == id).unwrap() & 1 == 1;
+            let mut bits = word.constant;
+            for (shift, bit) in &word.bits {
+                bits |= u32::from(bit.eval(&on)) << shift;
+            }
+            // Flag i is `(< x_i 1)`: x_i = 0 sets it, 2 clears it.
+            let mut v = vec![0.0; g.len()];
+            for i in 0..=w.index() {
+                v[i] = match g.node(Id(i as u32)) {
+                    Node::Const(b) => f64::from_bits(b),
+                    Node::Input(n) => {
+                        let name = &g.inputs()[n as usize].array;
+                        let k = names.iter().position(|x| x == name).unwrap();
+                        if m >> k & 1 == 1 {
+                            0.0
+                        } else {
+                            2.0
+                        }
+                    }
+                    node => node.eval(|a| v[a.index()]).unwrap(),
+                };
+            }
+            assert_eq!(f64::from(bits), v[w.index()], "flags {m:06b}");
+        }
+        // Sums that look like an or but are not one.
+        for t in [
+            "(+ (< x 1) (* (- 1 (< y 1)) (< z 1)))",
+            "(+ (< x 1) (* (- 2 (< x 1)) (< z 1)))",
+            "(+ (< x 1) (* (- 1 (< x 1)) z))",
+            "(- 1 x)",
         ] {
             let id = g.parse(t).unwrap();
             assert_eq!(g.bit_word(id), None, "{t}");

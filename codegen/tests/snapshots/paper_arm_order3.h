@@ -627,8 +627,8 @@ PAPER_ARM_FUNC static inline double paper_arm_ik_body_fmin_ord(double a, double 
 #endif
 }
 
-/* operations emitted: total 2489: add 664, sub 415, mul 1095, div 17, neg 3, sqrt 3, atan2 6, abs 111, minmax 167, cmp 8 */
-/* operations traced before optimization: total 4350: add 1442, sub 385, mul 2126, div 31, neg 24, sqrt 9, atan2 6, abs 126, minmax 181, cmp 17, select 3 */
+/* operations emitted: total 2462: add 654, sub 412, mul 1081, div 17, neg 3, sqrt 3, atan2 6, abs 111, minmax 167, cmp 8 */
+/* operations traced before optimization: total 4346: add 1440, sub 385, mul 2125, div 31, neg 24, sqrt 9, atan2 6, abs 126, minmax 181, cmp 16, select 3 */
 PAPER_ARM_FUNC static inline PAPER_ARM_ALWAYS_INLINE void paper_arm_ik_body(const double *PAPER_ARM_RESTRICT target, double *PAPER_ARM_RESTRICT joints, uint32_t *PAPER_ARM_RESTRICT status)
 {
     const double t0 = 0.7071067811865476 * target[4];
@@ -834,14 +834,11 @@ PAPER_ARM_FUNC static inline PAPER_ARM_ALWAYS_INLINE void paper_arm_ik_body(cons
     const double t200 = t198 + t199;
     const double t201 = t174 * t200;
     const int c202 = t154 <= 0.37500000000037514;
-    const double t202 = (double)c202;
     const int c203 = 3.7500000000000017e-13 < t168;
-    const double t203 = (double)c203;
     const double t204 = t112 * t112;
     const double t205 = t72 * t72;
     const double t206 = t204 + t205;
     const int c207 = 1e-12 < t206;
-    const double t207 = (double)c207;
     const double t208 = t32 + t116;
     const double t209 = t33 + t117;
     const double t210 = t34 + t118;
@@ -2106,13 +2103,13 @@ PAPER_ARM_FUNC static inline PAPER_ARM_ALWAYS_INLINE void paper_arm_ik_body(cons
     const double t1469 = t1449 * t1455;
     const double t1470 = t1447 * t1458;
     const double t1471 = t1469 - t1470;
-    const double t1472 = 2.0 * t1471;
+    const double t1472 = t1471 * 2.0;
     const double t1473 = 7.1111111111111045 * t1472;
     const double t1474 = t1473 * 0.5;
     const double t1475 = t1450 * t1455;
     const double t1476 = t1447 * t1459;
     const double t1477 = t1475 + t1476;
-    const double t1478 = 3.0 * t1477;
+    const double t1478 = t1477 * 3.0;
     const double t1479 = t1449 * t1457;
     const double t1480 = t1448 * t1458;
     const double t1481 = t1480 - t1479;
@@ -2429,7 +2426,6 @@ PAPER_ARM_FUNC static inline PAPER_ARM_ALWAYS_INLINE void paper_arm_ik_body(cons
     const double t1792 = t1717 + t1769;
     const double t1793 = t1791 + t1792;
     const int c1794 = fabs(t1793) <= 1.7976931348623157e308;
-    const double t1794 = (double)c1794;
     const double t1795 = t1324 + t1356;
     const double t1796 = t1357 - t1325;
     const double t1797 = t1358 - t1326;
@@ -2777,7 +2773,6 @@ PAPER_ARM_FUNC static inline PAPER_ARM_ALWAYS_INLINE void paper_arm_ik_body(cons
     const double t2139 = t2064 + t2116;
     const double t2140 = t2138 + t2139;
     const int c2141 = fabs(t2140) <= 1.7976931348623157e308;
-    const double t2141 = (double)c2141;
     const double t2142 = t171 / 0.37500000000000017;
     const double t2143 = sqrt(t2142);
     const double t2144 = sqrt(t206);
@@ -2924,7 +2919,6 @@ PAPER_ARM_FUNC static inline PAPER_ARM_ALWAYS_INLINE void paper_arm_ik_body(cons
     const double t2285 = t2143 * 48.0;
     const double t2286 = t2285 / t2283;
     const int c2287 = t2144 < t2143;
-    const double t2287 = (double)c2287;
     const double t2288 = t2284 * 48.0;
     const double t2289 = fabs(t1568);
     const double t2290 = paper_arm_ik_body_fmax_ord(1.0, t2289);
@@ -3098,36 +3092,7 @@ PAPER_ARM_FUNC static inline PAPER_ARM_ALWAYS_INLINE void paper_arm_ik_body(cons
     const double t2458 = paper_arm_ik_body_fmax_ord(t2438, t2457);
     const double t2459 = t2280 * t2458;
     const int c2460 = t2378 <= 1e-9;
-    const double t2460 = (double)c2460;
-    const double t2461 = 1.0 - t2460;
-    const double t2462 = t2287 * t2461;
-    const double t2463 = t2460 + t2462;
-    const double t2464 = t203 * t2463;
-    const double t2465 = 1.0 - t2287;
-    const double t2466 = t2461 * t2465;
-    const double t2467 = t2460 + t2466;
-    const double t2468 = t207 * t2467;
-    const double t2469 = 2.0 * t2464;
-    const double t2470 = t202 + t2469;
-    const double t2471 = 4.0 * t2468;
-    const double t2472 = t2470 + t2471;
-    const double t2473 = t1794 * 8.0;
-    const double t2474 = t2472 + t2473;
     const int c2475 = t2459 <= 1e-9;
-    const double t2475 = (double)c2475;
-    const double t2476 = 1.0 - t2475;
-    const double t2477 = t2287 * t2476;
-    const double t2478 = t2475 + t2477;
-    const double t2479 = t203 * t2478;
-    const double t2480 = t2465 * t2476;
-    const double t2481 = t2475 + t2480;
-    const double t2482 = t207 * t2481;
-    const double t2483 = 2.0 * t2479;
-    const double t2484 = t202 + t2483;
-    const double t2485 = 4.0 * t2482;
-    const double t2486 = t2484 + t2485;
-    const double t2487 = t2141 * 8.0;
-    const double t2488 = t2486 + t2487;
     joints[0] = t1568;
     joints[1] = t1573;
     joints[2] = t1581;
@@ -3176,8 +3141,8 @@ PAPER_ARM_FUNC static inline PAPER_ARM_ALWAYS_INLINE void paper_arm_ik_body(cons
     joints[45] = t2104;
     joints[46] = t2109;
     joints[47] = t2116;
-    status[0] = (uint32_t)t2474;
-    status[1] = (uint32_t)t2488;
+    status[0] = (uint32_t)c202 | (((uint32_t)c203 & ((uint32_t)c2460 | (uint32_t)c2287)) << 1) | (((uint32_t)c207 & ((uint32_t)c2460 | ((uint32_t)c2287 ^ 1u))) << 2) | ((uint32_t)c1794 << 3);
+    status[1] = (uint32_t)c202 | (((uint32_t)c203 & ((uint32_t)c2475 | (uint32_t)c2287)) << 1) | (((uint32_t)c207 & ((uint32_t)c2475 | ((uint32_t)c2287 ^ 1u))) << 2) | ((uint32_t)c2141 << 3);
 }
 
 #if PAPER_ARM_IFUNC
@@ -3425,14 +3390,11 @@ PAPER_ARM_FUNC static inline PAPER_ARM_ALWAYS_INLINE PAPER_ARM_TARGET_V4 void pa
     const PAPER_ARM8_v t200 = t198 + t199;
     const PAPER_ARM8_v t201 = t174 * t200;
     const PAPER_ARM8_m c202 = -(PAPER_ARM8_m)(t154 <= PAPER_ARM8_vsplat(0.37500000000037514));
-    const PAPER_ARM8_v t202 = (PAPER_ARM8_v)(-c202 & (PAPER_ARM8_m)PAPER_ARM8_vsplat(1));
     const PAPER_ARM8_m c203 = -(PAPER_ARM8_m)(PAPER_ARM8_vsplat(3.7500000000000017e-13) < t168);
-    const PAPER_ARM8_v t203 = (PAPER_ARM8_v)(-c203 & (PAPER_ARM8_m)PAPER_ARM8_vsplat(1));
     const PAPER_ARM8_v t204 = t112 * t112;
     const PAPER_ARM8_v t205 = t72 * t72;
     const PAPER_ARM8_v t206 = t204 + t205;
     const PAPER_ARM8_m c207 = -(PAPER_ARM8_m)(PAPER_ARM8_vsplat(1e-12) < t206);
-    const PAPER_ARM8_v t207 = (PAPER_ARM8_v)(-c207 & (PAPER_ARM8_m)PAPER_ARM8_vsplat(1));
     const PAPER_ARM8_v t208 = t32 + t116;
     const PAPER_ARM8_v t209 = t33 + t117;
     const PAPER_ARM8_v t210 = t34 + t118;
@@ -4698,13 +4660,13 @@ PAPER_ARM_FUNC static inline PAPER_ARM_ALWAYS_INLINE PAPER_ARM_TARGET_V4 void pa
     const PAPER_ARM8_v t1469 = t1449 * t1455;
     const PAPER_ARM8_v t1470 = t1447 * t1458;
     const PAPER_ARM8_v t1471 = t1469 - t1470;
-    const PAPER_ARM8_v t1472 = PAPER_ARM8_vsplat(2.0) * t1471;
+    const PAPER_ARM8_v t1472 = t1471 * PAPER_ARM8_vsplat(2.0);
     const PAPER_ARM8_v t1473 = PAPER_ARM8_vsplat(7.1111111111111045) * t1472;
     const PAPER_ARM8_v t1474 = t1473 * PAPER_ARM8_vsplat(0.5);
     const PAPER_ARM8_v t1475 = t1450 * t1455;
     const PAPER_ARM8_v t1476 = t1447 * t1459;
     const PAPER_ARM8_v t1477 = t1475 + t1476;
-    const PAPER_ARM8_v t1478 = PAPER_ARM8_vsplat(3.0) * t1477;
+    const PAPER_ARM8_v t1478 = t1477 * PAPER_ARM8_vsplat(3.0);
     const PAPER_ARM8_v t1479 = t1449 * t1457;
     const PAPER_ARM8_v t1480 = t1448 * t1458;
     const PAPER_ARM8_v t1481 = t1480 - t1479;
@@ -5023,7 +4985,6 @@ PAPER_ARM_FUNC static inline PAPER_ARM_ALWAYS_INLINE PAPER_ARM_TARGET_V4 void pa
     const PAPER_ARM8_v t1792 = t1717 + t1769;
     const PAPER_ARM8_v t1793 = t1791 + t1792;
     const PAPER_ARM8_m c1794 = -(PAPER_ARM8_m)(PAPER_ARM8_vabs(t1793) <= PAPER_ARM8_vsplat(1.7976931348623157e308));
-    const PAPER_ARM8_v t1794 = (PAPER_ARM8_v)(-c1794 & (PAPER_ARM8_m)PAPER_ARM8_vsplat(1));
     const PAPER_ARM8_v t1795 = t1324 + t1356;
     const PAPER_ARM8_v t1796 = t1357 - t1325;
     const PAPER_ARM8_v t1797 = t1358 - t1326;
@@ -5374,7 +5335,6 @@ PAPER_ARM_FUNC static inline PAPER_ARM_ALWAYS_INLINE PAPER_ARM_TARGET_V4 void pa
     const PAPER_ARM8_v t2139 = t2064 + t2116;
     const PAPER_ARM8_v t2140 = t2138 + t2139;
     const PAPER_ARM8_m c2141 = -(PAPER_ARM8_m)(PAPER_ARM8_vabs(t2140) <= PAPER_ARM8_vsplat(1.7976931348623157e308));
-    const PAPER_ARM8_v t2141 = (PAPER_ARM8_v)(-c2141 & (PAPER_ARM8_m)PAPER_ARM8_vsplat(1));
     const PAPER_ARM8_v t2142 = t171 / PAPER_ARM8_vsplat(0.37500000000000017);
     PAPER_ARM8_v t2143;
     { PAPER_ARM8_v unused; const PAPER_ARM8_v a0 = t2142; PAPER_ARM8_vsqrt(&t2143, &a0); (void)unused; }
@@ -5523,7 +5483,6 @@ PAPER_ARM_FUNC static inline PAPER_ARM_ALWAYS_INLINE PAPER_ARM_TARGET_V4 void pa
     const PAPER_ARM8_v t2285 = t2143 * PAPER_ARM8_vsplat(48.0);
     const PAPER_ARM8_v t2286 = t2285 / t2283;
     const PAPER_ARM8_m c2287 = -(PAPER_ARM8_m)(t2144 < t2143);
-    const PAPER_ARM8_v t2287 = (PAPER_ARM8_v)(-c2287 & (PAPER_ARM8_m)PAPER_ARM8_vsplat(1));
     const PAPER_ARM8_v t2288 = t2284 * PAPER_ARM8_vsplat(48.0);
     const PAPER_ARM8_v t2289 = PAPER_ARM8_vabs(t1568);
     const PAPER_ARM8_v t2290 = PAPER_ARM8_vmax_ord(PAPER_ARM8_vsplat(1.0), t2289);
@@ -5697,36 +5656,7 @@ PAPER_ARM_FUNC static inline PAPER_ARM_ALWAYS_INLINE PAPER_ARM_TARGET_V4 void pa
     const PAPER_ARM8_v t2458 = PAPER_ARM8_vmax_ord(t2438, t2457);
     const PAPER_ARM8_v t2459 = t2280 * t2458;
     const PAPER_ARM8_m c2460 = -(PAPER_ARM8_m)(t2378 <= PAPER_ARM8_vsplat(1e-9));
-    const PAPER_ARM8_v t2460 = (PAPER_ARM8_v)(-c2460 & (PAPER_ARM8_m)PAPER_ARM8_vsplat(1));
-    const PAPER_ARM8_v t2461 = PAPER_ARM8_vsplat(1.0) - t2460;
-    const PAPER_ARM8_v t2462 = t2287 * t2461;
-    const PAPER_ARM8_v t2463 = t2460 + t2462;
-    const PAPER_ARM8_v t2464 = t203 * t2463;
-    const PAPER_ARM8_v t2465 = PAPER_ARM8_vsplat(1.0) - t2287;
-    const PAPER_ARM8_v t2466 = t2461 * t2465;
-    const PAPER_ARM8_v t2467 = t2460 + t2466;
-    const PAPER_ARM8_v t2468 = t207 * t2467;
-    const PAPER_ARM8_v t2469 = PAPER_ARM8_vsplat(2.0) * t2464;
-    const PAPER_ARM8_v t2470 = t202 + t2469;
-    const PAPER_ARM8_v t2471 = PAPER_ARM8_vsplat(4.0) * t2468;
-    const PAPER_ARM8_v t2472 = t2470 + t2471;
-    const PAPER_ARM8_v t2473 = t1794 * PAPER_ARM8_vsplat(8.0);
-    const PAPER_ARM8_v t2474 = t2472 + t2473;
     const PAPER_ARM8_m c2475 = -(PAPER_ARM8_m)(t2459 <= PAPER_ARM8_vsplat(1e-9));
-    const PAPER_ARM8_v t2475 = (PAPER_ARM8_v)(-c2475 & (PAPER_ARM8_m)PAPER_ARM8_vsplat(1));
-    const PAPER_ARM8_v t2476 = PAPER_ARM8_vsplat(1.0) - t2475;
-    const PAPER_ARM8_v t2477 = t2287 * t2476;
-    const PAPER_ARM8_v t2478 = t2475 + t2477;
-    const PAPER_ARM8_v t2479 = t203 * t2478;
-    const PAPER_ARM8_v t2480 = t2465 * t2476;
-    const PAPER_ARM8_v t2481 = t2475 + t2480;
-    const PAPER_ARM8_v t2482 = t207 * t2481;
-    const PAPER_ARM8_v t2483 = PAPER_ARM8_vsplat(2.0) * t2479;
-    const PAPER_ARM8_v t2484 = t202 + t2483;
-    const PAPER_ARM8_v t2485 = PAPER_ARM8_vsplat(4.0) * t2482;
-    const PAPER_ARM8_v t2486 = t2484 + t2485;
-    const PAPER_ARM8_v t2487 = t2141 * PAPER_ARM8_vsplat(8.0);
-    const PAPER_ARM8_v t2488 = t2486 + t2487;
     joints[0] = t1568;
     joints[1] = t1573;
     joints[2] = t1581;
@@ -5775,8 +5705,8 @@ PAPER_ARM_FUNC static inline PAPER_ARM_ALWAYS_INLINE PAPER_ARM_TARGET_V4 void pa
     joints[45] = t2104;
     joints[46] = t2109;
     joints[47] = t2116;
-    status[0] = __builtin_convertvector(t2474, PAPER_ARM8_m);
-    status[1] = __builtin_convertvector(t2488, PAPER_ARM8_m);
+    status[0] = c202 | ((c203 & (c2460 | c2287)) << 1) | ((c207 & (c2460 | (c2287 ^ PAPER_ARM8_msplat(1)))) << 2) | (c1794 << 3);
+    status[1] = c202 | ((c203 & (c2475 | c2287)) << 1) | ((c207 & (c2475 | (c2287 ^ PAPER_ARM8_msplat(1)))) << 2) | (c2141 << 3);
 }
 
 /* m items (1 to 8) of paper_arm_ik_many's buffers through paper_arm_ik_lanes8. */
@@ -6023,14 +5953,11 @@ PAPER_ARM_FUNC static inline PAPER_ARM_ALWAYS_INLINE PAPER_ARM_TARGET_V3 void pa
     const PAPER_ARM4_v t200 = t198 + t199;
     const PAPER_ARM4_v t201 = t174 * t200;
     const PAPER_ARM4_m c202 = -(PAPER_ARM4_m)(t154 <= PAPER_ARM4_vsplat(0.37500000000037514));
-    const PAPER_ARM4_v t202 = (PAPER_ARM4_v)(-c202 & (PAPER_ARM4_m)PAPER_ARM4_vsplat(1));
     const PAPER_ARM4_m c203 = -(PAPER_ARM4_m)(PAPER_ARM4_vsplat(3.7500000000000017e-13) < t168);
-    const PAPER_ARM4_v t203 = (PAPER_ARM4_v)(-c203 & (PAPER_ARM4_m)PAPER_ARM4_vsplat(1));
     const PAPER_ARM4_v t204 = t112 * t112;
     const PAPER_ARM4_v t205 = t72 * t72;
     const PAPER_ARM4_v t206 = t204 + t205;
     const PAPER_ARM4_m c207 = -(PAPER_ARM4_m)(PAPER_ARM4_vsplat(1e-12) < t206);
-    const PAPER_ARM4_v t207 = (PAPER_ARM4_v)(-c207 & (PAPER_ARM4_m)PAPER_ARM4_vsplat(1));
     const PAPER_ARM4_v t208 = t32 + t116;
     const PAPER_ARM4_v t209 = t33 + t117;
     const PAPER_ARM4_v t210 = t34 + t118;
@@ -7296,13 +7223,13 @@ PAPER_ARM_FUNC static inline PAPER_ARM_ALWAYS_INLINE PAPER_ARM_TARGET_V3 void pa
     const PAPER_ARM4_v t1469 = t1449 * t1455;
     const PAPER_ARM4_v t1470 = t1447 * t1458;
     const PAPER_ARM4_v t1471 = t1469 - t1470;
-    const PAPER_ARM4_v t1472 = PAPER_ARM4_vsplat(2.0) * t1471;
+    const PAPER_ARM4_v t1472 = t1471 * PAPER_ARM4_vsplat(2.0);
     const PAPER_ARM4_v t1473 = PAPER_ARM4_vsplat(7.1111111111111045) * t1472;
     const PAPER_ARM4_v t1474 = t1473 * PAPER_ARM4_vsplat(0.5);
     const PAPER_ARM4_v t1475 = t1450 * t1455;
     const PAPER_ARM4_v t1476 = t1447 * t1459;
     const PAPER_ARM4_v t1477 = t1475 + t1476;
-    const PAPER_ARM4_v t1478 = PAPER_ARM4_vsplat(3.0) * t1477;
+    const PAPER_ARM4_v t1478 = t1477 * PAPER_ARM4_vsplat(3.0);
     const PAPER_ARM4_v t1479 = t1449 * t1457;
     const PAPER_ARM4_v t1480 = t1448 * t1458;
     const PAPER_ARM4_v t1481 = t1480 - t1479;
@@ -7621,7 +7548,6 @@ PAPER_ARM_FUNC static inline PAPER_ARM_ALWAYS_INLINE PAPER_ARM_TARGET_V3 void pa
     const PAPER_ARM4_v t1792 = t1717 + t1769;
     const PAPER_ARM4_v t1793 = t1791 + t1792;
     const PAPER_ARM4_m c1794 = -(PAPER_ARM4_m)(PAPER_ARM4_vabs(t1793) <= PAPER_ARM4_vsplat(1.7976931348623157e308));
-    const PAPER_ARM4_v t1794 = (PAPER_ARM4_v)(-c1794 & (PAPER_ARM4_m)PAPER_ARM4_vsplat(1));
     const PAPER_ARM4_v t1795 = t1324 + t1356;
     const PAPER_ARM4_v t1796 = t1357 - t1325;
     const PAPER_ARM4_v t1797 = t1358 - t1326;
@@ -7972,7 +7898,6 @@ PAPER_ARM_FUNC static inline PAPER_ARM_ALWAYS_INLINE PAPER_ARM_TARGET_V3 void pa
     const PAPER_ARM4_v t2139 = t2064 + t2116;
     const PAPER_ARM4_v t2140 = t2138 + t2139;
     const PAPER_ARM4_m c2141 = -(PAPER_ARM4_m)(PAPER_ARM4_vabs(t2140) <= PAPER_ARM4_vsplat(1.7976931348623157e308));
-    const PAPER_ARM4_v t2141 = (PAPER_ARM4_v)(-c2141 & (PAPER_ARM4_m)PAPER_ARM4_vsplat(1));
     const PAPER_ARM4_v t2142 = t171 / PAPER_ARM4_vsplat(0.37500000000000017);
     PAPER_ARM4_v t2143;
     { PAPER_ARM4_v unused; const PAPER_ARM4_v a0 = t2142; PAPER_ARM4_vsqrt(&t2143, &a0); (void)unused; }
@@ -8121,7 +8046,6 @@ PAPER_ARM_FUNC static inline PAPER_ARM_ALWAYS_INLINE PAPER_ARM_TARGET_V3 void pa
     const PAPER_ARM4_v t2285 = t2143 * PAPER_ARM4_vsplat(48.0);
     const PAPER_ARM4_v t2286 = t2285 / t2283;
     const PAPER_ARM4_m c2287 = -(PAPER_ARM4_m)(t2144 < t2143);
-    const PAPER_ARM4_v t2287 = (PAPER_ARM4_v)(-c2287 & (PAPER_ARM4_m)PAPER_ARM4_vsplat(1));
     const PAPER_ARM4_v t2288 = t2284 * PAPER_ARM4_vsplat(48.0);
     const PAPER_ARM4_v t2289 = PAPER_ARM4_vabs(t1568);
     const PAPER_ARM4_v t2290 = PAPER_ARM4_vmax_ord(PAPER_ARM4_vsplat(1.0), t2289);
@@ -8295,36 +8219,7 @@ PAPER_ARM_FUNC static inline PAPER_ARM_ALWAYS_INLINE PAPER_ARM_TARGET_V3 void pa
     const PAPER_ARM4_v t2458 = PAPER_ARM4_vmax_ord(t2438, t2457);
     const PAPER_ARM4_v t2459 = t2280 * t2458;
     const PAPER_ARM4_m c2460 = -(PAPER_ARM4_m)(t2378 <= PAPER_ARM4_vsplat(1e-9));
-    const PAPER_ARM4_v t2460 = (PAPER_ARM4_v)(-c2460 & (PAPER_ARM4_m)PAPER_ARM4_vsplat(1));
-    const PAPER_ARM4_v t2461 = PAPER_ARM4_vsplat(1.0) - t2460;
-    const PAPER_ARM4_v t2462 = t2287 * t2461;
-    const PAPER_ARM4_v t2463 = t2460 + t2462;
-    const PAPER_ARM4_v t2464 = t203 * t2463;
-    const PAPER_ARM4_v t2465 = PAPER_ARM4_vsplat(1.0) - t2287;
-    const PAPER_ARM4_v t2466 = t2461 * t2465;
-    const PAPER_ARM4_v t2467 = t2460 + t2466;
-    const PAPER_ARM4_v t2468 = t207 * t2467;
-    const PAPER_ARM4_v t2469 = PAPER_ARM4_vsplat(2.0) * t2464;
-    const PAPER_ARM4_v t2470 = t202 + t2469;
-    const PAPER_ARM4_v t2471 = PAPER_ARM4_vsplat(4.0) * t2468;
-    const PAPER_ARM4_v t2472 = t2470 + t2471;
-    const PAPER_ARM4_v t2473 = t1794 * PAPER_ARM4_vsplat(8.0);
-    const PAPER_ARM4_v t2474 = t2472 + t2473;
     const PAPER_ARM4_m c2475 = -(PAPER_ARM4_m)(t2459 <= PAPER_ARM4_vsplat(1e-9));
-    const PAPER_ARM4_v t2475 = (PAPER_ARM4_v)(-c2475 & (PAPER_ARM4_m)PAPER_ARM4_vsplat(1));
-    const PAPER_ARM4_v t2476 = PAPER_ARM4_vsplat(1.0) - t2475;
-    const PAPER_ARM4_v t2477 = t2287 * t2476;
-    const PAPER_ARM4_v t2478 = t2475 + t2477;
-    const PAPER_ARM4_v t2479 = t203 * t2478;
-    const PAPER_ARM4_v t2480 = t2465 * t2476;
-    const PAPER_ARM4_v t2481 = t2475 + t2480;
-    const PAPER_ARM4_v t2482 = t207 * t2481;
-    const PAPER_ARM4_v t2483 = PAPER_ARM4_vsplat(2.0) * t2479;
-    const PAPER_ARM4_v t2484 = t202 + t2483;
-    const PAPER_ARM4_v t2485 = PAPER_ARM4_vsplat(4.0) * t2482;
-    const PAPER_ARM4_v t2486 = t2484 + t2485;
-    const PAPER_ARM4_v t2487 = t2141 * PAPER_ARM4_vsplat(8.0);
-    const PAPER_ARM4_v t2488 = t2486 + t2487;
     joints[0] = t1568;
     joints[1] = t1573;
     joints[2] = t1581;
@@ -8373,8 +8268,8 @@ PAPER_ARM_FUNC static inline PAPER_ARM_ALWAYS_INLINE PAPER_ARM_TARGET_V3 void pa
     joints[45] = t2104;
     joints[46] = t2109;
     joints[47] = t2116;
-    status[0] = __builtin_convertvector(t2474, PAPER_ARM4_m);
-    status[1] = __builtin_convertvector(t2488, PAPER_ARM4_m);
+    status[0] = c202 | ((c203 & (c2460 | c2287)) << 1) | ((c207 & (c2460 | (c2287 ^ PAPER_ARM4_msplat(1)))) << 2) | (c1794 << 3);
+    status[1] = c202 | ((c203 & (c2475 | c2287)) << 1) | ((c207 & (c2475 | (c2287 ^ PAPER_ARM4_msplat(1)))) << 2) | (c2141 << 3);
 }
 
 /* m items (1 to 4) of paper_arm_ik_many's buffers through paper_arm_ik_lanes4. */
@@ -8620,14 +8515,11 @@ PAPER_ARM_FUNC static inline PAPER_ARM_ALWAYS_INLINE  void paper_arm_ik_lanes2(c
     const PAPER_ARM2_v t200 = t198 + t199;
     const PAPER_ARM2_v t201 = t174 * t200;
     const PAPER_ARM2_m c202 = -(PAPER_ARM2_m)(t154 <= PAPER_ARM2_vsplat(0.37500000000037514));
-    const PAPER_ARM2_v t202 = (PAPER_ARM2_v)(-c202 & (PAPER_ARM2_m)PAPER_ARM2_vsplat(1));
     const PAPER_ARM2_m c203 = -(PAPER_ARM2_m)(PAPER_ARM2_vsplat(3.7500000000000017e-13) < t168);
-    const PAPER_ARM2_v t203 = (PAPER_ARM2_v)(-c203 & (PAPER_ARM2_m)PAPER_ARM2_vsplat(1));
     const PAPER_ARM2_v t204 = t112 * t112;
     const PAPER_ARM2_v t205 = t72 * t72;
     const PAPER_ARM2_v t206 = t204 + t205;
     const PAPER_ARM2_m c207 = -(PAPER_ARM2_m)(PAPER_ARM2_vsplat(1e-12) < t206);
-    const PAPER_ARM2_v t207 = (PAPER_ARM2_v)(-c207 & (PAPER_ARM2_m)PAPER_ARM2_vsplat(1));
     const PAPER_ARM2_v t208 = t32 + t116;
     const PAPER_ARM2_v t209 = t33 + t117;
     const PAPER_ARM2_v t210 = t34 + t118;
@@ -9893,13 +9785,13 @@ PAPER_ARM_FUNC static inline PAPER_ARM_ALWAYS_INLINE  void paper_arm_ik_lanes2(c
     const PAPER_ARM2_v t1469 = t1449 * t1455;
     const PAPER_ARM2_v t1470 = t1447 * t1458;
     const PAPER_ARM2_v t1471 = t1469 - t1470;
-    const PAPER_ARM2_v t1472 = PAPER_ARM2_vsplat(2.0) * t1471;
+    const PAPER_ARM2_v t1472 = t1471 * PAPER_ARM2_vsplat(2.0);
     const PAPER_ARM2_v t1473 = PAPER_ARM2_vsplat(7.1111111111111045) * t1472;
     const PAPER_ARM2_v t1474 = t1473 * PAPER_ARM2_vsplat(0.5);
     const PAPER_ARM2_v t1475 = t1450 * t1455;
     const PAPER_ARM2_v t1476 = t1447 * t1459;
     const PAPER_ARM2_v t1477 = t1475 + t1476;
-    const PAPER_ARM2_v t1478 = PAPER_ARM2_vsplat(3.0) * t1477;
+    const PAPER_ARM2_v t1478 = t1477 * PAPER_ARM2_vsplat(3.0);
     const PAPER_ARM2_v t1479 = t1449 * t1457;
     const PAPER_ARM2_v t1480 = t1448 * t1458;
     const PAPER_ARM2_v t1481 = t1480 - t1479;
@@ -10218,7 +10110,6 @@ PAPER_ARM_FUNC static inline PAPER_ARM_ALWAYS_INLINE  void paper_arm_ik_lanes2(c
     const PAPER_ARM2_v t1792 = t1717 + t1769;
     const PAPER_ARM2_v t1793 = t1791 + t1792;
     const PAPER_ARM2_m c1794 = -(PAPER_ARM2_m)(PAPER_ARM2_vabs(t1793) <= PAPER_ARM2_vsplat(1.7976931348623157e308));
-    const PAPER_ARM2_v t1794 = (PAPER_ARM2_v)(-c1794 & (PAPER_ARM2_m)PAPER_ARM2_vsplat(1));
     const PAPER_ARM2_v t1795 = t1324 + t1356;
     const PAPER_ARM2_v t1796 = t1357 - t1325;
     const PAPER_ARM2_v t1797 = t1358 - t1326;
@@ -10569,7 +10460,6 @@ PAPER_ARM_FUNC static inline PAPER_ARM_ALWAYS_INLINE  void paper_arm_ik_lanes2(c
     const PAPER_ARM2_v t2139 = t2064 + t2116;
     const PAPER_ARM2_v t2140 = t2138 + t2139;
     const PAPER_ARM2_m c2141 = -(PAPER_ARM2_m)(PAPER_ARM2_vabs(t2140) <= PAPER_ARM2_vsplat(1.7976931348623157e308));
-    const PAPER_ARM2_v t2141 = (PAPER_ARM2_v)(-c2141 & (PAPER_ARM2_m)PAPER_ARM2_vsplat(1));
     const PAPER_ARM2_v t2142 = t171 / PAPER_ARM2_vsplat(0.37500000000000017);
     PAPER_ARM2_v t2143;
     { PAPER_ARM2_v unused; const PAPER_ARM2_v a0 = t2142; PAPER_ARM2_vsqrt(&t2143, &a0); (void)unused; }
@@ -10718,7 +10608,6 @@ PAPER_ARM_FUNC static inline PAPER_ARM_ALWAYS_INLINE  void paper_arm_ik_lanes2(c
     const PAPER_ARM2_v t2285 = t2143 * PAPER_ARM2_vsplat(48.0);
     const PAPER_ARM2_v t2286 = t2285 / t2283;
     const PAPER_ARM2_m c2287 = -(PAPER_ARM2_m)(t2144 < t2143);
-    const PAPER_ARM2_v t2287 = (PAPER_ARM2_v)(-c2287 & (PAPER_ARM2_m)PAPER_ARM2_vsplat(1));
     const PAPER_ARM2_v t2288 = t2284 * PAPER_ARM2_vsplat(48.0);
     const PAPER_ARM2_v t2289 = PAPER_ARM2_vabs(t1568);
     const PAPER_ARM2_v t2290 = PAPER_ARM2_vmax_ord(PAPER_ARM2_vsplat(1.0), t2289);
@@ -10892,36 +10781,7 @@ PAPER_ARM_FUNC static inline PAPER_ARM_ALWAYS_INLINE  void paper_arm_ik_lanes2(c
     const PAPER_ARM2_v t2458 = PAPER_ARM2_vmax_ord(t2438, t2457);
     const PAPER_ARM2_v t2459 = t2280 * t2458;
     const PAPER_ARM2_m c2460 = -(PAPER_ARM2_m)(t2378 <= PAPER_ARM2_vsplat(1e-9));
-    const PAPER_ARM2_v t2460 = (PAPER_ARM2_v)(-c2460 & (PAPER_ARM2_m)PAPER_ARM2_vsplat(1));
-    const PAPER_ARM2_v t2461 = PAPER_ARM2_vsplat(1.0) - t2460;
-    const PAPER_ARM2_v t2462 = t2287 * t2461;
-    const PAPER_ARM2_v t2463 = t2460 + t2462;
-    const PAPER_ARM2_v t2464 = t203 * t2463;
-    const PAPER_ARM2_v t2465 = PAPER_ARM2_vsplat(1.0) - t2287;
-    const PAPER_ARM2_v t2466 = t2461 * t2465;
-    const PAPER_ARM2_v t2467 = t2460 + t2466;
-    const PAPER_ARM2_v t2468 = t207 * t2467;
-    const PAPER_ARM2_v t2469 = PAPER_ARM2_vsplat(2.0) * t2464;
-    const PAPER_ARM2_v t2470 = t202 + t2469;
-    const PAPER_ARM2_v t2471 = PAPER_ARM2_vsplat(4.0) * t2468;
-    const PAPER_ARM2_v t2472 = t2470 + t2471;
-    const PAPER_ARM2_v t2473 = t1794 * PAPER_ARM2_vsplat(8.0);
-    const PAPER_ARM2_v t2474 = t2472 + t2473;
     const PAPER_ARM2_m c2475 = -(PAPER_ARM2_m)(t2459 <= PAPER_ARM2_vsplat(1e-9));
-    const PAPER_ARM2_v t2475 = (PAPER_ARM2_v)(-c2475 & (PAPER_ARM2_m)PAPER_ARM2_vsplat(1));
-    const PAPER_ARM2_v t2476 = PAPER_ARM2_vsplat(1.0) - t2475;
-    const PAPER_ARM2_v t2477 = t2287 * t2476;
-    const PAPER_ARM2_v t2478 = t2475 + t2477;
-    const PAPER_ARM2_v t2479 = t203 * t2478;
-    const PAPER_ARM2_v t2480 = t2465 * t2476;
-    const PAPER_ARM2_v t2481 = t2475 + t2480;
-    const PAPER_ARM2_v t2482 = t207 * t2481;
-    const PAPER_ARM2_v t2483 = PAPER_ARM2_vsplat(2.0) * t2479;
-    const PAPER_ARM2_v t2484 = t202 + t2483;
-    const PAPER_ARM2_v t2485 = PAPER_ARM2_vsplat(4.0) * t2482;
-    const PAPER_ARM2_v t2486 = t2484 + t2485;
-    const PAPER_ARM2_v t2487 = t2141 * PAPER_ARM2_vsplat(8.0);
-    const PAPER_ARM2_v t2488 = t2486 + t2487;
     joints[0] = t1568;
     joints[1] = t1573;
     joints[2] = t1581;
@@ -10970,8 +10830,8 @@ PAPER_ARM_FUNC static inline PAPER_ARM_ALWAYS_INLINE  void paper_arm_ik_lanes2(c
     joints[45] = t2104;
     joints[46] = t2109;
     joints[47] = t2116;
-    status[0] = __builtin_convertvector(t2474, PAPER_ARM2_m);
-    status[1] = __builtin_convertvector(t2488, PAPER_ARM2_m);
+    status[0] = c202 | ((c203 & (c2460 | c2287)) << 1) | ((c207 & (c2460 | (c2287 ^ PAPER_ARM2_msplat(1)))) << 2) | (c1794 << 3);
+    status[1] = c202 | ((c203 & (c2475 | c2287)) << 1) | ((c207 & (c2475 | (c2287 ^ PAPER_ARM2_msplat(1)))) << 2) | (c2141 << 3);
 }
 
 /* m items (1 to 2) of paper_arm_ik_many's buffers through paper_arm_ik_lanes2. */
@@ -20454,7 +20314,7 @@ PAPER_ARM_FUNC static inline double paper_arm_ik_error_body_fmin_ord(double a, d
 }
 
 /* operations emitted: total 2334: add 536, sub 411, mul 1081, div 17, neg 2, sqrt 3, atan2 6, abs 111, minmax 167 */
-/* operations traced before optimization: total 4350: add 1442, sub 385, mul 2126, div 31, neg 24, sqrt 9, atan2 6, abs 126, minmax 181, cmp 17, select 3 */
+/* operations traced before optimization: total 4346: add 1440, sub 385, mul 2125, div 31, neg 24, sqrt 9, atan2 6, abs 126, minmax 181, cmp 16, select 3 */
 PAPER_ARM_FUNC static inline PAPER_ARM_ALWAYS_INLINE void paper_arm_ik_error_body(const double *PAPER_ARM_RESTRICT target, double *PAPER_ARM_RESTRICT error)
 {
     const double t0 = 0.7071067811865476 * target[4];
@@ -21855,13 +21715,13 @@ PAPER_ARM_FUNC static inline PAPER_ARM_ALWAYS_INLINE void paper_arm_ik_error_bod
     const double t1395 = t1375 * t1381;
     const double t1396 = t1373 * t1384;
     const double t1397 = t1395 - t1396;
-    const double t1398 = 2.0 * t1397;
+    const double t1398 = t1397 * 2.0;
     const double t1399 = 7.1111111111111045 * t1398;
     const double t1400 = t1399 * 0.5;
     const double t1401 = t1376 * t1381;
     const double t1402 = t1373 * t1385;
     const double t1403 = t1401 + t1402;
-    const double t1404 = 3.0 * t1403;
+    const double t1404 = t1403 * 3.0;
     const double t1405 = t1375 * t1383;
     const double t1406 = t1374 * t1384;
     const double t1407 = t1406 - t1405;
@@ -24236,13 +24096,13 @@ PAPER_ARM_FUNC static inline PAPER_ARM_ALWAYS_INLINE PAPER_ARM_TARGET_V4 void pa
     const PAPER_ARM8_v t1395 = t1375 * t1381;
     const PAPER_ARM8_v t1396 = t1373 * t1384;
     const PAPER_ARM8_v t1397 = t1395 - t1396;
-    const PAPER_ARM8_v t1398 = PAPER_ARM8_vsplat(2.0) * t1397;
+    const PAPER_ARM8_v t1398 = t1397 * PAPER_ARM8_vsplat(2.0);
     const PAPER_ARM8_v t1399 = PAPER_ARM8_vsplat(7.1111111111111045) * t1398;
     const PAPER_ARM8_v t1400 = t1399 * PAPER_ARM8_vsplat(0.5);
     const PAPER_ARM8_v t1401 = t1376 * t1381;
     const PAPER_ARM8_v t1402 = t1373 * t1385;
     const PAPER_ARM8_v t1403 = t1401 + t1402;
-    const PAPER_ARM8_v t1404 = PAPER_ARM8_vsplat(3.0) * t1403;
+    const PAPER_ARM8_v t1404 = t1403 * PAPER_ARM8_vsplat(3.0);
     const PAPER_ARM8_v t1405 = t1375 * t1383;
     const PAPER_ARM8_v t1406 = t1374 * t1384;
     const PAPER_ARM8_v t1407 = t1406 - t1405;
@@ -26613,13 +26473,13 @@ PAPER_ARM_FUNC static inline PAPER_ARM_ALWAYS_INLINE PAPER_ARM_TARGET_V3 void pa
     const PAPER_ARM4_v t1395 = t1375 * t1381;
     const PAPER_ARM4_v t1396 = t1373 * t1384;
     const PAPER_ARM4_v t1397 = t1395 - t1396;
-    const PAPER_ARM4_v t1398 = PAPER_ARM4_vsplat(2.0) * t1397;
+    const PAPER_ARM4_v t1398 = t1397 * PAPER_ARM4_vsplat(2.0);
     const PAPER_ARM4_v t1399 = PAPER_ARM4_vsplat(7.1111111111111045) * t1398;
     const PAPER_ARM4_v t1400 = t1399 * PAPER_ARM4_vsplat(0.5);
     const PAPER_ARM4_v t1401 = t1376 * t1381;
     const PAPER_ARM4_v t1402 = t1373 * t1385;
     const PAPER_ARM4_v t1403 = t1401 + t1402;
-    const PAPER_ARM4_v t1404 = PAPER_ARM4_vsplat(3.0) * t1403;
+    const PAPER_ARM4_v t1404 = t1403 * PAPER_ARM4_vsplat(3.0);
     const PAPER_ARM4_v t1405 = t1375 * t1383;
     const PAPER_ARM4_v t1406 = t1374 * t1384;
     const PAPER_ARM4_v t1407 = t1406 - t1405;
@@ -28989,13 +28849,13 @@ PAPER_ARM_FUNC static inline PAPER_ARM_ALWAYS_INLINE  void paper_arm_ik_error_la
     const PAPER_ARM2_v t1395 = t1375 * t1381;
     const PAPER_ARM2_v t1396 = t1373 * t1384;
     const PAPER_ARM2_v t1397 = t1395 - t1396;
-    const PAPER_ARM2_v t1398 = PAPER_ARM2_vsplat(2.0) * t1397;
+    const PAPER_ARM2_v t1398 = t1397 * PAPER_ARM2_vsplat(2.0);
     const PAPER_ARM2_v t1399 = PAPER_ARM2_vsplat(7.1111111111111045) * t1398;
     const PAPER_ARM2_v t1400 = t1399 * PAPER_ARM2_vsplat(0.5);
     const PAPER_ARM2_v t1401 = t1376 * t1381;
     const PAPER_ARM2_v t1402 = t1373 * t1385;
     const PAPER_ARM2_v t1403 = t1401 + t1402;
-    const PAPER_ARM2_v t1404 = PAPER_ARM2_vsplat(3.0) * t1403;
+    const PAPER_ARM2_v t1404 = t1403 * PAPER_ARM2_vsplat(3.0);
     const PAPER_ARM2_v t1405 = t1375 * t1383;
     const PAPER_ARM2_v t1406 = t1374 * t1384;
     const PAPER_ARM2_v t1407 = t1406 - t1405;
