@@ -19,6 +19,7 @@ mod ops;
 
 pub(crate) use ops::fill;
 pub use ops::{c_f32, rust_f32, Node, OpInfo, Spelling, OPS};
+use std::cell::Cell;
 use std::collections::HashMap;
 use std::fmt;
 
@@ -766,15 +767,25 @@ impl Graph {
             bits: Vec::new(),
         };
         let mut used = 0u64;
-        self.word_terms(id, &mut word, &mut used)?;
+        // Each step of the recognition spends one unit: a DAG of shared products (f2 = f1
+        // f1, f3 = f2 f2, ...) would otherwise unfold into a tree of exponential size.
+        let budget = Cell::new(WORD_BUDGET);
+        self.word_terms(id, &mut word, &mut used, &budget)?;
         Some(word)
     }
 
-    fn word_terms(&self, id: Id, word: &mut BitWord, used: &mut u64) -> Option<()> {
+    fn word_terms(
+        &self,
+        id: Id,
+        word: &mut BitWord,
+        used: &mut u64,
+        budget: &Cell<usize>,
+    ) -> Option<()> {
+        spend(budget)?;
         if let Node::Add(a, b) = self.node(id) {
-            if self.or_of(a, b).is_none() && self.or_of(b, a).is_none() {
-                self.word_terms(a, word, used)?;
-                return self.word_terms(b, word, used);
+            if self.or_of(a, b, budget).is_none() && self.or_of(b, a, budget).is_none() {
+                self.word_terms(a, word, used, budget)?;
+                return self.word_terms(b, word, used, budget);
             }
         }
         let mask = if let Some(v) = self.c(id) {
@@ -782,7 +793,7 @@ impl Graph {
             word.constant |= bits;
             u64::from(bits)
         } else {
-            let (shift, factors) = self.flag_product(id)?;
+            let (shift, factors) = self.flag_product(id, budget)?;
             let mask = 1u64 << shift;
             if factors.is_empty() {
                 word.constant |= 1 << shift;
@@ -800,7 +811,8 @@ impl Graph {
 
     /// `(shift, factors)` when `id` is `2^shift` times a product of [`Bool`]s (none of
     /// them an `And`: products are flattened).
-    fn flag_product(&self, id: Id) -> Option<(u32, Vec<Bool>)> {
+    fn flag_product(&self, id: Id, budget: &Cell<usize>) -> Option<(u32, Vec<Bool>)> {
+        spend(budget)?;
         match self.node(id) {
             Node::Const(_) => {
                 let v = self.c(id)?;
@@ -808,33 +820,39 @@ impl Graph {
                 (bits.is_power_of_two()).then(|| (bits.trailing_zeros(), Vec::new()))
             }
             Node::Mul(a, b) => {
-                let (sa, mut fa) = self.flag_product(a)?;
-                let (sb, fb) = self.flag_product(b)?;
+                let (sa, mut fa) = self.flag_product(a, budget)?;
+                let (sb, fb) = self.flag_product(b, budget)?;
                 fa.extend(fb);
                 let shift = sa + sb;
                 (shift < 32).then_some((shift, fa))
             }
-            _ => Some((0, vec![self.bool_of(id)?])),
+            _ => Some((0, vec![self.bool_of(id, budget)?])),
         }
     }
 
     /// `id` as a [`Bool`]: a flag, `1 - x`, a product of such values, or `x + (1 - x) y`.
-    fn bool_of(&self, id: Id) -> Option<Bool> {
+    fn bool_of(&self, id: Id, budget: &Cell<usize>) -> Option<Bool> {
+        spend(budget)?;
         match self.node(id) {
             n if matches!(n.info().map(|i| i.c), Some(Spelling::Flag(_))) => Some(Bool::Flag(id)),
-            Node::Sub(one, x) if self.is(one, 1.0) => Some(Bool::Not(Box::new(self.bool_of(x)?))),
-            Node::Mul(..) => match self.flag_product(id)? {
+            Node::Sub(one, x) if self.is(one, 1.0) => {
+                Some(Bool::Not(Box::new(self.bool_of(x, budget)?)))
+            }
+            Node::Mul(..) => match self.flag_product(id, budget)? {
                 (0, factors) if !factors.is_empty() => Some(Bool::and(factors)),
                 _ => None,
             },
-            Node::Add(a, b) => self.or_of(a, b).or_else(|| self.or_of(b, a)),
+            Node::Add(a, b) => self
+                .or_of(a, b, budget)
+                .or_else(|| self.or_of(b, a, budget)),
             _ => None,
         }
     }
 
     /// `a + rest` as `a | y` when `rest` is `(1 - a) y` (either order), `a` and `y`
     /// [`Bool`]s.
-    fn or_of(&self, a: Id, rest: Id) -> Option<Bool> {
+    fn or_of(&self, a: Id, rest: Id, budget: &Cell<usize>) -> Option<Bool> {
+        spend(budget)?;
         let Node::Mul(p, q) = self.node(rest) else {
             return None;
         };
@@ -846,10 +864,21 @@ impl Graph {
             _ => return None,
         };
         Some(Bool::Or(
-            Box::new(self.bool_of(a)?),
-            Box::new(self.bool_of(y)?),
+            Box::new(self.bool_of(a, budget)?),
+            Box::new(self.bool_of(y, budget)?),
         ))
     }
+}
+
+/// Steps [`Graph::bit_word`] may take on one word (the 3C and OPW status words take at most
+/// 96, with runtime axes or parameters).
+const WORD_BUDGET: usize = 4096;
+
+/// One step of [`Graph::bit_word`]'s budget: `None` once it is spent.
+fn spend(budget: &Cell<usize>) -> Option<()> {
+    let left = budget.get().checked_sub(1)?;
+    budget.set(left);
+    Some(())
 }
 
 /// `v` as a `u32` when it is a non-negative integer below `2^32`.
@@ -1095,6 +1124,13 @@ mod tests {
             }
             assert_eq!(f64::from(bits), v[w.index()], "flags {m:06b}");
         }
+        // A product shared at every level (f2 = f1 f1, f3 = f2 f2, ...) would unfold
+        // into 2^40 factors: the recognition gives up on its budget instead.
+        let mut p = g.parse("(< x 1)").unwrap();
+        for _ in 0..40 {
+            p = g.add(Node::Mul(p, p));
+        }
+        assert_eq!(g.bit_word(p), None);
         // Sums that look like an or but are not one.
         for t in [
             "(+ (< x 1) (* (- 1 (< y 1)) (< z 1)))",
