@@ -62,7 +62,7 @@ fn c_kernels() -> Vec<CKernel> {
         .iter()
         .flat_map(|&id| ORDERS.map(|o| (id, o)))
         .collect();
-    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("hmd_c_kernels");
+    let dir = common::c_ffi::dir("hmd_c_kernels");
     common::c_ffi::build(&dir, &which)
 }
 
@@ -214,7 +214,7 @@ fn single_isa(c: &mut Criterion) {
         if !runs || !cfg!(target_arch = "x86_64") {
             continue;
         }
-        let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("hmd_c_single_isa");
+        let dir = common::c_ffi::dir("hmd_c_single_isa");
         let ks =
             common::c_ffi::build_with(&dir, &which, &format!("{define}\n#define {{UP}}_NO_LANES"));
         for k in &ks {

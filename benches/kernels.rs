@@ -58,7 +58,7 @@ fn c_kernels() -> Vec<CKernel> {
         .iter()
         .flat_map(|&id| ORDERS.map(|o| (id, o)))
         .collect();
-    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("hmd_c_kernels");
+    let dir = common::c_ffi::dir("hmd_c_kernels");
     let t0 = std::time::Instant::now();
     let kernels = common::c_ffi::build(&dir, &which);
     let cmd = common::c_ffi::compiler();

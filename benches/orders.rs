@@ -79,7 +79,7 @@ fn code_sizes(lib: &std::path::Path, name: &str) -> Vec<(String, u64)> {
 fn orders(c: &mut Criterion) {
     let id = ChainId::Paper;
     let which: Vec<(ChainId, usize)> = (0..=10).map(|o| (id, o)).collect();
-    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("hmd_c_orders");
+    let dir = common::c_ffi::dir("hmd_c_orders");
     let t0 = std::time::Instant::now();
     let defines = "#define {UP}_NO_LANES";
     let ck = common::c_ffi::build_with(&dir, &which, defines);

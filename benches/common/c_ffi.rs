@@ -3,7 +3,8 @@
 //!
 //! The root package has no build script (it would run on every `cargo test`); the benches
 //! and the allocation test generate and compile the C they need when they start, into
-//! `CARGO_TARGET_TMPDIR`, reusing a library whose source has not changed.
+//! `CARGO_TARGET_TMPDIR` (or `$HMD_BENCH_C_DIR`, see [`dir`]), reusing a library whose
+//! source has not changed.
 
 use super::fixtures::{self, ChainId};
 use hmd_codegen::abi::Signature;
@@ -216,6 +217,17 @@ fn load(so: &Path, chain: ChainId, order: usize) -> CKernel {
 /// kernels of `which` under `dir`.
 pub fn build(dir: &Path, which: &[(ChainId, usize)]) -> Vec<CKernel> {
     build_with(dir, which, "")
+}
+
+/// The directory of the C libraries of one bench (`name`): `$HMD_BENCH_C_DIR/name` where
+/// that variable is set (libraries built beforehand and carried to another machine, as
+/// `scripts/device_bench` does), else `CARGO_TARGET_TMPDIR/name`.
+#[allow(dead_code)] // not every bench uses it
+pub fn dir(name: &str) -> PathBuf {
+    match std::env::var_os("HMD_BENCH_C_DIR") {
+        Some(d) => PathBuf::from(d).join(name),
+        None => Path::new(env!("CARGO_TARGET_TMPDIR")).join(name),
+    }
 }
 
 /// The C file and the shared library of a chain/order whose source is `src`: named by
