@@ -782,18 +782,22 @@ impl Graph {
         budget: &Cell<usize>,
     ) -> Option<()> {
         spend(budget)?;
-        if let Node::Add(a, b) = self.node(id) {
-            if self.or_of(a, b, budget).is_none() && self.or_of(b, a, budget).is_none() {
-                self.word_terms(a, word, used, budget)?;
-                return self.word_terms(b, word, used, budget);
-            }
-        }
         let mask = if let Some(v) = self.c(id) {
             let bits = small_word(v)?;
             word.constant |= bits;
             u64::from(bits)
         } else {
-            let (shift, factors) = self.flag_product(id, budget)?;
+            // A sum is one bit when it is an or, else a sum of terms.
+            let (shift, factors) = match self.node(id) {
+                Node::Add(a, b) => match self.bool_of(id, budget) {
+                    Some(bit) => (0, vec![bit]),
+                    None => {
+                        self.word_terms(a, word, used, budget)?;
+                        return self.word_terms(b, word, used, budget);
+                    }
+                },
+                _ => self.flag_product(id, budget)?,
+            };
             let mask = 1u64 << shift;
             if factors.is_empty() {
                 word.constant |= 1 << shift;
