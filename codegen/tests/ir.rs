@@ -214,6 +214,44 @@ fn op_count_table_orders_0_to_8() {
          ## OPW arm: KUKA KR6 R700 sixx (8 branches x 6 joints)\n\n{opw}"
     );
     snapshot("OPCOUNTS.md", &text);
+    readme_op_counts(&table);
+}
+
+/// README.md's operation-count table (under "**Operation counts**") is the paper arm's
+/// table, row for row; HMD_BLESS=1 rewrites it there.
+fn readme_op_counts(table: &str) {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../README.md");
+    let readme = std::fs::read_to_string(&path).unwrap();
+    let want: Vec<&str> = table.lines().filter(|l| l.starts_with('|')).collect();
+    let lines: Vec<&str> = readme.lines().collect();
+    let intro = lines
+        .iter()
+        .position(|l| l.starts_with("**Operation counts**"))
+        .expect("README.md has an **Operation counts** paragraph");
+    let start = intro
+        + lines[intro..]
+            .iter()
+            .position(|l| l.starts_with("| order |"))
+            .expect("README.md: the operation-count table after its paragraph");
+    let len = lines[start..]
+        .iter()
+        .take_while(|l| l.starts_with('|'))
+        .count();
+    if std::env::var_os("HMD_BLESS").is_some() {
+        let mut out: Vec<&str> = lines[..start].to_vec();
+        out.extend(&want);
+        out.extend(&lines[start + len..]);
+        let mut text = out.join("\n");
+        text.push('\n');
+        std::fs::write(&path, text).unwrap();
+        return;
+    }
+    assert!(
+        lines[start..start + len] == want[..],
+        "README.md's operation-count table (line {}) differs from codegen/OPCOUNTS.md's paper \
+         arm table (rerun with HMD_BLESS=1 if the change is intended)",
+        start + 1
+    );
 }
 
 #[test]
