@@ -343,12 +343,37 @@ impl PathSpec {
 
     /// The hyper-state at time `t0` by automatic differentiation (the differential
     /// transform of [`HyperState::from_time_function`]).
+    ///
+    /// Errors: a time derivative of the pose beyond 1e100 (`MAX_MAGNITUDE`) or not finite where
+    /// the pose itself is finite (coefficient k grows as `1 / duration^k`, so a duration
+    /// too short for the path's screws: said with the duration), and the target checks of
+    /// [`HyperState::from_tensor`] (a start pose that does not fit the robot is not finite).
     pub fn hyper_state<const K: usize>(
         &self,
         robot: &impl StartKinematics,
         t0: f64,
-    ) -> Result<HyperState<K>, TargetError> {
-        HyperState::from_time_function(t0, |t| self.pose_tensor(robot, t))
+    ) -> Result<HyperState<K>, String> {
+        let g = self.pose_tensor(robot, Hmd::variable(t0));
+        let entries = || g.0.iter().flatten();
+        let pose_ok = entries().all(|h| magnitude_problem(h.re.c[0]).is_none())
+            && entries().all(|h| magnitude_problem(h.du.c[0]).is_none());
+        if pose_ok {
+            for k in 1..K {
+                let worst = entries()
+                    .flat_map(|h| [h.re.c[k], h.du.c[k]])
+                    .fold(0.0f64, |m, x| if x.is_nan() { x } else { m.max(x.abs()) });
+                if let Some(problem) = magnitude_problem(worst) {
+                    return Err(format!(
+                        "the pose's Taylor coefficient of order {k} {problem}: \
+                         duration = {} s is too short for the path's screws at order {} \
+                         (coefficient k grows as 1 / duration^k)",
+                        short_number(self.duration),
+                        K - 1
+                    ));
+                }
+            }
+        }
+        HyperState::from_tensor(g).map_err(|e: TargetError| e.to_string())
     }
 }
 
@@ -648,6 +673,30 @@ distance = 0.25
         .unwrap();
         assert!(p3.check_start(&arm).unwrap_err().contains("3 pairs"));
         assert!(p3.check_start(&c).is_ok());
+    }
+
+    #[test]
+    fn a_duration_too_short_for_the_order_is_named() {
+        let c = chain();
+        // Coefficient k grows as 1 / duration^k: at 1e-40 s the jerk's is ~1e120.
+        let p = PathSpec::from_toml_str(&PATH.replace("duration = 2", "duration = 1e-40"), "p")
+            .unwrap();
+        assert!(p.hyper_state::<2>(&c, 0.0).is_ok());
+        let e = p.hyper_state::<4>(&c, 0.0).unwrap_err();
+        assert!(
+            e.contains("Taylor coefficient of order 3")
+                && e.contains("beyond the limit 1e100")
+                && e.contains("duration = 1e-40 s is too short"),
+            "{e}"
+        );
+        // Overflow to NaN is said the same way.
+        let p = PathSpec::from_toml_str(&PATH.replace("duration = 2", "duration = 1e-103"), "p")
+            .unwrap();
+        let e = p.hyper_state::<4>(&c, 0.0).unwrap_err();
+        assert!(
+            e.contains("not finite") && e.contains("duration = 1e-103 s"),
+            "{e}"
+        );
     }
 
     #[test]
