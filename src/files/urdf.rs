@@ -14,7 +14,7 @@
 //! size; a calibrated arm with small misalignments gives their size; an arm that is not
 //! OPW (a non-spherical wrist, skew shoulder) gives residuals of the size of its links.
 
-use super::error::{short_number, FileError, MAX_MAGNITUDE};
+use super::error::{line_column, magnitude_problem, short_number, FileError, MAX_MAGNITUDE};
 use super::opw::{JointLimits, OpwRobot};
 use hmd_runtime::nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3};
 use hmd_runtime::{Hmd, OpwArm, OpwParameters};
@@ -381,6 +381,14 @@ fn chain_between(robot: &urdf_rs::Robot, base: &str, tip: &str) -> Result<Vec<Ch
             let axis = match j.joint_type {
                 T::Fixed => None,
                 T::Revolute | T::Continuous => {
+                    if let Some(m) = &j.mimic {
+                        return Err(format!(
+                            "joint {:?} mimics joint {:?} (<mimic>): a coupled joint is not an \
+                             independent joint of an OPW arm (convert its values to the OPW \
+                             model's first, then import a URDF without the coupling)",
+                            j.name, m.joint
+                        ));
+                    }
                     let a = Vector3::from(j.axis.xyz.0);
                     let n = a.norm();
                     if !n.is_finite() {
@@ -410,6 +418,91 @@ fn chain_between(robot: &urdf_rs::Robot, base: &str, tip: &str) -> Result<Vec<Ch
             })
         })
         .collect()
+}
+
+/// Where a URDF's XML is ill-formed, and what is wrong there (urdf-rs's parser reports
+/// an improper nesting or a truncated file without a position): the byte offset and the
+/// message, or `None` when quick-xml finds nothing wrong.
+fn xml_problem(text: &str) -> Option<(usize, String)> {
+    use quick_xml::events::Event;
+    let mut reader = quick_xml::Reader::from_str(text);
+    reader.config_mut().check_end_names = true;
+    // The open elements: name and the offset of their `<`.
+    let mut open: Vec<(String, usize)> = vec![];
+    let opened = |open: &[(String, usize)]| match open.last() {
+        Some((name, at)) => format!(
+            " (the <{name}> opened on line {} is not closed)",
+            line_column(text, *at).0
+        ),
+        None => String::new(),
+    };
+    loop {
+        let before = reader.buffer_position() as usize;
+        match reader.read_event() {
+            Ok(Event::Start(e)) => {
+                let name = String::from_utf8_lossy(e.name().as_ref()).into_owned();
+                open.push((name, before));
+            }
+            Ok(Event::End(_)) => {
+                open.pop();
+            }
+            Ok(Event::Eof) => {
+                return open.last().map(|(name, at)| {
+                    (
+                        *at,
+                        format!("the file ends inside the element <{name}> opened here"),
+                    )
+                });
+            }
+            Ok(_) => {}
+            Err(e) => {
+                let at = reader.error_position() as usize;
+                return Some((at, format!("{e}{}", opened(&open))));
+            }
+        }
+    }
+}
+
+/// Every joint and link name once, and the joints' origins and axes finite and at most
+/// [`MAX_MAGNITUDE`] in magnitude, like every number of hmd's other files: an error
+/// names the joint and the attribute (the limits are checked where they are read).
+fn check_names_and_numbers(robot: &urdf_rs::Robot) -> Result<(), String> {
+    let twice = |names: Vec<&str>, what: &str| {
+        let mut seen = std::collections::HashSet::new();
+        match names.into_iter().find(|n| !seen.insert(*n)) {
+            Some(n) => Err(format!(
+                "two {what}s are named {n:?}: every {what} name must be unique"
+            )),
+            None => Ok(()),
+        }
+    };
+    twice(
+        robot.joints.iter().map(|j| j.name.as_str()).collect(),
+        "joint",
+    )?;
+    twice(
+        robot.links.iter().map(|l| l.name.as_str()).collect(),
+        "link",
+    )?;
+    for j in &robot.joints {
+        let numbers = [
+            ("<origin xyz>", j.origin.xyz.0),
+            ("<origin rpy>", j.origin.rpy.0),
+            ("<axis xyz>", j.axis.xyz.0),
+        ];
+        for (what, values) in numbers {
+            for (i, x) in values.iter().enumerate() {
+                if let Some(problem) = magnitude_problem(*x) {
+                    return Err(format!(
+                        "joint {:?}: {what} (value {} of 3) {problem}",
+                        j.name,
+                        i + 1
+                    ));
+                }
+            }
+        }
+    }
+    Ok(())
 }
 
 /// The links below `base` (its descendants through the joints), in the order reached.
@@ -453,7 +546,11 @@ pub fn import_urdf(
     tip: Option<&str>,
 ) -> Result<UrdfImport, FileError> {
     let err = |m: String| FileError::quantity(file, "URDF", m);
-    let robot = urdf_rs::read_from_string(text).map_err(|e| err(format!("cannot parse: {e}")))?;
+    let robot = urdf_rs::read_from_string(text).map_err(|e| match xml_problem(text) {
+        Some((at, m)) => err(format!("cannot parse: {m}")).at(Some(line_column(text, at))),
+        None => err(format!("cannot parse: {e}")),
+    })?;
+    check_names_and_numbers(&robot).map_err(err)?;
     let children: Vec<&str> = robot.joints.iter().map(|j| j.child.link.as_str()).collect();
     let base = match base {
         Some(b) => b.to_string(),
@@ -777,13 +874,125 @@ mod tests {
     fn a_non_finite_axis_is_named_as_such() {
         let first_axis = KR6.find("<axis xyz=\"").unwrap();
         let end = first_axis + KR6[first_axis..].find("/>").unwrap();
-        for bad in ["0 nan 0", "0 1e308 1e308"] {
+        for (bad, says) in [
+            ("0 nan 0", "<axis xyz> (value 2 of 3) is NaN (not finite)"),
+            (
+                "0 1e308 1e308",
+                "<axis xyz> (value 2 of 3) is 1e308, beyond the limit 1e100",
+            ),
+        ] {
             let t = format!("{}<axis xyz=\"{bad}\"{}", &KR6[..first_axis], &KR6[end..]);
             let e = import_urdf(&t, "kr6.urdf", None, None)
                 .unwrap_err()
                 .to_string();
-            assert!(e.contains("has no finite length"), "{bad}: {e}");
+            assert!(e.contains(says), "{bad}: {e}");
         }
+    }
+
+    #[test]
+    fn non_finite_or_huge_origins_are_named() {
+        let at = KR6.find("name=\"joint_a3\"").unwrap();
+        let from = at + KR6[at..].find("<origin").unwrap();
+        let to = from + KR6[from..].find("/>").unwrap() + 2;
+        for (attr, bad, says) in [
+            (
+                "rpy",
+                "nan 0 0",
+                "<origin rpy> (value 1 of 3) is NaN (not finite)",
+            ),
+            (
+                "xyz",
+                "1e308 0 0",
+                "<origin xyz> (value 1 of 3) is 1e308, beyond the limit",
+            ),
+            (
+                "xyz",
+                "0 inf 0",
+                "<origin xyz> (value 2 of 3) is inf (not finite)",
+            ),
+        ] {
+            let other = if attr == "rpy" {
+                "xyz=\"0 0 0\""
+            } else {
+                "rpy=\"0 0 0\""
+            };
+            let t = format!(
+                "{}<origin {attr}=\"{bad}\" {other}/>{}",
+                &KR6[..from],
+                &KR6[to..]
+            );
+            let e = import_urdf(&t, "kr6.urdf", None, None)
+                .unwrap_err()
+                .to_string();
+            assert!(
+                e.contains("joint \"joint_a3\": ") && e.contains(says),
+                "{bad}: {e}"
+            );
+        }
+    }
+
+    #[test]
+    fn duplicate_names_and_mimic_joints_are_refused() {
+        let t = KR6.replace("name=\"joint_a3\"", "name=\"joint_a2\"");
+        let e = import_urdf(&t, "kr6.urdf", None, None)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("two joints are named \"joint_a2\""), "{e}");
+        let t = KR6.replacen("<link name=\"link_2\"/>", "<link name=\"link_1\"/>", 1);
+        assert_ne!(t, KR6);
+        let e = import_urdf(&t, "kr6.urdf", None, None)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("two links are named \"link_1\""), "{e}");
+        let t = KR6.replacen(
+            "<child link=\"link_6\"/>",
+            "<child link=\"link_6\"/><mimic joint=\"joint_a5\" multiplier=\"2\"/>",
+            1,
+        );
+        assert_ne!(t, KR6);
+        let e = import_urdf(&t, "kr6.urdf", None, None)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("joint \"joint_a6\" mimics joint \"joint_a5\"")
+                && e.contains("coupled joint"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn ill_formed_xml_says_where() {
+        // An element left open: the closing tag that does not match, and where it opened.
+        let t = KR6.replacen("<link name=\"link_1\"/>", "<link name=\"link_1\">", 1);
+        assert_ne!(t, KR6);
+        let open_line = t[..t.find("<link name=\"link_1\">").unwrap()]
+            .matches('\n')
+            .count()
+            + 1;
+        let e = import_urdf(&t, "kr6.urdf", None, None)
+            .unwrap_err()
+            .to_string();
+        let last = t[..t.rfind("</robot>").unwrap()].matches('\n').count() + 1;
+        assert!(
+            e.starts_with(&format!("kr6.urdf:{last}:"))
+                && e.contains("expected `</link>`, but `</robot>` was found")
+                && e.contains(&format!(
+                    "the <link> opened on line {open_line} is not closed"
+                )),
+            "{e}"
+        );
+        // A truncated file: the element it ends in, at its start.
+        let cut = KR6.find("<joint name=\"joint_a4\"").unwrap();
+        let t = &KR6[..cut];
+        let robot_line = KR6[..KR6.find("<robot").unwrap()].matches('\n').count() + 1;
+        let e = import_urdf(t, "kr6.urdf", None, None)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with(&format!("kr6.urdf:{robot_line}:"))
+                && e.contains("the file ends inside the element <robot>"),
+            "{e}"
+        );
     }
 
     #[test]
