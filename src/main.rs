@@ -37,7 +37,7 @@ Input files are read up to 16 MiB; every number in them is at most 1e100 in magn
 --out FILE is written atomically (a temporary file, then a rename), never over an input \
 file of the command; --out - is stdout.\n\n\
 Exit status: 0 success; 2 no valid branch (solve) or a trajectory sample without one; \
-3 a joint limit exceeded along an OPW trajectory (every sample valid); 64 usage error (command line); 65 bad input file; 1 an output could not be written."
+3 a joint limit exceeded along an OPW trajectory (every sample valid); 64 usage error (command line); 65 bad input file; 1 an output could not be written (a reader that closes the pipe early, as `| head` does, is not a failure)."
 )]
 struct Cli {
     #[command(subcommand)]
@@ -260,7 +260,7 @@ direction = [0.0, 0.0, 1.0]\n  \
 point = [0.2, 0.0, 0.0]         # or moment = [..]\n  \
 angle = 0.6                     # total rotation [rad]\n  \
 distance = 0.1                  # total translation along the line\n\
-The pose is g(t) = S1(s(t)) ... Sm(s(t)) g0, s the time law from 0 to 1.")]
+The pose is g(t) = S1(s(t)) ... Sm(s(t)) g0, s the time law from 0 to 1. Lengths in a path file (point, moment, position, distance) are in metres, also for a robot file with unit = \"mm\"; without time_law the law is quintic, without [start] g0 is the home pose (identity).")]
     Trajectory {
         /// Robot TOML file.
         #[arg(long, value_name = "ROBOT.toml")]
