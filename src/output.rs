@@ -99,7 +99,12 @@ pub fn derivative_table<const K: usize>(
         s.push_str(&format!("{:>5}", i + 1));
         for (is_d, v) in [(false, a), (true, d)] {
             for (k, x) in v.iter().enumerate() {
-                let mut v = format!("{x:.4}");
+                // Beyond the column's width, exponent form (never a 100-digit decimal).
+                let mut v = if x.abs() < 1e5 {
+                    format!("{x:.4}")
+                } else {
+                    format!("{x:.4e}")
+                };
                 if v == "-0.0000" {
                     v = "0.0000".to_string();
                 }
@@ -324,6 +329,27 @@ mod tests {
         // Relative to the target's scale above 1.
         assert!(accepted(true, 5e-4, 1e3));
         assert!(!accepted(true, 2e-3, 1e3));
+    }
+
+    #[test]
+    fn derivative_table_cells_keep_their_width() {
+        let j = [
+            Hmd::<f64, 1>::from_dual(2.0722, 3.248369763473975e100),
+            Hmd::from_dual(-1.5, -99999.99994),
+            Hmd::from_dual(-0.0, -1e5),
+        ];
+        let t = derivative_table(&j, &|_, _, _| false);
+        let rows: Vec<&str> = t.lines().skip(2).collect();
+        assert_eq!(rows.len(), 3, "{t}");
+        assert!(rows[0].contains(" 3.2484e100 "), "{t}");
+        assert!(rows[1].contains(" -99999.9999 "), "{t}");
+        assert!(
+            rows[2].contains(" 0.0000 ") && rows[2].contains(" -1.0000e5 "),
+            "{t}"
+        );
+        for r in &rows {
+            assert!(r.len() <= 5 + 2 * 13, "a cell wider than its column: {r:?}");
+        }
     }
 
     #[test]
