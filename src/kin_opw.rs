@@ -191,7 +191,7 @@ fn branch_limits<const K: usize>(b: &OpwBranch<K>, robot: &OpwRobot) -> Option<L
 pub fn solve_k<const K: usize>(robot: &OpwRobot, target: &TargetFile, json: bool) -> CliResult {
     let arm = robot.arm()?;
     let state: HyperState<K> = target.hyper_state::<K>()?;
-    let solution = arm.inverse(&state);
+    let solution = arm.inverse_tracked(&state);
     let scale = crate::output::tensor_scale(state.tensor());
     let branches: Vec<BranchOut<K>> = solution
         .branches

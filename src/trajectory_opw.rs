@@ -133,7 +133,7 @@ pub fn write_all(
     // The whole path in one batch (on all cores; the same results as one call per sample).
     let targets: Vec<_> = states.iter().map(|(_, s)| *s).collect();
     let mut solutions = vec![hmd_runtime::OpwSolution::placeholder(); samples];
-    arm.inverse_many_par(0, &targets, &mut solutions)?;
+    arm.inverse_tracked_many_par(0, &targets, &mut solutions)?;
     for (i, ((t, state), sol)) in states.iter().zip(&solutions).enumerate() {
         let t = *t;
         let scale = tensor_scale(state.tensor());

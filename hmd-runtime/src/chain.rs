@@ -701,13 +701,7 @@ impl Chain3C<f64> {
         targets: &[HyperState<K>],
         out: &mut [Solution<K>],
     ) -> Result<(), BatchLengthError> {
-        BatchLengthError::check("out", out.len(), "targets", targets.len())?;
-        par_chunks(threads, targets, out, |t, o| {
-            for (t, o) in t.iter().zip(o.iter_mut()) {
-                *o = self.inverse_tracked(t);
-            }
-            Ok(())
-        })
+        par_map(threads, targets, out, |t| self.inverse_tracked(t))
     }
 
     /// [`Chain3C::forward_many`] on `threads` scoped threads (0: the available
@@ -750,6 +744,24 @@ pub(crate) fn par_chunks<I: Sync, O: Send>(
         }
     });
     Ok(())
+}
+
+/// `out[i] = f(&items[i])` on `threads` scoped threads as [`par_chunks`], the lengths
+/// checked first (`out` against `items`, named in the error).
+#[cfg(feature = "std")]
+pub(crate) fn par_map<I: Sync, O: Send>(
+    threads: usize,
+    items: &[I],
+    out: &mut [O],
+    f: impl Fn(&I) -> O + Sync,
+) -> Result<(), BatchLengthError> {
+    BatchLengthError::check("out", out.len(), "targets", items.len())?;
+    par_chunks(threads, items, out, |t, o| {
+        for (t, o) in t.iter().zip(o.iter_mut()) {
+            *o = f(t);
+        }
+        Ok(())
+    })
 }
 
 /// Largest absolute coefficient difference between two tensors (infinite if not finite).

@@ -5,11 +5,11 @@
 //! Conventions, branch slots and status rules: see [`OpwArm`].
 
 #[cfg(feature = "std")]
-use crate::chain::par_chunks;
+use crate::chain::{par_chunks, par_map};
 use crate::real::f64_fns;
 use crate::{
     residual, valid_tol, BatchLengthError, DualTensor, Hmd, HyperState, LengthError, Line,
-    Multidual, Real, Status,
+    Multidual, Real, Status, Tracked,
 };
 use core::f64::consts::PI;
 use core::fmt;
@@ -554,9 +554,10 @@ impl<const K: usize> OpwBranch<K> {
 pub enum OpwIkError {
     /// The wrist centre is out of reach for this branch.
     Unreachable,
-    /// Too close to a shoulder or elbow singularity for this order.
+    /// Too close to a shoulder or elbow singularity for this order (by the conditioning
+    /// rule of [`OpwArm::inverse`] or the running bound of [`OpwArm::inverse_tracked`]).
     Singular,
-    /// Too close to the wrist singularity (`sin q5 = 0`) for this order.
+    /// Too close to the wrist singularity (`sin q5 = 0`) for this order (as `Singular`).
     Degenerate,
     /// Some coefficient is not finite.
     NotFinite,
@@ -570,12 +571,15 @@ impl fmt::Display for OpwIkError {
                  does not close, or the wrist centre is nearer than |b| to the joint-1 axis"
             }
             OpwIkError::Singular => {
-                "shoulder or elbow singularity: the arm's conditioning is below \
-                 opw_min_conditioning(order), the higher coefficients would not be accurate"
+                "too near a shoulder or elbow singularity for this order: the error estimate \
+                 exceeds 1e-9 (OpwArm::inverse: the arm's conditioning is below \
+                 opw_min_conditioning(order); inverse_tracked: the running error bound)"
             }
             OpwIkError::Degenerate => {
-                "wrist singularity: |sin q5| times the arm's conditioning is below \
-                 opw_min_conditioning(order), q4 and q6 are not accurately determined"
+                "too near the wrist singularity (sin q5 = 0) for this order: q4 and q6 are not \
+                 accurately determined, the error estimate exceeds 1e-9 (OpwArm::inverse: \
+                 |sin q5| times the arm's conditioning is below opw_min_conditioning(order); \
+                 inverse_tracked: the running error bound)"
             }
             OpwIkError::NotFinite => "a joint coefficient is not finite",
         })
@@ -782,6 +786,19 @@ impl<T: Real> OpwArm<T> {
     }
 
     fn solve<const K: usize>(&self, target: &DualTensor<T, K>) -> Inverse<T, K> {
+        let order = Multidual::<T, K>::ORDER;
+        self.solve_with(target, min_conditioning(order, T::epsilon()))
+    }
+
+    /// [`OpwArm::solve`] with `min_measure` the smallest accepted conditioning measure of
+    /// REGULAR and NONDEGENERATE: the order-aware [`min_conditioning`] for the status rule,
+    /// or only above rounding for [`OpwArm::inverse_tracked`], which decides accuracy by
+    /// its running error bound.
+    fn solve_with<const K: usize>(
+        &self,
+        target: &DualTensor<T, K>,
+        min_measure: f64,
+    ) -> Inverse<T, K> {
         let p = self.params;
         let zero = T::zero();
         let two = T::from_f64(2.0);
@@ -861,8 +878,7 @@ impl<T: Real> OpwArm<T> {
         ];
 
         // Status measures of the arm (real parts).
-        let n1 = Multidual::<T, K>::ORDER;
-        let thr = T::from_f64(min_conditioning(n1, T::epsilon()));
+        let thr = T::from_f64(min_measure);
         let rtol = T::from_f64(OPW_REACHABLE_TOL);
         let elbow_scale = two * p.c2 * kappa;
         // sqrt(W) / (2 c2 kappa) = sin(elbow), times the sides' balance
@@ -1092,6 +1108,104 @@ impl OpwArm<f64> {
         }
     }
 
+    /// The closed-form inverse with a running error analysis: the same computation as
+    /// [`OpwArm::inverse`] over [`Tracked`] scalars, so that every joint coefficient
+    /// carries a first-order bound on its rounding error, and the status decided on those
+    /// bounds instead of the conditioning measures' order-aware rule (as
+    /// [`Chain3C::inverse_tracked`](crate::Chain3C::inverse_tracked) does for the 3C chain).
+    ///
+    /// `joints` are bit-equal to `inverse`'s. `error_estimate` is the largest `bound /
+    /// max(1, |x|)` over the branch's coefficients (infinite where a bound is NaN or
+    /// infinite, and for a branch that is not REACHABLE or not FINITE, or whose measure is
+    /// within rounding of a singularity, `arm` or `arm wrist` at most `eps`). A branch
+    /// is valid when it is REACHABLE and FINITE and that bound is at most
+    /// [`OPW_ACCURACY`]; where the bound exceeds it, the branch loses NONDEGENERATE when
+    /// its wrist measure is the smaller of the two measures (`wrist < arm`: the wrist
+    /// singularity is the nearer), else REGULAR. The bound follows the actual values, so
+    /// it accepts many accurate branches near a singularity that the conditioning rule,
+    /// a worst case over all targets with the same measures, rejects; at about 4 times
+    /// the work.
+    pub fn inverse_tracked<const K: usize>(&self, target: &HyperState<K>) -> OpwSolution<K> {
+        let (raw, bounds) = self.inverse_tracked_raw(target.tensor());
+        let status = raw.status_bits();
+        OpwSolution {
+            branches: core::array::from_fn(|i| OpwBranch {
+                joints: raw.joints[i],
+                status: Status(status[i]),
+                error_estimate: bounds[i],
+                fk_residual: residual(&self.forward_tensor(&raw.joints[i]), target.tensor()),
+            }),
+        }
+    }
+
+    /// [`OpwArm::inverse_tracked`] on any dual tensor (not checked as a hyper-state):
+    /// the 8 slots' joints and status words, and each slot's error estimate (the running
+    /// bound, as `inverse_tracked`'s `error_estimate`).
+    pub fn inverse_tracked_raw<const K: usize>(
+        &self,
+        target: &DualTensor<f64, K>,
+    ) -> (RawOpwSolution<f64, K>, [f64; 8]) {
+        let x = Tracked::exact;
+        let p = self.params;
+        let tracked = OpwArm::new_unchecked(
+            OpwParameters {
+                a1: x(p.a1),
+                a2: x(p.a2),
+                b: x(p.b),
+                c1: x(p.c1),
+                c2: x(p.c2),
+                c3: x(p.c3),
+                c4: x(p.c4),
+            },
+            self.offsets.map(x),
+            self.signs.map(x),
+        );
+        let t = DualTensor(
+            target
+                .0
+                .map(|row| row.map(|h| Hmd::from_coefficients(h.re.c.map(x), h.du.c.map(x)))),
+        );
+        // The measures need only be above rounding: the running bound decides accuracy.
+        let s = tracked.solve_with(&t, f64::EPSILON);
+        let mut bounds = [f64::INFINITY; 8];
+        let mut status = [0.0; 8];
+        for i in 0..8 {
+            let mut bits = s.raw.status[i].value as u32;
+            let mut bound = 0.0f64;
+            for c in s.raw.joints[i].iter().flat_map(|j| j.re.c) {
+                let r = c.relative_bound();
+                bound = if r.is_finite() {
+                    bound.max(r)
+                } else {
+                    f64::INFINITY
+                };
+            }
+            let w = Status(bits);
+            if !(w.contains(Status::REACHABLE)
+                && w.contains(Status::FINITE)
+                && w.contains(Status::REGULAR)
+                && w.contains(Status::NONDEGENERATE))
+            {
+                // Not valid already: its bits stay those of the measures.
+                bound = f64::INFINITY;
+            } else if bound > OPW_ACCURACY {
+                // Inaccurate: the bit of the nearer singularity goes.
+                let (arm, wrist) = (s.arm[i].value, s.wrist[i].value);
+                bits &= !if wrist < arm {
+                    Status::NONDEGENERATE.0
+                } else {
+                    Status::REGULAR.0
+                };
+            }
+            bounds[i] = bound;
+            status[i] = f64::from(bits);
+        }
+        let joints = s.raw.joints.map(|slot| {
+            slot.map(|j| Hmd::from_coefficients(j.re.c.map(|c| c.value), j.du.c.map(|c| c.value)))
+        });
+        (RawOpwSolution { joints, status }, bounds)
+    }
+
     /// [`OpwArm::inverse`] of every target: `out[i] = self.inverse(&targets[i])` (the
     /// same code, so the same results), lengths checked first; nothing allocated.
     pub fn inverse_many<const K: usize>(
@@ -1117,5 +1231,17 @@ impl OpwArm<f64> {
     ) -> Result<(), BatchLengthError> {
         BatchLengthError::check("out", out.len(), "targets", targets.len())?;
         par_chunks(threads, targets, out, |t, o| self.inverse_many(t, o))
+    }
+
+    /// [`OpwArm::inverse_many_par`] with [`OpwArm::inverse_tracked`]: `out[i] =
+    /// self.inverse_tracked(&targets[i])`.
+    #[cfg(feature = "std")]
+    pub fn inverse_tracked_many_par<const K: usize>(
+        &self,
+        threads: usize,
+        targets: &[HyperState<K>],
+        out: &mut [OpwSolution<K>],
+    ) -> Result<(), BatchLengthError> {
+        par_map(threads, targets, out, |t| self.inverse_tracked(t))
     }
 }

@@ -14,7 +14,6 @@ mod common;
 mod opw_common;
 
 use common::Rng;
-use core::f64::consts::PI;
 use hmd_runtime::{opw_min_conditioning, HyperState, Status, OPW_ACCURACY};
 use opw_common::*;
 
@@ -47,104 +46,82 @@ fn quantile(v: &[f64], q: f64) -> f64 {
 
 fn sweep<const K: usize>(cases: usize, seed: u64) -> Row {
     let n = K - 1;
-    let mut rng = Rng::new(seed);
     let mut row = Row::default();
-    for r in published() {
-        let arm = arm(&r);
-        let p = r.p;
-        let (psi3, k) = (p.a2.atan2(p.c3), p.a2.hypot(p.c3));
-        let reach = p.a1.abs() + p.c2 + k;
-        let mut done = 0;
-        while done < cases {
-            let mut q = random_model::<K>(&mut rng, 0.5);
-            let d = 10f64.powf(-rng.uniform(0.0, 7.0)) * if rng.unit() < 0.5 { -1.0 } else { 1.0 };
-            match done % 3 {
-                0 => q[4][0] = d,
-                1 => q[2][0] = d - psi3,
-                _ => {
-                    let s = (d.abs() * reach - p.a1 - p.c2 * q[1][0].sin()) / k;
-                    if s.abs() > 1.0 {
-                        continue;
-                    }
-                    q[2][0] = if rng.unit() < 0.5 {
-                        s.asin()
-                    } else {
-                        PI - s.asin()
-                    } - q[1][0]
-                        - psi3;
-                }
-            }
-            done += 1;
-            let truth = joint_jets(&r, &q);
-            let target = HyperState::from_tensor(arm.forward_tensor(&truth)).unwrap();
-            let slot = expected_slot(&r, &q.map(|c| c[0]));
-            let solution = arm.inverse(&target);
-            let conditioning = arm.conditioning(&target);
-            for (sb, sc) in solution.branches.iter().zip(&conditioning) {
-                let solvable =
-                    sb.status.contains(Status::REACHABLE) && sb.status.contains(Status::FINITE);
-                let consistent = sb.status.is_valid()
-                    == (solvable && sb.error_estimate <= OPW_ACCURACY)
-                    && if solvable {
-                        sb.error_estimate.to_bits() == sc.error_estimate(n).to_bits()
-                    } else {
-                        sb.error_estimate == f64::INFINITY
-                    };
-                if !consistent {
-                    row.inconsistent += 1;
-                    eprintln!("inconsistent: {} order {n}: {sb:?} {sc:?}", r.name);
-                }
-            }
-            let b = solution.branches[slot];
-            let c = conditioning[slot];
-            let m = c.arm * c.wrist;
-            let err = joint_error(&b.joints, &truth);
-            row.cases += 1;
-            if b.status.contains(Status::REACHABLE) && b.status.contains(Status::FINITE) {
-                let ratio = err / b.error_estimate;
-                if err.is_nan() || err > b.error_estimate {
-                    row.underestimates += 1;
-                    eprintln!(
-                        "underestimate: {} order {n}: m {m:e} err {err:e} estimate {:e} q {q:?}",
-                        r.name, b.error_estimate
-                    );
+    near_singular_cases::<K>(cases, seed, |arm, r, kind, q| {
+        let truth = joint_jets(r, &q);
+        let target = HyperState::from_tensor(arm.forward_tensor(&truth)).unwrap();
+        let slot = expected_slot(r, &q.map(|c| c[0]));
+        let solution = arm.inverse(&target);
+        let conditioning = arm.conditioning(&target);
+        for (sb, sc) in solution.branches.iter().zip(&conditioning) {
+            let solvable =
+                sb.status.contains(Status::REACHABLE) && sb.status.contains(Status::FINITE);
+            let consistent = sb.status.is_valid()
+                == (solvable && sb.error_estimate <= OPW_ACCURACY)
+                && if solvable {
+                    sb.error_estimate.to_bits() == sc.error_estimate(n).to_bits()
                 } else {
-                    row.ratios.push(ratio);
-                    if c.arm.min(m) < 0.01 {
-                        row.ratios_near.push(ratio);
-                    }
-                }
-            }
-            if err.is_finite() && m > 0.0 {
-                let g = err * m.powi(n as i32 + 1) / f64::EPSILON;
-                if g > row.max_gain {
-                    row.max_gain = g;
-                    row.worst = format!("{} kind {} m {m:e} (arm {:e} wrist {:e}) err {err:e} {} q0 {:?} slot {slot}", r.name, (done - 1) % 3, c.arm, c.wrist, b.status, q.map(|c| c[0]));
-                }
-            }
-            if b.status.is_valid() {
-                row.valid += 1;
-                if err > OPW_ACCURACY {
-                    row.false_accept += 1;
-                    eprintln!(
-                        "false accept: {} order {n}: m {m:e} err {err:e} q {q:?}",
-                        r.name
-                    );
-                }
-            } else if b.status.contains(Status::REACHABLE) && err <= OPW_ACCURACY {
-                row.false_reject += 1;
+                    sb.error_estimate == f64::INFINITY
+                };
+            if !consistent {
+                row.inconsistent += 1;
+                eprintln!("inconsistent: {} order {n}: {sb:?} {sc:?}", r.name);
             }
         }
-    }
+        let b = solution.branches[slot];
+        let c = conditioning[slot];
+        let m = c.arm * c.wrist;
+        let err = joint_error(&b.joints, &truth);
+        row.cases += 1;
+        if b.status.contains(Status::REACHABLE) && b.status.contains(Status::FINITE) {
+            let ratio = err / b.error_estimate;
+            if err.is_nan() || err > b.error_estimate {
+                row.underestimates += 1;
+                eprintln!(
+                    "underestimate: {} order {n}: m {m:e} err {err:e} estimate {:e} q {q:?}",
+                    r.name, b.error_estimate
+                );
+            } else {
+                row.ratios.push(ratio);
+                if c.arm.min(m) < 0.01 {
+                    row.ratios_near.push(ratio);
+                }
+            }
+        }
+        if err.is_finite() && m > 0.0 {
+            let g = err * m.powi(n as i32 + 1) / f64::EPSILON;
+            if g > row.max_gain {
+                row.max_gain = g;
+                row.worst = format!(
+                    "{} kind {} m {m:e} (arm {:e} wrist {:e}) err {err:e} {} q0 {:?} slot {slot}",
+                    r.name,
+                    kind,
+                    c.arm,
+                    c.wrist,
+                    b.status,
+                    q.map(|c| c[0])
+                );
+            }
+        }
+        if b.status.is_valid() {
+            row.valid += 1;
+            if err > OPW_ACCURACY {
+                row.false_accept += 1;
+                eprintln!(
+                    "false accept: {} order {n}: m {m:e} err {err:e} q {q:?}",
+                    r.name
+                );
+            }
+        } else if b.status.contains(Status::REACHABLE) && err <= OPW_ACCURACY {
+            row.false_reject += 1;
+        }
+    });
     row
 }
 
 /// Cases per arm and order: `HMD_OPW_SWEEP`, 60 in CI.
 fn sweep_cases() -> usize {
-    std::env::var("HMD_OPW_SWEEP")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(60)
+    cases_from_env("HMD_OPW_SWEEP", 60)
 }
 
 #[test]

@@ -179,11 +179,17 @@ class OpwArm:
         4 * shoulder + 2 * elbow + wrist (0 front / elbow up / no flip).
         """
     def ik_with_error(
-        self, targets: _ArrayLike, order: Optional[int] = None, check: bool = True
+        self,
+        targets: _ArrayLike,
+        order: Optional[int] = None,
+        check: bool = True,
+        tracked: bool = False,
     ) -> Tuple[_F64Array, _U32Array, _F64Array]:
         """ik with each slot's error estimate: (joints, status, error [..., 8]), the
         estimated relative error of the slot's least accurate coefficient (<= 1e-9 on a
-        valid slot, inf where unreachable or not finite)."""
+        valid slot, inf where unreachable or not finite). tracked=True decides status and
+        estimate by the running error bound: many fewer accurate slots rejected near
+        singularities, about 4 times the work."""
     def fk(self, joints: _ArrayLike) -> _F64Array:
         """Forward kinematics: joints [..., 6, 2, K] to the target [..., 3, 3, 2, K]."""
     def conditioning(self, targets: _ArrayLike) -> _F64Array:

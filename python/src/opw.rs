@@ -81,8 +81,10 @@ pub(crate) struct PyOpwArm {
 
 /// Targets with at least `kin >= K` coefficients in, all 8 branches out; with `check`,
 /// each finite target must be a valid hyper-state.
+#[allow(clippy::too_many_arguments)]
 fn ik_many<const K: usize>(
     arm: &OpwArm<f64>,
+    tracked: bool,
     targets: &[f64],
     kin: usize,
     check: bool,
@@ -101,7 +103,12 @@ fn ik_many<const K: usize>(
         if check && t.iter().all(|x| x.is_finite()) {
             HyperState::from_tensor(tensor).map_err(|e| (i, e))?;
         }
-        let raw = arm.inverse_raw::<K>(&tensor);
+        let (raw, bounds) = if tracked {
+            let (raw, bounds) = arm.inverse_tracked_raw::<K>(&tensor);
+            (raw, Some(bounds))
+        } else {
+            (arm.inverse_raw::<K>(&tensor), None)
+        };
         for (b, branch) in raw.joints.iter().enumerate() {
             for (q, joint) in branch.iter().enumerate() {
                 write_hmd(joint, &mut j[(b * 6 + q) * 2 * K..]);
@@ -110,7 +117,7 @@ fn ik_many<const K: usize>(
         let bits = raw.status_bits();
         s.copy_from_slice(&bits);
         if !error.is_empty() {
-            let e = arm.error_estimates(&tensor, &bits.map(Status));
+            let e = bounds.unwrap_or_else(|| arm.error_estimates(&tensor, &bits.map(Status)));
             error[8 * i..8 * i + 8].copy_from_slice(&e);
         }
     }
@@ -301,26 +308,34 @@ impl PyOpwArm {
         order: Option<i64>,
         check: bool,
     ) -> PyResult<Bound<'py, PyTuple>> {
-        self.ik_impl(py, targets, order, check, false)
+        self.ik_impl(py, targets, order, check, false, false)
     }
 
     /// Inverse kinematics with each branch's error estimate.
     ///
     /// targets, order, check: as for ik.
     ///
-    /// Returns (joints, status, error): joints and status as for ik; error float64
-    /// [..., 8], per slot the estimated relative error of its least accurate coefficient
-    /// (OPW_ERROR_GAIN eps / m^(n+1) from the conditioning m of the slot; at most 1e-9 on a
+    /// tracked: decide the status and the estimate by the running error bound (a
+    ///     first-order bound on every coefficient's rounding error, carried through the
+    ///     whole computation, OpwArm::inverse_tracked in Rust: many fewer accurate slots
+    ///     rejected near singularities than by the default conditioning rule, at about 4
+    ///     times the work); False (the default) gives ik's status.
+    ///
+    /// Returns (joints, status, error): joints and status as for ik (the same joints
+    /// either way); error float64 [..., 8], per slot the estimated relative error of its
+    /// least accurate coefficient (by default OPW_ERROR_GAIN eps / m^(n+1) from the
+    /// conditioning m of the slot, with tracked=True the running bound; at most 1e-9 on a
     /// valid slot, inf where unreachable or not finite).
-    #[pyo3(signature = (targets, order = None, check = true))]
+    #[pyo3(signature = (targets, order = None, check = true, tracked = false))]
     fn ik_with_error<'py>(
         &self,
         py: Python<'py>,
         targets: &Bound<'py, PyAny>,
         order: Option<i64>,
         check: bool,
+        tracked: bool,
     ) -> PyResult<Bound<'py, PyTuple>> {
-        self.ik_impl(py, targets, order, check, true)
+        self.ik_impl(py, targets, order, check, true, tracked)
     }
 
     /// Forward kinematics on the hyper-state: the flange's target for joint values.
@@ -452,6 +467,7 @@ impl PyOpwArm {
         order: Option<i64>,
         check: bool,
         with_error: bool,
+        tracked: bool,
     ) -> PyResult<Bound<'py, PyTuple>> {
         let arm = self.inner;
         let layout = IkLayout {
@@ -465,7 +481,7 @@ impl PyOpwArm {
             check,
             layout,
             with_error,
-            &|t, kin, k, check, j, s, e| with_k!(k, ik_many(&arm, t, kin, check, j, s, e)),
+            &|t, kin, k, check, j, s, e| with_k!(k, ik_many(&arm, tracked, t, kin, check, j, s, e)),
         )
     }
 }

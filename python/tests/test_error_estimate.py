@@ -76,3 +76,31 @@ def test_opw_error_estimate():
     assert np.all(error[valid] <= TOL)
     unreachable = (status & hmd.REACHABLE) == 0
     assert np.all(np.isinf(error[unreachable]))
+
+
+def test_opw_running_bound_near_the_wrist_singularity():
+    """Targets with q5 at 10^-u, u in [0.5, 4]: the conditioning rule rejects most at
+    order 3, the running bound (tracked=True) accepts many more, and those it accepts
+    reproduce their target (validity is accuracy for the given target: its rounding,
+    amplified near the singularity, may move the exact solution off the generating
+    joints, so they are not the reference here)."""
+    arm = hmd.load_robot(EXAMPLES / "kuka_kr6_r700_sixx.toml")
+    rng = np.random.default_rng(14)
+    n, k = 200, 4
+    q = random_opw_joints(rng, k, n)
+    q[:, 4, 0, 0] = 10.0 ** -rng.uniform(0.5, 4.0, size=n)
+    targets = arm.fk(q)
+    j_rule, s_rule, e_rule = arm.ik_with_error(targets)
+    j_run, s_run, e_run = arm.ik_with_error(targets, tracked=True)
+    np.testing.assert_array_equal(j_run, j_rule)  # the same joints, bit for bit
+    rule, run = hmd.valid(s_rule), hmd.valid(s_run)
+    assert run.sum() > 1.4 * rule.sum(), (run.sum(), rule.sum())
+    assert np.all(e_run[run] <= TOL) and not np.any(run & ~(e_run <= TOL))
+    # What the rule accepts, the running bound accepts here too.
+    assert not np.any(rule & ~run)
+    # The accepted slots reproduce their targets.
+    for slot in range(8):
+        fk = arm.fk(j_run[:, slot])
+        scale = np.maximum(1.0, np.abs(targets).max(axis=(-4, -3, -2, -1)))
+        res = np.abs(fk - targets).max(axis=(-4, -3, -2, -1)) / scale
+        assert np.all(res[run[:, slot]] <= 1e-8), res[run[:, slot]].max()

@@ -426,11 +426,13 @@ fn opw_row(csv: &Csv, i: usize) -> [Hmd<f64, 4>; 6] {
     })
 }
 
-/// The OPW CSV's `error_estimate` column against the documented rule, recomputed here
-/// from the CSV's conditioning columns: `50 eps / m^4` (order 3) with
-/// `m = min(arm, arm wrist)` where the sample is REACHABLE and FINITE, infinite where it
-/// is not; and consistent with `status` and `valid` (status 15 exactly when the estimate
-/// is at most 1e-9; valid only then).
+/// The OPW CSV's `error_estimate` column: the running error bound of
+/// `OpwArm::inverse_tracked` (the followed slot's), infinite where the sample is not
+/// REACHABLE and FINITE, and consistent with `status` and `valid` (status 15 exactly
+/// when the bound is at most 1e-9; valid only then). Where the sample is valid by the
+/// conditioning rule too (`50 eps / m^4` at order 3 with `m = min(arm, arm wrist)` from
+/// the CSV's conditioning columns, at most 1e-9), the running bound is at most 1e-9 as
+/// well: it accepts what the rule accepts.
 fn opw_error_estimate_is_consistent(csv: &Csv) {
     let (status, valid, e) = (
         csv.col("status"),
@@ -444,13 +446,16 @@ fn opw_error_estimate_is_consistent(csv: &Csv) {
             assert_eq!(e[i], f64::INFINITY, "row {i}");
             continue;
         }
+        assert!(e[i] >= 0.0, "row {i}: estimate {}", e[i]);
         let m = arm[i].min(arm[i] * wrist[i]);
         let rule = 50.0 * f64::EPSILON / m.powi(4);
-        assert!(
-            (e[i] - rule).abs() <= 1e-12 * rule,
-            "row {i}: {} vs {rule}",
-            e[i]
-        );
+        if rule <= 1e-9 {
+            assert!(
+                e[i] <= 1e-9,
+                "row {i}: rule {rule:e}, running bound {:e}",
+                e[i]
+            );
+        }
         assert_eq!(
             bits == 15,
             e[i] <= 1e-9,

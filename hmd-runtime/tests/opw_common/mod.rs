@@ -152,6 +152,70 @@ pub fn random_model<const K: usize>(rng: &mut Rng, s: f64) -> [[f64; K]; 6] {
     })
 }
 
+/// Random model-angle jets (as [`random_model`], s = 0.5) pushed towards a singularity
+/// of `kind`: 0 the wrist (q5), 1 the elbow (q3 + psi3), 2 the shoulder (the wrist
+/// centre over the joint-1 axis), at distance 10^-u (relative to the reach for the
+/// shoulder), u uniform in [0, 7], either side. `None` where the shoulder case has no
+/// elbow angle for the drawn q2 (draw again).
+pub fn near_singular_model<const K: usize>(
+    rng: &mut Rng,
+    r: &Published,
+    kind: usize,
+) -> Option<[[f64; K]; 6]> {
+    let p = r.p;
+    let (psi3, k) = (p.a2.atan2(p.c3), p.a2.hypot(p.c3));
+    let reach = p.a1.abs() + p.c2 + k;
+    let mut q = random_model::<K>(rng, 0.5);
+    let d = 10f64.powf(-rng.uniform(0.0, 7.0)) * if rng.unit() < 0.5 { -1.0 } else { 1.0 };
+    match kind {
+        0 => q[4][0] = d,
+        1 => q[2][0] = d - psi3,
+        _ => {
+            let s = (d.abs() * reach - p.a1 - p.c2 * q[1][0].sin()) / k;
+            if s.abs() > 1.0 {
+                return None;
+            }
+            q[2][0] = if rng.unit() < 0.5 {
+                s.asin()
+            } else {
+                PI - s.asin()
+            } - q[1][0]
+                - psi3;
+        }
+    }
+    Some(q)
+}
+
+/// `f(arm, its robot, kind, q)` for `cases` jets of [`near_singular_model`] per published
+/// arm, the kinds in turn (wrist, elbow, shoulder), all from one generator seeded `seed`.
+pub fn near_singular_cases<const K: usize>(
+    cases: usize,
+    seed: u64,
+    mut f: impl FnMut(&OpwArm<f64>, &Published, usize, [[f64; K]; 6]),
+) {
+    let mut rng = Rng::new(seed);
+    for r in published() {
+        let arm = arm(&r);
+        let mut done = 0;
+        while done < cases {
+            let kind = done % 3;
+            let Some(q) = near_singular_model::<K>(&mut rng, &r, kind) else {
+                continue;
+            };
+            done += 1;
+            f(&arm, &r, kind, q);
+        }
+    }
+}
+
+/// A sweep's case count from the environment variable `var`, else `default`.
+pub fn cases_from_env(var: &str, default: usize) -> usize {
+    std::env::var(var)
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(default)
+}
+
 /// Joint hyper-states from model-angle jets (du = 0).
 pub fn joint_jets<const K: usize>(r: &Published, q: &[[f64; K]; 6]) -> [Hmd<f64, K>; 6] {
     core::array::from_fn(|i| {
