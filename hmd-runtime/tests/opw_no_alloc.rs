@@ -1,5 +1,5 @@
 //! No heap allocation in OPW forward or inverse kinematics (raw kernel, safe inverse,
-//! conditioning): a counting global allocator that counts only allocations made on the
+//! the running error bound's inverse, conditioning): a counting global allocator that counts only allocations made on the
 //! current thread while armed.
 
 use hmd_runtime::{Hmd, HyperState, OpwArm, OpwParameters};
@@ -48,6 +48,14 @@ fn check<const K: usize>() {
             allocations(|| arm.inverse_kernel(black_box(&tensor))),
         ),
         ("inverse", allocations(|| arm.inverse(black_box(&target)))),
+        (
+            "inverse_tracked",
+            allocations(|| arm.inverse_tracked(black_box(&target))),
+        ),
+        (
+            "inverse_tracked_raw",
+            allocations(|| arm.inverse_tracked_raw(black_box(&tensor))),
+        ),
         (
             "conditioning",
             allocations(|| arm.conditioning(black_box(&target))),

@@ -5,12 +5,17 @@
 //! is itself accurate to far below 1e-9: its error is that of the f64 computation scaled
 //! by the ratio of the unit roundoffs (2^-104 / 2^-52), estimated by the order-aware
 //! conditioning estimate or by the running bound (the same operations on the same inputs),
-//! whichever is smaller, as `status_sweep` does for the 3C chain. Asserted: the joints
-//! bit-equal to `inverse`'s (a NaN's sign aside); no judged slot valid by the running bound with an error above
-//! `OPW_ACCURACY`; every valid slot judged; the bound at least the error wherever it is
-//! at most 1e-6 (the first-order analysis holds there); and the running bound accepts at
-//! least what the conditioning rule accepts, in total. CI runs a bounded sample; a table:
-//! `HMD_OPW_TRACKED=500 cargo test -p hmd-runtime --release --test opw_tracked -- --nocapture`.
+//! whichever is smaller, as `status_sweep` does for the 3C chain. Asserted:
+//! - the joints bit-equal to `inverse`'s (a NaN's sign aside);
+//! - valid exactly where REACHABLE, FINITE and the bound at most `OPW_ACCURACY`;
+//! - no judged slot valid by the running bound with an error above `OPW_ACCURACY`, and
+//!   every valid slot judged;
+//! - the bound at least the error wherever it is at most 1e-6 (the first-order analysis
+//!   holds there);
+//! - the running bound accepting at least what the conditioning rule accepts, in total.
+//!
+//! CI runs a bounded sample; README's table:
+//! `HMD_OPW_TRACKED=1000 cargo test -p hmd-runtime --release --test opw_tracked -- --nocapture`.
 
 mod common;
 mod dd;
@@ -18,7 +23,7 @@ mod opw_common;
 
 use common::angle_diff;
 use dd::Dd;
-use hmd_runtime::{DualTensor, Hmd, HyperState, OpwArm, OpwParameters, OPW_ACCURACY};
+use hmd_runtime::{DualTensor, Hmd, HyperState, OpwArm, OpwParameters, Status, OPW_ACCURACY};
 use opw_common::*;
 
 fn to_dd_arm(arm: &OpwArm<f64>) -> OpwArm<Dd> {
@@ -104,6 +109,17 @@ fn sweep<const K: usize>(cases: usize, seed: u64) -> Row {
                     );
                 }
             }
+            // Valid exactly where REACHABLE, FINITE and the bound at most the tolerance;
+            // the bound infinite where the slot is not REACHABLE or FINITE.
+            let solvable =
+                b.status.contains(Status::REACHABLE) && b.status.contains(Status::FINITE);
+            assert_eq!(
+                b.status.is_valid(),
+                solvable && b.error_estimate <= OPW_ACCURACY,
+                "{} slot {slot}: {b:?}",
+                r.name
+            );
+            assert!(solvable || b.error_estimate == f64::INFINITY, "{b:?}");
             row.slots += 1;
             row.tracked_valid += b.status.is_valid() as usize;
             row.rule_valid += c.status.is_valid() as usize;
