@@ -61,8 +61,11 @@ The target is {\"target\": [[h, h, h], [h, h, h], [h, h, h]]} (the HMD tensor, r
 h = {\"re\": [..], \"du\": [..]} of Taylor coefficients) or {\"pose_derivatives\": [g, g', ...]} \
 (4 x 4 homogeneous matrices as rows). The order is read from the lengths (0 to 10).\n\
 --json prints {\"order\": n, \"branches\": [{\"status\": bits, \"valid\": bool, \"fk_residual\": x, \
-\"joints\": [{\"re\": [..], \"du\": [..]} x3]} x2]}, branch 0 (the paper's primary solution) first; \
-a non-finite number is printed as null.\n\n\
+\"error_estimate\": x, \"joints\": [{\"re\": [..], \"du\": [..]} x3]} x2]}, branch 0 (the paper's \
+primary solution) first; a non-finite number is printed as null. The status bits and the \
+estimated relative error come from the running error bound (a first-order bound on every \
+coefficient's rounding, carried through the inverse: inverse_tracked in hmd-runtime), for 3C \
+chains and OPW arms alike.\n\n\
 OPW arms (robot file with an [opw] table, e.g. examples/kuka_kr6_r700_sixx.toml): 8 branches in \
 fixed slots, slot = 4 shoulder (front 0, back 1) + 2 elbow (up 0, down 1) + wrist (no flip 0, \
 flip 1); --json adds per branch \"slot\", \"configuration\" (e.g. \"shoulder front, elbow up, no \
