@@ -118,6 +118,21 @@ pub struct OpwParameters<T> {
     pub c4: T,
 }
 
+impl<T: Copy> OpwParameters<T> {
+    /// The seven lengths, each through `f` (to another scalar type, say).
+    pub fn map<U>(&self, f: impl Fn(T) -> U) -> OpwParameters<U> {
+        OpwParameters {
+            a1: f(self.a1),
+            a2: f(self.a2),
+            b: f(self.b),
+            c1: f(self.c1),
+            c2: f(self.c2),
+            c3: f(self.c3),
+            c4: f(self.c4),
+        }
+    }
+}
+
 impl<T: Real> OpwParameters<T> {
     /// [`OPW_LENGTH_TOL`] times the sum of the lengths' magnitudes: c2 and
     /// `kappa = |(a2, c3)|` must exceed it ([`OpwArm::new`], and the inverse's status).
@@ -1146,20 +1161,8 @@ impl OpwArm<f64> {
         target: &DualTensor<f64, K>,
     ) -> (RawOpwSolution<f64, K>, [f64; 8]) {
         let x = Tracked::exact;
-        let p = self.params;
-        let tracked = OpwArm::new_unchecked(
-            OpwParameters {
-                a1: x(p.a1),
-                a2: x(p.a2),
-                b: x(p.b),
-                c1: x(p.c1),
-                c2: x(p.c2),
-                c3: x(p.c3),
-                c4: x(p.c4),
-            },
-            self.offsets.map(x),
-            self.signs.map(x),
-        );
+        let tracked =
+            OpwArm::new_unchecked(self.params.map(x), self.offsets.map(x), self.signs.map(x));
         let t = DualTensor(
             target
                 .0
@@ -1180,12 +1183,7 @@ impl OpwArm<f64> {
                     f64::INFINITY
                 };
             }
-            let w = Status(bits);
-            if !(w.contains(Status::REACHABLE)
-                && w.contains(Status::FINITE)
-                && w.contains(Status::REGULAR)
-                && w.contains(Status::NONDEGENERATE))
-            {
+            if !Status(bits).is_valid() {
                 // Not valid already: its bits stay those of the measures.
                 bound = f64::INFINITY;
             } else if bound > OPW_ACCURACY {

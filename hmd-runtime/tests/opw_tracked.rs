@@ -22,32 +22,15 @@ mod dd;
 mod opw_common;
 
 use common::angle_diff;
-use dd::Dd;
-use hmd_runtime::{DualTensor, Hmd, HyperState, OpwArm, OpwParameters, Status, OPW_ACCURACY};
+use dd::{dd_tensor, Dd};
+use hmd_runtime::{Hmd, HyperState, OpwArm, Status, OPW_ACCURACY};
 use opw_common::*;
 
 fn to_dd_arm(arm: &OpwArm<f64>) -> OpwArm<Dd> {
-    let p = arm.parameters();
     OpwArm::new_unchecked(
-        OpwParameters {
-            a1: Dd::new(p.a1),
-            a2: Dd::new(p.a2),
-            b: Dd::new(p.b),
-            c1: Dd::new(p.c1),
-            c2: Dd::new(p.c2),
-            c3: Dd::new(p.c3),
-            c4: Dd::new(p.c4),
-        },
+        arm.parameters().map(Dd::new),
         arm.offsets().map(Dd::new),
         arm.sign_corrections().map(Dd::new),
-    )
-}
-
-fn to_dd_tensor<const K: usize>(t: &DualTensor<f64, K>) -> DualTensor<Dd, K> {
-    DualTensor(
-        t.0.map(|row| {
-            row.map(|h| Hmd::from_coefficients(h.re.c.map(Dd::new), h.du.c.map(Dd::new)))
-        }),
     )
 }
 
@@ -97,7 +80,7 @@ fn sweep<const K: usize>(cases: usize, seed: u64) -> Row {
         let target = HyperState::from_tensor(arm.forward_tensor(&truth)).unwrap();
         let rule = arm.inverse(&target);
         let tracked = arm.inverse_tracked(&target);
-        let reference = arm_dd.inverse_raw(&to_dd_tensor(target.tensor()));
+        let reference = arm_dd.inverse_raw(&dd_tensor(target.tensor()));
         for slot in 0..8 {
             let (b, c) = (tracked.branches[slot], rule.branches[slot]);
             for (x, y) in b.joints.iter().zip(&c.joints) {

@@ -14,7 +14,7 @@ mod common;
 mod dd;
 
 use common::{cross, degenerate_alpha2, dot, norm, rotate, Rng};
-use dd::Dd;
+use dd::{dd_tensor, Dd};
 use hmd_runtime::{Chain3C, DualTensor, Hmd, Line, Status, VALID_TOL};
 
 /// The kinds of target, each swept at every order.
@@ -165,14 +165,6 @@ fn to_dd_chain(chain: &Chain3C<f64>) -> Chain3C<Dd> {
     )
 }
 
-fn to_dd_tensor<const K: usize>(t: &DualTensor<f64, K>) -> DualTensor<Dd, K> {
-    DualTensor(
-        t.0.map(|row| {
-            row.map(|h| Hmd::from_coefficients(h.re.c.map(Dd::new), h.du.c.map(Dd::new)))
-        }),
-    )
-}
-
 /// The outcome of one branch of one case.
 #[derive(Clone, Copy, Debug)]
 struct Outcome {
@@ -198,7 +190,7 @@ fn outcomes<const K: usize>(
 ) -> [Outcome; 2] {
     let raw = chain.inverse_raw(target);
     let tracked = chain.inverse_tracked_raw(target);
-    let reference = to_dd_chain(chain).inverse_raw(&to_dd_tensor(target));
+    let reference = to_dd_chain(chain).inverse_raw(&dd_tensor(target));
     if let Some((kind, m1, g)) = dump {
         // One line per branch for fitting the estimator: order, kind, m1, g, then per
         // joint and coefficient: |angle error|, |angle|, |translation error|, |translation|.

@@ -6,7 +6,7 @@
 #![allow(dead_code)]
 
 use core::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Sub, SubAssign};
-use hmd_runtime::Real;
+use hmd_runtime::{DualTensor, Hmd, Real};
 
 /// `hi + lo` with `|lo| <= ulp(hi) / 2`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -278,4 +278,13 @@ impl Real for Dd {
             if_false
         }
     }
+}
+
+/// A dual tensor's coefficients in double-double (exactly: every f64 is one).
+pub fn dd_tensor<const K: usize>(t: &DualTensor<f64, K>) -> DualTensor<Dd, K> {
+    DualTensor(
+        t.0.map(|row| {
+            row.map(|h| Hmd::from_coefficients(h.re.c.map(Dd::new), h.du.c.map(Dd::new)))
+        }),
+    )
 }
