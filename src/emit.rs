@@ -138,14 +138,6 @@ pub fn emit_c(
 ) -> CliResult {
     let input = robot;
     let robot = RobotFile::from_file(robot)?;
-    if options.tracked && matches!(robot, RobotFile::Opw(_)) {
-        return Err(UsageError(format!(
-            "--tracked: robot `{}` is an OPW arm; the running error bound kernel is for 3C \
-             chains only",
-            crate::escape(robot.name())
-        ))
-        .into());
-    }
     let spec = spec_for(&robot, order, axes.0, scalar(axes.1)?)?;
     if let Some(p) = prefix {
         if let Some(why) = prefix_problem(p) {

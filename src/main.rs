@@ -165,9 +165,9 @@ arm_ik(target, joints, status) with joints 8 branches x 6 joints x K angle coeff
         /// single-precision FPU (sqrtf/sinf/..., F literals, f32 status tolerances).
         #[arg(long, default_value = "double", value_parser = ["double", "float"])]
         scalar: String,
-        /// Also emit PREFIX_ik_tracked (3C chains): the inverse with a running error bound,
-        /// whose status rejects far fewer accurate branches than PREFIX_ik's; about 4.5
-        /// times PREFIX_ik's operations and compile time.
+        /// Also emit PREFIX_ik_tracked: the inverse with a running error bound, whose status
+        /// rejects far fewer accurate branches than PREFIX_ik's; about 4.5 times PREFIX_ik's
+        /// operations and compile time.
         #[arg(long)]
         tracked: bool,
         /// Output file, e.g. arm_ik.h (default, and `-`: stdout; a file is written atomically).
@@ -207,6 +207,11 @@ status: &mut [u32; 8]) and fk_flat(joints: &[f64; 6K], target: &mut [f64; 18K]).
         /// `debug_assertions` (for dev profiles with `opt-level` 1 or more).
         #[arg(long, conflicts_with = "no_lanes")]
         lanes_in_debug: bool,
+        /// Also emit ik_tracked_flat and its batch ik_tracked_many: the inverse with a
+        /// running error bound, whose status rejects far fewer accurate branches than
+        /// ik_flat's; about 4.5 times ik_flat's operations and compile time.
+        #[arg(long)]
+        tracked: bool,
         /// Output file, e.g. arm_kernels.rs (default, and `-`: stdout; a file is written
         /// atomically).
         #[arg(long, value_name = "FILE.rs")]
@@ -375,15 +380,16 @@ fn main() -> ExitCode {
             scalar,
             no_lanes,
             lanes_in_debug,
+            tracked,
             out,
         } => emit::emit_rust(
             &robot,
             order as usize,
             (runtime_axes, &scalar),
             &EmitOptions {
+                tracked,
                 lanes: !no_lanes && EmitOptions::default().lanes,
                 lanes_in_debug,
-                ..EmitOptions::default()
             },
             out.as_deref(),
         ),

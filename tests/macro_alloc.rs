@@ -85,6 +85,9 @@ pub struct Kr6;
 #[hmd_macros::opw(order = 3, params = runtime)]
 pub struct OpwCalibrated;
 
+#[hmd_macros::opw(order = 1, params = runtime, tracked = true)]
+pub struct OpwTracked1;
+
 #[test]
 fn generated_opw_kernels_do_not_allocate() {
     let q: [Hmd<f64, 4>; 6] = [0.3, -0.5, 0.7, 0.2, 0.9, -1.1]
@@ -130,4 +133,30 @@ fn generated_opw_kernels_do_not_allocate() {
         "the generating configuration is valid: {status:?}"
     );
     assert!(error[0] <= 1e-9 && many_e[1][0] <= 1e-9, "{error:?}");
+
+    // The running-bound kernel (`tracked = true`), order 1.
+    let q1: [Hmd<f64, 2>; 6] = q.map(|j| Hmd::from_coefficients([j.re.c[0], j.re.c[1]], [0.0; 2]));
+    let state = arm.forward(&q1);
+    let mut target = [0.0; 36];
+    state.tensor().to_flat(&mut target).unwrap();
+    let targets = [target; 3];
+    let mut joints = [0.0; 96];
+    let mut many_j = [[0.0; 96]; 3];
+    let mut many_s = [[0u32; 8]; 3];
+    let mut many_e = [[0.0; 8]; 3];
+    let n = allocations(|| {
+        OpwTracked1::ik_tracked_flat(&params, &target, &mut joints, &mut status, &mut error);
+        OpwTracked1::ik_tracked_many(&params, &targets, &mut many_j, &mut many_s, &mut many_e)
+            .unwrap();
+        let solution = OpwTracked1::ik_tracked(&arm, &state);
+        std::hint::black_box((&joints, &status, &error, &many_j, &solution));
+    });
+    assert_eq!(n, 0, "the generated OPW ik_tracked allocated {n} times");
+    let (raw, bounds) = arm.inverse_tracked_raw(state.tensor());
+    assert_eq!(status, raw.status_bits());
+    assert_eq!(many_s[2], status);
+    assert!(
+        status[0] == 15 && error[0] <= 1e-9 && bounds[0] <= 1e-9,
+        "{status:?} {error:?}"
+    );
 }

@@ -1,9 +1,10 @@
-//! Operation counts of the `ik` and `ik_error` (running error bound) kernels of the paper
-//! arm, constant axes: `cargo run --release -p hmd-codegen --example ik_error_counts`.
+//! Operation counts of the `ik`, `ik_error` (the conditioning estimate) and `ik_tracked`
+//! (the running error bound) kernels, constant axes or parameters, for the paper arm and
+//! the KUKA KR6 R700 sixx: `cargo run --release -p hmd-codegen --example ik_error_counts`.
 
 use hmd_codegen::abi::KernelKind;
 use hmd_codegen::{kernel, Axes, KernelSpec, ScalarType};
-use hmd_runtime::{Chain3C, Line};
+use hmd_runtime::{Chain3C, Line, OpwArm};
 
 fn main() {
     let p = hmd_test_kit::paper::example();
@@ -11,23 +12,32 @@ fn main() {
         Line::new(p.directions[i], p.moments[i]).expect("line")
     }))
     .expect("chain");
-    println!("| order | ik ops | ik_error ops | ratio |");
-    println!("|---|---|---|---|");
-    for order in [0usize, 1, 2, 3, 4, 6, 8, 10] {
-        let spec = KernelSpec {
-            name: "paper".into(),
-            order,
-            axes: Axes::Constant(*chain.lines()),
-            scalar: ScalarType::F64,
-        };
-        let ik = kernel(KernelKind::Ik, &spec)
-            .expect("ik")
-            .counts_after()
-            .total();
-        let err = kernel(KernelKind::IkError, &spec)
-            .expect("ik_error")
-            .counts_after()
-            .total();
-        println!("| {order} | {ik} | {err} | {:.2} |", err as f64 / ik as f64);
+    // examples/kuka_kr6_r700_sixx.toml, in metres (checked by the kernels' spec).
+    let kr6 = OpwArm::from_flat_unchecked(&hmd_test_kit::opw_params::KR6);
+    for (name, axes) in [
+        ("paper arm (3C)", Axes::Constant(*chain.lines())),
+        ("KUKA KR6 R700 sixx (OPW)", Axes::Opw(kr6)),
+    ] {
+        println!("\n{name}\n");
+        println!("| order | ik ops | ik_error ops | ik_tracked ops | ik_tracked / ik |");
+        println!("|---|---|---|---|---|");
+        for order in [0usize, 1, 2, 3, 4, 6, 8, 10] {
+            let spec = KernelSpec {
+                name: "robot".into(),
+                order,
+                axes,
+                scalar: ScalarType::F64,
+            };
+            let ops = |kind| kernel(kind, &spec).expect("kernel").counts_after().total();
+            let (ik, err, tracked) = (
+                ops(KernelKind::Ik),
+                ops(KernelKind::IkError),
+                ops(KernelKind::IkTracked),
+            );
+            println!(
+                "| {order} | {ik} | {err} | {tracked} | {:.2} |",
+                tracked as f64 / ik as f64
+            );
+        }
     }
 }

@@ -245,9 +245,10 @@ pub enum KernelKind {
     /// quantity the status bits are decided on), for a controller that slows down before
     /// the error grows.
     IkError,
-    /// The inverse with a running error bound (`Chain3C::inverse_tracked_raw`): joints,
-    /// the status decided on the bound, and the bound per branch. Not in a header or
-    /// module by default (about 4.5 times the operations of `Ik`): see
+    /// The inverse with a running error bound (`Chain3C::inverse_tracked_raw`,
+    /// `OpwArm::inverse_tracked_raw`): joints, the status decided on the bound, and the
+    /// bound per branch. Not in a header or module by default (about 4.5 times the
+    /// operations of `Ik`): see
     /// [`EmitOptions::tracked`](crate::EmitOptions::tracked).
     IkTracked,
 }
@@ -312,10 +313,10 @@ impl KernelKind {
                 KernelKind::Fk => Signature::opw_fk(k, runtime),
                 KernelKind::CheckParams => Signature::check_params(),
                 KernelKind::IkError => Signature::opw_ik_error(k, runtime),
-                // Not kernels of an OPW arm (`for_axes` does not list them): the 3C
-                // signatures, which `kernels::kernel` refuses to trace for an OPW spec.
+                KernelKind::IkTracked => Signature::opw_ik_tracked(k, runtime),
+                // Not a kernel of an OPW arm (`for_axes` does not list it): the 3C
+                // signature, which `kernels::kernel` refuses to trace for an OPW spec.
                 KernelKind::CheckAxes => Signature::check_axes(),
-                KernelKind::IkTracked => Signature::ik_tracked(k, runtime),
             };
         }
         match self {
@@ -536,6 +537,22 @@ impl Signature {
             kind: KernelKind::IkError,
             params,
             doc: "Error estimate of the OPW inverse: per branch slot, the relative error bound its status bits are decided on (hmd_runtime::OpwBranch::error_estimate where the branch is FINITE).",
+        }
+    }
+
+    /// `[params,] target -> joints, status, error`: the OPW inverse with a running error
+    /// bound (`hmd_runtime::OpwArm::inverse_tracked_raw`): the joints of `ik`, the status
+    /// decided on the bound, and the bound per branch slot.
+    pub fn opw_ik_tracked(k: usize, runtime_params: bool) -> Signature {
+        let mut params = Signature::opw_ik(k, runtime_params).params;
+        params.push(AbiParam {
+            axes: vec![ax("branch", 8)],
+            ..error_param("per branch slot, the running bound on the relative error of its least accurate joint coefficient (valid branches: at most 1e-9; inf where not valid by the measures: unreachable, within rounding of a singularity, not finite)")
+        });
+        Signature {
+            kind: KernelKind::IkTracked,
+            params,
+            doc: "Inverse kinematics of the OPW arm with a running error bound: the joints of ik, their status decided on the bound (fewer accurate branches rejected than by ik's conditioning rule), and the bound per branch slot; about 4.5 times ik's operations.",
         }
     }
 

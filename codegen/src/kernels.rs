@@ -3,7 +3,7 @@
 use crate::abi::{AbiParam, KernelKind, Role, Signature};
 use crate::sym::{Kernel, ScalarType, Sym, Tracer};
 use crate::{checked_opw, with_order, Axes, CodegenError, KernelSpec, RobotKind, WithOrder};
-use hmd_runtime::{Chain3C, DualTensor, Hmd, Line, Multidual, OpwArm, Real};
+use hmd_runtime::{Chain3C, DualTensor, Hmd, Line, Multidual, OpwArm, RawOpwSolution, Real};
 
 /// The input parameters of a signature, declared on the tracer one at a time (in
 /// signature order) when the traced code asks for them, so that constants made before
@@ -230,17 +230,22 @@ impl WithOrder for OpwIk<'_> {
             let flat = &inputs.next();
             let target = target_from::<K>(&sig, flat);
             let raw = arm.inverse_raw::<K>(&target);
-            // The angles only: the dual parts are zero (revolute joints).
-            let mut joints = vec![Sym::from_f64(0.0); 48 * K];
-            for (b, branch) in raw.joints.iter().enumerate() {
-                for (j, h) in branch.iter().enumerate() {
-                    let at = offset(&sig, "joints", &[b, j, 0]);
-                    joints[at..at + K].copy_from_slice(&h.re.c);
-                }
-            }
-            vec![joints, raw.status.to_vec()]
+            vec![opw_joints(&sig, &raw), raw.status.to_vec()]
         })
     }
+}
+
+/// The `joints` output of an OPW inverse: the angles only (the dual parts are zero,
+/// revolute joints).
+fn opw_joints<const K: usize>(sig: &Signature, raw: &RawOpwSolution<Sym, K>) -> Vec<Sym> {
+    let mut joints = vec![Sym::from_f64(0.0); 48 * K];
+    for (b, branch) in raw.joints.iter().enumerate() {
+        for (j, h) in branch.iter().enumerate() {
+            let at = offset(sig, "joints", &[b, j, 0]);
+            joints[at..at + K].copy_from_slice(&h.re.c);
+        }
+    }
+    joints
 }
 
 struct OpwIkError<'a>(&'a Axes);
@@ -254,6 +259,22 @@ impl WithOrder for OpwIkError<'_> {
             let flat = &inputs.next();
             let target = target_from::<K>(&sig, flat);
             vec![arm.error_estimates_raw::<K>(&target).to_vec()]
+        })
+    }
+}
+
+struct OpwIkTracked<'a>(&'a Axes);
+
+impl WithOrder for OpwIkTracked<'_> {
+    type Output = Result<Kernel, CodegenError>;
+    fn call<const K: usize>(self) -> Self::Output {
+        let sig = KernelKind::IkTracked.signature_for(K, self.0, ScalarType::F64);
+        trace(&sig, |inputs| {
+            let arm = opw_arm(self.0, inputs);
+            let flat = &inputs.next();
+            let target = target_from::<K>(&sig, flat);
+            let (raw, bounds) = arm.inverse_tracked_raw::<K>(&target);
+            vec![opw_joints(&sig, &raw), raw.status.to_vec(), bounds.to_vec()]
         })
     }
 }
@@ -291,9 +312,9 @@ fn not_opw(kind: KernelKind, spec: &KernelSpec) -> CodegenError {
             "robot `{}` is an OPW arm, which has the kernels {} only",
             spec.name,
             if spec.axes == Axes::OpwRuntime {
-                "ik, fk, ik_error and check_params (with runtime parameters)"
+                "ik, fk, ik_error, ik_tracked and check_params (with runtime parameters)"
             } else {
-                "ik, fk and ik_error"
+                "ik, fk, ik_error and ik_tracked"
             }
         ),
     }
@@ -332,9 +353,11 @@ pub fn kernel(kind: KernelKind, spec: &KernelSpec) -> Result<Kernel, CodegenErro
             spec.validate()?;
             with_order(spec.order, OpwIkError(&spec.axes))?
         }
-        KernelKind::CheckAxes | KernelKind::IkTracked if spec.axes.robot() == RobotKind::Opw => {
-            Err(not_opw(kind, spec))
+        KernelKind::IkTracked if spec.axes.robot() == RobotKind::Opw => {
+            spec.validate()?;
+            with_order(spec.order, OpwIkTracked(&spec.axes))?
         }
+        KernelKind::CheckAxes if spec.axes.robot() == RobotKind::Opw => Err(not_opw(kind, spec)),
         KernelKind::CheckAxes => check_axes_kernel_for(spec.scalar),
         KernelKind::CheckParams if spec.axes != Axes::OpwRuntime => Err(CodegenError::Name {
             name: kind.c_suffix().into(),

@@ -565,10 +565,10 @@ pub fn c_header_with(
 /// [`KernelKind::for_axes`]: abi::KernelKind::for_axes
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct EmitOptions {
-    /// Also emit `ik_tracked` for a 3C chain (ignored for an OPW arm): the inverse with a
-    /// running error bound, whose status rejects far fewer accurate branches than `ik`'s
-    /// conditioning rule (README, "Honest status"), at about 4.5 times `ik`'s operations
-    /// and compile time (hence not by default).
+    /// Also emit `ik_tracked`: the inverse with a running error bound, whose status
+    /// rejects far fewer accurate branches than `ik`'s conditioning rule (README, "Honest
+    /// status"), at about 4.5 times `ik`'s operations and compile time (hence not by
+    /// default).
     pub tracked: bool,
     /// Rust batch entry points (`ik_many`, ...) on SIMD lanes: on x86-64 the f64 kernels'
     /// bodies are also emitted on 8 lanes (AVX-512) and 4 lanes (AVX2 + FMA) of
@@ -600,7 +600,7 @@ impl EmitOptions {
     /// The kernel kinds of an emission for `axes`, in order.
     pub fn kinds(&self, axes: &Axes) -> Vec<abi::KernelKind> {
         let mut kinds = abi::KernelKind::for_axes(axes).to_vec();
-        if self.tracked && axes.robot() == RobotKind::Chain3C {
+        if self.tracked {
             kinds.push(abi::KernelKind::IkTracked);
         }
         kinds

@@ -464,6 +464,7 @@ fn rust_doc(kind: KernelKind, robot: RobotKind) -> &'static str {
     match (robot, kind) {
         (RobotKind::Opw, KernelKind::Ik) => return "Inverse kinematics of the OPW arm: the 8 branches' joint angles (8 x 6 x K, slot = 4 shoulder + 2 elbow + wrist) and their status words.",
         (RobotKind::Opw, KernelKind::IkError) => return "Error estimate of the OPW inverse: per branch slot (8), the relative error bound its status bits are decided on, from the order-0 conditioning measures; at most 1e-9 on a valid branch, infinite where unreachable, singular or the target is not finite (`hmd_runtime::OpwArm::error_estimates_raw`; a branch that is not FINITE is not valid whatever its estimate).",
+        (RobotKind::Opw, KernelKind::IkTracked) => return "Inverse kinematics of the OPW arm with a running error bound: the joints of `ik_flat` (8 x 6 x K), their status words decided on the bound (fewer accurate branches rejected than by `ik_flat`'s conditioning rule), and per branch slot (8) the bound on the relative error of the least accurate joint coefficient (at most 1e-9 on a valid branch, infinite where the slot is not valid by the measures; `hmd_runtime::OpwArm::inverse_tracked_raw`); about 4.5 times the operations of `ik_flat`.",
         (RobotKind::Opw, KernelKind::Fk) => return "Forward kinematics of the OPW arm: the target tensor (9 x 2K, row major) of the joint angles (6 x K).",
         _ => {}
     }

@@ -9,8 +9,11 @@
 
 mod common;
 
-use hmd_codegen::{c_header, opw_params_flat, rust_source, Axes, KernelSpec, ScalarType};
-use hmd_runtime::{Hmd, HyperState, OpwArm, OpwParameters};
+use hmd_codegen::{
+    c_header, c_header_with, opw_params_flat, rust_source, Axes, EmitOptions, KernelSpec,
+    ScalarType,
+};
+use hmd_runtime::{DualTensor, Hmd, HyperState, OpwArm, OpwParameters, Status};
 use hmd_test_kit::Rng;
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -111,15 +114,15 @@ fn flat_tensor<const K: usize>(t: &hmd_runtime::DualTensor<f64, K>) -> Vec<f64> 
     out
 }
 
-/// A case from random joints; `near_wrist`: joint 5 at 1e-3 rad, where the estimate of
-/// every order is above `OPW_ACCURACY` (not valid) but finite.
-fn case<const K: usize>(arm: &OpwArm<f64>, rng: &mut Rng, near_wrist: bool) -> Case {
+/// A case from random joints; `wrist`: joint 5 at this angle (1e-3 rad: the estimate of
+/// every order is above `OPW_ACCURACY`, not valid, but finite).
+fn case<const K: usize>(arm: &OpwArm<f64>, rng: &mut Rng, wrist: Option<f64>) -> Case {
     let fk = random_joints::<K>(rng);
     let fk_joints: Vec<f64> = fk.iter().flat_map(|j| j.re.c).collect();
     let want_fk = flat_tensor(&arm.forward_tensor(&fk));
     let mut q = random_joints::<K>(rng);
-    if near_wrist {
-        q[4].re.c[0] = 1e-3;
+    if let Some(q5) = wrist {
+        q[4].re.c[0] = q5;
     }
     let target: HyperState<K> = arm.forward(&q);
     let sol = arm.inverse(&target);
@@ -138,11 +141,23 @@ fn case<const K: usize>(arm: &OpwArm<f64>, rng: &mut Rng, near_wrist: bool) -> C
 }
 
 fn cases(arm: &OpwArm<f64>, order: usize, n: usize, seed: u64) -> Vec<Case> {
+    cases_near_wrist(arm, order, n, seed, 4, 1e-3)
+}
+
+/// `n` cases, every `every`-th with joint 5 at `q5` rad.
+fn cases_near_wrist(
+    arm: &OpwArm<f64>,
+    order: usize,
+    n: usize,
+    seed: u64,
+    every: usize,
+    q5: f64,
+) -> Vec<Case> {
     let mut rng = Rng::new(seed);
     (0..n)
         .enumerate()
         .map(|(i, _)| {
-            let near_wrist = i % 4 == 3;
+            let near_wrist = (i % every == every - 1).then_some(q5);
             match order {
                 0 => case::<1>(arm, &mut rng, near_wrist),
                 1 => case::<2>(arm, &mut rng, near_wrist),
@@ -498,6 +513,177 @@ fn c_opw_kernels_on_aarch64_equal_the_runtime() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
+const TRACKED_DRIVER: &str = r#"
+#include <stdio.h>
+#define K_IMPLEMENTATION
+#include "kernel.h"
+
+#define MAXN 16
+static double params[19], target[MAXN * K_TARGET_LEN], joints[MAXN * K_JOINTS_LEN];
+static uint32_t status[MAXN * K_STATUS_LEN];
+static double error[MAXN * K_ERROR_LEN];
+
+static void print_all(int n) {
+    int c, i;
+    for (c = 0; c < n; c++) {
+        for (i = 0; i < K_JOINTS_LEN; i++) printf("%.17g\n", joints[c * K_JOINTS_LEN + i]);
+        for (i = 0; i < K_STATUS_LEN; i++) printf("%u\n", (unsigned)status[c * K_STATUS_LEN + i]);
+        for (i = 0; i < K_ERROR_LEN; i++) printf("%.17g\n", error[c * K_ERROR_LEN + i]);
+    }
+}
+
+int main(void) {
+    int n = 0, i, c;
+    if (scanf("%d", &n) != 1 || n > MAXN) return 1;
+    for (i = 0; i < 19; i++) if (scanf("%lf", &params[i]) != 1) return 1;
+    for (c = 0; c < n; c++) {
+        for (i = 0; i < K_FK_JOINTS_LEN; i++) if (scanf("%lf", &error[0]) != 1) return 1;
+        for (i = 0; i < K_TARGET_LEN; i++) if (scanf("%lf", &target[c * K_TARGET_LEN + i]) != 1) return 1;
+    }
+    (void)params;
+    for (c = 0; c < n; c++) {
+        CALL(target + c * K_TARGET_LEN, joints + c * K_JOINTS_LEN, status + c * K_STATUS_LEN,
+             error + c * K_ERROR_LEN);
+    }
+    print_all(n);
+    for (i = 0; i < n * K_JOINTS_LEN; i++) joints[i] = 0.0;
+    for (i = 0; i < n * K_STATUS_LEN; i++) status[i] = 0u;
+    for (i = 0; i < n * K_ERROR_LEN; i++) error[i] = 0.0;
+    CALL_MANY((size_t)n, target, joints, status, error);
+    print_all(n);
+    return 0;
+}
+"#;
+
+/// The runtime's `inverse_tracked_raw` of a case: joint coefficients, status words, bounds.
+fn tracked_reference(arm: &OpwArm<f64>, k: usize, c: &Case) -> (Vec<f64>, Vec<u32>, Vec<f64>) {
+    fn of<const K: usize>(arm: &OpwArm<f64>, t: &[f64]) -> (Vec<f64>, Vec<u32>, Vec<f64>) {
+        let (raw, bounds) = arm.inverse_tracked_raw(&DualTensor::<f64, K>::from_flat(t).unwrap());
+        let joints = raw.joints.iter().flatten().flat_map(|j| j.re.c).collect();
+        (joints, raw.status_bits().to_vec(), bounds.to_vec())
+    }
+    match k {
+        1 => of::<1>(arm, &c.target),
+        2 => of::<2>(arm, &c.target),
+        4 => of::<4>(arm, &c.target),
+        _ => unreachable!("orders 0, 1, 3"),
+    }
+}
+
+/// `ik_tracked` (`--tracked`, `EmitOptions::tracked`) of an OPW arm, compiled with -Werror,
+/// equals the runtime's `OpwArm::inverse_tracked_raw`: joint coefficients within a few
+/// ulps, status words identical, the bound within `1e-9` relative (GCC contracts `a * b +
+/// c` into an FMA in the dispatched copies); the batch (`ik_tracked_many`, on lanes where
+/// `lanes` is set) gives the single calls' status words, their valid coefficients within
+/// 1e-10 and bounds within 1e-6 relative. Near the wrist singularity (every other case,
+/// q5 a quarter of the order's smallest accepted measure) the conditioning rule rejects
+/// every slot and the running bound accepts the accurate ones: the test asserts such slots
+/// exist.
+fn check_c_tracked(dir: &Path, arm: &OpwArm<f64>, runtime: bool, order: usize, lanes: bool) {
+    let k = order + 1;
+    let axes = if runtime {
+        Axes::OpwRuntime
+    } else {
+        Axes::Opw(*arm)
+    };
+    let options = EmitOptions {
+        tracked: true,
+        ..EmitOptions::default()
+    };
+    let header = c_header_with(&spec(order, axes), "k", &options).unwrap();
+    assert!(header.contains("void k_ik_tracked_many("), "no batch entry");
+    let sub = dir.join(format!("t{order}{}", if runtime { "r" } else { "c" }));
+    std::fs::create_dir_all(&sub).unwrap();
+    std::fs::write(sub.join("kernel.h"), &header).unwrap();
+    std::fs::write(sub.join("main.c"), TRACKED_DRIVER).unwrap();
+    let p = if runtime { "params, " } else { "" };
+    let exe = sub.join("driver");
+    let mut cc = Command::new("cc");
+    cc.args(common::STRICT_C99)
+        .arg(format!("-DCALL(t,j,s,e)=k_ik_tracked({p}t,j,s,e)"))
+        .arg(format!(
+            "-DCALL_MANY(n,t,j,s,e)=k_ik_tracked_many(n,{p}t,j,s,e)"
+        ));
+    if !lanes {
+        // The lanes and dispatch copies are most of the compile time.
+        cc.args(["-O1", "-DK_NO_LANES", "-DK_NO_DISPATCH"]);
+    }
+    run(cc
+        .arg("-I")
+        .arg(&sub)
+        .arg(sub.join("main.c"))
+        .arg("-o")
+        .arg(&exe)
+        .arg("-lm"));
+    let q5 = hmd_runtime::opw_min_conditioning(order) / 2.0;
+    let cases = cases_near_wrist(arm, order, 16, 71 + order as u64, 2, q5);
+    let text = common::run_with_input(None, &exe, &input(arm, &cases));
+    let mut vals = text.split_whitespace().map(parse);
+    let what = format!("C ik_tracked order {order} runtime params {runtime} lanes {lanes}");
+    let (mut accepted, mut rescued) = (0, 0);
+    let mut singles = Vec::new();
+    for (n, c) in cases.iter().enumerate() {
+        let w = format!("{what} case {n}");
+        let (want_j, want_s, want_b) = tracked_reference(arm, k, c);
+        let joints: Vec<f64> = vals.by_ref().take(48 * k).collect();
+        assert_ulps(&format!("{w} joints"), &joints, &want_j);
+        let status: Vec<u32> = vals.by_ref().take(8).map(|x| x as u32).collect();
+        assert_eq!(status, want_s, "{w}: status");
+        let bounds: Vec<f64> = vals.by_ref().take(8).collect();
+        for (i, (&g, &b)) in bounds.iter().zip(&want_b).enumerate() {
+            assert!(
+                g == b || (g - b).abs() <= 1e-9 * b.abs(),
+                "{w}: slot {i}: bound {g:e}, runtime {b:e}"
+            );
+            let valid = status[i] == Status::VALID.0;
+            assert_eq!(valid, g <= hmd_runtime::OPW_ACCURACY, "{w}: slot {i}");
+            accepted += usize::from(valid);
+            rescued += usize::from(valid && c.want_status[i] != Status::VALID.0);
+        }
+        singles.push((joints, status, bounds));
+    }
+    for (n, (joints, status, bounds)) in singles.iter().enumerate() {
+        let w = format!("{what} batch case {n}");
+        let bj: Vec<f64> = vals.by_ref().take(48 * k).collect();
+        let bs: Vec<u32> = vals.by_ref().take(8).map(|x| x as u32).collect();
+        assert_eq!(&bs, status, "{w}: status");
+        let bb: Vec<f64> = vals.by_ref().take(8).collect();
+        for (i, (g, b)) in bb.iter().zip(bounds).enumerate() {
+            assert!(
+                g == b || (g - b).abs() <= 1e-6 * b.abs(),
+                "{w}: slot {i}: bound {g:e}, single call {b:e}"
+            );
+        }
+        for (i, (b, x)) in bj.iter().zip(joints).enumerate() {
+            let valid = status[i / (6 * k)] == Status::VALID.0;
+            assert!(
+                !valid || (b - x).abs() <= 1e-10 * x.abs().max(1.0),
+                "{w} joint coefficient {i}: {b:e} vs {x:e}"
+            );
+        }
+    }
+    assert!(vals.next().is_none(), "{what}: extra output");
+    assert!(accepted >= 16, "{what}: only {accepted} valid slots");
+    // At order 0 the rule is nearly as sharp as the bound near the wrist (both ~ eps /
+    // q5); at higher orders the rule, a worst case, is the looser.
+    assert!(
+        order == 0 || rescued > 0,
+        "{what}: no slot valid by the bound that the rule rejects"
+    );
+    eprintln!("{what}: {accepted} valid slots, {rescued} of them rejected by ik's rule");
+}
+
+#[test]
+fn c_opw_ik_tracked_equals_the_runtime() {
+    let dir = tmp_dir("c-tracked");
+    check_c_tracked(&dir, &kuka(), false, 0, false);
+    check_c_tracked(&dir, &kuka(), false, 3, false);
+    // Runtime parameters with the lanes and the dispatched copies (their compile time is
+    // why order 1).
+    check_c_tracked(&dir, &calibrated(), true, 1, true);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 /// The folder of this test's dependencies and the newest `hmd_runtime` rlib in it.
 fn runtime_rlib() -> (PathBuf, PathBuf) {
     let deps = std::env::current_exe()
@@ -669,13 +855,16 @@ fn opw_specs_are_checked() {
     )
     .unwrap_err();
     assert!(matches!(e, CodegenError::OpwScalar(_)), "{e}");
-    for kind in [
+    let e = hmd_codegen::kernel(
         hmd_codegen::abi::KernelKind::CheckAxes,
-        hmd_codegen::abi::KernelKind::IkTracked,
-    ] {
-        let e = hmd_codegen::kernel(kind, &spec(1, Axes::Opw(kuka()))).unwrap_err();
-        assert!(e.to_string().contains("ik, fk and ik_error only"), "{e}");
-    }
+        &spec(1, Axes::Opw(kuka())),
+    )
+    .unwrap_err();
+    assert!(
+        e.to_string()
+            .contains("ik, fk, ik_error and ik_tracked only"),
+        "{e}"
+    );
     assert!(matches!(
         c_header(&spec(11, Axes::OpwRuntime), "k"),
         Err(CodegenError::Order(11))

@@ -224,6 +224,12 @@ pub fn chain3c(attr: TokenStream, item: TokenStream) -> TokenStream {
 ///   flat ones with `check_params_flat`, which say what is wrong; the IK also tests c2, kappa and the signs in its status, and with
 ///   parameters that fail them no branch is valid).
 /// - `scalar = f64` only: the OPW status tolerances are those of f64 (no `f32` kernels).
+/// - `tracked = true` (default `false`): also generate `ik_tracked_flat(target, joints,
+///   status, error)`, its batch `ik_tracked_many` (and `_par`), and `ik_tracked(&HyperState<K>)
+///   -> OpwSolution<K>`: the inverse with a running error bound
+///   (`hmd_runtime::OpwArm::inverse_tracked`), whose status rejects far fewer accurate
+///   branches near a singularity than `ik`'s conditioning rule, at about 4.5 times the
+///   operations and compile time.
 /// - `lanes = false`, `lanes_in_debug = true`: the batch kernels' SIMD lanes, as for
 ///   [`macro@chain3c`] (default: lanes in optimized builds, Rust 1.89 or later).
 ///

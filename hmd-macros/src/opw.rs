@@ -4,7 +4,10 @@
 
 use crate::errors::Errors;
 use crate::expand::{build, lit, reads};
-use crate::parse::{entries, key, number, ungroup, value, Given, Lanes, LanesKeys, OrderKey, Ty};
+use crate::parse::{
+    bool_key, entries, key, number, ungroup, value, Given, Lanes, LanesKeys, OrderKey, Ty,
+    TRACKED_HINT,
+};
 use hmd_codegen::abi::{KernelKind, Signature};
 use hmd_codegen::{Axes, KernelSpec, ScalarType};
 use hmd_runtime::{OpwArm, OpwError, OpwParameter, OpwParameters};
@@ -29,6 +32,8 @@ struct OpwAttr {
     order: Option<Given<usize>>,
     /// `lanes = ...` / `lanes_in_debug = ...`.
     lanes: Lanes,
+    /// `tracked = true`: also emit `ik_tracked_flat` (the running error bound).
+    tracked: bool,
     runtime: bool,
     /// Each length with the tokens it came from (errors span all of `-0.3`).
     lengths: [Option<(f64, TokenStream)>; 7],
@@ -126,6 +131,7 @@ fn parse_attr(tokens: TokenStream, errors: &mut Errors) -> Option<OpwAttr> {
     let mut runtime = false;
     let mut params_invalid = false;
     let mut lanes = LanesKeys::default();
+    let mut tracked: Option<bool> = None;
     for item in &items {
         let Some(k) = key(item, errors) else { continue };
         if lanes.take(&k, item, errors) {
@@ -201,6 +207,12 @@ fn parse_attr(tokens: TokenStream, errors: &mut Errors) -> Option<OpwAttr> {
                     ),
                 }
             }
+            "tracked" => bool_key(
+                item,
+                errors,
+                &mut tracked,
+                TRACKED_HINT,
+            ),
             "scalar" => {
                 if !once(&mut scalar_seen, item, &k, errors) {
                     continue;
@@ -221,8 +233,8 @@ fn parse_attr(tokens: TokenStream, errors: &mut Errors) -> Option<OpwAttr> {
                 item.path(),
                 format!(
                     "unknown key `{k}`; expected `order`, the lengths `a1`, `a2`, `b`, `c1`, \
-                     `c2`, `c3`, `c4`, `offsets`, `sign_corrections`, `params`, `scalar`, `lanes` or \
-                     `lanes_in_debug`"
+                     `c2`, `c3`, `c4`, `offsets`, `sign_corrections`, `params`, `scalar`, `tracked`, \
+                     `lanes` or `lanes_in_debug`"
                 ),
             ),
         }
@@ -274,6 +286,7 @@ fn parse_attr(tokens: TokenStream, errors: &mut Errors) -> Option<OpwAttr> {
     Some(OpwAttr {
         order: order_key.value,
         lanes,
+        tracked: tracked.unwrap_or(false),
         runtime,
         lengths,
         offsets,
@@ -398,9 +411,9 @@ pub fn opw(attr: TokenStream, item: TokenStream) -> TokenStream {
         scalar: ScalarType::F64,
     };
     let options = hmd_codegen::EmitOptions {
+        tracked: attr.tracked,
         lanes: attr.lanes.on,
         lanes_in_debug: attr.lanes.in_debug,
-        ..hmd_codegen::EmitOptions::default()
     };
     let kernels = match hmd_codegen::rust_kernels_no_std_with(&spec, &options) {
         Ok(k) => k,
@@ -410,7 +423,7 @@ pub fn opw(attr: TokenStream, item: TokenStream) -> TokenStream {
             return quote!(#item #e);
         }
     };
-    let body = opw_impl(&item.ident, &spec, &kernels);
+    let body = opw_impl(&item.ident, &spec, &kernels, attr.tracked);
     quote!(#item #body)
 }
 
@@ -425,7 +438,12 @@ fn f64_tokens(x: f64) -> TokenStream {
 }
 
 /// The `impl` block and hidden kernel module of an OPW arm.
-fn opw_impl(name: &syn::Ident, spec: &KernelSpec, kernels: &TokenStream) -> TokenStream {
+fn opw_impl(
+    name: &syn::Ident,
+    spec: &KernelSpec,
+    kernels: &TokenStream,
+    tracked: bool,
+) -> TokenStream {
     let k = spec.k();
     let (kk, order) = (lit(k), lit(spec.order));
     let ik_sig = KernelKind::Ik.signature_for(k, &spec.axes, spec.scalar);
@@ -443,7 +461,12 @@ fn opw_impl(name: &syn::Ident, spec: &KernelSpec, kernels: &TokenStream) -> Toke
     let (err_params, err_args) = (err_sig.rust_params(), err_sig.rust_args());
     let module = format_ident!("__hmd_opw_{}", name);
     let rt = quote!(::hmd_runtime);
-    let batch = crate::expand::batch_wrappers(&[&ik_sig, &fk_sig, &err_sig], &module);
+    let tracked_sig = KernelKind::IkTracked.signature_for(k, &spec.axes, spec.scalar);
+    let mut batched = vec![&ik_sig, &fk_sig, &err_sig];
+    if tracked {
+        batched.push(&tracked_sig);
+    }
+    let batch = crate::expand::batch_wrappers(&batched, &module);
     let hmd = quote!(#rt::Hmd<f64, #kk>);
     let tensor = quote!(#rt::DualTensor<f64, #kk>);
     let runtime = spec.axes == Axes::OpwRuntime;
@@ -536,10 +559,12 @@ fn opw_impl(name: &syn::Ident, spec: &KernelSpec, kernels: &TokenStream) -> Toke
             quote!([#(#js),*])
         })
         .collect();
-    let statuses = (0..8).map(|b| {
-        let b = lit(b);
-        quote!(#rt::Status(status[#b]))
-    });
+    let statuses: Vec<TokenStream> = (0..8)
+        .map(|b| {
+            let b = lit(b);
+            quote!(#rt::Status(status[#b]))
+        })
+        .collect();
     let solution = (0..8).map(|b| {
         let b = lit(b);
         quote!(#rt::OpwBranch {
@@ -551,6 +576,51 @@ fn opw_impl(name: &syn::Ident, spec: &KernelSpec, kernels: &TokenStream) -> Toke
     });
     let target_out = format_ident!("target");
     let fk_result = build(&target_out, &Ty::Tensor, k, &mut 0);
+    let tracked_fns = if tracked {
+        let (params, args) = (tracked_sig.rust_params(), tracked_sig.rust_args());
+        let tracked_solution = (0..8).map(|b| {
+            let b = lit(b);
+            quote!(#rt::OpwBranch {
+                joints: joints[#b],
+                status: status[#b],
+                error_estimate: error[#b],
+                fk_residual: #rt::residual(&Self::fk(#arm_arg &joints[#b]), target.tensor()),
+            })
+        });
+        quote! {
+            /// The inverse with a running error bound (`tracked = true`;
+            /// `hmd_runtime::OpwArm::inverse_tracked_raw`): the joints of `ik_flat`, their
+            /// status words decided on the bound (fewer accurate branches rejected than by
+            /// `ik_flat`'s conditioning rule), and per branch slot (8) the bound on the
+            /// relative error of the least accurate joint coefficient (at most 1e-9 on a
+            /// valid branch; infinite where the slot is not valid by the measures). About 4.5
+            /// times the operations of `ik_flat`.
+            #[inline]
+            pub fn ik_tracked_flat(#params) {
+                #module::ik_tracked_flat(#args)
+            }
+
+            /// Inverse kinematics on a validated hyper-state with the running error bound,
+            /// like `OpwArm::inverse_tracked`: the 8 branches with the status decided on the
+            /// bound, the bound as error estimate, and the forward-kinematics residual (by
+            /// the generated FK).
+            pub fn ik_tracked(#arm_param target: &#rt::HyperState<#kk>) -> #rt::OpwSolution<#kk> {
+                let flat: [f64; #target_len] = {
+                    let target = target.tensor();
+                    [#(#target_reads),*]
+                };
+                let mut joints = [0.0f64; #joints_len];
+                let mut status = [0u32; #status_len];
+                let mut error = [0.0f64; #status_len];
+                Self::ik_tracked_flat(#params_arg &flat, &mut joints, &mut status, &mut error);
+                let joints: [[#hmd; 6]; 8] = [#(#branches),*];
+                let status = [#(#statuses),*];
+                #rt::OpwSolution { branches: [#(#tracked_solution),*] }
+            }
+        }
+    } else {
+        quote!()
+    };
     let ik_doc = if runtime {
         "Inverse kinematics for run-time `params` (`params_flat`), flat layout: target 9 x 2K \
          row major, joints 8 branches x 6 joints x K angle coefficients (slot = 4 shoulder + \
@@ -619,6 +689,8 @@ fn opw_impl(name: &syn::Ident, spec: &KernelSpec, kernels: &TokenStream) -> Toke
             }
 
             #(#batch)*
+
+            #tracked_fns
 
             /// Inverse kinematics on the runtime's types: the 8 branches' joint hyper-states
             /// (`du` zero) in the slots of `hmd_runtime::OpwArm`, with their status words.

@@ -431,13 +431,7 @@ pub fn chain_attr(tokens: TokenStream, errors: &mut Errors) -> Option<ChainAttr>
         }
         match k.as_str() {
             "order" => order_key.take(item, errors),
-            "tracked" => bool_key(
-                item,
-                errors,
-                &mut tracked,
-                "expected `tracked = true` (also emit `ik_tracked_flat`, the inverse with a \
-                 running error bound) or `tracked = false` (the default)",
-            ),
+            "tracked" => bool_key(item, errors, &mut tracked, TRACKED_HINT),
             "scalar" => {
                 if scalar.is_some() {
                     errors.spanned(item.path(), "duplicate key `scalar`");
@@ -549,7 +543,12 @@ pub fn chain_attr(tokens: TokenStream, errors: &mut Errors) -> Option<ChainAttr>
 
 /// A `key = true` / `key = false` item into `slot` (`hint` the message for another
 /// value; a second occurrence is an error).
-fn bool_key(item: &Meta, errors: &mut Errors, slot: &mut Option<bool>, hint: &str) {
+/// The hint of a `tracked` key that is not a bool (`#[chain3c]`, `#[opw]`).
+pub(crate) const TRACKED_HINT: &str = "expected `tracked = true` (also emit \
+    `ik_tracked_flat`, the inverse with a running error bound) or `tracked = false` (the \
+    default)";
+
+pub(crate) fn bool_key(item: &Meta, errors: &mut Errors, slot: &mut Option<bool>, hint: &str) {
     let name = item
         .path()
         .get_ident()

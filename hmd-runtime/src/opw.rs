@@ -800,6 +800,60 @@ impl<T: Real> OpwArm<T> {
         })
     }
 
+    /// [`OpwArm::inverse_tracked`] on any dual tensor (not checked as a hyper-state),
+    /// branch-free (the compiled `ik_tracked` kernels trace it): the 8 slots' joints and
+    /// status words, and each slot's error estimate (the running bound, as
+    /// `inverse_tracked`'s `error_estimate`).
+    pub fn inverse_tracked_raw<const K: usize>(
+        &self,
+        target: &DualTensor<T, K>,
+    ) -> (RawOpwSolution<T, K>, [T; 8]) {
+        let x = Tracked::exact;
+        let tracked =
+            OpwArm::new_unchecked(self.params.map(x), self.offsets.map(x), self.signs.map(x));
+        let t = DualTensor(
+            target
+                .0
+                .map(|row| row.map(|h| Hmd::from_coefficients(h.re.c.map(x), h.du.c.map(x)))),
+        );
+        // The measures need only be above rounding: the running bound decides accuracy.
+        let s = tracked.solve_with(&t, T::epsilon());
+        let infinity = T::from_f64(f64::INFINITY);
+        let accuracy = T::from_f64(accuracy(T::epsilon()));
+        let valid_word = T::from_f64(f64::from(Status::VALID.0));
+        let (regular, nondegenerate) = (
+            T::from_f64(f64::from(Status::REGULAR.0)),
+            T::from_f64(f64::from(Status::NONDEGENERATE.0)),
+        );
+        let mut bounds = [infinity; 8];
+        let mut status = [T::zero(); 8];
+        for i in 0..8 {
+            let bits = s.raw.status[i].value;
+            let mut bound = T::zero();
+            for c in s.raw.joints[i].iter().flat_map(|j| j.re.c) {
+                let r = c.relative_bound();
+                // A bound that is NaN (0 / 0 at a singular operand) or infinite counts as
+                // infinite.
+                bound = bound.max(r.finite_flag().select(r, infinity));
+            }
+            // Only the four bits exist, so a valid word is the largest one.
+            let valid = valid_word.le_flag(bits);
+            let inaccurate = accuracy.lt_flag(bound);
+            // Inaccurate: the bit of the nearer singularity goes (a NaN measure: REGULAR).
+            let lost = s.wrist[i]
+                .value
+                .lt_flag(s.arm[i].value)
+                .select(nondegenerate, regular);
+            status[i] = bits - valid * inaccurate * lost;
+            // Not valid already: its bits stay those of the measures, its bound infinite.
+            bounds[i] = valid.select(bound, infinity);
+        }
+        let joints = s.raw.joints.map(|slot| {
+            slot.map(|j| Hmd::from_coefficients(j.re.c.map(|c| c.value), j.du.c.map(|c| c.value)))
+        });
+        (RawOpwSolution { joints, status }, bounds)
+    }
+
     fn solve<const K: usize>(&self, target: &DualTensor<T, K>) -> Inverse<T, K> {
         let order = Multidual::<T, K>::ORDER;
         self.solve_with(target, min_conditioning(order, T::epsilon()))
@@ -1151,57 +1205,6 @@ impl OpwArm<f64> {
                 fk_residual: residual(&self.forward_tensor(&raw.joints[i]), target.tensor()),
             }),
         }
-    }
-
-    /// [`OpwArm::inverse_tracked`] on any dual tensor (not checked as a hyper-state):
-    /// the 8 slots' joints and status words, and each slot's error estimate (the running
-    /// bound, as `inverse_tracked`'s `error_estimate`).
-    pub fn inverse_tracked_raw<const K: usize>(
-        &self,
-        target: &DualTensor<f64, K>,
-    ) -> (RawOpwSolution<f64, K>, [f64; 8]) {
-        let x = Tracked::exact;
-        let tracked =
-            OpwArm::new_unchecked(self.params.map(x), self.offsets.map(x), self.signs.map(x));
-        let t = DualTensor(
-            target
-                .0
-                .map(|row| row.map(|h| Hmd::from_coefficients(h.re.c.map(x), h.du.c.map(x)))),
-        );
-        // The measures need only be above rounding: the running bound decides accuracy.
-        let s = tracked.solve_with(&t, f64::EPSILON);
-        let mut bounds = [f64::INFINITY; 8];
-        let mut status = [0.0; 8];
-        for i in 0..8 {
-            let mut bits = s.raw.status[i].value as u32;
-            let mut bound = 0.0f64;
-            for c in s.raw.joints[i].iter().flat_map(|j| j.re.c) {
-                let r = c.relative_bound();
-                bound = if r.is_finite() {
-                    bound.max(r)
-                } else {
-                    f64::INFINITY
-                };
-            }
-            if !Status(bits).is_valid() {
-                // Not valid already: its bits stay those of the measures.
-                bound = f64::INFINITY;
-            } else if bound > OPW_ACCURACY {
-                // Inaccurate: the bit of the nearer singularity goes.
-                let (arm, wrist) = (s.arm[i].value, s.wrist[i].value);
-                bits &= !if wrist < arm {
-                    Status::NONDEGENERATE.0
-                } else {
-                    Status::REGULAR.0
-                };
-            }
-            bounds[i] = bound;
-            status[i] = f64::from(bits);
-        }
-        let joints = s.raw.joints.map(|slot| {
-            slot.map(|j| Hmd::from_coefficients(j.re.c.map(|c| c.value), j.du.c.map(|c| c.value)))
-        });
-        (RawOpwSolution { joints, status }, bounds)
     }
 
     /// [`OpwArm::inverse`] of every target: `out[i] = self.inverse(&targets[i])` (the

@@ -492,8 +492,8 @@ fn emit_c_tracked_adds_the_running_bound_kernel() {
         &h[..h.len().min(2000)]
     );
     assert!(h.contains("PAPER_ARM_ERROR_LEN"));
-    // An OPW arm has no running-bound kernel: a usage error that names the flag.
-    let (code, _, err) = hmd(&[
+    // An OPW arm has one too, single call and batch.
+    let (code, h, err) = hmd(&[
         "emit-c",
         "--robot",
         "examples/kuka_kr6_r700_sixx.toml",
@@ -501,8 +501,31 @@ fn emit_c_tracked_adds_the_running_bound_kernel() {
         "1",
         "--tracked",
     ]);
-    assert_eq!(code, 64, "{err}");
-    assert!(err.contains("--tracked") && err.contains("OPW"), "{err}");
+    assert_eq!(code, 0, "{err}");
+    for f in [
+        "kuka_kr6_r700_sixx_ik_tracked(",
+        "kuka_kr6_r700_sixx_ik_tracked_many(",
+    ] {
+        assert!(h.contains(f), "{f}: {}", &h[..h.len().min(2000)]);
+    }
+    // emit-rust too, both kinds of robot.
+    for robot in [
+        "examples/paper_arm.toml",
+        "examples/kuka_kr6_r700_sixx.toml",
+    ] {
+        let args = ["emit-rust", "--robot", robot, "--order", "1", "--no-lanes"];
+        let (code, plain, err) = hmd(&args);
+        assert_eq!(code, 0, "{err}");
+        assert!(
+            !plain.contains("pub fn ik_tracked_flat"),
+            "{robot}: not by default"
+        );
+        let (code, src, err) = hmd(&[&args[..], &["--tracked"]].concat());
+        assert_eq!(code, 0, "{err}");
+        for f in ["pub fn ik_tracked_flat(", "pub fn ik_tracked_many("] {
+            assert!(src.contains(f), "{robot}: {f}");
+        }
+    }
 }
 
 /// `--out` through a symbolic link writes the file it names and keeps the link; into a

@@ -7,6 +7,7 @@ mod kernel_fn;
 mod kernels;
 mod lanes;
 mod opw;
+mod opw_tracked;
 mod paper;
 mod straight_line;
 mod tracked;

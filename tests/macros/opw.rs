@@ -38,7 +38,7 @@ struct Kr6o3;
 struct Calibrated3;
 
 /// The published KR6 R700 sixx (metres): the reference built by the runtime, not the macro.
-fn kuka() -> OpwArm<f64> {
+pub(crate) fn kuka() -> OpwArm<f64> {
     OpwArm::new(
         OpwParameters {
             a1: 0.025,
@@ -55,7 +55,8 @@ fn kuka() -> OpwArm<f64> {
     .unwrap()
 }
 
-fn calibrated() -> OpwArm<f64> {
+/// A calibrated-looking arm: lateral offset b, small offsets, mixed signs.
+pub(crate) fn calibrated() -> OpwArm<f64> {
     OpwArm::new(
         OpwParameters {
             a1: 0.15,
