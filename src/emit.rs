@@ -188,8 +188,14 @@ pub fn stats(robot: &Path, order: Option<usize>) -> CliResult {
     let text = match order {
         None => op_count_table_for(&crate::escape(robot.name()), constant_axes(&robot)?, 0..=4)?,
         Some(n) => {
-            let c = op_counts(&spec(&robot, n, false)?)?;
-            let r = op_counts(&spec(&robot, n, true)?)?;
+            let (cs, rs) = (spec(&robot, n, false)?, spec(&robot, n, true)?);
+            let c = op_counts(&cs)?;
+            let r = op_counts(&rs)?;
+            let tracked = |s| {
+                hmd_codegen::kernel(hmd_codegen::abi::KernelKind::IkTracked, s)
+                    .map(|k| k.counts_after())
+            };
+            let (ct, rt) = (tracked(&cs)?, tracked(&rs)?);
             let (constant, runtime) = match robot {
                 RobotFile::Chain3C(_) => ("(constant axes):   ", "(runtime axes):    "),
                 RobotFile::Opw(_) => ("(constant params): ", "(runtime params):  "),
@@ -201,7 +207,10 @@ pub fn stats(robot: &Path, order: Option<usize>) -> CliResult {
                  ik, emitted {runtime} {}\n\
                  fk, traced generic code:        {}\n\
                  fk, emitted {constant} {}\n\
-                 fk, emitted {runtime} {}\n",
+                 fk, emitted {runtime} {}\n\
+                 ik_tracked (--tracked: the running error bound), emitted\n\
+                 \x20 {constant}           {}\n\
+                 \x20 {runtime}           {}\n",
                 crate::escape(robot.name()),
                 n + 1,
                 c.ik_before,
@@ -209,7 +218,9 @@ pub fn stats(robot: &Path, order: Option<usize>) -> CliResult {
                 r.ik_after,
                 c.fk_before,
                 c.fk_after,
-                r.fk_after
+                r.fk_after,
+                ct,
+                rt
             )
         }
     };

@@ -222,8 +222,9 @@ status: &mut [u32; 8]) and fk_flat(joints: &[f64; 6K], target: &mut [f64; 18K]).
     #[command(
         after_help = "Example:\n  hmd stats --robot examples/paper_arm.toml --order 3\n  \
 hmd stats --robot examples/skew_arm.toml\n\n\
-With --order: the IK and FK kernels' counts per operation kind. Without: a table of IK counts \
-for orders 0 to 4. 3C chains and OPW arms alike."
+With --order: the IK and FK kernels' counts per operation kind, and those of ik_tracked (the inverse \
+with a running error bound, emitted with --tracked). Without: a table of IK counts for orders 0 to 4. \
+3C chains and OPW arms alike."
     )]
     Stats {
         /// Robot TOML file.

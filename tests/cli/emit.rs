@@ -90,6 +90,22 @@ fn emit_rust_and_stats() {
     ]);
     assert_eq!(code, 0, "{err}");
     assert!(out.contains("order 1") && out.contains("ik"), "{out}");
+    // With the running-bound kernel's counts, which exceed the plain inverse's.
+    let total = |line: &str| -> usize {
+        let t = line.split("total ").nth(1).unwrap();
+        t.split(':').next().unwrap().parse().unwrap()
+    };
+    let lines: Vec<&str> = out.lines().collect();
+    let ik = lines
+        .iter()
+        .find(|l| l.starts_with("ik, emitted (constant"))
+        .unwrap();
+    let at = lines
+        .iter()
+        .position(|l| l.starts_with("ik_tracked"))
+        .unwrap();
+    assert!(lines[at + 1].contains("(constant axes)"), "{out}");
+    assert!(total(lines[at + 1]) > 3 * total(ik), "{out}");
 }
 
 #[test]
