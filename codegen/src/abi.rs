@@ -613,7 +613,7 @@ impl Signature {
                     doc: "one word, bits PARAMS_FINITE 1, PARAMS_C2 2, PARAMS_FOREARM 4, PARAMS_SIGNS 8",
                 },
             ],
-            doc: "Conditions of hmd_runtime::OpwArm::new on runtime parameters: `flags[0]` is `PARAMS_VALID` when all 19 values are finite, c2 and sqrt(a2^2 + c3^2) exceed 1e-9 of the lengths' sum and the sign corrections are +1 or -1; a bit not set says which fails (call it once per calibration).",
+            doc: "Conditions of hmd_runtime::OpwArm::new on runtime parameters: `flags[0]` is `PARAMS_VALID` when all 19 values are finite (and the lengths' magnitudes sum to at most 1e50), c2 and sqrt(a2^2 + c3^2) exceed 1e-9 of the lengths' sum and the sign corrections are +1 or -1; a bit not set says which fails (call it once per calibration).",
         }
     }
 

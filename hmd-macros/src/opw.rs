@@ -353,6 +353,14 @@ fn check_arm(attr: &OpwAttr, errors: &mut Errors) -> Option<OpwArm<f64>> {
                     at(i, e.to_string());
                 }
                 OpwError::BadSignCorrection { .. } => at(7, e.to_string()),
+                OpwError::TooLong { .. } => {
+                    // On the longest length.
+                    let l = [
+                        params.a1, params.a2, params.b, params.c1, params.c2, params.c3, params.c4,
+                    ];
+                    let i = (0..7).fold(0, |m, i| if l[i].abs() > l[m].abs() { i } else { m });
+                    at(i, e.to_string())
+                }
             }
             None
         }
@@ -527,10 +535,11 @@ fn opw_impl(
 
             /// The conditions of `OpwArm::new` on flat runtime parameters, compiled
             /// (`hmd_runtime::opw_params_flags`): `flags[0]` is
-            /// `hmd_runtime::OPW_PARAMS_VALID` (15) when all 19 values are finite (1), c2
-            /// (2) and sqrt(a2^2 + c3^2) (4) exceed 1e-9 of the lengths' sum and the sign
-            /// corrections are +1 or -1 (8); a bit not set says which fails. The IK tests the
-            /// same conditions: where they fail no branch is valid.
+            /// `hmd_runtime::OPW_PARAMS_VALID` (15) when all 19 values are finite and the
+            /// lengths' magnitudes sum to at most 1e50 (1), c2 (2) and sqrt(a2^2 + c3^2) (4)
+            /// exceed 1e-9 of the lengths' sum and the sign corrections are +1 or -1 (8); a
+            /// bit not set says which fails. The IK tests the last three: where they fail no
+            /// branch is valid.
             pub fn check_params_flat(params: &[f64; 19], flags: &mut [u32; 1]) {
                 #module::check_params_flat(params, flags)
             }

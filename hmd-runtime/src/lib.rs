@@ -114,8 +114,8 @@ pub use nalgebra;
 pub use opw::{
     opw_branch_error_estimates, opw_min_conditioning, opw_params_flags, OpwArm, OpwBranch,
     OpwConditioning, OpwError, OpwIkError, OpwParameter, OpwParameters, OpwSolution,
-    RawOpwSolution, OPW_ACCURACY, OPW_ERROR_GAIN, OPW_LENGTH_TOL, OPW_PARAMS_C2, OPW_PARAMS_FINITE,
-    OPW_PARAMS_FOREARM, OPW_PARAMS_SIGNS, OPW_PARAMS_VALID, OPW_REACHABLE_TOL,
+    RawOpwSolution, OPW_ACCURACY, OPW_ERROR_GAIN, OPW_LENGTH_TOL, OPW_MAX_LENGTH, OPW_PARAMS_C2,
+    OPW_PARAMS_FINITE, OPW_PARAMS_FOREARM, OPW_PARAMS_SIGNS, OPW_PARAMS_VALID, OPW_REACHABLE_TOL,
 };
 pub use real::Real;
 pub use status::{BatchLengthError, IkError, LengthError, Status};

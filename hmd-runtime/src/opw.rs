@@ -26,6 +26,10 @@ pub const OPW_ERROR_GAIN: f64 = 50.0;
 /// Smallest relative length accepted for `c2` and `kappa = |(a2, c3)|`, relative to the
 /// sum of the absolute lengths.
 pub const OPW_LENGTH_TOL: f64 = 1e-9;
+/// Largest sum of the seven lengths' magnitudes accepted (in the arm's unit): the inverse
+/// squares lengths twice (the elbow triangle's `W = 4 c2^2 kappa^2 - B^2`), which overflows
+/// beyond about 1e76; no arm comes near the limit in any unit.
+pub const OPW_MAX_LENGTH: f64 = 1e50;
 
 /// The smallest conditioning measure `m` (REGULAR, NONDEGENERATE) accepted at order
 /// `n`: `(OPW_ERROR_GAIN eps / OPW_ACCURACY)^(1 / (n + 1))`.
@@ -137,19 +141,28 @@ impl<T: Real> OpwParameters<T> {
     /// [`OPW_LENGTH_TOL`] times the sum of the lengths' magnitudes: c2 and
     /// `kappa = |(a2, c3)|` must exceed it ([`OpwArm::new`], and the inverse's status).
     fn min_length(&self) -> T {
-        let total = self.a1.abs()
+        T::from_f64(OPW_LENGTH_TOL) * self.total_length()
+    }
+
+    /// The sum of the seven lengths' magnitudes.
+    fn total_length(&self) -> T {
+        self.a1.abs()
             + self.a2.abs()
             + self.b.abs()
             + self.c1.abs()
             + self.c2.abs()
             + self.c3.abs()
-            + self.c4.abs();
-        T::from_f64(OPW_LENGTH_TOL) * total
+            + self.c4.abs()
+    }
+
+    /// 1 where [`Self::total_length`] is at most [`OPW_MAX_LENGTH`] (else 0; NaN fails).
+    fn total_length_flag(&self) -> T {
+        self.total_length().le_flag(T::from_f64(OPW_MAX_LENGTH))
     }
 
     /// 1 where `c2`, and where `kappa = |(a2, c3)|` (given: the inverse has it), exceed
     /// [`Self::min_length`] (else 0; NaN fails), branch-free: the length conditions of
-    /// [`OpwArm::new`].
+    /// [`OpwArm::new`] (with [`Self::total_length_flag`]).
     fn length_flags(&self, kappa: T) -> (T, T) {
         let min = self.min_length();
         (min.lt_flag(self.c2), min.lt_flag(kappa))
@@ -165,7 +178,8 @@ fn signs_flag<T: Real>(signs: &[T; 6]) -> T {
     ok
 }
 
-/// Bit of [`opw_params_flags`]: every one of the 19 values is finite.
+/// Bit of [`opw_params_flags`]: every one of the 19 values is finite, and the seven
+/// lengths' magnitudes sum to at most [`OPW_MAX_LENGTH`].
 pub const OPW_PARAMS_FINITE: u32 = 1;
 /// Bit of [`opw_params_flags`]: `c2` exceeds [`OPW_LENGTH_TOL`] times the sum of the
 /// lengths' magnitudes.
@@ -203,6 +217,7 @@ pub fn opw_params_flags<T: Real>(params: &[T; 19]) -> T {
     }
     let arm = OpwArm::from_flat_unchecked(params);
     let p = &arm.params;
+    finite *= p.total_length_flag();
     let (c2_ok, forearm_ok) = p.length_flags((p.a2 * p.a2 + p.c3 * p.c3).sqrt());
     let signs = signs_flag(&arm.signs);
     let bit = |b: u32| T::from_f64(f64::from(b));
@@ -275,6 +290,13 @@ pub enum OpwError {
         /// The smallest accepted kappa.
         min: f64,
     },
+    /// The seven lengths' magnitudes sum to more than [`OPW_MAX_LENGTH`].
+    TooLong {
+        /// The sum of the lengths' magnitudes.
+        total: f64,
+        /// [`OPW_MAX_LENGTH`].
+        max: f64,
+    },
     /// A sign correction is neither +1 nor -1.
     BadSignCorrection {
         /// Joint, 1-based.
@@ -299,6 +321,10 @@ impl fmt::Display for OpwError {
             OpwError::BadSignCorrection { joint, value } => write!(
                 f,
                 "OPW sign correction of joint {joint} is {value}, must be +1 or -1"
+            ),
+            OpwError::TooLong { total, max } => write!(
+                f,
+                "OPW lengths too long: their magnitudes sum to {total:e}, beyond {max:e}, where the inverse's squares of squares of lengths would overflow"
             ),
         }
     }
@@ -1079,6 +1105,12 @@ impl OpwArm<f64> {
             }
         }
         // Every value is finite here, so the comparisons below are total.
+        if p.total_length_flag() == 0.0 {
+            return Err(OpwError::TooLong {
+                total: p.total_length(),
+                max: OPW_MAX_LENGTH,
+            });
+        }
         let min = p.min_length();
         if p.c2 <= min {
             return Err(OpwError::NonPositiveC2 { c2: p.c2, min });

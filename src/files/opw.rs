@@ -320,13 +320,20 @@ impl OpwRobot {
                     parameter: OpwParameter::Offset(_),
                 } => ("opw.offsets", table_pos),
                 OpwError::BadSignCorrection { .. } => ("opw.sign_corrections", table_pos),
-                OpwError::NotFinite { .. } => ("opw", table_pos),
+                OpwError::NotFinite { .. } | OpwError::TooLong { .. } => ("opw", table_pos),
             };
             let message = match &e {
                 OpwError::NonPositiveC2 { c2, min } => format!(
                     "c2 = {} {} ({c2:e} m) must be positive (at least {min:e} m): it is the \
                      length from joint 2 to joint 3",
                     c2 / scale,
+                    unit.get_ref()
+                ),
+                OpwError::TooLong { total, max } => format!(
+                    "the lengths' magnitudes sum to {:e} {} ({total:e} m), beyond {max:e} m, \
+                     where the inverse's squares of squares of lengths would overflow: is the \
+                     unit right?",
+                    total / scale,
                     unit.get_ref()
                 ),
                 _ => e.to_string(),

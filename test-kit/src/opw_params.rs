@@ -26,11 +26,13 @@ pub const KR6: [f64; 19] = [
     -1.0,
 ];
 
-/// The bits the check must give (1 finite, 2 c2, 4 forearm, 8 signs): every value finite;
+/// The bits the check must give (1 finite, 2 c2, 4 forearm, 8 signs): every value finite
+/// and the seven lengths' magnitudes summing to at most 1e50;
 /// `c2` and `hypot(a2, c3)` above 1e-9 times the sum of the seven lengths' magnitudes;
 /// every sign exactly +1 or -1.
 pub fn expected_bits(p: &[f64; 19]) -> u32 {
-    let finite = p.iter().all(|x| x.is_finite());
+    let finite =
+        p.iter().all(|x| x.is_finite()) && p[..7].iter().map(|x| x.abs()).sum::<f64>() <= 1e50;
     let min = 1e-9 * p[..7].iter().map(|x| x.abs()).sum::<f64>();
     let mut bits = 0;
     if finite {
@@ -78,6 +80,14 @@ pub fn cases() -> Vec<(String, [f64; 19])> {
         with("offset outside (-pi, pi]", &[(7, 4.0)]),
         with("c4 infinite", &[(6, f64::INFINITY)]),
         with("c2 NaN", &[(4, f64::NAN)]),
+        with(
+            "lengths scaled by 1e52",
+            &(0..7).map(|i| (i, KR6[i] * 1e52)).collect::<Vec<_>>(),
+        ),
+        with(
+            "lengths scaled by 1e49",
+            &(0..7).map(|i| (i, KR6[i] * 1e49)).collect::<Vec<_>>(),
+        ),
         with("a1 -infinite", &[(0, f64::NEG_INFINITY)]),
         with("c2 = 0 and sign 0", &[(4, 0.0), (15, 0.0)]),
         with(

@@ -586,6 +586,13 @@ fn bad_opw_tables_give_file_line_column() {
     let cases = [
         ("c2 = 705", "c2 = 0", "c2 = ", 6, "opw.c2: c2 = 0 mm"),
         (
+            "c2 = 705",
+            "c2 = 1e80",
+            "[opw]",
+            1,
+            "opw: the lengths' magnitudes sum to",
+        ),
+        (
             "unit = \"mm\"",
             "unit = \"cm\"",
             "unit = ",
