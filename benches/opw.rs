@@ -29,6 +29,10 @@
 //!
 //! - `hmd_compiled_o0`, `hmd_compiled_o3`: the compiled kernels (`#[hmd_macros::opw]`, the
 //!   code `hmd emit-rust` prints), all 8 branches with status.
+//! - `hmd_tracked_generic_o3`, `hmd_tracked_compiled_o3`: the inverse with the running
+//!   error bound (`OpwArm::inverse_tracked_raw`, and its compiled `ik_tracked_flat` from
+//!   `#[opw(tracked = true)]`): the same with every coefficient's rounding bound and the
+//!   status decided on it.
 //!
 //! Errors are computed once, before the timing, against the analytic derivatives, and
 //! printed to stdout (criterion cannot print them): largest absolute error over the 64
@@ -505,6 +509,7 @@ struct Kr6O0;
     a1 = 0.025, a2 = -0.035, b = 0.0, c1 = 0.400, c2 = 0.315, c3 = 0.365, c4 = 0.080,
     offsets = [0.0, -1.5707963267948966, 0.0, 0.0, 0.0, 0.0],
     sign_corrections = [-1, 1, 1, -1, 1, -1],
+    tracked = true,
 )]
 struct Kr6O3;
 
@@ -520,7 +525,9 @@ fn flat<const K: usize, const L: usize>(t: &DualTensor<f64, K>) -> [f64; L] {
 
 /// `opw/hmd_compiled_o0` and `opw/hmd_compiled_o3`: the `#[hmd_macros::opw]` kernels'
 /// `ik_flat` (all 8 branches with status), after checking that they equal the runtime's
-/// `inverse_kernel` on every fixture (the same code traced, so to rounding).
+/// `inverse_kernel` on every fixture (the same code traced, so to rounding); and
+/// `opw/hmd_tracked_generic_o3`, `opw/hmd_tracked_compiled_o3`: the running-bound inverse,
+/// runtime and compiled, checked the same way.
 fn compiled_kernels(
     g: &mut criterion::BenchmarkGroup<criterion::measurement::WallTime>,
     ours: &OpwArm<f64>,
@@ -545,8 +552,24 @@ fn compiled_kernels(
             }
         }
     }
+    for (f, t) in fx.iter().zip(&t3) {
+        let (mut j, mut s, mut e) = ([0.0; 192], [0u32; 8], [0.0; 8]);
+        Kr6O3::ik_tracked_flat(t, &mut j, &mut s, &mut e);
+        let (raw, bounds) = ours.inverse_tracked_raw(&f.target3);
+        assert_eq!(
+            s,
+            raw.status_bits(),
+            "compiled tracked status equals the runtime's"
+        );
+        for (x, y) in e.iter().zip(&bounds) {
+            assert!(
+                x == y || (x - y).abs() <= 1e-9 * y.abs(),
+                "bound {x} vs {y}"
+            );
+        }
+    }
     let mut i = 0usize;
-    let (mut j0, mut j3, mut s) = ([0.0; 48], [0.0; 192], [0u32; 8]);
+    let (mut j0, mut j3, mut s, mut e) = ([0.0; 48], [0.0; 192], [0u32; 8], [0.0; 8]);
     g.bench_function("hmd_compiled_o0", |b| {
         b.iter(|| {
             i = (i + 1) % N;
@@ -557,6 +580,18 @@ fn compiled_kernels(
         b.iter(|| {
             i = (i + 1) % N;
             Kr6O3::ik_flat(black_box(&t3[i]), &mut j3, &mut s)
+        })
+    });
+    g.bench_function("hmd_tracked_generic_o3", |b| {
+        b.iter(|| {
+            i = (i + 1) % N;
+            ours.inverse_tracked_raw(black_box(&fx[i].target3))
+        })
+    });
+    g.bench_function("hmd_tracked_compiled_o3", |b| {
+        b.iter(|| {
+            i = (i + 1) % N;
+            Kr6O3::ik_tracked_flat(black_box(&t3[i]), &mut j3, &mut s, &mut e)
         })
     });
 }
