@@ -2,11 +2,13 @@
 //! package gcc-aarch64-linux-gnu; `.ci/run` installs it when it can) as C99 with
 //! `-Wall -Wextra -Wpedantic -Werror`, the batch on 2 NEON lanes. Compiled here; `c_batch.rs`
 //! (`neon_batch_runs_on_aarch64_and_agrees_with_x86_64`) also runs it, under user-mode
-//! emulation. Without the cross compiler the test says so and checks nothing.
+//! emulation. Also an OPW arm's header with `ik_tracked` (the running error bound, order
+//! 1), compiled. Without the cross compiler the test says so and checks nothing.
 
 mod common;
 use common::*;
-use hmd_codegen::{c_header, Axes};
+use hmd_codegen::{c_header_with, Axes, EmitOptions};
+use hmd_runtime::OpwArm;
 use std::process::Command;
 
 #[test]
@@ -18,8 +20,23 @@ fn header_compiles_for_aarch64_with_neon_lanes() {
     }
     let dir = std::env::temp_dir().join(format!("hmd-cross-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    for (tag, axes) in [("c", Axes::Constant(paper_lines())), ("r", Axes::Runtime)] {
-        let header = c_header(&spec(2, axes), "k").unwrap();
+    let kr6 = Axes::Opw(OpwArm::from_flat_unchecked(&hmd_test_kit::opw_params::KR6));
+    let tracked = EmitOptions {
+        tracked: true,
+        ..EmitOptions::default()
+    };
+    for (tag, axes, order, options, entry) in [
+        (
+            "c",
+            Axes::Constant(paper_lines()),
+            2,
+            EmitOptions::default(),
+            "k_ik_many",
+        ),
+        ("r", Axes::Runtime, 2, EmitOptions::default(), "k_ik_many"),
+        ("opw-tracked", kr6, 1, tracked, "k_ik_tracked_many"),
+    ] {
+        let header = c_header_with(&spec(order, axes), "k", &options).unwrap();
         std::fs::write(dir.join("k.h"), header).unwrap();
         let src = dir.join(format!("{tag}.c"));
         std::fs::write(&src, "#define K_IMPLEMENTATION\n#include \"k.h\"\n").unwrap();
@@ -50,7 +67,7 @@ fn header_compiles_for_aarch64_with_neon_lanes() {
             .filter(|l| l.contains("fmul\tv") && l.contains(".2d"))
             .count();
         assert!(
-            asm.contains("<k_ik_many>:") && neon > 100,
+            asm.contains(&format!("<{entry}>:")) && neon > 100,
             "{tag}: {neon} NEON multiplies"
         );
         eprintln!("aarch64 {tag}: compiled, {neon} two-lane NEON multiplies");
