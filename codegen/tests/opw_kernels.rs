@@ -646,19 +646,12 @@ fn check_c_tracked(dir: &Path, arm: &OpwArm<f64>, runtime: bool, order: usize, l
         let w = format!("{what} batch case {n}");
         let bj: Vec<f64> = vals.by_ref().take(48 * k).collect();
         let bs: Vec<u32> = vals.by_ref().take(8).map(|x| x as u32).collect();
-        assert_eq!(&bs, status, "{w}: status");
+        hmd_test_kit::assert_batch_item((joints, status), (&bj, &bs), Status::VALID.0, 1e-10, &w);
         let bb: Vec<f64> = vals.by_ref().take(8).collect();
         for (i, (g, b)) in bb.iter().zip(bounds).enumerate() {
             assert!(
                 g == b || (g - b).abs() <= 1e-6 * b.abs(),
                 "{w}: slot {i}: bound {g:e}, single call {b:e}"
-            );
-        }
-        for (i, (b, x)) in bj.iter().zip(joints).enumerate() {
-            let valid = status[i / (6 * k)] == Status::VALID.0;
-            assert!(
-                !valid || (b - x).abs() <= 1e-10 * x.abs().max(1.0),
-                "{w} joint coefficient {i}: {b:e} vs {x:e}"
             );
         }
     }

@@ -118,18 +118,11 @@ fn opw_tracked_kernels_equal_the_runtime() {
     for i in 0..n {
         let (mut j1, mut s1, mut e1) = ([0.0; Kr6Tracked2::JOINTS_LEN], [0u32; 8], [0.0; 8]);
         Kr6Tracked2::ik_tracked_flat(&flat[i], &mut j1, &mut s1, &mut e1);
-        assert_eq!(s1, s[i], "batch item {i}: status");
+        hmd_test_kit::assert_batch_item((&j1, &s1), (&j[i], &s[i]), 15, 1e-10, "ik_tracked_many");
         for (slot, (a, b)) in e1.iter().zip(&e[i]).enumerate() {
             assert!(
                 a.to_bits() == b.to_bits() || (a - b).abs() <= 1e-6 * a.abs(),
                 "batch item {i} slot {slot}: {a:e} {b:e}"
-            );
-        }
-        for (c, (a, b)) in j1.iter().zip(&j[i]).enumerate() {
-            let valid = s1[c / (6 * 3)] == hmd_runtime::Status::VALID.0;
-            assert!(
-                !valid || (a - b).abs() <= 1e-10 * a.abs().max(1.0),
-                "batch item {i} coefficient {c}: {a:e} {b:e}"
             );
         }
     }
