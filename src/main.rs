@@ -336,10 +336,20 @@ not one (lower above upper, a negative or NaN rate) is an error (exit 65)."
 fn main() -> ExitCode {
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
-        Err(e) => {
-            let code = if e.use_stderr() { EXIT_USAGE } else { 0 };
+        Err(e) if e.use_stderr() => {
             let _ = e.print();
-            return ExitCode::from(code);
+            return ExitCode::from(EXIT_USAGE);
+        }
+        // --help, --version: stdout, and a stdout that cannot take them is a failure
+        // (exit 1), as for every command's output; a closed pipe is not.
+        Err(e) => {
+            return match output::print(&e.render().to_string()) {
+                Ok(()) => ExitCode::SUCCESS,
+                Err(err) => {
+                    eprintln!("hmd: error: {err}");
+                    ExitCode::from(1)
+                }
+            };
         }
     };
     let result = match cli.command {

@@ -140,6 +140,9 @@ fn full_stdout_exits_1() {
     for args in [
         &["demo"][..],
         &[&crate::common::EMIT_C_PAPER_0[..], &["-"]].concat()[..],
+        &["--help"][..],
+        &["solve", "--help"][..],
+        &["--version"][..],
     ] {
         let out = std::process::Command::new(env!("CARGO_BIN_EXE_hmd"))
             .args(args)
