@@ -350,42 +350,73 @@ fn c_headers_compile_cleanly_with_lanes() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
-const TRACKED_DRIVER: &str = r#"
-#include <stdio.h>
-#define K_IMPLEMENTATION
-#include "kernel.h"
-
+/// After [`TRACKED_DRIVER_HEAD`]: n, then each target.
+const TRACKED_DRIVER_MAIN: &str = r#"
 int main(void) {
     int n = 0, i, c;
-    static double target[K_TARGET_LEN], joints[K_JOINTS_LEN];
-    double error[K_ERROR_LEN];
-    uint32_t status[K_STATUS_LEN];
-    if (scanf("%d", &n) != 1) return 1;
+    if (scanf("%d", &n) != 1 || n > MAXN) return 1;
     for (c = 0; c < n; c++) {
         for (i = 0; i < K_TARGET_LEN; i++) {
-            if (scanf("%lf", &target[i]) != 1) return 1;
+            if (scanf("%lf", &target[c * K_TARGET_LEN + i]) != 1) return 1;
         }
-        k_ik_tracked(target, joints, status, error);
-        for (i = 0; i < K_JOINTS_LEN; i++) printf("%.17g\n", joints[i]);
-        printf("%u\n%u\n%.17g\n%.17g\n", (unsigned)status[0], (unsigned)status[1], error[0],
-               error[1]);
     }
+    solve_all(n);
     return 0;
 }
 "#;
 
-/// `hmd emit-c --tracked`'s kernel: `k_ik_tracked` (the running error bound, compiled with
-/// -Wall -Werror, the lanes and dispatch left out to keep the compile short) equals the
-/// runtime's `inverse_tracked_raw`: joints, status words, and the bound to rounding.
+/// `hmd emit-c --tracked`'s kernels for a chain of random lines, compiled with -Wall
+/// -Werror: `k_ik_tracked` (the running error bound) equals the runtime's
+/// `inverse_tracked_raw` (joints, status words, and the bound to rounding), and
+/// `k_ik_tracked_many` gives the single calls' status words, their valid coefficients
+/// within 1e-10 and bounds within 1e-6 relative. Order 2 without the lanes and the
+/// dispatch copies (`-O1`: they are most of the compile time); order 1 with them; order 1
+/// on aarch64 with its NEON lanes, cross-compiled and run under `qemu-aarch64` where the
+/// tools are installed.
 #[test]
 fn ik_tracked_header_matches_the_runtime() {
-    use hmd_codegen::{c_header_with, EmitOptions};
-    use hmd_runtime::{Chain3C, DualTensor};
     let dir = tmp_dir("tracked");
-    let mut rng = Rng::new(0x7ac4);
+    check_c_tracked(&dir, 2, false, None);
+    check_c_tracked(&dir, 1, true, None);
+    match aarch64_tools() {
+        Some(tools) => check_c_tracked(&dir, 1, true, Some(tools)),
+        None => eprintln!("ik_tracked on aarch64 not run"),
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// The runtime's `inverse_tracked_raw` of a target: joint coefficients (re then du per
+/// joint), status words, bounds.
+fn tracked_reference(
+    chain: &hmd_runtime::Chain3C<f64>,
+    k: usize,
+    t: &[f64],
+) -> (Vec<f64>, Vec<f64>, [f64; 2]) {
+    use hmd_runtime::{Chain3C, DualTensor};
+    fn of<const K: usize>(chain: &Chain3C<f64>, t: &[f64]) -> (Vec<f64>, Vec<f64>, [f64; 2]) {
+        let want = chain.inverse_tracked_raw(&DualTensor::<f64, K>::from_flat(t).unwrap());
+        let mut joints = Vec::new();
+        for b in &want.joints {
+            for h in b {
+                joints.extend_from_slice(&h.re.c);
+                joints.extend_from_slice(&h.du.c);
+            }
+        }
+        (joints, want.status.to_vec(), want.error)
+    }
+    match k {
+        2 => of::<2>(chain, t),
+        3 => of::<3>(chain, t),
+        _ => unreachable!("orders 1 and 2"),
+    }
+}
+
+fn check_c_tracked(dir: &Path, order: usize, lanes: bool, cross: Option<(&str, &str)>) {
+    use hmd_codegen::{c_header_with, EmitOptions};
+    let k = order + 1;
+    let mut rng = Rng::new(0x7ac4 + order as u64);
     let lines = random_lines(&mut rng);
-    let chain = Chain3C::new(lines).unwrap();
-    let order = 2;
+    let chain = hmd_runtime::Chain3C::new(lines).unwrap();
     let header = c_header_with(
         &spec(order, Axes::Constant(lines)),
         "k",
@@ -396,29 +427,47 @@ fn ik_tracked_header_matches_the_runtime() {
     )
     .unwrap();
     assert!(
-        header.contains("void k_ik_tracked("),
-        "no k_ik_tracked in the header"
+        header.contains("void k_ik_tracked(") && header.contains("void k_ik_tracked_many("),
+        "no k_ik_tracked or k_ik_tracked_many in the header"
     );
-    std::fs::write(dir.join("kernel.h"), &header).unwrap();
-    std::fs::write(dir.join("main.c"), TRACKED_DRIVER).unwrap();
-    let exe = dir.join("driver");
-    run(Command::new("gcc")
-        .args([
-            "-std=c99",
-            "-O1",
-            "-Wall",
-            "-Wextra",
-            "-Wpedantic",
-            "-Werror",
-        ])
-        .args(["-DK_NO_LANES", "-DK_NO_DISPATCH", "-I"])
-        .arg(&dir)
-        .arg(dir.join("main.c"))
+    let sub = dir.join(format!(
+        "o{order}{}{}",
+        if lanes { "-lanes" } else { "" },
+        if cross.is_some() { "-aarch64" } else { "" }
+    ));
+    std::fs::create_dir_all(&sub).unwrap();
+    std::fs::write(sub.join("kernel.h"), &header).unwrap();
+    std::fs::write(
+        sub.join("main.c"),
+        [TRACKED_DRIVER_HEAD, TRACKED_DRIVER_MAIN].concat(),
+    )
+    .unwrap();
+    let exe = sub.join("driver");
+    let mut cc = Command::new(cross.map_or("gcc", |(cc, _)| cc));
+    cc.args(cross.map(|_| "-static")).args([
+        "-std=c99",
+        "-Wall",
+        "-Wextra",
+        "-Wpedantic",
+        "-Werror",
+        "-DCALL(t,j,s,e)=k_ik_tracked(t,j,s,e)",
+        "-DCALL_MANY(n,t,j,s,e)=k_ik_tracked_many(n,t,j,s,e)",
+    ]);
+    if !lanes {
+        cc.args(["-O1", "-DK_NO_LANES", "-DK_NO_DISPATCH"]);
+    } else {
+        cc.arg("-O2");
+    }
+    run(cc
+        .arg("-I")
+        .arg(&sub)
+        .arg(sub.join("main.c"))
         .arg("-o")
         .arg(&exe)
         .arg("-lm"));
-    let targets: Vec<Vec<f64>> = (0..6)
-        .map(|_| runtime_fk(&lines, order, &random_joints(&mut rng, order + 1)))
+    // 11 targets: one 8-lane block and a remainder.
+    let targets: Vec<Vec<f64>> = (0..11)
+        .map(|_| runtime_fk(&lines, order, &random_joints(&mut rng, k)))
         .collect();
     let mut input = format!("{}\n", targets.len());
     for t in &targets {
@@ -426,32 +475,58 @@ fn ik_tracked_header_matches_the_runtime() {
             input.push_str(&format!("{x:?}\n"));
         }
     }
-    let text = run_with_input(None, &exe, &input);
+    let text = run_with_input(cross.map(|(_, qemu)| qemu), &exe, &input);
     let mut vals = text.lines().map(parse);
+    let what = format!(
+        "C ik_tracked order {order} lanes {lanes}{}",
+        if cross.is_some() { " on aarch64" } else { "" }
+    );
+    let nj = 12 * k;
     let mut valid = 0;
+    let mut singles = Vec::new();
     for (n, t) in targets.iter().enumerate() {
-        let want = chain.inverse_tracked_raw(&DualTensor::<f64, 3>::from_flat(t).unwrap());
-        let mut want_joints = Vec::new();
-        for b in &want.joints {
-            for h in b {
-                want_joints.extend_from_slice(&h.re.c);
-                want_joints.extend_from_slice(&h.du.c);
-            }
-        }
-        let what = format!("case {n}");
-        let joints: Vec<f64> = vals.by_ref().take(36).collect();
-        assert_close(&what, &joints, &want_joints, 1e-13, 3);
+        let (want_joints, want_status, want_error) = tracked_reference(&chain, k, t);
+        let w = format!("{what} case {n}");
+        let joints: Vec<f64> = vals.by_ref().take(nj).collect();
+        assert_close(&w, &joints, &want_joints, 1e-13, k);
         let status: Vec<f64> = vals.by_ref().take(2).collect();
-        assert_eq!(status, want.status.to_vec(), "{what}: status");
+        assert_eq!(status, want_status, "{w}: status");
+        let error: Vec<f64> = vals.by_ref().take(2).collect();
         for b in 0..2 {
-            let (g, w) = (vals.next().unwrap(), want.error[b]);
+            let (g, e) = (error[b], want_error[b]);
             // gcc may contract a * b + c into fma (one rounding less): a few ulps.
             assert!(
-                (g - w).abs() <= 1e-9 * w.abs(),
-                "{what}: branch {b}: C {g:e}, runtime {w:e}"
+                g == e || (g - e).abs() <= 1e-9 * e.abs(),
+                "{w}: branch {b}: C {g:e}, runtime {e:e}"
             );
         }
-        valid += want.status.iter().filter(|&&s| s == 15.0).count();
+        valid += want_status.iter().filter(|&&s| s == 15.0).count();
+        singles.push((joints, status, error));
     }
-    assert!(valid > 0, "no valid branch: the comparison proves nothing");
+    for (n, (joints, status, error)) in singles.iter().enumerate() {
+        let w = format!("{what} batch case {n}");
+        let bj: Vec<f64> = vals.by_ref().take(nj).collect();
+        let bs: Vec<f64> = vals.by_ref().take(2).collect();
+        let words = |s: &[f64]| s.iter().map(|&x| x as u32).collect::<Vec<_>>();
+        hmd_test_kit::assert_batch_item(
+            (joints, &words(status)),
+            (&bj, &words(&bs)),
+            15,
+            1e-10,
+            &w,
+        );
+        let be: Vec<f64> = vals.by_ref().take(2).collect();
+        for (b, (g, e)) in be.iter().zip(error).enumerate() {
+            assert!(
+                g == e || (g - e).abs() <= 1e-6 * e.abs(),
+                "{w}: branch {b}: bound {g:e}, single call {e:e}"
+            );
+        }
+    }
+    assert!(vals.next().is_none(), "{what}: extra output");
+    assert!(
+        valid > 0,
+        "{what}: no valid branch: the comparison proves nothing"
+    );
+    eprintln!("{what}: {valid} valid branches of {}", 2 * targets.len());
 }

@@ -431,15 +431,7 @@ fn check_c(
     if cross.is_some() {
         let text = common::run_with_input(runner, &exe, &input(arm, cases));
         check_output(&what, &text, k, cases);
-        // The batch ran on NEON lanes: two-lane multiplies in the program.
-        let dis = run(Command::new("aarch64-linux-gnu-objdump")
-            .arg("-d")
-            .arg(&exe));
-        let fmul = dis
-            .lines()
-            .filter(|l| l.contains("fmul\tv") && l.contains(".2d"))
-            .count();
-        assert!(fmul > 100, "{what}: {fmul} NEON multiplies");
+        assert_neon_lanes(&what, &exe);
         return;
     }
     // As C++17, the kernels taken through extern "C" function pointers; without the lanes and
@@ -472,6 +464,16 @@ fn check_c(
         .arg(sub.join("use.o")));
     let text = common::run_with_input(None, &exe, &input(arm, cases));
     check_output(&what, &text, k, cases);
+}
+
+/// The aarch64 program `exe` holds NEON lanes: more than 100 two-lane multiplies.
+fn assert_neon_lanes(what: &str, exe: &Path) {
+    let dis = run(Command::new("aarch64-linux-gnu-objdump").arg("-d").arg(exe));
+    let fmul = dis
+        .lines()
+        .filter(|l| l.contains("fmul\tv") && l.contains(".2d"))
+        .count();
+    assert!(fmul > 100, "{what}: {fmul} NEON multiplies");
 }
 
 #[test]
@@ -513,44 +515,21 @@ fn c_opw_kernels_on_aarch64_equal_the_runtime() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
-const TRACKED_DRIVER: &str = r#"
-#include <stdio.h>
-#define K_IMPLEMENTATION
-#include "kernel.h"
-
-#define MAXN 16
-static double params[19], target[MAXN * K_TARGET_LEN], joints[MAXN * K_JOINTS_LEN];
-static uint32_t status[MAXN * K_STATUS_LEN];
-static double error[MAXN * K_ERROR_LEN];
-
-static void print_all(int n) {
-    int c, i;
-    for (c = 0; c < n; c++) {
-        for (i = 0; i < K_JOINTS_LEN; i++) printf("%.17g\n", joints[c * K_JOINTS_LEN + i]);
-        for (i = 0; i < K_STATUS_LEN; i++) printf("%u\n", (unsigned)status[c * K_STATUS_LEN + i]);
-        for (i = 0; i < K_ERROR_LEN; i++) printf("%.17g\n", error[c * K_ERROR_LEN + i]);
-    }
-}
-
+/// After [`common::TRACKED_DRIVER_HEAD`] (and `params`, before it: `CALL` may name
+/// them): the parameters (the 19 of `OpwArm::params`, read whether the kernel takes them
+/// or not), then each case's FK joints (skipped) and target.
+const TRACKED_DRIVER_MAIN: &str = r#"
 int main(void) {
     int n = 0, i, c;
+    double skip;
     if (scanf("%d", &n) != 1 || n > MAXN) return 1;
     for (i = 0; i < 19; i++) if (scanf("%lf", &params[i]) != 1) return 1;
     for (c = 0; c < n; c++) {
-        for (i = 0; i < K_FK_JOINTS_LEN; i++) if (scanf("%lf", &error[0]) != 1) return 1;
+        for (i = 0; i < K_FK_JOINTS_LEN; i++) if (scanf("%lf", &skip) != 1) return 1;
         for (i = 0; i < K_TARGET_LEN; i++) if (scanf("%lf", &target[c * K_TARGET_LEN + i]) != 1) return 1;
     }
     (void)params;
-    for (c = 0; c < n; c++) {
-        CALL(target + c * K_TARGET_LEN, joints + c * K_JOINTS_LEN, status + c * K_STATUS_LEN,
-             error + c * K_ERROR_LEN);
-    }
-    print_all(n);
-    for (i = 0; i < n * K_JOINTS_LEN; i++) joints[i] = 0.0;
-    for (i = 0; i < n * K_STATUS_LEN; i++) status[i] = 0u;
-    for (i = 0; i < n * K_ERROR_LEN; i++) error[i] = 0.0;
-    CALL_MANY((size_t)n, target, joints, status, error);
-    print_all(n);
+    solve_all(n);
     return 0;
 }
 "#;
@@ -579,7 +558,15 @@ fn tracked_reference(arm: &OpwArm<f64>, k: usize, c: &Case) -> (Vec<f64>, Vec<u3
 /// q5 a quarter of the order's smallest accepted measure) the conditioning rule rejects
 /// every slot and the running bound accepts the accurate ones: the test asserts such slots
 /// exist.
-fn check_c_tracked(dir: &Path, arm: &OpwArm<f64>, runtime: bool, order: usize, lanes: bool) {
+///
+/// With `cross` (an aarch64 compiler and `qemu-aarch64`), the header is compiled for
+/// aarch64 with its NEON lanes and run under the emulator, to the same bounds.
+fn check_c_tracked(
+    dir: &Path,
+    arm: &OpwArm<f64>,
+    (runtime, order, lanes): (bool, usize, bool),
+    cross: Option<(&str, &str)>,
+) {
     let k = order + 1;
     let axes = if runtime {
         Axes::OpwRuntime
@@ -592,14 +579,28 @@ fn check_c_tracked(dir: &Path, arm: &OpwArm<f64>, runtime: bool, order: usize, l
     };
     let header = c_header_with(&spec(order, axes), "k", &options).unwrap();
     assert!(header.contains("void k_ik_tracked_many("), "no batch entry");
-    let sub = dir.join(format!("t{order}{}", if runtime { "r" } else { "c" }));
+    let sub = dir.join(format!(
+        "t{order}{}{}",
+        if runtime { "r" } else { "c" },
+        if cross.is_some() { "-aarch64" } else { "" }
+    ));
     std::fs::create_dir_all(&sub).unwrap();
     std::fs::write(sub.join("kernel.h"), &header).unwrap();
-    std::fs::write(sub.join("main.c"), TRACKED_DRIVER).unwrap();
+    std::fs::write(
+        sub.join("main.c"),
+        [
+            "static double params[19];\n",
+            common::TRACKED_DRIVER_HEAD,
+            TRACKED_DRIVER_MAIN,
+        ]
+        .concat(),
+    )
+    .unwrap();
     let p = if runtime { "params, " } else { "" };
     let exe = sub.join("driver");
-    let mut cc = Command::new("cc");
-    cc.args(common::STRICT_C99)
+    let mut cc = Command::new(cross.map_or("cc", |(cc, _)| cc));
+    cc.args(cross.map(|_| "-static"))
+        .args(common::STRICT_C99)
         .arg(format!("-DCALL(t,j,s,e)=k_ik_tracked({p}t,j,s,e)"))
         .arg(format!(
             "-DCALL_MANY(n,t,j,s,e)=k_ik_tracked_many(n,{p}t,j,s,e)"
@@ -617,9 +618,16 @@ fn check_c_tracked(dir: &Path, arm: &OpwArm<f64>, runtime: bool, order: usize, l
         .arg("-lm"));
     let q5 = hmd_runtime::opw_min_conditioning(order) / 2.0;
     let cases = cases_near_wrist(arm, order, 16, 71 + order as u64, 2, q5);
-    let text = common::run_with_input(None, &exe, &input(arm, &cases));
+    let text = common::run_with_input(cross.map(|(_, qemu)| qemu), &exe, &input(arm, &cases));
     let mut vals = text.split_whitespace().map(parse);
-    let what = format!("C ik_tracked order {order} runtime params {runtime} lanes {lanes}");
+    let what = format!(
+        "C ik_tracked order {order} runtime params {runtime} lanes {lanes}{}",
+        if cross.is_some() {
+            " on aarch64 (NEON lanes, emulated)"
+        } else {
+            ""
+        }
+    );
     let (mut accepted, mut rescued) = (0, 0);
     let mut singles = Vec::new();
     for (n, c) in cases.iter().enumerate() {
@@ -656,6 +664,9 @@ fn check_c_tracked(dir: &Path, arm: &OpwArm<f64>, runtime: bool, order: usize, l
         }
     }
     assert!(vals.next().is_none(), "{what}: extra output");
+    if cross.is_some() {
+        assert_neon_lanes(&what, &exe);
+    }
     assert!(accepted >= 16, "{what}: only {accepted} valid slots");
     // At order 0 the rule is nearly as sharp as the bound near the wrist (both ~ eps /
     // q5); at higher orders the rule, a worst case, is the looser.
@@ -669,11 +680,24 @@ fn check_c_tracked(dir: &Path, arm: &OpwArm<f64>, runtime: bool, order: usize, l
 #[test]
 fn c_opw_ik_tracked_equals_the_runtime() {
     let dir = tmp_dir("c-tracked");
-    check_c_tracked(&dir, &kuka(), false, 0, false);
-    check_c_tracked(&dir, &kuka(), false, 3, false);
+    check_c_tracked(&dir, &kuka(), (false, 0, false), None);
+    check_c_tracked(&dir, &kuka(), (false, 3, false), None);
     // Runtime parameters with the lanes and the dispatched copies (their compile time is
     // why order 1).
-    check_c_tracked(&dir, &calibrated(), true, 1, true);
+    check_c_tracked(&dir, &calibrated(), (true, 1, true), None);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// `ik_tracked` on aarch64 (cross-compiled, run under `qemu-aarch64`), order 1, constant
+/// parameters, with the NEON lanes: the same checks as on x86-64. Without the tools the
+/// test says so and checks nothing.
+#[test]
+fn c_opw_ik_tracked_on_aarch64_equals_the_runtime() {
+    let Some(tools) = common::aarch64_tools() else {
+        return;
+    };
+    let dir = tmp_dir("c-tracked-aarch64");
+    check_c_tracked(&dir, &kuka(), (false, 1, true), Some(tools));
     std::fs::remove_dir_all(&dir).ok();
 }
 

@@ -320,3 +320,42 @@ pub fn run_with_input(runner: Option<&str>, exe: &std::path::Path, input: &str) 
     assert!(out.status.success(), "{exe:?} failed");
     String::from_utf8(out.stdout).unwrap()
 }
+
+/// The shared part of the `ik_tracked` drivers: the header with its implementation, room
+/// for 16 targets and their results, and `solve_all(n)`, which prints, for the `n` targets
+/// read into `target`, the single calls' joints, status words and bounds (`CALL(t, j, s,
+/// e)`), then the batch's (`CALL_MANY(n, t, j, s, e)`) into cleared buffers. A driver
+/// defines `CALL` and `CALL_MANY` (with `-D`) and a `main` after this text.
+pub const TRACKED_DRIVER_HEAD: &str = r#"
+#include <stdio.h>
+#define K_IMPLEMENTATION
+#include "kernel.h"
+
+#define MAXN 16
+static double target[MAXN * K_TARGET_LEN], joints[MAXN * K_JOINTS_LEN];
+static uint32_t status[MAXN * K_STATUS_LEN];
+static double error[MAXN * K_ERROR_LEN];
+
+static void print_all(int n) {
+    int c, i;
+    for (c = 0; c < n; c++) {
+        for (i = 0; i < K_JOINTS_LEN; i++) printf("%.17g\n", joints[c * K_JOINTS_LEN + i]);
+        for (i = 0; i < K_STATUS_LEN; i++) printf("%u\n", (unsigned)status[c * K_STATUS_LEN + i]);
+        for (i = 0; i < K_ERROR_LEN; i++) printf("%.17g\n", error[c * K_ERROR_LEN + i]);
+    }
+}
+
+static void solve_all(int n) {
+    int c, i;
+    for (c = 0; c < n; c++) {
+        CALL(target + c * K_TARGET_LEN, joints + c * K_JOINTS_LEN, status + c * K_STATUS_LEN,
+             error + c * K_ERROR_LEN);
+    }
+    print_all(n);
+    for (i = 0; i < n * K_JOINTS_LEN; i++) joints[i] = 0.0;
+    for (i = 0; i < n * K_STATUS_LEN; i++) status[i] = 0u;
+    for (i = 0; i < n * K_ERROR_LEN; i++) error[i] = 0.0;
+    CALL_MANY((size_t)n, target, joints, status, error);
+    print_all(n);
+}
+"#;
