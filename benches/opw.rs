@@ -34,13 +34,23 @@
 //!   `#[opw(tracked = true)]`): the same with every coefficient's rounding bound and the
 //!   status decided on it.
 //!
+//! - `opw_batch/<variant>/<order>`, orders 0 and 3, per target over n = 1024 targets
+//!   sampled every 2 ms along one fixture's trajectory (what a path check does):
+//!   `rust_single` (`ik_flat` n times), `rust_many` (`ik_many`: 8 lanes on AVX-512, 4 on
+//!   AVX2 + FMA), `rust_many_w8`, `rust_many_w4`, `rust_many_loop` (the dispatch capped by
+//!   `hmd_runtime::limit_x86_level` at each level this CPU runs), and `paired` (single and
+//!   batch in turn inside every sample; a table on stderr gives their medians and the
+//!   per-sample ratio single / batch); `opw_batch_par/<variant>/3`, n = 65536:
+//!   `rust_many` against `rust_many_par` (all threads). The batch is checked against the
+//!   single call first (status words identical, valid coefficients within 1e-10).
+//!
 //! Errors are computed once, before the timing, against the analytic derivatives, and
 //! printed to stdout (criterion cannot print them): largest absolute error over the 64
 //! targets of the followed branch, in rad, rad/s, rad/s^2, rad/s^3.
 //!
 //! Run: `cargo bench --bench opw -- --warm-up-time 1 --measurement-time 2`.
 
-use criterion::{black_box, criterion_group, criterion_main, Criterion};
+use criterion::{black_box, criterion_group, criterion_main, BenchmarkId, Criterion};
 use hmd_runtime::nalgebra::Matrix4;
 use hmd_runtime::{DualTensor, Hmd, HyperState, OpwArm, OpwParameters};
 use rs_opw_kinematics::glam::DMat3;
@@ -49,6 +59,9 @@ use rs_opw_kinematics::kinematic_traits::{Joints, Kinematics, Pose};
 use rs_opw_kinematics::kinematics_impl::OPWKinematics;
 use rs_opw_kinematics::parameters::opw_kinematics::Parameters;
 use std::f64::consts::TAU;
+use std::time::{Duration, Instant};
+
+mod common;
 
 /// Number of targets.
 const N: usize = 64;
@@ -107,8 +120,13 @@ impl Trajectory {
 
     /// The joint jets at t = 0 (Taylor coefficients `q^(k) / k!`).
     fn jets<const K: usize>(&self) -> [Hmd<f64, K>; 6] {
+        self.jets_at(0.0)
+    }
+
+    /// The joint jets at time `t`.
+    fn jets_at<const K: usize>(&self, t: f64) -> [Hmd<f64, K>; 6] {
         let factorial = |k: usize| (1..=k).map(|i| i as f64).product::<f64>();
-        let d: [[f64; 6]; K] = core::array::from_fn(|k| self.derivative(k, 0.0));
+        let d: [[f64; 6]; K] = core::array::from_fn(|k| self.derivative(k, t));
         core::array::from_fn(|j| {
             Hmd::from_coefficients(core::array::from_fn(|k| d[k][j] / factorial(k)), [0.0; K])
         })
@@ -596,5 +614,145 @@ fn compiled_kernels(
     });
 }
 
-criterion_group!(benches, bench);
+/// Targets per batch, and of the parallel comparison.
+const N_BATCH: usize = 1024;
+const N_PAR: usize = 65536;
+
+/// `n` targets (the kernels' flat layout) every 2 ms along the first fixture's trajectory.
+fn path_targets<const K: usize, const L: usize>(
+    ours: &OpwArm<f64>,
+    trajectory: &Trajectory,
+    n: usize,
+) -> Vec<[f64; L]> {
+    (0..n)
+        .map(|i| {
+            flat(
+                ours.forward(&trajectory.jets_at::<K>(i as f64 * 2e-3))
+                    .tensor(),
+            )
+        })
+        .collect()
+}
+
+/// The `opw_batch` and `opw_batch_par` groups (see the file's documentation).
+fn batch(c: &mut Criterion) {
+    let (ours, theirs) = arms();
+    let trajectory = fixtures(&ours, &theirs, FD_STEP)[0].trajectory;
+    let mut g = c.benchmark_group("opw_batch");
+    g.throughput(criterion::Throughput::Elements(N_BATCH as u64));
+    let mut table = Vec::new();
+    macro_rules! order {
+        ($r:ident, $k:literal) => {{
+            let order = $k - 1;
+            let ts: Vec<[f64; 18 * $k]> =
+                path_targets::<$k, { 18 * $k }>(&ours, &trajectory, N_BATCH);
+            let mut joints = vec![[0.0f64; 48 * $k]; N_BATCH];
+            let mut status = vec![[0u32; 8]; N_BATCH];
+            let (mut bj, mut bs) = (joints.clone(), status.clone());
+            for ((t, j), s) in ts.iter().zip(&mut joints).zip(&mut status) {
+                $r::ik_flat(t, j, s);
+            }
+            $r::ik_many(&ts, &mut bj, &mut bs).unwrap();
+            for i in 0..N_BATCH {
+                hmd_test_kit::assert_batch_item(
+                    (&joints[i], &status[i]),
+                    (&bj[i], &bs[i]),
+                    15,
+                    1e-10,
+                    &format!("order {order} target {i}"),
+                );
+            }
+            let valid = status.iter().flatten().filter(|&&w| w == 15).count();
+            assert!(valid >= N_BATCH, "order {order}: only {valid} valid slots");
+            g.bench_function(BenchmarkId::new("rust_single", order), |b| {
+                b.iter(|| {
+                    for ((t, j), s) in black_box(&ts).iter().zip(&mut joints).zip(&mut status) {
+                        $r::ik_flat(t, j, s);
+                    }
+                })
+            });
+            g.bench_function(BenchmarkId::new("rust_many", order), |b| {
+                b.iter(|| $r::ik_many(black_box(&ts), &mut joints, &mut status).unwrap())
+            });
+            let cpu = hmd_runtime::x86_level();
+            for (variant, level) in [
+                ("rust_many_w8", 4u8),
+                ("rust_many_w4", 3),
+                ("rust_many_loop", 0),
+            ] {
+                if cpu >= level {
+                    hmd_runtime::limit_x86_level(level);
+                    g.bench_function(BenchmarkId::new(variant, order), |b| {
+                        b.iter(|| $r::ik_many(black_box(&ts), &mut joints, &mut status).unwrap())
+                    });
+                }
+            }
+            hmd_runtime::limit_x86_level(u8::MAX);
+            let mut samples: Vec<[f64; 2]> = Vec::new();
+            g.bench_function(BenchmarkId::new("paired", order), |b| {
+                b.iter_custom(|iters| {
+                    let ts = black_box(&ts);
+                    let t0 = Instant::now();
+                    for _ in 0..iters {
+                        for ((t, j), s) in ts.iter().zip(&mut joints).zip(&mut status) {
+                            $r::ik_flat(t, j, s);
+                        }
+                    }
+                    let single = t0.elapsed();
+                    let t1 = Instant::now();
+                    for _ in 0..iters {
+                        $r::ik_many(ts, &mut joints, &mut status).unwrap();
+                    }
+                    let many = t1.elapsed();
+                    // Samples long enough for the clock (warm-up ones start at 1 iteration).
+                    if (single + many).as_micros() >= 2000 {
+                        let per =
+                            |d: Duration| d.as_secs_f64() * 1e9 / (iters as f64 * N_BATCH as f64);
+                        samples.push([per(single), per(many)]);
+                    }
+                    single + many
+                })
+            });
+            if !samples.is_empty() {
+                table.push((order, samples));
+            }
+        }};
+    }
+    order!(Kr6O0, 1);
+    order!(Kr6O3, 4);
+    g.finish();
+    if !table.is_empty() {
+        eprintln!("opw_batch/paired (KUKA KR6 R700 sixx, n = {N_BATCH}): ns per target (median over samples) and per-sample single / batch ratio: median [lower quartile, upper quartile]");
+        eprintln!("| order | Rust single | Rust ik_many | single / batch | samples |");
+        eprintln!("|---|---|---|---|---|");
+        for (order, s) in table {
+            let q = |f: &dyn Fn(&[f64; 2]) -> f64| common::quartiles(s.iter().map(f).collect());
+            let r = q(&|x| x[0] / x[1]);
+            eprintln!(
+                "| {order} | {:.0} ns | {:.0} ns | {:.2}x [{:.2}, {:.2}] | {} |",
+                q(&|x| x[0])[1],
+                q(&|x| x[1])[1],
+                r[1],
+                r[0],
+                r[2],
+                s.len()
+            );
+        }
+    }
+
+    let ts: Vec<[f64; 72]> = path_targets::<4, 72>(&ours, &trajectory, N_PAR);
+    let mut joints = vec![[0.0f64; 192]; N_PAR];
+    let mut status = vec![[0u32; 8]; N_PAR];
+    let mut g = c.benchmark_group("opw_batch_par");
+    g.throughput(criterion::Throughput::Elements(N_PAR as u64));
+    g.bench_function(BenchmarkId::new("rust_many", 3), |b| {
+        b.iter(|| Kr6O3::ik_many(black_box(&ts), &mut joints, &mut status).unwrap())
+    });
+    g.bench_function(BenchmarkId::new("rust_many_par", 3), |b| {
+        b.iter(|| Kr6O3::ik_many_par(0, black_box(&ts), &mut joints, &mut status).unwrap())
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench, batch);
 criterion_main!(benches);
