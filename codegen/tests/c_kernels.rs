@@ -465,15 +465,18 @@ fn check_c_tracked(dir: &Path, order: usize, lanes: bool, cross: Option<(&str, &
         .arg("-o")
         .arg(&exe)
         .arg("-lm"));
-    // 11 targets: one 8-lane block and a remainder.
-    let targets: Vec<Vec<f64>> = (0..11)
+    // 11 targets (one 8-lane block and a remainder): 9 reachable ones, and 2 that are
+    // not valid (one reachable target scaled by 3 and by 0.1: not a rotation), so that
+    // the batch's words are checked on rejected items too.
+    let mut targets: Vec<Vec<f64>> = (0..9)
         .map(|_| runtime_fk(&lines, order, &random_joints(&mut rng, k)))
         .collect();
+    for scale in [3.0, 0.1] {
+        targets.push(targets[0].iter().map(|x| x * scale).collect());
+    }
     let mut input = format!("{}\n", targets.len());
     for t in &targets {
-        for x in t {
-            input.push_str(&format!("{x:?}\n"));
-        }
+        input.push_str(&scanf_input(t));
     }
     let text = run_with_input(cross.map(|(_, qemu)| qemu), &exe, &input);
     let mut vals = text.lines().map(parse);
@@ -482,17 +485,26 @@ fn check_c_tracked(dir: &Path, order: usize, lanes: bool, cross: Option<(&str, &
         if cross.is_some() { " on aarch64" } else { "" }
     );
     let nj = 12 * k;
+    let words = |s: &[f64]| s.iter().map(|&x| x as u32).collect::<Vec<_>>();
     let mut valid = 0;
     let mut singles = Vec::new();
     for (n, t) in targets.iter().enumerate() {
         let (want_joints, want_status, want_error) = tracked_reference(&chain, k, t);
         let w = format!("{what} case {n}");
         let joints: Vec<f64> = vals.by_ref().take(nj).collect();
-        assert_close(&w, &joints, &want_joints, 1e-13, k);
         let status: Vec<f64> = vals.by_ref().take(2).collect();
-        assert_eq!(status, want_status, "{w}: status");
+        // Status words identical; coefficients (and bounds) of the valid branches: a
+        // rejected branch's numbers are not specified (the emitted code folds `x * 0` to
+        // 0 where the runtime may meet an infinite x).
+        hmd_test_kit::assert_batch_item(
+            (&want_joints, &words(&want_status)),
+            (&joints, &words(&status)),
+            15,
+            1e-13,
+            &w,
+        );
         let error: Vec<f64> = vals.by_ref().take(2).collect();
-        for b in 0..2 {
+        for b in (0..2).filter(|&b| want_status[b] == 15.0) {
             let (g, e) = (error[b], want_error[b]);
             // gcc may contract a * b + c into fma (one rounding less): a few ulps.
             assert!(
@@ -507,7 +519,6 @@ fn check_c_tracked(dir: &Path, order: usize, lanes: bool, cross: Option<(&str, &
         let w = format!("{what} batch case {n}");
         let bj: Vec<f64> = vals.by_ref().take(nj).collect();
         let bs: Vec<f64> = vals.by_ref().take(2).collect();
-        let words = |s: &[f64]| s.iter().map(|&x| x as u32).collect::<Vec<_>>();
         hmd_test_kit::assert_batch_item(
             (joints, &words(status)),
             (&bj, &words(&bs)),
@@ -518,7 +529,7 @@ fn check_c_tracked(dir: &Path, order: usize, lanes: bool, cross: Option<(&str, &
         let be: Vec<f64> = vals.by_ref().take(2).collect();
         for (b, (g, e)) in be.iter().zip(error).enumerate() {
             assert!(
-                g == e || (g - e).abs() <= 1e-6 * e.abs(),
+                status[b] != 15.0 || g == e || (g - e).abs() <= 1e-6 * e.abs(),
                 "{w}: branch {b}: bound {g:e}, single call {e:e}"
             );
         }
@@ -527,6 +538,10 @@ fn check_c_tracked(dir: &Path, order: usize, lanes: bool, cross: Option<(&str, &
     assert!(
         valid > 0,
         "{what}: no valid branch: the comparison proves nothing"
+    );
+    assert!(
+        valid < 2 * targets.len(),
+        "{what}: every branch valid: the rejected items are not checked"
     );
     eprintln!("{what}: {valid} valid branches of {}", 2 * targets.len());
 }
