@@ -4,7 +4,8 @@
 //! wider lanes out; `-ffast-math` refused; the `_AT` offset macros address the elements the
 //! runtime's typed values have; hostile robot names stay inside the banner comment; the
 //! definitions compile warning-free at -O3 and with any -march (the target attributes add
-//! instruction sets to the command line's, they do not replace it).
+//! instruction sets to the command line's, they do not replace it). The headers with
+//! `ik_tracked` pass the front end in every mode too.
 
 mod common;
 use common::*;
@@ -101,6 +102,48 @@ fn every_mode_compiles_as_strict_c99_and_cpp17() {
                     "{tag} {mode:?}: {syms}"
                 );
             }
+        }
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// The headers with `ik_tracked` (`EmitOptions::tracked`, `hmd emit-c --tracked`) in the
+/// three modes, both chains, constant and runtime axes or parameters, included twice, as
+/// strict C99 and C++17: front end only (`-fsyntax-only`; the test above compiles the
+/// plain headers to objects, and `c_kernels.rs` / `opw_kernels.rs` run the tracked ones).
+#[test]
+fn tracked_headers_compile_in_every_mode() {
+    use hmd_codegen::{c_header_with, EmitOptions};
+    let dir = tmp_dir("tracked");
+    let options = EmitOptions {
+        tracked: true,
+        ..EmitOptions::default()
+    };
+    for axes in [
+        Axes::Constant(paper_lines()),
+        Axes::Runtime,
+        Axes::Opw(kuka_opw()),
+        Axes::OpwRuntime,
+    ] {
+        let header = c_header_with(&spec(1, axes), "k", &options).unwrap();
+        assert!(
+            header.contains("void k_ik_tracked_many("),
+            "no tracked batch"
+        );
+        write(&dir, "k.h", &header);
+        for mode in [
+            "",
+            "#define K_IMPLEMENTATION\n",
+            "#define K_STATIC_INLINE\n",
+        ] {
+            let src = format!("{mode}#include \"k.h\"\n#include \"k.h\"\n");
+            let c = write(&dir, "tu.c", &src);
+            let cpp = write(&dir, "tu.cpp", &src);
+            run(Command::new("gcc").args(C99).arg("-fsyntax-only").arg(&c));
+            run(Command::new("g++")
+                .args(CXX17)
+                .arg("-fsyntax-only")
+                .arg(&cpp));
         }
     }
     std::fs::remove_dir_all(&dir).ok();
