@@ -19,10 +19,12 @@
 //! - `single_isa`, paper arm: the C single call `P_ik` n times, its one copy forced to the
 //!   baseline (`base`), x86-64-v3 (`v3`, AVX2 + FMA) and x86-64-v4 (`v4`, AVX-512) by
 //!   `P_DISPATCH` (`P_NO_LANES`: the batch code is not built), each level this CPU runs:
-//!   which copy `target_clones` should offer.
+//!   which copy `target_clones` should offer; `single_isa/paired/<order>` times the
+//!   copies in turn inside every sample and prints, per order, each one's per-sample time
+//!   over the v3 copy's (median and quartiles).
 //!
 //! Ids: `batch_<chain>/<variant>/<order>` (throughput in targets), `batch_par/<variant>/3`,
-//! `single_isa/<level>/<order>`.
+//! `single_isa/<level>/<order>`, `single_isa/paired/<order>`.
 
 use criterion::{black_box, criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use std::time::{Duration, Instant};
@@ -210,6 +212,7 @@ fn single_isa(c: &mut Criterion) {
     let which: Vec<(ChainId, usize)> = ORDERS.map(|o| (ChainId::Paper, o)).to_vec();
     let mut g = c.benchmark_group("single_isa");
     g.throughput(Throughput::Elements(N as u64));
+    let mut built: Vec<(&str, Vec<CKernel>)> = Vec::new();
     for (name, define, runs) in variants {
         if !runs || !cfg!(target_arch = "x86_64") {
             continue;
@@ -230,8 +233,71 @@ fn single_isa(c: &mut Criterion) {
                 })
             });
         }
+        built.push((name, ks));
+    }
+    // Every level in turn inside each sample (the ids above are seconds apart, and this
+    // project's guests move by 20 % in that time): the per-sample ratio of each level's
+    // time to the v3 copy's.
+    let mut table = Vec::new();
+    for order in ORDERS {
+        if built.len() < 2 {
+            break;
+        }
+        let ks: Vec<CKernel> = built
+            .iter()
+            .map(|(_, ks)| *ks.iter().find(|k| k.order == order).expect("built"))
+            .collect();
+        let ts = targets_dyn(ChainId::Paper, order, N);
+        let mut jf = vec![0.0f64; 12 * (order + 1)];
+        let mut sf = [0u32; 2];
+        let mut samples: Vec<Vec<f64>> = Vec::new();
+        g.bench_function(BenchmarkId::new("paired", order), |b| {
+            b.iter_custom(|iters| {
+                let d: Vec<Duration> = ks
+                    .iter()
+                    .map(|k| {
+                        let t0 = Instant::now();
+                        for _ in 0..iters {
+                            for t in &ts {
+                                k.ik(black_box(t), &mut jf, &mut sf);
+                            }
+                        }
+                        t0.elapsed()
+                    })
+                    .collect();
+                let total: Duration = d.iter().sum();
+                if total.as_micros() >= 2000 {
+                    samples.push(d.iter().map(Duration::as_secs_f64).collect());
+                }
+                total
+            })
+        });
+        if !samples.is_empty() {
+            table.push((order, samples));
+        }
     }
     g.finish();
+    if !table.is_empty() {
+        eprintln!("single_isa/paired: per-sample time of each copy over the v3 copy's, median [lower quartile, upper quartile]");
+        let names: Vec<&str> = built.iter().map(|(n, _)| *n).collect();
+        let others: Vec<usize> = (0..names.len()).filter(|&v| v != 1).collect();
+        let heads: Vec<String> = others
+            .iter()
+            .map(|&v| format!("{} / v3", names[v]))
+            .collect();
+        eprintln!("| order | {} | samples |", heads.join(" | "));
+        eprintln!("|---|{}---|", "---|".repeat(others.len()));
+        for (order, samples) in table {
+            let cells: Vec<String> = others
+                .iter()
+                .map(|&v| {
+                    let q = common::quartiles(samples.iter().map(|s| s[v] / s[1]).collect());
+                    format!("{:.3} [{:.3}, {:.3}]", q[1], q[0], q[2])
+                })
+                .collect();
+            eprintln!("| {order} | {} | {} |", cells.join(" | "), samples.len());
+        }
+    }
 }
 
 /// `targets` for a run-time order (the fixtures are generic over K).
