@@ -444,19 +444,13 @@ fn check_c_tracked(dir: &Path, order: usize, lanes: bool, cross: Option<(&str, &
     .unwrap();
     let exe = sub.join("driver");
     let mut cc = Command::new(cross.map_or("gcc", |(cc, _)| cc));
-    cc.args(cross.map(|_| "-static")).args([
-        "-std=c99",
-        "-Wall",
-        "-Wextra",
-        "-Wpedantic",
-        "-Werror",
+    cc.args(cross.map(|_| "-static")).args(STRICT_C99).args([
         "-DCALL(t,j,s,e)=k_ik_tracked(t,j,s,e)",
         "-DCALL_MANY(n,t,j,s,e)=k_ik_tracked_many(n,t,j,s,e)",
     ]);
     if !lanes {
+        // After STRICT_C99's -O2: the lanes and dispatch copies are most of the compile time.
         cc.args(["-O1", "-DK_NO_LANES", "-DK_NO_DISPATCH"]);
-    } else {
-        cc.arg("-O2");
     }
     run(cc
         .arg("-I")
