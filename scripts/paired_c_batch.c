@@ -5,12 +5,9 @@
 #include <string.h>
 #include <time.h>
 #include <math.h>
-#include "o0.h"
-#include "o3.h"
-#include "o8.h"
-#include "n0.h"
-#include "n3.h"
-#include "n8.h"
+/* The headers o<order>.h, n<order>.h and RUN_ORDERS (a run per order), written by
+   scripts/paired_c_batch for its ORDERS. */
+#include "orders.h"
 #ifdef RUNTIME_AXES
 /* examples/paper_arm.toml's lines, [direction, moment] base to tip. */
 static const double axes[18] = {1.0, 0.0, 0.0, 0.0, 0.0, 1.0,
@@ -51,9 +48,7 @@ static void run(const char*name,int tl,int jl,int fjl,int sl,fk_t fk,many_t om,m
 }
 int main(void){
   for(int rep=0;rep<2;rep++){
-  run("order 0",O0_TARGET_LEN,O0_JOINTS_LEN,O0_FK_JOINTS_LEN,O0_STATUS_LEN,n0_fk,o0_ik_many,n0_ik_many,o0_ik,n0_ik);
-  run("order 3",O3_TARGET_LEN,O3_JOINTS_LEN,O3_FK_JOINTS_LEN,O3_STATUS_LEN,n3_fk,o3_ik_many,n3_ik_many,o3_ik,n3_ik);
-  run("order 8",O8_TARGET_LEN,O8_JOINTS_LEN,O8_FK_JOINTS_LEN,O8_STATUS_LEN,n8_fk,o8_ik_many,n8_ik_many,o8_ik,n8_ik);
+  RUN_ORDERS
   }
   return 0;
 }

@@ -4,24 +4,6 @@
 //! targets (301 rounds) and of the single call `ik_flat` (every tenth round), new / old,
 //! and whether joints and status words are bit for bit equal.
 #![allow(warnings)]
-mod o0 {
-    include!("o0.rs");
-}
-mod n0 {
-    include!("n0.rs");
-}
-mod o3 {
-    include!("o3.rs");
-}
-mod n3 {
-    include!("n3.rs");
-}
-mod o8 {
-    include!("o8.rs");
-}
-mod n8 {
-    include!("n8.rs");
-}
 use std::time::Instant;
 
 macro_rules! run {
@@ -88,10 +70,6 @@ macro_rules! run {
     }};
 }
 
-fn main() {
-    for _ in 0..2 {
-        run!(o0, n0, 1);
-        run!(o3, n3, 4);
-        run!(o8, n8, 9);
-    }
-}
+// The modules o<order>, n<order> and `main` (a `run!` per order, two rounds), written by
+// scripts/paired_rust_batch for its ORDERS.
+include!("orders.rs");

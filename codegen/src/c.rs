@@ -906,7 +906,7 @@ pub(crate) fn header(
                         sig,
                         &lanes_fn,
                         &up,
-                        &func,
+                        (&func, &rm),
                         width,
                         crate::c_lanes::LanesPart::Items(&hoist),
                     );
@@ -923,14 +923,15 @@ pub(crate) fn header(
                             sig,
                             &format!("{name}_shared{width}"),
                             &up,
-                            &func,
+                            (&func, &rm),
                             width,
                             crate::c_lanes::LanesPart::Shared(&hoist),
                         );
                         w.blank();
                     }
                     w.line(&format!(
-                        "/* m items (1 to {width}) of {name}_many's buffers through {lanes_fn}. */"
+                        "/* The last m items (1 to {}) of {name}_many's buffers through {lanes_fn}. */",
+                        width - 1
                     ));
                     crate::c_lanes::write_block_fn(
                         &mut w, sig, &name, &up, &func, &rm, width, hoisted,
@@ -968,12 +969,18 @@ pub(crate) fn header(
                     ));
                     block_args.push(HOISTED.into());
                 }
-                w.line(&format!("{indent}for (i = 0; i < n; i += {width}) {{"));
                 w.line(&format!(
-                    "{indent}    {name}_block{width}(n - i < {width} ? n - i : {width}, {});",
+                    "{indent}for (i = 0; i + {width} <= n; i += {width}) {{"
+                ));
+                w.line(&format!(
+                    "{indent}    {name}_lanes{width}({});",
                     block_args.join(", ")
                 ));
                 w.line(&format!("{indent}}}"));
+                w.line(&format!(
+                    "{indent}if (i < n) {name}_block{width}(n - i, {});",
+                    block_args.join(", ")
+                ));
             };
             if lanes {
                 w.line(&format!("#if {up}_LANES && {up}_LANES_X86"));

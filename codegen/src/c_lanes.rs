@@ -20,6 +20,7 @@
 use crate::abi::{c_scalar, AbiParam, Role, Signature};
 use crate::c::{c_params_used, doubles_read, literal};
 use crate::ir::{c_f32, fill, Id, Node, Spelling};
+use crate::moves::{BlockMoves, Group};
 use crate::sym::{Hoist, Kernel, Param, ScalarType, Store};
 use crate::writer::Writer;
 
@@ -136,9 +137,11 @@ pub(crate) fn write_helpers(w: &mut Writer, up: &str, real: ScalarType, width: u
     // C's compound literal; C++ (which forbids those) initializes by braces.
     w.line("#ifdef __cplusplus");
     w.line(&format!("#define {wp}_vsplat(x) ({v}{{{all}}})"));
+    w.line(&format!("#define {wp}_vlist(...) ({v}{{ __VA_ARGS__ }})"));
     w.line(&format!("#define {wp}_msplat(x) ({mk}{{{all}}})"));
     w.line("#else");
     w.line(&format!("#define {wp}_vsplat(x) (({v}){{{all}}})"));
+    w.line(&format!("#define {wp}_vlist(...) (({v}){{ __VA_ARGS__ }})"));
     w.line(&format!("#define {wp}_msplat(x) (({mk}){{{all}}})"));
     w.line("#endif");
     w.line(&format!(
@@ -217,7 +220,7 @@ pub(crate) fn write_helpers(w: &mut Writer, up: &str, real: ScalarType, width: u
     }
     };
     if has_transpose(real, width) {
-        write_transpose(w, up, &wp, width);
+        write_row_type(w, up, &wp, width);
     }
     let x86 = [x86("max"), x86("min"), x86_ord("max"), x86_ord("min")]
         .into_iter()
@@ -287,36 +290,42 @@ fn x86_or_generic(w: &mut Writer, up: &str, x86: Option<Vec<String>>, generic: &
 }
 
 /// Whether blocks of `width` lanes of `real` buffers are transposed by shuffles
-/// (`write_transpose`): f64 in the 8- and 4-lane x86 widths.
+/// ([`transpose_stmts`]): f64 in the 8- and 4-lane x86 widths.
 fn has_transpose(real: ScalarType, width: usize) -> bool {
     real == ScalarType::F64 && (width == 8 || width == 4)
 }
 
-/// `{wp}_transpose(o, r)`: the `width` x `width` block of `r` (row i: `width` consecutive
-/// values of item i) transposed into `o` (vector j: value j of every item), in log2(width)
-/// rounds of two-input shuffles (`__builtin_shufflevector`: GCC 12 and Clang, which
-/// `P_LANES_X86` requires), and `{wp}_u`, an unaligned vector to load and store rows
-/// with. It replaces element-by-element moves through memory, which were about a third of
-/// the 8-lane order-3 batch's instructions. The same function transposes back.
-fn write_transpose(w: &mut Writer, up: &str, wp: &str, width: usize) {
-    let v = format!("{wp}_v");
+/// `{wp}_u`: an unaligned, aliasing vector to load and store the items' rows with, in
+/// the widths whose blocks are transposed by shuffles ([`has_transpose`]).
+fn write_row_type(w: &mut Writer, up: &str, wp: &str, width: usize) {
     w.line(&format!("#if {up}_LANES_X86"));
     w.line(&format!(
         "typedef double {wp}_u __attribute__((vector_size({}), aligned(8), may_alias));",
         8 * width
     ));
-    w.line(&format!(
-        "static inline {up}_ALWAYS_INLINE {} void {wp}_transpose({v} *o, const {v} *r)",
-        target_attr(up, width)
-    ));
-    w.line("{");
-    w.push_indent(4);
+    w.line("#endif");
+}
+
+/// The statements transposing a `width` x `width` block: `rows` (row i: `width`
+/// consecutive values of item i) into vectors (vector j: value j of every item), or back
+/// (the same shuffles), in log2(width) rounds of two-input shuffles
+/// (`__builtin_shufflevector`: GCC 12 and Clang, which `P_LANES_X86` requires), the
+/// temporaries named from `prefix`; returns the statements and the names of the
+/// transposed vectors. Shuffles replace element-by-element moves through memory, which
+/// were about a third of the 8-lane order-3 batch's instructions.
+fn transpose_stmts(
+    v: &str,
+    width: usize,
+    rows: &[String],
+    prefix: &str,
+) -> (Vec<String>, Vec<String>) {
     let sh = |a: &str, b: &str, idx: &[usize]| {
         let i: Vec<String> = idx.iter().map(|x| x.to_string()).collect();
         format!("__builtin_shufflevector({a}, {b}, {})", i.join(", "))
     };
+    let mut stmts = Vec::new();
     // Round s pairs vectors 2^s apart: interleaving blocks of 2^s values.
-    let mut cur: Vec<String> = (0..width).map(|i| format!("r[{i}]")).collect();
+    let mut cur: Vec<String> = rows.to_vec();
     let mut round = 0;
     let mut blk = 1;
     while blk < width {
@@ -341,9 +350,12 @@ fn write_transpose(w: &mut Writer, up: &str, wp: &str, width: usize) {
                 }
                 idx
             };
-            let (lo, hi) = (format!("s{round}_{i}"), format!("s{round}_{}", i + blk));
-            w.line(&format!("const {v} {lo} = {};", sh(a, b, &pick(0))));
-            w.line(&format!("const {v} {hi} = {};", sh(a, b, &pick(1))));
+            let (lo, hi) = (
+                format!("{prefix}s{round}_{i}"),
+                format!("{prefix}s{round}_{}", i + blk),
+            );
+            stmts.push(format!("const {v} {lo} = {};", sh(a, b, &pick(0))));
+            stmts.push(format!("const {v} {hi} = {};", sh(a, b, &pick(1))));
             next[i] = lo;
             next[i + blk] = hi;
         }
@@ -352,12 +364,7 @@ fn write_transpose(w: &mut Writer, up: &str, wp: &str, width: usize) {
         blk *= 2;
     }
     // After the rounds, position j holds value j of every row.
-    for (j, c) in cur.iter().enumerate() {
-        w.line(&format!("o[{j}] = {c};"));
-    }
-    w.pop_indent();
-    w.line("}");
-    w.line("#endif");
+    (stmts, cur)
 }
 
 /// The vector spelling of an operation, `$i` the operands (vectors).
@@ -475,9 +482,10 @@ pub(crate) enum LanesPart<'a> {
 pub(crate) const HOISTED: &str = "hoisted";
 
 /// Writes `name(...)`: the body of `kernel` on vectors, or the part of it `part` names.
-/// Per-item inputs are arrays of vectors (`const P_v *target`, element e of every lane in
-/// `target[e]`), shared ones (runtime axes) the single call's scalars; outputs are arrays
-/// of vectors (status words as mask-type vectors).
+/// The items part takes the batch call's buffers at `width` items (`targets` of `width`
+/// items in the single-call layout back to back; shared ones, the runtime axes, as they
+/// are) and moves them into lanes and back in the body ([`BlockMoves`]); the shared
+/// part takes the shared buffers and writes `hoisted`.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn write_lanes_fn(
     w: &mut Writer,
@@ -485,7 +493,7 @@ pub(crate) fn write_lanes_fn(
     sig: &Signature,
     name: &str,
     up: &str,
-    func: &str,
+    (func, restrict): (&str, &str),
     width: usize,
     part: LanesPart,
 ) {
@@ -505,32 +513,30 @@ pub(crate) fn write_lanes_fn(
         LanesPart::Items(h) => (h, true),
         LanesPart::Shared(h) => (h, false),
     };
-    let mut params: Vec<String> = kernel
-        .params()
-        .iter()
-        .filter(|p| items || shared.contains(&p.name()))
-        .map(|p| match p {
-            Param::InputArray { name, .. } if shared.contains(&name.as_str()) => {
-                format!("const {scalar} *{name}")
-            }
-            Param::InputArray { name, .. } => format!("const {v} *{name}"),
-            Param::InputScalar { name } => format!("{scalar} {name}"),
-            Param::Output { name, ty, .. } if *ty == ScalarType::U32 => {
-                format!("{mk} *{name}")
-            }
-            Param::Output { name, .. } => format!("{v} *{name}"),
-        })
-        .collect();
+    let mut params: Vec<String> = if items {
+        sig.params()
+            .iter()
+            .map(|p| p.c_batch_param(restrict))
+            .collect()
+    } else {
+        kernel
+            .params()
+            .iter()
+            .filter(|p| shared.contains(&p.name()))
+            .map(|p| format!("const {scalar} *{}", p.name()))
+            .collect()
+    };
     if !hoist.values.is_empty() {
         let c = if items { "const " } else { "" };
         params.push(format!("{c}{scalar} *{HOISTED}"));
     }
-    // The shared part is called once per batch, from the entry point compiled for the
-    // baseline: a function of its own (GCC does not inline across instruction sets).
+    // Both parts are called from the batch entry point, compiled for the baseline (GCC
+    // does not inline across instruction sets), the items part also from the block of
+    // the last items: not inlined there (one copy of the body).
     let inline = if items {
-        format!("inline {up}_ALWAYS_INLINE ")
+        "__attribute__((noinline)) "
     } else {
-        String::new()
+        ""
     };
     w.line(&format!(
         "{func} static {inline}{} void {name}({})",
@@ -541,11 +547,15 @@ pub(crate) fn write_lanes_fn(
     w.push_indent(4);
     w.line("int l;");
     w.line("(void)l;");
-    for (p, used) in kernel.params().iter().zip(c_params_used(kernel)) {
-        let here = items || shared.contains(&p.name());
-        let maybe_unused = !used || !hoist.values.is_empty();
-        if here && maybe_unused && !matches!(p, Param::Output { .. }) {
-            w.line(&format!("(void){};", p.name()));
+    if items {
+        for p in sig.params() {
+            w.line(&format!("(void){};", p.batch_name()));
+        }
+    } else {
+        for (p, used) in kernel.params().iter().zip(c_params_used(kernel)) {
+            if shared.contains(&p.name()) && !used {
+                w.line(&format!("(void){};", p.name()));
+            }
         }
     }
     let temps = kernel.temp_numbers();
@@ -557,7 +567,7 @@ pub(crate) fn write_lanes_fn(
                 if shared.contains(&inp.array.as_str()) {
                     format!("{wp}_vsplat({inp})")
                 } else {
-                    inp.to_string()
+                    input_name(&inp.array, inp.index.unwrap_or(0))
                 }
             }
             _ => match hoist.slot(id) {
@@ -568,6 +578,57 @@ pub(crate) fn write_lanes_fn(
     };
     let as_double = doubles_read(kernel);
     let never_nan = g.never_nan();
+    let mut moves = BlockMoves::new(kernel, sig, hoist, width, has_transpose(real, width));
+    let stores = kernel.stores();
+    let outputs: Vec<&str> = kernel
+        .params()
+        .iter()
+        .filter(|p| matches!(p, Param::Output { .. }))
+        .map(Param::name)
+        .collect();
+    let store_of = |p: &AbiParam, e: usize| -> &Store {
+        let k = outputs
+            .iter()
+            .position(|n| *n == p.name())
+            .expect("an output");
+        &stores[k][e]
+    };
+    let value = |p: &AbiParam, s: &Store| -> String {
+        match s {
+            Store::Value(x) if p.scalar() == ScalarType::U32 => {
+                format!("__builtin_convertvector({}, {mk})", operand(*x))
+            }
+            Store::Value(x) => operand(*x),
+            Store::Word(word) => word.render(
+                |f| format!("c{}", temps[f.index()]),
+                |n| format!("{wp}_msplat({n})"),
+            ),
+        }
+    };
+    let load = |w: &mut Writer, grp: Group| {
+        for line in load_group(sig, grp, &wp, width) {
+            w.line(&line);
+        }
+    };
+    // An output group: its input operands loaded first (an output may be an input).
+    let store = |w: &mut Writer, moves: &mut BlockMoves, grp: Group| {
+        let p = &sig.params()[grp.param];
+        let count = if grp.block { width } else { 1 };
+        let elements: Vec<&Store> = (grp.first..grp.first + count)
+            .map(|e| store_of(p, e))
+            .collect();
+        let read = elements.iter().filter_map(|s| match s {
+            Store::Value(x) => Some(*x),
+            Store::Word(_) => None,
+        });
+        for due in moves.loads(g, read.collect::<Vec<_>>()) {
+            load(w, due);
+        }
+        let values: Vec<String> = elements.iter().map(|s| value(p, s)).collect();
+        for line in store_group(p, grp, &values, &wp, width) {
+            w.line(&line);
+        }
+    };
     for &id in &kernel.schedule() {
         if hoist.once[id.index()] == items {
             continue;
@@ -576,6 +637,11 @@ pub(crate) fn write_lanes_fn(
         let (Some(info), Some(spelling)) = (node.info(), vector_spelling(&node, &wp, f32)) else {
             continue;
         };
+        if items {
+            for grp in moves.loads(g, node.args().collect::<Vec<_>>()) {
+                load(w, grp);
+            }
+        }
         let t = temps[id.index()];
         let mut ops: Vec<String> = node.args().map(operand).collect();
         // A max/min with an operand that is never NaN: that one first, no NaN test.
@@ -623,6 +689,11 @@ pub(crate) fn write_lanes_fn(
                 }
             }
         }
+        if items {
+            for grp in moves.stores_after(id) {
+                store(w, &mut moves, grp);
+            }
+        }
     }
     if !items {
         for (k, &id) in hoist.values.iter().enumerate() {
@@ -632,53 +703,95 @@ pub(crate) fn write_lanes_fn(
         w.line("}");
         return;
     }
-    let outputs = kernel.params().iter().filter_map(|p| match p {
-        Param::Output { name, ty, .. } => Some((name, ty)),
-        _ => None,
-    });
-    for ((name, ty), stores) in outputs.zip(kernel.stores()) {
-        for (i, s) in stores.iter().enumerate() {
-            let x = match s {
-                Store::Value(x) if *ty == ScalarType::U32 => {
-                    format!("__builtin_convertvector({}, {mk})", operand(*x))
-                }
-                Store::Value(x) => operand(*x),
-                Store::Word(word) => word.render(
-                    |f| format!("c{}", temps[f.index()]),
-                    |n| format!("{wp}_msplat({n})"),
-                ),
-            };
-            w.line(&format!("{name}[{i}] = {x};"));
-        }
+    for grp in moves.rest(sig) {
+        store(w, &mut moves, grp);
     }
     w.pop_indent();
     w.line("}");
 }
 
-/// `{ v r[width]; for (e = 0; e + width <= len; e += width) { body } }`: the loop over
-/// the whole width x width blocks of a buffer; returns the first value after them.
-fn write_block_loop(w: &mut Writer, v: &str, width: usize, len: usize, body: &[String]) -> usize {
-    w.line("{");
-    w.push_indent(4);
-    w.line(&format!("{v} r[{width}];"));
-    w.line(&format!(
-        "for (e = 0; e + {width} <= {len}; e += {width}) {{"
-    ));
-    w.push_indent(4);
-    for l in body {
-        w.line(l);
-    }
-    w.pop_indent();
-    w.line("}");
-    w.pop_indent();
-    w.line("}");
-    len - len % width
+/// The name of input element `e` of array `array` in a lanes body.
+fn input_name(array: &str, e: usize) -> String {
+    format!("in_{array}_{e}")
 }
 
-/// Writes the block function `{base}_block{width}(...)`: `m` items (1 to `width`) of the batch
-/// buffers, transposed into lanes (the last item repeated in unused lanes), `{base}_lanes{width}` run,
-/// the first `m` lanes transposed back. With `hoisted` (the kernel's real type, where the
-/// kernel hoists values), the block reads and passes on the call's hoisted values.
+/// The statements loading input group `grp` of a lanes body from its batch buffer (rows
+/// of `width` items): a block by one row load per item and a transposition, an element
+/// lane by lane.
+fn load_group(sig: &Signature, grp: Group, wp: &str, width: usize) -> Vec<String> {
+    let p = &sig.params()[grp.param];
+    let (v, batch, len, e) = (format!("{wp}_v"), p.batch_name(), p.len(), grp.first);
+    if !grp.block {
+        let lanes: Vec<String> = (0..width)
+            .map(|l| format!("{batch}[{}]", l * len + e))
+            .collect();
+        return vec![format!(
+            "const {v} {} = {wp}_vlist({});",
+            input_name(p.name(), e),
+            lanes.join(", ")
+        )];
+    }
+    let rows: Vec<String> = (0..width).map(|l| format!("{batch}{e}_r{l}")).collect();
+    let mut out: Vec<String> = rows
+        .iter()
+        .enumerate()
+        .map(|(l, r)| {
+            format!(
+                "const {v} {r} = ({v})*(const {wp}_u *)({batch} + {});",
+                l * len + e
+            )
+        })
+        .collect();
+    let (stmts, cols) = transpose_stmts(&v, width, &rows, &format!("{batch}{e}_"));
+    out.extend(stmts);
+    // (A kernel need not read every element of a block: `(void)`, no warning.)
+    out.extend(cols.iter().enumerate().map(|(j, c)| {
+        let x = input_name(p.name(), e + j);
+        format!("const {v} {x} = {c}; (void){x};")
+    }));
+    out
+}
+
+/// The statements storing output group `grp` of a lanes body, of `values` (vector
+/// expressions, one per element), to its batch buffer (rows of `width` items): a block by
+/// a transposition and one row store per item, an element lane by lane.
+fn store_group(p: &AbiParam, grp: Group, values: &[String], wp: &str, width: usize) -> Vec<String> {
+    let (v, batch, len, e) = (format!("{wp}_v"), p.batch_name(), p.len(), grp.first);
+    if !grp.block {
+        let (ty, cast) = if p.scalar() == ScalarType::U32 {
+            (format!("{wp}_m"), "(uint32_t)")
+        } else {
+            (v, "")
+        };
+        return vec![format!(
+            "{{ const {ty} x = {}; for (l = 0; l < {width}; ++l) {batch}[l * {len} + {e}] = {cast}x[l]; }}",
+            values[0]
+        )];
+    }
+    // The block's values as named vectors (the shuffles take names).
+    let rows: Vec<String> = (0..width).map(|j| format!("{batch}{e}_v{j}")).collect();
+    let mut out: Vec<String> = rows
+        .iter()
+        .zip(values)
+        .map(|(r, x)| format!("const {v} {r} = {x};"))
+        .collect();
+    let (stmts, items) = transpose_stmts(&v, width, &rows, &format!("{batch}{e}_"));
+    out.extend(stmts);
+    out.extend(
+        items
+            .iter()
+            .enumerate()
+            .map(|(l, x)| format!("*({wp}_u *)({batch} + {}) = {x};", l * len + e)),
+    );
+    out
+}
+
+/// Writes the block function `{base}_block{width}(...)`, for the last `m` items of a
+/// batch (1 to `width - 1`): the items copied into `width` items on the stack (the last one
+/// repeated), `{base}_lanes{width}` run on them, the first `m` results copied back. (Whole
+/// blocks of `width` items go to `{base}_lanes{width}` directly.) With `hoisted` (the
+/// kernel's real type, where the kernel hoists values), the block reads and passes on the
+/// call's hoisted values.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn write_block_fn(
     w: &mut Writer,
@@ -694,10 +807,7 @@ pub(crate) fn write_block_fn(
         format!("{base}_block{width}"),
         format!("{base}_lanes{width}"),
     );
-    let wp = width_prefix(up, width);
-    let (v, mk) = (format!("{wp}_v"), format!("{wp}_m"));
     let target = target_attr(up, width);
-    // Not inlined: each width is compiled for its own instruction set.
     let mut params: Vec<String> = sig
         .params()
         .iter()
@@ -714,50 +824,31 @@ pub(crate) fn write_block_fn(
     w.push_indent(4);
     w.line("size_t l, e;");
     for p in sig.batched() {
-        let ty = if p.scalar() == ScalarType::U32 {
-            &mk
-        } else {
-            &v
-        };
-        w.line(&format!("{ty} {}_l[{}];", p.name(), p.len()));
+        w.line(&format!(
+            "{} {}_w[{width} * {}];",
+            c_scalar(p.scalar()),
+            p.batch_name(),
+            p.len()
+        ));
     }
-    // f64 buffers of the x86 widths: width x width blocks by shuffles
-    // (`write_transpose`), the remaining values (len % width) one by one.
-    let shuffled = |p: &AbiParam| has_transpose(p.scalar(), width) && p.len() >= width;
-    let uw = format!("{wp}_u");
     for p in sig.batched().filter(|p| p.role() == Role::Input) {
-        let (name, batch, len) = (p.name(), p.batch_name(), p.len());
-        let first = if shuffled(p) {
-            let body = [
-                format!("for (l = 0; l < {width}; ++l) {{"),
-                format!(
-                    "    r[l] = ({v})*(const {uw} *)({batch} + (l < m ? l : m - 1) * {len} + e);"
-                ),
-                "}".to_string(),
-                format!("{wp}_transpose({name}_l + e, r);"),
-            ];
-            write_block_loop(w, &v, width, len, &body)
-        } else {
-            0
-        };
-        if first < len {
-            w.line(&format!("for (e = {first}; e < {len}; ++e) {{"));
-            w.line(&format!("    for (l = 0; l < {width}; ++l) {{"));
-            w.line(&format!(
-                "        {name}_l[e][l] = {batch}[(l < m ? l : m - 1) * {len} + e];"
-            ));
-            w.line("    }");
-            w.line("}");
-        }
+        let (batch, len) = (p.batch_name(), p.len());
+        w.line(&format!("for (l = 0; l < {width}; ++l) {{"));
+        w.line(&format!("    for (e = 0; e < {len}; ++e) {{"));
+        w.line(&format!(
+            "        {batch}_w[l * {len} + e] = {batch}[(l < m ? l : m - 1) * {len} + e];"
+        ));
+        w.line("    }");
+        w.line("}");
     }
     let mut args: Vec<String> = sig
         .params()
         .iter()
         .map(|p| {
             if p.shared_in_batch() {
-                p.name().to_string()
+                p.batch_name().to_string()
             } else {
-                format!("{}_l", p.name())
+                format!("{}_w", p.batch_name())
             }
         })
         .collect();
@@ -766,32 +857,14 @@ pub(crate) fn write_block_fn(
     }
     w.line(&format!("{lanes}({});", args.join(", ")));
     for p in sig.batched().filter(|p| p.role() == Role::Output) {
-        let cast = if p.scalar() == ScalarType::U32 {
-            "(uint32_t)"
-        } else {
-            ""
-        };
-        let (name, batch, len) = (p.name(), p.batch_name(), p.len());
-        let first = if shuffled(p) {
-            let body = [
-                format!("{wp}_transpose(r, {name}_l + e);"),
-                "for (l = 0; l < m; ++l) {".to_string(),
-                format!("    *({uw} *)({batch} + l * {len} + e) = r[l];"),
-                "}".to_string(),
-            ];
-            write_block_loop(w, &v, width, len, &body)
-        } else {
-            0
-        };
-        if first < len {
-            w.line("for (l = 0; l < m; ++l) {");
-            w.line(&format!("    for (e = {first}; e < {len}; ++e) {{"));
-            w.line(&format!(
-                "        {batch}[l * {len} + e] = {cast}{name}_l[e][l];"
-            ));
-            w.line("    }");
-            w.line("}");
-        }
+        let (batch, len) = (p.batch_name(), p.len());
+        w.line("for (l = 0; l < m; ++l) {");
+        w.line(&format!("    for (e = 0; e < {len}; ++e) {{"));
+        w.line(&format!(
+            "        {batch}[l * {len} + e] = {batch}_w[l * {len} + e];"
+        ));
+        w.line("    }");
+        w.line("}");
     }
     w.pop_indent();
     w.line("}");

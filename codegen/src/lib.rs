@@ -211,6 +211,7 @@ mod c;
 mod c_lanes;
 pub mod ir;
 mod kernels;
+mod moves;
 mod rust;
 mod rust_lanes;
 mod sym;

@@ -519,7 +519,15 @@ pub(crate) fn kernels_with(
                         out.extend(lanes_fn(&k, &sig, name, width, cfg, part));
                     }
                     let body = format!("__{name}_lanes{}", width.0);
-                    out.extend(block_fn(&sig, kind.c_suffix(), &body, width, cfg, count));
+                    let direct = rust_lanes::direct(&k, &hoist);
+                    out.extend(block_fn(
+                        &sig,
+                        kind.c_suffix(),
+                        &body,
+                        width,
+                        cfg,
+                        (count, direct),
+                    ));
                 }
             }
             out.extend(batch_tokens(

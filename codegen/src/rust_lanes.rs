@@ -15,7 +15,8 @@
 use crate::abi::{AbiParam, Role, Signature};
 use crate::c_lanes::{LanesPart, HOISTED};
 use crate::ir::{Bool, Id, Node};
-use crate::sym::{Kernel, Param, ScalarType, Store};
+use crate::moves::{BlockMoves, Group};
+use crate::sym::{Hoist, Kernel, Param, ScalarType, Store};
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::quote;
 
@@ -60,10 +61,12 @@ pub(crate) fn cfg(in_debug: bool) -> TokenStream {
 }
 
 /// `fn __{name}_lanes{width}(..)`: the body of `kernel` on vectors of `module`, or the
-/// part of it `part` names (`__{name}_shared{width}` for [`LanesPart::Shared`]). Per-item
-/// inputs and every output are arrays of vectors (status words as integer-valued lanes),
-/// shared inputs (`axes`, `params`) the single call's arrays, the hoisted values an
-/// `[f64; N]`.
+/// part of it `part` names (`__{name}_shared{width}` for [`LanesPart::Shared`]). The items
+/// part, where [`direct`], takes `width` items of every per-item buffer (`&[[f64; N];
+/// width]`, status words `&mut [[u32; 2]; width]`) and moves them into lanes and back in
+/// the body ([`BlockMoves`]); else it reads and writes block arrays of vectors (`&[V; N]`,
+/// status words as integer-valued lanes). Shared inputs (`axes`, `params`) are the single
+/// call's arrays, the hoisted values an `[f64; N]`.
 pub(crate) fn lanes_fn(
     kernel: &Kernel,
     sig: &Signature,
@@ -81,26 +84,29 @@ pub(crate) fn lanes_fn(
         LanesPart::Shared(h) => (h, false),
     };
     let hoisted = ident(HOISTED);
-    let mut params: Vec<TokenStream> = kernel
+    let w = Literal::usize_unsuffixed(width);
+    let direct = items && direct(kernel, hoist);
+    let mut params: Vec<TokenStream> = sig
         .params()
         .iter()
-        .filter(|p| items || shared.contains(&p.name()))
+        .filter(|p| items || p.shared_in_batch())
         .map(|p| {
-            let n = ident(p.name());
-            match p {
-                Param::InputArray { name, len } => {
-                    let l = Literal::usize_unsuffixed(*len);
-                    if shared.contains(&name.as_str()) {
-                        quote!(#n: &[f64; #l])
-                    } else {
-                        quote!(#n: &[#vty; #l])
-                    }
-                }
-                Param::InputScalar { .. } => unreachable!("checked by has_rust_lanes"),
-                Param::Output { values, .. } => {
-                    let l = Literal::usize_unsuffixed(values.len());
-                    quote!(#n: &mut [#vty; #l])
-                }
+            let (t, l) = (p.rust_scalar(), Literal::usize_unsuffixed(p.len()));
+            if p.shared_in_batch() {
+                let n = ident(p.batch_name());
+                return quote!(#n: &[#t; #l]);
+            }
+            if !direct {
+                let n = ident(p.name());
+                return match p.role() {
+                    Role::Input => quote!(#n: &[#vty; #l]),
+                    Role::Output => quote!(#n: &mut [#vty; #l]),
+                };
+            }
+            let n = ident(p.batch_name());
+            match p.role() {
+                Role::Input => quote!(#n: &[[#t; #l]; #w]),
+                Role::Output => quote!(#n: &mut [[#t; #l]; #w]),
             }
         })
         .collect();
@@ -126,6 +132,9 @@ pub(crate) fn lanes_fn(
                 let i = Literal::usize_unsuffixed(inp.index.unwrap_or(0));
                 if shared.contains(&inp.array.as_str()) {
                     quote!(v::splat(#a[#i]))
+                } else if direct {
+                    let x = input_name(&inp.array, inp.index.unwrap_or(0));
+                    quote!(#x)
                 } else {
                     quote!(#a[#i])
                 }
@@ -165,91 +174,140 @@ pub(crate) fn lanes_fn(
     let mut stmts = Vec::with_capacity(schedule.len() + 16);
     let mut names = Vec::new();
     let mut done = std::collections::HashSet::new();
+    let mut moves = BlockMoves::new(kernel, sig, hoist, width, true);
+    let stores = kernel.stores();
+    let store_of = |p: &AbiParam, e: usize| -> &Store {
+        let k = kernel
+            .params()
+            .iter()
+            .filter(|q| matches!(q, Param::Output { .. }))
+            .position(|q| q.name() == p.name())
+            .expect("an output");
+        &stores[k][e]
+    };
+    let value = |s: &Store| -> TokenStream {
+        match s {
+            Store::Value(v) => operand(*v),
+            // A status word in the lanes' reals: the constant plus 2^shift times each
+            // bit (1 or 0): exact, the bits being distinct.
+            Store::Word(word) => {
+                let c = literal_f64(f64::from(word.constant));
+                let mut x = quote!(v::splat(#c));
+                for (shift, bit) in &word.bits {
+                    let p = lane_bool(bit, &operand);
+                    let scale = literal_f64(f64::from(1u32 << shift));
+                    x = quote!(v::add(#x, v::mul(v::splat(#scale), #p)));
+                }
+                x
+            }
+        }
+    };
+    // An output group: its input operands loaded first (an output may be an input).
+    let store = |stmts: &mut Vec<TokenStream>, moves: &mut BlockMoves, grp: Group| {
+        let p = &sig.params()[grp.param];
+        let count = if grp.block { width } else { 1 };
+        let elements: Vec<&Store> = (grp.first..grp.first + count)
+            .map(|e| store_of(p, e))
+            .collect();
+        let read: Vec<Id> = elements
+            .iter()
+            .filter_map(|s| match s {
+                Store::Value(x) => Some(*x),
+                Store::Word(_) => None,
+            })
+            .collect();
+        for due in moves.loads(g, read) {
+            stmts.push(load_group(sig, due, width));
+        }
+        let values: Vec<TokenStream> = elements.iter().map(|s| value(s)).collect();
+        stmts.push(store_group(p, grp, &values, width));
+    };
     for &id in &schedule {
         let node = g.node(id);
         if node.info().is_none() {
             continue;
         }
         names.push(t_of(id));
-        if done.contains(&id) {
-            continue;
-        }
-        let o: Vec<TokenStream> = node.args().map(operand).collect();
-        let t = t_of(id);
-        let expr = match node {
-            Node::Sin(a) | Node::Cos(a) => {
-                if let (Some(&s), Some(&c)) = (sin_of.get(&a), cos_of.get(&a)) {
-                    let (ts, tc) = (t_of(s), t_of(c));
-                    let x = &o[0];
-                    stmts.push(quote!((#ts, #tc) = v::sincos(#x);));
-                    done.insert(s);
-                    done.insert(c);
-                    continue;
+        if !done.contains(&id) {
+            if direct {
+                for grp in moves.loads(g, node.args().collect::<Vec<_>>()) {
+                    stmts.push(load_group(sig, grp, width));
                 }
-                let f = if matches!(node, Node::Sin(_)) {
-                    quote!(sin)
-                } else {
-                    quote!(cos)
-                };
+            }
+            let o: Vec<TokenStream> = node.args().map(operand).collect();
+            let t = t_of(id);
+            let pair = match node {
+                Node::Sin(a) | Node::Cos(a) => sin_of.get(&a).zip(cos_of.get(&a)),
+                _ => None,
+            };
+            if let Some((&s, &c)) = pair {
+                // sin and cos of one operand: one `sincos`, at the first of the two.
+                let (ts, tc) = (t_of(s), t_of(c));
                 let x = &o[0];
-                quote!(v::#f(#x))
+                stmts.push(quote!((#ts, #tc) = v::sincos(#x);));
+                done.insert(s);
+                done.insert(c);
+            } else {
+                let expr = match node {
+                    Node::Sin(_) | Node::Cos(_) => {
+                        let f = if matches!(node, Node::Sin(_)) {
+                            quote!(sin)
+                        } else {
+                            quote!(cos)
+                        };
+                        let x = &o[0];
+                        quote!(v::#f(#x))
+                    }
+                    Node::Add(..) => call("add", &o),
+                    Node::Sub(..) => call("sub", &o),
+                    Node::Mul(..) => call("mul", &o),
+                    Node::Div(..) => call("div", &o),
+                    Node::Neg(..) => call("neg", &o),
+                    Node::Sqrt(..) => call("sqrt", &o),
+                    Node::Atan2(..) => call("atan2", &o),
+                    Node::Exp(..) => call("exp", &o),
+                    Node::Ln(..) => call("ln", &o),
+                    Node::Abs(..) => call("abs", &o),
+                    // With an operand that is never NaN, that one first and no NaN test.
+                    Node::Max(..) | Node::Min(..) => {
+                        let f = node.head().expect("an operation");
+                        match g.ordered_first(&never_nan, id) {
+                            Some((a, b)) => call(&format!("{f}_ord"), &[operand(a), operand(b)]),
+                            None => call(f, &o),
+                        }
+                    }
+                    Node::Lt(..) => call("lt", &o),
+                    Node::Le(..) => call("le", &o),
+                    Node::Finite(..) => call("finite", &o),
+                    Node::Select(..) => call("select", &o),
+                    Node::Const(_) | Node::Input(_) => unreachable!("no info"),
+                };
+                stmts.push(quote!(#t = #expr;));
             }
-            Node::Add(..) => call("add", &o),
-            Node::Sub(..) => call("sub", &o),
-            Node::Mul(..) => call("mul", &o),
-            Node::Div(..) => call("div", &o),
-            Node::Neg(..) => call("neg", &o),
-            Node::Sqrt(..) => call("sqrt", &o),
-            Node::Atan2(..) => call("atan2", &o),
-            Node::Exp(..) => call("exp", &o),
-            Node::Ln(..) => call("ln", &o),
-            Node::Abs(..) => call("abs", &o),
-            // With an operand that is never NaN, that one first and no NaN test.
-            Node::Max(..) | Node::Min(..) => {
-                let f = node.head().expect("an operation");
-                match g.ordered_first(&never_nan, id) {
-                    Some((a, b)) => call(&format!("{f}_ord"), &[operand(a), operand(b)]),
-                    None => call(f, &o),
-                }
+        }
+        if direct {
+            for grp in moves.stores_after(id) {
+                store(&mut stmts, &mut moves, grp);
             }
-            Node::Lt(..) => call("lt", &o),
-            Node::Le(..) => call("le", &o),
-            Node::Finite(..) => call("finite", &o),
-            Node::Select(..) => call("select", &o),
-            Node::Const(_) | Node::Input(_) => unreachable!("no info"),
-        };
-        stmts.push(quote!(#t = #expr;));
+        }
     }
     if !items {
         for (k, &id) in hoist.values.iter().enumerate() {
             let (k, t) = (Literal::usize_unsuffixed(k), t_of(id));
             stmts.push(quote!(#hoisted[#k] = v::store(#t)[0];));
         }
-    }
-    let outputs = kernel.params().iter().filter_map(|p| match p {
-        Param::Output { name, .. } if items => Some(name),
-        _ => None,
-    });
-    for (name, stores) in outputs.zip(kernel.stores()) {
-        let a = ident(name);
-        for (i, s) in stores.iter().enumerate() {
-            let i = Literal::usize_unsuffixed(i);
-            let x = match s {
-                Store::Value(v) => operand(*v),
-                // A status word in the lanes' reals: the constant plus 2^shift times each
-                // bit (1 or 0): exact, the bits being distinct.
-                Store::Word(word) => {
-                    let c = literal_f64(f64::from(word.constant));
-                    let mut x = quote!(v::splat(#c));
-                    for (shift, bit) in &word.bits {
-                        let p = lane_bool(bit, &operand);
-                        let scale = literal_f64(f64::from(1u32 << shift));
-                        x = quote!(v::add(#x, v::mul(v::splat(#scale), #p)));
-                    }
-                    x
-                }
-            };
-            stmts.push(quote!(#a[#i] = #x;));
+    } else if direct {
+        for grp in moves.rest(sig) {
+            store(&mut stmts, &mut moves, grp);
+        }
+    } else {
+        // Every output element to its block array.
+        for p in sig.batched().filter(|p| p.role() == Role::Output) {
+            let a = ident(p.name());
+            for e in 0..p.len() {
+                let (i, x) = (Literal::usize_unsuffixed(e), value(store_of(p, e)));
+                stmts.push(quote!(#a[#i] = #x;));
+            }
         }
     }
     // Deferred initialization, a chunk of temporaries per `let` (see rust.rs).
@@ -262,14 +320,25 @@ pub(crate) fn lanes_fn(
             quote!(let (#(#chunk),*): (#(#tys),*);)
         });
     }
-    let unused = kernel.params().iter().filter_map(|p| match p {
-        Param::Output { .. } => None,
-        p if items || shared.contains(&p.name()) => {
-            let n = ident(p.name());
-            Some(quote!(let _ = #n;))
-        }
-        _ => None,
-    });
+    let unused = sig
+        .params()
+        .iter()
+        .filter(|p| items || p.shared_in_batch())
+        .map(|p| {
+            let n = ident(if direct || p.shared_in_batch() {
+                p.batch_name()
+            } else {
+                p.name()
+            });
+            quote!(let _ = &#n;)
+        });
+    // The direct items part is called from the block function twice (whole blocks, the
+    // last items): not inlined, one copy of the body.
+    let inline = if direct {
+        quote!(#[inline(never)])
+    } else {
+        quote!(#[inline])
+    };
     let f = ident(&if items {
         format!("__{name}_lanes{width}")
     } else {
@@ -279,7 +348,7 @@ pub(crate) fn lanes_fn(
         #[cfg(#cfg)]
         #[doc(hidden)]
         #[target_feature(enable = #features)]
-        #[inline]
+        #inline
         #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables, unused_assignments, non_snake_case)]
         pub fn #f(#(#params),*) {
             use ::hmd_runtime::lanes::#m as v;
@@ -295,6 +364,58 @@ fn call(f: &str, operands: &[TokenStream]) -> TokenStream {
     quote!(v::#f(#(#operands),*))
 }
 
+/// `fn __{base}_block{width}(..)`: up to `width` items of the batch buffers (at least
+/// one) through the lanes body `lanes`, [`direct`] or on block arrays. `hoisted`: the
+/// number of the kernel's hoisted values, which the block reads and passes on (none: 0).
+pub(crate) fn block_fn(
+    sig: &Signature,
+    base: &str,
+    lanes: &str,
+    width: (usize, &str, &str, u8),
+    cfg: &TokenStream,
+    (hoisted, direct): (usize, bool),
+) -> TokenStream {
+    if direct {
+        block_fn_direct(sig, base, lanes, width, cfg, hoisted)
+    } else {
+        block_fn_arrays(sig, base, lanes, width, cfg, hoisted)
+    }
+}
+
+/// The fewest operations in a lanes body's items part for which the Rust lanes move the
+/// items in the body ([`BlockMoves`], `direct`) rather than through block arrays. Timed
+/// on Zen 5 (paper arm, `scripts/paired_rust_batch`, the two forms in one binary): the
+/// direct form 3-19 % faster at orders 4, 6 and 8 (3374 to 8216 operations), 0-22 %
+/// slower at orders 0 to 3 (450 to 2462), where LLVM's loops over the arrays keep the
+/// code small (at order 3 the direct body is 35.5 KB against 29 KB, past the 32 KB L1i).
+/// The C lanes are direct at every size (GCC keeps the arrays on the stack: 0.81-0.96 of
+/// the arrays' time at orders 0 to 8).
+const DIRECT_MIN_OPS: usize = 3000;
+
+/// Whether the Rust lanes of `kernel` (items part: the operations not in `hoist`) move the
+/// items in the body ([`DIRECT_MIN_OPS`]).
+pub(crate) fn direct(kernel: &Kernel, hoist: &Hoist) -> bool {
+    let g = kernel.graph();
+    let ops = kernel
+        .schedule()
+        .into_iter()
+        .filter(|id| !hoist.once[id.index()] && g.node(*id).info().is_some())
+        .count();
+    ops >= DIRECT_MIN_OPS
+}
+
+/// The parameters of a block function: the batch call's, and `hoisted` where the kernel
+/// hoists values (`hoisted` of them).
+fn block_params(sig: &Signature, hoisted: usize) -> TokenStream {
+    let params = sig.rust_batch_params();
+    if hoisted > 0 {
+        let (h, l) = (ident(HOISTED), Literal::usize_unsuffixed(hoisted));
+        quote!(#params, #h: &[f64; #l])
+    } else {
+        params
+    }
+}
+
 /// Where the whole `width`-element blocks of batch buffer `p` end, moved by
 /// `v::load_block` / `v::store_block`: `len` rounded down to the width for f64 buffers,
 /// 0 for the others (status words, moved one element at a time).
@@ -306,11 +427,12 @@ fn block_end(p: &AbiParam, width: usize) -> usize {
     }
 }
 
-/// `fn __{base}_block{width}(..)`: up to `width` items of the batch buffers (at least
-/// one), transposed into lanes (the last item repeated in the unused lanes), the lanes
-/// body `lanes` run, the items' lanes transposed back. `hoisted`: the number of the
+/// `fn __{base}_block{width}(..)` of a lanes body on block arrays (not [`direct`]): up to
+/// `width` items of the batch buffers (at least one), transposed into arrays of vectors
+/// (the last item repeated in the unused lanes), the lanes body `lanes` run on them, the
+/// items' lanes transposed back. `hoisted`: the number of the
 /// kernel's hoisted values, which the block reads and passes on (none: 0).
-pub(crate) fn block_fn(
+fn block_fn_arrays(
     sig: &Signature,
     base: &str,
     lanes: &str,
@@ -320,14 +442,7 @@ pub(crate) fn block_fn(
 ) -> TokenStream {
     let m = ident(module);
     let w = Literal::usize_unsuffixed(width);
-    let params = sig.rust_batch_params();
-    let h = ident(HOISTED);
-    let params = if hoisted > 0 {
-        let l = Literal::usize_unsuffixed(hoisted);
-        quote!(#params, #h: &[f64; #l])
-    } else {
-        params
-    };
+    let (params, h) = (block_params(sig, hoisted), ident(HOISTED));
     let lead = ident(sig.batch_leader().batch_name());
     let mut body = Vec::new();
     for p in sig.batched() {
@@ -410,6 +525,156 @@ pub(crate) fn block_fn(
                 return;
             }
             #(#body)*
+        }
+    }
+}
+
+/// The name of input element `e` of array `array` in a lanes body.
+fn input_name(array: &str, e: usize) -> Ident {
+    ident(&format!("in_{array}_{e}"))
+}
+
+/// The statement loading input group `grp` of a lanes body from its `width` items: a
+/// block by `v::load_block` (one load per item and a transposition by shuffles), an
+/// element lane by lane.
+fn load_group(sig: &Signature, grp: Group, width: usize) -> TokenStream {
+    let p = &sig.params()[grp.param];
+    let (b, e) = (ident(p.batch_name()), grp.first);
+    if grp.block {
+        let names = (e..e + width).map(|k| input_name(p.name(), k));
+        let at = Literal::usize_unsuffixed(e);
+        quote!(let [#(#names),*] = v::load_block(#b, #at);)
+    } else {
+        let x = input_name(p.name(), e);
+        let at = Literal::usize_unsuffixed(e);
+        let lanes = (0..width).map(Literal::usize_unsuffixed);
+        quote!(let #x = v::load([#(#b[#lanes][#at]),*]);)
+    }
+}
+
+/// The statement storing output group `grp` of a lanes body, of `values` (one vector per
+/// element), to its `width` items: a block by `v::store_block` (a transposition and one
+/// store per item), an element lane by lane (status words converted to `u32`).
+fn store_group(p: &AbiParam, grp: Group, values: &[TokenStream], width: usize) -> TokenStream {
+    let (b, at) = (ident(p.batch_name()), Literal::usize_unsuffixed(grp.first));
+    if grp.block {
+        return quote!(v::store_block(&[#(#values),*], #b, #at););
+    }
+    let x = &values[0];
+    let conv = if p.scalar() == ScalarType::U32 {
+        quote!(as u32)
+    } else {
+        TokenStream::new()
+    };
+    let lanes: Vec<Literal> = (0..width).map(Literal::usize_unsuffixed).collect();
+    quote! {
+        let a = v::store(#x);
+        #(#b[#lanes][#at] = a[#lanes] #conv;)*
+    }
+}
+
+/// `fn __{base}_block{width}(..)`: up to `width` items of the batch buffers (at least
+/// one): `width` of them straight to the lanes body `lanes`, fewer (the last items of a
+/// batch) copied into `width` items on the stack (the last one repeated), the body run
+/// on them and the first results copied back. `hoisted`: the number of the kernel's
+/// hoisted values, which the block reads and passes on (none: 0).
+fn block_fn_direct(
+    sig: &Signature,
+    base: &str,
+    lanes: &str,
+    (width, _, features, _): (usize, &str, &str, u8),
+    cfg: &TokenStream,
+    hoisted: usize,
+) -> TokenStream {
+    let w = Literal::usize_unsuffixed(width);
+    let (params, h) = (block_params(sig, hoisted), ident(HOISTED));
+    let lead = ident(sig.batch_leader().batch_name());
+    let lanes = ident(lanes);
+    let batched: Vec<&AbiParam> = sig.batched().collect();
+    let whole = batched.iter().map(|p| {
+        let b = ident(p.batch_name());
+        match p.role() {
+            Role::Input => quote!(<&[_; #w]>::try_from(#b)),
+            Role::Output => quote!(<&mut [_; #w]>::try_from(&mut *#b)),
+        }
+    });
+    let pats = batched.iter().map(|p| {
+        let b = ident(p.batch_name());
+        quote!(Ok(#b))
+    });
+    let args = |suffix: &str| {
+        let a: Vec<TokenStream> = sig
+            .params()
+            .iter()
+            .map(|p| {
+                if p.shared_in_batch() {
+                    let n = ident(p.batch_name());
+                    quote!(#n)
+                } else {
+                    let n = ident(&format!("{}{suffix}", p.batch_name()));
+                    match p.role() {
+                        Role::Input => quote!(&#n),
+                        Role::Output => quote!(&mut #n),
+                    }
+                }
+            })
+            .chain((hoisted > 0).then(|| quote!(#h)))
+            .collect();
+        a
+    };
+    let direct: Vec<TokenStream> = sig
+        .params()
+        .iter()
+        .map(|p| {
+            let n = ident(p.batch_name());
+            quote!(#n)
+        })
+        .chain((hoisted > 0).then(|| quote!(#h)))
+        .collect();
+    let staged = args("_w");
+    let mut copy_in = Vec::new();
+    let mut copy_out = Vec::new();
+    for p in &batched {
+        let (b, bw) = (
+            ident(p.batch_name()),
+            ident(&format!("{}_w", p.batch_name())),
+        );
+        let (t, l) = (p.rust_scalar(), Literal::usize_unsuffixed(p.len()));
+        copy_in.push(match p.role() {
+            Role::Input => quote! {
+                let mut #bw = [[0 as #t; #l]; #w];
+                for (lane, x) in #bw.iter_mut().enumerate() {
+                    *x = #b[lane.min(m - 1)];
+                }
+            },
+            Role::Output => quote!(let mut #bw = [[0 as #t; #l]; #w];),
+        });
+        if p.role() == Role::Output {
+            copy_out.push(quote! {
+                for (x, y) in #b.iter_mut().zip(&#bw) {
+                    *x = *y;
+                }
+            });
+        }
+    }
+    let f = ident(&format!("__{base}_block{width}"));
+    quote! {
+        #[cfg(#cfg)]
+        #[doc(hidden)]
+        #[target_feature(enable = #features)]
+        #[allow(clippy::all, clippy::pedantic, unused_mut)]
+        pub fn #f(#params) {
+            let m = #lead.len();
+            if m == 0 {
+                return;
+            }
+            if let (#(#pats),*) = (#(#whole),*) {
+                #lanes(#(#direct),*);
+                return;
+            }
+            #(#copy_in)*
+            #lanes(#(#staged),*);
+            #(#copy_out)*
         }
     }
 }
