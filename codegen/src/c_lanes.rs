@@ -18,7 +18,7 @@
 //! operations per item at order 0.
 
 use crate::abi::{c_scalar, AbiParam, Role, Signature};
-use crate::c::{c_params_used, doubles_read, literal};
+use crate::c::{doubles_read, literal};
 use crate::ir::{c_f32, fill, Id, Node, Spelling};
 use crate::moves::{BlockMoves, Group};
 use crate::sym::{Hoist, Kernel, Param, ScalarType, Store};
@@ -547,15 +547,15 @@ pub(crate) fn write_lanes_fn(
     w.push_indent(4);
     w.line("int l;");
     w.line("(void)l;");
+    // Parameters the part may not read (the items part its shared ones, the shared part
+    // those that the items read only as operands): no warning.
     if items {
         for p in sig.params() {
             w.line(&format!("(void){};", p.batch_name()));
         }
     } else {
-        for (p, used) in kernel.params().iter().zip(c_params_used(kernel)) {
-            if shared.contains(&p.name()) && !used {
-                w.line(&format!("(void){};", p.name()));
-            }
+        for p in shared.iter() {
+            w.line(&format!("(void){p};"));
         }
     }
     let temps = kernel.temp_numbers();
