@@ -173,3 +173,138 @@ impl BlockMoves {
         due
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::BlockMoves;
+    use crate::abi::{KernelKind, Role};
+    use crate::ir::Node;
+    use crate::{kernel, Axes, KernelSpec, ScalarType};
+    use std::collections::HashSet;
+
+    /// Walked as the emitters walk it, every plan loads each input group once, before any
+    /// operation reads one of its elements, and stores each output element once, after
+    /// the operation that computes it: for the 3C and OPW kernels, constant and runtime
+    /// axes, every width, with and without shuffles.
+    #[test]
+    fn inputs_load_before_their_first_read_and_outputs_store_after_their_last_value() {
+        let p = hmd_test_kit::paper::example();
+        let lines = core::array::from_fn(|i| {
+            hmd_runtime::Line::new(p.directions[i], p.moments[i]).expect("unit line")
+        });
+        for axes in [Axes::Constant(lines), Axes::Runtime, Axes::OpwRuntime] {
+            for &kind in KernelKind::for_axes(&axes) {
+                for order in [0, 2] {
+                    let spec = KernelSpec {
+                        name: "moves".into(),
+                        order,
+                        axes,
+                        scalar: ScalarType::F64,
+                    };
+                    let sig = kind.signature_for(spec.k(), &axes, spec.scalar);
+                    if !sig.has_batch() {
+                        continue;
+                    }
+                    let k = kernel(kind, &spec).unwrap();
+                    let shared = sig.shared_names();
+                    let hoist = k.hoist(&shared);
+                    for (width, shuffles) in [(8, true), (4, true), (4, false), (2, false)] {
+                        check(
+                            &k,
+                            &sig,
+                            &hoist,
+                            width,
+                            shuffles,
+                            &format!("{kind:?} {order} {width}"),
+                        );
+                    }
+                }
+            }
+        }
+    }
+
+    fn check(
+        k: &crate::sym::Kernel,
+        sig: &crate::abi::Signature,
+        hoist: &crate::sym::Hoist,
+        width: usize,
+        shuffles: bool,
+        what: &str,
+    ) {
+        let (g, shared) = (k.graph(), sig.shared_names());
+        let mut moves = BlockMoves::new(k, sig, hoist, width, shuffles);
+        let (mut loaded, mut defined) = (HashSet::new(), HashSet::new());
+        let mut stored: Vec<Vec<u32>> = sig.params().iter().map(|p| vec![0; p.len()]).collect();
+        let outputs: Vec<&str> = k
+            .params()
+            .iter()
+            .filter(|p| matches!(p, crate::sym::Param::Output { .. }))
+            .map(crate::sym::Param::name)
+            .collect();
+        let stores = k.stores();
+        let store =
+            |grp: super::Group, defined: &HashSet<crate::ir::Id>, stored: &mut Vec<Vec<u32>>| {
+                let p = &sig.params()[grp.param];
+                assert_eq!(p.role(), Role::Output, "{what}: a store of an output");
+                let n = if grp.block { width } else { 1 };
+                let out = outputs.iter().position(|o| *o == p.name()).unwrap();
+                for e in grp.first..grp.first + n {
+                    stored[grp.param][e] += 1;
+                    if let crate::sym::Store::Value(x) = &stores[out][e] {
+                        let computed = !hoist.once[x.index()] && g.node(*x).info().is_some();
+                        assert!(
+                            !computed || defined.contains(x),
+                            "{what}: {} {e} stored before its value",
+                            p.name()
+                        );
+                    }
+                }
+            };
+        for id in k.schedule() {
+            let node = g.node(id);
+            if hoist.once[id.index()] || node.info().is_none() {
+                continue;
+            }
+            for grp in moves.loads(g, node.args().collect::<Vec<_>>()) {
+                let p = &sig.params()[grp.param];
+                assert_eq!(p.role(), Role::Input, "{what}: a load of an input");
+                let n = if grp.block { width } else { 1 };
+                for e in grp.first..grp.first + n {
+                    assert!(
+                        loaded.insert((p.name(), e)),
+                        "{what}: {} {e} loaded twice",
+                        p.name()
+                    );
+                }
+            }
+            for a in node.args() {
+                if let Node::Input(n) = g.node(a) {
+                    let inp = &g.inputs()[n as usize];
+                    if !shared.contains(&inp.array.as_str()) {
+                        let e = inp.index.unwrap_or(0);
+                        assert!(
+                            loaded.contains(&(inp.array.as_str(), e)),
+                            "{what}: {inp} read before its load"
+                        );
+                    }
+                }
+            }
+            defined.insert(id);
+            for grp in moves.stores_after(id) {
+                store(grp, &defined, &mut stored);
+            }
+        }
+        for grp in moves.rest(sig) {
+            store(grp, &defined, &mut stored);
+        }
+        for (p, counts) in sig.params().iter().zip(&stored) {
+            if p.role() == Role::Output && !p.shared_in_batch() {
+                assert!(
+                    counts.iter().all(|&c| c == 1),
+                    "{what}: {} stored once each: {counts:?}",
+                    p.name()
+                );
+            }
+        }
+    }
+}
