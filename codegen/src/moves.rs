@@ -7,8 +7,10 @@
 //! Before, a block transposed every input into an array of vectors on the stack, ran the
 //! body on it and transposed an array of outputs back: every input vector was stored
 //! and loaded once more, every output too. Moving the groups in the body leaves the
-//! spilling to the register allocator: on Zen 5 the 8-lane C batch of the paper arm took
-//! 0.75-0.88 of the time of the block arrays' form at orders 0-8 (BENCHMARKS.md).
+//! spilling to the register allocator: on Zen 5 the C batch of the paper arm took
+//! 0.81-0.99 of the time of the block arrays' form at orders 0-8, paired
+//! (`scripts/paired_c_batch`; BENCHMARKS.md, "The items moved in the body"). The Rust
+//! lanes use it in large bodies only (`rust_lanes::DIRECT_MIN_OPS`).
 
 use crate::abi::{Role, Signature};
 use crate::ir::{Graph, Id, Node};
