@@ -579,20 +579,6 @@ pub(crate) fn write_lanes_fn(
     let as_double = doubles_read(kernel);
     let never_nan = g.never_nan();
     let mut moves = BlockMoves::new(kernel, sig, hoist, width, has_transpose(real, width));
-    let stores = kernel.stores();
-    let outputs: Vec<&str> = kernel
-        .params()
-        .iter()
-        .filter(|p| matches!(p, Param::Output { .. }))
-        .map(Param::name)
-        .collect();
-    let store_of = |p: &AbiParam, e: usize| -> &Store {
-        let k = outputs
-            .iter()
-            .position(|n| *n == p.name())
-            .expect("an output");
-        &stores[k][e]
-    };
     let value = |p: &AbiParam, s: &Store| -> String {
         match s {
             Store::Value(x) if p.scalar() == ScalarType::U32 => {
@@ -613,15 +599,8 @@ pub(crate) fn write_lanes_fn(
     // An output group: its input operands loaded first (an output may be an input).
     let store = |w: &mut Writer, moves: &mut BlockMoves, grp: Group| {
         let p = &sig.params()[grp.param];
-        let count = if grp.block { width } else { 1 };
-        let elements: Vec<&Store> = (grp.first..grp.first + count)
-            .map(|e| store_of(p, e))
-            .collect();
-        let read = elements.iter().filter_map(|s| match s {
-            Store::Value(x) => Some(*x),
-            Store::Word(_) => None,
-        });
-        for due in moves.loads(g, read.collect::<Vec<_>>()) {
+        let (elements, due) = moves.output(g, grp, width);
+        for due in due {
             load(w, due);
         }
         let values: Vec<String> = elements.iter().map(|s| value(p, s)).collect();

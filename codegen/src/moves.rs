@@ -42,6 +42,9 @@ pub(crate) struct BlockMoves {
     pending: Vec<Option<usize>>,
     /// Per operation: the output groups it fills a slot of (once per slot).
     waiting: HashMap<Id, Vec<usize>>,
+    /// Per output buffer (its index in the signature's parameters): what each element
+    /// stores.
+    stores: HashMap<usize, Vec<Store>>,
 }
 
 impl BlockMoves {
@@ -77,6 +80,7 @@ impl BlockMoves {
             done: Vec::new(),
             pending: Vec::new(),
             waiting: HashMap::new(),
+            stores: HashMap::new(),
         };
         for (param, p) in sig.params().iter().enumerate() {
             if p.shared_in_batch() {
@@ -106,9 +110,16 @@ impl BlockMoves {
                         }
                         moves.pending.push(None);
                     }
-                    Role::Output if !real => moves.pending.push(None),
+                    Role::Output if !real => {
+                        moves
+                            .stores
+                            .entry(param)
+                            .or_insert_with(|| stores[p.name()].clone());
+                        moves.pending.push(None);
+                    }
                     Role::Output => {
                         let values = &stores[p.name()];
+                        moves.stores.entry(param).or_insert_with(|| values.clone());
                         let mut n = 0;
                         for s in &values[first..first + count] {
                             if let Store::Value(x) = s {
@@ -145,6 +156,27 @@ impl BlockMoves {
             }
         }
         due
+    }
+
+    /// What output group `grp` stores, one per element, and the input groups those
+    /// values read that are not loaded yet (an output may be an input), now marked loaded.
+    pub(crate) fn output(
+        &mut self,
+        g: &Graph,
+        grp: Group,
+        width: usize,
+    ) -> (Vec<Store>, Vec<Group>) {
+        let count = if grp.block { width } else { 1 };
+        let elements = self.stores[&grp.param][grp.first..grp.first + count].to_vec();
+        let read: Vec<Id> = elements
+            .iter()
+            .filter_map(|s| match s {
+                Store::Value(x) => Some(*x),
+                Store::Word(_) => None,
+            })
+            .collect();
+        let due = self.loads(g, read);
+        (elements, due)
     }
 
     /// The output groups whose last operation is `id`, now marked stored.

@@ -175,16 +175,6 @@ pub(crate) fn lanes_fn(
     let mut names = Vec::new();
     let mut done = std::collections::HashSet::new();
     let mut moves = BlockMoves::new(kernel, sig, hoist, width, true);
-    let stores = kernel.stores();
-    let store_of = |p: &AbiParam, e: usize| -> &Store {
-        let k = kernel
-            .params()
-            .iter()
-            .filter(|q| matches!(q, Param::Output { .. }))
-            .position(|q| q.name() == p.name())
-            .expect("an output");
-        &stores[k][e]
-    };
     let value = |s: &Store| -> TokenStream {
         match s {
             Store::Value(v) => operand(*v),
@@ -205,21 +195,11 @@ pub(crate) fn lanes_fn(
     // An output group: its input operands loaded first (an output may be an input).
     let store = |stmts: &mut Vec<TokenStream>, moves: &mut BlockMoves, grp: Group| {
         let p = &sig.params()[grp.param];
-        let count = if grp.block { width } else { 1 };
-        let elements: Vec<&Store> = (grp.first..grp.first + count)
-            .map(|e| store_of(p, e))
-            .collect();
-        let read: Vec<Id> = elements
-            .iter()
-            .filter_map(|s| match s {
-                Store::Value(x) => Some(*x),
-                Store::Word(_) => None,
-            })
-            .collect();
-        for due in moves.loads(g, read) {
+        let (elements, due) = moves.output(g, grp, width);
+        for due in due {
             stmts.push(load_group(sig, due, width));
         }
-        let values: Vec<TokenStream> = elements.iter().map(|s| value(s)).collect();
+        let values: Vec<TokenStream> = elements.iter().map(&value).collect();
         stmts.push(store_group(p, grp, &values, width));
     };
     for &id in &schedule {
@@ -302,10 +282,14 @@ pub(crate) fn lanes_fn(
         }
     } else {
         // Every output element to its block array.
-        for p in sig.batched().filter(|p| p.role() == Role::Output) {
+        let outputs = kernel
+            .params()
+            .iter()
+            .filter(|p| matches!(p, Param::Output { .. }));
+        for (p, stores) in outputs.zip(kernel.stores()) {
             let a = ident(p.name());
-            for e in 0..p.len() {
-                let (i, x) = (Literal::usize_unsuffixed(e), value(store_of(p, e)));
+            for (e, s) in stores.iter().enumerate() {
+                let (i, x) = (Literal::usize_unsuffixed(e), value(s));
                 stmts.push(quote!(#a[#i] = #x;));
             }
         }
