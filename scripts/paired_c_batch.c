@@ -33,18 +33,29 @@ static void run(const char*name,int tl,int jl,int fjl,int sl,fk_t fk,many_t om,m
   for(int i=0;i<N;i++){for(int k=0;k<fjl;k++) fj[k]=(rand()/(double)RAND_MAX-0.5)*(k%4==0?4.0:1.0); fk(AX fj,t+(size_t)i*tl);}
   double tm[4][R];
   for(int r=0;r<R;r++){
-    double a=now(); om(N,AX t,j,s); double b=now(); nm(N,AX t,j2,s2); double c=now();
-    tm[0][r]=(b-a)/N*1e9; tm[1][r]=(c-b)/N*1e9;
-    if(r%10==0){ a=now(); for(int i=0;i<N;i++) o1(AX t+(size_t)i*tl,j+(size_t)i*jl,s+(size_t)i*sl); b=now();
-      for(int i=0;i<N;i++) n1(AX t+(size_t)i*tl,j2+(size_t)i*jl,s2+(size_t)i*sl); c=now();
-      tm[2][r/10]=(b-a)/N*1e9; tm[3][r/10]=(c-b)/N*1e9; }
+    /* Old first in even rounds, new first in odd ones: neither gets the other's cache. */
+    double a,b,c;
+    if(r%2==0){ a=now(); om(N,AX t,j,s); b=now(); nm(N,AX t,j2,s2); c=now(); tm[0][r]=(b-a)/N*1e9; tm[1][r]=(c-b)/N*1e9; }
+    else { a=now(); nm(N,AX t,j2,s2); b=now(); om(N,AX t,j,s); c=now(); tm[1][r]=(b-a)/N*1e9; tm[0][r]=(c-b)/N*1e9; }
+    if(r%10==0){ double so,sn;
+      if(r%20==0){ a=now(); for(int i=0;i<N;i++) o1(AX t+(size_t)i*tl,j+(size_t)i*jl,s+(size_t)i*sl); b=now();
+        for(int i=0;i<N;i++) n1(AX t+(size_t)i*tl,j2+(size_t)i*jl,s2+(size_t)i*sl); c=now(); so=b-a; sn=c-b; }
+      else { a=now(); for(int i=0;i<N;i++) n1(AX t+(size_t)i*tl,j2+(size_t)i*jl,s2+(size_t)i*sl); b=now();
+        for(int i=0;i<N;i++) o1(AX t+(size_t)i*tl,j+(size_t)i*jl,s+(size_t)i*sl); c=now(); sn=b-a; so=c-b; }
+      tm[2][r/10]=so/N*1e9; tm[3][r/10]=sn/N*1e9; }
   }
   int same=0, valid=0; for(int i=0;i<N*sl;i++){ same+= s[i]==s2[i]; valid += s2[i]==15; }
   double maxd=0; for(int i=0;i<N;i++) for(int b=0;b<sl;b++) if(s2[i*sl+b]==15) for(int k=0;k<jl/sl;k++){ double x=j[i*jl+b*(jl/sl)+k], y=j2[i*jl+b*(jl/sl)+k]; double d=fabs(x-y)/fmax(1,fabs(x)); if(d>maxd) maxd=d; }
   qsort(tm[0],R,sizeof(double),cmp); qsort(tm[1],R,sizeof(double),cmp);
   int RS=R/10+1; qsort(tm[2],RS,sizeof(double),cmp); qsort(tm[3],RS,sizeof(double),cmp);
+  /* With SWAPPED the old build's kernels are in the n slot and the new build's in the o slot. */
+#ifdef SWAPPED
+  enum { OB = 1, NB = 0, OS = 3, NS = 2 };
+#else
+  enum { OB = 0, NB = 1, OS = 2, NS = 3 };
+#endif
   printf("%s batch ns/target: old min %.1f med %.1f | new min %.1f med %.1f | new/old med %.3f || single old med %.1f new med %.1f (%.3f) | status same %d/%d valid %d maxreldiff %.2e\n",
-    name, tm[0][0], tm[0][R/2], tm[1][0], tm[1][R/2], tm[1][R/2]/tm[0][R/2], tm[2][RS/2], tm[3][RS/2], tm[3][RS/2]/tm[2][RS/2], same, N*sl, valid, maxd);
+    name, tm[OB][0], tm[OB][R/2], tm[NB][0], tm[NB][R/2], tm[NB][R/2]/tm[OB][R/2], tm[OS][RS/2], tm[NS][RS/2], tm[NS][RS/2]/tm[OS][RS/2], same, N*sl, valid, maxd);
 }
 int main(void){
   for(int rep=0;rep<2;rep++){

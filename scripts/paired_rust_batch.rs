@@ -35,26 +35,49 @@ macro_rules! run {
                 });
         };
         for r in 0..301 {
-            let t0 = Instant::now();
-            $o::ik_many(&targets, &mut jo, &mut so).unwrap();
-            let t1 = Instant::now();
-            $n::ik_many(&targets, &mut jn, &mut sn).unwrap();
-            let t2 = Instant::now();
-            bo.push((t1 - t0).as_nanos() as f64 / n as f64);
-            bn.push((t2 - t1).as_nanos() as f64 / n as f64);
+            // Old first in even rounds, new first in odd ones: the first call after the
+            // comparison finds fewer of the targets in the caches (measured: the copy
+            // called first 10 % slower at orders 0 and 1, whichever it was).
+            let mut time_old = || {
+                let t0 = Instant::now();
+                $o::ik_many(&targets, &mut jo, &mut so).unwrap();
+                t0.elapsed().as_nanos() as f64 / n as f64
+            };
+            let mut time_new = || {
+                let t0 = Instant::now();
+                $n::ik_many(&targets, &mut jn, &mut sn).unwrap();
+                t0.elapsed().as_nanos() as f64 / n as f64
+            };
+            if r % 2 == 0 {
+                bo.push(time_old());
+                bn.push(time_new());
+            } else {
+                bn.push(time_new());
+                bo.push(time_old());
+            }
             compare(&jo, &jn, &so, &sn);
             if r % 10 == 0 {
-                let t0 = Instant::now();
-                for i in 0..n {
-                    $o::ik_flat(&targets[i], &mut jo[i], &mut so[i]);
+                let mut single_old = || {
+                    let t0 = Instant::now();
+                    for i in 0..n {
+                        $o::ik_flat(&targets[i], &mut jo[i], &mut so[i]);
+                    }
+                    t0.elapsed().as_nanos() as f64 / n as f64
+                };
+                let mut single_new = || {
+                    let t0 = Instant::now();
+                    for i in 0..n {
+                        $n::ik_flat(&targets[i], &mut jn[i], &mut sn[i]);
+                    }
+                    t0.elapsed().as_nanos() as f64 / n as f64
+                };
+                if r % 20 == 0 {
+                    s_o.push(single_old());
+                    s_n.push(single_new());
+                } else {
+                    s_n.push(single_new());
+                    s_o.push(single_old());
                 }
-                let t1 = Instant::now();
-                for i in 0..n {
-                    $n::ik_flat(&targets[i], &mut jn[i], &mut sn[i]);
-                }
-                let t2 = Instant::now();
-                s_o.push((t1 - t0).as_nanos() as f64 / n as f64);
-                s_n.push((t2 - t1).as_nanos() as f64 / n as f64);
                 compare(&jo, &jn, &so, &sn);
             }
         }
@@ -62,7 +85,11 @@ macro_rules! run {
             v.sort_by(|a, b| a.partial_cmp(b).unwrap());
             v[v.len() / 2]
         };
-        let (mbo, mbn, mso, msn) = (med(&mut bo), med(&mut bn), med(&mut s_o), med(&mut s_n));
+        let (mut mbo, mut mbn, mut mso, mut msn) = (med(&mut bo), med(&mut bn), med(&mut s_o), med(&mut s_n));
+        // SWAPPED (orders.rs): the old build's kernels are in the n slot.
+        if SWAPPED {
+            (mbo, mbn, mso, msn) = (mbn, mbo, msn, mso);
+        }
         println!(
             "order {} batch ns/target: old {:.1} new {:.1} new/old {:.3} || single old {:.1} new {:.1} ({:.3}) | bit-identical {}",
             K - 1, mbo, mbn, mbn / mbo, mso, msn, msn / mso, same
@@ -70,6 +97,6 @@ macro_rules! run {
     }};
 }
 
-// The modules o<order>, n<order> and `main` (a `run!` per order, two rounds), written by
-// scripts/paired_rust_batch for its ORDERS.
+// The modules o<order>, n<order>, `SWAPPED` and `main` (a `run!` per order, two rounds),
+// written by scripts/paired_rust_batch for its ORDERS.
 include!("orders.rs");
