@@ -167,7 +167,8 @@ fn orders(c: &mut Criterion) {
     );
     eprintln!("| order | generic / Rust | generic / C | samples |");
     eprintln!("|---|---|---|---|");
-    for (order, r, c, n) in table {
+    // Only the orders the filter ran.
+    for (order, r, c, n) in table.into_iter().filter(|row| row.3 > 0) {
         eprintln!(
             "| {order} | {:.2} [{:.2}, {:.2}] | {:.2} [{:.2}, {:.2}] | {n} |",
             r[1], r[0], r[2], c[1], c[0], c[2]
