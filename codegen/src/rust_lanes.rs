@@ -368,12 +368,13 @@ pub(crate) fn block_fn(
 
 /// The fewest operations in a lanes body's items part for which the Rust lanes move the
 /// items in the body ([`BlockMoves`], `direct`) rather than through block arrays. Timed
-/// on Zen 5 (paper arm, `scripts/paired_rust_batch`, the two forms in one binary): the
-/// direct form 3-19 % faster at orders 4, 6 and 8 (3374 to 8216 operations), 0-22 %
-/// slower at orders 0 to 3 (450 to 2462), where LLVM's loops over the arrays keep the
-/// code small (at order 3 the direct body is 35.5 KB against 29 KB, past the 32 KB L1i).
-/// The C lanes are direct at every size (GCC keeps the arrays on the stack: 0.81-0.96 of
-/// the arrays' time at orders 0 to 8).
+/// on Zen 5 (paper arm, `scripts/paired_rust_batch`: the two forms in one program, each
+/// in both slots, from three copies of each program file), direct / arrays: 0.89 at
+/// orders 4 and 8 (3374 and 8216 operations); 0.96 at order 3 (2462), but the bench
+/// executable built with the threshold below it put the unchanged order-2 batch 1.2x
+/// slower, as rebuilds move identical code; 1.00-1.05 at orders 0-2, where LLVM's loops
+/// over the arrays keep the code smaller. The C lanes are direct at every size (0.85-0.88
+/// of the arrays' time at orders 0, 3 and 8).
 const DIRECT_MIN_OPS: usize = 3000;
 
 /// Whether the Rust lanes of `kernel` (items part: the operations not in `hoist`) move the
