@@ -34,15 +34,13 @@ static void run(const char*name,int tl,int jl,int fjl,int sl,fk_t fk,many_t om,m
   double tm[4][R];
   for(int r=0;r<R;r++){
     /* Old first in even rounds, new first in odd ones: neither gets the other's cache. */
-    double a,b,c;
-    if(r%2==0){ a=now(); om(N,AX t,j,s); b=now(); nm(N,AX t,j2,s2); c=now(); tm[0][r]=(b-a)/N*1e9; tm[1][r]=(c-b)/N*1e9; }
-    else { a=now(); nm(N,AX t,j2,s2); b=now(); om(N,AX t,j,s); c=now(); tm[1][r]=(b-a)/N*1e9; tm[0][r]=(c-b)/N*1e9; }
-    if(r%10==0){ double so,sn;
-      if(r%20==0){ a=now(); for(int i=0;i<N;i++) o1(AX t+(size_t)i*tl,j+(size_t)i*jl,s+(size_t)i*sl); b=now();
-        for(int i=0;i<N;i++) n1(AX t+(size_t)i*tl,j2+(size_t)i*jl,s2+(size_t)i*sl); c=now(); so=b-a; sn=c-b; }
-      else { a=now(); for(int i=0;i<N;i++) n1(AX t+(size_t)i*tl,j2+(size_t)i*jl,s2+(size_t)i*sl); b=now();
-        for(int i=0;i<N;i++) o1(AX t+(size_t)i*tl,j+(size_t)i*jl,s+(size_t)i*sl); c=now(); sn=b-a; so=c-b; }
-      tm[2][r/10]=so/N*1e9; tm[3][r/10]=sn/N*1e9; }
+    int old_first=r%2==0;
+    for(int k=0;k<2;k++){ int old=(k==0)==old_first; double a=now();
+      if(old) om(N,AX t,j,s); else nm(N,AX t,j2,s2);
+      tm[old?0:1][r]=(now()-a)/N*1e9; }
+    if(r%10==0) for(int k=0;k<2;k++){ int old=(k==0)==(r%20==0); double a=now();
+      for(int i=0;i<N;i++){ if(old) o1(AX t+(size_t)i*tl,j+(size_t)i*jl,s+(size_t)i*sl); else n1(AX t+(size_t)i*tl,j2+(size_t)i*jl,s2+(size_t)i*sl); }
+      tm[old?2:3][r/10]=(now()-a)/N*1e9; }
   }
   int same=0, valid=0; for(int i=0;i<N*sl;i++){ same+= s[i]==s2[i]; valid += s2[i]==15; }
   double maxd=0; for(int i=0;i<N;i++) for(int b=0;b<sl;b++) if(s2[i*sl+b]==15) for(int k=0;k<jl/sl;k++){ double x=j[i*jl+b*(jl/sl)+k], y=j2[i*jl+b*(jl/sl)+k]; double d=fabs(x-y)/fmax(1,fabs(x)); if(d>maxd) maxd=d; }

@@ -6,6 +6,22 @@
 #![allow(warnings)]
 use std::time::Instant;
 
+/// `old` and `new` timed in ns per target of `n`, `old` first where `old_first`.
+fn pair(old_first: bool, n: usize, old: &mut dyn FnMut(), new: &mut dyn FnMut()) -> (f64, f64) {
+    let mut time = |f: &mut dyn FnMut()| {
+        let t0 = Instant::now();
+        f();
+        t0.elapsed().as_nanos() as f64 / n as f64
+    };
+    if old_first {
+        let o = time(old);
+        (o, time(new))
+    } else {
+        let nn = time(new);
+        (time(old), nn)
+    }
+}
+
 macro_rules! run {
     ($o:ident, $n:ident, $k:expr) => {{
         const K: usize = $k;
@@ -35,49 +51,28 @@ macro_rules! run {
                 });
         };
         for r in 0..301 {
-            // Old first in even rounds, new first in odd ones: the first call after the
-            // comparison finds fewer of the targets in the caches (measured: the copy
-            // called first 10 % slower at orders 0 and 1, whichever it was).
-            let mut time_old = || {
-                let t0 = Instant::now();
+            // Old first in even rounds, new first in odd ones, so that neither always
+            // finds the other's data in the caches.
+            let (to, tn) = pair(r % 2 == 0, n, &mut || {
                 $o::ik_many(&targets, &mut jo, &mut so).unwrap();
-                t0.elapsed().as_nanos() as f64 / n as f64
-            };
-            let mut time_new = || {
-                let t0 = Instant::now();
+            }, &mut || {
                 $n::ik_many(&targets, &mut jn, &mut sn).unwrap();
-                t0.elapsed().as_nanos() as f64 / n as f64
-            };
-            if r % 2 == 0 {
-                bo.push(time_old());
-                bn.push(time_new());
-            } else {
-                bn.push(time_new());
-                bo.push(time_old());
-            }
+            });
+            bo.push(to);
+            bn.push(tn);
             compare(&jo, &jn, &so, &sn);
             if r % 10 == 0 {
-                let mut single_old = || {
-                    let t0 = Instant::now();
+                let (to, tn) = pair(r % 20 == 0, n, &mut || {
                     for i in 0..n {
                         $o::ik_flat(&targets[i], &mut jo[i], &mut so[i]);
                     }
-                    t0.elapsed().as_nanos() as f64 / n as f64
-                };
-                let mut single_new = || {
-                    let t0 = Instant::now();
+                }, &mut || {
                     for i in 0..n {
                         $n::ik_flat(&targets[i], &mut jn[i], &mut sn[i]);
                     }
-                    t0.elapsed().as_nanos() as f64 / n as f64
-                };
-                if r % 20 == 0 {
-                    s_o.push(single_old());
-                    s_n.push(single_new());
-                } else {
-                    s_n.push(single_new());
-                    s_o.push(single_old());
-                }
+                });
+                s_o.push(to);
+                s_n.push(tn);
                 compare(&jo, &jn, &so, &sn);
             }
         }
